@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.22)
+project(biodyn VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+
+option(BIODYN_BUILD_GENERATOR "Build biodyn-gen and regenerate kernels from the model files (needs GiNaC, yaml-cpp)" ON)
+option(BIODYN_BUILD_TESTS "Build the tests" ON)
+option(BIODYN_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(BIODYN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(BIODYN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# The data path: model file -> generator -> generated kernels -> runtime -> CLI/examples.
+if(BIODYN_BUILD_GENERATOR)
+  add_subdirectory(generator)
+endif()
+include(BiodynModels)
+add_subdirectory(runtime)
+
+biodyn_add_model(rowing_legs ${PROJECT_SOURCE_DIR}/models/rowing_legs.yaml)
+biodyn_add_model(four_bar ${PROJECT_SOURCE_DIR}/models/four_bar.yaml)
+foreach(n 1 2 10)
+  biodyn_add_model(pendulum_chain_${n} ${PROJECT_SOURCE_DIR}/models/pendulum_chain_${n}.yaml)
+endforeach()
+biodyn_model_registry(biodyn_models)
+
+add_subdirectory(cli)
+add_subdirectory(examples)
+
+if(BIODYN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BIODYN_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

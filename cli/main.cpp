@@ -1,0 +1,331 @@
+// biodyn: the command-line front end of the runtime.
+//
+//   biodyn models [--json]
+//   biodyn describe MODEL [--json]
+//   biodyn eval MODEL [--q NAME=VALUE,...] [--qd NAME=VALUE,...] [--u NAME=VALUE,...]
+//                     [--param NAME=VALUE,...] [--preset NAME] [--degrees] [--json]
+//
+// Bad input gives one line "biodyn: error: ..." on stderr and exit status 1
+// (2 for a malformed command line).
+#include <nlohmann/json.hpp>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "biodyn/dynamics.hpp"
+#include "biodyn/error.hpp"
+#include "biodyn/registry.hpp"
+
+namespace {
+
+using biodyn::Error;
+using nlohmann::ordered_json;
+
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+constexpr const char* kUsage =
+    "usage: biodyn models [--json]\n"
+    "       biodyn describe MODEL [--json]\n"
+    "       biodyn eval MODEL [--q NAME=VALUE,...] [--qd NAME=VALUE,...] [--u NAME=VALUE,...]\n"
+    "                         [--param NAME=VALUE,...] [--preset NAME] [--degrees] [--json]\n";
+
+double parse_number(const std::string& text, const std::string& what) {
+  double value = 0.0;
+  const char* begin = text.data();
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (ec != std::errc() || ptr != end || text.empty() || !std::isfinite(value))
+    throw Error(what + ": '" + text + "' is not a finite number");
+  return value;
+}
+
+// "a=1,b=2" -> {(a, 1), (b, 2)}, in the order given.
+std::vector<std::pair<std::string, double>> parse_assignments(const std::string& text, const std::string& flag) {
+  std::vector<std::pair<std::string, double>> out;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw Error(flag + ": expected NAME=VALUE, got '" + item + "'");
+    const std::string name = item.substr(0, eq);
+    for (const auto& [n, v] : out)
+      if (n == name) throw Error(flag + ": '" + name + "' is given twice");
+    out.emplace_back(name, parse_number(item.substr(eq + 1), flag + " " + name));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+struct Options {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> values;
+  bool json = false, degrees = false;
+};
+
+Options parse_options(int argc, char** argv, int first, const std::vector<std::string>& valued) {
+  Options o;
+  for (int i = first; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--json") {
+      o.json = true;
+    } else if (a == "--degrees") {
+      o.degrees = true;
+    } else if (a.rfind("--", 0) == 0) {
+      std::string key = a, value;
+      const size_t eq = a.find('=');
+      if (eq != std::string::npos) {
+        key = a.substr(0, eq);
+        value = a.substr(eq + 1);
+      }
+      if (std::find(valued.begin(), valued.end(), key) == valued.end())
+        throw UsageError("unknown option '" + key + "'");
+      if (eq == std::string::npos) {
+        if (i + 1 >= argc) throw UsageError(key + " needs a value");
+        value = argv[++i];
+      }
+      if (o.values.count(key)) throw UsageError(key + " is given twice");
+      o.values[key] = value;
+    } else {
+      o.positional.push_back(a);
+    }
+  }
+  return o;
+}
+
+ordered_json matrix_json(const Eigen::MatrixXd& m) {
+  ordered_json rows = ordered_json::array();
+  for (int i = 0; i < m.rows(); ++i) {
+    ordered_json row = ordered_json::array();
+    for (int j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+ordered_json vector_json(const Eigen::VectorXd& v) {
+  ordered_json out = ordered_json::array();
+  for (int i = 0; i < v.size(); ++i) out.push_back(v[i]);
+  return out;
+}
+
+template <typename Item>
+ordered_json names_json(const Item* items, int count) {
+  ordered_json out = ordered_json::array();
+  for (int i = 0; i < count; ++i) out.push_back(items[i].name);
+  return out;
+}
+
+biodyn::Model configured_model(const Options& o) {
+  if (o.positional.empty()) throw UsageError("no model given (biodyn models lists them)");
+  if (o.positional.size() > 1) throw UsageError("unexpected argument '" + o.positional[1] + "'");
+  biodyn::Model model(biodyn::find_model(o.positional[0]));
+  if (auto it = o.values.find("--preset"); it != o.values.end()) model = model.with_preset(it->second);
+  if (auto it = o.values.find("--param"); it != o.values.end())
+    for (const auto& [name, value] : parse_assignments(it->second, "--param")) model = model.with_parameter(name, value);
+  return model;
+}
+
+int command_models(const Options& o) {
+  if (o.json) {
+    ordered_json out = ordered_json::array();
+    for (const auto* m : biodyn::registered_models())
+      out.push_back({{"name", m->name}, {"description", m->description}});
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  for (const auto* m : biodyn::registered_models()) std::printf("%-20s %s\n", m->name, m->description);
+  return 0;
+}
+
+int command_describe(const Options& o) {
+  const biodyn::Model model = configured_model(o);
+  const biodyn::ModelInfo& info = model.info();
+  if (o.json) {
+    ordered_json out;
+    out["model"] = info.name;
+    out["description"] = info.description;
+    out["generator_version"] = info.generator_version;
+    out["source_hash"] = info.source_hash;
+    ordered_json coords = ordered_json::array();
+    for (int i = 0; i < info.num_coordinates; ++i) {
+      const auto& c = info.coordinates[i];
+      coords.push_back({{"name", c.name}, {"unit", c.unit}, {"independent", c.independent}, {"reference", c.guess},
+                        {"doc", c.doc}});
+    }
+    out["coordinates"] = coords;
+    ordered_json params = ordered_json::array();
+    for (int i = 0; i < info.num_parameters; ++i) {
+      const auto& p = info.parameters[i];
+      params.push_back({{"name", p.name}, {"value", model.parameters()[i]}, {"default", p.default_value},
+                        {"unit", p.unit}, {"doc", p.doc}});
+    }
+    out["parameters"] = params;
+    auto named = [](const biodyn::NamedInfo* items, int n) {
+      ordered_json a = ordered_json::array();
+      for (int i = 0; i < n; ++i) a.push_back({{"name", items[i].name}, {"unit", items[i].unit}, {"doc", items[i].doc}});
+      return a;
+    };
+    out["inputs"] = named(info.inputs, info.num_inputs);
+    out["outputs"] = named(info.outputs, info.num_outputs);
+    out["segments"] = named(info.segments, info.num_segments);
+    out["presets"] = names_json(info.presets, info.num_presets);
+    ordered_json ops = ordered_json::object();
+    for (int k = 0; k < info.num_kernels; ++k)
+      ops[info.kernel_stats[k].name] = {{"before_cse", info.kernel_stats[k].ops_before_cse},
+                                        {"after_cse", info.kernel_stats[k].ops_after_cse}};
+    out["operation_counts"] = ops;
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s: %s\n(generated by biodyn-gen %s from a model file with fnv1a64 %s)\n\n", info.name,
+              info.description, info.generator_version, info.source_hash);
+  std::printf("coordinates (%d, %d independent):\n", info.num_coordinates, info.num_independent);
+  for (int i = 0; i < info.num_coordinates; ++i) {
+    const auto& c = info.coordinates[i];
+    std::printf("  %-12s %-5s %-11s reference %-10.6g %s\n", c.name, c.unit, c.independent ? "independent" : "dependent",
+                c.guess, c.doc);
+  }
+  std::printf("\nparameters (%d):\n", info.num_parameters);
+  for (int i = 0; i < info.num_parameters; ++i) {
+    const auto& p = info.parameters[i];
+    std::printf("  %-12s %-12.6g %-10s %s\n", p.name, model.parameters()[i], p.unit, p.doc);
+  }
+  auto list = [](const char* title, const biodyn::NamedInfo* items, int n) {
+    std::printf("\n%s (%d):\n", title, n);
+    for (int i = 0; i < n; ++i) std::printf("  %-20s %-8s %s\n", items[i].name, items[i].unit, items[i].doc);
+  };
+  list("inputs", info.inputs, info.num_inputs);
+  list("outputs", info.outputs, info.num_outputs);
+  list("segments", info.segments, info.num_segments);
+  if (info.num_presets) {
+    std::printf("\npresets (%d):\n", info.num_presets);
+    for (int i = 0; i < info.num_presets; ++i) std::printf("  %-12s %s\n", info.presets[i].name, info.presets[i].doc);
+  }
+  std::printf("\noperation counts (as trees -> after CSE):\n");
+  for (int k = 0; k < info.num_kernels; ++k)
+    std::printf("  %-22s %10.0f -> %8.0f\n", info.kernel_stats[k].name, info.kernel_stats[k].ops_before_cse,
+                info.kernel_stats[k].ops_after_cse);
+  return 0;
+}
+
+int command_eval(const Options& o) {
+  const biodyn::Model model = configured_model(o);
+  const biodyn::ModelInfo& info = model.info();
+  const int ni = model.num_independent();
+  biodyn::Data data(model);
+
+  auto scale_of = [&](int coordinate) {
+    return o.degrees && std::string_view(info.coordinates[coordinate].unit) == "rad" ? M_PI / 180.0 : 1.0;
+  };
+  Eigen::VectorXd q_ind(ni), qd_ind = Eigen::VectorXd::Zero(ni);
+  for (int k = 0; k < ni; ++k) q_ind[k] = info.coordinates[info.independent_index[k]].guess;
+  for (const char* flag : {"--q", "--qd"}) {
+    auto it = o.values.find(flag);
+    if (it == o.values.end()) continue;
+    for (const auto& [name, value] : parse_assignments(it->second, flag)) {
+      const int k = model.independent_position(name);
+      const double v = value * scale_of(info.independent_index[k]);
+      (std::string_view(flag) == "--q" ? q_ind : qd_ind)[k] = v;
+    }
+  }
+  if (auto it = o.values.find("--u"); it != o.values.end())
+    for (const auto& [name, value] : parse_assignments(it->second, "--u")) data.u[model.input_index(name)] = value;
+
+  biodyn::assemble(model, data, q_ind.data());
+  for (int k = 0; k < ni; ++k) data.qd[info.independent_index[k]] = qd_ind[k];
+  biodyn::solve_velocities(model, data);
+  biodyn::forward_dynamics(model, data);
+  biodyn::compute_g_matrix(model, data);
+  biodyn::compute_energy(model, data);
+  biodyn::compute_outputs(model, data);
+  const double residual = biodyn::constraint_residual(model, data);
+  const int ns = model.num_segments();
+
+  if (o.json) {
+    ordered_json out;
+    out["model"] = info.name;
+    out["coordinates"] = names_json(info.coordinates, info.num_coordinates);
+    out["q"] = vector_json(data.q);
+    out["qd"] = vector_json(data.qd);
+    out["qdd"] = vector_json(data.qdd);
+    ordered_json independent = ordered_json::array();
+    for (int k = 0; k < ni; ++k) independent.push_back(info.coordinates[info.independent_index[k]].name);
+    out["independent"] = independent;
+    out["inputs"] = names_json(info.inputs, info.num_inputs);
+    out["u"] = vector_json(data.u);
+    out["reduced_mass_matrix"] = matrix_json(data.reduced_mass_matrix);
+    out["reduced_forcing"] = vector_json(data.reduced_forcing);
+    out["reduced_input_matrix"] = matrix_json(data.reduced_input_matrix);
+    out["g_matrix"] = matrix_json(data.g_matrix);
+    out["velocity_map"] = matrix_json(data.velocity_map);
+    ordered_json energy;
+    energy["kinetic"] = data.energy[2 * ns];
+    energy["potential"] = data.energy[2 * ns + 1];
+    energy["total"] = data.energy[2 * ns + 2];
+    ordered_json per_segment;
+    for (int s = 0; s < ns; ++s)
+      per_segment[info.segments[s].name] = {{"kinetic", data.energy[s]}, {"potential", data.energy[ns + s]}};
+    energy["segments"] = per_segment;
+    out["energy"] = energy;
+    ordered_json outputs = ordered_json::object();
+    for (int k = 0; k < model.num_outputs(); ++k) outputs[info.outputs[k].name] = data.outputs[k];
+    out["outputs"] = outputs;
+    out["constraint_residual"] = residual;
+    ordered_json params = ordered_json::object();
+    for (int i = 0; i < info.num_parameters; ++i) params[info.parameters[i].name] = model.parameters()[i];
+    out["parameters"] = params;
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s at %s\n\n", info.name, biodyn::describe_configuration(model, data.q).c_str());
+  std::printf("  %-12s %16s %16s %16s\n", "coordinate", "q", "qd", "qdd");
+  for (int i = 0; i < info.num_coordinates; ++i)
+    std::printf("  %-12s %16.9g %16.9g %16.9g\n", info.coordinates[i].name, data.q[i], data.qd[i], data.qdd[i]);
+  std::printf("\n  g-matrix (rows: independent coordinates, columns: inputs)\n");
+  for (int k = 0; k < ni; ++k) {
+    std::printf("  %-12s", info.coordinates[info.independent_index[k]].name);
+    for (int j = 0; j < model.num_inputs(); ++j) std::printf(" %14.6g", data.g_matrix(k, j));
+    std::printf("\n");
+  }
+  std::printf("\n  energy: kinetic %.9g J, potential %.9g J, total %.9g J\n", data.energy[2 * ns],
+              data.energy[2 * ns + 1], data.energy[2 * ns + 2]);
+  for (int k = 0; k < model.num_outputs(); ++k)
+    std::printf("  %-20s %16.9g %s\n", info.outputs[k].name, data.outputs[k], info.outputs[k].unit);
+  std::printf("  constraint residual %.3g\n", residual);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    if (argc < 2) throw UsageError("no command given");
+    const std::string command = argv[1];
+    if (command == "--help" || command == "help") {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (command == "models") return command_models(parse_options(argc, argv, 2, {}));
+    if (command == "describe") return command_describe(parse_options(argc, argv, 2, {"--preset", "--param"}));
+    if (command == "eval")
+      return command_eval(parse_options(argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset"}));
+    throw UsageError("unknown command '" + command + "'");
+  } catch (const UsageError& e) {
+    std::cerr << "biodyn: error: " << e.what() << "\n" << kUsage;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "biodyn: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,64 @@
+# biodyn_add_model(NAME FILE)
+#   Generates the kernels of the model file FILE into the build tree whenever
+#   the file or the generator changes, and adds them to the model registry.
+#   Without the generator (BIODYN_BUILD_GENERATOR=OFF, no GiNaC) the committed
+#   copies in generated/NAME are compiled instead.
+#
+# biodyn_model_registry(TARGET)
+#   Makes the static library TARGET (alias biodyn::models) holding every model
+#   added so far and a registry table, biodyn::registered_models().
+include_guard(GLOBAL)
+
+set(BIODYN_GENERATED_DIR ${CMAKE_CURRENT_LIST_DIR}/../generated CACHE INTERNAL "committed kernels")
+
+function(biodyn_add_model name file)
+  if(TARGET biodyn-gen)
+    set(dir ${CMAKE_BINARY_DIR}/generated/${name})
+    add_custom_command(
+      OUTPUT ${dir}/${name}.hpp ${dir}/${name}.cpp
+      COMMAND biodyn-gen ${file} --out ${dir} --quiet
+      DEPENDS ${file} biodyn-gen
+      COMMENT "biodyn-gen: ${name}"
+      VERBATIM)
+  else()
+    set(dir ${BIODYN_GENERATED_DIR}/${name})
+    if(NOT EXISTS ${dir}/${name}.cpp)
+      message(FATAL_ERROR "biodyn_add_model(${name}): no generator (GiNaC, yaml-cpp) and no committed kernels in ${dir}")
+    endif()
+  endif()
+  set_property(GLOBAL APPEND PROPERTY BIODYN_MODELS ${name})
+  set_property(GLOBAL APPEND PROPERTY BIODYN_MODEL_SOURCES ${dir}/${name}.cpp)
+  set_property(GLOBAL APPEND PROPERTY BIODYN_MODEL_DIRS ${dir})
+  set_property(GLOBAL APPEND PROPERTY BIODYN_MODEL_FILES ${file})
+endfunction()
+
+function(biodyn_model_registry target)
+  get_property(names GLOBAL PROPERTY BIODYN_MODELS)
+  get_property(sources GLOBAL PROPERTY BIODYN_MODEL_SOURCES)
+  get_property(dirs GLOBAL PROPERTY BIODYN_MODEL_DIRS)
+  set(includes "")
+  set(entries "")
+  foreach(name IN LISTS names)
+    string(APPEND includes "#include \"${name}.hpp\"\n")
+    string(APPEND entries "      &biodyn::generated::${name}::info(),\n")
+  endforeach()
+  set(registry ${CMAKE_BINARY_DIR}/${target}_registry.cpp)
+  file(CONFIGURE OUTPUT ${registry} CONTENT
+"// Made by biodyn_model_registry(): the models this build links.
+#include \"biodyn/registry.hpp\"
+${includes}
+namespace biodyn {
+
+std::span<const ModelInfo* const> registered_models() {
+  static const ModelInfo* const kModels[] = {
+${entries}  };
+  return kModels;
+}
+
+}  // namespace biodyn
+" @ONLY)
+  add_library(${target} STATIC ${sources} ${registry} ${PROJECT_SOURCE_DIR}/runtime/src/registry.cpp)
+  target_include_directories(${target} PUBLIC ${dirs})
+  target_link_libraries(${target} PUBLIC biodyn::runtime)
+  add_library(biodyn::models ALIAS ${target})
+endfunction()

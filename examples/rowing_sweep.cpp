@@ -1,0 +1,108 @@
+// The main demo: the rower's legs (rowing_legs) evaluated along the drive,
+// from the catch (q1 = 66.6 deg) until the included knee angle reaches
+// 164 deg, with the shank turning at a constant rate so that the drive takes
+// one third of a 3 s stroke. Writes results/rowing_sweep.csv and
+// results/rowing_sweep.png (knee angle, slider position, energies).
+//
+//   rowing_sweep [RESULTS_DIR]
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "biodyn/dynamics.hpp"
+#include "biodyn/error.hpp"
+#include "biodyn/io.hpp"
+#include "biodyn/registry.hpp"
+
+int main(int argc, char** argv) {
+  try {
+    const std::string dir = argc > 1 ? argv[1] : "results";
+    const biodyn::Model model(biodyn::find_model("rowing_legs"));
+    biodyn::Data data(model);
+    const int q1 = model.coordinate_index("q1"), q2 = model.coordinate_index("q2"),
+              q3 = model.coordinate_index("q3");
+    const int knee = model.output_index("knee_angle"), power = model.output_index("slider_power");
+    const int ns = model.num_segments();
+
+    // The finish: knee angle pi/2 + q2 - q1 = 164 deg, found by bisection
+    // along the drive (q1 falls from the catch as the legs extend).
+    const double catch_q1 = model.info().coordinates[q1].guess;
+    const double finish_knee = 164.0 * M_PI / 180.0;
+    auto knee_at = [&](double shank) {
+      biodyn::assemble(model, data, &shank);
+      return M_PI / 2 + data.q[q2] - data.q[q1];
+    };
+    double lo = 5.0 * M_PI / 180.0, hi = catch_q1;  // knee(lo) > 164 deg > knee(hi)
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (knee_at(mid) > finish_knee ? lo : hi) = mid;
+    }
+    const double finish_q1 = 0.5 * (lo + hi);
+    const double drive_time = 1.0;  // s, one third of a 3 s stroke
+    const double rate = (finish_q1 - catch_q1) / drive_time;
+
+    std::vector<std::string> columns = {"t", "q1", "q2", "q3", "q1_d", "q2_d", "q3_d", "knee_angle_deg",
+                                        "T_knee_zero_accel"};
+    for (int s = 0; s < ns; ++s) {
+      columns.push_back(std::string("kinetic_") + model.info().segments[s].name);
+      columns.push_back(std::string("potential_") + model.info().segments[s].name);
+    }
+    for (const char* c : {"kinetic", "potential", "total", "slider_power"}) columns.push_back(c);
+    biodyn::CsvWriter csv(dir + "/rowing_sweep.csv", columns);
+
+    biodyn::assemble(model, data, &catch_q1);
+    const int n = 200;
+    for (int i = 0; i <= n; ++i) {
+      const double t = drive_time * i / n;
+      data.q[q1] = catch_q1 + rate * t;
+      biodyn::solve_positions(model, data);  // from the previous solution
+      data.qd[q1] = rate;
+      biodyn::solve_velocities(model, data);
+      // The knee torque that keeps the shank rate constant: q1'' = f + G u = 0.
+      data.u.setZero();
+      biodyn::forward_dynamics(model, data);
+      biodyn::compute_g_matrix(model, data);
+      data.u[0] = -data.drift[0] / data.g_matrix(0, 0);
+      biodyn::forward_dynamics(model, data);
+      biodyn::compute_energy(model, data);
+      biodyn::compute_outputs(model, data);
+      std::vector<double> row = {t, data.q[q1], data.q[q2], data.q[q3], data.qd[q1], data.qd[q2], data.qd[q3],
+                                 data.outputs[knee] * 180.0 / M_PI, data.u[0]};
+      for (int s = 0; s < ns; ++s) {
+        row.push_back(data.energy[s]);
+        row.push_back(data.energy[ns + s]);
+      }
+      row.push_back(data.energy[2 * ns]);
+      row.push_back(data.energy[2 * ns + 1]);
+      row.push_back(data.energy[2 * ns + 2]);
+      row.push_back(data.outputs[power]);
+      csv.row(row);
+    }
+    csv.close();
+
+    const std::string png = dir + "/rowing_sweep.png";
+    biodyn::render_plot(png,
+                        "set datafile separator ','\n"
+                        "set multiplot layout 3,1 title 'rowing_legs: drive from the catch (q1 = 66.6 deg) to a "
+                        "164 deg knee in 1 s'\n"
+                        "set grid\nset key outside right\n"
+                        "set ylabel 'knee angle [deg]'\n"
+                        "plot '" + dir + "/rowing_sweep.csv' using 1:8 with lines lw 2 title 'knee'\n"
+                        "set ylabel 'slider q3 [m]'\n"
+                        "plot '' using 1:4 with lines lw 2 title 'q3'\n"
+                        "set ylabel 'energy [J]'\nset xlabel 'time [s]'\n"
+                        "plot '' using 1:(column('kinetic')) with lines lw 2 title 'kinetic', "
+                        "'' using 1:(column('potential')) with lines lw 2 title 'potential', "
+                        "'' using 1:(column('total')) with lines lw 2 title 'total'\n"
+                        "unset multiplot\n",
+                        1000, 900);
+    std::printf("rowing_legs drive: catch q1 = %.2f deg, finish q1 = %.2f deg (knee 164 deg), %d states\n",
+                catch_q1 * 180 / M_PI, finish_q1 * 180 / M_PI, n + 1);
+    std::printf("wrote %s and %s\n", csv.path().c_str(), png.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "rowing_sweep: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,19 @@
+# biodyn-gen: parse -> model -> derive -> eliminate -> emit. Needs GiNaC and
+# yaml-cpp; nothing downstream of the generated kernels does.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac)
+find_package(yaml-cpp REQUIRED)
+
+add_library(biodyn_gen_core STATIC
+  src/parse.cpp
+  src/model.cpp
+  src/derive.cpp
+  src/eliminate.cpp
+  src/cse.cpp
+  src/emit.cpp
+  src/chain.cpp)
+target_include_directories(biodyn_gen_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(biodyn_gen_core PUBLIC PkgConfig::GINAC yaml-cpp)
+
+add_executable(biodyn-gen src/main.cpp)
+target_link_libraries(biodyn-gen PRIVATE biodyn_gen_core)

@@ -1,0 +1,31 @@
+// Stage 2: the equations of motion in full coordinates,
+//   M(q) q'' = F(q, q') + B(q) u + J(q)^T lambda,   phi(q) = 0,
+// with J = dphi/dq and the acceleration-level bias gamma = -(dJ/dt) q', so
+// that J q'' = gamma.
+#pragma once
+
+#include <vector>
+
+#include "model.hpp"
+
+namespace biodyn::gen {
+
+enum class Derivation {
+  kLagrange,  // literal Lagrange: M = d2T/dqd2, velocity products from d/dt dT/dqd - dT/dq
+  kJacobian,  // M = sum m Jc^T Jc + I Jw^T Jw, velocity products from (dJ/dt) q'
+};
+
+struct Dynamics {
+  GiNaC::matrix mass_matrix;          // nq x nq
+  GiNaC::matrix forcing;              // nq x 1
+  GiNaC::matrix input_matrix;         // nq x nu
+  GiNaC::matrix constraints;          // nd x 1
+  GiNaC::matrix constraint_jacobian;  // nd x nq
+  GiNaC::matrix constraint_bias;      // nd x 1
+  std::vector<GiNaC::ex> kinetic;     // per segment
+  std::vector<GiNaC::ex> potential;   // per segment (gravity)
+};
+
+Dynamics derive(const Model& model, Derivation derivation);
+
+}  // namespace biodyn::gen

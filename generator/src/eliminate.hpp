@@ -1,0 +1,24 @@
+// Stage 3: eliminate the constraint multipliers by coordinate partitioning.
+// With q = (q_ind, q_dep), the velocity map A = -phi_dep^-1 phi_ind gives
+// q_dep' = A q_ind', and b = phi_dep^-1 gamma gives q_dep'' = A q_ind'' + b.
+// With N = [I; A] (rows in coordinate order):
+//   M_r = N^T M N,  F_r = N^T (F - M b),  B_r = N^T B.
+// The result is the list of kernels to emit, each a straight-line program
+// whose intermediate quantities (entries of M, A, ...) are named, so that
+// nothing is expanded symbolically.
+#pragma once
+
+#include <vector>
+
+#include "derive.hpp"
+#include "program.hpp"
+
+namespace biodyn::gen {
+
+std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& dynamics);
+
+/// Largest block of the dependent-coordinate Jacobian that is inverted
+/// symbolically; the blocks are the connected components of its structure.
+constexpr int kMaxSymbolicBlock = 4;
+
+}  // namespace biodyn::gen

@@ -1,0 +1,35 @@
+// Stage 4: emit the kernels of a model as a self-describing C++ header and
+// source: flat straight-line code, one namespace per model, metadata and a
+// registry entry (biodyn::ModelInfo).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "model.hpp"
+#include "program.hpp"
+
+namespace biodyn::gen {
+
+inline constexpr const char* kGeneratorVersion = "0.1.0";
+
+struct KernelReport {
+  std::string name;
+  double ops_before_cse = 0, ops_after_cse = 0;
+};
+
+struct EmittedModel {
+  std::string header;  // <name>.hpp
+  std::string source;  // <name>.cpp
+  std::vector<KernelReport> kernels;
+};
+
+/// `derivation` names the derivation used ("jacobian" or "lagrange"), for the
+/// banner.
+EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& kernels,
+                        const std::string& derivation);
+
+/// 64-bit FNV-1a of `text`, as 16 hex digits.
+std::string fnv1a64(const std::string& text);
+
+}  // namespace biodyn::gen

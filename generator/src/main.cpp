@@ -1,0 +1,125 @@
+// biodyn-gen: model file -> generated kernels.
+//
+//   biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--quiet]
+//   biodyn-gen chain N [--out FILE]      the pendulum_chain_N model file
+//
+// Writes DIR/<name>.hpp and DIR/<name>.cpp through temporary files and
+// renames, so a failure never leaves a partial output. Prints the operation
+// count of every kernel before and after CSE.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "chain.hpp"
+#include "derive.hpp"
+#include "eliminate.hpp"
+#include "emit.hpp"
+#include "parse.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+[[noreturn]] void usage_error(const std::string& message) {
+  std::cerr << "biodyn-gen: error: " << message
+            << "\nusage: biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--quiet]\n"
+               "       biodyn-gen chain N [--out FILE]\n";
+  std::exit(2);
+}
+
+// Writes `text` to `path` atomically: a temporary file beside it, then rename.
+void write_file(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw std::runtime_error(path.string() + ": error: cannot write (is the folder writable?)");
+    out << text;
+    if (!out.flush()) throw std::runtime_error(path.string() + ": error: write failed");
+  }
+  fs::rename(tmp, path);
+}
+
+// Writes only when the bytes differ, so unchanged kernels are not recompiled.
+void write_if_changed(const fs::path& path, const std::string& text) {
+  std::ifstream in(path, std::ios::binary);
+  if (in) {
+    std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (old == text) return;
+  }
+  write_file(path, text);
+}
+
+int run_chain(int argc, char** argv) {
+  if (argc < 3) usage_error("'chain' needs the number of links");
+  char* end = nullptr;
+  const long n = std::strtol(argv[2], &end, 10);
+  if (*end != '\0' || n < 1 || n > 1000) usage_error(std::string("chain length must be 1 to 1000, got '") + argv[2] + "'");
+  std::string out_path;
+  for (int i = 3; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--out" && i + 1 < argc) out_path = argv[++i];
+    else usage_error("unknown argument '" + a + "'");
+  }
+  const std::string text = biodyn::gen::pendulum_chain_yaml(static_cast<int>(n));
+  if (out_path.empty()) std::cout << text;
+  else write_if_changed(out_path, text);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace biodyn::gen;
+  try {
+    if (argc >= 2 && std::string(argv[1]) == "chain") return run_chain(argc, argv);
+    if (argc >= 2 && std::string(argv[1]) == "--version") {
+      std::cout << "biodyn-gen " << kGeneratorVersion << "\n";
+      return 0;
+    }
+    std::string model_path, out_dir, derivation_name = "jacobian";
+    bool quiet = false;
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
+      else if (a == "--derivation" && i + 1 < argc) derivation_name = argv[++i];
+      else if (a == "--quiet") quiet = true;
+      else if (!a.empty() && a[0] == '-') usage_error("unknown option '" + a + "'");
+      else if (model_path.empty()) model_path = a;
+      else usage_error("more than one model file given ('" + model_path + "', '" + a + "')");
+    }
+    if (model_path.empty()) usage_error("no model file given");
+    if (out_dir.empty()) usage_error("no output folder given (--out DIR)");
+    if (derivation_name != "jacobian" && derivation_name != "lagrange")
+      usage_error("--derivation must be 'jacobian' or 'lagrange', got '" + derivation_name + "'");
+    const Derivation derivation = derivation_name == "lagrange" ? Derivation::kLagrange : Derivation::kJacobian;
+
+    const auto start = std::chrono::steady_clock::now();
+    const Model model = parse_model_file(model_path);
+    const Dynamics dynamics = derive(model, derivation);
+    const auto kernels = build_kernels(model, dynamics);
+    const EmittedModel emitted = emit_model(model, kernels, derivation_name);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    fs::create_directories(out_dir);
+    write_if_changed(fs::path(out_dir) / (model.name + ".hpp"), emitted.header);
+    write_if_changed(fs::path(out_dir) / (model.name + ".cpp"), emitted.source);
+    if (!quiet) {
+      std::printf("biodyn-gen: %s: %zu coordinates (%zu independent), %zu inputs, derived and emitted in %.3f s\n",
+                  model.name.c_str(), model.coordinates.size(), model.independent().size(), model.inputs.size(),
+                  seconds);
+      std::printf("  %-22s %14s %14s\n", "kernel", "ops (trees)", "ops (CSE)");
+      for (const auto& k : emitted.kernels)
+        std::printf("  %-22s %14.0f %14.0f\n", k.name.c_str(), k.ops_before_cse, k.ops_after_cse);
+    }
+    return 0;
+  } catch (const ModelError& e) {
+    std::cerr << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "biodyn-gen: error: " << e.what() << "\n";
+    return 1;
+  }
+}

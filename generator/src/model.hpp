@@ -1,0 +1,104 @@
+// The validated in-memory description of a model: what the parse stage
+// produces and every later stage (derive, eliminate, emit) reads.
+#pragma once
+
+#include <ginac/ginac.h>
+
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace biodyn::gen {
+
+/// A user error in a model file. what() is one line:
+/// "file:line:col: error: message".
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Where a value came from in the model file (1-based line and column).
+struct SourceLocation {
+  int line = 0;
+  int column = 0;
+};
+
+struct Parameter {
+  std::string name, unit, doc;
+  double value = 0.0;
+  GiNaC::symbol symbol;
+  SourceLocation where;
+};
+
+struct Coordinate {
+  std::string name, unit, doc;
+  bool independent = false;
+  double guess = 0.0;
+  GiNaC::symbol q, qd, qdd;  // the coordinate, its rate and acceleration
+  SourceLocation where;
+};
+
+struct Named {
+  std::string name, unit, doc;
+  SourceLocation where;
+};
+
+struct Segment : Named {
+  GiNaC::ex mass, inertia;  // inertia about the centre of mass, 0 for a point mass
+  GiNaC::ex com_x, com_y;   // centre of mass, functions of q and p
+  GiNaC::ex angle;          // orientation, function of q and p (0 when no inertia)
+};
+
+struct Input : Named {
+  GiNaC::symbol symbol;
+  GiNaC::ex conjugate;  // the angle or length the input does work on
+};
+
+/// A passive generalised load: a scalar force/torque conjugate to an
+/// expression, or a planar force applied at a point.
+struct Load : Named {
+  GiNaC::ex magnitude, conjugate;  // scalar form
+  GiNaC::ex force_x, force_y;      // point form
+  GiNaC::ex point_x, point_y;
+  bool at_point = false;
+};
+
+struct Output : Named {
+  GiNaC::ex expr;
+};
+
+struct BranchCondition : Named {
+  GiNaC::ex expr;  // must stay > 0
+};
+
+struct Preset {
+  std::string name, doc;
+  std::vector<std::pair<int, double>> values;  // parameter index, value
+};
+
+struct Model {
+  std::string file;  // as given to the generator
+  std::string name, description;
+  std::string source_text;  // the model file's bytes, for the hash
+  SourceLocation constraints_where;
+
+  std::vector<Parameter> parameters;
+  std::vector<Coordinate> coordinates;
+  std::vector<Segment> segments;
+  std::vector<GiNaC::ex> constraints;  // scalar, = 0
+  std::vector<SourceLocation> constraint_where;
+  std::vector<Input> inputs;
+  std::vector<Load> loads;
+  std::vector<Output> outputs;
+  std::vector<BranchCondition> branch;
+  std::vector<Preset> presets;
+  GiNaC::ex gravity_x = 0, gravity_y = 0;
+
+  std::vector<int> independent() const;
+  std::vector<int> dependent() const;
+  /// Substitutions of every parameter by its default value.
+  GiNaC::exmap parameter_defaults() const;
+};
+
+}  // namespace biodyn::gen

@@ -1,0 +1,683 @@
+#include "parse.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#include "numeric_eval.hpp"
+
+namespace biodyn::gen {
+namespace {
+
+using GiNaC::ex;
+
+// What an expression may refer to, by context.
+enum Allow : unsigned {
+  kParameters = 1u << 0,
+  kCoordinates = 1u << 1,
+  kRates = 1u << 2,
+  kAccelerations = 1u << 3,
+  kInputs = 1u << 4,
+};
+
+const std::set<std::string>& known_functions() {
+  static const std::set<std::string> names = {
+      "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log",
+      "sqrt", "abs", "sinh", "cosh", "tanh", "pow"};
+  return names;
+}
+
+bool is_reserved(const std::string& name) {
+  static const std::set<std::string> reserved = {"pi", "deg", "t", "I", "Pi",
+                                                 "Euler", "Catalan"};
+  return reserved.count(name) || known_functions().count(name) ||
+         name.find("__") != std::string::npos;
+}
+
+bool is_identifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])))) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
+}
+
+class Reader {
+ public:
+  Reader(std::string path, std::string text)
+      : path_(std::move(path)), text_(std::move(text)) {}
+
+  Model read();
+
+ private:
+  // ----- errors ---------------------------------------------------------
+  [[noreturn]] void fail_at(int line, int column, const std::string& message) const {
+    std::ostringstream os;
+    os << path_ << ":" << line << ":" << column << ": error: " << message;
+    throw ModelError(os.str());
+  }
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message,
+                         int column_offset = 0) const {
+    const YAML::Mark m = node.Mark();
+    if (m.is_null()) fail_at(1, 1, message);
+    fail_at(m.line + 1, m.column + 1 + column_offset, message);
+  }
+  SourceLocation where(const YAML::Node& node) const {
+    const YAML::Mark m = node.Mark();
+    if (m.is_null()) return {1, 1};
+    return {m.line + 1, m.column + 1};
+  }
+
+  // ----- structure helpers -----------------------------------------------
+  void expect_map(const YAML::Node& node, const std::string& what) const {
+    if (!node.IsMap()) fail(node, what + " must be a mapping (key: value)");
+  }
+  void expect_keys(const YAML::Node& node, const std::string& what,
+                   const std::set<std::string>& allowed) const {
+    expect_map(node, what);
+    std::set<std::string> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string key = scalar(it->first, what + " key");
+      if (!allowed.count(key)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(it->first, "unknown key '" + key + "' in " + what + "; expected one of: " + list);
+      }
+      if (!seen.insert(key).second) fail(it->first, "key '" + key + "' given twice in " + what);
+    }
+  }
+  std::string scalar(const YAML::Node& node, const std::string& what) const {
+    if (!node.IsScalar()) fail(node, what + " must be a single value");
+    return node.Scalar();
+  }
+  std::string optional_string(const YAML::Node& map, const char* key) const {
+    const YAML::Node n = map[key];
+    if (!n) return "";
+    return scalar(n, std::string("'") + key + "'");
+  }
+  bool boolean(const YAML::Node& node, const std::string& what) const {
+    const std::string s = scalar(node, what);
+    if (s == "true" || s == "yes") return true;
+    if (s == "false" || s == "no") return false;
+    fail(node, what + " must be true or false, got '" + s + "'");
+  }
+  std::string declare(const YAML::Node& key, const std::string& kind) {
+    const std::string name = scalar(key, kind + " name");
+    if (!is_identifier(name))
+      fail(key, kind + " name '" + name +
+                    "' is not an identifier (a letter, then letters, digits or _)");
+    if (is_reserved(name))
+      fail(key, kind + " name '" + name + "' is reserved (constants pi, deg, t, I, functions, or a '__')");
+    auto [it, fresh] = declared_.emplace(name, where(key));
+    if (!fresh) {
+      fail(key, kind + " '" + name + "' is already declared at line " +
+                    std::to_string(it->second.line));
+    }
+    return name;
+  }
+
+  // ----- expressions ------------------------------------------------------
+  ex expression(const YAML::Node& node, const std::string& what, unsigned allow);
+  double constant(const YAML::Node& node, const std::string& what);
+  std::pair<ex, ex> vector2(const YAML::Node& node, const std::string& what, unsigned allow);
+  std::pair<ex, ex> point_or_vector(const YAML::Node& node, const std::string& what);
+
+  // ----- sections ---------------------------------------------------------
+  void read_parameters(const YAML::Node& node);
+  void read_presets(const YAML::Node& node);
+  void read_coordinates(const YAML::Node& node);
+  void read_points(const YAML::Node& node);
+  void read_segments(const YAML::Node& node);
+  void read_constraints(const YAML::Node& node);
+  void read_branch(const YAML::Node& node);
+  void read_inputs(const YAML::Node& node);
+  void read_loads(const YAML::Node& node);
+  void read_outputs(const YAML::Node& node);
+  void check_partition(const YAML::Node& root);
+  void assemble_reference(const YAML::Node& root);
+
+  std::string path_, text_;
+  Model model_;
+  std::map<std::string, SourceLocation> declared_;
+  // symbol table: name -> expression, and what kind of name it is
+  GiNaC::symtab symbols_;
+  std::map<std::string, unsigned> kind_;
+  std::map<std::string, std::pair<ex, ex>> points_;
+};
+
+// Rewrites the model syntax into GiNaC's: "knee.x" -> "knee__x",
+// "q3''" -> "q3__dd", "q3'" -> "q3__d", and checks every name against the
+// symbol table and the context, so that an error names the symbol and its
+// column.
+ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned allow) {
+  std::string text = scalar(node, what);
+  // Plain scalars are reported at their first character; quoted ones one later.
+  const int quote = (node.Tag() == "!" ? 1 : 0);
+  bool degrees = false;
+  {
+    static const std::string suffix = " deg";
+    std::string trimmed = text;
+    while (!trimmed.empty() && std::isspace(static_cast<unsigned char>(trimmed.back())))
+      trimmed.pop_back();
+    if (trimmed.size() > suffix.size() &&
+        trimmed.compare(trimmed.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      text = trimmed.substr(0, trimmed.size() - suffix.size());
+      degrees = true;
+    }
+  }
+  if (text.find_first_not_of(" \t") == std::string::npos)
+    fail(node, what + " is empty; expected an expression");
+
+  std::string out;
+  size_t i = 0;
+  while (i < text.size()) {
+    const char c = text[i];
+    if (std::isdigit(static_cast<unsigned char>(c)) ||
+        (c == '.' && i + 1 < text.size() && std::isdigit(static_cast<unsigned char>(text[i + 1])))) {
+      size_t j = i;
+      while (j < text.size() && (std::isdigit(static_cast<unsigned char>(text[j])) || text[j] == '.')) ++j;
+      if (j < text.size() && (text[j] == 'e' || text[j] == 'E')) {
+        size_t k = j + 1;
+        if (k < text.size() && (text[k] == '+' || text[k] == '-')) ++k;
+        if (k < text.size() && std::isdigit(static_cast<unsigned char>(text[k]))) {
+          j = k;
+          while (j < text.size() && std::isdigit(static_cast<unsigned char>(text[j]))) ++j;
+        }
+      }
+      out += text.substr(i, j - i);
+      i = j;
+      continue;
+    }
+    if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+      const size_t start = i;
+      while (i < text.size() && (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '_')) ++i;
+      std::string name = text.substr(start, i - start);
+      const int column = static_cast<int>(start) + quote;
+      size_t k = i;
+      while (k < text.size() && text[k] == ' ') ++k;
+      if (k < text.size() && text[k] == '(') {
+        if (!known_functions().count(name))
+          fail(node, "unknown function '" + name + "' in " + what, column);
+        out += name;
+        continue;
+      }
+      if (i + 1 < text.size() && text[i] == '.' && (text[i + 1] == 'x' || text[i + 1] == 'y') &&
+          (i + 2 == text.size() || !(std::isalnum(static_cast<unsigned char>(text[i + 2])) || text[i + 2] == '_'))) {
+        if (!points_.count(name))
+          fail(node, "'" + name + "." + text[i + 1] + "' in " + what + ": '" + name +
+                         "' is not a point declared above", column);
+        if (!(allow & kCoordinates))
+          fail(node, "a point (a function of the coordinates) may not be used in " + what, column);
+        out += name + "__" + text[i + 1];
+        i += 2;
+        continue;
+      }
+      int primes = 0;
+      while (i < text.size() && text[i] == '\'') ++primes, ++i;
+      if (primes > 2) fail(node, "'" + name + "''' : at most two primes (acceleration) in " + what, column);
+      if (primes > 0) {
+        if (!kind_.count(name) || kind_[name] != kCoordinates)
+          fail(node, "'" + name + std::string(primes, '\'') + "' in " + what + ": only coordinates have rates, and '" +
+                         name + "' is not a coordinate", column);
+        const unsigned need = primes == 1 ? kRates : kAccelerations;
+        if (!(allow & need))
+          fail(node, std::string(primes == 1 ? "rate" : "acceleration") + " '" + name +
+                         std::string(primes, '\'') + "' is not allowed in " + what, column);
+        out += name + (primes == 1 ? "__d" : "__dd");
+        continue;
+      }
+      if (name == "pi" || name == "deg") {
+        out += name;
+        continue;
+      }
+      auto it = kind_.find(name);
+      if (it == kind_.end()) {
+        if (points_.count(name))
+          fail(node, "point '" + name + "' used as a number in " + what + "; write " + name + ".x or " + name + ".y", column);
+        fail(node, "unknown symbol '" + name + "' in " + what +
+                       " (not a declared parameter, coordinate or input)", column);
+      }
+      if (!(allow & it->second)) {
+        const char* kind = it->second == kParameters ? "parameter"
+                           : it->second == kCoordinates ? "coordinate"
+                                                        : "input";
+        fail(node, std::string(kind) + " '" + name + "' is not allowed in " + what, column);
+      }
+      out += name;
+      continue;
+    }
+    out += c;
+    ++i;
+  }
+
+  ex result;
+  try {
+    GiNaC::parser reader(symbols_, true);
+    result = reader(out);
+  } catch (const GiNaC::parse_error& e) {
+    fail(node, what + ": cannot parse '" + text + "': " + e.what());
+  } catch (const std::exception& e) {
+    fail(node, what + ": cannot parse '" + text + "': " + e.what());
+  }
+  if (degrees) result = result * GiNaC::Pi / 180;
+  return result;
+}
+
+double Reader::constant(const YAML::Node& node, const std::string& what) {
+  const ex e = expression(node, what, 0);
+  const auto value = numeric_value(e, {});
+  if (!value) fail(node, what + " must be a real number, got '" + node.Scalar() + "'");
+  return *value;
+}
+
+std::pair<ex, ex> Reader::vector2(const YAML::Node& node, const std::string& what, unsigned allow) {
+  if (!node.IsSequence() || node.size() != 2)
+    fail(node, what + " must be a list of two expressions [x, y] (the model is planar)");
+  return {expression(node[0], what + " (x)", allow), expression(node[1], what + " (y)", allow)};
+}
+
+std::pair<ex, ex> Reader::point_or_vector(const YAML::Node& node, const std::string& what) {
+  if (node.IsScalar()) {
+    const std::string name = node.Scalar();
+    auto it = points_.find(name);
+    if (it == points_.end()) fail(node, what + ": '" + name + "' is not a declared point");
+    return it->second;
+  }
+  return vector2(node, what, kParameters | kCoordinates);
+}
+
+void Reader::read_parameters(const YAML::Node& node) {
+  expect_map(node, "'parameters'");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    Parameter p;
+    p.name = declare(it->first, "parameter");
+    p.where = where(it->first);
+    const YAML::Node& v = it->second;
+    const std::string what = "parameter '" + p.name + "'";
+    if (v.IsMap()) {
+      expect_keys(v, what, {"value", "unit", "doc"});
+      if (!v["value"]) fail(v, what + " has no 'value'");
+      p.value = constant(v["value"], what + " value");
+      p.unit = optional_string(v, "unit");
+      p.doc = optional_string(v, "doc");
+    } else {
+      p.value = constant(v, what + " value");
+    }
+    p.symbol = GiNaC::symbol(p.name);
+    symbols_[p.name] = p.symbol;
+    kind_[p.name] = kParameters;
+    model_.parameters.push_back(p);
+  }
+}
+
+void Reader::read_presets(const YAML::Node& node) {
+  expect_map(node, "'presets'");
+  std::set<std::string> names;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    Preset preset;
+    preset.name = scalar(it->first, "preset name");
+    if (!is_identifier(preset.name)) fail(it->first, "preset name '" + preset.name + "' is not an identifier");
+    if (!names.insert(preset.name).second) fail(it->first, "preset '" + preset.name + "' is declared twice");
+    YAML::Node values = it->second;
+    expect_map(values, "preset '" + preset.name + "'");
+    if (values["values"]) {
+      expect_keys(values, "preset '" + preset.name + "'", {"values", "doc"});
+      preset.doc = optional_string(values, "doc");
+      values = values["values"];
+      expect_map(values, "preset '" + preset.name + "' values");
+    }
+    for (auto v = values.begin(); v != values.end(); ++v) {
+      const std::string pname = scalar(v->first, "parameter name");
+      auto found = std::find_if(model_.parameters.begin(), model_.parameters.end(),
+                                [&](const Parameter& p) { return p.name == pname; });
+      if (found == model_.parameters.end())
+        fail(v->first, "preset '" + preset.name + "': '" + pname + "' is not a declared parameter");
+      preset.values.emplace_back(static_cast<int>(found - model_.parameters.begin()),
+                                 constant(v->second, "preset '" + preset.name + "' value of " + pname));
+    }
+    model_.presets.push_back(preset);
+  }
+}
+
+void Reader::read_coordinates(const YAML::Node& node) {
+  expect_map(node, "'coordinates'");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    Coordinate c;
+    c.name = declare(it->first, "coordinate");
+    c.where = where(it->first);
+    const YAML::Node& v = it->second;
+    const std::string what = "coordinate '" + c.name + "'";
+    if (!v.IsNull()) {
+      expect_keys(v, what, {"unit", "independent", "guess", "doc"});
+      c.unit = optional_string(v, "unit");
+      c.doc = optional_string(v, "doc");
+      if (v["independent"]) c.independent = boolean(v["independent"], what + " 'independent'");
+      if (v["guess"]) c.guess = constant(v["guess"], what + " guess");
+    }
+    if (c.unit.empty()) c.unit = "rad";
+    c.q = GiNaC::symbol(c.name);
+    c.qd = GiNaC::symbol(c.name + "_d");
+    c.qdd = GiNaC::symbol(c.name + "_dd");
+    symbols_[c.name] = c.q;
+    symbols_[c.name + "__d"] = c.qd;
+    symbols_[c.name + "__dd"] = c.qdd;
+    kind_[c.name] = kCoordinates;
+    model_.coordinates.push_back(c);
+  }
+  if (model_.coordinates.empty()) fail(node, "the model declares no coordinates");
+}
+
+void Reader::read_points(const YAML::Node& node) {
+  expect_map(node, "'points'");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string name = declare(it->first, "point");
+    auto xy = vector2(it->second, "point '" + name + "'", kParameters | kCoordinates);
+    points_[name] = xy;
+    symbols_[name + "__x"] = xy.first;
+    symbols_[name + "__y"] = xy.second;
+  }
+}
+
+void Reader::read_segments(const YAML::Node& node) {
+  expect_map(node, "'segments'");
+  const GiNaC::exmap defaults = model_.parameter_defaults();
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    Segment s;
+    s.name = declare(it->first, "segment");
+    s.where = where(it->first);
+    const YAML::Node& v = it->second;
+    const std::string what = "segment '" + s.name + "'";
+    expect_keys(v, what, {"mass", "inertia", "angle", "com", "doc"});
+    s.doc = optional_string(v, "doc");
+    if (!v["mass"]) fail(v, what + " has no 'mass' (kg)");
+    s.mass = expression(v["mass"], what + " mass", kParameters);
+    const auto mass = numeric_value(s.mass, defaults);
+    if (!mass || !(*mass > 0))
+      fail(v["mass"], what + " mass must be positive, got " +
+                          (mass ? std::to_string(*mass) : std::string("a non-number")) +
+                          " at the default parameters");
+    if (!v["com"]) fail(v, what + " has no 'com' (centre of mass [x, y] or a point name)");
+    std::tie(s.com_x, s.com_y) = point_or_vector(v["com"], what + " com");
+    s.inertia = 0;
+    s.angle = 0;
+    if (v["inertia"]) {
+      s.inertia = expression(v["inertia"], what + " inertia", kParameters);
+      const auto inertia = numeric_value(s.inertia, defaults);
+      if (!inertia || !(*inertia > 0))
+        fail(v["inertia"], what + " inertia must be positive (omit it for a point mass), got " +
+                               (inertia ? std::to_string(*inertia) : std::string("a non-number")) +
+                               " at the default parameters");
+      if (!v["angle"]) fail(v, what + " has an inertia but no 'angle' (its orientation)");
+    }
+    if (v["angle"]) s.angle = expression(v["angle"], what + " angle", kParameters | kCoordinates);
+    model_.segments.push_back(s);
+  }
+  if (model_.segments.empty()) fail(node, "the model declares no segments");
+}
+
+void Reader::read_constraints(const YAML::Node& node) {
+  if (!node.IsSequence()) fail(node, "'constraints' must be a list");
+  model_.constraints_where = where(node);
+  for (size_t k = 0; k < node.size(); ++k) {
+    const YAML::Node& c = node[k];
+    const std::string what = "constraint " + std::to_string(k + 1);
+    auto add = [&](const ex& e, const YAML::Node& at) {
+      bool uses_coordinate = false;
+      for (const auto& q : model_.coordinates) uses_coordinate |= e.has(q.q);
+      if (!uses_coordinate) fail(at, what + " does not involve any coordinate");
+      model_.constraints.push_back(e);
+      model_.constraint_where.push_back(where(at));
+    };
+    if (c.IsScalar()) {
+      add(expression(c, what, kParameters | kCoordinates), c);
+    } else if (c.IsMap() && c["coincide"]) {
+      expect_keys(c, what, {"coincide", "doc"});
+      const YAML::Node& pair = c["coincide"];
+      if (!pair.IsSequence() || pair.size() != 2)
+        fail(pair, what + ": 'coincide' takes two points [A, B] (names or [x, y])");
+      const auto a = point_or_vector(pair[0], what + " first point");
+      const auto b = point_or_vector(pair[1], what + " second point");
+      add(a.first - b.first, pair);
+      add(a.second - b.second, pair);
+    } else if (c.IsMap() && c["expr"]) {
+      expect_keys(c, what, {"expr", "doc"});
+      add(expression(c["expr"], what, kParameters | kCoordinates), c["expr"]);
+    } else {
+      fail(c, what + " must be an expression (= 0), {expr: ...} or {coincide: [A, B]}");
+    }
+  }
+}
+
+void Reader::read_branch(const YAML::Node& node) {
+  if (!node.IsSequence()) fail(node, "'branch' must be a list of {positive: expression}");
+  for (size_t k = 0; k < node.size(); ++k) {
+    const YAML::Node& b = node[k];
+    BranchCondition c;
+    c.name = "branch " + std::to_string(k + 1);
+    expect_keys(b, c.name, {"positive", "doc"});
+    if (!b["positive"]) fail(b, c.name + " has no 'positive' expression");
+    c.expr = expression(b["positive"], c.name, kParameters | kCoordinates);
+    c.doc = optional_string(b, "doc");
+    c.where = where(b);
+    model_.branch.push_back(c);
+  }
+}
+
+void Reader::read_inputs(const YAML::Node& node) {
+  expect_map(node, "'inputs'");
+  // All inputs are declared before any conjugate is read: conjugates may not
+  // refer to inputs, but outputs read later may.
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    Input in;
+    in.name = declare(it->first, "input");
+    in.where = where(it->first);
+    const YAML::Node& v = it->second;
+    const std::string what = "input '" + in.name + "'";
+    expect_keys(v, what, {"unit", "conjugate", "doc"});
+    if (!v["conjugate"]) fail(v, what + " has no 'conjugate' (the angle or length it does work on)");
+    in.conjugate = expression(v["conjugate"], what + " conjugate", kParameters | kCoordinates);
+    bool uses_coordinate = false;
+    for (const auto& q : model_.coordinates) uses_coordinate |= in.conjugate.has(q.q);
+    if (!uses_coordinate) fail(v["conjugate"], what + " conjugate does not involve any coordinate, so the input does no work");
+    in.unit = optional_string(v, "unit");
+    in.doc = optional_string(v, "doc");
+    in.symbol = GiNaC::symbol(in.name);
+    model_.inputs.push_back(in);
+  }
+  for (const auto& in : model_.inputs) {
+    symbols_[in.name] = in.symbol;
+    kind_[in.name] = kInputs;
+  }
+}
+
+void Reader::read_loads(const YAML::Node& node) {
+  expect_map(node, "'loads'");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    Load load;
+    load.name = declare(it->first, "load");
+    load.where = where(it->first);
+    const YAML::Node& v = it->second;
+    const std::string what = "load '" + load.name + "'";
+    expect_keys(v, what, {"torque", "force", "conjugate", "at", "doc"});
+    load.doc = optional_string(v, "doc");
+    const unsigned allow = kParameters | kCoordinates | kRates;
+    if (v["at"]) {
+      if (!v["force"] || v["torque"] || v["conjugate"])
+        fail(v, what + ": a load 'at' a point takes 'force: [fx, fy]' only");
+      load.at_point = true;
+      std::tie(load.force_x, load.force_y) = vector2(v["force"], what + " force", allow);
+      std::tie(load.point_x, load.point_y) = point_or_vector(v["at"], what + " point");
+    } else {
+      const YAML::Node magnitude = v["torque"] ? v["torque"] : v["force"];
+      if (!magnitude || (v["torque"] && v["force"]))
+        fail(v, what + " needs one of 'torque' or 'force' (with 'conjugate'), or 'force: [fx, fy]' with 'at'");
+      if (!v["conjugate"]) fail(v, what + " has no 'conjugate' (the angle or length it does work on)");
+      load.magnitude = expression(magnitude, what, allow);
+      load.conjugate = expression(v["conjugate"], what + " conjugate", kParameters | kCoordinates);
+    }
+    model_.loads.push_back(load);
+  }
+}
+
+void Reader::read_outputs(const YAML::Node& node) {
+  expect_map(node, "'outputs'");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    Output out;
+    out.name = declare(it->first, "output");
+    out.where = where(it->first);
+    const YAML::Node& v = it->second;
+    const std::string what = "output '" + out.name + "'";
+    const unsigned allow = kParameters | kCoordinates | kRates | kAccelerations | kInputs;
+    if (v.IsMap()) {
+      expect_keys(v, what, {"expr", "unit", "doc"});
+      if (!v["expr"]) fail(v, what + " has no 'expr'");
+      out.expr = expression(v["expr"], what, allow);
+      out.unit = optional_string(v, "unit");
+      out.doc = optional_string(v, "doc");
+    } else {
+      out.expr = expression(v, what, allow);
+    }
+    model_.outputs.push_back(out);
+  }
+}
+
+// Each dependent coordinate needs one constraint equation, and the
+// constraints must be able to determine them: the structure of dphi/dq_dep
+// must admit a perfect matching (constraint i determines coordinate j).
+void Reader::check_partition(const YAML::Node& root) {
+  const auto dep = model_.dependent();
+  const auto ind = model_.independent();
+  const YAML::Node& coords = root["coordinates"];
+  if (ind.empty()) fail(coords, "no coordinate is marked 'independent: true'; at least one must be");
+  const size_t nc = model_.constraints.size();
+  if (dep.size() != nc) {
+    std::string names;
+    for (int j : dep) names += (names.empty() ? "" : ", ") + model_.coordinates[j].name;
+    std::ostringstream os;
+    os << dep.size() << " dependent coordinate(s)" << (dep.empty() ? "" : " (" + names + ")") << " but " << nc
+       << " scalar constraint equation(s); each dependent coordinate needs exactly one";
+    if (root["constraints"]) fail(root["constraints"], os.str());
+    fail(coords, os.str());
+  }
+  // Kuhn's augmenting paths on the bipartite graph constraint -> coordinate.
+  std::vector<std::vector<int>> adjacent(nc);
+  for (size_t i = 0; i < nc; ++i)
+    for (size_t j = 0; j < dep.size(); ++j)
+      if (!GiNaC::diff(model_.constraints[i], model_.coordinates[dep[j]].q).is_zero())
+        adjacent[i].push_back(static_cast<int>(j));
+  std::vector<int> match_of_coordinate(dep.size(), -1);
+  std::function<bool(int, std::vector<bool>&)> augment = [&](int i, std::vector<bool>& seen) {
+    for (int j : adjacent[i]) {
+      if (seen[j]) continue;
+      seen[j] = true;
+      if (match_of_coordinate[j] < 0 || augment(match_of_coordinate[j], seen)) {
+        match_of_coordinate[j] = i;
+        return true;
+      }
+    }
+    return false;
+  };
+  for (size_t i = 0; i < nc; ++i) {
+    std::vector<bool> seen(dep.size(), false);
+    if (!augment(static_cast<int>(i), seen)) {
+      std::string unmatched;
+      for (size_t j = 0; j < dep.size(); ++j)
+        if (match_of_coordinate[j] < 0) unmatched += (unmatched.empty() ? "" : ", ") + model_.coordinates[dep[j]].name;
+      const SourceLocation at = model_.constraint_where[i];
+      fail_at(at.line, at.column,
+              "the constraints cannot determine the dependent coordinate(s) " + unmatched +
+                  ": their Jacobian in the dependent coordinates is structurally singular (constraint " +
+                  std::to_string(i + 1) + " is redundant with the others)");
+    }
+  }
+}
+
+// Closes the loops at the reference configuration by Newton from the guesses,
+// so that the runtime starts on the branch the author meant.
+void Reader::assemble_reference(const YAML::Node& root) {
+  const auto dep = model_.dependent();
+  if (!dep.empty()) {
+    const auto closed = close_loops(model_, 1e-13, 60);
+    if (!closed.converged) {
+      const SourceLocation at = model_.constraints_where;
+      std::ostringstream os;
+      os.precision(3);
+      os << "the constraints cannot be satisfied near the coordinates' guesses (residual " << closed.residual
+         << " after Newton): " << closed.message << "; check the 'guess' of the dependent coordinates";
+      fail_at(at.line, at.column, os.str());
+    }
+    for (size_t j = 0; j < dep.size(); ++j) model_.coordinates[dep[j]].guess = closed.values[j];
+  }
+  const GiNaC::exmap values = reference_values(model_);
+  for (const auto& b : model_.branch) {
+    const auto v = numeric_value(b.expr, values);
+    if (!v || !(*v > 0)) {
+      (void)root;
+      fail_at(b.where.line, b.where.column,
+              b.name + " is not positive at the reference configuration (value " +
+                  (v ? std::to_string(*v) : std::string("not a number")) + "); fix the guesses or the condition");
+    }
+  }
+}
+
+Model Reader::read() {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text_);
+  } catch (const YAML::ParserException& e) {
+    fail_at(e.mark.line + 1, e.mark.column + 1, "malformed YAML: " + e.msg);
+  }
+  if (!root.IsMap()) fail_at(1, 1, "a model file must be a YAML mapping with keys such as name, coordinates, segments");
+  expect_keys(root, "the model file",
+              {"name", "description", "planar", "gravity", "parameters", "presets", "coordinates", "points",
+               "segments", "constraints", "branch", "inputs", "loads", "outputs"});
+  model_.file = path_;
+  model_.source_text = text_;
+  if (!root["name"]) fail_at(1, 1, "the model file has no 'name'");
+  model_.name = scalar(root["name"], "'name'");
+  if (!is_identifier(model_.name))
+    fail(root["name"], "model name '" + model_.name + "' must be an identifier (it names a C++ namespace)");
+  model_.description = optional_string(root, "description");
+  if (!root["planar"] || !boolean(root["planar"], "'planar'"))
+    fail(root["planar"] ? root["planar"] : root, "only planar models are supported: set 'planar: true'");
+
+  symbols_["pi"] = GiNaC::Pi;
+  symbols_["deg"] = GiNaC::Pi / 180;
+  if (root["parameters"]) read_parameters(root["parameters"]);
+  if (root["presets"]) read_presets(root["presets"]);
+  if (root["gravity"]) std::tie(model_.gravity_x, model_.gravity_y) = vector2(root["gravity"], "'gravity'", kParameters);
+  if (!root["coordinates"]) fail_at(1, 1, "the model file has no 'coordinates'");
+  read_coordinates(root["coordinates"]);
+  if (root["points"]) read_points(root["points"]);
+  if (!root["segments"]) fail_at(1, 1, "the model file has no 'segments'");
+  read_segments(root["segments"]);
+  if (root["constraints"]) read_constraints(root["constraints"]);
+  if (root["branch"]) read_branch(root["branch"]);
+  if (root["inputs"]) read_inputs(root["inputs"]);
+  if (root["loads"]) read_loads(root["loads"]);
+  if (root["outputs"]) read_outputs(root["outputs"]);
+  check_partition(root);
+  assemble_reference(root);
+  return model_;
+}
+
+}  // namespace
+
+Model parse_model_text(const std::string& text, const std::string& path) {
+  return Reader(path, text).read();
+}
+
+Model parse_model_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ModelError(path + ":1:1: error: cannot open the model file");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return parse_model_text(buffer.str(), path);
+}
+
+}  // namespace biodyn::gen

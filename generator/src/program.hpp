@@ -1,0 +1,29 @@
+// A straight-line program: named intermediate quantities ("lets") in
+// dependency order, then the kernel's outputs. Stages build programs from
+// symbolic quantities; the emitter turns one into flat C++.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <ginac/ginac.h>
+
+namespace biodyn::gen {
+
+struct Program {
+  std::vector<std::pair<GiNaC::symbol, GiNaC::ex>> lets;
+  std::vector<GiNaC::ex> outputs;  // column-major for matrices
+};
+
+/// One emitted kernel: its name, shape, the argument arrays it reads and its
+/// program.
+struct KernelProgram {
+  std::string name;
+  std::string doc;  // meaning and layout of the output array
+  int rows = 0, cols = 1;
+  bool uses_q = false, uses_qd = false, uses_qdd = false, uses_u = false;
+  Program program;
+};
+
+}  // namespace biodyn::gen

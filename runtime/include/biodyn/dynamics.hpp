@@ -1,0 +1,52 @@
+// Kinematics and dynamics on a Model: closing the loops, reduced forward
+// dynamics, the g-matrix, energies and outputs. None of these allocate on
+// success (a test asserts it); failures throw biodyn::Error.
+#pragma once
+
+#include <string>
+
+#include "biodyn/model.hpp"
+
+namespace biodyn {
+
+struct NewtonOptions {
+  double tolerance = 1e-13;  ///< on max |phi| (m or rad)
+  int max_iterations = 30;
+};
+
+/// Solves phi(q) = 0 for the dependent coordinates of data.q by Newton from
+/// their current values (branch continuity: start from the previous
+/// solution), the independent ones held. Throws Error naming the
+/// configuration when the loop cannot close, the dependent Jacobian is
+/// singular, or a branch condition fails.
+void solve_positions(const Model& model, Data& data, const NewtonOptions& options = {});
+
+/// Sets the independent coordinates to `q_independent` (ni values) and closes
+/// the loops by continuation from the model's reference configuration, so the
+/// result lies on the branch the model file intends whatever data.q held.
+void assemble(const Model& model, Data& data, const double* q_independent, const NewtonOptions& options = {});
+
+/// Dependent rates from the independent ones: qd_dep = A qd_ind (data.q must
+/// satisfy the constraints).
+void solve_velocities(const Model& model, Data& data);
+
+/// Reduced forward dynamics at a consistent (q, qd) and inputs data.u: fills
+/// the reduced matrices, qdd_independent and the full qdd.
+void forward_dynamics(const Model& model, Data& data);
+
+/// G = M_r^-1 B_r and f = M_r^-1 F_r (after forward_dynamics).
+void compute_g_matrix(const Model& model, Data& data);
+
+/// The full-coordinate quantities M, F, B, phi, J, gamma.
+void compute_full_dynamics(const Model& model, Data& data);
+
+void compute_energy(const Model& model, Data& data);
+void compute_outputs(const Model& model, Data& data);  ///< needs q, qd, qdd, u
+
+/// max |phi(q)| at data.q.
+double constraint_residual(const Model& model, Data& data);
+
+/// "q1 = 1.2, q2 = 0.4" for messages.
+std::string describe_configuration(const Model& model, const Eigen::VectorXd& q);
+
+}  // namespace biodyn

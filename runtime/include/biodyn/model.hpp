@@ -1,0 +1,98 @@
+// An immutable Model (kernels + parameter values) and a mutable Data
+// workspace sized once for it. Algorithms are free functions
+// f(const Model&, Data&, ...) that leave their results in Data and never
+// allocate.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string_view>
+
+#include "biodyn/model_info.hpp"
+
+namespace biodyn {
+
+class Model {
+ public:
+  /// The model with its default parameters.
+  explicit Model(const ModelInfo& info);
+
+  const ModelInfo& info() const { return *info_; }
+  const char* name() const { return info_->name; }
+  int num_coordinates() const { return info_->num_coordinates; }
+  int num_independent() const { return info_->num_independent; }
+  int num_dependent() const { return info_->num_dependent; }
+  int num_inputs() const { return info_->num_inputs; }
+  int num_outputs() const { return info_->num_outputs; }
+  int num_segments() const { return info_->num_segments; }
+
+  /// Parameter values (SI), in model order.
+  const Eigen::VectorXd& parameters() const { return parameters_; }
+
+  /// A copy with one parameter changed; throws Error for an unknown name or
+  /// a non-finite value.
+  Model with_parameter(std::string_view name, double value) const;
+  /// A copy with a named parameter set applied (such as "recumbent").
+  Model with_preset(std::string_view preset) const;
+
+  /// Index lookups by name; each throws Error listing the valid names.
+  int coordinate_index(std::string_view name) const;
+  int independent_position(std::string_view name) const;  ///< position among the independent coordinates
+  int parameter_index(std::string_view name) const;
+  int input_index(std::string_view name) const;
+  int output_index(std::string_view name) const;
+
+  /// Kernel arguments pointing at `q`, `qd`, `qdd`, `u` and the parameters.
+  KernelArgs args(const double* q, const double* qd = nullptr, const double* qdd = nullptr,
+                  const double* u = nullptr) const {
+    return {q, qd, qdd, u, parameters_.data()};
+  }
+
+ private:
+  const ModelInfo* info_;
+  Eigen::VectorXd parameters_;
+};
+
+/// Workspace and results for one Model. Sizes: nq coordinates, ni
+/// independent, nd dependent (= constraints), nu inputs.
+struct Data {
+  explicit Data(const Model& model);
+
+  // State, in full coordinates (rad or m, and their rates).
+  Eigen::VectorXd q, qd, qdd;  // nq
+  Eigen::VectorXd u;           // nu
+
+  // Full-coordinate equations M qdd = F + B u + J^T lambda, J qdd = gamma.
+  Eigen::MatrixXd mass_matrix;          // nq x nq
+  Eigen::VectorXd forcing;              // nq
+  Eigen::MatrixXd input_matrix;         // nq x nu
+  Eigen::VectorXd constraints;          // nd
+  Eigen::MatrixXd constraint_jacobian;  // nd x nq
+  Eigen::VectorXd constraint_bias;      // nd
+
+  // Reduced equations M_r qdd_ind = F_r + B_r u, qd_dep = A qd_ind,
+  // qdd_dep = A qdd_ind + b, and qdd_ind = f + G u.
+  Eigen::MatrixXd velocity_map;          // A, nd x ni
+  Eigen::VectorXd acceleration_bias;     // b, nd
+  Eigen::MatrixXd reduced_mass_matrix;   // ni x ni
+  Eigen::VectorXd reduced_forcing;       // ni
+  Eigen::MatrixXd reduced_input_matrix;  // ni x nu
+  Eigen::MatrixXd g_matrix;              // G = M_r^-1 B_r, ni x nu
+  Eigen::VectorXd drift;                 // f = M_r^-1 F_r, ni
+  Eigen::VectorXd qdd_independent;       // ni
+
+  Eigen::VectorXd energy;   // [T per segment, V per segment, T, V, T + V], J
+  Eigen::VectorXd outputs;  // model outputs
+  Eigen::VectorXd branch;   // branch conditions, > 0 on the intended branch
+
+  int newton_iterations = 0;  // of the last position solve
+
+  // Workspaces.
+  Eigen::MatrixXd dependent_jacobian;  // nd x nd
+  Eigen::VectorXd newton_step;         // nd
+  Eigen::VectorXd rhs;                 // ni
+  Eigen::VectorXd q_saved;             // nq
+  Eigen::PartialPivLU<Eigen::MatrixXd> dependent_lu;
+  Eigen::LLT<Eigen::MatrixXd> reduced_llt;
+};
+
+}  // namespace biodyn

@@ -1,0 +1,118 @@
+// The registry entry that every generated model provides: sizes, names,
+// units, defaults and a table of kernel function pointers. This header is the
+// only contract between generated code and the runtime, so it depends on
+// nothing but the standard library.
+#pragma once
+
+namespace biodyn {
+
+/// Arguments of every generated kernel. Pointers a kernel does not use may be
+/// null. Sizes: q, qd, qdd have model.num_coordinates entries (rad or m, per
+/// coordinate unit, and their first and second time derivatives), u has
+/// num_inputs entries and p has num_parameters entries (SI units).
+struct KernelArgs {
+  const double* q = nullptr;
+  const double* qd = nullptr;
+  const double* qdd = nullptr;
+  const double* u = nullptr;
+  const double* p = nullptr;
+};
+
+/// A generated kernel writes its result into `out` (column-major for
+/// matrices), overwriting every entry. It never allocates and never throws.
+using Kernel = void (*)(const KernelArgs& args, double* out);
+
+struct CoordinateInfo {
+  const char* name;
+  const char* unit;
+  const char* doc;
+  bool independent;
+  double guess;  ///< reference configuration (rad or m), used for assembly
+};
+
+struct ParameterInfo {
+  const char* name;
+  const char* unit;
+  const char* doc;
+  double default_value;
+};
+
+struct NamedInfo {
+  const char* name;
+  const char* unit;
+  const char* doc;
+};
+
+/// A named parameter set (for example "recumbent"): overrides of defaults.
+struct PresetValue {
+  int parameter;  ///< index into parameters
+  double value;
+};
+struct PresetInfo {
+  const char* name;
+  const char* doc;
+  int num_values;
+  const PresetValue* values;
+};
+
+/// Operation counts of one kernel before and after common-subexpression
+/// elimination (additions, multiplications, divisions and calls).
+struct KernelStats {
+  const char* name;
+  double ops_before_cse;
+  double ops_after_cse;
+};
+
+struct ModelInfo {
+  const char* name;
+  const char* description;
+  const char* generator_version;
+  const char* source_hash;  ///< fnv1a64 of the model file
+
+  int num_coordinates;  ///< nq, full coordinates
+  int num_independent;  ///< ni
+  int num_dependent;    ///< nd = nq - ni = number of scalar constraints
+  int num_inputs;
+  int num_parameters;
+  int num_segments;
+  int num_outputs;
+  int num_branch_conditions;
+  int num_presets;
+  int num_kernels;
+
+  const CoordinateInfo* coordinates;  ///< num_coordinates, in model order
+  const int* independent_index;       ///< num_independent indices into q
+  const int* dependent_index;         ///< num_dependent indices into q
+  const ParameterInfo* parameters;
+  const NamedInfo* inputs;
+  const NamedInfo* segments;
+  const NamedInfo* outputs;
+  const NamedInfo* branch_conditions;
+  const PresetInfo* presets;
+  const KernelStats* kernel_stats;
+
+  // Full coordinates: M q'' = F + B u + J^T lambda, phi(q) = 0,
+  // J q'' = gamma.
+  Kernel mass_matrix;          ///< (q, p) -> M, nq x nq
+  Kernel forcing;              ///< (q, qd, p) -> F, nq: gravity, velocity products, passive loads
+  Kernel input_matrix;         ///< (q, p) -> B, nq x nu
+  Kernel constraints;          ///< (q, p) -> phi, nd
+  Kernel constraint_jacobian;  ///< (q, p) -> J = dphi/dq, nd x nq
+  Kernel constraint_bias;      ///< (q, qd, p) -> gamma = -(dJ/dt) qd, nd
+
+  // Reduced (independent) coordinates: q_dep' = A q_ind',
+  // q_dep'' = A q_ind'' + b, M_r q_ind'' = F_r + B_r u.
+  Kernel velocity_map;          ///< (q, p) -> A, nd x ni
+  Kernel acceleration_bias;     ///< (q, qd, p) -> b, nd
+  Kernel reduced_mass_matrix;   ///< (q, p) -> M_r, ni x ni
+  Kernel reduced_forcing;       ///< (q, qd, p) -> F_r, ni
+  Kernel reduced_input_matrix;  ///< (q, p) -> B_r, ni x nu
+
+  /// (q, qd, p) -> [kinetic per segment (num_segments), potential per
+  /// segment (num_segments), kinetic, potential, total], J.
+  Kernel energy;
+  Kernel output_values;  ///< (q, qd, qdd, u, p) -> outputs, num_outputs
+  Kernel branch_values;  ///< (q, p) -> branch conditions, each > 0 on the intended branch
+};
+
+}  // namespace biodyn

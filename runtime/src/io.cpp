@@ -1,0 +1,98 @@
+#include "biodyn/io.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "biodyn/error.hpp"
+
+namespace biodyn {
+namespace fs = std::filesystem;
+
+namespace {
+void make_parent(const std::string& path) {
+  const fs::path parent = fs::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) fs::create_directories(parent, ec);
+}
+}  // namespace
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  make_parent(path);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw Error(path + ": cannot write the file (is the folder writable?)");
+    out << text;
+    if (!out.flush()) throw Error(path + ": write failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw Error(path + ": cannot rename the temporary file: " + ec.message());
+}
+
+CsvWriter::CsvWriter(std::string path, const std::vector<std::string>& columns)
+    : path_(std::move(path)), tmp_(path_ + ".tmp"), columns_(columns.size()) {
+  make_parent(path_);
+  out_.open(tmp_, std::ios::binary);
+  if (!out_) throw Error(path_ + ": cannot write the file (is the folder writable?)");
+  open_ = true;
+  for (size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
+  out_ << "\n";
+}
+
+CsvWriter::~CsvWriter() {
+  try {
+    close();
+  } catch (...) {  // a destructor must not throw; close() reports errors when called directly
+  }
+}
+
+void CsvWriter::row(const std::vector<double>& values) {
+  if (values.size() != columns_) throw Error(path_ + ": internal error: row has the wrong number of columns");
+  char buf[32];
+  for (size_t i = 0; i < values.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.17g", values[i]);
+    out_ << (i ? "," : "") << buf;
+  }
+  out_ << "\n";
+}
+
+void CsvWriter::close() {
+  if (!open_) return;
+  open_ = false;
+  out_.close();
+  if (!out_) throw Error(path_ + ": write failed");
+  std::error_code ec;
+  fs::rename(tmp_, path_, ec);
+  if (ec) throw Error(path_ + ": cannot rename the temporary file: " + ec.message());
+}
+
+void render_plot(const std::string& png_path, const std::string& script, int width, int height) {
+  make_parent(png_path);
+  const std::string tmp_png = png_path + ".tmp";
+  const std::string script_path = png_path + ".gp";
+  std::string full = "set terminal pngcairo size " + std::to_string(width) + "," + std::to_string(height) +
+                     " noenhanced font 'Sans,11'\nset output '" + tmp_png + "'\n" + script + "\nset output\n";
+  write_file_atomic(script_path, full);
+  const std::string command = "gnuplot '" + script_path + "' 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) throw Error("cannot run gnuplot (install the gnuplot-nox package)");
+  std::string messages;
+  char buf[512];
+  while (fgets(buf, sizeof buf, pipe)) messages += buf;
+  const int status = pclose(pipe);
+  if (status != 0) {
+    std::error_code ec;
+    fs::remove(tmp_png, ec);
+    if (messages.find("not found") != std::string::npos || WEXITSTATUS(status) == 127)
+      throw Error("gnuplot is not installed (apt-get install gnuplot-nox); needed for " + png_path);
+    const auto newline = messages.find_last_not_of("\n");
+    throw Error("gnuplot failed on " + script_path + ": " + messages.substr(0, newline + 1));
+  }
+  std::error_code ec;
+  fs::rename(tmp_png, png_path, ec);
+  if (ec) throw Error(png_path + ": cannot rename the temporary file: " + ec.message());
+}
+
+}  // namespace biodyn

@@ -1,0 +1,113 @@
+#include "biodyn/model.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "biodyn/error.hpp"
+
+namespace biodyn {
+namespace {
+
+template <typename Item, typename Name>
+int index_of(std::string_view name, const Item* items, int count, Name get_name, const char* kind,
+             const char* model) {
+  std::string known;
+  for (int i = 0; i < count; ++i) {
+    if (name == get_name(items[i])) return i;
+    known += (known.empty() ? "" : ", ") + std::string(get_name(items[i]));
+  }
+  throw Error(std::string(model) + ": unknown " + kind + " '" + std::string(name) + "'; expected one of: " +
+              (known.empty() ? "(none)" : known));
+}
+
+}  // namespace
+
+Model::Model(const ModelInfo& info) : info_(&info), parameters_(info.num_parameters) {
+  for (int i = 0; i < info.num_parameters; ++i) parameters_[i] = info.parameters[i].default_value;
+}
+
+Model Model::with_parameter(std::string_view name, double value) const {
+  const int i = parameter_index(name);
+  if (!std::isfinite(value))
+    throw Error(std::string(info_->name) + ": parameter '" + std::string(name) + "' must be a finite number");
+  Model copy = *this;
+  copy.parameters_[i] = value;
+  return copy;
+}
+
+Model Model::with_preset(std::string_view preset) const {
+  const int k = index_of(
+      preset, info_->presets, info_->num_presets, [](const PresetInfo& p) { return p.name; }, "preset", info_->name);
+  Model copy = *this;
+  const PresetInfo& p = info_->presets[k];
+  for (int i = 0; i < p.num_values; ++i) copy.parameters_[p.values[i].parameter] = p.values[i].value;
+  return copy;
+}
+
+int Model::coordinate_index(std::string_view name) const {
+  return index_of(
+      name, info_->coordinates, info_->num_coordinates, [](const CoordinateInfo& c) { return c.name; },
+      "coordinate", info_->name);
+}
+
+int Model::independent_position(std::string_view name) const {
+  std::string known;
+  for (int k = 0; k < info_->num_independent; ++k) {
+    const char* n = info_->coordinates[info_->independent_index[k]].name;
+    if (name == n) return k;
+    known += (known.empty() ? "" : ", ") + std::string(n);
+  }
+  throw Error(std::string(info_->name) + ": '" + std::string(name) +
+              "' is not an independent coordinate; expected one of: " + known);
+}
+
+int Model::parameter_index(std::string_view name) const {
+  return index_of(
+      name, info_->parameters, info_->num_parameters, [](const ParameterInfo& p) { return p.name; }, "parameter",
+      info_->name);
+}
+
+int Model::input_index(std::string_view name) const {
+  return index_of(
+      name, info_->inputs, info_->num_inputs, [](const NamedInfo& p) { return p.name; }, "input", info_->name);
+}
+
+int Model::output_index(std::string_view name) const {
+  return index_of(
+      name, info_->outputs, info_->num_outputs, [](const NamedInfo& p) { return p.name; }, "output", info_->name);
+}
+
+Data::Data(const Model& model) {
+  const int nq = model.num_coordinates(), ni = model.num_independent(), nd = model.num_dependent();
+  const int nu = model.num_inputs(), ns = model.num_segments();
+  q.resize(nq);
+  for (int i = 0; i < nq; ++i) q[i] = model.info().coordinates[i].guess;
+  qd = Eigen::VectorXd::Zero(nq);
+  qdd = Eigen::VectorXd::Zero(nq);
+  u = Eigen::VectorXd::Zero(nu);
+  mass_matrix.resize(nq, nq);
+  forcing.resize(nq);
+  input_matrix.resize(nq, nu);
+  constraints.resize(nd);
+  constraint_jacobian.resize(nd, nq);
+  constraint_bias.resize(nd);
+  velocity_map.resize(nd, ni);
+  acceleration_bias.resize(nd);
+  reduced_mass_matrix.resize(ni, ni);
+  reduced_forcing.resize(ni);
+  reduced_input_matrix.resize(ni, nu);
+  g_matrix.resize(ni, nu);
+  drift.resize(ni);
+  qdd_independent.resize(ni);
+  energy.resize(2 * ns + 3);
+  outputs.resize(model.num_outputs());
+  branch.resize(model.info().num_branch_conditions);
+  dependent_jacobian.resize(nd, nd);
+  newton_step.resize(nd);
+  rhs.resize(ni);
+  q_saved.resize(nq);
+  dependent_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(nd);
+  reduced_llt = Eigen::LLT<Eigen::MatrixXd>(ni);
+}
+
+}  // namespace biodyn
