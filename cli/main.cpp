@@ -322,7 +322,7 @@ int main(int argc, char** argv) {
       return command_eval(parse_options(argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset"}));
     throw UsageError("unknown command '" + command + "'");
   } catch (const UsageError& e) {
-    std::cerr << "biodyn: error: " << e.what() << "\n" << kUsage;
+    std::cerr << "biodyn: error: " << e.what() << " (biodyn --help shows the usage)\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "biodyn: error: " << e.what() << "\n";

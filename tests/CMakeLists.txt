@@ -1,1 +1,53 @@
+# One <unit>_test.cpp per unit (GoogleTest), plus end-to-end CLI checks.
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# biodyn_add_test(NAME LIBRARIES...): builds NAME.cpp and registers its tests.
+function(biodyn_add_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE BIODYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+biodyn_add_test(dynamics_test biodyn::models)
+biodyn_add_test(io_test biodyn::runtime)
+if(TARGET biodyn_gen_core)
+  biodyn_add_test(generator_test biodyn_gen_core)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bad_models/CMakeLists.txt)
+    add_subdirectory(bad_models)
+  endif()
+endif()
+
+# Independent check: a SymPy derivation of the spec against `biodyn eval`.
+find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(DEBIAN_PYTHON)
+  foreach(model rowing_legs four_bar pendulum_chain_1 pendulum_chain_2 pendulum_chain_10)
+    add_test(NAME independent_sympy_${model}
+             COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/independent/check_eval.py
+                     --biodyn $<TARGET_FILE:biodyn> --model ${model} --states 40)
+  endforeach()
+endif()
+
+add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:biodyn>)
+
+# The committed kernels in generated/ must be what the generator emits now
+# (the build regenerates them into the build tree from the model files).
+if(TARGET biodyn-gen)
+  get_property(models GLOBAL PROPERTY BIODYN_MODELS)
+  foreach(model IN LISTS models)
+    foreach(ext hpp cpp)
+      add_test(NAME generated_up_to_date_${model}_${ext}
+               COMMAND ${CMAKE_COMMAND} -E compare_files
+                       ${CMAKE_BINARY_DIR}/generated/${model}/${model}.${ext}
+                       ${PROJECT_SOURCE_DIR}/generated/${model}/${model}.${ext})
+    endforeach()
+  endforeach()
+  foreach(n 1 2 10)
+    add_test(NAME chain_model_file_up_to_date_${n}
+             COMMAND bash -c "diff <($<TARGET_FILE:biodyn-gen> chain ${n}) ${PROJECT_SOURCE_DIR}/models/pendulum_chain_${n}.yaml")
+  endforeach()
+  add_test(NAME generator_deterministic
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_deterministic.sh $<TARGET_FILE:biodyn-gen>
+                   ${PROJECT_SOURCE_DIR}/models)
+endif()

@@ -50,6 +50,17 @@ std::vector<ex> column_major(const GiNaC::matrix& m) {
   return out;
 }
 
+GiNaC::matrix minor_of(const GiNaC::matrix& m, unsigned row, unsigned col) {
+  GiNaC::matrix out(m.rows() - 1, m.cols() - 1);
+  for (unsigned i = 0, r = 0; i < m.rows(); ++i) {
+    if (i == row) continue;
+    for (unsigned j = 0, c = 0; j < m.cols(); ++j)
+      if (j != col) out(r, c++) = m(i, j);
+    ++r;
+  }
+  return out;
+}
+
 // The connected components of the structure of the (square, structurally
 // nonsingular) dependent Jacobian: each is a square block that can be
 // inverted on its own.
@@ -78,6 +89,36 @@ std::vector<Block> blocks_of(const GiNaC::matrix& dependent_jacobian) {
     (k < n ? b.rows : b.columns).push_back(k < n ? k : k - n);
   }
   return blocks;
+}
+
+// det by Laplace expansion along the first row: a fixed structure, where
+// GiNaC's matrix::inverse would normalise rational functions in an order that
+// depends on its hash values.
+ex cofactor_determinant(const GiNaC::matrix& m) {
+  const unsigned k = m.rows();
+  if (k == 1) return m(0, 0);
+  ex det = 0;
+  for (unsigned c = 0; c < k; ++c) {
+    if (m(0, c).is_zero()) continue;
+    det += ((c % 2) ? -1 : 1) * m(0, c) * cofactor_determinant(minor_of(m, 0, c));
+  }
+  return det;
+}
+
+// inverse = adj(m) / det(m), with det(m) named as a let.
+GiNaC::matrix cofactor_inverse(const GiNaC::matrix& m, Lets& lets, const std::string& det_name) {
+  const unsigned k = m.rows();
+  const ex det = lets.name(cofactor_determinant(m), det_name);
+  if (det.is_zero()) throw std::logic_error("structurally nonsingular block with a zero determinant");
+  GiNaC::matrix inverse(k, k);
+  if (k == 1) {
+    inverse(0, 0) = 1 / det;
+    return inverse;
+  }
+  for (unsigned i = 0; i < k; ++i)
+    for (unsigned j = 0; j < k; ++j)
+      inverse(i, j) = (((i + j) % 2) ? -1 : 1) * cofactor_determinant(minor_of(m, j, i)) / det;
+  return inverse;
 }
 
 struct Partition {
@@ -113,7 +154,7 @@ Partition partition(const Model& model, const Dynamics& d, Program& program, boo
     GiNaC::matrix sub(k, k);
     for (size_t r = 0; r < k; ++r)
       for (size_t c = 0; c < k; ++c) sub(r, c) = jac_dep(block.rows[r], block.columns[c]);
-    const GiNaC::matrix inverse = sub.inverse();
+    const GiNaC::matrix inverse = cofactor_inverse(sub, lets, "det_" + std::to_string(block.rows[0]));
     for (size_t c = 0; c < k; ++c) {
       const int row_of_a = block.columns[c];
       for (size_t j = 0; j < ni; ++j) {
@@ -180,6 +221,19 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d) 
   direct("constraint_jacobian", "J = dphi/dq, nd x nq, column-major", d.constraint_jacobian, "q");
   direct("constraint_bias", "gamma = -(dJ/dt) qd, nd, so that J qdd = gamma", d.constraint_bias, "qv");
 
+  if (nd == 0) {
+    // No constraints: N = I, and the reduced kernels are the full ones.
+    auto alias = [&](std::string name, std::string doc, int rows, int cols, const char* uses, const char* of) {
+      KernelProgram k = kernel(std::move(name), std::move(doc), rows, cols, uses);
+      k.alias_of = of;
+      out.push_back(std::move(k));
+    };
+    alias("velocity_map", "A, nd x ni (empty: no constraints)", 0, ni, "q", "");
+    alias("acceleration_bias", "b, nd (empty: no constraints)", 0, 1, "qv", "");
+    alias("reduced_mass_matrix", "M_r = M, ni x ni, column-major (no constraints)", ni, ni, "q", "mass_matrix");
+    alias("reduced_forcing", "F_r = F, ni (no constraints)", ni, 1, "qv", "forcing");
+    alias("reduced_input_matrix", "B_r = B, ni x nu, column-major (no constraints)", ni, nu, "q", "input_matrix");
+  } else {
   {
     KernelProgram k = kernel("velocity_map", "A, nd x ni, column-major: qd_dep = A qd_ind", nd, ni, "q");
     const Partition p = partition(model, d, k.program, false);
@@ -221,6 +275,7 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d) 
     k.program.outputs = column_major(n.transpose().mul(b));
     out.push_back(std::move(k));
   }
+  }
   {
     KernelProgram k = kernel("energy",
                              "[kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J",
@@ -255,7 +310,6 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d) 
     for (const auto& b : model.branch) k.program.outputs.push_back(b.expr);
     out.push_back(std::move(k));
   }
-  (void)nu;
   return out;
 }
 

@@ -109,8 +109,17 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   std::ostringstream s;
   s << banner(model, derivation) << "#include \"" << model.name << ".hpp\"\n\n#include <cmath>\n\n"
     << "namespace " << ns << " {\n\n";
+  std::map<std::string, KernelReport> reports;
   for (const auto& k : kernels) {
+    if (!k.alias_of.empty()) {
+      const KernelReport& of = reports.at(k.alias_of);
+      out.kernels.push_back({k.name, of.ops_before_cse, of.ops_after_cse});
+      s << "// " << k.doc << ".\nvoid " << k.name << "(const biodyn::KernelArgs& args, double* out) { " << k.alias_of
+        << "(args, out); }\n\n";
+      continue;
+    }
     const EmittedBody body = emit_body(k.program, names);
+    reports[k.name] = {k.name, body.ops_before_cse, body.ops_after_cse};
     out.kernels.push_back({k.name, body.ops_before_cse, body.ops_after_cse});
     auto uses = [&](const char* array) { return body.code.find(std::string(array) + "[") != std::string::npos; };
     const bool reads = uses("q") || uses("qd") || uses("qdd") || uses("u") || uses("p");

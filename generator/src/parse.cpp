@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <set>
@@ -26,11 +27,25 @@ enum Allow : unsigned {
   kInputs = 1u << 4,
 };
 
-const std::set<std::string>& known_functions() {
-  static const std::set<std::string> names = {
-      "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log",
-      "sqrt", "abs", "sinh", "cosh", "tanh", "pow"};
-  return names;
+// Functions an expression may call, with their number of arguments. No abs
+// or sign: the equations of motion need derivatives everywhere.
+const std::map<std::string, int>& known_functions() {
+  static const std::map<std::string, int> arity = {
+      {"sin", 1},  {"cos", 1},  {"tan", 1},  {"asin", 1}, {"acos", 1}, {"atan", 1}, {"atan2", 2},
+      {"exp", 1},  {"log", 1},  {"sqrt", 1}, {"sinh", 1}, {"cosh", 1}, {"tanh", 1}, {"pow", 2}};
+  return arity;
+}
+
+const std::set<std::string>& cpp_keywords() {
+  static const std::set<std::string> words = {
+      "alignas", "alignof", "and", "asm", "auto", "bool", "break", "case", "catch", "char", "class", "const",
+      "constexpr", "continue", "decltype", "default", "delete", "do", "double", "else", "enum", "explicit",
+      "export", "extern", "false", "float", "for", "friend", "goto", "if", "inline", "int", "long", "mutable",
+      "namespace", "new", "noexcept", "not", "nullptr", "operator", "or", "private", "protected", "public",
+      "register", "return", "short", "signed", "sizeof", "static", "struct", "switch", "template", "this",
+      "throw", "true", "try", "typedef", "typeid", "typename", "union", "unsigned", "using", "virtual", "void",
+      "volatile", "while", "xor", "std", "biodyn"};
+  return words;
 }
 
 bool is_reserved(const std::string& name) {
@@ -61,11 +76,33 @@ class Reader {
     os << path_ << ":" << line << ":" << column << ": error: " << message;
     throw ModelError(os.str());
   }
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& message,
-                         int column_offset = 0) const {
+  // `offset` counts characters of the scalar's value; the source may fold
+  // it over several lines or quote it, so walk the source from the node's
+  // start to find the line and column.
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message, int offset = 0) const {
     const YAML::Mark m = node.Mark();
     if (m.is_null()) fail_at(1, 1, message);
-    fail_at(m.line + 1, m.column + 1 + column_offset, message);
+    int line = m.line + 1, column = m.column + 1;
+    if (offset > 0 && node.IsScalar()) {
+      const std::string& value = node.Scalar();
+      size_t j = static_cast<size_t>(m.pos);
+      if (j < text_.size() && (text_[j] == '"' || text_[j] == '\'')) ++j, ++column;
+      for (int i = 0; i < offset && i < static_cast<int>(value.size()) && j < text_.size(); ++i) {
+        if (value[i] == text_[j]) {
+          ++j, ++column;
+        } else if (std::isspace(static_cast<unsigned char>(text_[j]))) {
+          // A folded line break: the value has one space where the source has
+          // a newline and indentation.
+          while (j < text_.size() && std::isspace(static_cast<unsigned char>(text_[j]))) {
+            if (text_[j] == '\n') ++line, column = 0;
+            ++j, ++column;
+          }
+        } else {
+          ++j, ++column;
+        }
+      }
+    }
+    fail_at(line, column, message);
   }
   SourceLocation where(const YAML::Node& node) const {
     const YAML::Mark m = node.Mark();
@@ -92,6 +129,7 @@ class Reader {
     }
   }
   std::string scalar(const YAML::Node& node, const std::string& what) const {
+    if (node.IsNull()) fail(node, what + " is empty; expected a value");
     if (!node.IsScalar()) fail(node, what + " must be a single value");
     return node.Scalar();
   }
@@ -148,6 +186,7 @@ class Reader {
   GiNaC::symtab symbols_;
   std::map<std::string, unsigned> kind_;
   std::map<std::string, std::pair<ex, ex>> points_;
+  std::map<std::string, std::string> later_;  // name -> kind, for names declared below
 };
 
 // Rewrites the model syntax into GiNaC's: "knee.x" -> "knee__x",
@@ -156,8 +195,6 @@ class Reader {
 // column.
 ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned allow) {
   std::string text = scalar(node, what);
-  // Plain scalars are reported at their first character; quoted ones one later.
-  const int quote = (node.Tag() == "!" ? 1 : 0);
   bool degrees = false;
   {
     static const std::string suffix = " deg";
@@ -197,12 +234,37 @@ ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned 
       const size_t start = i;
       while (i < text.size() && (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '_')) ++i;
       std::string name = text.substr(start, i - start);
-      const int column = static_cast<int>(start) + quote;
+      const int column = static_cast<int>(start);
       size_t k = i;
       while (k < text.size() && text[k] == ' ') ++k;
       if (k < text.size() && text[k] == '(') {
-        if (!known_functions().count(name))
-          fail(node, "unknown function '" + name + "' in " + what, column);
+        auto f = known_functions().find(name);
+        if (f == known_functions().end()) {
+          std::string list;
+          for (const auto& [n, a] : known_functions()) list += (list.empty() ? "" : ", ") + n;
+          fail(node, "unknown function '" + name + "' in " + what + "; known: " + list, column);
+        }
+        // Count the top-level arguments up to the matching parenthesis.
+        int depth = 0, arguments = 0;
+        bool content = false;
+        size_t close = k;
+        for (; close < text.size(); ++close) {
+          const char ch = text[close];
+          if (ch == '(') {
+            if (depth++ == 0) continue;
+          } else if (ch == ')') {
+            if (--depth == 0) break;
+          } else if (ch == ',' && depth == 1) {
+            ++arguments;
+            content = false;
+            continue;
+          }
+          if (depth >= 1 && !std::isspace(static_cast<unsigned char>(ch))) content = true;
+        }
+        if (close < text.size()) arguments += content ? 1 : 0;
+        if (close < text.size() && arguments != f->second)
+          fail(node, "'" + name + "' takes " + std::to_string(f->second) + " argument" + (f->second > 1 ? "s" : "") +
+                         ", got " + std::to_string(arguments) + " in " + what, column);
         out += name;
         continue;
       }
@@ -236,6 +298,12 @@ ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned 
         continue;
       }
       auto it = kind_.find(name);
+      if (allow == 0)
+        fail(node, what + " must be a number (with the constants pi and deg), got '" + text + "'", column);
+      if (it == kind_.end() && later_.count(name)) {
+        const std::string kind = later_.at(name);
+        fail(node, kind + " '" + name + "' is not allowed in " + what, column);
+      }
       if (it == kind_.end()) {
         if (points_.count(name))
           fail(node, "point '" + name + "' used as a number in " + what + "; write " + name + ".x or " + name + ".y", column);
@@ -259,10 +327,15 @@ ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned 
   try {
     GiNaC::parser reader(symbols_, true);
     result = reader(out);
-  } catch (const GiNaC::parse_error& e) {
-    fail(node, what + ": cannot parse '" + text + "': " + e.what());
   } catch (const std::exception& e) {
-    fail(node, what + ": cannot parse '" + text + "': " + e.what());
+    std::string reason = e.what();
+    reason = reason.substr(0, reason.find('\n'));
+    for (const char* noise : {" at line 0, column 0", "at line 0, column 0: "}) {
+      const size_t at = reason.find(noise);
+      if (at != std::string::npos) reason.erase(at, std::string(noise).size());
+    }
+    const std::string hint = text.find("**") != std::string::npos ? " (use ^ for powers)" : "";
+    fail(node, what + ": cannot parse '" + text + "': " + reason + hint);
   }
   if (degrees) result = result * GiNaC::Pi / 180;
   return result;
@@ -361,8 +434,8 @@ void Reader::read_coordinates(const YAML::Node& node) {
     }
     if (c.unit.empty()) c.unit = "rad";
     c.q = GiNaC::symbol(c.name);
-    c.qd = GiNaC::symbol(c.name + "_d");
-    c.qdd = GiNaC::symbol(c.name + "_dd");
+    c.qd = GiNaC::symbol(c.name + "'");
+    c.qdd = GiNaC::symbol(c.name + "''");
     symbols_[c.name] = c.q;
     symbols_[c.name + "__d"] = c.qd;
     symbols_[c.name + "__dd"] = c.qdd;
@@ -514,11 +587,16 @@ void Reader::read_loads(const YAML::Node& node) {
       std::tie(load.point_x, load.point_y) = point_or_vector(v["at"], what + " point");
     } else {
       const YAML::Node magnitude = v["torque"] ? v["torque"] : v["force"];
-      if (!magnitude || (v["torque"] && v["force"]))
+      if (v["torque"] && v["force"]) fail(v["force"], what + " has both 'torque' and 'force'; give one");
+      if (!magnitude)
         fail(v, what + " needs one of 'torque' or 'force' (with 'conjugate'), or 'force: [fx, fy]' with 'at'");
       if (!v["conjugate"]) fail(v, what + " has no 'conjugate' (the angle or length it does work on)");
       load.magnitude = expression(magnitude, what, allow);
       load.conjugate = expression(v["conjugate"], what + " conjugate", kParameters | kCoordinates);
+      bool uses_coordinate = false;
+      for (const auto& q : model_.coordinates) uses_coordinate |= load.conjugate.has(q.q);
+      if (!uses_coordinate)
+        fail(v["conjugate"], what + " conjugate does not involve any coordinate, so the load does no work");
     }
     model_.loads.push_back(load);
   }
@@ -554,6 +632,14 @@ void Reader::check_partition(const YAML::Node& root) {
   const auto ind = model_.independent();
   const YAML::Node& coords = root["coordinates"];
   if (ind.empty()) fail(coords, "no coordinate is marked 'independent: true'; at least one must be");
+  for (const auto& c : model_.coordinates) {
+    bool used = false;
+    for (const auto& s : model_.segments) used |= s.com_x.has(c.q) || s.com_y.has(c.q) || s.angle.has(c.q);
+    for (const auto& e : model_.constraints) used |= e.has(c.q);
+    if (!used)
+      fail_at(c.where.line, c.where.column,
+              "coordinate '" + c.name + "' moves no segment and appears in no constraint (its equation would be 0 = 0)");
+  }
   const size_t nc = model_.constraints.size();
   if (dep.size() != nc) {
     std::string names;
@@ -630,6 +716,35 @@ Model Reader::read() {
   try {
     root = YAML::Load(text_);
   } catch (const YAML::ParserException& e) {
+    // yaml-cpp reports an unclosed [ or { where it gave up; point at the
+    // opener instead, the innermost one still open there.
+    if (e.msg.find("flow not found") != std::string::npos && e.mark.pos >= 0) {
+      std::vector<std::pair<int, int>> open;  // line, column
+      int line = 1, column = 1;
+      char quote = 0;
+      bool comment = false;
+      for (size_t i = 0; i < static_cast<size_t>(e.mark.pos) && i < text_.size(); ++i, ++column) {
+        const char c = text_[i];
+        if (c == '\n') {
+          ++line, column = 0, comment = false;
+          continue;
+        }
+        if (comment) continue;
+        if (quote) {
+          if (c == quote) quote = 0;
+        } else if (c == '"' || c == '\'') {
+          quote = c;
+        } else if (c == '#') {
+          comment = true;
+        } else if (c == '[' || c == '{') {
+          open.emplace_back(line, column);
+        } else if ((c == ']' || c == '}') && !open.empty()) {
+          open.pop_back();
+        }
+      }
+      if (!open.empty())
+        fail_at(open.back().first, open.back().second, "malformed YAML: this bracket is never closed (" + e.msg + ")");
+    }
     fail_at(e.mark.line + 1, e.mark.column + 1, "malformed YAML: " + e.msg);
   }
   if (!root.IsMap()) fail_at(1, 1, "a model file must be a YAML mapping with keys such as name, coordinates, segments");
@@ -640,12 +755,24 @@ Model Reader::read() {
   model_.source_text = text_;
   if (!root["name"]) fail_at(1, 1, "the model file has no 'name'");
   model_.name = scalar(root["name"], "'name'");
-  if (!is_identifier(model_.name))
-    fail(root["name"], "model name '" + model_.name + "' must be an identifier (it names a C++ namespace)");
+  if (!is_identifier(model_.name) || cpp_keywords().count(model_.name))
+    fail(root["name"], "model name '" + model_.name +
+                           "' must be an identifier and not a C++ keyword (it names a C++ namespace)");
   model_.description = optional_string(root, "description");
   if (!root["planar"] || !boolean(root["planar"], "'planar'"))
     fail(root["planar"] ? root["planar"] : root, "only planar models are supported: set 'planar: true'");
 
+  // Names declared further down, so that using one too early (or in the
+  // wrong place) is reported as such rather than as unknown.
+  for (const auto& [section, kind] : {std::pair<const char*, const char*>{"coordinates", "coordinate"},
+                                      {"inputs", "input"}}) {
+    const YAML::Node n = root[section];
+    if (n && n.IsMap())
+      for (auto it = n.begin(); it != n.end(); ++it)
+        if (it->first.IsScalar()) later_.emplace(it->first.Scalar(), kind);
+  }
+  for (auto it = root.begin(); it != root.end(); ++it)
+    if (it->second.IsNull()) fail(it->first, "'" + it->first.Scalar() + "' is empty");
   symbols_["pi"] = GiNaC::Pi;
   symbols_["deg"] = GiNaC::Pi / 180;
   if (root["parameters"]) read_parameters(root["parameters"]);
@@ -673,6 +800,8 @@ Model parse_model_text(const std::string& text, const std::string& path) {
 }
 
 Model parse_model_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ModelError(path + ":1:1: error: is a directory, not a model file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelError(path + ":1:1: error: cannot open the model file");
   std::ostringstream buffer;

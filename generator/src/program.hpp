@@ -24,6 +24,9 @@ struct KernelProgram {
   int rows = 0, cols = 1;
   bool uses_q = false, uses_qd = false, uses_qdd = false, uses_u = false;
   Program program;
+  /// When not empty, the kernel is the same function as this one (the
+  /// reduced kernels of a model without constraints) and calls it.
+  std::string alias_of;
 };
 
 }  // namespace biodyn::gen

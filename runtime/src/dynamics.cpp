@@ -64,7 +64,7 @@ void solve_positions(const Model& model, Data& data, const NewtonOptions& option
   if (nd == 0) return;
   double residual = evaluate_constraints(model, data);
   while (!(residual <= options.tolerance)) {
-    if (data.newton_iterations == options.max_iterations || !std::isfinite(residual)) {
+    if (data.newton_iterations >= options.max_iterations || !std::isfinite(residual)) {
       throw Error(std::string(info.name) + ": the loop cannot close: residual max|phi| = " + format_number(residual) +
                   " after " + std::to_string(data.newton_iterations) + " Newton steps in " + dependent_names(model) +
                   ", at " + describe_configuration(model, data.q));
@@ -87,8 +87,19 @@ void solve_positions(const Model& model, Data& data, const NewtonOptions& option
     for (int halvings = 0;; ++halvings) {
       for (int k = 0; k < nd; ++k) data.q[info.dependent_index[k]] = data.q_saved[info.dependent_index[k]] - scale * data.newton_step[k];
       const double trial = evaluate_constraints(model, data);
-      if (trial < residual || halvings == 8) {
+      if (trial < residual) {
         residual = trial;
+        break;
+      }
+      if (halvings == 8) {
+        // No decrease: at the rounding floor the loop is closed; elsewhere
+        // Newton has stalled and the next pass reports it.
+        for (int k = 0; k < nd; ++k) data.q[info.dependent_index[k]] = data.q_saved[info.dependent_index[k]];
+        if (residual < 1e-11) {
+          check_branch(model, data);
+          return;
+        }
+        data.newton_iterations = options.max_iterations - 1;  // report it now
         break;
       }
       scale *= 0.5;

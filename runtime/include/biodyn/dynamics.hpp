@@ -10,7 +10,7 @@
 namespace biodyn {
 
 struct NewtonOptions {
-  double tolerance = 1e-13;  ///< on max |phi| (m or rad)
+  double tolerance = 1e-14;  ///< on max |phi| (m or rad); the rounding floor is accepted below 1e-11
   int max_iterations = 30;
 };
 

@@ -1,0 +1,135 @@
+// Runtime benchmark, per registered model (biodyn::registered_models()), at a
+// consistent random state (independent coordinates near the reference
+// configuration, loops closed by assemble, dependent rates from
+// solve_velocities, random independent rates and inputs; fixed seed):
+//
+//   forward_dynamics/<model>      reduced forward dynamics (M_r, F_r, B_r
+//                                 kernels, Cholesky, A and b kernels)
+//   mass_matrix/<model>           the full-coordinate mass_matrix kernel alone
+//   reduced_mass_matrix/<model>   the reduced_mass_matrix kernel alone
+//   solve_positions/<model>/step  Newton from the previous solution after the
+//                                 independent coordinates moved by `step`
+//                                 (1e-3 or 1e-2 rad or m): the branch
+//                                 continuity case of a time step. Only for
+//                                 models with constraints.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "biodyn/dynamics.hpp"
+#include "biodyn/error.hpp"
+#include "biodyn/model.hpp"
+#include "biodyn/registry.hpp"
+
+namespace {
+
+struct Fixture {
+  explicit Fixture(const biodyn::ModelInfo& info) : model(info), data(model) {}
+  biodyn::Model model;
+  biodyn::Data data;  // consistent state (q, qd, u)
+};
+
+// A consistent random state. The independent coordinates are drawn within
+// +-amplitude of their guesses; if the loops cannot close there (or close on
+// the wrong branch) the amplitude is halved.
+std::unique_ptr<Fixture> make_fixture(const biodyn::ModelInfo& info, unsigned seed) {
+  auto f = std::make_unique<Fixture>(info);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const int ni = info.num_independent;
+  std::vector<double> q_ind(ni);
+  for (double amplitude = 0.3;; amplitude *= 0.5) {
+    for (int k = 0; k < ni; ++k) q_ind[k] = info.coordinates[info.independent_index[k]].guess + amplitude * unit(rng);
+    try {
+      biodyn::assemble(f->model, f->data, q_ind.data());
+      break;
+    } catch (const biodyn::Error&) {
+      if (amplitude < 1e-3) throw;
+    }
+  }
+  f->data.qd.setZero();
+  for (int k = 0; k < ni; ++k) f->data.qd[info.independent_index[k]] = unit(rng);
+  biodyn::solve_velocities(f->model, f->data);
+  for (int k = 0; k < info.num_inputs; ++k) f->data.u[k] = unit(rng);
+  return f;
+}
+
+void add_sizes(benchmark::State& state, const biodyn::ModelInfo& info) {
+  state.counters["nq"] = info.num_coordinates;
+  state.counters["ni"] = info.num_independent;
+  state.counters["nd"] = info.num_dependent;
+}
+
+void bm_forward_dynamics(benchmark::State& state, const Fixture* f) {
+  biodyn::Data data = f->data;
+  for (auto _ : state) {
+    biodyn::forward_dynamics(f->model, data);
+    benchmark::DoNotOptimize(data.qdd.data());
+    benchmark::ClobberMemory();
+  }
+  add_sizes(state, f->model.info());
+}
+
+void bm_kernel(benchmark::State& state, const Fixture* f, biodyn::Kernel biodyn::ModelInfo::*kernel, int size) {
+  const biodyn::KernelArgs args = f->model.args(f->data.q.data(), f->data.qd.data(), nullptr, f->data.u.data());
+  std::vector<double> out(static_cast<size_t>(size) + 1);
+  const biodyn::Kernel k = f->model.info().*kernel;
+  for (auto _ : state) {
+    k(args, out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  add_sizes(state, f->model.info());
+}
+
+void bm_solve_positions(benchmark::State& state, const Fixture* f, double step) {
+  const biodyn::ModelInfo& info = f->model.info();
+  biodyn::Data data = f->data;
+  // The previous solution with the independent coordinates moved by +-step.
+  Eigen::VectorXd start = f->data.q;
+  for (int k = 0; k < info.num_independent; ++k) start[info.independent_index[k]] += (k % 2 ? -step : step);
+  for (auto _ : state) {
+    data.q = start;  // same size: no allocation
+    biodyn::solve_positions(f->model, data);
+    benchmark::DoNotOptimize(data.q.data());
+    benchmark::ClobberMemory();
+  }
+  add_sizes(state, info);
+  state.counters["newton_iterations"] = data.newton_iterations;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+
+  std::vector<std::unique_ptr<Fixture>> fixtures;
+  unsigned seed = 20240601;
+  for (const biodyn::ModelInfo* info : biodyn::registered_models()) {
+    fixtures.push_back(make_fixture(*info, seed++));
+    const Fixture* f = fixtures.back().get();
+    const std::string name = info->name;
+    const int nq = info->num_coordinates, ni = info->num_independent;
+    benchmark::RegisterBenchmark(("forward_dynamics/" + name).c_str(), bm_forward_dynamics, f);
+    benchmark::RegisterBenchmark(("mass_matrix/" + name).c_str(), bm_kernel, f, &biodyn::ModelInfo::mass_matrix,
+                                 nq * nq);
+    benchmark::RegisterBenchmark(("reduced_mass_matrix/" + name).c_str(), bm_kernel, f,
+                                 &biodyn::ModelInfo::reduced_mass_matrix, ni * ni);
+    if (info->num_dependent > 0) {
+      for (const double step : {1e-3, 1e-2}) {
+        char label[32];
+        std::snprintf(label, sizeof label, "/step:%g", step);
+        benchmark::RegisterBenchmark(("solve_positions/" + name + label).c_str(), bm_solve_positions, f, step);
+      }
+    }
+  }
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# End-to-end checks of the biodyn CLI: what a user types, what they get.
+# Good commands must succeed with the expected content; bad ones must fail
+# with exit status 1 (2 for a malformed command line) and exactly one line on
+# stderr that names the culprit.
+set -uo pipefail
+biodyn=$1
+py=/usr/bin/python3
+passed=0 failed=0
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+fail() { echo "FAIL: $*"; failed=$((failed + 1)); }
+
+# ok NAME REGEX -- ARGS...: exit 0 and stdout matches REGEX.
+ok() {
+  local name=$1 regex=$2; shift 3
+  if ! "$biodyn" "$@" >"$tmp/out" 2>"$tmp/err"; then fail "$name: exit $? ($(head -c 300 "$tmp/err"))"; return; fi
+  if ! grep -Eq -- "$regex" "$tmp/out"; then fail "$name: output does not match /$regex/"; return; fi
+  passed=$((passed + 1))
+}
+
+# bad NAME STATUS SUBSTRING -- ARGS...: exit STATUS, one stderr line containing SUBSTRING, empty stdout.
+bad() {
+  local name=$1 status=$2 substring=$3; shift 4
+  "$biodyn" "$@" >"$tmp/out" 2>"$tmp/err"
+  local got=$?
+  if [ "$got" -ne "$status" ]; then fail "$name: exit $got, expected $status"; return; fi
+  if [ "$(wc -l <"$tmp/err")" -ne 1 ]; then fail "$name: stderr has $(wc -l <"$tmp/err") lines"; return; fi
+  if ! grep -Fq -- "$substring" "$tmp/err"; then fail "$name: stderr '$(cat "$tmp/err")' lacks '$substring'"; return; fi
+  if [ -s "$tmp/out" ]; then fail "$name: printed to stdout"; return; fi
+  passed=$((passed + 1))
+}
+
+ok models 'rowing_legs' -- models
+ok models_json '"name": "four_bar"' -- models --json
+ok describe 'T_knee' -- describe rowing_legs
+ok describe_ops 'reduced_forcing +[0-9]+ -> +[0-9]+' -- describe rowing_legs
+ok describe_json '"operation_counts"' -- describe four_bar --json
+ok eval_text 'constraint residual' -- eval rowing_legs --q q1=1.0 --qd q1=-0.5 --u T_knee=100
+
+# The issue's example: all keys present, the loop closed to 1e-12.
+if "$biodyn" eval rowing_legs --q q1=1.0 --qd q1=-0.5 --u T_knee=100 --json >"$tmp/eval.json" 2>"$tmp/err"; then
+  if "$py" - "$tmp/eval.json" <<'PY'
+import json, math, sys
+d = json.load(open(sys.argv[1]))
+keys = ["model", "coordinates", "q", "qd", "qdd", "independent", "inputs", "reduced_mass_matrix", "reduced_forcing",
+        "reduced_input_matrix", "g_matrix", "energy", "outputs", "constraint_residual"]
+missing = [k for k in keys if k not in d]
+assert not missing, f"missing keys {missing}"
+assert d["coordinates"] == ["q1", "q2", "q3"] and d["independent"] == ["q1"] and d["inputs"] == ["T_knee"]
+q1, q2, q3 = d["q"]
+L1, L2 = 0.421, 0.432
+assert abs(L1 * math.sin(q1) - L2 * math.cos(q2)) < 1e-12 and abs(q3 - L1 * math.cos(q1) - L2 * math.sin(q2)) < 1e-12
+assert d["constraint_residual"] <= 1e-12
+assert set(d["energy"]) >= {"kinetic", "potential", "total"}
+assert abs(d["energy"]["total"] - d["energy"]["kinetic"] - d["energy"]["potential"]) < 1e-12
+assert len(d["g_matrix"]) == 1 and len(d["g_matrix"][0]) == 1
+assert abs(d["outputs"]["knee_angle"] - (math.pi / 2 + q2 - q1)) < 1e-12
+PY
+  then passed=$((passed + 1)); else fail "eval_json: content"; fi
+else fail "eval_json: exit status"; fi
+
+# --degrees reads angles in degrees: 1 rad given as 57.29... deg gives the same state.
+"$biodyn" eval rowing_legs --q q1=1.0 --qd q1=-0.5 --json >"$tmp/rad.json"
+"$biodyn" eval rowing_legs --q q1=57.295779513082323 --qd q1=-28.647889756541161 --degrees --json >"$tmp/deg.json"
+if "$py" -c "
+import json,sys
+a=json.load(open('$tmp/rad.json'));b=json.load(open('$tmp/deg.json'))
+assert all(abs(x-y)<1e-12 for x,y in zip(a['q']+a['qdd'],b['q']+b['qdd']))"; then passed=$((passed + 1)); else fail "degrees"; fi
+
+# Parameters and presets change the result.
+ok param '"m3": 60.0' -- eval rowing_legs --q q1=1.0 --param m3=60 --json
+
+bad no_command 2 "no command" --
+bad unknown_command 2 "unknown command 'evaluate'" -- evaluate rowing_legs
+bad unknown_model 1 "unknown model 'rowing'" -- eval rowing
+bad unknown_option 2 "unknown option '--velocity'" -- eval rowing_legs --velocity q1=1
+bad missing_value 2 "--q needs a value" -- eval rowing_legs --q
+bad unknown_coordinate 1 "'q9' is not an independent coordinate" -- eval rowing_legs --q q9=1
+bad dependent_coordinate 1 "'q2' is not an independent coordinate; expected one of: q1" -- eval rowing_legs --q q2=1
+bad bad_value 1 "'abc' is not a finite number" -- eval rowing_legs --q q1=abc
+bad nan_value 1 "'nan' is not a finite number" -- eval rowing_legs --qd q1=nan
+bad not_assignment 1 "expected NAME=VALUE, got 'q1'" -- eval rowing_legs --q q1
+bad twice 1 "'q1' is given twice" -- eval rowing_legs --q q1=1,q1=2
+bad unknown_input 1 "unknown input 'T_hip'" -- eval rowing_legs --u T_hip=3
+bad unknown_parameter 1 "unknown parameter 'L9'" -- eval rowing_legs --param L9=3
+bad unknown_preset 1 "unknown preset 'recumbent'" -- eval rowing_legs --preset recumbent
+bad loop_cannot_close 1 "the loop cannot close" -- eval four_bar --param l0=2.5
+bad extra_argument 2 "unexpected argument 'four_bar'" -- eval rowing_legs four_bar
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

@@ -1,0 +1,184 @@
+// The generator's stages: parsing features, the agreement of the two
+// derivations (literal Lagrange and the Jacobian form), CSE, and emission.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "chain.hpp"
+#include "cse.hpp"
+#include "derive.hpp"
+#include "eliminate.hpp"
+#include "emit.hpp"
+#include "numeric_eval.hpp"
+#include "parse.hpp"
+
+namespace {
+
+using namespace biodyn::gen;
+
+std::string model_path(const std::string& name) { return std::string(BIODYN_SOURCE_DIR) + "/models/" + name + ".yaml"; }
+
+const char* const kModelFiles[] = {"rowing_legs", "four_bar", "pendulum_chain_1", "pendulum_chain_2",
+                                   "pendulum_chain_10"};
+
+// Random values for every coordinate and rate, parameters at defaults.
+GiNaC::exmap random_values(const Model& model, std::mt19937& rng) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  GiNaC::exmap values = model.parameter_defaults();
+  for (const auto& c : model.coordinates) {
+    values[c.q] = c.guess + 0.5 * unit(rng);
+    values[c.qd] = 2.0 * unit(rng);
+  }
+  return values;
+}
+
+double value(const GiNaC::ex& e, const GiNaC::exmap& values) {
+  const auto v = numeric_value(e, values);
+  EXPECT_TRUE(v.has_value());
+  return v.value_or(NAN);
+}
+
+class EveryModelFile : public ::testing::TestWithParam<const char*> {};
+
+// Literal Lagrange (differentiate T twice) and the Jacobian form
+// (M = sum m Jc^T Jc + I Jw^T Jw, velocity products from dJ/dt qd) are two
+// derivations of the same equations; they must agree numerically.
+TEST_P(EveryModelFile, LagrangeAndJacobianDerivationsAgree) {
+  const Model model = parse_model_file(model_path(GetParam()));
+  const Dynamics lagrange = derive(model, Derivation::kLagrange);
+  const Dynamics jacobian = derive(model, Derivation::kJacobian);
+  std::mt19937 rng(1);
+  const size_t n = model.coordinates.size();
+  for (int trial = 0; trial < 5; ++trial) {
+    const GiNaC::exmap values = random_values(model, rng);
+    double scale_m = 0, scale_f = 0, error_m = 0, error_f = 0;
+    for (size_t i = 0; i < n; ++i) {
+      for (size_t j = 0; j < n; ++j) {
+        const double a = value(lagrange.mass_matrix(i, j), values), b = value(jacobian.mass_matrix(i, j), values);
+        error_m = std::max(error_m, std::abs(a - b));
+        scale_m = std::max(scale_m, std::abs(b));
+      }
+      const double a = value(lagrange.forcing(i, 0), values), b = value(jacobian.forcing(i, 0), values);
+      error_f = std::max(error_f, std::abs(a - b));
+      scale_f = std::max(scale_f, std::abs(b));
+    }
+    EXPECT_LT(error_m, 1e-12 * std::max(1.0, scale_m)) << "mass matrix, trial " << trial;
+    EXPECT_LT(error_f, 1e-12 * std::max(1.0, scale_f)) << "forcing, trial " << trial;
+  }
+}
+
+// T from the segments equals 1/2 qd^T M qd for the Jacobian-form M.
+TEST_P(EveryModelFile, KineticEnergyIsQuadraticFormOfMassMatrix) {
+  const Model model = parse_model_file(model_path(GetParam()));
+  const Dynamics d = derive(model, Derivation::kJacobian);
+  std::mt19937 rng(2);
+  const GiNaC::exmap values = random_values(model, rng);
+  double kinetic = 0, quadratic = 0;
+  for (const auto& t : d.kinetic) kinetic += value(t, values);
+  for (size_t i = 0; i < model.coordinates.size(); ++i)
+    for (size_t j = 0; j < model.coordinates.size(); ++j)
+      quadratic += 0.5 * value(d.mass_matrix(i, j), values) * value(model.coordinates[i].qd, values) *
+                   value(model.coordinates[j].qd, values);
+  EXPECT_NEAR(kinetic, quadratic, 1e-12 * std::max(1.0, kinetic));
+}
+
+// The same parsed model emits the same bytes; CSE never increases work.
+TEST_P(EveryModelFile, EmissionIsDeterministicAndCseReducesOperations) {
+  const Model model = parse_model_file(model_path(GetParam()));
+  const auto kernels = build_kernels(model, derive(model, Derivation::kJacobian));
+  const EmittedModel a = emit_model(model, kernels, "jacobian");
+  const EmittedModel b = emit_model(model, kernels, "jacobian");
+  EXPECT_EQ(a.source, b.source);
+  EXPECT_EQ(a.header, b.header);
+  for (const auto& k : a.kernels) EXPECT_LE(k.ops_after_cse, k.ops_before_cse) << k.name;
+  EXPECT_NE(a.source.find("DO NOT EDIT"), std::string::npos);
+  EXPECT_NE(a.source.find("fnv1a64 " + fnv1a64(model.source_text)), std::string::npos);
+  EXPECT_NE(a.source.find("Regenerate: biodyn-gen models/"), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, EveryModelFile, ::testing::ValuesIn(kModelFiles),
+                         [](const auto& info) { return std::string(info.param); });
+
+TEST(Parse, RefinesDependentGuessesToCloseTheLoops) {
+  const Model model = parse_model_file(model_path("rowing_legs"));
+  // The file says q2 = 26.57 deg; Newton closes the loop at 26.5703 deg.
+  EXPECT_NEAR(model.coordinates[1].guess * 180 / M_PI, 26.5703, 1e-4);
+  EXPECT_NEAR(model.coordinates[2].guess, 0.360431, 1e-6);
+  EXPECT_TRUE(model.coordinates[0].independent);
+  EXPECT_EQ(model.constraints.size(), 2u);
+}
+
+TEST(Parse, DegreesRatesPointsAndPresets) {
+  const std::string text = R"(name: probe
+planar: true
+gravity: [0, -g]
+parameters:
+  g: 9.81
+  L: {value: 2, unit: m}
+  xi: {value: 85 deg, unit: rad}
+presets:
+  low: {xi: 20 deg}
+coordinates:
+  a: {independent: true, guess: 30 deg}
+points:
+  tip: [L*cos(a), L*sin(a)]
+segments:
+  bob: {mass: 1, com: tip}
+inputs:
+  tau: {conjugate: a}
+outputs:
+  speed: tip.x * a' + a'' + tau
+)";
+  const Model m = parse_model_text(text, "probe.yaml");
+  EXPECT_NEAR(m.parameters[2].value, 85 * M_PI / 180, 1e-15);
+  EXPECT_NEAR(m.coordinates[0].guess, M_PI / 6, 1e-15);
+  ASSERT_EQ(m.presets.size(), 1u);
+  EXPECT_EQ(m.presets[0].values[0].first, 2);
+  EXPECT_NEAR(m.presets[0].values[0].second, 20 * M_PI / 180, 1e-15);
+  EXPECT_TRUE(m.outputs[0].expr.has(m.coordinates[0].qd));
+  EXPECT_TRUE(m.outputs[0].expr.has(m.coordinates[0].qdd));
+  EXPECT_TRUE(m.outputs[0].expr.has(m.inputs[0].symbol));
+  // A point mass on a rod of length L: M = m L^2.
+  const Dynamics d = derive(m, Derivation::kJacobian);
+  GiNaC::exmap values = m.parameter_defaults();
+  values[m.coordinates[0].q] = 0.3;
+  EXPECT_NEAR(*numeric_value(d.mass_matrix(0, 0), values), 4.0, 1e-14);
+}
+
+TEST(Parse, ErrorsCarryFileLineAndColumn) {
+  try {
+    parse_model_text("name: x\nplanar: true\ncoordinates:\n  a: {independent: true}\nsegments:\n  s: {mass: m, com: [a, 0]}\n",
+                     "x.yaml");
+    FAIL() << "expected ModelError";
+  } catch (const ModelError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("x.yaml:6:13: error: unknown symbol 'm'", 0), 0u) << e.what();
+  }
+}
+
+TEST(Cse, SharedSubexpressionsBecomeOneTemporary) {
+  GiNaC::symbol x("x"), y("y");
+  Program p;
+  const GiNaC::ex s = GiNaC::sin(x);
+  p.outputs = {s * s + s * y, GiNaC::cos(s * y)};
+  const std::map<GiNaC::ex, std::string, GiNaC::ex_is_less> names = {{x, "q[0]"}, {y, "q[1]"}};
+  const EmittedBody body = emit_body(p, names);
+  size_t count = 0;
+  for (size_t at = body.code.find("std::sin"); at != std::string::npos; at = body.code.find("std::sin", at + 1))
+    ++count;
+  EXPECT_EQ(count, 1u) << body.code;
+  EXPECT_LT(body.ops_after_cse, body.ops_before_cse) << body.code;
+  EXPECT_NE(body.code.find("out[1] = std::cos("), std::string::npos) << body.code;
+}
+
+TEST(Chain, ModelFileHasOneCoordinateInputAndSegmentPerLink) {
+  const Model m = parse_model_text(pendulum_chain_yaml(7), "chain7.yaml");
+  EXPECT_EQ(m.name, "pendulum_chain_7");
+  EXPECT_EQ(m.coordinates.size(), 7u);
+  EXPECT_EQ(m.inputs.size(), 7u);
+  EXPECT_EQ(m.segments.size(), 7u);
+  EXPECT_TRUE(m.constraints.empty());
+}
+
+}  // namespace
