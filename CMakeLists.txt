@@ -29,10 +29,11 @@ endif()
 include(BiodynModels)
 add_subdirectory(runtime)
 
-biodyn_add_model(rowing_legs ${PROJECT_SOURCE_DIR}/models/rowing_legs.yaml)
-biodyn_add_model(four_bar ${PROJECT_SOURCE_DIR}/models/four_bar.yaml)
-foreach(n 1 2 10)
-  biodyn_add_model(pendulum_chain_${n} ${PROJECT_SOURCE_DIR}/models/pendulum_chain_${n}.yaml)
+# Every models/<name>.yaml is a model: dropping a file there adds it.
+file(GLOB model_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/models/*.yaml)
+foreach(file IN LISTS model_files)
+  get_filename_component(name ${file} NAME_WE)
+  biodyn_add_model(${name} ${file})
 endforeach()
 biodyn_model_registry(biodyn_models)
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds and runs the biodyn benchmarks and prints a compact table.
 #
-#   bench/run_benchmarks.sh [BUILD_DIR]      (default /work/main/build)
+#   bench/run_benchmarks.sh [BUILD_DIR]      (default: build/ in the source tree)
 #
 # Writes to results/bench/ (in the source tree):
 #   derive.json            derive_bench (generator: parse + derive + kernels + emit)
@@ -22,7 +22,7 @@
 set -euo pipefail
 
 src="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${1:-/work/main/build}"
+build="${1:-$src/build}"
 out="$src/results/bench"
 py=/usr/bin/python3
 compile_ns="${BIODYN_BENCH_COMPILE_N-20 40 60}"

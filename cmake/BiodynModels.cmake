@@ -5,8 +5,9 @@
 #   copies in generated/NAME are compiled instead.
 #
 # biodyn_model_registry(TARGET)
-#   Makes the static library TARGET (alias biodyn::models) holding every model
-#   added so far and a registry table, biodyn::registered_models().
+#   Makes the static library TARGET holding the models added since the last
+#   call and their registry table, biodyn::registered_models(). A program
+#   links exactly one registry library. The first one is biodyn::models.
 include_guard(GLOBAL)
 
 set(BIODYN_GENERATED_DIR ${CMAKE_CURRENT_LIST_DIR}/../generated CACHE INTERNAL "committed kernels")
@@ -16,7 +17,7 @@ function(biodyn_add_model name file)
     set(dir ${CMAKE_BINARY_DIR}/generated/${name})
     add_custom_command(
       OUTPUT ${dir}/${name}.hpp ${dir}/${name}.cpp
-      COMMAND biodyn-gen ${file} --out ${dir} --quiet
+      COMMAND biodyn-gen ${file} --out ${dir} --expect-name ${name} --quiet
       DEPENDS ${file} biodyn-gen
       COMMENT "biodyn-gen: ${name}"
       VERBATIM)
@@ -60,5 +61,11 @@ ${entries}  };
   add_library(${target} STATIC ${sources} ${registry} ${PROJECT_SOURCE_DIR}/runtime/src/registry.cpp)
   target_include_directories(${target} PUBLIC ${dirs})
   target_link_libraries(${target} PUBLIC biodyn::runtime)
-  add_library(biodyn::models ALIAS ${target})
+  if(NOT TARGET biodyn::models)
+    add_library(biodyn::models ALIAS ${target})
+  endif()
+  set_property(GLOBAL PROPERTY BIODYN_REGISTERED_MODELS ${names})
+  foreach(list BIODYN_MODELS BIODYN_MODEL_SOURCES BIODYN_MODEL_DIRS BIODYN_MODEL_FILES)
+    set_property(GLOBAL PROPERTY ${list} "")
+  endforeach()
 endfunction()

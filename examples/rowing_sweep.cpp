@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
     const double rate = (finish_q1 - catch_q1) / drive_time;
 
     std::vector<std::string> columns = {"t", "q1", "q2", "q3", "q1_d", "q2_d", "q3_d", "knee_angle_deg",
-                                        "T_knee_zero_accel"};
+                                        "T_knee_constant_rate"};
     for (int s = 0; s < ns; ++s) {
       columns.push_back(std::string("kinetic_") + model.info().segments[s].name);
       columns.push_back(std::string("potential_") + model.info().segments[s].name);
@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
                         "set datafile separator ','\n"
                         "set multiplot layout 3,1 title 'rowing_legs: drive from the catch (q1 = 66.6 deg) to a "
                         "164 deg knee in 1 s'\n"
-                        "set grid\nset key outside right\n"
+                        "set grid\nset key outside right\nset lmargin 10\nset rmargin 16\n"
                         "set ylabel 'knee angle [deg]'\n"
                         "plot '" + dir + "/rowing_sweep.csv' using 1:8 with lines lw 2 title 'knee'\n"
                         "set ylabel 'slider q3 [m]'\n"

@@ -34,14 +34,11 @@ add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_
 # The committed kernels in generated/ must be what the generator emits now
 # (the build regenerates them into the build tree from the model files).
 if(TARGET biodyn-gen)
-  get_property(models GLOBAL PROPERTY BIODYN_MODELS)
+  get_property(models GLOBAL PROPERTY BIODYN_REGISTERED_MODELS)
   foreach(model IN LISTS models)
-    foreach(ext hpp cpp)
-      add_test(NAME generated_up_to_date_${model}_${ext}
-               COMMAND ${CMAKE_COMMAND} -E compare_files
-                       ${CMAKE_BINARY_DIR}/generated/${model}/${model}.${ext}
-                       ${PROJECT_SOURCE_DIR}/generated/${model}/${model}.${ext})
-    endforeach()
+    add_test(NAME generated_up_to_date_${model}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_generated.sh
+                     ${CMAKE_BINARY_DIR}/generated/${model} ${PROJECT_SOURCE_DIR}/generated/${model})
   endforeach()
   foreach(n 1 2 10)
     add_test(NAME chain_model_file_up_to_date_${n}

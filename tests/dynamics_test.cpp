@@ -92,7 +92,9 @@ TEST_P(EveryModel, ReducedAccelerationsMatchAugmentedMultiplierSystem) {
     EXPECT_LT(relative_error(data.qdd, solution.head(nq)), 1e-10) << "trial " << trial;
     // The constraints hold at position and velocity level.
     EXPECT_LT(biodyn::constraint_residual(model, data), 1e-12);
-    if (nd > 0) EXPECT_LT((data.constraint_jacobian * data.qd).cwiseAbs().maxCoeff(), 1e-12);
+    if (nd > 0) {
+      EXPECT_LT((data.constraint_jacobian * data.qd).cwiseAbs().maxCoeff(), 1e-12);
+    }
   }
 }
 
@@ -309,6 +311,50 @@ TEST(RowingLegs, CatchConfigurationMatchesSpec) {
   biodyn::assemble(model, data, &q1);
   EXPECT_NEAR(data.q[1] * 180 / M_PI, 26.57, 0.005);
   EXPECT_NEAR(data.q[2], 0.3604, 5e-5);
+}
+
+// Seed 000's Appendix B, typed in: M(q1, q2) q1'' + B(q1, q2) q1'^2 - F = 0
+// with its A1, A2, B1, B2, C1, C2. Its derivation is right; its state
+// derivative uses q1'' = F - B q1'^2 and forgets to divide by M. Its knee
+// torque acts as Q = (-T/2, +T/2, 0), half the physical pair of models.md,
+// so the seed's T corresponds to our T_knee = T / 2.
+TEST(RowingLegs, SeedAppendixBEquationOfMotionMatchesOnceDividedByM) {
+  const Model model(biodyn::find_model("rowing_legs"));
+  Data data(model);
+  const auto& p = model.parameters();
+  const double g = p[model.parameter_index("g")], m1 = p[model.parameter_index("m1")],
+               m2 = p[model.parameter_index("m2")], m3 = p[model.parameter_index("m3")],
+               L1 = p[model.parameter_index("L1")], L2 = p[model.parameter_index("L2")],
+               I1 = p[model.parameter_index("I1")], I2 = p[model.parameter_index("I2")];
+  const double alpha = L1 - p[model.parameter_index("Lc1")], beta = L2 - p[model.parameter_index("Lc2")];
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const double q1 = (66.6 - 25 - 25 * unit(rng)) * M_PI / 180, rate = 3 * unit(rng), torque = 200 * unit(rng);
+    biodyn::assemble(model, data, &q1);
+    data.qd[0] = rate;
+    biodyn::solve_velocities(model, data);
+    data.u[0] = torque / 2;
+    biodyn::forward_dynamics(model, data);
+    const double q2 = data.q[1];
+    const double M11 = m1 * alpha * alpha + I1 + m2 * L1 * L1, M12 = m2 * L1 * beta * std::sin(q2 - q1);
+    const double M22 = m2 * beta * beta + I2, M33 = m3;
+    const double A1 = -L1 * std::cos(q1) / (L2 * std::sin(q2));
+    const double A2 = -L1 * std::cos(q2) * std::cos(q1) / std::sin(q2) - L1 * std::sin(q1);
+    const double B1 = L1 * std::sin(q1) / (L2 * std::sin(q2)) - std::cos(q2) / std::sin(q2) * A1 * A1, C1 = A1;
+    const double B2 = -L1 * std::cos(q1) - L2 * std::sin(q2) * A1 * A1 + L2 * std::cos(q2) * B1;
+    const double C2 = -L1 * std::sin(q1) + L2 * std::cos(q2) * C1;
+    const double q2d = A1 * rate;
+    const double F1 = -torque / 2 - m2 * L1 * beta * q2d * q2d * std::cos(q1 - q2) - g * (m1 * alpha + m2 * L1) * std::cos(q1);
+    const double F2 = torque / 2 + m2 * L1 * beta * rate * rate * std::cos(q1 - q2) - g * m2 * beta * std::sin(q2);
+    const double M = M11 + A1 * M12 + C1 * (M12 + A1 * M22) + C2 * A2 * M33;
+    const double B = (M12 + A1 * M22) * B1 + A2 * M33 * B2;
+    const double F = F1 + A1 * F2;
+    EXPECT_NEAR(data.reduced_mass_matrix(0, 0), M, 1e-12 * M);
+    EXPECT_NEAR(data.qdd[0], (F - B * rate * rate) / M, 1e-10 * std::max(1.0, std::abs(data.qdd[0])));
+    EXPECT_NEAR(data.qd[1], A1 * rate, 1e-12);
+    EXPECT_NEAR(data.qd[2], A2 * rate, 1e-12);
+  }
 }
 
 // One link: M = m L^2 / 3, and qdd = -(3 g / 2 L) sin q + 3 u / (m L^2).

@@ -1,6 +1,6 @@
 // biodyn-gen: model file -> generated kernels.
 //
-//   biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--quiet]
+//   biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--expect-name NAME] [--quiet]
 //   biodyn-gen chain N [--out FILE]      the pendulum_chain_N model file
 //
 // Writes DIR/<name>.hpp and DIR/<name>.cpp through temporary files and
@@ -79,12 +79,13 @@ int main(int argc, char** argv) {
       std::cout << "biodyn-gen " << kGeneratorVersion << "\n";
       return 0;
     }
-    std::string model_path, out_dir, derivation_name = "jacobian";
+    std::string model_path, out_dir, derivation_name = "jacobian", expect_name;
     bool quiet = false;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
       else if (a == "--derivation" && i + 1 < argc) derivation_name = argv[++i];
+      else if (a == "--expect-name" && i + 1 < argc) expect_name = argv[++i];
       else if (a == "--quiet") quiet = true;
       else if (!a.empty() && a[0] == '-') usage_error("unknown option '" + a + "'");
       else if (model_path.empty()) model_path = a;
@@ -98,6 +99,9 @@ int main(int argc, char** argv) {
 
     const auto start = std::chrono::steady_clock::now();
     const Model model = parse_model_file(model_path);
+    if (!expect_name.empty() && model.name != expect_name)
+      throw ModelError(model_path + ":1:1: error: the model is named '" + model.name + "' but its file is " +
+                       expect_name + ".yaml; the file name and 'name' must agree");
     const Dynamics dynamics = derive(model, derivation);
     const auto kernels = build_kernels(model, dynamics);
     const EmittedModel emitted = emit_model(model, kernels, derivation_name);
