@@ -130,9 +130,25 @@ biodyn::Model configured_model(const Options& o) {
   if (o.positional.empty()) throw UsageError("no model given (biodyn models lists them)");
   if (o.positional.size() > 1) throw UsageError("unexpected argument '" + o.positional[1] + "'");
   biodyn::Model model(biodyn::find_model(o.positional[0]));
-  if (auto it = o.values.find("--preset"); it != o.values.end()) model = model.with_preset(it->second);
-  if (auto it = o.values.find("--param"); it != o.values.end())
-    for (const auto& [name, value] : parse_assignments(it->second, "--param")) model = model.with_parameter(name, value);
+  if (auto it = o.values.find("--preset"); it != o.values.end()) {
+    // Several presets apply in order: --preset recumbent,seed_compatible.
+    size_t start = 0;
+    const std::string& list = it->second;
+    while (start <= list.size()) {
+      const size_t comma = list.find(',', start);
+      model = model.with_preset(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+  }
+  if (auto it = o.values.find("--param"); it != o.values.end()) {
+    auto values = parse_assignments(it->second, "--param");
+    // --degrees: parameters in rad (seat angle xi, ankle limits) are given in degrees.
+    for (auto& [name, value] : values)
+      if (o.degrees && std::string_view(model.info().parameters[model.parameter_index(name)].unit) == "rad")
+        value *= M_PI / 180.0;
+    model = model.with_parameters(values);
+  }
   return model;
 }
 
@@ -242,7 +258,12 @@ int command_eval(const Options& o) {
   if (auto it = o.values.find("--u"); it != o.values.end())
     for (const auto& [name, value] : parse_assignments(it->second, "--u")) data.u[model.input_index(name)] = value;
 
-  biodyn::assemble(model, data, q_ind.data());
+  try {
+    biodyn::assemble(model, data, q_ind.data());
+  } catch (const Error& e) {
+    const std::string changed = model.changed_parameters();
+    throw Error(std::string(e.what()) + (changed.empty() ? "" : " (parameters changed: " + changed + ")"));
+  }
   for (int k = 0; k < ni; ++k) data.qd[info.independent_index[k]] = qd_ind[k];
   biodyn::solve_velocities(model, data);
   biodyn::forward_dynamics(model, data);

@@ -22,10 +22,17 @@ endif()
 # Independent check: a SymPy derivation of the spec against `biodyn eval`.
 find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(DEBIAN_PYTHON)
-  foreach(model rowing_legs four_bar pendulum_chain_1 pendulum_chain_2 pendulum_chain_10)
+  foreach(model rowing_legs four_bar pendulum_chain_1 pendulum_chain_2 pendulum_chain_10 bicycle_1dof bicycle_3dof)
     add_test(NAME independent_sympy_${model}
              COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/independent/check_eval.py
                      --biodyn $<TARGET_FILE:biodyn> --model ${model} --states 40)
+  endforeach()
+  foreach(case "bicycle_1dof;recumbent" "bicycle_3dof;recumbent" "bicycle_3dof;raised")
+    list(GET case 0 model)
+    list(GET case 1 preset)
+    add_test(NAME independent_sympy_${model}_${preset}
+             COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/independent/check_eval.py
+                     --biodyn $<TARGET_FILE:biodyn> --model ${model} --preset ${preset} --states 30)
   endforeach()
 endif()
 

@@ -40,8 +40,8 @@ namespace {
 using biodyn::Data;
 using biodyn::Model;
 
-const char* const kModels[] = {"rowing_legs", "four_bar", "pendulum_chain_1", "pendulum_chain_2",
-                               "pendulum_chain_10"};
+const char* const kModels[] = {"rowing_legs",      "four_bar",          "pendulum_chain_1", "pendulum_chain_2",
+                               "pendulum_chain_10", "bicycle_1dof",      "bicycle_3dof"};
 
 // A random consistent state: independent coordinates in a range where every
 // model's loops close, random rates and inputs.
@@ -51,8 +51,11 @@ void random_state(const Model& model, Data& data, std::mt19937& rng) {
   Eigen::VectorXd qi(model.num_independent());
   for (int k = 0; k < qi.size(); ++k) {
     const double ref = info.coordinates[info.independent_index[k]].guess;
-    // rowing: q1 in [46, 86] deg; four-bar: the whole circle; chains: +-1 rad.
-    const double span = std::string_view(info.name) == "four_bar" ? M_PI : (model.num_dependent() ? 0.35 : 1.0);
+    // rowing: q1 in [46, 86] deg; four-bar crank and bicycle crank: the whole
+    // circle; bicycle feet: +-20 deg; chains: +-1 rad.
+    const std::string_view name = info.coordinates[info.independent_index[k]].name;
+    const bool crank = std::string_view(info.name) == "four_bar" || name == "theta4";
+    const double span = crank ? M_PI : (model.num_dependent() ? 0.35 : 1.0);
     qi[k] = ref + span * unit(rng);
   }
   biodyn::assemble(model, data, qi.data());
@@ -145,6 +148,11 @@ TEST_P(EveryModel, VelocityMapMatchesFiniteDifferencesOfPositionSolve) {
 
 // Power of the passive loads, written out by hand from the model files.
 double passive_power(const Model& model, const Data& data) {
+  if (std::string_view(model.name()).rfind("bicycle", 0) == 0) {
+    const auto& p = model.parameters();
+    const double w = data.qd[model.coordinate_index("theta4")];
+    return -(p[model.parameter_index("c0")] + p[model.parameter_index("c1")] * w + p[model.parameter_index("c2")] * w * w) * w;
+  }
   if (std::string_view(model.name()) == "four_bar") {
     const double c = model.parameters()[model.parameter_index("c")];
     const double rate = data.qd[model.coordinate_index("theta1")];
@@ -159,6 +167,9 @@ double passive_power(const Model& model, const Data& data) {
 // two levels of Richardson extrapolation of central differences (error
 // O(h^6), rounding about 1e-13 E / h).
 TEST_P(EveryModel, EnergyRateEqualsInputAndPassivePower) {
+  // The cyclists with crank resistance and a flywheel, so the loads do work.
+  if (std::string_view(model.name()).rfind("bicycle", 0) == 0)
+    model = model.with_parameters({{"c0", 0.3}, {"c1", 0.05}, {"c2", 0.01}, {"J_f", 0.2}});
   Data data(model), probe(model);
   std::mt19937 rng(5);
   const int ns = model.num_segments();

@@ -20,8 +20,8 @@ using namespace biodyn::gen;
 
 std::string model_path(const std::string& name) { return std::string(BIODYN_SOURCE_DIR) + "/models/" + name + ".yaml"; }
 
-const char* const kModelFiles[] = {"rowing_legs", "four_bar", "pendulum_chain_1", "pendulum_chain_2",
-                                   "pendulum_chain_10"};
+const char* const kModelFiles[] = {"rowing_legs",       "four_bar",     "pendulum_chain_1", "pendulum_chain_2",
+                                   "pendulum_chain_10", "bicycle_1dof", "bicycle_3dof"};
 
 // Random values for every coordinate and rate, parameters at defaults.
 GiNaC::exmap random_values(const Model& model, std::mt19937& rng) {

@@ -272,6 +272,30 @@ void branch(const biodyn::KernelArgs& args, double* out) {
   out[0] = -((std::cos(q[0]) * p[2] - p[1]) * std::sin(q[1]) * p[3] - p[3] * std::cos(q[1]) * std::sin(q[0]) * p[2]);
 }
 
+// named points [x0, y0, x1, y1, ...], m.
+// Operations: 19 as trees, 15 after CSE.
+void points(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  out[0] = 0.0;
+  out[1] = 0.0;
+  out[2] = p[1];
+  out[3] = 0.0;
+  const double w0 = std::cos(q[0]) * p[2];
+  out[4] = w0;
+  const double w1 = std::sin(q[0]) * p[2];
+  out[5] = w1;
+  out[6] = p[3] * std::cos(q[1]) + w0;
+  out[7] = std::sin(q[1]) * p[3] + w1;
+  out[8] = p[4] * std::cos(q[2]) + p[1];
+  out[9] = p[4] * std::sin(q[2]);
+}
+
+// parameter checks, each > 0 for valid parameters.
+// Operations: 0 as trees, 0 after CSE.
+void parameter_checks(const biodyn::KernelArgs&, double*) {
+}
+
 namespace {
 
 const biodyn::CoordinateInfo kCoordinates[] = {
@@ -307,6 +331,17 @@ const biodyn::NamedInfo kOutputs[] = {
 const biodyn::NamedInfo kBranch[] = {
     {"branch 1", "", "C above the line B-D"},
 };
+const biodyn::NamedInfo kChecks[] = {
+    {"", "", ""},
+};
+const biodyn::NamedInfo kPoints[] = {
+    {"O", "m", ""},
+    {"D", "m", ""},
+    {"B", "m", ""},
+    {"C", "m", ""},
+    {"C_rocker", "m", ""},
+};
+const int kDrawing[] = {-1};
 const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
 };
@@ -325,6 +360,8 @@ const biodyn::KernelStats kStats[] = {
     {"energy", 273.0, 83.0},
     {"outputs", 2.0, 2.0},
     {"branch", 12.0, 12.0},
+    {"points", 19.0, 15.0},
+    {"parameter_checks", 0.0, 0.0},
 };
 
 }  // namespace
@@ -335,10 +372,10 @@ const biodyn::ModelInfo& info() {
       "Planar four-bar linkage (crank-rocker) driven by a torque at the crank, with viscous damping at the crank pivot.",
       "0.1.0",
       "552fbb5edbc523ce",
-      3, 1, 2, 1, 9, 3, 2, 1, 0, 14,
+      3, 1, 2, 1, 9, 3, 2, 1, 0, 16, 5, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
-      kPresets, kStats,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch,
+      kPresets, kStats, kPoints, kChecks, kDrawing,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
   };
   return kInfo;
 }

@@ -97,6 +97,22 @@ void outputs(const biodyn::KernelArgs& args, double* out) {
 void branch(const biodyn::KernelArgs&, double*) {
 }
 
+// named points [x0, y0, x1, y1, ...], m.
+// Operations: 4 as trees, 4 after CSE.
+void points(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  out[0] = 0.0;
+  out[1] = 0.0;
+  out[2] = std::sin(q[0]) * p[2];
+  out[3] = -std::cos(q[0]) * p[2];
+}
+
+// parameter checks, each > 0 for valid parameters.
+// Operations: 0 as trees, 0 after CSE.
+void parameter_checks(const biodyn::KernelArgs&, double*) {
+}
+
 namespace {
 
 const biodyn::CoordinateInfo kCoordinates[] = {
@@ -122,6 +138,14 @@ const biodyn::NamedInfo kOutputs[] = {
 const biodyn::NamedInfo kBranch[] = {
     {"", "", ""},
 };
+const biodyn::NamedInfo kChecks[] = {
+    {"", "", ""},
+};
+const biodyn::NamedInfo kPoints[] = {
+    {"j1", "m", ""},
+    {"j2", "m", ""},
+};
+const int kDrawing[] = {-1};
 const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
 };
@@ -140,6 +164,8 @@ const biodyn::KernelStats kStats[] = {
     {"energy", 79.0, 22.0},
     {"outputs", 4.0, 4.0},
     {"branch", 0.0, 0.0},
+    {"points", 4.0, 4.0},
+    {"parameter_checks", 0.0, 0.0},
 };
 
 }  // namespace
@@ -150,10 +176,10 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 1 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "6ec66b5fb1290519",
-      1, 1, 0, 1, 3, 1, 2, 0, 0, 14,
+      1, 1, 0, 1, 3, 1, 2, 0, 0, 16, 2, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
-      kPresets, kStats,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch,
+      kPresets, kStats, kPoints, kChecks, kDrawing,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
   };
   return kInfo;
 }

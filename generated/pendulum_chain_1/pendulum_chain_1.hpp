@@ -52,5 +52,9 @@ void energy(const biodyn::KernelArgs& args, double* out);
 void outputs(const biodyn::KernelArgs& args, double* out);
 /// branch conditions, each > 0 on the intended branch
 void branch(const biodyn::KernelArgs& args, double* out);
+/// named points [x0, y0, x1, y1, ...], m
+void points(const biodyn::KernelArgs& args, double* out);
+/// parameter checks, each > 0 for valid parameters
+void parameter_checks(const biodyn::KernelArgs& args, double* out);
 
 }  // namespace biodyn::generated::pendulum_chain_1

@@ -581,6 +581,59 @@ void outputs(const biodyn::KernelArgs& args, double* out) {
 void branch(const biodyn::KernelArgs&, double*) {
 }
 
+// named points [x0, y0, x1, y1, ...], m.
+// Operations: 310 as trees, 131 after CSE.
+void points(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  out[0] = 0.0;
+  out[1] = 0.0;
+  const double w0 = std::sin(q[0]) * p[2];
+  out[2] = w0;
+  const double w1 = std::cos(q[0]);
+  out[3] = -w1 * p[2];
+  const double w2 = p[4] * std::sin(q[1]);
+  out[4] = w2 + w0;
+  const double w3 = w1 * p[2];
+  const double w4 = p[4] * std::cos(q[1]);
+  out[5] = -(w3 + w4);
+  const double w5 = std::sin(q[2]) * p[6];
+  out[6] = w2 + w5 + w0;
+  const double w6 = p[6] * std::cos(q[2]);
+  out[7] = -(w6 + w3 + w4);
+  const double w7 = p[8] * std::sin(q[3]);
+  out[8] = w2 + w7 + w5 + w0;
+  const double w8 = p[8] * std::cos(q[3]);
+  out[9] = -(w6 + w8 + w3 + w4);
+  const double w9 = p[10] * std::sin(q[4]);
+  out[10] = w2 + w7 + w9 + w5 + w0;
+  const double w10 = p[10] * std::cos(q[4]);
+  out[11] = -(w6 + w8 + w3 + w4 + w10);
+  const double w11 = p[12] * std::sin(q[5]);
+  out[12] = w2 + w7 + w11 + w9 + w5 + w0;
+  const double w12 = std::cos(q[5]) * p[12];
+  out[13] = -(w12 + w6 + w8 + w3 + w4 + w10);
+  const double w13 = std::sin(q[6]) * p[14];
+  out[14] = w2 + w7 + w13 + w11 + w9 + w5 + w0;
+  const double w14 = std::cos(q[6]) * p[14];
+  out[15] = -(w12 + w6 + w8 + w3 + w4 + w14 + w10);
+  const double w15 = std::sin(q[7]) * p[16];
+  out[16] = w2 + w7 + w13 + w15 + w11 + w9 + w5 + w0;
+  const double w16 = p[16] * std::cos(q[7]);
+  out[17] = -(w12 + w6 + w8 + w3 + w4 + w14 + w16 + w10);
+  const double w17 = std::sin(q[8]) * p[18];
+  out[18] = w2 + w7 + w13 + w17 + w15 + w11 + w9 + w5 + w0;
+  const double w18 = p[18] * std::cos(q[8]);
+  out[19] = -(w12 + w6 + w8 + w3 + w4 + w14 + w16 + w10 + w18);
+  out[20] = w2 + w7 + w13 + std::sin(q[9]) * p[20] + w17 + w15 + w11 + w9 + w5 + w0;
+  out[21] = -(w12 + w6 + w8 + w3 + w4 + w14 + w16 + w10 + std::cos(q[9]) * p[20] + w18);
+}
+
+// parameter checks, each > 0 for valid parameters.
+// Operations: 0 as trees, 0 after CSE.
+void parameter_checks(const biodyn::KernelArgs&, double*) {
+}
+
 namespace {
 
 const biodyn::CoordinateInfo kCoordinates[] = {
@@ -651,6 +704,23 @@ const biodyn::NamedInfo kOutputs[] = {
 const biodyn::NamedInfo kBranch[] = {
     {"", "", ""},
 };
+const biodyn::NamedInfo kChecks[] = {
+    {"", "", ""},
+};
+const biodyn::NamedInfo kPoints[] = {
+    {"j1", "m", ""},
+    {"j2", "m", ""},
+    {"j3", "m", ""},
+    {"j4", "m", ""},
+    {"j5", "m", ""},
+    {"j6", "m", ""},
+    {"j7", "m", ""},
+    {"j8", "m", ""},
+    {"j9", "m", ""},
+    {"j10", "m", ""},
+    {"j11", "m", ""},
+};
+const int kDrawing[] = {-1};
 const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
 };
@@ -669,6 +739,8 @@ const biodyn::KernelStats kStats[] = {
     {"energy", 2599.0, 522.0},
     {"outputs", 58.0, 58.0},
     {"branch", 0.0, 0.0},
+    {"points", 310.0, 131.0},
+    {"parameter_checks", 0.0, 0.0},
 };
 
 }  // namespace
@@ -679,10 +751,10 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 10 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "9b47f600d6b38091",
-      10, 10, 0, 10, 21, 10, 2, 0, 0, 14,
+      10, 10, 0, 10, 21, 10, 2, 0, 0, 16, 11, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
-      kPresets, kStats,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch,
+      kPresets, kStats, kPoints, kChecks, kDrawing,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
   };
   return kInfo;
 }

@@ -128,6 +128,26 @@ void outputs(const biodyn::KernelArgs& args, double* out) {
 void branch(const biodyn::KernelArgs&, double*) {
 }
 
+// named points [x0, y0, x1, y1, ...], m.
+// Operations: 14 as trees, 11 after CSE.
+void points(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  out[0] = 0.0;
+  out[1] = 0.0;
+  const double w0 = std::sin(q[0]) * p[2];
+  out[2] = w0;
+  const double w1 = std::cos(q[0]);
+  out[3] = -w1 * p[2];
+  out[4] = p[4] * std::sin(q[1]) + w0;
+  out[5] = -(w1 * p[2] + p[4] * std::cos(q[1]));
+}
+
+// parameter checks, each > 0 for valid parameters.
+// Operations: 0 as trees, 0 after CSE.
+void parameter_checks(const biodyn::KernelArgs&, double*) {
+}
+
 namespace {
 
 const biodyn::CoordinateInfo kCoordinates[] = {
@@ -158,6 +178,15 @@ const biodyn::NamedInfo kOutputs[] = {
 const biodyn::NamedInfo kBranch[] = {
     {"", "", ""},
 };
+const biodyn::NamedInfo kChecks[] = {
+    {"", "", ""},
+};
+const biodyn::NamedInfo kPoints[] = {
+    {"j1", "m", ""},
+    {"j2", "m", ""},
+    {"j3", "m", ""},
+};
+const int kDrawing[] = {-1};
 const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
 };
@@ -176,6 +205,8 @@ const biodyn::KernelStats kStats[] = {
     {"energy", 191.0, 58.0},
     {"outputs", 10.0, 10.0},
     {"branch", 0.0, 0.0},
+    {"points", 14.0, 11.0},
+    {"parameter_checks", 0.0, 0.0},
 };
 
 }  // namespace
@@ -186,10 +217,10 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 2 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "8947eb3411b24d19",
-      2, 2, 0, 2, 5, 2, 2, 0, 0, 14,
+      2, 2, 0, 2, 5, 2, 2, 0, 0, 16, 3, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
-      kPresets, kStats,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch,
+      kPresets, kStats, kPoints, kChecks, kDrawing,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
   };
   return kInfo;
 }

@@ -264,6 +264,26 @@ void outputs(const biodyn::KernelArgs& args, double* out) {
 void branch(const biodyn::KernelArgs&, double*) {
 }
 
+// named points [x0, y0, x1, y1, ...], m.
+// Operations: 14 as trees, 10 after CSE.
+void points(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  out[0] = 0.0;
+  out[1] = 0.0;
+  const double w0 = p[4] * std::cos(q[0]);
+  out[2] = w0;
+  const double w1 = p[4] * std::sin(q[0]);
+  out[3] = w1;
+  out[4] = w0 + p[5] * std::sin(q[1]);
+  out[5] = w1 - p[5] * std::cos(q[1]);
+}
+
+// parameter checks, each > 0 for valid parameters.
+// Operations: 0 as trees, 0 after CSE.
+void parameter_checks(const biodyn::KernelArgs&, double*) {
+}
+
 namespace {
 
 const biodyn::CoordinateInfo kCoordinates[] = {
@@ -302,6 +322,15 @@ const biodyn::NamedInfo kOutputs[] = {
 const biodyn::NamedInfo kBranch[] = {
     {"", "", ""},
 };
+const biodyn::NamedInfo kChecks[] = {
+    {"", "", ""},
+};
+const biodyn::NamedInfo kPoints[] = {
+    {"ankle", "m", ""},
+    {"knee", "m", ""},
+    {"hip", "m", ""},
+};
+const int kDrawing[] = {-1};
 const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
 };
@@ -320,6 +349,8 @@ const biodyn::KernelStats kStats[] = {
     {"energy", 193.0, 57.0},
     {"outputs", 6.0, 6.0},
     {"branch", 0.0, 0.0},
+    {"points", 14.0, 10.0},
+    {"parameter_checks", 0.0, 0.0},
 };
 
 }  // namespace
@@ -330,10 +361,10 @@ const biodyn::ModelInfo& info() {
       "Rower's legs as a slider-crank: shank and thigh of both legs lumped, upper body as a point mass sliding on the hip line y = 0.",
       "0.1.0",
       "d5b2426759b830da",
-      3, 1, 2, 1, 10, 3, 4, 0, 0, 14,
+      3, 1, 2, 1, 10, 3, 4, 0, 0, 16, 3, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
-      kPresets, kStats,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch,
+      kPresets, kStats, kPoints, kChecks, kDrawing,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
   };
   return kInfo;
 }

@@ -310,6 +310,21 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d) 
     for (const auto& b : model.branch) k.program.outputs.push_back(b.expr);
     out.push_back(std::move(k));
   }
+  {
+    KernelProgram k = kernel("points", "named points [x0, y0, x1, y1, ...], m", 2 * static_cast<int>(model.points.size()),
+                             1, "q");
+    for (const auto& p : model.points) {
+      k.program.outputs.push_back(p.x);
+      k.program.outputs.push_back(p.y);
+    }
+    out.push_back(std::move(k));
+  }
+  {
+    KernelProgram k = kernel("parameter_checks", "parameter checks, each > 0 for valid parameters",
+                             static_cast<int>(model.checks.size()), 1, "");
+    for (const auto& c : model.checks) k.program.outputs.push_back(c.expr);
+    out.push_back(std::move(k));
+  }
   return out;
 }
 

@@ -164,6 +164,19 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   named("kSegments", model.segments);
   named("kOutputs", model.outputs);
   named("kBranch", model.branch);
+  named("kChecks", model.checks);
+  s << "const biodyn::NamedInfo kPoints[] = {\n";
+  for (const auto& p : model.points) s << "    {" << quoted(p.name) << ", \"m\", \"\"},\n";
+  if (model.points.empty()) s << "    {\"\", \"\", \"\"},\n";
+  s << "};\n";
+  s << "const int kDrawing[] = {";
+  size_t drawing_size = 0;
+  for (const auto& line : model.drawing) {
+    for (int i : line) s << i << ", ";
+    s << "-1, ";
+    drawing_size += line.size() + 1;
+  }
+  s << (model.drawing.empty() ? "-1" : "") << "};\n";
   for (size_t k = 0; k < model.presets.size(); ++k) {
     s << "const biodyn::PresetValue kPreset" << k << "[] = {";
     for (const auto& [index, value] : model.presets[k].values) s << "{" << index << ", " << number(value) << "}, ";
@@ -189,9 +202,9 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     << "      " << model.coordinates.size() << ", " << ind.size() << ", " << dep.size() << ", "
     << model.inputs.size() << ", " << model.parameters.size() << ", " << model.segments.size() << ", "
     << model.outputs.size() << ", " << model.branch.size() << ", " << model.presets.size() << ", "
-    << kernels.size() << ",\n"
+    << kernels.size() << ", " << model.points.size() << ", " << model.checks.size() << ", " << drawing_size << ",\n"
     << "      kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,\n"
-    << "      kPresets, kStats,\n     ";
+    << "      kPresets, kStats, kPoints, kChecks, kDrawing,\n     ";
   for (const auto& k : kernels) s << " " << k.name << ",";
   s << "\n  };\n  return kInfo;\n}\n\n}  // namespace " << ns << "\n";
   out.source = s.str();

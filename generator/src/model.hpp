@@ -68,8 +68,15 @@ struct Output : Named {
   GiNaC::ex expr;
 };
 
-struct BranchCondition : Named {
-  GiNaC::ex expr;  // must stay > 0
+// A condition that must stay > 0: on the coordinates (which branch of the
+// loops is meant) or on the parameters (which parameter values make sense).
+struct Condition : Named {
+  GiNaC::ex expr;
+};
+
+struct Point {
+  std::string name;
+  GiNaC::ex x, y;
 };
 
 struct Preset {
@@ -91,7 +98,10 @@ struct Model {
   std::vector<Input> inputs;
   std::vector<Load> loads;
   std::vector<Output> outputs;
-  std::vector<BranchCondition> branch;
+  std::vector<Condition> branch;       // of q and p
+  std::vector<Condition> checks;       // of p only
+  std::vector<Point> points;           // named points, in file order
+  std::vector<std::vector<int>> drawing;  // polylines through points, for pictures
   std::vector<Preset> presets;
   GiNaC::ex gravity_x = 0, gravity_y = 0;
 

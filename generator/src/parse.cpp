@@ -173,6 +173,8 @@ class Reader {
   void read_segments(const YAML::Node& node);
   void read_constraints(const YAML::Node& node);
   void read_branch(const YAML::Node& node);
+  void read_checks(const YAML::Node& node);
+  void read_drawing(const YAML::Node& node);
   void read_inputs(const YAML::Node& node);
   void read_loads(const YAML::Node& node);
   void read_outputs(const YAML::Node& node);
@@ -451,6 +453,7 @@ void Reader::read_points(const YAML::Node& node) {
     const std::string name = declare(it->first, "point");
     auto xy = vector2(it->second, "point '" + name + "'", kParameters | kCoordinates);
     points_[name] = xy;
+    model_.points.push_back({name, xy.first, xy.second});
     symbols_[name + "__x"] = xy.first;
     symbols_[name + "__y"] = xy.second;
   }
@@ -526,11 +529,48 @@ void Reader::read_constraints(const YAML::Node& node) {
   }
 }
 
+void Reader::read_checks(const YAML::Node& node) {
+  if (!node.IsSequence()) fail(node, "'checks' must be a list of {positive: expression of parameters, doc}");
+  const GiNaC::exmap defaults = model_.parameter_defaults();
+  for (size_t k = 0; k < node.size(); ++k) {
+    const YAML::Node& b = node[k];
+    Condition c;
+    c.name = "check " + std::to_string(k + 1);
+    expect_keys(b, c.name, {"positive", "doc"});
+    if (!b["positive"]) fail(b, c.name + " has no 'positive' expression");
+    if (!b["doc"]) fail(b, c.name + " has no 'doc': say what must hold, for the error message");
+    c.expr = expression(b["positive"], c.name, kParameters);
+    c.doc = optional_string(b, "doc");
+    c.where = where(b);
+    const auto v = numeric_value(c.expr, defaults);
+    if (!v || !(*v > 0))
+      fail(b["positive"], c.name + " (" + c.doc + ") fails at the default parameters (value " +
+                              (v ? std::to_string(*v) : std::string("not a number")) + ")");
+    model_.checks.push_back(c);
+  }
+}
+
+void Reader::read_drawing(const YAML::Node& node) {
+  if (!node.IsSequence()) fail(node, "'drawing' must be a list of polylines, each a list of point names");
+  for (size_t k = 0; k < node.size(); ++k) {
+    const YAML::Node& line = node[k];
+    if (!line.IsSequence() || line.size() < 2) fail(line, "drawing line " + std::to_string(k + 1) + " must list at least two point names");
+    std::vector<int> indices;
+    for (size_t j = 0; j < line.size(); ++j) {
+      const std::string name = scalar(line[j], "drawing point");
+      auto it = std::find_if(model_.points.begin(), model_.points.end(), [&](const Point& p) { return p.name == name; });
+      if (it == model_.points.end()) fail(line[j], "drawing: '" + name + "' is not a declared point");
+      indices.push_back(static_cast<int>(it - model_.points.begin()));
+    }
+    model_.drawing.push_back(indices);
+  }
+}
+
 void Reader::read_branch(const YAML::Node& node) {
   if (!node.IsSequence()) fail(node, "'branch' must be a list of {positive: expression}");
   for (size_t k = 0; k < node.size(); ++k) {
     const YAML::Node& b = node[k];
-    BranchCondition c;
+    Condition c;
     c.name = "branch " + std::to_string(k + 1);
     expect_keys(b, c.name, {"positive", "doc"});
     if (!b["positive"]) fail(b, c.name + " has no 'positive' expression");
@@ -750,7 +790,7 @@ Model Reader::read() {
   if (!root.IsMap()) fail_at(1, 1, "a model file must be a YAML mapping with keys such as name, coordinates, segments");
   expect_keys(root, "the model file",
               {"name", "description", "planar", "gravity", "parameters", "presets", "coordinates", "points",
-               "segments", "constraints", "branch", "inputs", "loads", "outputs"});
+               "segments", "constraints", "branch", "checks", "inputs", "loads", "outputs", "drawing"});
   model_.file = path_;
   model_.source_text = text_;
   if (!root["name"]) fail_at(1, 1, "the model file has no 'name'");
@@ -785,6 +825,8 @@ Model Reader::read() {
   read_segments(root["segments"]);
   if (root["constraints"]) read_constraints(root["constraints"]);
   if (root["branch"]) read_branch(root["branch"]);
+  if (root["checks"]) read_checks(root["checks"]);
+  if (root["drawing"]) read_drawing(root["drawing"]);
   if (root["inputs"]) read_inputs(root["inputs"]);
   if (root["loads"]) read_loads(root["loads"]);
   if (root["outputs"]) read_outputs(root["outputs"]);

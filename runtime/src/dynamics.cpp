@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string_view>
+#include <vector>
 
 #include "biodyn/error.hpp"
 
@@ -109,30 +111,101 @@ void solve_positions(const Model& model, Data& data, const NewtonOptions& option
   check_branch(model, data);
 }
 
+namespace {
+
+// Moves the independent coordinates in `group` from their values in data.q
+// to `target` in steps of at most 0.1 (rad or m), closing the loops at each.
+void continue_coordinates(const Model& model, Data& data, const std::vector<int>& group, const double* target,
+                          const NewtonOptions& options) {
+  const ModelInfo& info = model.info();
+  double start[64];
+  double span = 0.0;
+  for (int k : group) {
+    start[k] = data.q[info.independent_index[k]];
+    span = std::max(span, std::abs(target[k] - start[k]));
+  }
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / 0.1)));
+  for (int s = 1; s <= steps; ++s) {
+    const double t = static_cast<double>(s) / steps;
+    for (int k : group) data.q[info.independent_index[k]] = start[k] + t * (target[k] - start[k]);
+    solve_positions(model, data, options);
+  }
+}
+
+}  // namespace
+
 void assemble(const Model& model, Data& data, const double* q_independent, const NewtonOptions& options) {
   const ModelInfo& info = model.info();
   const int ni = info.num_independent;
-  for (int i = 0; i < model.num_coordinates(); ++i) data.q[i] = info.coordinates[i].guess;
+  if (ni > 64) throw Error(std::string(info.name) + ": assemble supports at most 64 independent coordinates");
+  auto reset = [&] {
+    for (int i = 0; i < model.num_coordinates(); ++i) data.q[i] = info.coordinates[i].guess;
+  };
+  reset();
   if (info.num_dependent == 0) {
     for (int k = 0; k < ni; ++k) data.q[info.independent_index[k]] = q_independent[k];
     return;
   }
-  // The reference configuration closes for the default parameters; with
-  // other parameters it is the starting guess.
-  solve_positions(model, data, options);
-  // Continuation in steps of at most 0.1 (rad or m) per independent coordinate.
-  double span = 0.0;
-  for (int k = 0; k < ni; ++k)
-    span = std::max(span, std::abs(q_independent[k] - info.coordinates[info.independent_index[k]].guess));
-  const int steps = std::max(1, static_cast<int>(std::ceil(span / 0.1)));
-  for (int s = 1; s <= steps; ++s) {
-    const double t = static_cast<double>(s) / steps;
-    for (int k = 0; k < ni; ++k) {
-      const double start = info.coordinates[info.independent_index[k]].guess;
-      data.q[info.independent_index[k]] = start + t * (q_independent[k] - start);
-    }
+  // The reference configuration closes for the default parameters. Changed
+  // parameters are reached first, by continuation at the reference
+  // configuration in steps of 2% of their relative change (a seat moved from
+  // upright to recumbent keeps the legs on the same branch).
+  Eigen::VectorXd defaults(info.num_parameters);
+  for (int i = 0; i < info.num_parameters; ++i) defaults[i] = info.parameters[i].default_value;
+  double parameter_span = 0.0;
+  for (int i = 0; i < info.num_parameters; ++i)
+    if (model.parameters()[i] != defaults[i])
+      parameter_span = std::max(parameter_span, std::abs(model.parameters()[i] - defaults[i]) /
+                                                     std::max(1e-3, std::abs(defaults[i])));
+  auto reference = [&] {
+    reset();
+    const int steps = static_cast<int>(std::ceil(parameter_span / 0.02));
+    for (int s = 1; s < steps; ++s)
+      solve_positions(model.with_parameter_values(defaults + (static_cast<double>(s) / steps) *
+                                                              (model.parameters() - defaults)),
+                      data, options);
     solve_positions(model, data, options);
+  };
+  // Then the independent coordinates. A straight path in their space can
+  // cross configurations where a loop cannot close (a leg straight), so other
+  // paths are tried: one coordinate at a time, in both orders, and with
+  // angles moved the short way round (then set to the value asked for).
+  std::vector<std::vector<std::vector<int>>> paths;
+  std::vector<int> all(ni);
+  for (int k = 0; k < ni; ++k) all[k] = k;
+  paths.push_back({all});
+  if (ni > 1) {
+    std::vector<std::vector<int>> forward, backward;
+    for (int k = 0; k < ni; ++k) forward.push_back({k});
+    for (int k = ni; k-- > 0;) backward.push_back({k});
+    paths.push_back(forward);
+    paths.push_back(backward);
   }
+  std::vector<double> wrapped(q_independent, q_independent + ni);
+  bool can_wrap = false;
+  for (int k = 0; k < ni; ++k) {
+    const CoordinateInfo& c = info.coordinates[info.independent_index[k]];
+    if (std::string_view(c.unit) != "rad") continue;
+    wrapped[k] = c.guess + std::remainder(q_independent[k] - c.guess, 2 * M_PI);
+    can_wrap |= wrapped[k] != q_independent[k];
+  }
+  std::string first_error;
+  for (int wrap = 0; wrap <= (can_wrap ? 1 : 0); ++wrap) {
+    for (const auto& path : paths) {
+      try {
+        reference();
+        for (const auto& group : path) continue_coordinates(model, data, group, wrap ? wrapped.data() : q_independent, options);
+        if (wrap) {
+          for (int k = 0; k < ni; ++k) data.q[info.independent_index[k]] = q_independent[k];
+          solve_positions(model, data, options);
+        }
+        return;
+      } catch (const Error& e) {
+        if (first_error.empty()) first_error = e.what();
+      }
+    }
+  }
+  throw Error(first_error);
 }
 
 void solve_velocities(const Model& model, Data& data) {

@@ -1,6 +1,7 @@
 #include "biodyn/model.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "biodyn/error.hpp"
@@ -26,13 +27,46 @@ Model::Model(const ModelInfo& info) : info_(&info), parameters_(info.num_paramet
   for (int i = 0; i < info.num_parameters; ++i) parameters_[i] = info.parameters[i].default_value;
 }
 
-Model Model::with_parameter(std::string_view name, double value) const {
-  const int i = parameter_index(name);
-  if (!std::isfinite(value))
-    throw Error(std::string(info_->name) + ": parameter '" + std::string(name) + "' must be a finite number");
+Model Model::with_parameters(const std::vector<std::pair<std::string, double>>& values) const {
   Model copy = *this;
-  copy.parameters_[i] = value;
+  for (const auto& [name, value] : values) {
+    const int i = parameter_index(name);
+    if (!std::isfinite(value))
+      throw Error(std::string(info_->name) + ": parameter '" + name + "' must be a finite number");
+    copy.parameters_[i] = value;
+  }
+  copy.check_parameters();
   return copy;
+}
+
+Model Model::with_parameter(std::string_view name, double value) const {
+  return with_parameters({{std::string(name), value}});
+}
+
+void Model::check_parameters() const {
+  const int n = info_->num_parameter_checks;
+  if (n == 0) return;
+  std::vector<double> values(n);
+  info_->parameter_check_values(args(nullptr), values.data());
+  for (int k = 0; k < n; ++k) {
+    if (values[k] > 0) continue;
+    const std::string changed = changed_parameters();
+    throw Error(std::string(info_->name) + ": invalid parameters" + (changed.empty() ? "" : " (" + changed + ")") +
+                ": " + info_->parameter_checks[k].doc);
+  }
+}
+
+std::string Model::changed_parameters() const {
+  std::string s;
+  char buf[64];
+  for (int i = 0; i < info_->num_parameters; ++i) {
+    const ParameterInfo& p = info_->parameters[i];
+    if (parameters_[i] == p.default_value) continue;
+    const bool angle = std::string_view(p.unit) == "rad";
+    std::snprintf(buf, sizeof buf, "%.6g", angle ? parameters_[i] * 180.0 / M_PI : parameters_[i]);
+    s += (s.empty() ? "" : ", ") + std::string(p.name) + " = " + buf + (angle ? " deg" : (p.unit[0] ? " " + std::string(p.unit) : ""));
+  }
+  return s;
 }
 
 Model Model::with_preset(std::string_view preset) const {
@@ -41,6 +75,7 @@ Model Model::with_preset(std::string_view preset) const {
   Model copy = *this;
   const PresetInfo& p = info_->presets[k];
   for (int i = 0; i < p.num_values; ++i) copy.parameters_[p.values[i].parameter] = p.values[i].value;
+  copy.check_parameters();
   return copy;
 }
 

@@ -5,7 +5,10 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "biodyn/model_info.hpp"
 
@@ -28,11 +31,26 @@ class Model {
   /// Parameter values (SI), in model order.
   const Eigen::VectorXd& parameters() const { return parameters_; }
 
-  /// A copy with one parameter changed; throws Error for an unknown name or
-  /// a non-finite value.
+  /// A copy with parameters changed, all at once; throws Error for an
+  /// unknown name, a non-finite value, or values that fail the model's
+  /// parameter checks (naming the check and the changed parameters).
+  Model with_parameters(const std::vector<std::pair<std::string, double>>& values) const;
   Model with_parameter(std::string_view name, double value) const;
   /// A copy with a named parameter set applied (such as "recumbent").
   Model with_preset(std::string_view preset) const;
+
+  /// A copy with all parameter values replaced and not checked: for
+  /// continuation between valid parameter sets. Prefer with_parameters.
+  Model with_parameter_values(const Eigen::VectorXd& values) const {
+    Model copy = *this;
+    copy.parameters_ = values;
+    return copy;
+  }
+
+  /// Throws Error when a parameter check of the model fails.
+  void check_parameters() const;
+  /// "d = 0.8 m, xi = 20 deg": the parameters that differ from the defaults.
+  std::string changed_parameters() const;
 
   /// Index lookups by name; each throws Error listing the valid names.
   int coordinate_index(std::string_view name) const;

@@ -79,6 +79,9 @@ struct ModelInfo {
   int num_branch_conditions;
   int num_presets;
   int num_kernels;
+  int num_points;
+  int num_parameter_checks;
+  int num_drawing_indices;  ///< length of `drawing`
 
   const CoordinateInfo* coordinates;  ///< num_coordinates, in model order
   const int* independent_index;       ///< num_independent indices into q
@@ -90,6 +93,10 @@ struct ModelInfo {
   const NamedInfo* branch_conditions;
   const PresetInfo* presets;
   const KernelStats* kernel_stats;
+  const NamedInfo* points;            ///< num_points named points
+  const NamedInfo* parameter_checks;  ///< doc: what must hold
+  /// Polylines through points for pictures: point indices, each line ended by -1.
+  const int* drawing;
 
   // Full coordinates: M q'' = F + B u + J^T lambda, phi(q) = 0,
   // J q'' = gamma.
@@ -113,6 +120,8 @@ struct ModelInfo {
   Kernel energy;
   Kernel output_values;  ///< (q, qd, qdd, u, p) -> outputs, num_outputs
   Kernel branch_values;  ///< (q, p) -> branch conditions, each > 0 on the intended branch
+  Kernel point_positions;  ///< (q, p) -> [x0, y0, x1, y1, ...] of the named points, m
+  Kernel parameter_check_values;  ///< (p) -> parameter checks, each > 0 for valid parameters
 };
 
 }  // namespace biodyn
