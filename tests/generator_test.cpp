@@ -106,6 +106,8 @@ TEST(Parse, RefinesDependentGuessesToCloseTheLoops) {
   // The file says q2 = 26.57 deg; Newton closes the loop at 26.5703 deg.
   EXPECT_NEAR(model.coordinates[1].guess * 180 / M_PI, 26.5703, 1e-4);
   EXPECT_NEAR(model.coordinates[2].guess, 0.360431, 1e-6);
+  // Rounded to 12 digits, so that every run emits the same bytes.
+  EXPECT_NEAR(0.421 * std::sin(model.coordinates[0].guess) - 0.432 * std::cos(model.coordinates[1].guess), 0.0, 1e-11);
   EXPECT_TRUE(model.coordinates[0].independent);
   EXPECT_EQ(model.constraints.size(), 2u);
 }

@@ -572,10 +572,10 @@ namespace {
 
 const biodyn::CoordinateInfo kCoordinates[] = {
     {"theta4", "rad", "crank angle of the left crank (TDC 90 deg)", true, 1.5707963267948966},
-    {"theta1_l", "rad", "left thigh angle, direction knee -> hip", false, 0.30665754926160527},
-    {"theta2_l", "rad", "left calf angle, direction ankle -> knee", false, 2.3908943375191574},
-    {"theta1_r", "rad", "right thigh angle", false, 1.0355816315317308},
-    {"theta2_r", "rad", "right calf angle", false, 1.9146827855664945},
+    {"theta1_l", "rad", "left thigh angle, direction knee -> hip", false, 0.30665754926200001},
+    {"theta2_l", "rad", "left calf angle, direction ankle -> knee", false, 2.3908943375199998},
+    {"theta1_r", "rad", "right thigh angle", false, 1.0355816315299999},
+    {"theta2_r", "rad", "right calf angle", false, 1.9146827855699999},
 };
 const int kIndependent[] = {0, };
 const int kDependent[] = {1, 2, 3, 4, };

@@ -860,10 +860,10 @@ const biodyn::CoordinateInfo kCoordinates[] = {
     {"theta3_l", "rad", "left foot angle", true, 1.3439035240356338},
     {"theta3_r", "rad", "right foot angle", true, 1.3439035240356338},
     {"theta4", "rad", "crank angle of the left crank (TDC 90 deg)", true, 1.5707963267948966},
-    {"theta1_l", "rad", "left thigh angle, direction knee -> hip", false, 0.018246516557437739},
-    {"theta2_l", "rad", "left calf angle, direction ankle -> knee", false, 2.6414422057395903},
-    {"theta1_r", "rad", "right thigh angle", false, 0.64653344418147396},
-    {"theta2_r", "rad", "right calf angle", false, 2.3437603764329662},
+    {"theta1_l", "rad", "left thigh angle, direction knee -> hip", false, 0.018246516557399999},
+    {"theta2_l", "rad", "left calf angle, direction ankle -> knee", false, 2.6414422057400002},
+    {"theta1_r", "rad", "right thigh angle", false, 0.64653344418100001},
+    {"theta2_r", "rad", "right calf angle", false, 2.3437603764300001},
 };
 const int kIndependent[] = {0, 1, 2, };
 const int kDependent[] = {3, 4, 5, 6, };

@@ -300,8 +300,8 @@ namespace {
 
 const biodyn::CoordinateInfo kCoordinates[] = {
     {"theta1", "rad", "crank angle", true, 1.5707963267948966},
-    {"theta2", "rad", "coupler angle", false, 0.33745263139352349},
-    {"theta3", "rad", "rocker angle", false, 1.4886355746185762},
+    {"theta2", "rad", "coupler angle", false, 0.337452631394},
+    {"theta3", "rad", "rocker angle", false, 1.48863557462},
 };
 const int kIndependent[] = {0, };
 const int kDependent[] = {1, 2, };

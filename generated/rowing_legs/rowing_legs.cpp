@@ -288,8 +288,8 @@ namespace {
 
 const biodyn::CoordinateInfo kCoordinates[] = {
     {"q1", "rad", "shank angle from +x (catch 66.6 deg)", true, 1.1623892818282235},
-    {"q2", "rad", "thigh angle, hip = knee + L2 (sin q2, -cos q2)", false, 0.46373998888985224},
-    {"q3", "m", "hip (slider) position along x", false, 0.36043122928937593},
+    {"q2", "rad", "thigh angle, hip = knee + L2 (sin q2, -cos q2)", false, 0.46373998889000001},
+    {"q3", "m", "hip (slider) position along x", false, 0.36043122928900001},
 };
 const int kIndependent[] = {0, };
 const int kDependent[] = {1, 2, };

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -737,7 +739,14 @@ void Reader::assemble_reference(const YAML::Node& root) {
          << " after Newton): " << closed.message << "; check the 'guess' of the dependent coordinates";
       fail_at(at.line, at.column, os.str());
     }
-    for (size_t j = 0; j < dep.size(); ++j) model_.coordinates[dep[j]].guess = closed.values[j];
+    // Rounded to 12 digits: GiNaC sums terms in an order that changes from
+    // run to run, so the last bits of the Newton result do too, and the
+    // emitted reference configuration must not (the runtime polishes it).
+    for (size_t j = 0; j < dep.size(); ++j) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.12g", closed.values[j]);
+      model_.coordinates[dep[j]].guess = std::strtod(buf, nullptr);
+    }
   }
   const GiNaC::exmap values = reference_values(model_);
   for (const auto& b : model_.branch) {
