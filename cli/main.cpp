@@ -12,6 +12,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <string>
@@ -20,6 +21,7 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
+#include "study.hpp"
 
 namespace {
 
@@ -35,7 +37,10 @@ constexpr const char* kUsage =
     "usage: biodyn models [--json]\n"
     "       biodyn describe MODEL [--json]\n"
     "       biodyn eval MODEL [--q NAME=VALUE,...] [--qd NAME=VALUE,...] [--u NAME=VALUE,...]\n"
-    "                         [--param NAME=VALUE,...] [--preset NAME] [--degrees] [--json]\n";
+    "                         [--param NAME=VALUE,...] [--preset NAME] [--degrees] [--json]\n"
+    "       biodyn studies\n"
+    "       biodyn study NAME [--out DIR] [--preset NAME,...] [--param NAME=VALUE,...] [--degrees]\n"
+    "                         [--set KEY=VALUE,...] [--model MODEL] [--json]\n";
 
 double parse_number(const std::string& text, const std::string& what) {
   double value = 0.0;
@@ -327,6 +332,40 @@ int command_eval(const Options& o) {
   return 0;
 }
 
+int command_studies() {
+  for (const auto& s : biodyn::studies::all_studies())
+    std::printf("%-24s %-14s %s\n    options: %s\n", s.name, s.model, s.doc, s.options);
+  return 0;
+}
+
+int command_study(const Options& o) {
+  if (o.positional.empty()) throw UsageError("no study given (biodyn studies lists them)");
+  if (o.positional.size() > 1) throw UsageError("unexpected argument '" + o.positional[1] + "'");
+  const auto& study = biodyn::studies::find_study(o.positional[0]);
+  biodyn::studies::StudyArgs args;
+  if (auto it = o.values.find("--out"); it != o.values.end()) args.results_dir = it->second;
+  if (auto it = o.values.find("--preset"); it != o.values.end()) args.preset = it->second;
+  if (auto it = o.values.find("--model"); it != o.values.end()) args.model = it->second;
+  const biodyn::Model model(biodyn::find_model(args.model.empty() ? study.model : args.model));
+  if (auto it = o.values.find("--param"); it != o.values.end()) {
+    args.parameters = parse_assignments(it->second, "--param");
+    for (auto& [name, value] : args.parameters)
+      if (o.degrees && std::string_view(model.info().parameters[model.parameter_index(name)].unit) == "rad")
+        value *= M_PI / 180.0;
+  }
+  if (auto it = o.values.find("--set"); it != o.values.end())
+    for (const auto& [key, value] : parse_assignments(it->second, "--set")) args.options[key] = value;
+  args.quiet = o.json;
+  const std::string summary = biodyn::studies::run_study(study, args);
+  if (o.json) {
+    std::ifstream in(summary);
+    std::cout << in.rdbuf();
+  } else {
+    std::printf("study %s: wrote %s\n", study.name, summary.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -341,6 +380,9 @@ int main(int argc, char** argv) {
     if (command == "describe") return command_describe(parse_options(argc, argv, 2, {"--preset", "--param"}));
     if (command == "eval")
       return command_eval(parse_options(argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset"}));
+    if (command == "studies") return command_studies();
+    if (command == "study")
+      return command_study(parse_options(argc, argv, 2, {"--out", "--preset", "--param", "--set", "--model"}));
     throw UsageError("unknown command '" + command + "'");
   } catch (const UsageError& e) {
     std::cerr << "biodyn: error: " << e.what() << " (biodyn --help shows the usage)\n";

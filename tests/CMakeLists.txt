@@ -12,6 +12,12 @@ endfunction()
 
 biodyn_add_test(dynamics_test biodyn::models)
 biodyn_add_test(io_test biodyn::runtime)
+# The studies' tests: tests/study_<name>_test.cpp for examples/studies/<name>.cpp.
+file(GLOB study_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study_*_test.cpp)
+foreach(source IN LISTS study_tests)
+  get_filename_component(name ${source} NAME_WE)
+  biodyn_add_test(${name} biodyn::studies)
+endforeach()
 if(TARGET biodyn_gen_core)
   biodyn_add_test(generator_test biodyn_gen_core)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bad_models/CMakeLists.txt)

@@ -1,0 +1,84 @@
+// A picture of a model: its drawing (the polylines of its model file) at a
+// chosen configuration, as a PNG, so a user sees that the model is the one
+// they meant. Works for every model with a `drawing`.
+#include <cmath>
+#include <sstream>
+
+#include "biodyn/dynamics.hpp"
+#include "biodyn/error.hpp"
+#include "biodyn/io.hpp"
+#include "study.hpp"
+
+namespace biodyn::studies {
+namespace {
+
+// One picture: model at the independent coordinates `q_independent`.
+void draw(const Model& model, const Eigen::VectorXd& q_independent, const std::string& title, StudyOutput& out,
+          const std::string& suffix) {
+  const ModelInfo& info = model.info();
+  if (info.num_drawing_indices == 0) throw Error(std::string(info.name) + " has no 'drawing' in its model file");
+  Data data(model);
+  assemble(model, data, q_independent.data());
+  std::vector<double> xy(2 * info.num_points);
+  info.point_positions(model.args(data.q.data()), xy.data());
+
+  // One data block per polyline, then the points with their names.
+  std::ostringstream lines, labels;
+  double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
+  for (int k = 0; k < info.num_drawing_indices; ++k) {
+    const int i = info.drawing[k];
+    if (i < 0) {
+      lines << "\n\n";
+      continue;
+    }
+    lines << xy[2 * i] << " " << xy[2 * i + 1] << "\n";
+    lo_x = std::min(lo_x, xy[2 * i]), hi_x = std::max(hi_x, xy[2 * i]);
+    lo_y = std::min(lo_y, xy[2 * i + 1]), hi_y = std::max(hi_y, xy[2 * i + 1]);
+  }
+  for (int i = 0; i < info.num_points; ++i)
+    labels << xy[2 * i] << " " << xy[2 * i + 1] << " " << info.points[i].name << "\n";
+  const std::string data_path = out.path(suffix + ".dat");
+  write_file_atomic(data_path, lines.str() + "\n\n" + labels.str());
+  const double pad = 0.08 * std::max(hi_x - lo_x, hi_y - lo_y) + 0.02;
+  const double cx = 0.5 * (lo_x + hi_x), cy = 0.5 * (lo_y + hi_y);
+  const double half = 0.5 * std::max(hi_x - lo_x, hi_y - lo_y) + pad;
+  // Every polyline is its own index; labels are the last block.
+  int blocks = 0;
+  for (int k = 0; k < info.num_drawing_indices; ++k) blocks += info.drawing[k] < 0;
+  std::ostringstream script;
+  script << "set title '" << title << "'\nset size ratio -1\nset grid\nunset key\n"
+         << "set xrange [" << cx - half << ":" << cx + half << "]\nset yrange [" << cy - half << ":" << cy + half << "]\n"
+         << "set xlabel 'x [m]'\nset ylabel 'y [m]'\n"
+         << "plot for [i=0:" << blocks - 1 << "] '" << data_path << "' index i with linespoints lw 3 pt 7 ps 1.2 lc i+1, \\\n"
+         << "     '" << data_path << "' index " << blocks << " using 1:2:3 with labels offset 1.2,0.8 font 'Sans,10'\n";
+  render_plot(out.path(suffix + ".png"), script.str(), 800, 800);
+}
+
+void run(const StudyArgs& args, StudyOutput& out) {
+  allow_options(args, "picture", {"theta4"});
+  // bicycle_3dof unless --model names another model with a drawing.
+  const char* name = args.model.empty() ? "bicycle_3dof" : args.model.c_str();
+  const Model model = configured_model(name, args);
+  const ModelInfo& info = model.info();
+  Eigen::VectorXd q(info.num_independent);
+  for (int k = 0; k < q.size(); ++k) q[k] = info.coordinates[info.independent_index[k]].guess;
+  // --set theta4=DEG moves the crank (models with a theta4).
+  if (args.options.count("theta4")) {
+    const int k = model.independent_position("theta4");
+    q[k] = option(args, "theta4", 0) * M_PI / 180;
+  }
+  std::ostringstream title;
+  title << info.name;
+  for (int k = 0; k < q.size(); ++k)
+    title << (k ? ", " : " at ") << info.coordinates[info.independent_index[k]].name << " = " << q[k] * 180 / M_PI
+          << " deg";
+  draw(model, q, title.str(), out, info.name);
+  out.summary["model"] = info.name;
+}
+
+}  // namespace
+
+BIODYN_REGISTER_STUDY(kPicture, "picture", "a stick figure of a model at a chosen configuration", "bicycle_3dof",
+                      "theta4=crank angle in deg (models with a crank); --model NAME for another model", run);
+
+}  // namespace biodyn::studies

@@ -1,0 +1,91 @@
+#include "study.hpp"
+
+#include <filesystem>
+
+#include "biodyn/error.hpp"
+#include "biodyn/io.hpp"
+#include "biodyn/registry.hpp"
+#include <algorithm>
+
+namespace biodyn::studies {
+
+StudyOutput::StudyOutput(std::string study, const StudyArgs& args)
+    : study_(std::move(study)), dir_(args.results_dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) throw Error(dir_ + ": cannot create the results folder: " + ec.message());
+  summary["study"] = study_;
+}
+
+std::string StudyOutput::path(const std::string& suffix) {
+  const std::string p = (std::filesystem::path(dir_) / (study_ + "_" + suffix)).string();
+  files_.push_back(p);
+  return p;
+}
+
+std::string StudyOutput::finish() {
+  const std::string p = (std::filesystem::path(dir_) / (study_ + ".json")).string();
+  summary["files"] = files_;
+  write_file_atomic(p, summary.dump(2) + "\n");
+  return p;
+}
+
+namespace {
+std::vector<Study>& registry() {
+  static std::vector<Study> studies;
+  return studies;
+}
+}  // namespace
+
+bool register_study(const Study& study) {
+  auto& r = registry();
+  r.push_back(study);
+  std::sort(r.begin(), r.end(), [](const Study& a, const Study& b) { return std::string_view(a.name) < b.name; });
+  return true;
+}
+
+std::span<const Study> all_studies() { return registry(); }
+
+const Study& find_study(std::string_view name) {
+  std::string known;
+  for (const Study& s : all_studies()) {
+    if (name == s.name) return s;
+    known += (known.empty() ? "" : ", ") + std::string(s.name);
+  }
+  throw Error("unknown study '" + std::string(name) + "'; known studies: " + known);
+}
+
+std::string run_study(const Study& study, const StudyArgs& args) {
+  StudyOutput out(study.name, args);
+  study.run(args, out);
+  return out.finish();
+}
+
+Model configured_model(const char* name, const StudyArgs& args) {
+  Model model(find_model(name));
+  size_t start = 0;
+  while (!args.preset.empty() && start <= args.preset.size()) {
+    const size_t comma = args.preset.find(',', start);
+    model = model.with_preset(args.preset.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (!args.parameters.empty()) model = model.with_parameters(args.parameters);
+  return model;
+}
+
+double option(const StudyArgs& args, const std::string& key, double fallback) {
+  auto it = args.options.find(key);
+  return it == args.options.end() ? fallback : it->second;
+}
+
+void allow_options(const StudyArgs& args, const std::string& study, const std::vector<std::string>& keys) {
+  for (const auto& [key, value] : args.options) {
+    if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
+    std::string known;
+    for (const auto& k : keys) known += (known.empty() ? "" : ", ") + k;
+    throw Error("study " + study + ": unknown option '" + key + "'; expected one of: " + (known.empty() ? "(none)" : known));
+  }
+}
+
+}  // namespace biodyn::studies

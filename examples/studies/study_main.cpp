@@ -1,0 +1,23 @@
+// One study as its own program: study_NAME [RESULTS_DIR]. The same study runs
+// as `biodyn study NAME`, which also takes presets, parameters and options.
+#include <cstdio>
+#include <iostream>
+
+#include "study.hpp"
+
+#ifndef BIODYN_STUDY
+#error "BIODYN_STUDY must name the study"
+#endif
+
+int main(int argc, char** argv) {
+  try {
+    biodyn::studies::StudyArgs args;
+    if (argc > 1) args.results_dir = argv[1];
+    const std::string summary = biodyn::studies::run_study(biodyn::studies::find_study(BIODYN_STUDY), args);
+    std::printf("wrote %s\n", summary.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "study " << BIODYN_STUDY << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}
