@@ -51,6 +51,9 @@ inputs:
 loads:
   crank_damping: {torque: -c*theta1', conjugate: theta1, doc: viscous damping at the crank pivot}
 
+drawing:
+  - [O, B, C, D, O]
+
 outputs:
   transmission_angle: {expr: theta3 - theta2, unit: rad, doc: angle between coupler and rocker}
   crank_power: {expr: tau*theta1', unit: W, doc: power of the crank torque}

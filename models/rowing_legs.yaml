@@ -29,6 +29,8 @@ points:
   ankle: [0, 0]
   knee:  [L1*cos(q1), L1*sin(q1)]
   hip:   [knee.x + L2*sin(q2), knee.y - L2*cos(q2)]
+  slider_start: [0, 0]              # the slider line y = 0, for pictures
+  slider_end:   [L1 + L2, 0]
 
 segments:
   shank: {mass: m1, inertia: I1, angle: q1,
@@ -48,6 +50,10 @@ constraints:
 # pair: T_knee is work-conjugate to the included knee angle.
 inputs:
   T_knee: {unit: N m, conjugate: pi/2 + q2 - q1, doc: summed knee extension torque of both knees}
+
+drawing:
+  - [ankle, knee, hip]
+  - [slider_start, slider_end]
 
 outputs:
   knee_angle:   {expr: pi/2 + q2 - q1, unit: rad, doc: included knee angle}

@@ -35,8 +35,18 @@ void draw(const Model& model, const Eigen::VectorXd& q_independent, const std::s
     lo_x = std::min(lo_x, xy[2 * i]), hi_x = std::max(hi_x, xy[2 * i]);
     lo_y = std::min(lo_y, xy[2 * i + 1]), hi_y = std::max(hi_y, xy[2 * i + 1]);
   }
-  for (int i = 0; i < info.num_points; ++i)
+  // Labels for the drawn points, one per place (H_l and H coincide when the
+  // loop is closed).
+  std::vector<int> labelled;
+  for (int k = 0; k < info.num_drawing_indices; ++k) {
+    const int i = info.drawing[k];
+    if (i < 0) continue;
+    bool seen = false;
+    for (int j : labelled) seen |= std::hypot(xy[2 * i] - xy[2 * j], xy[2 * i + 1] - xy[2 * j + 1]) < 1e-9;
+    if (seen) continue;
+    labelled.push_back(i);
     labels << xy[2 * i] << " " << xy[2 * i + 1] << " " << info.points[i].name << "\n";
+  }
   const std::string data_path = out.path(suffix + ".dat");
   write_file_atomic(data_path, lines.str() + "\n\n" + labels.str());
   const double pad = 0.08 * std::max(hi_x - lo_x, hi_y - lo_y) + 0.02;

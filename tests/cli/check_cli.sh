@@ -89,5 +89,23 @@ bad unknown_preset 1 "unknown preset 'recumbent'" -- eval rowing_legs --preset r
 bad loop_cannot_close 1 "the loop cannot close" -- eval four_bar --param l0=2.5
 bad extra_argument 2 "unexpected argument 'four_bar'" -- eval rowing_legs four_bar
 
+# The cyclists: presets combine, --degrees applies to angle parameters, and
+# parameters the legs cannot work with are refused naming the parameter.
+ok presets_combine '"gamma2": 4.18879' -- eval bicycle_3dof --preset recumbent,seed_compatible --json
+ok degrees_param '"xi": 0.349065' -- eval bicycle_1dof --param xi=20 --degrees --json
+bad raised_seat_1dof 1 "invalid parameters (d = 0.8 m): the legs cannot reach the pedals" -- eval bicycle_1dof --param d=0.8
+bad seat_negative 1 "the seat distance d must be positive" -- eval bicycle_3dof --param d=-0.1
+bad ankle_range 1 "the ankle range needs gamma1 < gamma2" -- eval bicycle_3dof --param gamma1=2,gamma2=1
+bad unknown_study 1 "unknown study 'tabel'" -- study tabel
+bad unknown_study_option 1 "unknown option 'angle'" -- study picture --out "$tmp/study" --set angle=3
+
+# A study writes its summary, and the picture a PNG.
+if "$biodyn" study picture --out "$tmp/study" --model bicycle_1dof --set theta4=200 >/dev/null 2>&1 &&
+   [ -s "$tmp/study/picture.json" ] && [ -s "$tmp/study/picture_bicycle_1dof.png" ]; then
+  passed=$((passed + 1))
+else
+  fail "study picture: no summary or PNG"
+fi
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]
