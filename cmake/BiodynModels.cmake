@@ -10,7 +10,9 @@
 #   links exactly one registry library. The first one is biodyn::models.
 include_guard(GLOBAL)
 
-set(BIODYN_GENERATED_DIR ${CMAKE_CURRENT_LIST_DIR}/../generated CACHE INTERNAL "committed kernels")
+get_filename_component(BIODYN_ROOT ${CMAKE_CURRENT_LIST_DIR}/.. ABSOLUTE)
+set(BIODYN_ROOT ${BIODYN_ROOT} CACHE INTERNAL "biodyn's source tree")
+set(BIODYN_GENERATED_DIR ${BIODYN_ROOT}/generated CACHE INTERNAL "committed kernels")
 
 function(biodyn_add_model name file)
   if(TARGET biodyn-gen)
@@ -58,7 +60,7 @@ ${entries}  };
 
 }  // namespace biodyn
 " @ONLY)
-  add_library(${target} STATIC ${sources} ${registry} ${PROJECT_SOURCE_DIR}/runtime/src/registry.cpp)
+  add_library(${target} STATIC ${sources} ${registry} ${BIODYN_ROOT}/runtime/src/registry.cpp)
   target_include_directories(${target} PUBLIC ${dirs})
   target_link_libraries(${target} PUBLIC biodyn::runtime)
   if(NOT TARGET biodyn::models)
