@@ -174,8 +174,13 @@ class Reader {
   void read_points(const YAML::Node& node);
   void read_segments(const YAML::Node& node);
   void read_constraints(const YAML::Node& node);
-  void read_branch(const YAML::Node& node);
-  void read_checks(const YAML::Node& node);
+  std::vector<Condition> read_conditions(const YAML::Node& node, const std::string& section, const std::string& label,
+                                         bool parameters_only);
+  bool involves_coordinates(const ex& e) const {
+    for (const auto& q : model_.coordinates)
+      if (e.has(q.q)) return true;
+    return false;
+  }
   void read_drawing(const YAML::Node& node);
   void read_inputs(const YAML::Node& node);
   void read_loads(const YAML::Node& node);
@@ -505,9 +510,7 @@ void Reader::read_constraints(const YAML::Node& node) {
     const YAML::Node& c = node[k];
     const std::string what = "constraint " + std::to_string(k + 1);
     auto add = [&](const ex& e, const YAML::Node& at) {
-      bool uses_coordinate = false;
-      for (const auto& q : model_.coordinates) uses_coordinate |= e.has(q.q);
-      if (!uses_coordinate) fail(at, what + " does not involve any coordinate");
+      if (!involves_coordinates(e)) fail(at, what + " does not involve any coordinate");
       model_.constraints.push_back(e);
       model_.constraint_where.push_back(where(at));
     };
@@ -531,25 +534,33 @@ void Reader::read_constraints(const YAML::Node& node) {
   }
 }
 
-void Reader::read_checks(const YAML::Node& node) {
-  if (!node.IsSequence()) fail(node, "'checks' must be a list of {positive: expression of parameters, doc}");
+// A list of {positive: expression, doc}: branch conditions (of coordinates
+// and parameters) or parameter checks (of parameters only, which must hold
+// at the defaults and need a doc for the runtime's message).
+std::vector<Condition> Reader::read_conditions(const YAML::Node& node, const std::string& section,
+                                               const std::string& label, bool parameters_only) {
+  if (!node.IsSequence()) fail(node, "'" + section + "' must be a list of {positive: expression, doc}");
   const GiNaC::exmap defaults = model_.parameter_defaults();
+  std::vector<Condition> out;
   for (size_t k = 0; k < node.size(); ++k) {
     const YAML::Node& b = node[k];
     Condition c;
-    c.name = "check " + std::to_string(k + 1);
+    c.name = label + " " + std::to_string(k + 1);
     expect_keys(b, c.name, {"positive", "doc"});
     if (!b["positive"]) fail(b, c.name + " has no 'positive' expression");
-    if (!b["doc"]) fail(b, c.name + " has no 'doc': say what must hold, for the error message");
-    c.expr = expression(b["positive"], c.name, kParameters);
+    if (parameters_only && !b["doc"]) fail(b, c.name + " has no 'doc': say what must hold, for the error message");
+    c.expr = expression(b["positive"], c.name, parameters_only ? kParameters : kParameters | kCoordinates);
     c.doc = optional_string(b, "doc");
     c.where = where(b);
-    const auto v = numeric_value(c.expr, defaults);
-    if (!v || !(*v > 0))
-      fail(b["positive"], c.name + " (" + c.doc + ") fails at the default parameters (value " +
-                              (v ? std::to_string(*v) : std::string("not a number")) + ")");
-    model_.checks.push_back(c);
+    if (parameters_only) {
+      const auto v = numeric_value(c.expr, defaults);
+      if (!v || !(*v > 0))
+        fail(b["positive"], c.name + " (" + c.doc + ") fails at the default parameters (value " +
+                                (v ? std::to_string(*v) : std::string("not a number")) + ")");
+    }
+    out.push_back(c);
   }
+  return out;
 }
 
 void Reader::read_drawing(const YAML::Node& node) {
@@ -568,21 +579,6 @@ void Reader::read_drawing(const YAML::Node& node) {
   }
 }
 
-void Reader::read_branch(const YAML::Node& node) {
-  if (!node.IsSequence()) fail(node, "'branch' must be a list of {positive: expression}");
-  for (size_t k = 0; k < node.size(); ++k) {
-    const YAML::Node& b = node[k];
-    Condition c;
-    c.name = "branch " + std::to_string(k + 1);
-    expect_keys(b, c.name, {"positive", "doc"});
-    if (!b["positive"]) fail(b, c.name + " has no 'positive' expression");
-    c.expr = expression(b["positive"], c.name, kParameters | kCoordinates);
-    c.doc = optional_string(b, "doc");
-    c.where = where(b);
-    model_.branch.push_back(c);
-  }
-}
-
 void Reader::read_inputs(const YAML::Node& node) {
   expect_map(node, "'inputs'");
   // All inputs are declared before any conjugate is read: conjugates may not
@@ -596,9 +592,8 @@ void Reader::read_inputs(const YAML::Node& node) {
     expect_keys(v, what, {"unit", "conjugate", "doc"});
     if (!v["conjugate"]) fail(v, what + " has no 'conjugate' (the angle or length it does work on)");
     in.conjugate = expression(v["conjugate"], what + " conjugate", kParameters | kCoordinates);
-    bool uses_coordinate = false;
-    for (const auto& q : model_.coordinates) uses_coordinate |= in.conjugate.has(q.q);
-    if (!uses_coordinate) fail(v["conjugate"], what + " conjugate does not involve any coordinate, so the input does no work");
+    if (!involves_coordinates(in.conjugate))
+      fail(v["conjugate"], what + " conjugate does not involve any coordinate, so the input does no work");
     in.unit = optional_string(v, "unit");
     in.doc = optional_string(v, "doc");
     in.symbol = GiNaC::symbol(in.name);
@@ -635,9 +630,7 @@ void Reader::read_loads(const YAML::Node& node) {
       if (!v["conjugate"]) fail(v, what + " has no 'conjugate' (the angle or length it does work on)");
       load.magnitude = expression(magnitude, what, allow);
       load.conjugate = expression(v["conjugate"], what + " conjugate", kParameters | kCoordinates);
-      bool uses_coordinate = false;
-      for (const auto& q : model_.coordinates) uses_coordinate |= load.conjugate.has(q.q);
-      if (!uses_coordinate)
+      if (!involves_coordinates(load.conjugate))
         fail(v["conjugate"], what + " conjugate does not involve any coordinate, so the load does no work");
     }
     model_.loads.push_back(load);
@@ -833,8 +826,8 @@ Model Reader::read() {
   if (!root["segments"]) fail_at(1, 1, "the model file has no 'segments'");
   read_segments(root["segments"]);
   if (root["constraints"]) read_constraints(root["constraints"]);
-  if (root["branch"]) read_branch(root["branch"]);
-  if (root["checks"]) read_checks(root["checks"]);
+  if (root["branch"]) model_.branch = read_conditions(root["branch"], "branch", "branch", false);
+  if (root["checks"]) model_.checks = read_conditions(root["checks"], "checks", "check", true);
   if (root["drawing"]) read_drawing(root["drawing"]);
   if (root["inputs"]) read_inputs(root["inputs"]);
   if (root["loads"]) read_loads(root["loads"]);
