@@ -558,6 +558,18 @@ void points(const biodyn::KernelArgs& args, double* out) {
   out[15] = p[1] * std::sin(q[3]) + w7 - w3;
 }
 
+// Q_p, nq: generalised forces of the passive loads (part of F).
+// Operations: 5 as trees, 5 after CSE.
+void passive_forces(const biodyn::KernelArgs& args, double* out) {
+  const double* qd = args.qd;
+  const double* p = args.p;
+  out[0] = -(p[14] * qd[0] * qd[0] + p[12] + p[13] * qd[0]);
+  out[1] = 0.0;
+  out[2] = 0.0;
+  out[3] = 0.0;
+  out[4] = 0.0;
+}
+
 // parameter checks, each > 0 for valid parameters.
 // Operations: 8 as trees, 8 after CSE.
 void parameter_checks(const biodyn::KernelArgs& args, double* out) {
@@ -658,6 +670,7 @@ const biodyn::KernelStats kStats[] = {
     {"outputs", 19.0, 19.0},
     {"branch", 4.0, 4.0},
     {"points", 64.0, 38.0},
+    {"passive_forces", 5.0, 5.0},
     {"parameter_checks", 8.0, 8.0},
 };
 
@@ -669,10 +682,10 @@ const biodyn::ModelInfo& info() {
       "Two-legged cyclist with the feet fixed to the pedals: one degree of freedom, the crank angle; hip and knee torques of both legs.",
       "0.1.0",
       "f67178de8a0572d1",
-      5, 1, 4, 4, 16, 5, 4, 2, 2, 16, 8, 3, 14,
+      5, 1, 4, 4, 16, 5, 4, 2, 2, 17, 8, 3, 14,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
   };
   return kInfo;
 }

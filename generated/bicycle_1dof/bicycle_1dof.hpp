@@ -54,6 +54,8 @@ void outputs(const biodyn::KernelArgs& args, double* out);
 void branch(const biodyn::KernelArgs& args, double* out);
 /// named points [x0, y0, x1, y1, ...], m
 void points(const biodyn::KernelArgs& args, double* out);
+/// Q_p, nq: generalised forces of the passive loads (part of F)
+void passive_forces(const biodyn::KernelArgs& args, double* out);
 /// parameter checks, each > 0 for valid parameters
 void parameter_checks(const biodyn::KernelArgs& args, double* out);
 

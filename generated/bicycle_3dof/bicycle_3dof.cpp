@@ -844,6 +844,20 @@ void points(const biodyn::KernelArgs& args, double* out) {
   out[23] = w13 + w15 + p[1] * std::sin(q[5]) - w3;
 }
 
+// Q_p, nq: generalised forces of the passive loads (part of F).
+// Operations: 5 as trees, 5 after CSE.
+void passive_forces(const biodyn::KernelArgs& args, double* out) {
+  const double* qd = args.qd;
+  const double* p = args.p;
+  out[0] = 0.0;
+  out[1] = 0.0;
+  out[2] = -(p[21] * qd[2] + p[22] * qd[2] * qd[2] + p[20]);
+  out[3] = 0.0;
+  out[4] = 0.0;
+  out[5] = 0.0;
+  out[6] = 0.0;
+}
+
 // parameter checks, each > 0 for valid parameters.
 // Operations: 2 as trees, 2 after CSE.
 void parameter_checks(const biodyn::KernelArgs& args, double* out) {
@@ -973,6 +987,7 @@ const biodyn::KernelStats kStats[] = {
     {"outputs", 29.0, 29.0},
     {"branch", 4.0, 4.0},
     {"points", 128.0, 66.0},
+    {"passive_forces", 5.0, 5.0},
     {"parameter_checks", 2.0, 2.0},
 };
 
@@ -984,10 +999,10 @@ const biodyn::ModelInfo& info() {
       "Two-legged cyclist with rigid feet on the pedals: three degrees of freedom (both foot angles and the crank angle); ankle, hip and knee torques.",
       "0.1.0",
       "0650ab76d6bd0b0a",
-      7, 3, 4, 6, 24, 9, 6, 2, 5, 16, 12, 4, 18,
+      7, 3, 4, 6, 24, 9, 6, 2, 5, 17, 12, 4, 18,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
   };
   return kInfo;
 }

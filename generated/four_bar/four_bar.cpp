@@ -291,6 +291,16 @@ void points(const biodyn::KernelArgs& args, double* out) {
   out[9] = p[4] * std::sin(q[2]);
 }
 
+// Q_p, nq: generalised forces of the passive loads (part of F).
+// Operations: 1 as trees, 1 after CSE.
+void passive_forces(const biodyn::KernelArgs& args, double* out) {
+  const double* qd = args.qd;
+  const double* p = args.p;
+  out[0] = -p[8] * qd[0];
+  out[1] = 0.0;
+  out[2] = 0.0;
+}
+
 // parameter checks, each > 0 for valid parameters.
 // Operations: 0 as trees, 0 after CSE.
 void parameter_checks(const biodyn::KernelArgs&, double*) {
@@ -361,6 +371,7 @@ const biodyn::KernelStats kStats[] = {
     {"outputs", 2.0, 2.0},
     {"branch", 12.0, 12.0},
     {"points", 19.0, 15.0},
+    {"passive_forces", 1.0, 1.0},
     {"parameter_checks", 0.0, 0.0},
 };
 
@@ -372,10 +383,10 @@ const biodyn::ModelInfo& info() {
       "Planar four-bar linkage (crank-rocker) driven by a torque at the crank, with viscous damping at the crank pivot.",
       "0.1.0",
       "143d39610a4ba9cc",
-      3, 1, 2, 1, 9, 3, 2, 1, 0, 16, 5, 0, 6,
+      3, 1, 2, 1, 9, 3, 2, 1, 0, 17, 5, 0, 6,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
   };
   return kInfo;
 }

@@ -108,6 +108,12 @@ void points(const biodyn::KernelArgs& args, double* out) {
   out[3] = -std::cos(q[0]) * p[2];
 }
 
+// Q_p, nq: generalised forces of the passive loads (part of F).
+// Operations: 0 as trees, 0 after CSE.
+void passive_forces(const biodyn::KernelArgs&, double* out) {
+  out[0] = 0.0;
+}
+
 // parameter checks, each > 0 for valid parameters.
 // Operations: 0 as trees, 0 after CSE.
 void parameter_checks(const biodyn::KernelArgs&, double*) {
@@ -165,6 +171,7 @@ const biodyn::KernelStats kStats[] = {
     {"outputs", 4.0, 4.0},
     {"branch", 0.0, 0.0},
     {"points", 4.0, 4.0},
+    {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
 };
 
@@ -176,10 +183,10 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 1 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "6ec66b5fb1290519",
-      1, 1, 0, 1, 3, 1, 2, 0, 0, 16, 2, 0, 0,
+      1, 1, 0, 1, 3, 1, 2, 0, 0, 17, 2, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
   };
   return kInfo;
 }

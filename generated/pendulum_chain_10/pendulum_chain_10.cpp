@@ -629,6 +629,21 @@ void points(const biodyn::KernelArgs& args, double* out) {
   out[21] = -(w12 + w6 + w8 + w3 + w4 + w14 + w16 + w10 + std::cos(q[9]) * p[20] + w18);
 }
 
+// Q_p, nq: generalised forces of the passive loads (part of F).
+// Operations: 0 as trees, 0 after CSE.
+void passive_forces(const biodyn::KernelArgs&, double* out) {
+  out[0] = 0.0;
+  out[1] = 0.0;
+  out[2] = 0.0;
+  out[3] = 0.0;
+  out[4] = 0.0;
+  out[5] = 0.0;
+  out[6] = 0.0;
+  out[7] = 0.0;
+  out[8] = 0.0;
+  out[9] = 0.0;
+}
+
 // parameter checks, each > 0 for valid parameters.
 // Operations: 0 as trees, 0 after CSE.
 void parameter_checks(const biodyn::KernelArgs&, double*) {
@@ -740,6 +755,7 @@ const biodyn::KernelStats kStats[] = {
     {"outputs", 58.0, 58.0},
     {"branch", 0.0, 0.0},
     {"points", 310.0, 131.0},
+    {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
 };
 
@@ -751,10 +767,10 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 10 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "9b47f600d6b38091",
-      10, 10, 0, 10, 21, 10, 2, 0, 0, 16, 11, 0, 0,
+      10, 10, 0, 10, 21, 10, 2, 0, 0, 17, 11, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
   };
   return kInfo;
 }

@@ -143,6 +143,13 @@ void points(const biodyn::KernelArgs& args, double* out) {
   out[5] = -(w1 * p[2] + p[4] * std::cos(q[1]));
 }
 
+// Q_p, nq: generalised forces of the passive loads (part of F).
+// Operations: 0 as trees, 0 after CSE.
+void passive_forces(const biodyn::KernelArgs&, double* out) {
+  out[0] = 0.0;
+  out[1] = 0.0;
+}
+
 // parameter checks, each > 0 for valid parameters.
 // Operations: 0 as trees, 0 after CSE.
 void parameter_checks(const biodyn::KernelArgs&, double*) {
@@ -206,6 +213,7 @@ const biodyn::KernelStats kStats[] = {
     {"outputs", 10.0, 10.0},
     {"branch", 0.0, 0.0},
     {"points", 14.0, 11.0},
+    {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
 };
 
@@ -217,10 +225,10 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 2 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "8947eb3411b24d19",
-      2, 2, 0, 2, 5, 2, 2, 0, 0, 16, 3, 0, 0,
+      2, 2, 0, 2, 5, 2, 2, 0, 0, 17, 3, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
   };
   return kInfo;
 }

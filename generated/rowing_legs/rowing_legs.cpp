@@ -283,6 +283,14 @@ void points(const biodyn::KernelArgs& args, double* out) {
   out[9] = 0.0;
 }
 
+// Q_p, nq: generalised forces of the passive loads (part of F).
+// Operations: 0 as trees, 0 after CSE.
+void passive_forces(const biodyn::KernelArgs&, double* out) {
+  out[0] = 0.0;
+  out[1] = 0.0;
+  out[2] = 0.0;
+}
+
 // parameter checks, each > 0 for valid parameters.
 // Operations: 0 as trees, 0 after CSE.
 void parameter_checks(const biodyn::KernelArgs&, double*) {
@@ -356,6 +364,7 @@ const biodyn::KernelStats kStats[] = {
     {"outputs", 6.0, 6.0},
     {"branch", 0.0, 0.0},
     {"points", 15.0, 11.0},
+    {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
 };
 
@@ -367,10 +376,10 @@ const biodyn::ModelInfo& info() {
       "Rower's legs as a slider-crank: shank and thigh of both legs lumped, upper body as a point mass sliding on the hip line y = 0.",
       "0.1.0",
       "15f8f034eba5b3c0",
-      3, 1, 2, 1, 10, 3, 4, 0, 0, 16, 5, 0, 7,
+      3, 1, 2, 1, 10, 3, 4, 0, 0, 17, 5, 0, 7,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
   };
   return kInfo;
 }

@@ -38,8 +38,8 @@ Dynamics derive(const Model& model, Derivation derivation) {
   const size_t n = model.coordinates.size();
   const size_t nu = model.inputs.size();
   const size_t nc = model.constraints.size();
-  Dynamics d{GiNaC::matrix(n, n), GiNaC::matrix(n, 1), GiNaC::matrix(n, nu), GiNaC::matrix(nc, 1),
-             GiNaC::matrix(nc, n), GiNaC::matrix(nc, 1), {}, {}};
+  Dynamics d{GiNaC::matrix(n, n),  GiNaC::matrix(n, 1), GiNaC::matrix(n, nu), GiNaC::matrix(nc, 1),
+             GiNaC::matrix(nc, n), GiNaC::matrix(nc, 1), GiNaC::matrix(n, 1), {}, {}};
 
   for (const auto& s : model.segments) {
     const ex vx = rate_of(model, s.com_x);
@@ -92,7 +92,8 @@ Dynamics derive(const Model& model, Derivation derivation) {
 
   for (size_t k = 0; k < model.segments.size(); ++k)
     for (size_t i = 0; i < n; ++i) d.forcing(i, 0) -= GiNaC::diff(d.potential[k], model.coordinates[i].q);
-  add_passive_loads(model, d.forcing);
+  add_passive_loads(model, d.passive_forces);
+  for (size_t i = 0; i < n; ++i) d.forcing(i, 0) += d.passive_forces(i, 0);
 
   for (size_t j = 0; j < nu; ++j)
     for (size_t i = 0; i < n; ++i) d.input_matrix(i, j) = GiNaC::diff(model.inputs[j].conjugate, model.coordinates[i].q);

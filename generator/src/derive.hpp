@@ -22,6 +22,7 @@ struct Dynamics {
   GiNaC::matrix constraints;          // nd x 1
   GiNaC::matrix constraint_jacobian;  // nd x nq
   GiNaC::matrix constraint_bias;      // nd x 1
+  GiNaC::matrix passive_forces;       // nq x 1, the loads' part of forcing
   std::vector<GiNaC::ex> kinetic;     // per segment
   std::vector<GiNaC::ex> potential;   // per segment (gravity)
 };

@@ -320,6 +320,12 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d) 
     out.push_back(std::move(k));
   }
   {
+    KernelProgram k = kernel("passive_forces", "Q_p, nq: generalised forces of the passive loads (part of F)", nq, 1,
+                             "qv");
+    k.program.outputs = column_major(d.passive_forces);
+    out.push_back(std::move(k));
+  }
+  {
     KernelProgram k = kernel("parameter_checks", "parameter checks, each > 0 for valid parameters",
                              static_cast<int>(model.checks.size()), 1, "");
     for (const auto& c : model.checks) k.program.outputs.push_back(c.expr);

@@ -84,6 +84,8 @@ void solve_positions(const Model& model, Data& data, const NewtonOptions& option
     }
     data.newton_step = data.dependent_lu.solve(data.constraints);
     // Damped Newton: halve the step while it does not reduce the residual.
+    // A full step that does not reduce a residual below 1e-11 means the
+    // rounding floor is reached: the loop is closed.
     data.q_saved = data.q;
     double scale = 1.0;
     for (int halvings = 0;; ++halvings) {
@@ -93,15 +95,13 @@ void solve_positions(const Model& model, Data& data, const NewtonOptions& option
         residual = trial;
         break;
       }
-      if (halvings == 8) {
-        // No decrease: at the rounding floor the loop is closed; elsewhere
-        // Newton has stalled and the next pass reports it.
+      if (halvings == 8 || residual < 1e-11) {
         for (int k = 0; k < nd; ++k) data.q[info.dependent_index[k]] = data.q_saved[info.dependent_index[k]];
         if (residual < 1e-11) {
           check_branch(model, data);
           return;
         }
-        data.newton_iterations = options.max_iterations - 1;  // report it now
+        data.newton_iterations = options.max_iterations - 1;  // stalled: report it now
         break;
       }
       scale *= 0.5;
@@ -156,9 +156,19 @@ void assemble(const Model& model, Data& data, const double* q_independent, const
   for (int i = 0; i < info.num_parameters; ++i)
     if (model.parameters()[i] != defaults[i])
       parameter_span = std::max(parameter_span, std::abs(model.parameters()[i] - defaults[i]) /
-                                                     std::max(1e-3, std::abs(defaults[i])));
+                                                     std::max({1e-3, std::abs(defaults[i]), std::abs(model.parameters()[i])}));
   auto reference = [&] {
     reset();
+    // Most changed parameters (masses, loads, a flywheel) leave the loops
+    // alone: try them directly, and continue only if that fails.
+    if (parameter_span > 0) {
+      try {
+        solve_positions(model, data, options);
+        return;
+      } catch (const Error&) {
+        reset();
+      }
+    }
     const int steps = static_cast<int>(std::ceil(parameter_span / 0.02));
     for (int s = 1; s < steps; ++s)
       solve_positions(model.with_parameter_values(defaults + (static_cast<double>(s) / steps) *

@@ -137,6 +137,7 @@ Data::Data(const Model& model) {
   energy.resize(2 * ns + 3);
   outputs.resize(model.num_outputs());
   branch.resize(model.info().num_branch_conditions);
+  passive_forces.resize(nq);
   dependent_jacobian.resize(nd, nd);
   newton_step.resize(nd);
   rhs.resize(ni);

@@ -101,6 +101,7 @@ struct Data {
   Eigen::VectorXd energy;   // [T per segment, V per segment, T, V, T + V], J
   Eigen::VectorXd outputs;  // model outputs
   Eigen::VectorXd branch;   // branch conditions, > 0 on the intended branch
+  Eigen::VectorXd passive_forces;  // Q_p, nq (workspace of the power computations)
 
   int newton_iterations = 0;  // of the last position solve
 

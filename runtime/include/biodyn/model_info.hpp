@@ -121,6 +121,7 @@ struct ModelInfo {
   Kernel output_values;  ///< (q, qd, qdd, u, p) -> outputs, num_outputs
   Kernel branch_values;  ///< (q, p) -> branch conditions, each > 0 on the intended branch
   Kernel point_positions;  ///< (q, p) -> [x0, y0, x1, y1, ...] of the named points, m
+  Kernel passive_forces;   ///< (q, qd, p) -> Q_p, nq: the passive loads' generalised forces (included in F)
   Kernel parameter_check_values;  ///< (p) -> parameter checks, each > 0 for valid parameters
 };
 

@@ -1,0 +1,161 @@
+// Time integration of a model with SUNDIALS CVODE: the state is the
+// independent coordinates and their rates (plus the work done by the inputs
+// and passive loads), the dependent coordinates are solved at every
+// evaluation so the loops never drift, inputs come from schedules, and events
+// (a coordinate or output reaching a value) are located by CVODE's
+// rootfinding.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "biodyn/model.hpp"
+
+namespace biodyn {
+
+/// Inputs as a function of time and state.
+class InputSchedule {
+ public:
+  virtual ~InputSchedule() = default;
+  /// Writes model.num_inputs() values (N m) into `u`. data.q and data.qd are
+  /// consistent (loops closed) when this is called.
+  virtual void evaluate(double t, const Model& model, const Data& data, double* u) const = 0;
+};
+
+/// u = constant.
+class ConstantInputs : public InputSchedule {
+ public:
+  explicit ConstantInputs(Eigen::VectorXd u) : u_(std::move(u)) {}
+  void evaluate(double, const Model&, const Data&, double* u) const override;
+
+ private:
+  Eigen::VectorXd u_;
+};
+
+/// One input as a function of a variable: piecewise constant (bang-bang,
+/// switched at breakpoints) or tabulated with linear interpolation; the
+/// variable is time (s) or a coordinate (rad or m), optionally periodic.
+struct InputChannel {
+  enum class Variable { kTime, kCoordinate };
+  enum class Shape { kPiecewiseConstant, kLinear };
+  int input = 0;         ///< index into u
+  Variable variable = Variable::kTime;
+  int coordinate = -1;   ///< index into q for kCoordinate
+  Shape shape = Shape::kPiecewiseConstant;
+  double period = 0;     ///< > 0: the variable is taken modulo period from breaks.front()
+  /// kPiecewiseConstant: values[k] holds from breaks[k] to breaks[k+1]
+  /// (values has breaks.size() entries; the last holds beyond the last
+  /// break, the first before the first). kLinear: values at breaks.
+  std::vector<double> breaks, values;
+};
+
+/// Channels for some inputs, PD feedback for others, the rest zero.
+class ScheduledInputs : public InputSchedule {
+ public:
+  /// PD feedback u = -kp (q[coordinate] - target) - kd qd[coordinate].
+  struct Feedback {
+    int input, coordinate;
+    double kp, kd, target;
+  };
+  ScheduledInputs(const Model& model, std::vector<InputChannel> channels, std::vector<Feedback> feedback = {});
+  void evaluate(double t, const Model& model, const Data& data, double* u) const override;
+
+ private:
+  std::vector<InputChannel> channels_;
+  std::vector<Feedback> feedback_;
+};
+
+/// u from a C++ callback.
+class CallbackInputs : public InputSchedule {
+ public:
+  using Function = std::function<void(double t, const Model&, const Data&, double* u)>;
+  explicit CallbackInputs(Function f) : f_(std::move(f)) {}
+  void evaluate(double t, const Model& model, const Data& data, double* u) const override { f_(t, model, data, u); }
+
+ private:
+  Function f_;
+};
+
+/// A coordinate or output reaching a value.
+struct Event {
+  enum class Source { kCoordinate, kOutput };
+  std::string name;
+  Source source = Source::kCoordinate;
+  int index = 0;       ///< into q or the outputs
+  double value = 0;    ///< rad, m or the output's unit
+  int direction = 0;   ///< +1 rising only, -1 falling only, 0 both
+  bool terminal = true;
+};
+
+struct SimulationOptions {
+  double rtol = 1e-8;
+  double atol = 1e-10;
+  double max_step = 0;  ///< s; 0: no limit
+  long max_steps = 200000;
+};
+
+struct EventRecord {
+  int event;  ///< index into the simulator's events
+  double t;
+};
+
+class Simulator {
+ public:
+  /// Throws Error for tolerances <= 0.
+  Simulator(const Model& model, const InputSchedule& inputs, SimulationOptions options = {});
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  void set_events(std::vector<Event> events);
+  const std::vector<Event>& events() const { return events_; }
+
+  /// Starts at time t0 from the independent coordinates and rates (ni each);
+  /// the loops are closed by assemble() and the dependent rates follow.
+  void reset(double t0, const double* q_independent, const double* qd_independent);
+  /// The same from a full, consistent state already in data(): keeps its
+  /// branch (for a second run continuing the first).
+  void reset_from_data(double t0);
+
+  /// Called with the time and the full state (q, qd, qdd, u, energies are
+  /// not computed: call compute_energy or compute_outputs as needed).
+  using Observer = std::function<void(double t, Data& data)>;
+
+  /// Integrates until t_end or a terminal event. `observe` is called at t0,
+  /// at every multiple of `interval` (0: every internal step), at events and
+  /// at the end. Returns the time reached. Throws Error naming the time and
+  /// state when the dynamics fail (a loop cannot close, a singular
+  /// configuration) or CVODE gives up.
+  double run(double t_end, double interval, const Observer& observe);
+
+  double time() const { return t_; }
+  Data& data() { return data_; }
+  /// Work done by the inputs and passive loads since reset (J).
+  double work() const;
+  const std::vector<EventRecord>& fired() const { return fired_; }
+  long steps() const;
+  long rhs_evaluations() const;
+
+ private:
+  struct Impl;
+  friend struct SimulatorAccess;  // the CVODE callbacks
+  // Sets data_ from the integrator state y (closing the loops), evaluates
+  // the inputs and the dynamics; the power of inputs and loads into power_.
+  void evaluate(double t, const double* y);
+  double power_ = 0;
+
+  const Model& model_;
+  const InputSchedule& inputs_;
+  SimulationOptions options_;
+  Data data_;
+  std::vector<Event> events_;
+  std::vector<EventRecord> fired_;
+  bool outputs_needed_ = false;
+  double t_ = 0;
+  std::string failure_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace biodyn

@@ -1,0 +1,257 @@
+#include "biodyn/simulate.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "biodyn/dynamics.hpp"
+#include "biodyn/error.hpp"
+
+namespace biodyn {
+
+// ----- schedules -------------------------------------------------------------
+
+void ConstantInputs::evaluate(double, const Model& model, const Data&, double* u) const {
+  for (int j = 0; j < model.num_inputs(); ++j) u[j] = u_[j];
+}
+
+ScheduledInputs::ScheduledInputs(const Model& model, std::vector<InputChannel> channels, std::vector<Feedback> feedback)
+    : channels_(std::move(channels)), feedback_(std::move(feedback)) {
+  const std::string name = model.name();
+  for (const auto& c : channels_) {
+    if (c.input < 0 || c.input >= model.num_inputs()) throw Error(name + ": input schedule: no input " + std::to_string(c.input));
+    if (c.breaks.empty() || c.values.size() != c.breaks.size())
+      throw Error(name + ": input schedule for " + model.info().inputs[c.input].name + ": needs as many values as breakpoints");
+    for (size_t k = 1; k < c.breaks.size(); ++k)
+      if (!(c.breaks[k] > c.breaks[k - 1]))
+        throw Error(name + ": input schedule for " + model.info().inputs[c.input].name +
+                    ": breakpoints must increase, but " + std::to_string(c.breaks[k]) + " follows " +
+                    std::to_string(c.breaks[k - 1]));
+    if (c.variable == InputChannel::Variable::kCoordinate && (c.coordinate < 0 || c.coordinate >= model.num_coordinates()))
+      throw Error(name + ": input schedule: no coordinate " + std::to_string(c.coordinate));
+    if (c.period > 0 && c.breaks.back() - c.breaks.front() > c.period)
+      throw Error(name + ": input schedule for " + model.info().inputs[c.input].name + ": breakpoints span more than the period");
+  }
+  for (const auto& f : feedback_) {
+    if (f.input < 0 || f.input >= model.num_inputs() || f.coordinate < 0 || f.coordinate >= model.num_coordinates())
+      throw Error(name + ": feedback: input or coordinate out of range");
+  }
+}
+
+void ScheduledInputs::evaluate(double t, const Model& model, const Data& data, double* u) const {
+  for (int j = 0; j < model.num_inputs(); ++j) u[j] = 0.0;
+  for (const auto& c : channels_) {
+    double x = c.variable == InputChannel::Variable::kTime ? t : data.q[c.coordinate];
+    if (c.period > 0) x = c.breaks.front() + std::fmod(std::fmod(x - c.breaks.front(), c.period) + c.period, c.period);
+    const auto& b = c.breaks;
+    // Index of the last breakpoint <= x.
+    const size_t k = static_cast<size_t>(std::upper_bound(b.begin(), b.end(), x) - b.begin());
+    if (c.shape == InputChannel::Shape::kPiecewiseConstant) {
+      u[c.input] = c.values[k == 0 ? (c.period > 0 ? b.size() - 1 : 0) : k - 1];
+    } else if (k == 0) {
+      u[c.input] = c.values.front();
+    } else if (k == b.size()) {
+      u[c.input] = c.values.back();
+    } else {
+      const double s = (x - b[k - 1]) / (b[k] - b[k - 1]);
+      u[c.input] = (1 - s) * c.values[k - 1] + s * c.values[k];
+    }
+  }
+  for (const auto& f : feedback_)
+    u[f.input] += -f.kp * (data.q[f.coordinate] - f.target) - f.kd * data.qd[f.coordinate];
+}
+
+// ----- simulator -------------------------------------------------------------
+
+struct Simulator::Impl {
+  SUNContext context = nullptr;
+  void* cvode = nullptr;
+  N_Vector y = nullptr;
+  SUNNonlinearSolver solver = nullptr;
+  int size = 0;
+  ~Impl() {
+    if (cvode) CVodeFree(&cvode);
+    if (solver) SUNNonlinSolFree(solver);
+    if (y) N_VDestroy(y);
+    if (context) SUNContext_Free(&context);
+  }
+};
+
+struct SimulatorAccess {
+  static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
+    auto* s = static_cast<Simulator*>(user);
+    try {
+      s->evaluate(t, N_VGetArrayPointer(y));
+    } catch (const std::exception& e) {
+      s->failure_ = e.what();
+      return -1;  // unrecoverable: CVODE stops and run() reports failure_
+    }
+    const int ni = s->model_.num_independent();
+    double* out = N_VGetArrayPointer(ydot);
+    const ModelInfo& info = s->model_.info();
+    for (int k = 0; k < ni; ++k) {
+      out[k] = s->data_.qd[info.independent_index[k]];
+      out[ni + k] = s->data_.qdd_independent[k];
+    }
+    out[2 * ni] = s->power_;
+    return 0;
+  }
+
+  static int roots(realtype t, N_Vector y, realtype* g, void* user) {
+    auto* s = static_cast<Simulator*>(user);
+    try {
+      s->evaluate(t, N_VGetArrayPointer(y));
+      if (s->outputs_needed_) compute_outputs(s->model_, s->data_);
+    } catch (const std::exception& e) {
+      s->failure_ = e.what();
+      return -1;
+    }
+    for (size_t k = 0; k < s->events_.size(); ++k) {
+      const Event& e = s->events_[k];
+      g[k] = (e.source == Event::Source::kCoordinate ? s->data_.q[e.index] : s->data_.outputs[e.index]) - e.value;
+    }
+    return 0;
+  }
+};
+
+Simulator::Simulator(const Model& model, const InputSchedule& inputs, SimulationOptions options)
+    : model_(model), inputs_(inputs), options_(options), data_(model), impl_(std::make_unique<Impl>()) {
+  if (!(options_.rtol > 0) || !(options_.atol > 0))
+    throw Error(std::string(model.name()) + ": tolerances must be positive (rtol " + std::to_string(options_.rtol) +
+                ", atol " + std::to_string(options_.atol) + ")");
+  impl_->size = 2 * model.num_independent() + 1;
+  if (SUNContext_Create(nullptr, &impl_->context) != 0) throw Error("SUNDIALS: cannot create a context");
+  impl_->y = N_VNew_Serial(impl_->size, impl_->context);
+  impl_->cvode = CVodeCreate(CV_ADAMS, impl_->context);
+  if (!impl_->y || !impl_->cvode) throw Error("SUNDIALS: cannot create the integrator");
+  N_VConst(0.0, impl_->y);
+  CVodeInit(impl_->cvode, SimulatorAccess::rhs, 0.0, impl_->y);
+  CVodeSetUserData(impl_->cvode, this);
+  CVodeSStolerances(impl_->cvode, options_.rtol, options_.atol);
+  // Mechanical systems at these tolerances are not stiff: Adams with
+  // fixed-point iteration needs no Jacobian.
+  impl_->solver = SUNNonlinSol_FixedPoint(impl_->y, 0, impl_->context);
+  CVodeSetNonlinearSolver(impl_->cvode, impl_->solver);
+  CVodeSetMaxNumSteps(impl_->cvode, options_.max_steps);
+  if (options_.max_step > 0) CVodeSetMaxStep(impl_->cvode, options_.max_step);
+  CVodeSetErrHandlerFn(
+      impl_->cvode, [](int, const char*, const char*, char*, void*) {}, nullptr);  // run() reports errors
+}
+
+Simulator::~Simulator() = default;
+
+void Simulator::set_events(std::vector<Event> events) {
+  for (const auto& e : events) {
+    const int limit = e.source == Event::Source::kCoordinate ? model_.num_coordinates() : model_.num_outputs();
+    if (e.index < 0 || e.index >= limit) throw Error(std::string(model_.name()) + ": event '" + e.name + "' has no such coordinate or output");
+  }
+  events_ = std::move(events);
+  outputs_needed_ = std::any_of(events_.begin(), events_.end(), [](const Event& e) { return e.source == Event::Source::kOutput; });
+  CVodeRootInit(impl_->cvode, static_cast<int>(events_.size()), events_.empty() ? nullptr : SimulatorAccess::roots);
+  if (!events_.empty()) {
+    std::vector<int> directions;
+    for (const auto& e : events_) directions.push_back(e.direction);
+    CVodeSetRootDirection(impl_->cvode, directions.data());
+  }
+}
+
+void Simulator::evaluate(double t, const double* y) {
+  const ModelInfo& info = model_.info();
+  const int ni = info.num_independent;
+  for (int k = 0; k < ni; ++k) {
+    data_.q[info.independent_index[k]] = y[k];
+    data_.qd[info.independent_index[k]] = y[ni + k];
+  }
+  solve_positions(model_, data_);  // from the previous solution: the branch is kept
+  solve_velocities(model_, data_);
+  inputs_.evaluate(t, model_, data_, data_.u.data());
+  forward_dynamics(model_, data_);
+  // Power of the inputs and the passive loads: qd . (B u + Q_p).
+  const KernelArgs args = model_.args(data_.q.data(), data_.qd.data());
+  info.input_matrix(args, data_.input_matrix.data());
+  info.passive_forces(args, data_.passive_forces.data());
+  data_.passive_forces.noalias() += data_.input_matrix * data_.u;
+  power_ = data_.qd.dot(data_.passive_forces);
+}
+
+void Simulator::reset(double t0, const double* q_independent, const double* qd_independent) {
+  assemble(model_, data_, q_independent);
+  const ModelInfo& info = model_.info();
+  for (int k = 0; k < info.num_independent; ++k) data_.qd[info.independent_index[k]] = qd_independent[k];
+  reset_from_data(t0);
+}
+
+void Simulator::reset_from_data(double t0) {
+  const ModelInfo& info = model_.info();
+  const int ni = info.num_independent;
+  double* y = N_VGetArrayPointer(impl_->y);
+  for (int k = 0; k < ni; ++k) {
+    y[k] = data_.q[info.independent_index[k]];
+    y[ni + k] = data_.qd[info.independent_index[k]];
+  }
+  y[2 * ni] = 0.0;
+  t_ = t0;
+  fired_.clear();
+  failure_.clear();
+  CVodeReInit(impl_->cvode, t0, impl_->y);
+  evaluate(t0, y);
+}
+
+double Simulator::work() const { return N_VGetArrayPointer(impl_->y)[2 * model_.num_independent()]; }
+
+long Simulator::steps() const {
+  long n = 0;
+  CVodeGetNumSteps(impl_->cvode, &n);
+  return n;
+}
+
+long Simulator::rhs_evaluations() const {
+  long n = 0;
+  CVodeGetNumRhsEvals(impl_->cvode, &n);
+  return n;
+}
+
+double Simulator::run(double t_end, double interval, const Observer& observe) {
+  if (!(t_end > t_)) throw Error(std::string(model_.name()) + ": the end time must be after the start time");
+  CVodeSetStopTime(impl_->cvode, t_end);
+  double* y = N_VGetArrayPointer(impl_->y);
+  if (observe) observe(t_, data_);
+  double next = interval > 0 ? t_ + interval : t_end;
+  std::vector<int> found(events_.size());
+  while (t_ < t_end) {
+    const double target = interval > 0 ? std::min(next, t_end) : t_end;
+    realtype reached = t_;
+    const int flag = CVode(impl_->cvode, target, impl_->y, &reached, interval > 0 ? CV_NORMAL : CV_ONE_STEP);
+    if (flag < 0) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s: the integration failed at t = %.9g s (%s)", model_.name(), reached,
+                    CVodeGetReturnFlagName(flag));
+      // The dynamics' own message names the configuration; CVODE's does not.
+      throw Error(std::string(buf) + ": " +
+                  (failure_.empty() ? "state " + describe_configuration(model_, data_.q) : failure_));
+    }
+    t_ = reached;
+    evaluate(t_, y);
+    bool stop = false;
+    if (flag == CV_ROOT_RETURN) {
+      CVodeGetRootInfo(impl_->cvode, found.data());
+      for (size_t k = 0; k < events_.size(); ++k) {
+        if (found[k] == 0) continue;
+        fired_.push_back({static_cast<int>(k), t_});
+        stop |= events_[k].terminal;
+      }
+    }
+    if (observe && (flag != CV_SUCCESS || interval <= 0 || t_ >= next - 1e-12 * std::max(1.0, std::abs(next)) || t_ >= t_end))
+      observe(t_, data_);
+    if (interval > 0 && t_ >= next - 1e-12 * std::max(1.0, std::abs(next))) next += interval;
+    if (stop) break;
+  }
+  return t_;
+}
+
+}  // namespace biodyn

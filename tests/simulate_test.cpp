@@ -1,0 +1,154 @@
+// Integration with CVODE: energy balance, loops closed all along, events
+// located, schedules, and errors naming the time and state.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "biodyn/dynamics.hpp"
+#include "biodyn/error.hpp"
+#include "biodyn/registry.hpp"
+#include "biodyn/simulate.hpp"
+
+namespace {
+
+using biodyn::Data;
+using biodyn::Event;
+using biodyn::Model;
+using biodyn::Simulator;
+
+double total_energy(const Model& model, Data& data) {
+  biodyn::compute_energy(model, data);
+  return data.energy[2 * model.num_segments() + 2];
+}
+
+// E(t) - E(0) equals the work of the inputs and passive loads, integrated as
+// an extra state. The residual is the integration error (rtol 1e-10).
+void expect_energy_balance(const Model& model, const biodyn::InputSchedule& inputs, const Eigen::VectorXd& q0,
+                           const Eigen::VectorXd& qd0, double t_end) {
+  Simulator sim(model, inputs, {1e-10, 1e-12});
+  sim.reset(0.0, q0.data(), qd0.data());
+  const double e0 = total_energy(model, sim.data());
+  double worst = 0, scale = 1.0, worst_residual = 0;
+  sim.run(t_end, t_end / 200, [&](double, Data& data) {
+    const double e = total_energy(model, data);
+    worst = std::max(worst, std::abs(e - e0 - sim.work()));
+    scale = std::max({scale, std::abs(e), std::abs(sim.work())});
+    worst_residual = std::max(worst_residual, biodyn::constraint_residual(model, data));
+  });
+  EXPECT_LT(worst / scale, 1e-8) << model.name() << ": energy balance";
+  EXPECT_LT(worst_residual, 1e-12) << model.name() << ": constraint residual";
+}
+
+TEST(Simulate, FourBarEnergyBalanceWithTorqueAndDamping) {
+  const Model model = Model(biodyn::find_model("four_bar")).with_parameter("c", 0.2);
+  biodyn::ConstantInputs inputs(Eigen::VectorXd::Constant(1, 3.0));
+  expect_energy_balance(model, inputs, Eigen::VectorXd::Constant(1, M_PI / 2), Eigen::VectorXd::Constant(1, 1.0), 3.0);
+}
+
+TEST(Simulate, CyclistEnergyBalanceWithResistanceAndFlywheel) {
+  const Model model =
+      Model(biodyn::find_model("bicycle_1dof")).with_parameters({{"c0", 0.5}, {"c1", 0.1}, {"c2", 0.02}, {"J_f", 0.1}});
+  // Hip torques that change with the crank angle, knee torques by PD feedback.
+  biodyn::InputChannel hip;
+  hip.input = model.input_index("u_hl");
+  hip.variable = biodyn::InputChannel::Variable::kCoordinate;
+  hip.coordinate = model.coordinate_index("theta4");
+  hip.shape = biodyn::InputChannel::Shape::kLinear;
+  hip.period = 2 * M_PI;
+  hip.breaks = {0.0, M_PI, 1.5 * M_PI};
+  hip.values = {10.0, -5.0, 8.0};
+  biodyn::ScheduledInputs inputs(model, {hip}, {{model.input_index("u_kl"), model.coordinate_index("theta1_l"), 5.0, 0.5, 0.3}});
+  expect_energy_balance(model, inputs, Eigen::VectorXd::Constant(1, M_PI / 2), Eigen::VectorXd::Constant(1, 4.0), 2.0);
+}
+
+TEST(Simulate, ThreeDofCyclistEnergyBalance) {
+  const Model model(biodyn::find_model("bicycle_3dof"));
+  // PD feedback holding both feet near their start, constant hip torques.
+  const Data reference(model);
+  std::vector<biodyn::ScheduledInputs::Feedback> feedback;
+  for (const char* side : {"l", "r"}) {
+    const int q = model.coordinate_index(std::string("theta3_") + side);
+    feedback.push_back({model.input_index(std::string("u_a") + side), q, 40.0, 2.0, reference.q[q]});
+  }
+  biodyn::InputChannel hip{model.input_index("u_hl"), biodyn::InputChannel::Variable::kTime, -1,
+                           biodyn::InputChannel::Shape::kPiecewiseConstant, 0.0, {0.0}, {6.0}};
+  biodyn::ScheduledInputs inputs(model, {hip}, feedback);
+  Eigen::VectorXd q0(3), qd0 = Eigen::VectorXd::Zero(3);
+  q0 << reference.q[0], reference.q[1], reference.q[2];
+  expect_energy_balance(model, inputs, q0, qd0, 0.5);
+}
+
+// The crank completing a revolution: located by rootfinding, the event time
+// converges with the tolerance, and the state at the event is on the target.
+TEST(Simulate, RevolutionEventIsLocatedAccurately) {
+  // Coasting on a flywheel through one revolution, the legs pedalled along.
+  const Model model = Model(biodyn::find_model("bicycle_1dof")).with_parameter("J_f", 0.5);
+  biodyn::ConstantInputs inputs(Eigen::VectorXd::Zero(4));
+  const int crank = model.coordinate_index("theta4");
+  auto revolution_time = [&](double rtol) {
+    Simulator sim(model, inputs, {rtol, rtol * 1e-2});
+    const double start = M_PI / 2;
+    sim.set_events({{"revolution", Event::Source::kCoordinate, crank, start + 2 * M_PI, +1, true}});
+    const double rate = 8.0;
+    sim.reset(0.0, &start, &rate);
+    const double t = sim.run(10.0, 0.0, nullptr);
+    EXPECT_EQ(sim.fired().size(), 1u);
+    EXPECT_NEAR(sim.data().q[crank], start + 2 * M_PI, 1e-9);
+    return t;
+  };
+  const double coarse = revolution_time(1e-10), fine = revolution_time(1e-13);
+  EXPECT_NEAR(coarse, fine, 1e-9);
+  EXPECT_GT(fine, 0.5);
+}
+
+// A non-terminal event fires every time the output crosses its value.
+TEST(Simulate, NonTerminalOutputEventsFireRepeatedly) {
+  const Model model(biodyn::find_model("pendulum_chain_1"));
+  biodyn::ConstantInputs inputs(Eigen::VectorXd::Zero(1));
+  Simulator sim(model, inputs, {1e-10, 1e-12});
+  sim.set_events({{"tip crosses x = 0", Event::Source::kOutput, model.output_index("tip_x"), 0.0, 0, false}});
+  const double q0 = 0.5, qd0 = 0.0;
+  sim.reset(0.0, &q0, &qd0);
+  sim.run(3.0, 0.0, nullptr);
+  // Small-angle period 2 pi sqrt(2 L / (3 g)) = 1.16 s: about five crossings in 3 s.
+  ASSERT_GE(sim.fired().size(), 4u);
+  for (size_t k = 1; k < sim.fired().size(); ++k) {
+    const double half_period = sim.fired()[k].t - sim.fired()[k - 1].t;
+    EXPECT_NEAR(half_period, sim.fired()[1].t - sim.fired()[0].t, 1e-8);
+  }
+}
+
+TEST(Simulate, BadToleranceIsAnError) {
+  const Model model(biodyn::find_model("four_bar"));
+  biodyn::ConstantInputs inputs(Eigen::VectorXd::Zero(1));
+  EXPECT_THROW(Simulator(model, inputs, {0.0, 1e-10}), biodyn::Error);
+}
+
+TEST(Simulate, ScheduleBreakpointsOutOfOrderAreAnError) {
+  const Model model(biodyn::find_model("bicycle_1dof"));
+  biodyn::InputChannel c{0, biodyn::InputChannel::Variable::kCoordinate, model.coordinate_index("theta4"),
+                         biodyn::InputChannel::Shape::kPiecewiseConstant, 2 * M_PI, {1.0, 0.5}, {20.0, -20.0}};
+  EXPECT_THROW(biodyn::ScheduledInputs(model, {c}), biodyn::Error);
+}
+
+// A run that reaches a configuration where the loop cannot close stops with
+// an error that names the time and the state.
+TEST(Simulate, LoopFailureDuringRunNamesTimeAndState) {
+  // A four-bar that is not a crank-rocker (l1 + l2 > l0 + l3): driven
+  // clockwise, the crank reaches a toggle where coupler and rocker align.
+  const Model model = Model(biodyn::find_model("four_bar")).with_parameter("l1", 0.55);
+  biodyn::ConstantInputs inputs(Eigen::VectorXd::Constant(1, -20.0));
+  Simulator sim(model, inputs);
+  const double q0 = M_PI / 2, qd0 = 0.0;
+  sim.reset(0.0, &q0, &qd0);
+  try {
+    sim.run(2.0, 0.0, nullptr);
+    FAIL() << "expected biodyn::Error";
+  } catch (const biodyn::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("t = "), std::string::npos) << m;
+    EXPECT_NE(m.find("theta1 = "), std::string::npos) << m;
+  }
+}
+
+}  // namespace
