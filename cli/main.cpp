@@ -20,7 +20,9 @@
 
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
+#include "biodyn/io.hpp"
 #include "biodyn/registry.hpp"
+#include "biodyn/simulate.hpp"
 #include "study.hpp"
 
 namespace {
@@ -38,6 +40,9 @@ constexpr const char* kUsage =
     "       biodyn describe MODEL [--json]\n"
     "       biodyn eval MODEL [--q NAME=VALUE,...] [--qd NAME=VALUE,...] [--u NAME=VALUE,...]\n"
     "                         [--param NAME=VALUE,...] [--preset NAME] [--degrees] [--json]\n"
+    "       biodyn simulate MODEL [--q ...] [--qd ...] [--u NAME=VALUE,...] [--t-end T] [--until NAME=VALUE,...]\n"
+    "                         [--rtol R] [--atol A] [--interval DT] [--out CSV] [--param ...] [--preset ...]\n"
+    "                         [--degrees] [--json]\n"
     "       biodyn studies\n"
     "       biodyn study NAME [--out DIR] [--preset NAME,...] [--param NAME=VALUE,...] [--degrees]\n"
     "                         [--set KEY=VALUE,...] [--model MODEL] [--json]\n";
@@ -240,37 +245,51 @@ int command_describe(const Options& o) {
   return 0;
 }
 
-int command_eval(const Options& o) {
-  const biodyn::Model model = configured_model(o);
+// The state a command starts from: --q and --qd give the independent
+// coordinates and rates (omitted: the reference configuration, at rest),
+// --u the inputs (omitted: zero). Angles in degrees with --degrees.
+struct InitialState {
+  Eigen::VectorXd q, qd, u;
+};
+
+InitialState read_initial_state(const biodyn::Model& model, const Options& o) {
   const biodyn::ModelInfo& info = model.info();
   const int ni = model.num_independent();
-  biodyn::Data data(model);
-
-  auto scale_of = [&](int coordinate) {
-    return o.degrees && std::string_view(info.coordinates[coordinate].unit) == "rad" ? M_PI / 180.0 : 1.0;
-  };
-  Eigen::VectorXd q_ind(ni), qd_ind = Eigen::VectorXd::Zero(ni);
-  for (int k = 0; k < ni; ++k) q_ind[k] = info.coordinates[info.independent_index[k]].guess;
+  InitialState s{Eigen::VectorXd(ni), Eigen::VectorXd::Zero(ni), Eigen::VectorXd::Zero(model.num_inputs())};
+  for (int k = 0; k < ni; ++k) s.q[k] = info.coordinates[info.independent_index[k]].guess;
   for (const char* flag : {"--q", "--qd"}) {
     auto it = o.values.find(flag);
     if (it == o.values.end()) continue;
     for (const auto& [name, value] : parse_assignments(it->second, flag)) {
       const int k = model.independent_position(name);
-      const double v = value * scale_of(info.independent_index[k]);
-      (std::string_view(flag) == "--q" ? q_ind : qd_ind)[k] = v;
+      const bool angle = std::string_view(info.coordinates[info.independent_index[k]].unit) == "rad";
+      (std::string_view(flag) == "--q" ? s.q : s.qd)[k] = value * (o.degrees && angle ? M_PI / 180.0 : 1.0);
     }
   }
   if (auto it = o.values.find("--u"); it != o.values.end())
-    for (const auto& [name, value] : parse_assignments(it->second, "--u")) data.u[model.input_index(name)] = value;
+    for (const auto& [name, value] : parse_assignments(it->second, "--u")) s.u[model.input_index(name)] = value;
+  return s;
+}
 
+// Closes the loops at the initial state, naming changed parameters on failure.
+void assemble_initial(const biodyn::Model& model, biodyn::Data& data, const InitialState& s) {
   try {
-    biodyn::assemble(model, data, q_ind.data());
+    biodyn::assemble(model, data, s.q.data());
   } catch (const Error& e) {
     const std::string changed = model.changed_parameters();
     throw Error(std::string(e.what()) + (changed.empty() ? "" : " (parameters changed: " + changed + ")"));
   }
-  for (int k = 0; k < ni; ++k) data.qd[info.independent_index[k]] = qd_ind[k];
+  for (int k = 0; k < model.num_independent(); ++k) data.qd[model.info().independent_index[k]] = s.qd[k];
   biodyn::solve_velocities(model, data);
+  data.u = s.u;
+}
+
+int command_eval(const Options& o) {
+  const biodyn::Model model = configured_model(o);
+  const biodyn::ModelInfo& info = model.info();
+  const int ni = model.num_independent();
+  biodyn::Data data(model);
+  assemble_initial(model, data, read_initial_state(model, o));
   biodyn::forward_dynamics(model, data);
   biodyn::compute_g_matrix(model, data);
   biodyn::compute_energy(model, data);
@@ -332,6 +351,127 @@ int command_eval(const Options& o) {
   return 0;
 }
 
+double parse_option_number(const Options& o, const std::string& key, double fallback) {
+  auto it = o.values.find(key);
+  return it == o.values.end() ? fallback : parse_number(it->second, key);
+}
+
+// biodyn simulate: constant inputs, an end time and/or terminal events
+// (--until NAME=VALUE,... on coordinates or outputs), CSV through a
+// temporary file (complete up to a failure), JSON summary with the energy
+// balance, and a plot of the independent coordinates and the energies.
+int command_simulate(const Options& o) {
+  const biodyn::Model model = configured_model(o);
+  const biodyn::ModelInfo& info = model.info();
+  biodyn::Data start(model);
+  const InitialState initial = read_initial_state(model, o);
+  assemble_initial(model, start, initial);
+
+  biodyn::SimulationOptions options;
+  options.rtol = parse_option_number(o, "--rtol", 1e-8);
+  options.atol = parse_option_number(o, "--atol", 1e-10);
+  const double t_end = parse_option_number(o, "--t-end", 0.0);
+  const double interval = parse_option_number(o, "--interval", 0.01);
+  if (!(interval >= 0)) throw Error("--interval must be >= 0 (0: every integrator step), got " + std::to_string(interval));
+  std::vector<biodyn::Event> events;
+  if (auto it = o.values.find("--until"); it != o.values.end()) {
+    for (const auto& [name, value] : parse_assignments(it->second, "--until")) {
+      biodyn::Event e;
+      e.name = name;
+      bool found = false;
+      for (int i = 0; i < info.num_coordinates && !found; ++i)
+        if (name == info.coordinates[i].name) {
+          e.source = biodyn::Event::Source::kCoordinate, e.index = i, found = true;
+          const bool angle = std::string_view(info.coordinates[i].unit) == "rad";
+          e.value = value * (o.degrees && angle ? M_PI / 180.0 : 1.0);
+        }
+      if (!found) {
+        e.source = biodyn::Event::Source::kOutput;
+        e.index = model.output_index(name);  // throws, listing the outputs
+        const bool angle = std::string_view(info.outputs[e.index].unit) == "rad";
+        e.value = value * (o.degrees && angle ? M_PI / 180.0 : 1.0);
+      }
+      events.push_back(e);
+    }
+  }
+  // Without --t-end, a run with --until stops after 10 s at the latest.
+  if (o.values.count("--t-end") && !(t_end > 0)) throw Error("--t-end must be positive, got " + o.values.at("--t-end"));
+  if (!(t_end > 0) && events.empty()) throw UsageError("give --t-end T (s) or --until NAME=VALUE");
+  const double horizon = t_end > 0 ? t_end : 10.0;
+
+  biodyn::ConstantInputs inputs(initial.u);
+  biodyn::Simulator sim(model, inputs, options);
+  sim.set_events(events);
+  sim.data() = start;
+  sim.reset_from_data(0.0);
+
+  const std::string csv_path =
+      o.values.count("--out") ? o.values.at("--out") : "results/simulate_" + std::string(info.name) + ".csv";
+  std::vector<std::string> columns = {"t"};
+  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(info.coordinates[i].name);
+  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(std::string(info.coordinates[i].name) + "_d");
+  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(std::string(info.coordinates[i].name) + "_dd");
+  for (int j = 0; j < info.num_inputs; ++j) columns.push_back(info.inputs[j].name);
+  for (const char* c : {"kinetic", "potential", "total", "work", "constraint_residual"}) columns.push_back(c);
+  for (int k = 0; k < info.num_outputs; ++k) columns.push_back(info.outputs[k].name);
+  const int ns = model.num_segments();
+  double energy0 = 0, energy = 0, worst_balance = 0, worst_residual = 0;
+  bool first = true;
+  std::string failure;
+  {
+    biodyn::CsvWriter csv(csv_path, columns);
+    std::vector<double> row;
+    try {
+      sim.run(horizon, interval, [&](double t, biodyn::Data& data) {
+        biodyn::compute_energy(model, data);
+        biodyn::compute_outputs(model, data);
+        const double residual = biodyn::constraint_residual(model, data);
+        energy = data.energy[2 * ns + 2];
+        if (first) energy0 = energy, first = false;
+        worst_balance = std::max(worst_balance, std::abs(energy - energy0 - sim.work()));
+        worst_residual = std::max(worst_residual, residual);
+        row.assign(1, t);
+        for (const auto* v : {&data.q, &data.qd, &data.qdd, &data.u})
+          for (int i = 0; i < v->size(); ++i) row.push_back((*v)[i]);
+        for (double x : {data.energy[2 * ns], data.energy[2 * ns + 1], energy, sim.work(), residual}) row.push_back(x);
+        for (int k = 0; k < data.outputs.size(); ++k) row.push_back(data.outputs[k]);
+        csv.row(row);
+      });
+    } catch (const Error& e) {
+      failure = e.what();
+    }
+    csv.close();  // the rows up to a failure stay a complete table
+  }
+  if (!failure.empty()) throw Error(failure + " (rows up to then in " + csv_path + ")");
+
+  ordered_json out;
+  out["model"] = info.name;
+  out["t_end"] = sim.time();
+  ordered_json fired = ordered_json::array();
+  for (const auto& f : sim.fired()) fired.push_back({{"event", sim.events()[f.event].name}, {"t", f.t}});
+  out["events"] = fired;
+  out["coordinates"] = names_json(info.coordinates, info.num_coordinates);
+  out["q"] = vector_json(sim.data().q);
+  out["qd"] = vector_json(sim.data().qd);
+  out["energy_initial"] = energy0;
+  out["energy_final"] = energy;
+  out["work"] = sim.work();
+  out["energy_balance_error"] = worst_balance;
+  out["constraint_residual_max"] = worst_residual;
+  out["steps"] = sim.steps();
+  out["rhs_evaluations"] = sim.rhs_evaluations();
+  out["csv"] = csv_path;
+  if (o.json) {
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::printf("%s: simulated to t = %.9g s (%ld steps), %zu event(s); energy %.9g -> %.9g J, work %.9g J, "
+                "balance error %.2g J; wrote %s\n",
+                info.name, sim.time(), sim.steps(), sim.fired().size(), energy0, energy, sim.work(), worst_balance,
+                csv_path.c_str());
+  }
+  return 0;
+}
+
 int command_studies() {
   for (const auto& s : biodyn::studies::all_studies())
     std::printf("%-24s %-14s %s\n    options: %s\n", s.name, s.model, s.doc, s.options);
@@ -381,6 +521,10 @@ int main(int argc, char** argv) {
     if (command == "eval")
       return command_eval(parse_options(argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset"}));
     if (command == "studies") return command_studies();
+    if (command == "simulate")
+      return command_simulate(parse_options(
+          argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset", "--t-end", "--until", "--rtol", "--atol",
+                          "--interval", "--out"}));
     if (command == "study")
       return command_study(parse_options(argc, argv, 2, {"--out", "--preset", "--param", "--set", "--model"}));
     throw UsageError("unknown command '" + command + "'");

@@ -99,6 +99,16 @@ bad ankle_range 1 "the ankle range needs gamma1 < gamma2" -- eval bicycle_3dof -
 bad unknown_study 1 "unknown study 'tabel'" -- study tabel
 bad unknown_study_option 1 "unknown option 'angle'" -- study picture --out "$tmp/study" --set angle=3
 
+# Simulation: the crank coasting through a revolution on a flywheel.
+ok simulate_revolution '"event": "theta4"' -- simulate bicycle_1dof --param J_f=0.5 --qd theta4=8 \
+  --until theta4=7.853981633974483 --rtol 1e-10 --out "$tmp/sim.csv" --json
+if [ -s "$tmp/sim.csv" ] && head -1 "$tmp/sim.csv" | grep -q '^t,theta4,theta1_l'; then passed=$((passed + 1)); else fail "simulate csv"; fi
+bad simulate_tolerance 1 "tolerances must be positive" -- simulate four_bar --t-end 1 --rtol 0 --out "$tmp/x.csv"
+bad simulate_input 1 "unknown input 'torque'" -- simulate four_bar --t-end 1 --u torque=1 --out "$tmp/x.csv"
+bad simulate_loop 1 "the loop cannot close" -- simulate four_bar --t-end 1 --param l0=2.5 --out "$tmp/x.csv"
+bad simulate_no_end 2 "give --t-end T (s) or --until NAME=VALUE" -- simulate four_bar --out "$tmp/x.csv"
+bad simulate_event_name 1 "unknown output 'crank'" -- simulate four_bar --until crank=1 --out "$tmp/x.csv"
+
 # A study writes its summary, and the picture a PNG.
 if "$biodyn" study picture --out "$tmp/study" --model bicycle_1dof --set theta4=200 >/dev/null 2>&1 &&
    [ -s "$tmp/study/picture.json" ] && [ -s "$tmp/study/picture_bicycle_1dof.png" ]; then
