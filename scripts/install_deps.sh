@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev                       # dense linear algebra (runtime)
+  libboost-dev                        # Boost.Math root bracketing (TOMS 748) in the studies
   libginac-dev libcln-dev             # symbolic derivation (generator)
   libyaml-cpp-dev                     # model files (generator)
   nlohmann-json3-dev                  # JSON output (CLI)

@@ -1,11 +1,24 @@
 #include "cycling.hpp"
 
+#include <boost/math/tools/toms748_solve.hpp>
+
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include "biodyn/error.hpp"
 
 namespace biodyn::studies {
+
+double refine_root(const std::function<double(double)>& f, double a, double b, double fa, double fb, double tolerance) {
+  if (fa == 0) return a;
+  if (fb == 0) return b;
+  if ((fa > 0) == (fb > 0)) throw Error("refine_root: the interval does not bracket a root");
+  std::uintmax_t iterations = 200;
+  const auto bracket = boost::math::tools::toms748_solve(
+      f, a, b, fa, fb, [tolerance](double lo, double hi) { return std::abs(hi - lo) <= tolerance; }, iterations);
+  return 0.5 * (bracket.first + bracket.second);
+}
 
 std::string at_crank_angle(const Model& model, double theta4, const std::exception& e) {
   char buf[64];

@@ -22,6 +22,10 @@ inline double rad(double deg) { return deg * 3.14159265358979323846 / 180.0; }
 void sweep_crank(const Model& model, Data& data, const Eigen::VectorXd& q_independent, int steps, double turn,
                  const std::function<void(int step, double theta4)>& visit);
 
+/// A root of f in [a, b], where f(a) = fa and f(b) = fb have opposite signs
+/// (or one is zero), to `tolerance` in the argument (TOMS 748, Boost.Math).
+double refine_root(const std::function<double(double)>& f, double a, double b, double fa, double fb, double tolerance);
+
 /// The message of `e` with the crank angle and the changed parameters added.
 std::string at_crank_angle(const Model& model, double theta4, const std::exception& e);
 
