@@ -15,3 +15,7 @@ endif()
 # Runtime: generated kernels and the dynamics built on them, per registered model.
 add_executable(kernel_bench kernel_bench.cpp)
 target_link_libraries(kernel_bench PRIVATE biodyn::models benchmark::benchmark)
+
+# Integration: one revolution, one drive (compared with SciPy by simulate_vs_scipy.py).
+add_executable(simulate_bench simulate_bench.cpp)
+target_link_libraries(simulate_bench PRIVATE biodyn::models benchmark::benchmark)

@@ -1,0 +1,70 @@
+#!/usr/bin/env python3
+"""Side by side, in one run: one revolution of bicycle_1dof (coasting on a
+flywheel J_f = 0.5 kg m^2 from theta4 = 90 deg at 8 rad/s) at rtol 1e-8, by
+biodyn (bench/simulate_bench, CVODE on the generated kernels) and by SciPy's
+solve_ivp on a SymPy-lambdified right-hand side of the same model (the
+independent derivation in tests/independent/spec_models.py: Newton on the
+loops from the previous solution, then the reduced equations with NumPy).
+Prints both times, the ratio and the revolution times (which must agree).
+
+    /usr/bin/python3 bench/simulate_vs_scipy.py [BUILD_DIR]
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "tests", "independent"))
+import spec_models  # noqa: E402
+
+build = sys.argv[1] if len(sys.argv) > 1 else os.path.join(HERE, "..", "build")
+
+# --- biodyn -------------------------------------------------------------------
+out = subprocess.run([os.path.join(build, "bench", "simulate_bench"), "--benchmark_filter=bicycle",
+                      "--benchmark_format=json", "--benchmark_repetitions=5",
+                      "--benchmark_report_aggregates_only=true"], check=True, capture_output=True, text=True).stdout
+runs = {b["name"]: b for b in json.loads(out)["benchmarks"]}
+median = runs["bm_bicycle_revolution_median"]
+biodyn_seconds = median["cpu_time"] * 1e-6
+biodyn_t = median["t_revolution_s"]
+
+# --- SciPy on the SymPy model -------------------------------------------------
+model = spec_models.get_model("bicycle_1dof")
+pvec = model.param_vector({"J_f": 0.5})
+start = math.pi / 2
+state = {"q": model.solve([start], pvec)}
+
+
+def rhs(t, y):
+    q = model.solve([y[0]], pvec, guess=state["q"])  # Newton from the previous solution
+    state["q"] = q
+    res = model.evaluate_at(q, [y[1]], np.zeros(4), pvec)
+    return [y[1], res["qdd"][0]]
+
+
+def revolution(t, y):
+    return y[0] - (start + 2 * math.pi)
+
+
+revolution.terminal = True
+revolution.direction = 1
+
+best = math.inf
+for _ in range(3):
+    state["q"] = model.solve([start], pvec)
+    t0 = time.process_time()
+    sol = solve_ivp(rhs, (0, 10), [start, 8.0], method="DOP853", rtol=1e-8, atol=1e-10, events=revolution)
+    best = min(best, time.process_time() - t0)
+scipy_t = float(sol.t_events[0][0])
+
+print("one revolution of bicycle_1dof at rtol 1e-8 (CPU time)")
+print(f"  biodyn (CVODE, generated kernels): {biodyn_seconds * 1e6:10.1f} us   revolution {biodyn_t:.9f} s")
+print(f"  SciPy solve_ivp on SymPy lambdify: {best * 1e6:10.1f} us   revolution {scipy_t:.9f} s "
+      f"({sol.nfev} evaluations)")
+print(f"  ratio: {best / biodyn_seconds:.0f} times faster; revolution times differ by {abs(scipy_t - biodyn_t):.2e} s")

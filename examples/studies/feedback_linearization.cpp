@@ -1,0 +1,605 @@
+// feedback_linearization: the seed's fixed-ankle feedback linearisation of
+// bicycle_3dof (seed 001, sections 3.7, 3.7.2, 3.8 and 4.4). Both feet are
+// held at one angle theta3 (rates and accelerations zero) while the crank
+// accelerates from rest at K4c, so theta4(t) = theta4_0 + K4c t^2 / 2 and a
+// revolution takes T = sqrt(4 pi / K4c). The motion is prescribed: at every
+// time q_ind, qd_ind and v = qdd_ind = (0, 0, K4c) are known, and the inputs
+// follow from qdd_ind = f + G u as the minimum-norm solution
+// u = G^+ (v - f) (G is 3 x 6; G G^+ = I needs rank 3).
+//
+// Writes feedback_linearization_profiles.csv and _profiles.png (the six
+// torques at theta3 = 30 deg, the seed's Figures 3.4, 3.5, 4.2, 4.3),
+// feedback_linearization_effort.csv and _effort.png (the effort
+// integral(u^T u dt) over one revolution against the fixed ankle angle for
+// the upright, raised and recumbent seats: Figures 3.8, 3.10, 4.5).
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "biodyn/dynamics.hpp"
+#include "biodyn/error.hpp"
+#include "biodyn/io.hpp"
+#include "common/cycling.hpp"
+#include "study.hpp"
+
+namespace biodyn::studies {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double wrap_positive(double a) {  // [0, 2 pi)
+  a = std::fmod(a, 2 * kPi);
+  return a < 0 ? a + 2 * kPi : a;
+}
+
+double deg_centered(double a) { return deg(std::remainder(a, 2 * kPi)); }  // (-180, 180]
+
+std::string format(const char* pattern, double value) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, pattern, value);
+  return buf;
+}
+
+// Both legs of bicycle_3dof in closed form (models.md section 3): ankle
+// A = l5 e(crank) + l3 e(theta3), knee K with |K - A| = l2, |H - K| = l1 to
+// the left of A -> H (the model's branch). Used to start the motion on the
+// intended branch from any ankle angle (a continuation from the reference
+// configuration can fail on the way), to find where a leg cannot reach, and
+// for phi along a revolution without the dynamics.
+class Legs {
+ public:
+  explicit Legs(const Model& model) {
+    const auto p = [&](const char* name) { return model.parameters()[model.parameter_index(name)]; };
+    l1_ = p("l1"), l2_ = p("l2"), l3_ = p("l3"), l5_ = p("l5");
+    hip_ = p("d") * Eigen::Vector2d(std::cos(p("xi")), std::sin(p("xi")));
+    for (int side = 0; side < 2; ++side) {
+      const char* s = side ? "_r" : "_l";
+      foot_[side] = model.coordinate_index(std::string("theta3") + s);
+      calf_[side] = model.coordinate_index(std::string("theta2") + s);
+      thigh_[side] = model.coordinate_index(std::string("theta1") + s);
+    }
+    crank_ = model.coordinate_index("theta4");
+  }
+
+  /// Ankle of the leg on `side` (0 left, 1 right, crank + pi), m.
+  Eigen::Vector2d ankle(int side, double foot, double crank) const {
+    const double c = crank + side * kPi;
+    return l5_ * Eigen::Vector2d(std::cos(c), std::sin(c)) + l3_ * Eigen::Vector2d(std::cos(foot), std::sin(foot));
+  }
+  /// Hip-to-ankle distance of one leg, m.
+  double reach(int side, double foot, double crank) const { return (hip_ - ankle(side, foot, crank)).norm(); }
+  bool reaches(double distance) const { return std::abs(l1_ - l2_) < distance && distance < l1_ + l2_; }
+  /// Whether both loops close at every crank angle with both feet at `foot`.
+  /// Over a revolution either ankle runs round the circle of radius l5 about
+  /// l3 e(foot), so the hip-to-ankle distance spans |H - l3 e(foot)| -+ l5.
+  bool closes_whole_revolution(double foot) const {
+    const double centre = (hip_ - l3_ * Eigen::Vector2d(std::cos(foot), std::sin(foot))).norm();
+    return std::abs(l1_ - l2_) < centre - l5_ && centre + l5_ < l1_ + l2_;
+  }
+  /// Calf and thigh angles of one leg (rad); false when the leg cannot reach.
+  bool leg_angles(int side, double foot, double crank, double& calf, double& thigh) const {
+    const Eigen::Vector2d a = ankle(side, foot, crank), to_hip = hip_ - a;
+    const double dist = to_hip.norm();
+    if (!reaches(dist)) return false;
+    const Eigen::Vector2d along_dir = to_hip / dist, left(-along_dir.y(), along_dir.x());
+    const double along = (l2_ * l2_ - l1_ * l1_ + dist * dist) / (2 * dist);
+    const Eigen::Vector2d knee = a + along * along_dir + std::sqrt(std::max(0.0, l2_ * l2_ - along * along)) * left;
+    calf = std::atan2(knee.y() - a.y(), knee.x() - a.x());
+    thigh = std::atan2(hip_.y() - knee.y(), hip_.x() - knee.x());
+    return true;
+  }
+  /// Knee-ankle-toe angle phi = pi - theta2 + theta3 in [0, 2 pi); NaN when
+  /// the leg cannot reach.
+  double phi(int side, double foot, double crank) const {
+    double calf, thigh;
+    if (!leg_angles(side, foot, crank, calf, thigh)) return kNaN;
+    return wrap_positive(kPi - calf + foot);
+  }
+  /// Sets data.q at (theta3_l, theta3_r, theta4) = (foot, foot, crank) with
+  /// both loops closed; false when a leg cannot reach.
+  bool close(const Model& model, Data& data, double foot, double crank) const {
+    for (int side = 0; side < 2; ++side) {
+      double calf, thigh;
+      if (!leg_angles(side, foot, crank, calf, thigh)) return false;
+      data.q[foot_[side]] = foot;
+      data.q[calf_[side]] = calf;
+      data.q[thigh_[side]] = thigh;
+    }
+    data.q[crank_] = crank;
+    solve_positions(model, data);
+    return true;
+  }
+  int calf(int side) const { return calf_[side]; }
+  int crank() const { return crank_; }
+  double leg_length() const { return l1_ + l2_; }
+
+ private:
+  double l1_, l2_, l3_, l5_;
+  Eigen::Vector2d hip_;
+  int foot_[2], calf_[2], thigh_[2], crank_;
+};
+
+struct MotionOptions {
+  double acceleration;                                                   ///< K4c, rad/s^2
+  double start;                                                          ///< theta4_0, rad
+  int steps;                                                             ///< Simpson intervals in time (even)
+  double duration() const { return std::sqrt(4 * kPi / acceleration); }  ///< s
+};
+
+// One time of the motion: the state, the inputs and how well G is ranked.
+struct Node {
+  double time, crank, crank_rate;  // s, rad, rad/s
+  Eigen::Matrix<double, 6, 1> u;   // N m, model input order
+  double sigma3, sigma1;           // singular values of G
+  double phi[2];                   // rad, [0, 2 pi)
+};
+
+// The error for an ankle angle at which a leg cannot reach the pedal: the
+// first crank angle of the motion where that happens (0.1 deg steps).
+void check_reach(const Legs& legs, double foot, const MotionOptions& motion) {
+  if (legs.closes_whole_revolution(foot)) return;
+  for (int k = 0; k <= 3600; ++k) {
+    const double crank = motion.start + rad(0.1 * k);
+    for (int side = 0; side < 2; ++side) {
+      const double distance = legs.reach(side, foot, crank);
+      if (legs.reaches(distance)) continue;
+      throw Error("fixed ankle angle theta3 = " + format("%.2f", deg(foot)) + " deg: at crank angle theta4 = " +
+                  format("%.2f", deg(wrap_positive(crank))) + " deg the " + (side ? "right" : "left") +
+                  " leg cannot reach its pedal (hip to ankle " + format("%.4f", distance) + " m, legs " +
+                  format("%.2f", legs.leg_length()) + " m); the loops must close over the whole revolution");
+    }
+  }
+}
+
+// The effort integral(u^T u dt) over one revolution (N^2 m^2 s) by Simpson's
+// rule on `steps` equal intervals of time (the integrand is smooth in t, not
+// in theta4, whose rate is zero at the start), and by Simpson's rule on every
+// other node (twice the step; NaN unless steps is a multiple of 4), whose
+// difference estimates the quadrature error. `visit` sees every node.
+struct Effort {
+  double value, double_step_value;
+  double relative_change() const { return std::abs(value - double_step_value) / value; }
+};
+
+Effort effort(const Model& model, const Legs& legs, Data& data, double foot, const MotionOptions& motion,
+              const std::function<void(const Node&)>& visit = nullptr) {
+  check_reach(legs, foot, motion);
+  const int crank_q = legs.crank();
+  const double duration = motion.duration(), h = duration / motion.steps;
+  const Eigen::Vector3d v(0, 0, motion.acceleration);  // qdd_ind wanted: feet still, crank at K4c
+  double sum = 0, coarse_sum = 0;
+  Node node;
+  for (int i = 0; i <= motion.steps; ++i) {
+    node.time = i * h;
+    node.crank = motion.start + 0.5 * motion.acceleration * node.time * node.time;
+    node.crank_rate = motion.acceleration * node.time;
+    try {
+      // Branch continuity: Newton from the previous node (the crank moves at
+      // most K4c T h per step, 0.9 deg with the default 800 steps).
+      if (i == 0) {
+        legs.close(model, data, foot, node.crank);
+      } else {
+        data.q[crank_q] = node.crank;
+        solve_positions(model, data);
+      }
+      data.qd.setZero();
+      data.qd[crank_q] = node.crank_rate;
+      solve_velocities(model, data);
+      data.u.setZero();
+      forward_dynamics(model, data);
+      compute_g_matrix(model, data);
+    } catch (const Error& e) {
+      throw Error("fixed ankle angle theta3 = " + format("%.2f", deg(foot)) +
+                  " deg: " + at_crank_angle(model, node.crank, e));
+    }
+    // Minimum-norm inputs u = G^T (G G^T)^-1 (v - f), the Moore-Penrose
+    // solution of G u = v - f for a G of rank 3. The singular values of G
+    // are the square roots of the eigenvalues of the 3 x 3 Gram matrix.
+    const Eigen::Matrix<double, 3, 6> g = data.g_matrix;
+    const Eigen::Matrix3d gram = g * g.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+    eigen.computeDirect(gram, Eigen::EigenvaluesOnly);
+    node.sigma1 = std::sqrt(std::max(0.0, eigen.eigenvalues()[2]));
+    node.sigma3 = std::sqrt(std::max(0.0, eigen.eigenvalues()[0]));
+    if (!(node.sigma3 > 1e-6 * node.sigma1)) {
+      throw Error("fixed ankle angle theta3 = " + format("%.2f", deg(foot)) +
+                  " deg: at crank angle theta4 = " + format("%.2f", deg(wrap_positive(node.crank))) +
+                  " deg the g-matrix has rank < 3 (sigma3 = " + format("%.3g", node.sigma3) +
+                  "): feedback linearisation needs G G^+ = I");
+    }
+    const Eigen::Vector3d r = v - Eigen::Vector3d(data.drift);
+    node.u = g.transpose() * gram.llt().solve(r);
+    for (int side = 0; side < 2; ++side) node.phi[side] = wrap_positive(kPi - data.q[legs.calf(side)] + foot);
+    const double weight = (i == 0 || i == motion.steps) ? 1 : (i % 2 ? 4 : 2);
+    sum += weight * node.u.squaredNorm();
+    if (i % 2 == 0) coarse_sum += ((i == 0 || i == motion.steps) ? 1 : (i % 4 ? 4 : 2)) * node.u.squaredNorm();
+    if (visit) visit(node);
+  }
+  return {sum * h / 3, motion.steps % 4 ? kNaN : coarse_sum * 2 * h / 3};
+}
+
+// Golden-section search for the ankle angle of least effort in [a, b] (rad).
+double golden_minimum(const std::function<double(double)>& f, double a, double b, double tolerance) {
+  const double ratio = 0.5 * (std::sqrt(5.0) - 1);
+  double c = b - ratio * (b - a), d = a + ratio * (b - a), fc = f(c), fd = f(d);
+  while (b - a > tolerance) {
+    if (fc < fd) {
+      b = d, d = c, fd = fc;
+      c = b - ratio * (b - a), fc = f(c);
+    } else {
+      a = c, c = d, fc = fd;
+      d = a + ratio * (b - a), fd = f(d);
+    }
+  }
+  return 0.5 * (a + b);
+}
+
+struct FootRange {
+  std::string name;
+  double gamma1, gamma2;  // rad
+};
+
+struct Seat {
+  std::string name, label;
+  Model model;
+  double seed_optimum_deg;  // the seed's Figures 3.8, 3.10, 4.5
+  bool profile;             // the seed shows torque profiles for this seat
+};
+
+// phi of both feet over a revolution with the feet at `foot`, from the closed
+// form at 0.25 deg steps of the crank (over a revolution the right foot takes
+// the left foot's configurations, so one leg suffices).
+std::pair<double, double> phi_extremes(const Legs& legs, double foot) {
+  double lo = 1e9, hi = -1e9;
+  for (int k = 0; k < 1440; ++k) {
+    const double phi = legs.phi(0, foot, rad(0.25 * k));
+    lo = std::min(lo, phi), hi = std::max(hi, phi);
+  }
+  return {lo, hi};
+}
+
+bool inside(const Legs& legs, double foot, const FootRange& range) {
+  if (!legs.closes_whole_revolution(foot)) return false;
+  const auto [lo, hi] = phi_extremes(legs, foot);
+  return lo >= range.gamma1 && hi <= range.gamma2;
+}
+
+// The edge between ankle angles a (where test holds) and b (where it does
+// not), to 1e-9 rad.
+double edge(const std::function<bool(double)>& test, double a, double b) {
+  for (int it = 0; it < 60 && std::abs(b - a) > 1e-9; ++it) {
+    const double m = 0.5 * (a + b);
+    (test(m) ? a : b) = m;
+  }
+  return a;
+}
+
+// The intervals of a grid of ankle angles (deg) where `test` holds, with
+// their ends refined by bisection; in deg.
+std::vector<std::pair<double, double>> intervals(const std::function<bool(double)>& test, double step) {
+  std::vector<std::pair<double, double>> found;
+  const int n = static_cast<int>(std::round(360 / step));
+  bool previous = test(rad(-180));
+  double start = previous ? -180 : kNaN;
+  for (int k = 1; k <= n; ++k) {
+    const double a = -180 + (k - 1) * 360.0 / n, b = -180 + k * 360.0 / n;
+    const bool now = test(rad(b));
+    if (now && !previous) start = deg(edge(test, rad(b), rad(a)));
+    if (!now && previous) found.push_back({start, deg(edge(test, rad(a), rad(b)))});
+    previous = now;
+  }
+  if (previous) found.push_back({start, 180});
+  // An interval through 180 deg is one interval, written with its start in
+  // [-180, 180) and its end beyond 180.
+  if (found.size() > 1 && found.front().first == -180 && found.back().second == 180) {
+    found.back().second = found.front().second + 360;
+    found.erase(found.begin());
+  }
+  return found;
+}
+
+// Whether the ankle angle `foot` (rad) lies in [a, b] (deg, b - a < 360, b
+// possibly beyond 180).
+bool contains(const std::pair<double, double>& interval, double foot) {
+  const double f = deg(foot), shifted = f + 360 * std::ceil((interval.first - f) / 360);
+  return shifted <= interval.second;
+}
+
+nlohmann::ordered_json intervals_json(const std::vector<std::pair<double, double>>& list) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (const auto& [a, b] : list) j.push_back({a, b});
+  return j;
+}
+
+// The effort over a grid of ankle angles (deg steps `step`) where the loops
+// close over the whole revolution, its minimum refined by golden section,
+// and for each foot range the ankle angles that keep both feet inside it and
+// the least effort among them. Rows go to `csv` (if given) with `seat` first.
+void sweep_seat(const Seat& seat, const MotionOptions& motion, double step, const std::vector<FootRange>& ranges,
+                CsvWriter* csv, double seat_index, nlohmann::ordered_json& js) {
+  const Legs legs(seat.model);
+  Data data(seat.model);
+  js["changed_parameters"] = seat.model.changed_parameters();
+  const auto closes = [&](double foot) { return legs.closes_whole_revolution(foot); };
+  const auto closing = intervals(closes, step);
+  js["ankle_angles_where_the_loops_close_deg"] = intervals_json(closing);
+  const auto cost = [&](double foot) { return effort(seat.model, legs, data, foot, motion).value; };
+  const int n = static_cast<int>(std::round(360 / step));
+  double best = std::numeric_limits<double>::infinity(), best_foot = kNaN;
+  std::vector<std::pair<double, double>> grid;  // (foot rad, effort)
+  for (int i = 0; i < n; ++i) {
+    const double foot = rad(-180 + i * 360.0 / n);
+    if (!closes(foot)) {
+      // A row of NaN breaks the plotted line where the loops cannot close.
+      if (csv) csv->row({seat_index, deg(foot), kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN});
+      continue;
+    }
+    double lowest_sigma = 1e9, largest_u = 0;
+    const Effort e = effort(seat.model, legs, data, foot, motion, [&](const Node& node) {
+      lowest_sigma = std::min(lowest_sigma, node.sigma3);
+      largest_u = std::max(largest_u, node.u.cwiseAbs().maxCoeff());
+    });
+    if (csv) {
+      const auto [phi_lo, phi_hi] = phi_extremes(legs, foot);
+      csv->row({seat_index, deg(foot), e.value, e.relative_change(), lowest_sigma, largest_u, deg(phi_lo), deg(phi_hi),
+                static_cast<double>(phi_lo >= ranges[0].gamma1 && phi_hi <= ranges[0].gamma2),
+                static_cast<double>(phi_lo >= ranges[1].gamma1 && phi_hi <= ranges[1].gamma2)});
+    }
+    grid.push_back({foot, e.value});
+    if (e.value < best) best = e.value, best_foot = foot;
+  }
+  if (grid.empty()) {
+    js["optimum"] = "the loops do not close over a revolution at any fixed ankle angle";
+    return;
+  }
+  // Golden section within one grid step of a grid minimum, inside `interval`.
+  const auto refine = [&](double foot, const std::pair<double, double>& interval) {
+    const double lo = rad(interval.first), hi = rad(interval.second);
+    const double f = foot + 2 * kPi * std::ceil((lo - foot) / (2 * kPi));  // the same angle, in [lo, lo + 2 pi)
+    return golden_minimum(cost, std::max(lo + 1e-9, f - rad(step)), std::min(hi - 1e-9, f + rad(step)), 1e-6);
+  };
+  for (const auto& interval : closing) {
+    if (!contains(interval, best_foot)) continue;
+    const double refined = refine(best_foot, interval), refined_value = cost(refined);
+    if (refined_value < best) best = refined_value, best_foot = refined;
+  }
+  const auto [phi_lo, phi_hi] = phi_extremes(legs, best_foot);
+  auto& jo = js["optimum"];
+  jo["theta3_deg"] = deg_centered(best_foot);
+  jo["effort"] = best;
+  jo["phi_over_revolution_deg"] = {deg(phi_lo), deg(phi_hi)};
+  for (const FootRange& range : ranges) jo["inside"][range.name] = phi_lo >= range.gamma1 && phi_hi <= range.gamma2;
+  js["seed_optimum_theta3_deg"] = seat.seed_optimum_deg;
+  if (closes(rad(seat.seed_optimum_deg)))
+    js["effort_at_seed_optimum"] = cost(rad(seat.seed_optimum_deg));
+  else
+    js["effort_at_seed_optimum"] = "the loops do not close over a revolution";
+  for (const FootRange& range : ranges) {
+    auto& jr = js["inside_range"][range.name];
+    const auto in_range = [&](double foot) { return inside(legs, foot, range); };
+    const auto allowed = intervals(in_range, step);
+    jr["ankle_angles_deg"] = intervals_json(allowed);
+    double range_best = std::numeric_limits<double>::infinity(), range_foot = kNaN;
+    std::pair<double, double> where{};
+    for (const auto& interval : allowed) {
+      for (const auto& [foot, value] : grid)
+        if (contains(interval, foot) && value < range_best) range_best = value, range_foot = foot, where = interval;
+      // The ends of the interval lie between grid angles: candidates too.
+      for (double end : {interval.first, interval.second})
+        if (const double value = cost(rad(end)); value < range_best)
+          range_best = value, range_foot = rad(end), where = interval;
+    }
+    if (!std::isfinite(range_best)) {
+      jr["optimum"] = "no fixed ankle angle keeps both feet inside the range over a revolution";
+      continue;
+    }
+    // Keep the refined angle unless a candidate (an end of the interval) is better.
+    const double refined = refine(range_foot, where), refined_value = cost(refined);
+    if (refined_value < range_best) range_best = refined_value, range_foot = refined;
+    jr["optimum"] = {{"theta3_deg", deg_centered(range_foot)}, {"effort", range_best}};
+  }
+}
+
+void run(const StudyArgs& args, StudyOutput& out) {
+  allow_options(args, "feedback_linearization", {"K4c", "theta4_0", "theta3", "steps", "ankle_step", "sweep"});
+  MotionOptions motion{option(args, "K4c", 10), rad(option(args, "theta4_0", 0)),
+                       static_cast<int>(option(args, "steps", 800))};
+  const double profile_foot = rad(option(args, "theta3", 30));
+  const double ankle_step = option(args, "ankle_step", 1);
+  const bool sweep = option(args, "sweep", 1) != 0;
+  if (!(motion.acceleration > 0))
+    throw Error("study feedback_linearization: K4c must be > 0 rad/s^2 (the crank accelerates from rest), got " +
+                format("%g", motion.acceleration));
+  if (motion.steps < 4 || motion.steps % 4)
+    throw Error(
+        "study feedback_linearization: steps must be a multiple of 4 (Simpson's rule, also on every other node)");
+  if (!(ankle_step > 0 && ankle_step <= 90))
+    throw Error("study feedback_linearization: ankle_step must be in (0, 90] deg");
+
+  // The user's preset and parameters apply to every seat; raised then sets
+  // d = 0.8 m and recumbent xi = 20 deg.
+  const Model base = configured_model("bicycle_3dof", args);
+  std::vector<Seat> seats = {{"upright", "", base, 10, true},
+                             {"raised", "", base.with_preset("raised"), 60, false},
+                             {"recumbent", "", base.with_preset("recumbent"), 45, true}};
+  for (Seat& seat : seats) {
+    const auto p = [&](const char* name) { return seat.model.parameters()[seat.model.parameter_index(name)]; };
+    seat.label = seat.name + " (d = " + format("%g", p("d")) + " m, xi = " + format("%g", deg(p("xi"))) + " deg)";
+  }
+  std::vector<FootRange> ranges;
+  for (const char* preset : {"physiological", "seed_compatible"}) {
+    const Model m = base.with_preset(preset);
+    ranges.push_back(
+        {preset, m.parameters()[m.parameter_index("gamma1")], m.parameters()[m.parameter_index("gamma2")]});
+  }
+  out.summary["model"] = "bicycle_3dof";
+  out.summary["K4c_rad_per_s2"] = motion.acceleration;
+  out.summary["theta4_0_deg"] = deg(motion.start);
+  out.summary["revolution_time_s"] = motion.duration();
+  out.summary["simpson_steps"] = motion.steps;
+  out.summary["inputs"] = "u = G^+ (v - f), v = (0, 0, K4c), G^+ the Moore-Penrose pseudo-inverse (minimum norm u)";
+  for (const FootRange& r : ranges) out.summary["foot_ranges_deg"][r.name] = {deg(r.gamma1), deg(r.gamma2)};
+
+  // (a) Torque profiles at the profile ankle angle.
+  const std::string profiles_csv = out.path("profiles.csv");
+  {
+    CsvWriter csv(profiles_csv, {"seat", "time_s", "theta4_deg", "theta4_rad", "theta4_rate_rad_per_s", "u_al", "u_ar",
+                                 "u_hl", "u_hr", "u_kl", "u_kr", "u_squared", "sigma3", "phi_l_deg", "phi_r_deg"});
+    for (size_t k = 0; k < seats.size(); ++k) {
+      const Seat& seat = seats[k];
+      const Legs legs(seat.model);
+      Data data(seat.model);
+      auto& jp = out.summary["profile"][seat.name];
+      jp["theta3_deg"] = deg(profile_foot);
+      if (!seat.profile && !legs.closes_whole_revolution(profile_foot)) {
+        try {
+          check_reach(legs, profile_foot, motion);
+        } catch (const Error& e) {
+          jp["skipped"] = e.what();  // the seed shows no profile for this seat
+        }
+        continue;
+      }
+      Eigen::Matrix<double, 6, 1> peak = Eigen::Matrix<double, 6, 1>::Zero();
+      double peak_total = 0, peak_crank = 0, lowest_sigma = 1e9, lowest_sigma_crank = 0;
+      std::vector<std::pair<double, double>> outside[2];  // crank angle (deg) ranges outside each foot range
+      // The profiles are the seed's figures: an ankle angle at which a
+      // profile seat's loops cannot close is the user's error.
+      Effort value{};
+      try {
+        value = effort(seat.model, legs, data, profile_foot, motion, [&](const Node& n) {
+          csv.row({static_cast<double>(k), n.time, deg(n.crank), n.crank, n.crank_rate, n.u[0], n.u[1], n.u[2], n.u[3],
+                   n.u[4], n.u[5], n.u.squaredNorm(), n.sigma3, deg(n.phi[0]), deg(n.phi[1])});
+          peak = peak.cwiseMax(n.u.cwiseAbs());
+          if (n.u.squaredNorm() > peak_total) peak_total = n.u.squaredNorm(), peak_crank = deg(n.crank);
+          if (n.sigma3 < lowest_sigma) lowest_sigma = n.sigma3, lowest_sigma_crank = deg(n.crank);
+          for (int q = 0; q < 2; ++q) {
+            const bool out_of_range =
+                std::min(n.phi[0], n.phi[1]) < ranges[q].gamma1 || std::max(n.phi[0], n.phi[1]) > ranges[q].gamma2;
+            if (!out_of_range) continue;
+            if (!outside[q].empty() && deg(n.crank) - outside[q].back().second < 2.5)
+              outside[q].back().second = deg(n.crank);
+            else
+              outside[q].push_back({deg(n.crank), deg(n.crank)});
+          }
+        });
+      } catch (const Error& e) {
+        throw Error("study feedback_linearization, " + seat.label + ": " + e.what());
+      }
+      jp["effort"] = value.value;
+      jp["effort_relative_change_double_step"] = value.relative_change();
+      for (int j = 0; j < 6; ++j) jp["peak_abs_torque_N_m"][seat.model.info().inputs[j].name] = peak[j];
+      jp["crank_angle_of_largest_u_squared_deg"] = peak_crank;
+      jp["smallest_sigma3"] = lowest_sigma;
+      jp["crank_angle_of_smallest_sigma3_deg"] = lowest_sigma_crank;
+      for (int q = 0; q < 2; ++q)
+        jp["crank_angles_with_a_foot_outside_range_deg"][ranges[q].name] = intervals_json(outside[q]);
+    }
+  }
+
+  // (b) Effort against the fixed ankle angle, and the optimum again with the
+  // crank starting a quarter turn later (the seed does not state theta4_0;
+  // a half turn only swaps the legs and changes nothing).
+  const std::string effort_csv = out.path("effort.csv");
+  if (sweep) {
+    CsvWriter csv(effort_csv,
+                  {"seat", "theta3_deg", "effort", "effort_relative_change_double_step", "smallest_sigma3",
+                   "largest_abs_u", "phi_min_deg", "phi_max_deg", "inside_physiological", "inside_seed_compatible"});
+    MotionOptions shifted = motion;
+    shifted.start += kPi / 2;
+    shifted.steps = std::max(4, motion.steps / 2 - (motion.steps / 2) % 2);
+    for (size_t k = 0; k < seats.size(); ++k) {
+      auto& js = out.summary["effort"][seats[k].name];
+      sweep_seat(seats[k], motion, ankle_step, ranges, &csv, static_cast<double>(k), js);
+      nlohmann::ordered_json other;
+      sweep_seat(seats[k], shifted, 2 * ankle_step, {}, nullptr, 0, other);
+      js["optimum_with_theta4_0_a_quarter_turn_later"] = {{"theta4_0_deg", deg(shifted.start)},
+                                                          {"theta3_deg", other["optimum"]["theta3_deg"]},
+                                                          {"effort", other["optimum"]["effort"]}};
+    }
+  }
+
+  // Plots. Profiles: left limb (u_al, u_hl, u_kl) and right limb for the
+  // seats the seed shows.
+  {
+    std::ostringstream gp;
+    gp << "set datafile separator ','\nset multiplot layout 2,2\nset grid\nset key top right\n"
+       << "set xlabel 'crank angle theta4 [deg] (TDC of the left pedal 90, of the right 270)'\nset ylabel 'torque [N "
+          "m]'\n"
+       << "set xtics 45\nset xrange [" << deg(motion.start) << ":" << deg(motion.start) + 360 << "]\n";
+    for (size_t k = 0; k < seats.size(); ++k) {
+      if (!seats[k].profile) continue;
+      for (int side = 0; side < 2; ++side) {
+        const int a = 6 + side, hcol = 8 + side, kcol = 10 + side;
+        gp << "set title '" << seats[k].name << ", " << (side ? "right" : "left") << " limb, ankles fixed at "
+           << format("%g", deg(profile_foot)) << " deg, K4c = " << format("%g", motion.acceleration) << " rad/s^2'\n"
+           << "plot '" << profiles_csv << "' skip 1 using ($1==" << k << " ? $3 : NaN):" << a
+           << " with lines lw 2 title 'ankle', \\\n"
+           << "     '" << profiles_csv << "' skip 1 using ($1==" << k << " ? $3 : NaN):" << hcol
+           << " with lines lw 2 title 'hip', \\\n"
+           << "     '" << profiles_csv << "' skip 1 using ($1==" << k << " ? $3 : NaN):" << kcol
+           << " with lines lw 2 title 'knee'\n";
+      }
+    }
+    gp << "unset multiplot\n";
+    render_plot(out.path("profiles.png"), gp.str(), 1400, 1000);
+  }
+  if (sweep) {
+    std::ostringstream gp;
+    // Ankle angles below -90 deg are drawn +360 deg, so that every seat's
+    // interval of closing loops is one piece.
+    gp << "set datafile separator ','\nset grid\nset key top left\nwrap(a) = a < -90 ? a + 360 : a\n"
+       << "set xlabel 'fixed ankle angle theta3 [deg]'\nset ylabel 'effort integral(u^T u dt) over a revolution [N^2 "
+          "m^2 s]'\n"
+       << "set title 'feedback linearisation, K4c = " << format("%g", motion.acceleration)
+       << " rad/s^2, theta4_0 = " << format("%g", deg(motion.start))
+       << " deg; dots: both feet in 70..140 deg; dashed: seed optima; "
+       << "circles: our optima'\nset xrange [-90:270]\nset xtics 30\nset yrange [0:*]\n";
+    const char* colours[] = {"#1f77b4", "#2ca02c", "#d62728"};
+    for (size_t k = 0; k < seats.size(); ++k) {
+      gp << "set arrow from " << seats[k].seed_optimum_deg << ", graph 0 to " << seats[k].seed_optimum_deg
+         << ", graph 1 nohead dt 2 lc rgb '" << colours[k] << "'\n";
+      const auto& optimum = out.summary["effort"][seats[k].name]["optimum"];
+      if (optimum.is_object()) {
+        const double x = optimum["theta3_deg"].get<double>();
+        gp << "set label at " << (x < -90 ? x + 360 : x) << ", " << optimum["effort"].get<double>()
+           << " '' point pt 6 ps 2.5 lw 2 lc rgb '" << colours[k] << "'\n";
+      }
+    }
+    gp << "plot ";
+    for (size_t k = 0; k < seats.size(); ++k) {
+      gp << (k ? ", \\\n     " : "") << "'" << effort_csv << "' skip 1 using ($1==" << k
+         << " ? wrap($2) : NaN):3 with lines lw 2 lc rgb '" << colours[k] << "' title '" << seats[k].label
+         << "', \\\n     '" << effort_csv << "' skip 1 using ($1==" << k
+         << " && $9==1 ? wrap($2) : NaN):3 with points pt 7 ps 0.4 lc rgb '" << colours[k] << "' notitle";
+    }
+    gp << "\n";
+    render_plot(out.path("effort.png"), gp.str(), 1200, 750);
+  }
+  out.summary["seed"] = {{"revolution_time_s", 1.2},
+                         {"optimum_theta3_deg", {{"upright", 10}, {"raised", 60}, {"recumbent", 45}}},
+                         {"profiles",
+                          "larger torque at the top of the cycle (TDC) than at the bottom (upright, "
+                          "Figures 3.4, 3.5); recumbent: larger near theta4 ~ 0 and ~ 180 deg (Figures "
+                          "4.2, 4.3)"}};
+}
+
+}  // namespace
+
+BIODYN_REGISTER_STUDY(
+    kFeedbackLinearization, "feedback_linearization",
+    "fixed-ankle feedback linearisation: torque profiles and effort vs ankle angle (seed 001, 3.7, 3.8, 4.4)",
+    "bicycle_3dof",
+    "K4c=10: crank acceleration, rad/s^2; theta4_0=0: start crank angle, deg; theta3=30: ankle angle of "
+    "the profiles, deg; steps=800: Simpson intervals (multiple of 4); ankle_step=1: effort grid, deg; sweep=1: 0 skips "
+    "the effort sweep",
+    run);
+
+}  // namespace biodyn::studies

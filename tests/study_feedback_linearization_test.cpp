@@ -1,0 +1,171 @@
+// The feedback_linearization study against computations that do not go
+// through it: its torques fed back into the runtime's forward dynamics (with
+// the loops closed by assemble rather than the study's closed form), the
+// convergence of its quadrature, and the effort integral of the independent
+// SymPy reference (tests/independent/spec_models.py) with NumPy's
+// pseudo-inverse and SciPy's adaptive quadrature, pasted below with the
+// command that made it.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "biodyn/dynamics.hpp"
+#include "biodyn/error.hpp"
+#include "biodyn/registry.hpp"
+#include "study.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kDeg = M_PI / 180;
+
+struct Table {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  int column(const std::string& name) const {
+    for (size_t i = 0; i < columns.size(); ++i)
+      if (columns[i] == name) return static_cast<int>(i);
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+};
+
+Table read_csv(const fs::path& path) {
+  Table t;
+  std::ifstream in(path);
+  std::string line, cell;
+  std::getline(in, line);
+  for (std::stringstream s(line); std::getline(s, cell, ',');) t.columns.push_back(cell);
+  while (std::getline(in, line)) {
+    t.rows.emplace_back();
+    for (std::stringstream s(line); std::getline(s, cell, ',');) t.rows.back().push_back(std::stod(cell));
+  }
+  return t;
+}
+
+fs::path results_dir(const std::string& name) {
+  return fs::temp_directory_path() /
+         ("biodyn_study_feedback_linearization_test_" + name + "_" + std::to_string(::getpid()));
+}
+
+// Runs the study without the effort sweep (profiles at theta3 = 30 deg only)
+// and returns its summary.
+nlohmann::json run(const fs::path& dir, std::map<std::string, double> options) {
+  biodyn::studies::StudyArgs args;
+  args.results_dir = dir.string();
+  args.options = std::move(options);
+  args.options["sweep"] = 0;
+  std::ifstream in(biodyn::studies::run_study(biodyn::studies::find_study("feedback_linearization"), args));
+  return nlohmann::json::parse(in);
+}
+
+// The study's torques, applied to the model with the state rebuilt from the
+// profile table, give the accelerations it was asked for: both feet still,
+// the crank at K4c. And they are the minimum-norm torques: they have no part
+// in the null space of G.
+TEST(FeedbackLinearization, TorquesGiveTheWantedAccelerationsInForwardDynamics) {
+  const fs::path dir = results_dir("forward");
+  fs::remove_all(dir);
+  run(dir, {{"steps", 400}});
+  const Table t = read_csv(dir / "feedback_linearization_profiles.csv");
+  const char* inputs[] = {"u_al", "u_ar", "u_hl", "u_hr", "u_kl", "u_kr"};
+  int checked = 0;
+  for (size_t r = 0; r < t.rows.size(); r += 37) {
+    const auto& row = t.rows[r];
+    const int seat = static_cast<int>(row[t.column("seat")]);
+    biodyn::Model model(biodyn::find_model("bicycle_3dof"));
+    if (seat == 2) model = model.with_preset("recumbent");
+    ASSERT_NE(seat, 1) << "the raised seat has no profile at 30 deg";
+    biodyn::Data data(model);
+    const double theta4 = row[t.column("theta4_rad")];
+    const Eigen::Vector3d q(30 * kDeg, 30 * kDeg, theta4);
+    biodyn::assemble(model, data, q.data());
+    data.qd.setZero();
+    data.qd[model.coordinate_index("theta4")] = row[t.column("theta4_rate_rad_per_s")];
+    biodyn::solve_velocities(model, data);
+    for (int j = 0; j < 6; ++j) data.u[model.input_index(inputs[j])] = row[t.column(inputs[j])];
+    biodyn::forward_dynamics(model, data);
+    EXPECT_NEAR(data.qdd_independent[0], 0, 1e-9) << "theta4 = " << theta4 / kDeg << " deg, seat " << seat;
+    EXPECT_NEAR(data.qdd_independent[1], 0, 1e-9) << "theta4 = " << theta4 / kDeg << " deg, seat " << seat;
+    EXPECT_NEAR(data.qdd_independent[2], 10, 1e-9) << "theta4 = " << theta4 / kDeg << " deg, seat " << seat;
+    biodyn::compute_g_matrix(model, data);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(data.g_matrix, Eigen::ComputeFullV);
+    const Eigen::VectorXd null_part = svd.matrixV().rightCols(3).transpose() * data.u;
+    EXPECT_LT(null_part.norm(), 1e-12 * data.u.norm()) << "theta4 = " << theta4 / kDeg << " deg, seat " << seat;
+    ++checked;
+  }
+  EXPECT_GE(checked, 15);
+  fs::remove_all(dir);
+}
+
+// Halving Simpson's step (800 against 400 intervals) changes the effort by
+// less than 1e-6 relative, and the result agrees with the SymPy reference
+// integrated adaptively. Reference values, from
+//   /usr/bin/python3 - <<EOF
+//   import sys, math; sys.path.insert(0, 'tests/independent')
+//   import numpy as np; from scipy.integrate import quad; from spec_models import get_model, DEG
+//   m = get_model('bicycle_3dof')
+//   def uu(t, pv, K=10.0, foot=30 * DEG):
+//       r = m.evaluate_vectors([foot, foot, 0.5 * K * t * t], [0, 0, K * t], np.zeros(6), pv)
+//       u = np.linalg.pinv(r['G']) @ (np.array([0, 0, K]) - np.linalg.solve(r['Mr'], r['Fr']))
+//       return u @ u
+//   for preset in (None, 'recumbent'):
+//       pv = m.param_vector(preset=preset)
+//       print(quad(lambda t: uu(t, pv), 0, math.sqrt(4 * math.pi / 10), epsabs=0, epsrel=1e-12, limit=400))
+//   EOF
+// (theta4_0 = 0, K4c = 10 rad/s^2, feet at 30 deg; quad's error estimates
+// 1.1e-11 and 2.4e-11).
+TEST(FeedbackLinearization, EffortConvergesAndAgreesWithTheSympyReference) {
+  const struct {
+    const char* seat;
+    double sympy_effort;
+  } cases[] = {{"upright", 187.06746353395}, {"recumbent", 206.401113065157}};
+  const fs::path dir = results_dir("effort");
+  fs::remove_all(dir);
+  const nlohmann::json coarse = run(dir, {{"steps", 400}}), fine = run(dir, {{"steps", 800}});
+  for (const auto& c : cases) {
+    const double e400 = coarse["profile"][c.seat]["effort"].get<double>();
+    const double e800 = fine["profile"][c.seat]["effort"].get<double>();
+    EXPECT_LT(std::abs(e800 - e400) / e800, 1e-6) << c.seat;
+    EXPECT_NEAR(e800, c.sympy_effort, 1e-6 * c.sympy_effort) << c.seat;
+  }
+  EXPECT_NEAR(fine["revolution_time_s"].get<double>(), std::sqrt(4 * M_PI / 10), 1e-15);
+  fs::remove_all(dir);
+}
+
+// Bad input: one line naming what is wrong.
+TEST(FeedbackLinearization, RejectsAnkleAnglesWhereTheLoopsCannotCloseAndBadOptions) {
+  const fs::path dir = results_dir("errors");
+  const auto message = [&](std::map<std::string, double> options) -> std::string {
+    try {
+      run(dir, std::move(options));
+    } catch (const biodyn::Error& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  // Upright, both feet at -90 deg (toes straight up): the legs are too short
+  // near the bottom of the revolution.
+  const std::string reach = message({{"theta3", -90}, {"steps", 4}});
+  EXPECT_NE(reach.find("theta3 = -90.00 deg"), std::string::npos) << reach;
+  EXPECT_NE(reach.find("at crank angle theta4 = "), std::string::npos) << reach;
+  EXPECT_EQ(reach.find('\n'), std::string::npos) << reach;
+  const std::string acceleration = message({{"K4c", 0}});
+  EXPECT_NE(acceleration.find("K4c must be > 0"), std::string::npos) << acceleration;
+  const std::string negative = message({{"K4c", -10}});
+  EXPECT_NE(negative.find("K4c must be > 0"), std::string::npos) << negative;
+  const std::string unknown = message({{"K4", 10}});
+  EXPECT_NE(unknown.find("unknown option 'K4'"), std::string::npos) << unknown;
+  fs::remove_all(dir);
+}
+
+}  // namespace
