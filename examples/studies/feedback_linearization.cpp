@@ -32,13 +32,8 @@
 namespace biodyn::studies {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double wrap_positive(double a) {  // [0, 2 pi)
-  a = std::fmod(a, 2 * kPi);
-  return a < 0 ? a + 2 * kPi : a;
-}
 
 double deg_centered(double a) { return deg(std::remainder(a, 2 * kPi)); }  // (-180, 180]
 
@@ -48,84 +43,6 @@ std::string format(const char* pattern, double value) {
   return buf;
 }
 
-// Both legs of bicycle_3dof in closed form (models.md section 3): ankle
-// A = l5 e(crank) + l3 e(theta3), knee K with |K - A| = l2, |H - K| = l1 to
-// the left of A -> H (the model's branch). Used to start the motion on the
-// intended branch from any ankle angle (a continuation from the reference
-// configuration can fail on the way), to find where a leg cannot reach, and
-// for phi along a revolution without the dynamics.
-class Legs {
- public:
-  explicit Legs(const Model& model) {
-    const auto p = [&](const char* name) { return model.parameters()[model.parameter_index(name)]; };
-    l1_ = p("l1"), l2_ = p("l2"), l3_ = p("l3"), l5_ = p("l5");
-    hip_ = p("d") * Eigen::Vector2d(std::cos(p("xi")), std::sin(p("xi")));
-    for (int side = 0; side < 2; ++side) {
-      const char* s = side ? "_r" : "_l";
-      foot_[side] = model.coordinate_index(std::string("theta3") + s);
-      calf_[side] = model.coordinate_index(std::string("theta2") + s);
-      thigh_[side] = model.coordinate_index(std::string("theta1") + s);
-    }
-    crank_ = model.coordinate_index("theta4");
-  }
-
-  /// Ankle of the leg on `side` (0 left, 1 right, crank + pi), m.
-  Eigen::Vector2d ankle(int side, double foot, double crank) const {
-    const double c = crank + side * kPi;
-    return l5_ * Eigen::Vector2d(std::cos(c), std::sin(c)) + l3_ * Eigen::Vector2d(std::cos(foot), std::sin(foot));
-  }
-  /// Hip-to-ankle distance of one leg, m.
-  double reach(int side, double foot, double crank) const { return (hip_ - ankle(side, foot, crank)).norm(); }
-  bool reaches(double distance) const { return std::abs(l1_ - l2_) < distance && distance < l1_ + l2_; }
-  /// Whether both loops close at every crank angle with both feet at `foot`.
-  /// Over a revolution either ankle runs round the circle of radius l5 about
-  /// l3 e(foot), so the hip-to-ankle distance spans |H - l3 e(foot)| -+ l5.
-  bool closes_whole_revolution(double foot) const {
-    const double centre = (hip_ - l3_ * Eigen::Vector2d(std::cos(foot), std::sin(foot))).norm();
-    return std::abs(l1_ - l2_) < centre - l5_ && centre + l5_ < l1_ + l2_;
-  }
-  /// Calf and thigh angles of one leg (rad); false when the leg cannot reach.
-  bool leg_angles(int side, double foot, double crank, double& calf, double& thigh) const {
-    const Eigen::Vector2d a = ankle(side, foot, crank), to_hip = hip_ - a;
-    const double dist = to_hip.norm();
-    if (!reaches(dist)) return false;
-    const Eigen::Vector2d along_dir = to_hip / dist, left(-along_dir.y(), along_dir.x());
-    const double along = (l2_ * l2_ - l1_ * l1_ + dist * dist) / (2 * dist);
-    const Eigen::Vector2d knee = a + along * along_dir + std::sqrt(std::max(0.0, l2_ * l2_ - along * along)) * left;
-    calf = std::atan2(knee.y() - a.y(), knee.x() - a.x());
-    thigh = std::atan2(hip_.y() - knee.y(), hip_.x() - knee.x());
-    return true;
-  }
-  /// Knee-ankle-toe angle phi = pi - theta2 + theta3 in [0, 2 pi); NaN when
-  /// the leg cannot reach.
-  double phi(int side, double foot, double crank) const {
-    double calf, thigh;
-    if (!leg_angles(side, foot, crank, calf, thigh)) return kNaN;
-    return wrap_positive(kPi - calf + foot);
-  }
-  /// Sets data.q at (theta3_l, theta3_r, theta4) = (foot, foot, crank) with
-  /// both loops closed; false when a leg cannot reach.
-  bool close(const Model& model, Data& data, double foot, double crank) const {
-    for (int side = 0; side < 2; ++side) {
-      double calf, thigh;
-      if (!leg_angles(side, foot, crank, calf, thigh)) return false;
-      data.q[foot_[side]] = foot;
-      data.q[calf_[side]] = calf;
-      data.q[thigh_[side]] = thigh;
-    }
-    data.q[crank_] = crank;
-    solve_positions(model, data);
-    return true;
-  }
-  int calf(int side) const { return calf_[side]; }
-  int crank() const { return crank_; }
-  double leg_length() const { return l1_ + l2_; }
-
- private:
-  double l1_, l2_, l3_, l5_;
-  Eigen::Vector2d hip_;
-  int foot_[2], calf_[2], thigh_[2], crank_;
-};
 
 struct MotionOptions {
   double acceleration;                                                   ///< K4c, rad/s^2
@@ -144,7 +61,7 @@ struct Node {
 
 // The error for an ankle angle at which a leg cannot reach the pedal: the
 // first crank angle of the motion where that happens (0.1 deg steps).
-void check_reach(const Legs& legs, double foot, const MotionOptions& motion) {
+void check_reach(const CyclistLegs& legs, double foot, const MotionOptions& motion) {
   if (legs.closes_whole_revolution(foot)) return;
   for (int k = 0; k <= 3600; ++k) {
     const double crank = motion.start + rad(0.1 * k);
@@ -169,7 +86,7 @@ struct Effort {
   double relative_change() const { return std::abs(value - double_step_value) / value; }
 };
 
-Effort effort(const Model& model, const Legs& legs, Data& data, double foot, const MotionOptions& motion,
+Effort effort(const Model& model, const CyclistLegs& legs, Data& data, double foot, const MotionOptions& motion,
               const std::function<void(const Node&)>& visit = nullptr) {
   check_reach(legs, foot, motion);
   const int crank_q = legs.crank();
@@ -185,7 +102,10 @@ Effort effort(const Model& model, const Legs& legs, Data& data, double foot, con
       // Branch continuity: Newton from the previous node (the crank moves at
       // most K4c T h per step, 0.9 deg with the default 800 steps).
       if (i == 0) {
-        legs.close(model, data, foot, node.crank);
+        {
+          const double x[3] = {foot, foot, node.crank};
+          legs.close(model, data, x);
+        }
       } else {
         data.q[crank_q] = node.crank;
         solve_positions(model, data);
@@ -257,7 +177,7 @@ struct Seat {
 // phi of both feet over a revolution with the feet at `foot`, from the closed
 // form at 0.25 deg steps of the crank (over a revolution the right foot takes
 // the left foot's configurations, so one leg suffices).
-std::pair<double, double> phi_extremes(const Legs& legs, double foot) {
+std::pair<double, double> phi_extremes(const CyclistLegs& legs, double foot) {
   double lo = 1e9, hi = -1e9;
   for (int k = 0; k < 1440; ++k) {
     const double phi = legs.phi(0, foot, rad(0.25 * k));
@@ -266,7 +186,7 @@ std::pair<double, double> phi_extremes(const Legs& legs, double foot) {
   return {lo, hi};
 }
 
-bool inside(const Legs& legs, double foot, const FootRange& range) {
+bool inside(const CyclistLegs& legs, double foot, const FootRange& range) {
   if (!legs.closes_whole_revolution(foot)) return false;
   const auto [lo, hi] = phi_extremes(legs, foot);
   return lo >= range.gamma1 && hi <= range.gamma2;
@@ -325,7 +245,7 @@ nlohmann::ordered_json intervals_json(const std::vector<std::pair<double, double
 // the least effort among them. Rows go to `csv` (if given) with `seat` first.
 void sweep_seat(const Seat& seat, const MotionOptions& motion, double step, const std::vector<FootRange>& ranges,
                 CsvWriter* csv, double seat_index, nlohmann::ordered_json& js) {
-  const Legs legs(seat.model);
+  const CyclistLegs legs(seat.model);
   Data data(seat.model);
   js["changed_parameters"] = seat.model.changed_parameters();
   const auto closes = [&](double foot) { return legs.closes_whole_revolution(foot); };
@@ -455,7 +375,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
                                  "u_hl", "u_hr", "u_kl", "u_kr", "u_squared", "sigma3", "phi_l_deg", "phi_r_deg"});
     for (size_t k = 0; k < seats.size(); ++k) {
       const Seat& seat = seats[k];
-      const Legs legs(seat.model);
+      const CyclistLegs legs(seat.model);
       Data data(seat.model);
       auto& jp = out.summary["profile"][seat.name];
       jp["theta3_deg"] = deg(profile_foot);

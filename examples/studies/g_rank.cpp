@@ -33,90 +33,12 @@
 namespace biodyn::studies {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // A leg is straight (its loop closure singular) within this reach margin, m.
 constexpr double kStraight = 1e-9;
 
-double wrap_positive(double a) {  // [0, 2 pi)
-  a = std::fmod(a, 2 * kPi);
-  return a < 0 ? a + 2 * kPi : a;
-}
 double wrap_centered(double a) { return std::remainder(a, 2 * kPi); }  // [-pi, pi]
 
-// Both legs of bicycle_3dof closed in closed form (models.md section 3: ankle
-// A = l5 e(crank) + l3 e(theta3), knee K with |K - A| = l2, |H - K| = l1, to
-// the left of the directed line A -> H, which is the model's branch
-// sin(theta2 - theta1) > 0). The local searches jump between configurations
-// far apart, and a continuation from the reference configuration (assemble)
-// can fail on the way through places where a leg cannot reach; the closed
-// form is exact and solve_positions then only polishes it with the model's
-// own constraint kernels.
-class Legs {
- public:
-  explicit Legs(const Model& model) {
-    const auto p = [&](const char* name) { return model.parameters()[model.parameter_index(name)]; };
-    l1_ = p("l1"), l2_ = p("l2"), l3_ = p("l3"), l5_ = p("l5");
-    hip_ = p("d") * Eigen::Vector2d(std::cos(p("xi")), std::sin(p("xi")));
-    for (int side = 0; side < 2; ++side) {
-      const char* s = side ? "_r" : "_l";
-      foot_[side] = model.coordinate_index(std::string("theta3") + s);
-      calf_[side] = model.coordinate_index(std::string("theta2") + s);
-      thigh_[side] = model.coordinate_index(std::string("theta1") + s);
-    }
-    crank_ = model.coordinate_index("theta4");
-  }
-
-  /// Ankle of the leg on `side` (0 left, 1 right, crank + pi), m.
-  Eigen::Vector2d ankle(int side, double foot, double crank) const {
-    const double c = crank + side * kPi;
-    return l5_ * Eigen::Vector2d(std::cos(c), std::sin(c)) + l3_ * Eigen::Vector2d(std::cos(foot), std::sin(foot));
-  }
-  /// l1 + l2 - |H - A| (m): how far the leg is from straight; <= 0: it cannot reach.
-  double reach_margin(int side, double foot, double crank) const {
-    return l1_ + l2_ - (hip_ - ankle(side, foot, crank)).norm();
-  }
-  /// Calf and thigh angles of one leg (rad); false when the leg cannot reach.
-  bool leg_angles(int side, double foot, double crank, double& calf, double& thigh) const {
-    const Eigen::Vector2d a = ankle(side, foot, crank), to_hip = hip_ - a;
-    const double dist = to_hip.norm();
-    if (!(std::abs(l1_ - l2_) < dist && dist < l1_ + l2_)) return false;
-    const Eigen::Vector2d along_dir = to_hip / dist, left(-along_dir.y(), along_dir.x());
-    const double along = (l2_ * l2_ - l1_ * l1_ + dist * dist) / (2 * dist);
-    const Eigen::Vector2d knee = a + along * along_dir + std::sqrt(std::max(0.0, l2_ * l2_ - along * along)) * left;
-    calf = std::atan2(knee.y() - a.y(), knee.x() - a.x());
-    thigh = std::atan2(hip_.y() - knee.y(), hip_.x() - knee.x());
-    return true;
-  }
-  /// Knee-ankle-toe angle phi = pi - theta2 + theta3 in [0, 2 pi) (gamma1 > 0
-  /// and gamma2 < 2 pi are given on that range); NaN when the leg cannot reach.
-  double phi(int side, double foot, double crank) const {
-    double calf, thigh;
-    if (!leg_angles(side, foot, crank, calf, thigh)) return kNaN;
-    return wrap_positive(kPi - calf + foot);
-  }
-  /// Sets data.q at (theta3_l, theta3_r, theta4) with both loops closed;
-  /// false when a leg cannot reach (data.q is then unchanged in meaning).
-  bool close(const Model& model, Data& data, const double* x) const {
-    for (int side = 0; side < 2; ++side) {
-      double calf, thigh;
-      if (!leg_angles(side, x[side], x[2], calf, thigh)) return false;
-      data.q[foot_[side]] = x[side];
-      data.q[calf_[side]] = calf;
-      data.q[thigh_[side]] = thigh;
-    }
-    data.q[crank_] = x[2];
-    solve_positions(model, data);
-    return true;
-  }
-  int calf(int side) const { return calf_[side]; }
-  int thigh(int side) const { return thigh_[side]; }
-
- private:
-  double l1_, l2_, l3_, l5_;
-  Eigen::Vector2d hip_;
-  int foot_[2], calf_[2], thigh_[2], crank_;
-};
 
 // The physical range of the foot, phi in [gamma1, gamma2] for both feet.
 struct FootRange {
@@ -137,7 +59,7 @@ struct RankSample {
   double phi[2] = {kNaN, kNaN}, knee[2] = {kNaN, kNaN}, margin[2] = {kNaN, kNaN};
 };
 
-RankSample evaluate(const Model& model, const Legs& legs, Data& data, const double* x) {
+RankSample evaluate(const Model& model, const CyclistLegs& legs, Data& data, const double* x) {
   RankSample s;
   for (int side = 0; side < 2; ++side) s.margin[side] = legs.reach_margin(side, x[side], x[2]);
   try {
@@ -170,7 +92,7 @@ RankSample evaluate(const Model& model, const Legs& legs, Data& data, const doub
 // which starts inside, stays inside and can converge onto the edge.
 struct Search {
   const Model* model;
-  const Legs* legs;
+  const CyclistLegs* legs;
   Data* data;
   const FootRange* range = nullptr;
   double best = std::numeric_limits<double>::infinity();
@@ -238,7 +160,7 @@ std::string write_curves(const std::vector<Seat>& seats, const std::vector<FootR
   const std::string path = out.path("curves.csv");
   CsvWriter csv(path, {"seat", "side", "kind", "theta4_deg", "theta3_deg"});
   for (size_t k = 0; k < seats.size(); ++k) {
-    const Legs legs(seats[k].model);
+    const CyclistLegs legs(seats[k].model);
     for (int side = 0; side < 2; ++side) {
       // kind 0: straight leg (reach margin 0); 1 + 2 r, 2 + 2 r: phi = gamma1, gamma2 of range r.
       std::vector<std::function<double(double, double)>> functions = {
@@ -357,7 +279,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
                                 "evaluations"});
   for (size_t k = 0; k < seats.size(); ++k) {
     const Model& model = seats[k].model;
-    const Legs legs(model);
+    const CyclistLegs legs(model);
     Data data(model);
     Search search{&model, &legs, &data};
     auto& js = out.summary["seats"][seats[k].name];
@@ -498,7 +420,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
   // 1e-6 is met only within about 1e-14 m of a straight leg.
   {
     const Model& model = seats[0].model;
-    const Legs legs(model);
+    const CyclistLegs legs(model);
     Data data(model);
     const double crank = rad(270), other = rad(77);
     auto& jn = out.summary["sigma3_near_a_straight_left_leg_upright"];
@@ -526,7 +448,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
   {
     const double turn = seats[0].model.parameters()[seats[0].model.parameter_index("xi")] -
                         seats[1].model.parameters()[seats[1].model.parameter_index("xi")];
-    const Legs up_legs(seats[0].model), rec_legs(seats[1].model);
+    const CyclistLegs up_legs(seats[0].model), rec_legs(seats[1].model);
     Data up_data(seats[0].model), rec_data(seats[1].model);
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> angle(-kPi, kPi);
@@ -555,7 +477,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
       map_csv.push_back(out.path("map_" + seats[k].name + ".csv"));
       CsvWriter map(map_csv.back(), {"theta3_deg", "theta4_deg", "sigma3", "log10_sigma3", "phi_l_deg", "phi_r_deg",
                                      "inside_physiological", "inside_seed_compatible"});
-      const Legs legs(seats[k].model);
+      const CyclistLegs legs(seats[k].model);
       Data data(seats[k].model);
       double lowest = std::numeric_limits<double>::infinity();
       std::array<double, 3> lowest_x{};

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <cstdio>
 
 #include "biodyn/error.hpp"
@@ -18,6 +19,60 @@ double refine_root(const std::function<double(double)>& f, double a, double b, d
   const auto bracket = boost::math::tools::toms748_solve(
       f, a, b, fa, fb, [tolerance](double lo, double hi) { return std::abs(hi - lo) <= tolerance; }, iterations);
   return 0.5 * (bracket.first + bracket.second);
+}
+
+CyclistLegs::CyclistLegs(const Model& model) {
+  const auto p = [&](const char* name) { return model.parameters()[model.parameter_index(name)]; };
+  l1_ = p("l1"), l2_ = p("l2"), l3_ = p("l3"), l5_ = p("l5");
+  hip_ = p("d") * Eigen::Vector2d(std::cos(p("xi")), std::sin(p("xi")));
+  for (int side = 0; side < 2; ++side) {
+    const char* s = side ? "_r" : "_l";
+    foot_[side] = model.coordinate_index(std::string("theta3") + s);
+    calf_[side] = model.coordinate_index(std::string("theta2") + s);
+    thigh_[side] = model.coordinate_index(std::string("theta1") + s);
+  }
+  crank_ = model.coordinate_index("theta4");
+}
+
+Eigen::Vector2d CyclistLegs::ankle(int side, double foot, double crank) const {
+  const double c = crank + side * kPi;
+  return l5_ * Eigen::Vector2d(std::cos(c), std::sin(c)) + l3_ * Eigen::Vector2d(std::cos(foot), std::sin(foot));
+}
+
+bool CyclistLegs::closes_whole_revolution(double foot) const {
+  const double centre = (hip_ - l3_ * Eigen::Vector2d(std::cos(foot), std::sin(foot))).norm();
+  return std::abs(l1_ - l2_) < centre - l5_ && centre + l5_ < l1_ + l2_;
+}
+
+bool CyclistLegs::leg_angles(int side, double foot, double crank, double& calf, double& thigh) const {
+  const Eigen::Vector2d a = ankle(side, foot, crank), to_hip = hip_ - a;
+  const double dist = to_hip.norm();
+  if (!reaches(dist)) return false;
+  const Eigen::Vector2d along_dir = to_hip / dist, left(-along_dir.y(), along_dir.x());
+  const double along = (l2_ * l2_ - l1_ * l1_ + dist * dist) / (2 * dist);
+  const Eigen::Vector2d knee = a + along * along_dir + std::sqrt(std::max(0.0, l2_ * l2_ - along * along)) * left;
+  calf = std::atan2(knee.y() - a.y(), knee.x() - a.x());
+  thigh = std::atan2(hip_.y() - knee.y(), hip_.x() - knee.x());
+  return true;
+}
+
+double CyclistLegs::phi(int side, double foot, double crank) const {
+  double calf, thigh;
+  if (!leg_angles(side, foot, crank, calf, thigh)) return std::numeric_limits<double>::quiet_NaN();
+  return wrap_positive(kPi - calf + foot);
+}
+
+bool CyclistLegs::close(const Model& model, Data& data, const double* x) const {
+  for (int side = 0; side < 2; ++side) {
+    double calf, thigh;
+    if (!leg_angles(side, x[side], x[2], calf, thigh)) return false;
+    data.q[foot_[side]] = x[side];
+    data.q[calf_[side]] = calf;
+    data.q[thigh_[side]] = thigh;
+  }
+  data.q[crank_] = x[2];
+  solve_positions(model, data);
+  return true;
 }
 
 std::string at_crank_angle(const Model& model, double theta4, const std::exception& e) {
