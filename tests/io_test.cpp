@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
 
@@ -40,7 +42,7 @@ TEST_F(IoTest, CsvAppearsOnlyWhenClosed) {
     csv.close();
   }
   EXPECT_EQ(read(path), "t,x\n0,1.5\n0.10000000000000001,0.10000000000000001\n");
-  EXPECT_FALSE(fs::exists(path.string() + ".tmp"));
+  EXPECT_FALSE(fs::exists(path.string() + ".tmp" + std::to_string(::getpid())));
 }
 
 TEST_F(IoTest, CsvInterruptedByErrorKeepsCompleteRows) {

@@ -379,7 +379,7 @@ void Reader::read_parameters(const YAML::Node& node) {
     Parameter p;
     p.name = declare(it->first, "parameter");
     p.where = where(it->first);
-    const YAML::Node& v = it->second;
+    const YAML::Node v = it->second;
     const std::string what = "parameter '" + p.name + "'";
     if (v.IsMap()) {
       expect_keys(v, what, {"value", "unit", "doc"});
@@ -432,7 +432,7 @@ void Reader::read_coordinates(const YAML::Node& node) {
     Coordinate c;
     c.name = declare(it->first, "coordinate");
     c.where = where(it->first);
-    const YAML::Node& v = it->second;
+    const YAML::Node v = it->second;
     const std::string what = "coordinate '" + c.name + "'";
     if (!v.IsNull()) {
       expect_keys(v, what, {"unit", "independent", "guess", "doc"});
@@ -473,7 +473,7 @@ void Reader::read_segments(const YAML::Node& node) {
     Segment s;
     s.name = declare(it->first, "segment");
     s.where = where(it->first);
-    const YAML::Node& v = it->second;
+    const YAML::Node v = it->second;
     const std::string what = "segment '" + s.name + "'";
     expect_keys(v, what, {"mass", "inertia", "angle", "com", "doc"});
     s.doc = optional_string(v, "doc");
@@ -507,7 +507,7 @@ void Reader::read_constraints(const YAML::Node& node) {
   if (!node.IsSequence()) fail(node, "'constraints' must be a list");
   model_.constraints_where = where(node);
   for (size_t k = 0; k < node.size(); ++k) {
-    const YAML::Node& c = node[k];
+    const YAML::Node c = node[k];
     const std::string what = "constraint " + std::to_string(k + 1);
     auto add = [&](const ex& e, const YAML::Node& at) {
       if (!involves_coordinates(e)) fail(at, what + " does not involve any coordinate");
@@ -518,7 +518,7 @@ void Reader::read_constraints(const YAML::Node& node) {
       add(expression(c, what, kParameters | kCoordinates), c);
     } else if (c.IsMap() && c["coincide"]) {
       expect_keys(c, what, {"coincide", "doc"});
-      const YAML::Node& pair = c["coincide"];
+      const YAML::Node pair = c["coincide"];
       if (!pair.IsSequence() || pair.size() != 2)
         fail(pair, what + ": 'coincide' takes two points [A, B] (names or [x, y])");
       const auto a = point_or_vector(pair[0], what + " first point");
@@ -543,7 +543,7 @@ std::vector<Condition> Reader::read_conditions(const YAML::Node& node, const std
   const GiNaC::exmap defaults = model_.parameter_defaults();
   std::vector<Condition> out;
   for (size_t k = 0; k < node.size(); ++k) {
-    const YAML::Node& b = node[k];
+    const YAML::Node b = node[k];
     Condition c;
     c.name = label + " " + std::to_string(k + 1);
     expect_keys(b, c.name, {"positive", "doc"});
@@ -566,7 +566,7 @@ std::vector<Condition> Reader::read_conditions(const YAML::Node& node, const std
 void Reader::read_drawing(const YAML::Node& node) {
   if (!node.IsSequence()) fail(node, "'drawing' must be a list of polylines, each a list of point names");
   for (size_t k = 0; k < node.size(); ++k) {
-    const YAML::Node& line = node[k];
+    const YAML::Node line = node[k];
     if (!line.IsSequence() || line.size() < 2) fail(line, "drawing line " + std::to_string(k + 1) + " must list at least two point names");
     std::vector<int> indices;
     for (size_t j = 0; j < line.size(); ++j) {
@@ -587,7 +587,7 @@ void Reader::read_inputs(const YAML::Node& node) {
     Input in;
     in.name = declare(it->first, "input");
     in.where = where(it->first);
-    const YAML::Node& v = it->second;
+    const YAML::Node v = it->second;
     const std::string what = "input '" + in.name + "'";
     expect_keys(v, what, {"unit", "conjugate", "doc"});
     if (!v["conjugate"]) fail(v, what + " has no 'conjugate' (the angle or length it does work on)");
@@ -611,7 +611,7 @@ void Reader::read_loads(const YAML::Node& node) {
     Load load;
     load.name = declare(it->first, "load");
     load.where = where(it->first);
-    const YAML::Node& v = it->second;
+    const YAML::Node v = it->second;
     const std::string what = "load '" + load.name + "'";
     expect_keys(v, what, {"torque", "force", "conjugate", "at", "doc"});
     load.doc = optional_string(v, "doc");
@@ -643,7 +643,7 @@ void Reader::read_outputs(const YAML::Node& node) {
     Output out;
     out.name = declare(it->first, "output");
     out.where = where(it->first);
-    const YAML::Node& v = it->second;
+    const YAML::Node v = it->second;
     const std::string what = "output '" + out.name + "'";
     const unsigned allow = kParameters | kCoordinates | kRates | kAccelerations | kInputs;
     if (v.IsMap()) {

@@ -191,20 +191,24 @@ void assemble(const Model& model, Data& data, const double* q_independent, const
     paths.push_back(forward);
     paths.push_back(backward);
   }
-  std::vector<double> wrapped(q_independent, q_independent + ni);
-  bool can_wrap = false;
+  // Targets: as given, each angle the short way round from the reference,
+  // and each angle the long way round.
+  std::vector<std::vector<double>> targets(1, std::vector<double>(q_independent, q_independent + ni));
+  std::vector<double> short_way = targets[0], long_way = targets[0];
   for (int k = 0; k < ni; ++k) {
     const CoordinateInfo& c = info.coordinates[info.independent_index[k]];
     if (std::string_view(c.unit) != "rad") continue;
-    wrapped[k] = c.guess + std::remainder(q_independent[k] - c.guess, 2 * M_PI);
-    can_wrap |= wrapped[k] != q_independent[k];
+    short_way[k] = c.guess + std::remainder(q_independent[k] - c.guess, 2 * M_PI);
+    long_way[k] = short_way[k] + (short_way[k] > c.guess ? -2 * M_PI : 2 * M_PI);
   }
+  if (short_way != targets[0]) targets.push_back(short_way);
+  if (long_way != targets[0]) targets.push_back(long_way);
   std::string first_error;
-  for (int wrap = 0; wrap <= (can_wrap ? 1 : 0); ++wrap) {
+  for (size_t wrap = 0; wrap < targets.size(); ++wrap) {
     for (const auto& path : paths) {
       try {
         reference();
-        for (const auto& group : path) continue_coordinates(model, data, group, wrap ? wrapped.data() : q_independent, options);
+        for (const auto& group : path) continue_coordinates(model, data, group, targets[wrap].data(), options);
         if (wrap) {
           for (int k = 0; k < ni; ++k) data.q[info.independent_index[k]] = q_independent[k];
           solve_positions(model, data, options);

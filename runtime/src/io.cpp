@@ -4,12 +4,18 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <unistd.h>
+
 #include "biodyn/error.hpp"
 
 namespace biodyn {
 namespace fs = std::filesystem;
 
 namespace {
+// A temporary name beside `path`, unique to this process, so two programs
+// writing the same result never write into one temporary file.
+std::string temporary_for(const std::string& path) { return path + ".tmp" + std::to_string(::getpid()); }
+
 void make_parent(const std::string& path) {
   const fs::path parent = fs::path(path).parent_path();
   std::error_code ec;
@@ -19,7 +25,7 @@ void make_parent(const std::string& path) {
 
 void write_file_atomic(const std::string& path, const std::string& text) {
   make_parent(path);
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = temporary_for(path);
   {
     std::ofstream out(tmp, std::ios::binary);
     if (!out) throw Error(path + ": cannot write the file (is the folder writable?)");
@@ -32,7 +38,7 @@ void write_file_atomic(const std::string& path, const std::string& text) {
 }
 
 CsvWriter::CsvWriter(std::string path, const std::vector<std::string>& columns)
-    : path_(std::move(path)), tmp_(path_ + ".tmp"), columns_(columns.size()) {
+    : path_(std::move(path)), tmp_(temporary_for(path_)), columns_(columns.size()) {
   make_parent(path_);
   out_.open(tmp_, std::ios::binary);
   if (!out_) throw Error(path_ + ": cannot write the file (is the folder writable?)");
@@ -70,8 +76,8 @@ void CsvWriter::close() {
 
 void render_plot(const std::string& png_path, const std::string& script, int width, int height) {
   make_parent(png_path);
-  const std::string tmp_png = png_path + ".tmp";
-  const std::string script_path = png_path + ".gp";
+  const std::string tmp_png = temporary_for(png_path) + ".png";
+  const std::string script_path = temporary_for(png_path) + ".gp";
   std::string full = "set terminal pngcairo size " + std::to_string(width) + "," + std::to_string(height) +
                      " noenhanced font 'Sans,11'\nset output '" + tmp_png + "'\n" + script + "\nset output\n";
   write_file_atomic(script_path, full);
@@ -82,13 +88,15 @@ void render_plot(const std::string& png_path, const std::string& script, int wid
   char buf[512];
   while (fgets(buf, sizeof buf, pipe)) messages += buf;
   const int status = pclose(pipe);
+  std::error_code ignored;
+  fs::remove(script_path, ignored);
   if (status != 0) {
     std::error_code ec;
     fs::remove(tmp_png, ec);
     if (messages.find("not found") != std::string::npos || WEXITSTATUS(status) == 127)
       throw Error("gnuplot is not installed (apt-get install gnuplot-nox); needed for " + png_path);
     const auto newline = messages.find_last_not_of("\n");
-    throw Error("gnuplot failed on " + script_path + ": " + messages.substr(0, newline + 1));
+    throw Error("gnuplot failed on the plot for " + png_path + ": " + messages.substr(0, newline + 1));
   }
   std::error_code ec;
   fs::rename(tmp_png, png_path, ec);

@@ -112,7 +112,10 @@ int Model::output_index(std::string_view name) const {
       name, info_->outputs, info_->num_outputs, [](const NamedInfo& p) { return p.name; }, "output", info_->name);
 }
 
-Data::Data(const Model& model) {
+// The factorisations are sized here, in the initialiser list: assigning a
+// default-constructed one later copies its unset status (UBSan reports it).
+Data::Data(const Model& model)
+    : dependent_lu(model.num_dependent()), reduced_llt(model.num_independent()) {
   const int nq = model.num_coordinates(), ni = model.num_independent(), nd = model.num_dependent();
   const int nu = model.num_inputs(), ns = model.num_segments();
   q.resize(nq);
@@ -142,8 +145,6 @@ Data::Data(const Model& model) {
   newton_step.resize(nd);
   rhs.resize(ni);
   q_saved.resize(nq);
-  dependent_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(nd);
-  reduced_llt = Eigen::LLT<Eigen::MatrixXd>(ni);
 }
 
 }  // namespace biodyn

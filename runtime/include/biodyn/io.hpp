@@ -13,7 +13,7 @@ namespace biodyn {
 /// missing parent folders. Throws Error naming the path on failure.
 void write_file_atomic(const std::string& path, const std::string& text);
 
-/// A CSV table written row by row to "<path>.tmp" and renamed to `path` by
+/// A CSV table written row by row to "<path>.tmp<pid>" and renamed to `path` by
 /// close() or the destructor, so after an error the rows written so far form
 /// a complete, readable table.
 class CsvWriter {
