@@ -8,6 +8,8 @@ bash scripts/install_deps.sh
 bash scripts/build.sh
 (cd build && ctest --output-on-failure -j "$(nproc)")
 if [ "${1:-}" = "--sanitize" ]; then
+  # The generator runs during the build, so the suppressions apply there too.
+  export ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp"
   BUILD_DIR=build-asan bash scripts/build.sh -DBIODYN_SANITIZE=ON -DBIODYN_BUILD_BENCHMARKS=OFF
-  (cd build-asan && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j "$(nproc)")
+  (cd build-asan && ctest --output-on-failure -j "$(nproc)")
 fi
