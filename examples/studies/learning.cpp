@@ -5,48 +5,49 @@
 // Why bang-bang at the extremal angles is the optimum: with one degree of
 // freedom the kinetic energy at a crank angle is the work done so far minus
 // the rise in potential energy, and the crank rate there is
-// sqrt(2 T / M_r(theta4)). The inputs' work per unit crank angle is
+// sqrt(2 T / M_r(theta4)). The torques' work per unit crank angle is
 // sum u_j d(c_j)/d(theta4), c_j the angle u_j is conjugate to (theta1 for a
-// hip, the knee angle for a knee), so u_j = U sign(d c_j / d theta4)
-// maximises the energy, hence the rate, at every crank angle, and minimises
-// the time to any later angle. A hip torque therefore switches where theta1
-// is extremal and a knee torque where the knee angle is (Appendix C of the
-// seed; the listing in Ref. 6 switched the hips where the knee is extremal).
-// Positive torques extend: they drive theta1 and the knee angle up.
+// hip, the knee angle for a knee; shared/spec/models.md section 2), so
+// u_j = U sign(d c_j / d theta4) maximises the energy, hence the rate, at
+// every crank angle, and minimises the time to any later angle while the
+// crank turns forward. A hip torque therefore switches where theta1 is
+// extremal and a knee torque where the knee angle is (the seed's Appendix C;
+// Ref. 6 had switched the hips with the knees, at pi/2 - eta and
+// 3 pi/2 - eta). +U extends: it drives theta1 or the knee angle up.
 //
-// Schedules: each joint of the left leg applies +U on a window [on, off) of
-// the crank angle (mod 2 pi) and -U elsewhere. The right leg either does the
-// same half a turn later (its own angles, "shifted") or applies the opposite
-// torque at the same crank angle ("opposite", the seed's convention for
-// schedules with one switch). A schedule with one switch per revolution is a
-// window with one edge at the starting angle.
+// Schedules: each joint of the left leg either applies +U on a window
+// [on, off) of the crank angle (mod 2 pi) and -U elsewhere, or switches once,
+// at theta_s, from one polarity to the other. The right leg does the same
+// half a turn later (its own turning points, "shifted"), or applies the
+// opposite torque at the same crank angle ("opposite", the seed's convention
+// for one switch).
 //
 // Cases (the seed's section 2.4):
 //   analytic: the rule above, hip windows [theta1 min, theta1 max), knee
 //     windows [knee min, knee max), right leg shifted;
-//   analytic_ref6: the uncorrected rule of Ref. 6, hips switched with the
-//     knees at the knee's extremal angles (pi/2 - eta, 3 pi/2 - eta);
-//   case1a: one synchronised switch per revolution at theta_s (hip and knee
-//     of a leg the same torque, polarity before and after searched);
-//   case1b: synchronised switches at theta_s and theta_s + 180 deg, the legs
-//     in antiphase (the other reading of the seed's Case 1);
-//   case2: one switch each for hip and knee (independent), polarities searched;
-//   case3: two switches each for hip and knee, right leg shifted.
+//   analytic_ref6: the uncorrected rule of Ref. 6, hip windows equal to the
+//     knee windows;
+//   case1a: one switch per revolution at theta_s, hip and knee together (the
+//     polarity before it searched too), right leg opposite;
+//   case1b: hip and knee together, switched at theta_s and theta_s + 180 deg,
+//     the legs in antiphase (the other reading of the seed's Case 1);
+//   case2: one switch each for hip and knee, polarities searched, right leg
+//     opposite;
+//   case3: two switches each for hip and knee (windows), right leg shifted;
+//   case3_opposite: the same with the right leg opposite.
 //
 // Each revolution is integrated by the Simulator with the inputs from
-// ScheduledInputs (piecewise constant in theta4, period 2 pi) and a terminal
-// event at theta4_0 + 2 pi. CVODE is restarted at every switch (terminal
-// events at the next switch angles), so each stretch it integrates is smooth
-// and the revolution time is a smooth function of the switch angles, which
-// the derivative-free optimiser (NLopt BOBYQA) needs.
+// ScheduledInputs (piecewise constant in theta4) and a terminal event at
+// theta4_0 + 2 pi. CVODE is restarted at every switch (terminal events at
+// the nearest switch angles either way), so each stretch it integrates is
+// smooth and the revolution time is a smooth function of the switch angles,
+// which the derivative-free optimiser (NLopt BOBYQA) needs.
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <functional>
-#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -70,11 +71,19 @@ constexpr double kTwoPi = 2 * kPi;
 // Windows narrower than this (or this close to a whole turn) are constant:
 // the schedule has no breakpoints to order.
 constexpr double kDegenerateWindow = 1e-9;  // rad
-constexpr int kMaxSegments = 400;       // restarts per run: far more than a revolution's 8 switches
+// Restarts per run: a revolution crosses at most 8 switches; a crank that
+// rocks back and forth across one is stopped here or by the time limit.
+constexpr int kMaxSegments = 200;
+// A crank held at a switch crosses it ever faster: this many segments in a
+// row shorter than kShortSegment end the run as stalled.
+constexpr int kStalledSegments = 5;
+constexpr double kShortSegment = 1e-6;  // s
+// A start this close to a switch is on it.
+constexpr double kOnSwitch = 1e-9;  // rad
 
-std::string number(double v, const char* format = "%g") {
+std::string number(double v) {
   char buf[48];
-  std::snprintf(buf, sizeof buf, format, v);
+  std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
 
@@ -175,6 +184,8 @@ struct Schedule {
   RightLeg right = RightLeg::kShifted;
 };
 
+// The channel of one input: `shift` (rad) moves a window, `sign` flips the
+// torque (the right leg's two conventions); a single switch is never shifted.
 InputChannel joint_channel(int input, int crank_q, const Joint& j, double shift, double sign, double torque) {
   InputChannel c;
   c.input = input;
@@ -212,21 +223,24 @@ struct Revolution {
   bool completed = false;
   double time = 0;             // s: to theta4_0 + 2 pi, or where the run stopped
   double reached = 0;          // rad: the largest crank angle reached
-  double energy_residual = 0;  // J: E(end) - E(0) - work of the torques
+  double work = 0;             // J: of the torques
+  double energy_residual = 0;  // J: E(end) - E(0) - work
   int segments = 0;            // integrations between switches
+  bool stalled = false;        // held at a switch
+  bool failed = false;         // the integration gave up (searches only)
 };
 
 struct RunOptions {
   double torque = 20;     // N m
   double rtol = 1e-8;
   double time_limit = 2;  // s
+  bool tolerate_failures = false;
 };
 
 // The time for one revolution from rest at `start` (rad). `trajectory`, if
 // given, receives every internal step.
 Revolution revolve(const Model& model, const Schedule& schedule, double start, const RunOptions& options,
                    std::vector<Sample>* trajectory = nullptr) {
-  const auto debug_clock = std::chrono::steady_clock::now();
   const int crank_q = model.coordinate_index("theta4");
   const bool shifted = schedule.right == RightLeg::kShifted;
   if (shifted && !(schedule.hip.periodic && schedule.knee.periodic))
@@ -247,6 +261,62 @@ Revolution revolve(const Model& model, const Schedule& schedule, double start, c
   Simulator sim(model, inputs, {options.rtol, options.rtol * 1e-2});
   const double rest = 0.0;
   sim.reset(0.0, &start, &rest);
+  // The switch angles beyond x, strictly, one either way (+-infinity if none).
+  auto switch_above = [&](double x) {
+    double best = INFINITY;
+    for (double s : periodic_switches) {
+      const double w = wrap(s - x);
+      best = std::min(best, x + (w > 0 ? w : kTwoPi));
+    }
+    for (double s : switches)
+      if (s > x) best = std::min(best, s);
+    return best;
+  };
+  auto switch_below = [&](double x) {
+    double best = -INFINITY;
+    for (double s : periodic_switches) {
+      const double w = wrap(x - s);
+      best = std::max(best, x - (w > 0 ? w : kTwoPi));
+    }
+    for (double s : switches)
+      if (s < x) best = std::max(best, s);
+    return best;
+  };
+  Revolution r;
+  r.reached = start;
+  // The switches watched in the first segment; afterwards the one just
+  // crossed is watched behind the crank (it may come back over it) and the
+  // next beyond it ahead. Switches closer together than kOnSwitch count as one.
+  double next = switch_above(start), previous = switch_below(start);
+  double on_switch = NAN;
+  for (double s : periodic_switches)
+    if (std::abs(std::remainder(s - start, kTwoPi)) < kOnSwitch) on_switch = start + std::remainder(s - start, kTwoPi);
+  for (double s : switches)
+    if (std::abs(s - start) < kOnSwitch) on_switch = s;
+  if (!std::isnan(on_switch)) {
+    // From rest on a switch whose torques push the crank back onto it from
+    // both sides, it stays there (a sliding mode, which an integrator would
+    // chatter through at ever smaller steps); otherwise it leaves the way its
+    // acceleration points.
+    Data probe = sim.data();
+    auto acceleration = [&](double offset) {
+      probe.q[crank_q] = start + offset;  // the schedules read only the crank angle
+      inputs.evaluate(0.0, model, probe, probe.u.data());
+      probe.q[crank_q] = start;
+      forward_dynamics(model, probe);
+      return probe.qdd_independent[0];
+    };
+    const double above = acceleration(+2 * kOnSwitch), below = acceleration(-2 * kOnSwitch);
+    r.stalled = above < 0 && below > 0;
+    if (r.stalled) return r;
+    if (above >= 0) {
+      previous = on_switch;
+      next = switch_above(on_switch + kOnSwitch);
+    } else {
+      next = on_switch;
+      previous = switch_below(on_switch - kOnSwitch);
+    }
+  }
   const int num_segments = model.num_segments();
   auto total_energy = [&](Data& data) {
     compute_energy(model, data);
@@ -255,49 +325,56 @@ Revolution revolve(const Model& model, const Schedule& schedule, double start, c
   const double energy0 = total_energy(sim.data());
   double work = 0;
   const double goal = start + kTwoPi;
-  Revolution r;
-  r.reached = start;
+  int short_segments = 0;  // in a row
   const auto observe = [&](double t, Data& data) {
     r.reached = std::max(r.reached, data.q[crank_q]);
     if (trajectory) trajectory->push_back({t, data.q[crank_q], data.qd[crank_q], {data.u[0], data.u[1], data.u[2], data.u[3]}});
   };
   while (true) {
-    // The nearest switches either way. CVODE returns from a root just past
-    // it, so the switch just crossed is the one behind, and is watched in
-    // case the crank comes back over it.
-    const double theta4 = sim.data().q[crank_q];
-    double next = INFINITY, previous = -INFINITY;
-    for (double s : periodic_switches) {
-      next = std::min(next, theta4 + wrap(s - theta4));
-      previous = std::max(previous, theta4 - wrap(theta4 - s));
-    }
-    for (double s : switches) {
-      if (s >= theta4) next = std::min(next, s);
-      if (s <= theta4) previous = std::max(previous, s);
-    }
     std::vector<Event> events = {{"revolution", Event::Source::kCoordinate, crank_q, goal, +1, true}};
-    if (std::isfinite(next)) events.push_back({"next switch", Event::Source::kCoordinate, crank_q, next, +1, true});
-    if (std::isfinite(previous))
+    const int next_event = std::isfinite(next) ? static_cast<int>(events.size()) : -1;
+    if (next_event >= 0) events.push_back({"next switch", Event::Source::kCoordinate, crank_q, next, +1, true});
+    const int previous_event = std::isfinite(previous) ? static_cast<int>(events.size()) : -1;
+    if (previous_event >= 0)
       events.push_back({"previous switch", Event::Source::kCoordinate, crank_q, previous, -1, true});
     sim.set_events(std::move(events));
     if (r.segments > 0) sim.reset_from_data(r.time);  // a fresh start past the discontinuity
     ++r.segments;
-    r.time = sim.run(options.time_limit, 0.0, observe);
-    work += sim.work();
-    const auto& fired = sim.fired();
-    const bool done = std::any_of(fired.begin(), fired.end(), [](const EventRecord& e) { return e.event == 0; });
-    if (done || fired.empty() || r.time >= options.time_limit || r.segments >= kMaxSegments) {
-      r.completed = done;
+    const double segment_start = r.time;
+    try {
+      r.time = sim.run(options.time_limit, 0.0, observe);
+    } catch (const Error&) {
+      if (!options.tolerate_failures) throw;
+      // A search can propose anything: a run CVODE gives up on counts as
+      // not finishing, from where it got to.
+      r.failed = true;
       break;
     }
+    work += sim.work();
+    // Torques that push the crank back toward a switch from both sides hold
+    // it there (a sliding mode): ever shorter segments that never end.
+    short_segments = r.time - segment_start < kShortSegment ? short_segments + 1 : 0;
+    const auto& fired = sim.fired();
+    const auto has = [&](int event) {
+      return std::any_of(fired.begin(), fired.end(), [event](const EventRecord& e) { return e.event == event; });
+    };
+    const bool done = has(0);
+    if (done || fired.empty() || r.time >= options.time_limit || r.segments >= kMaxSegments ||
+        short_segments >= kStalledSegments) {
+      r.completed = done;
+      r.stalled = short_segments >= kStalledSegments;
+      break;
+    }
+    if (has(next_event)) {
+      previous = next;
+      next = switch_above(previous + kOnSwitch);
+    } else {
+      next = previous;
+      previous = switch_below(next - kOnSwitch);
+    }
   }
+  r.work = work;
   r.energy_residual = total_energy(sim.data()) - energy0 - work;
-  if (std::getenv("LEARNING_DEBUG"))
-    std::fprintf(stderr, "DEBUG %.3f start %.1f rtol %.0e hip %d %.2f %.2f %.2f %d knee %d %.2f %.2f %.2f %d: done %d t %.6f reached %.1f seg %d\n",
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - debug_clock).count(), deg(start), options.rtol,
-                 schedule.hip.periodic, deg(schedule.hip.on), deg(schedule.hip.off), deg(schedule.hip.theta_s), schedule.hip.before,
-                 schedule.knee.periodic, deg(schedule.knee.on), deg(schedule.knee.off), deg(schedule.knee.theta_s), schedule.knee.before,
-                 r.completed, r.time, deg(r.reached), r.segments);
   return r;
 }
 
@@ -350,8 +427,7 @@ Minimum minimize(const Objective& f, const std::vector<double>& x0, const std::v
 #if BIODYN_HAVE_NLOPT
   Minimum best;
   SearchContext context{&f, &best, ""};
-  // NLopt's BOBYQA wants two or more variables; Nelder-Mead does one.
-  nlopt::opt opt(x0.size() > 1 ? nlopt::LN_BOBYQA : nlopt::LN_NELDERMEAD, static_cast<unsigned>(x0.size()));
+  nlopt::opt opt(nlopt::LN_BOBYQA, static_cast<unsigned>(x0.size()));
   opt.set_min_objective(search_objective, &context);
   opt.set_lower_bounds(lower);
   opt.set_upper_bounds(upper);
@@ -389,11 +465,13 @@ struct Result {
   std::string name;
   double start = 0;       // rad
   std::vector<double> x;  // rad, the switch angles the case searches
+  std::vector<double> lower, upper;  // rad, where they may lie
   MakeSchedule make;
   Schedule schedule;
   double search_value = 0;  // s, the objective at the search tolerance
   Revolution final;         // at the final tolerance
-  int evaluations = 0;
+  int evaluations = 0;         // at the search tolerance
+  int polish_evaluations = 0;  // at the final tolerance
   // s: the smallest change of the revolution time when one switch angle
   // moves by +-1 deg (final tolerance); >= 0 at a local minimum.
   double perturbation = NAN;
@@ -403,8 +481,9 @@ double evaluate(const Problem& p, const Schedule& s, double start, const RunOpti
   return cost(revolve(p.model, s, start, options), start, options);
 }
 
-// A scan of one switch angle at lo + k spacing inside [lo, hi], then
-// Nelder-Mead from the best within one spacing of it.
+// A scan of one switch angle at lo + k spacing inside [lo, hi] (the time
+// can have several local minima over a turn), then BOBYQA from the best
+// within one spacing of it.
 Minimum search_one(const std::function<double(double)>& f, double lo, double hi, double spacing) {
   double best_x = lo, best = INFINITY;
   int count = 0;
@@ -419,7 +498,25 @@ Minimum search_one(const std::function<double(double)>& f, double lo, double hi,
   return m;
 }
 
-Result finish(const Problem& p, Result r) {
+// The search's optimum polished at the final tolerance, then evaluated
+// there. The revolution time is flat near its minimum (a switch moved by
+// 1 deg costs about 1e-6 s for case 3), and at the search tolerance the
+// integration error, about 5e-8 s, leaves the angles uncertain by tenths of
+// a degree; at 1e-10 that drops to hundredths.
+Result finish(const Problem& p, Result r, bool polish = true) {
+  if (polish) {
+    RunOptions options = p.final;
+    options.tolerate_failures = true;
+    std::vector<double> lower, upper;
+    for (size_t k = 0; k < r.x.size(); ++k) {
+      lower.push_back(r.lower.empty() ? r.x[k] - rad(5) : std::max(r.lower[k], r.x[k] - rad(5)));
+      upper.push_back(r.upper.empty() ? r.x[k] + rad(5) : std::min(r.upper[k], r.x[k] + rad(5)));
+    }
+    const Minimum m = minimize([&](const std::vector<double>& x) { return evaluate(p, r.make(x), r.start, options); },
+                               r.x, lower, upper, rad(1), 100 * static_cast<int>(r.x.size()));
+    r.x = m.x;
+    r.polish_evaluations = m.evaluations;
+  }
   r.schedule = r.make(r.x);
   r.final = revolve(p.model, r.schedule, r.start, p.final);
   return r;
@@ -439,7 +536,7 @@ Result analytic(const Problem& p, double start, bool corrected) {
   };
   r.evaluations = 1;
   r.search_value = evaluate(p, r.make(r.x), start, p.search);
-  return finish(p, r);
+  return finish(p, r, false);
 }
 
 constexpr double kScanSpacing = 10 * kPi / 180;
@@ -462,6 +559,8 @@ Result case1a(const Problem& p, double start) {
     best.evaluations += m.evaluations;
     if (m.value < best.search_value) best.search_value = m.value, best.x = m.x, best.make = make;
   }
+  best.lower = {start};
+  best.upper = {start + kTwoPi};
   return finish(p, best);
 }
 
@@ -512,19 +611,23 @@ Result case2(const Problem& p, double start, const Result& synchronised) {
       }
     }
   }
+  best.lower = {start, start};
+  best.upper = {start + kTwoPi, start + kTwoPi};
   return finish(p, best);
 }
 
-// Case 3: two switches each for hip and knee (extension windows), the right
-// leg shifted. The search starts from case 1b's synchronised optimum and has
-// to separate hip from knee: the learning step the seed describes.
-Result case3(const Problem& p, double start, const Result& synchronised) {
+// Case 3: two switches each for hip and knee (extension windows). The
+// search starts from case 1b's synchronised optimum and has to separate hip
+// from knee: the learning step the seed describes. The right leg is shifted
+// (case3), or opposite (case3_opposite: the convention the seed states for
+// its repeat of Case 3 with the three degree-of-freedom model, section 3.6),
+// which makes each switch serve the left leg's turning point and the right
+// leg's at once.
+Result case3(const Problem& p, double start, const Result& synchronised, RightLeg right) {
   Result r;
-  r.name = "case3";
+  r.name = right == RightLeg::kShifted ? "case3" : "case3_opposite";
   r.start = start;
-  r.make = [](const std::vector<double>& x) {
-    return Schedule{window(x[0], x[1]), window(x[2], x[3]), RightLeg::kShifted};
-  };
+  r.make = [right](const std::vector<double>& x) { return Schedule{window(x[0], x[1]), window(x[2], x[3]), right}; };
   const double on = synchronised.x[0];
   const std::vector<double> guess = {on, on + kPi, on, on + kPi};
   std::vector<double> lower, upper;
@@ -568,7 +671,7 @@ nlohmann::ordered_json joint_json(const Joint& j) {
 
 nlohmann::ordered_json to_json(const Result& r) {
   nlohmann::ordered_json j;
-  j["theta4_0_deg"] = deg(r.start);
+  j["theta4_0_deg"] = std::round(deg(r.start) * 1e9) / 1e9;
   j["hip"] = joint_json(r.schedule.hip);
   j["knee"] = joint_json(r.schedule.knee);
   j["right_leg"] = r.schedule.right == RightLeg::kShifted ? "shifted" : "opposite";
@@ -576,6 +679,8 @@ nlohmann::ordered_json to_json(const Result& r) {
   j["time_s"] = r.final.time;
   j["search_time_s"] = r.search_value;
   j["evaluations"] = r.evaluations;
+  j["polish_evaluations"] = r.polish_evaluations;
+  j["work_J"] = r.final.work;
   j["energy_residual_J"] = r.final.energy_residual;
   if (!std::isnan(r.perturbation)) j["perturbation_1deg_min_change_s"] = r.perturbation;
   return j;
@@ -594,27 +699,145 @@ std::string joint_cells(const Joint& j) {
   return fixed(deg(wrap(j.theta_s)), 4) + ",," + (j.before > 0 ? "-1" : "+1");
 }
 
+// ----- one given schedule (--set start=...,hip_on=...) ---------------------------
+
+const std::vector<std::string> kScheduleKeys = {"start",       "hip_on",     "hip_off",     "hip_switch",
+                                                "hip_before",  "knee_on",    "knee_off",    "knee_switch",
+                                                "knee_before", "right_opposite"};
+
+bool schedule_given(const StudyArgs& args) {
+  for (const auto& key : kScheduleKeys)
+    if (args.options.count(key)) return true;
+  return false;
+}
+
+// A joint from the options `<joint>_on`, `<joint>_off` (deg: a window of
+// extension torque) or `<joint>_switch`, `<joint>_before` (deg, +-1: one
+// switch); errors name the options.
+Joint joint_option(const StudyArgs& args, const std::string& joint, double start_deg) {
+  const auto has = [&](const char* suffix) { return args.options.count(joint + suffix) > 0; };
+  const auto value = [&](const char* suffix) { return option(args, joint + suffix, 0); };
+  const bool as_window = has("_on") || has("_off"), as_switch = has("_switch") || has("_before");
+  if (as_window && as_switch)
+    throw Error("learning: give " + joint + "_on and " + joint + "_off (a window) or " + joint + "_switch and " + joint +
+                "_before (one switch), not both");
+  if (as_window) {
+    if (!has("_on") || !has("_off")) throw Error("learning: " + joint + "_on and " + joint + "_off go together");
+    const double on = value("_on"), off = value("_off");
+    if (!(off > on && off - on <= 360))
+      throw Error("learning: switch angles out of order: " + joint + "_off = " + number(off) + " deg must be after " +
+                  joint + "_on = " + number(on) + " deg and at most 360 deg after it");
+    return window(rad(on), rad(off));
+  }
+  if (as_switch) {
+    if (!has("_switch") || !has("_before"))
+      throw Error("learning: " + joint + "_switch and " + joint + "_before go together");
+    const double at = value("_switch"), before = value("_before");
+    if (before != 1 && before != -1)
+      throw Error("learning: " + joint + "_before must be +1 or -1 (the torque before the switch, in units of the bound; got " +
+                  number(before) + ")");
+    if (!(at >= start_deg && at <= start_deg + 360))
+      throw Error("learning: switch angles out of order: " + joint + "_switch = " + number(at) +
+                  " deg must lie from start = " + number(start_deg) + " deg to start + 360 deg");
+    return single_switch(rad(at), static_cast<int>(before));
+  }
+  throw Error("learning: a schedule needs " + joint + "_on and " + joint + "_off, or " + joint + "_switch and " + joint +
+              "_before (deg; biodyn studies lists the options)");
+}
+
+void run_schedule(const StudyArgs& args, const Model& model, const RunOptions& options, StudyOutput& out) {
+  const double start_deg = option(args, "start", 0);
+  if (!std::isfinite(start_deg)) throw Error("learning: start must be a number of degrees");
+  Schedule schedule{joint_option(args, "hip", start_deg), joint_option(args, "knee", start_deg), RightLeg::kShifted};
+  const bool single = !schedule.hip.periodic || !schedule.knee.periodic;
+  const double opposite = option(args, "right_opposite", single ? 1 : 0);
+  if (opposite != 0 && opposite != 1) throw Error("learning: right_opposite must be 0 or 1 (got " + number(opposite) + ")");
+  if (single && opposite == 0)
+    throw Error("learning: a single switch needs right_opposite=1 (the right leg cannot be shifted half a turn)");
+  schedule.right = opposite == 1 ? RightLeg::kOpposite : RightLeg::kShifted;
+  std::vector<Sample> trajectory;
+  const Revolution r = revolve(model, schedule, rad(start_deg), options, &trajectory);
+  CsvWriter csv(out.path("schedule.csv"), {"t_s", "theta4_deg", "theta4_rate_rad_per_s", "u_hl", "u_hr", "u_kl", "u_kr"});
+  for (const Sample& p : trajectory) csv.row({p.t, deg(p.theta4), p.rate, p.u[0], p.u[1], p.u[2], p.u[3]});
+  csv.close();
+  out.summary["model"] = model.name();
+  out.summary["parameters"] =
+      model.changed_parameters().empty() ? "defaults (upright, Table A.1)" : model.changed_parameters();
+  out.summary["torque_N_m"] = options.torque;
+  out.summary["rtol"] = options.rtol;
+  out.summary["theta4_0_deg"] = start_deg;
+  out.summary["hip"] = joint_json(schedule.hip);
+  out.summary["knee"] = joint_json(schedule.knee);
+  out.summary["right_leg"] = schedule.right == RightLeg::kShifted ? "shifted" : "opposite";
+  out.summary["completed"] = r.completed;
+  out.summary["stalled"] = r.stalled;
+  out.summary["time_s"] = r.time;
+  out.summary["reached_deg"] = deg(r.reached);
+  out.summary["segments"] = r.segments;
+  out.summary["work_J"] = r.work;
+  out.summary["energy_residual_J"] = r.energy_residual;
+}
+
+// ----- the study ------------------------------------------------------------------
+
+// Seed 001, Tables 2.2 to 2.4 (upright, 20 N m). Table 2.3 prints the knee
+// row with the crank angles of Table 2.1's hip extrema (112, 292) and the hip
+// row with the knee's (85, 265), as does Table 2.4 (knee 122, 297; hip 85,
+// 265): the labels are swapped against the seed's own text and Appendix C.
+nlohmann::ordered_json seed_tables() {
+  nlohmann::ordered_json seed;
+  seed["table_2_2_case1"] = {{"theta_s_deg", {98, 278}}, {"time_s", 0.44},
+                             {"theta4_0_ranges", {"pi/2 - eta to theta_h_min", "theta_h_max to 3 pi/2 - eta"}}};
+  seed["table_2_3_case2"] = {{"theta_s_knee_deg", {112, 112, 292, 292}},
+                             {"theta_s_hip_deg", {85, 265, 265, 85}},
+                             {"time_s", {0.435, 0.432, 0.431, 0.434}},
+                             {"theta4_0_ranges",
+                              {"theta_h_max to pi/2 - eta", "pi/2 - eta to theta_h_min", "theta_h_min to 3 pi/2 - eta",
+                               "3 pi/2 - eta to theta_h_max"}}};
+  seed["table_2_4_case3"] = {{"theta_s_knee_deg", {122, 297}}, {"theta_s_hip_deg", {85, 265}}, {"time_s", 0.420}};
+  return seed;
+}
+
+const char* const kCaseDocs[][2] = {
+    {"analytic", "section 2.3 with Appendix C: hip +U from theta1 min to max, knee +U from knee min to max, right leg half a turn later"},
+    {"analytic_ref6", "the uncorrected rule of Ref. 6: hips switched with the knees, at pi/2 - eta and 3 pi/2 - eta"},
+    {"case1a", "Case 1, one synchronised switch per revolution at theta_s (hip and knee together), right leg opposite"},
+    {"case1b", "Case 1, synchronised switches at theta_s and theta_s + 180 deg, legs in antiphase"},
+    {"case2", "Case 2, one switch each for hip and knee, right leg opposite"},
+    {"case3", "Case 3, two switches each for hip and knee, right leg half a turn later"},
+    {"case3_opposite", "Case 3, two switches each for hip and knee, right leg opposite (the seed's section 3.6 convention)"}};
+
 void run(const StudyArgs& args, StudyOutput& out) {
-  allow_options(args, "learning", {"torque", "starts", "time_limit"});
+  std::vector<std::string> keys = {"torque", "starts", "time_limit", "rtol"};
+  keys.insert(keys.end(), kScheduleKeys.begin(), kScheduleKeys.end());
+  allow_options(args, "learning", keys);
   const auto wall_start = std::chrono::steady_clock::now();
-  RunOptions search;
-  search.torque = option(args, "torque", 20);
-  search.time_limit = option(args, "time_limit", 2);
-  if (!(search.torque > 0) || !std::isfinite(search.torque))
-    throw Error("learning: torque must be positive (got " + number(search.torque) + " N m)");
-  if (!(search.time_limit > 0) || !std::isfinite(search.time_limit))
-    throw Error("learning: time_limit must be positive (got " + number(search.time_limit) + " s)");
+  RunOptions final;
+  final.torque = option(args, "torque", 20);
+  final.time_limit = option(args, "time_limit", 2);
+  final.rtol = option(args, "rtol", 1e-10);
+  if (!(final.torque > 0) || !std::isfinite(final.torque))
+    throw Error("learning: torque must be positive (got " + number(final.torque) + " N m)");
+  if (!(final.time_limit > 0) || !std::isfinite(final.time_limit))
+    throw Error("learning: time_limit must be positive (got " + number(final.time_limit) + " s)");
+  if (!(final.rtol >= 1e-13 && final.rtol <= 1e-4))
+    throw Error("learning: rtol must be from 1e-13 to 1e-4 (got " + number(final.rtol) + ")");
+  const Model model = configured_model("bicycle_1dof", args);
+  if (schedule_given(args)) {
+    if (args.options.count("starts")) throw Error("learning: starts is for the search, not for a given schedule");
+    run_schedule(args, model, final, out);
+    return;
+  }
   const double starts_option = option(args, "starts", 12);
   if (!(starts_option >= 1 && starts_option <= 360) || starts_option != std::floor(starts_option))
     throw Error("learning: starts must be a whole number from 1 to 360 (got " + number(starts_option) + ")");
   const int starts = static_cast<int>(starts_option);
-  RunOptions final = search;
-  final.rtol = 1e-10;
-
-  const Model model = configured_model("bicycle_1dof", args);
+  RunOptions search = final;
+  search.rtol = std::max(final.rtol, 1e-8);
+  search.tolerate_failures = true;
   const Problem problem{model, turning_points(model), search, final};
 
-  std::vector<std::vector<Result>> results;
+  std::vector<std::vector<Result>> results;  // [start][case]
   for (int k = 0; k < starts; ++k) {
     const double start = kTwoPi * k / starts;
     std::vector<Result> row;
@@ -623,38 +846,141 @@ void run(const StudyArgs& args, StudyOutput& out) {
     row.push_back(case1a(problem, start));
     row.push_back(case1b(problem, start));
     row.push_back(case2(problem, start, row[2]));
-    row.push_back(case3(problem, start, row[3]));
+    row.push_back(case3(problem, start, row[3], RightLeg::kShifted));
+    row.push_back(case3(problem, start, row[3], RightLeg::kOpposite));
     for (auto& r : row)
       if (r.name != "analytic_ref6") check_perturbations(problem, r);
     results.push_back(row);
   }
+  const size_t num_cases = results[0].size();
 
-  std::ostringstream csv;
-  csv << "case,theta4_0_deg,hip_switch1_deg,hip_switch2_deg,hip_after_switch1,knee_switch1_deg,knee_switch2_deg,"
-         "knee_after_switch1,right_leg,time_s\n";
+  // The optima, one row per start and case.
+  std::ostringstream table;
+  table << "case,theta4_0_deg,hip_switch1_deg,hip_switch2_deg,hip_after_switch1,knee_switch1_deg,knee_switch2_deg,"
+           "knee_after_switch1,right_leg,time_s\n";
   for (const auto& row : results)
     for (const auto& r : row)
-      csv << r.name << "," << fixed(deg(r.start), 4) << "," << joint_cells(r.schedule.hip) << ","
-          << joint_cells(r.schedule.knee) << "," << (r.schedule.right == RightLeg::kShifted ? "shifted" : "opposite")
-          << "," << (r.final.completed ? fixed(r.final.time, 9) : "") << "\n";
-  write_file_atomic(out.path("optima.csv"), csv.str());
+      table << r.name << "," << fixed(deg(r.start), 4) << "," << joint_cells(r.schedule.hip) << ","
+            << joint_cells(r.schedule.knee) << ","
+            << (r.schedule.right == RightLeg::kShifted ? "shifted" : "opposite") << ","
+            << (r.final.completed ? fixed(r.final.time, 9) : "NaN") << "\n";
+  const std::string optima_path = out.path("optima.csv");
+  write_file_atomic(optima_path, table.str());
 
+  // Revolution time against the starting angle, one column per case (NaN
+  // where the revolution does not complete, which also breaks the plotted line).
+  std::ostringstream times;
+  times << "theta4_0_deg";
+  for (const auto& r : results[0]) times << "," << r.name << "_s";
+  times << "\n";
+  for (const auto& row : results) {
+    times << fixed(deg(row[0].start), 4);
+    for (const auto& r : row) times << "," << (r.final.completed ? fixed(r.final.time, 9) : "NaN");
+    times << "\n";
+  }
+  const std::string times_path = out.path("times.csv");
+  write_file_atomic(times_path, times.str());
+
+  // The fastest start of case 3: every case's motion from there.
+  size_t case3 = 0;
+  while (results[0][case3].name != "case3") ++case3;
+  size_t best_start = 0;
+  for (size_t k = 0; k < results.size(); ++k)
+    if (results[k][case3].final.time < results[best_start][case3].final.time) best_start = k;
+  const std::string trajectories_path = out.path("trajectories.csv");
+  {
+    std::ostringstream csv;
+    csv << "case,t_s,theta4_deg,theta4_rate_rad_per_s,u_hl,u_hr,u_kl,u_kr\n";
+    for (const auto& r : results[best_start]) {
+      std::vector<Sample> samples;
+      revolve(model, r.schedule, r.start, final, &samples);
+      for (const Sample& p : samples)
+        csv << r.name << "," << fixed(p.t, 7) << "," << fixed(deg(p.theta4), 5) << "," << fixed(p.rate, 5) << ","
+            << p.u[0] << "," << p.u[1] << "," << p.u[2] << "," << p.u[3] << "\n";
+    }
+    write_file_atomic(trajectories_path, csv.str());
+  }
+
+  // Summary: each case per start, its best and worst start, beside the seed.
   nlohmann::ordered_json cases;
-  for (size_t c = 0; c < results[0].size(); ++c) {
-    nlohmann::ordered_json list = nlohmann::ordered_json::array();
-    for (const auto& row : results) list.push_back(to_json(row[c]));
-    cases[results[0][c].name] = list;
+  for (size_t c = 0; c < num_cases; ++c) {
+    nlohmann::ordered_json entry, list = nlohmann::ordered_json::array();
+    entry["doc"] = kCaseDocs[c][1];
+    double best = INFINITY, worst = -INFINITY, worst_perturbation = INFINITY;
+    int incomplete = 0;
+    size_t best_k = 0;
+    for (size_t k = 0; k < results.size(); ++k) {
+      const Result& r = results[k][c];
+      list.push_back(to_json(r));
+      if (!r.final.completed) {
+        ++incomplete;
+        continue;
+      }
+      if (r.final.time < best) best = r.final.time, best_k = k;
+      worst = std::max(worst, r.final.time);
+      if (!std::isnan(r.perturbation)) worst_perturbation = std::min(worst_perturbation, r.perturbation);
+    }
+    entry["best"] = to_json(results[best_k][c]);
+    entry["time_range_s"] = {best, worst};
+    entry["starts_not_completing"] = incomplete;
+    if (std::isfinite(worst_perturbation)) entry["smallest_perturbation_change_s"] = worst_perturbation;
+    entry["per_start"] = list;
+    cases[results[0][c].name] = entry;
   }
   const TurningPoints& tp = problem.turning;
   out.summary["model"] = model.name();
   out.summary["parameters"] =
       model.changed_parameters().empty() ? "defaults (upright, Table A.1)" : model.changed_parameters();
-  out.summary["torque_N_m"] = search.torque;
+  out.summary["seed_conditions"] = model.changed_parameters().empty() && final.torque == 20;
+  out.summary["torque_N_m"] = final.torque;
+  out.summary["starts"] = starts;
+  out.summary["search_rtol"] = search.rtol;
+  out.summary["final_rtol"] = final.rtol;
+  out.summary["polarity"] = "+U extends: drives theta1 (hip) or the knee angle up (u_h conjugate to theta1, u_k to the knee angle)";
   out.summary["turning_points_deg"] = {{"theta1_l_min", deg(tp.hip_min)},
                                        {"theta1_l_max", deg(tp.hip_max)},
                                        {"knee_l_min", deg(tp.knee_min)},
                                        {"knee_l_max", deg(tp.knee_max)}};
   out.summary["cases"] = cases;
+  out.summary["seed"] = seed_tables();
+
+  // Plots: time against the starting angle; the motion from the best start.
+  const char* const styles[] = {"lw 3 lc rgb 'black'", "lw 2 dt 2 lc rgb 'gray40'",     "lw 2 lc rgb 'orange'",
+                                "lw 2 lc rgb 'red'",   "lw 2 lc rgb 'blue'",           "lw 2 dt 3 lc rgb 'dark-green'",
+                                "lw 2 lc rgb 'purple'"};
+  std::ostringstream plot;
+  plot << "set title 'bicycle_1dof: one revolution from rest, bang-bang hip and knee torques of " << number(final.torque)
+       << " N m" << (model.changed_parameters().empty() ? "" : " (" + model.changed_parameters() + ")") << "'\n"
+       << "set xlabel 'starting crank angle theta4_0 [deg]'\nset ylabel 'revolution time [s]'\nset grid\n"
+       << "set xrange [0:360]\nset xtics 30\nset key outside right\nset datafile separator ','\n"
+       << "plot ";
+  for (size_t c = 0; c < num_cases; ++c)
+    plot << (c ? ", \\\n     " : "") << "'" << times_path << "' skip 1 using 1:" << c + 2 << " with linespoints pt 7 "
+         << styles[c] << " title '" << results[0][c].name << "'";
+  if (out.summary["seed_conditions"].get<bool>())
+    plot << ", \\\n     0.44 with lines dt 4 lc rgb 'orange' title 'seed case 1 (0.44)', \\\n"
+         << "     0.433 with lines dt 4 lc rgb 'blue' title 'seed case 2 (0.431-0.435)', \\\n"
+         << "     0.420 with lines dt 4 lc rgb 'dark-green' title 'seed case 3 (0.420)'";
+  plot << "\n";
+  render_plot(out.path("times.png"), plot.str(), 1200, 650);
+
+  std::ostringstream motion;
+  motion << "set multiplot layout 2,1 title 'from rest at theta4_0 = " << number(deg(results[best_start][0].start))
+         << " deg (the fastest start of case 3)'\nset grid\nset key outside right\nset datafile separator ','\n"
+         << "set xlabel 'time [s]'\nset ylabel 'crank angle travelled [deg]'\nset ytics 45\n"
+         << "plot ";
+  for (size_t c = 0; c < num_cases; ++c)
+    motion << (c ? ", \\\n     " : "") << "'" << trajectories_path << "' skip 1 using 2:(strcol(1) eq '"
+           << results[0][c].name << "' ? $3 - " << deg(results[best_start][0].start) << " : NaN) with lines "
+           << styles[c] << " title '" << results[0][c].name << "'";
+  motion << "\nset xlabel 'crank angle travelled [deg]'\nset ylabel 'crank rate [rad/s]'\nset xtics 45\nset ytics auto\n"
+         << "plot ";
+  for (size_t c = 0; c < num_cases; ++c)
+    motion << (c ? ", \\\n     " : "") << "'" << trajectories_path << "' skip 1 using ($3 - "
+           << deg(results[best_start][0].start) << "):(strcol(1) eq '" << results[0][c].name
+           << "' ? $4 : NaN) with lines " << styles[c] << " title '" << results[0][c].name << "'";
+  motion << "\nunset multiplot\n";
+  render_plot(out.path("motion.png"), motion.str(), 1200, 900);
   out.summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 }
 
@@ -662,6 +988,12 @@ void run(const StudyArgs& args, StudyOutput& out) {
 
 BIODYN_REGISTER_STUDY(kLearning, "learning",
                       "seed 001 section 2.4, Tables 2.2-2.4: minimum revolution time with bang-bang hip and knee torques",
-                      "bicycle_1dof", "torque=20: N m; starts=12: starting crank angles; time_limit=2: s", run);
+                      "bicycle_1dof",
+                      "torque=20: bound U in N m; starts=12: starting crank angles 360/starts deg apart; "
+                      "time_limit=2: s per revolution; rtol=1e-10: of the reported times (searches use 1e-8); "
+                      "one schedule instead of the search: start=DEG and, per joint (hip, knee), "
+                      "<joint>_on=DEG,<joint>_off=DEG (+U between) or <joint>_switch=DEG,<joint>_before=+-1, "
+                      "right_opposite=0|1",
+                      run);
 
 }  // namespace biodyn::studies
