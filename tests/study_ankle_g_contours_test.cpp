@@ -5,6 +5,7 @@
 // g-matrix, its summary against the seed's statements, and its errors on
 // bad input.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
@@ -71,7 +72,7 @@ std::vector<std::vector<double>> read_csv(const std::string& path) {
 }
 
 std::filesystem::path results_dir(const std::string& test) {
-  return std::filesystem::temp_directory_path() / ("biodyn_study_ankle_g_contours_test_" + test);
+  return std::filesystem::temp_directory_path() / ("biodyn_study_ankle_g_contours_test_" + test + "_" + std::to_string(::getpid()));
 }
 
 nlohmann::json run_study(const std::string& test, studies::StudyArgs args) {

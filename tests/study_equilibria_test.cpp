@@ -5,6 +5,7 @@
 // shared/spec/models.md section 2, no kernel), stable exactly where V has a
 // minimum; no sign change may be missed; and bad options give clear errors.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -59,7 +60,7 @@ struct Row {
 };
 
 std::filesystem::path results_dir(const std::string& test) {
-  const auto dir = std::filesystem::temp_directory_path() / ("biodyn_study_equilibria_test_" + test);
+  const auto dir = std::filesystem::temp_directory_path() / ("biodyn_study_equilibria_test_" + test + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   return dir;
 }

@@ -3,6 +3,7 @@
 // from shared/spec/models.md section 2 (no kernel, no Newton), the
 // knee-in-front branch over whole revolutions, and its errors on bad input.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -78,7 +79,7 @@ std::vector<Extremum> closed_form_extrema(double xi, int n) {
 double circular_difference_deg(double a, double b) { return std::remainder(a - b, 360.0); }
 
 nlohmann::json run_study(const std::string& test, studies::StudyArgs args) {
-  const auto dir = std::filesystem::temp_directory_path() / ("biodyn_study_extremal_angles_test_" + test);
+  const auto dir = std::filesystem::temp_directory_path() / ("biodyn_study_extremal_angles_test_" + test + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   args.results_dir = dir.string();
   args.quiet = true;

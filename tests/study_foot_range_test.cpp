@@ -5,6 +5,7 @@
 // kernel, no Newton), its summary against the seed's statements, and its
 // errors on bad input.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -145,7 +146,7 @@ std::vector<std::vector<double>> read_csv(const std::string& path) {
 }
 
 std::filesystem::path results_dir(const std::string& test) {
-  return std::filesystem::temp_directory_path() / ("biodyn_study_foot_range_test_" + test);
+  return std::filesystem::temp_directory_path() / ("biodyn_study_foot_range_test_" + test + "_" + std::to_string(::getpid()));
 }
 
 nlohmann::json run_study(const std::string& test, studies::StudyArgs args) {
