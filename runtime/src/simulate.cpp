@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
@@ -228,9 +229,11 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
     realtype reached = t_;
     const int flag = CVode(impl_->cvode, target, impl_->y, &reached, interval > 0 ? CV_NORMAL : CV_ONE_STEP);
     if (flag < 0) {
+      char* flag_name = CVodeGetReturnFlagName(flag);  // allocated by SUNDIALS
       char buf[160];
       std::snprintf(buf, sizeof buf, "%s: the integration failed at t = %.9g s (%s)", model_.name(), reached,
-                    CVodeGetReturnFlagName(flag));
+                    flag_name);
+      std::free(flag_name);
       // The dynamics' own message names the configuration; CVODE's does not.
       throw Error(std::string(buf) + ": " +
                   (failure_.empty() ? "state " + describe_configuration(model_, data_.q) : failure_));
