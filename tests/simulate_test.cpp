@@ -131,6 +131,69 @@ TEST(Simulate, ScheduleBreakpointsOutOfOrderAreAnError) {
   EXPECT_THROW(biodyn::ScheduledInputs(model, {c}), biodyn::Error);
 }
 
+// A periodic cubic spline through samples of a smooth periodic curve: close
+// to the curve (the O(h^4) interpolation error) and smooth across the wrap.
+TEST(Schedule, PeriodicSplineInterpolatesAndClosesSmoothly) {
+  const Model model(biodyn::find_model("bicycle_1dof"));
+  biodyn::InputChannel c;
+  c.variable = biodyn::InputChannel::Variable::kCoordinate;
+  c.coordinate = model.coordinate_index("theta4");
+  c.shape = biodyn::InputChannel::Shape::kCubicSpline;
+  c.period = 2 * M_PI;
+  const int n = 16;
+  const double h = c.period / n, offset = 0.3;  // breaks need not start at 0
+  auto curve = [](double x) { return 10.0 * std::sin(x) + 4.0 * std::cos(2 * x); };
+  for (int k = 0; k < n; ++k) c.breaks.push_back(offset + k * h), c.values.push_back(curve(offset + k * h));
+  const biodyn::ScheduledInputs s(model, {c});
+  double worst = 0;
+  for (int k = 0; k <= 1000; ++k) {
+    const double x = -7.0 + 14.0 * k / 1000;  // several periods, negative angles too
+    worst = std::max(worst, std::abs(s.channel_value(0, x) - curve(x)));
+  }
+  // Interpolation error bound 5/384 h^4 max |f''''|, here max |f''''| = 10 + 64.
+  EXPECT_LT(worst, 5.0 / 384.0 * std::pow(h, 4) * 74.0);
+  EXPECT_GT(worst, 1e-6);  // it is an interpolant, not the curve itself
+  for (int k = 0; k < n; ++k) EXPECT_NEAR(s.channel_value(0, c.breaks[k]), c.values[k], 1e-12);
+  // Slope and curvature from either side of the wrap (offset + period).
+  const double e = 1e-4, w = offset + c.period;
+  auto v = [&](double x) { return s.channel_value(0, x); };
+  const double left_slope = (v(w - e) - v(w - 2 * e)) / e, right_slope = (v(w + 2 * e) - v(w + e)) / e;
+  EXPECT_NEAR(left_slope, right_slope, 1e-2);
+  const double left_curv = (v(w - e) - 2 * v(w - 2 * e) + v(w - 3 * e)) / (e * e);
+  const double right_curv = (v(w + 3 * e) - 2 * v(w + 2 * e) + v(w + e)) / (e * e);
+  EXPECT_NEAR(left_curv, right_curv, 0.05);
+}
+
+// A natural spline through collinear points is the line; beyond the ends the
+// end values hold. A periodic linear table interpolates across the wrap.
+TEST(Schedule, SplineAndLinearTablesAtTheirEnds) {
+  const Model model(biodyn::find_model("four_bar"));
+  biodyn::InputChannel spline{0, biodyn::InputChannel::Variable::kTime, -1, biodyn::InputChannel::Shape::kCubicSpline,
+                              0.0, {0.0, 1.0, 3.0, 4.0}, {1.0, 3.0, 7.0, 9.0}};
+  biodyn::InputChannel linear{0, biodyn::InputChannel::Variable::kTime, -1, biodyn::InputChannel::Shape::kLinear,
+                              2.0, {0.0, 1.0}, {0.0, 10.0}};
+  const biodyn::ScheduledInputs s(model, {spline, linear});
+  EXPECT_NEAR(s.channel_value(0, 2.0), 5.0, 1e-12);
+  EXPECT_NEAR(s.channel_value(0, 3.5), 8.0, 1e-12);
+  EXPECT_EQ(s.channel_value(0, -1.0), 1.0);
+  EXPECT_EQ(s.channel_value(0, 5.0), 9.0);
+  EXPECT_NEAR(s.channel_value(1, 0.5), 5.0, 1e-12);
+  EXPECT_NEAR(s.channel_value(1, 1.5), 5.0, 1e-12);  // from 10 at t = 1 back to 0 at t = 2
+  EXPECT_NEAR(s.channel_value(1, 3.25), 7.5, 1e-12);  // 3.25 is 1.25 in the period
+}
+
+TEST(Schedule, TablesSpanningMoreThanTheirPeriodAreAnError) {
+  const Model model(biodyn::find_model("four_bar"));
+  biodyn::InputChannel c{0, biodyn::InputChannel::Variable::kTime, -1, biodyn::InputChannel::Shape::kCubicSpline,
+                         1.0, {0.0, 0.5, 1.0}, {1.0, 2.0, 1.0}};
+  try {
+    biodyn::ScheduledInputs s(model, {c});
+    FAIL() << "expected biodyn::Error";
+  } catch (const biodyn::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not less than the period"), std::string::npos) << e.what();
+  }
+}
+
 // A run that reaches a configuration where the loop cannot close stops with
 // an error that names the time and the state.
 TEST(Simulate, LoopFailureDuringRunNamesTimeAndState) {

@@ -21,22 +21,59 @@ void ConstantInputs::evaluate(double, const Model& model, const Data&, double* u
   for (int j = 0; j < model.num_inputs(); ++j) u[j] = u_[j];
 }
 
+namespace {
+
+// Second derivatives of the interpolating cubic spline at the breaks: natural
+// (zero at both ends) or, for period > 0, periodic (the curve closes over
+// breaks.front() + period with continuous slope and curvature).
+std::vector<double> spline_curvature(const std::vector<double>& x, const std::vector<double>& y, double period) {
+  const int n = static_cast<int>(x.size());
+  std::vector<double> m(n, 0.0);
+  if (n < 3 && period <= 0) return m;  // a straight line
+  auto h = [&](int k) { return k + 1 < n ? x[k + 1] - x[k] : x[0] + period - x[n - 1]; };
+  auto slope = [&](int k) { return ((k + 1 < n ? y[k + 1] : y[0]) - y[k]) / h(k); };
+  const bool periodic = period > 0;
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
+  for (int k = 0; k < n; ++k) {
+    if (!periodic && (k == 0 || k == n - 1)) {
+      a(k, k) = 1.0;
+      continue;
+    }
+    const int prev = (k + n - 1) % n, next = (k + 1) % n;
+    a(k, prev) += h(prev);
+    a(k, k) += 2.0 * (h(prev) + h(k));
+    a(k, next) += h(k);
+    rhs[k] = 6.0 * (slope(k) - slope(prev));
+  }
+  const Eigen::VectorXd solution = a.partialPivLu().solve(rhs);
+  for (int k = 0; k < n; ++k) m[k] = solution[k];
+  return m;
+}
+
+}  // namespace
+
 ScheduledInputs::ScheduledInputs(const Model& model, std::vector<InputChannel> channels, std::vector<Feedback> feedback)
     : channels_(std::move(channels)), feedback_(std::move(feedback)) {
   const std::string name = model.name();
   for (const auto& c : channels_) {
     if (c.input < 0 || c.input >= model.num_inputs()) throw Error(name + ": input schedule: no input " + std::to_string(c.input));
+    const std::string what = name + ": input schedule for " + model.info().inputs[c.input].name;
     if (c.breaks.empty() || c.values.size() != c.breaks.size())
-      throw Error(name + ": input schedule for " + model.info().inputs[c.input].name + ": needs as many values as breakpoints");
+      throw Error(what + ": needs as many values as breakpoints (" + std::to_string(c.breaks.size()) + " breakpoints, " +
+                  std::to_string(c.values.size()) + " values)");
     for (size_t k = 1; k < c.breaks.size(); ++k)
       if (!(c.breaks[k] > c.breaks[k - 1]))
-        throw Error(name + ": input schedule for " + model.info().inputs[c.input].name +
-                    ": breakpoints must increase, but " + std::to_string(c.breaks[k]) + " follows " +
+        throw Error(what + ": breakpoints must increase, but " + std::to_string(c.breaks[k]) + " follows " +
                     std::to_string(c.breaks[k - 1]));
     if (c.variable == InputChannel::Variable::kCoordinate && (c.coordinate < 0 || c.coordinate >= model.num_coordinates()))
       throw Error(name + ": input schedule: no coordinate " + std::to_string(c.coordinate));
-    if (c.period > 0 && c.breaks.back() - c.breaks.front() > c.period)
-      throw Error(name + ": input schedule for " + model.info().inputs[c.input].name + ": breakpoints span more than the period");
+    if (c.period < 0) throw Error(what + ": the period must be positive (or 0: not periodic)");
+    if (c.period > 0 && !(c.breaks.back() - c.breaks.front() < c.period))
+      throw Error(what + ": breakpoints span " + std::to_string(c.breaks.back() - c.breaks.front()) +
+                  ", not less than the period " + std::to_string(c.period));
+    curvature_.push_back(c.shape == InputChannel::Shape::kCubicSpline ? spline_curvature(c.breaks, c.values, c.period)
+                                                                       : std::vector<double>());
   }
   for (const auto& f : feedback_) {
     if (f.input < 0 || f.input >= model.num_inputs() || f.coordinate < 0 || f.coordinate >= model.num_coordinates())
@@ -44,24 +81,33 @@ ScheduledInputs::ScheduledInputs(const Model& model, std::vector<InputChannel> c
   }
 }
 
+double ScheduledInputs::channel_value(size_t index, double x) const {
+  const InputChannel& c = channels_[index];
+  const auto& b = c.breaks;
+  const auto& y = c.values;
+  const size_t n = b.size();
+  const bool periodic = c.period > 0;
+  if (periodic) x = b.front() + std::fmod(std::fmod(x - b.front(), c.period) + c.period, c.period);
+  // Index of the first breakpoint > x: x lies in segment k - 1.
+  const size_t k = static_cast<size_t>(std::upper_bound(b.begin(), b.end(), x) - b.begin());
+  if (c.shape == InputChannel::Shape::kPiecewiseConstant) return y[k == 0 ? (periodic ? n - 1 : 0) : k - 1];
+  if (!periodic && (k == 0 || k == n)) return k == 0 ? y.front() : y.back();
+  if (n == 1) return y.front();
+  // The segment [x0, x1] from break i to break i + 1 (the last one wraps).
+  const size_t i = k - 1, j = k < n ? k : 0;
+  const double x0 = b[i], x1 = k < n ? b[k] : b.front() + c.period;
+  const double h = x1 - x0, s = x - x0, r = x1 - x;
+  if (c.shape == InputChannel::Shape::kLinear) return (r * y[i] + s * y[j]) / h;
+  const auto& m = curvature_[index];
+  return (r * r * r * m[i] + s * s * s * m[j]) / (6.0 * h) + (y[i] / h - m[i] * h / 6.0) * r +
+         (y[j] / h - m[j] * h / 6.0) * s;
+}
+
 void ScheduledInputs::evaluate(double t, const Model& model, const Data& data, double* u) const {
   for (int j = 0; j < model.num_inputs(); ++j) u[j] = 0.0;
-  for (const auto& c : channels_) {
-    double x = c.variable == InputChannel::Variable::kTime ? t : data.q[c.coordinate];
-    if (c.period > 0) x = c.breaks.front() + std::fmod(std::fmod(x - c.breaks.front(), c.period) + c.period, c.period);
-    const auto& b = c.breaks;
-    // Index of the last breakpoint <= x.
-    const size_t k = static_cast<size_t>(std::upper_bound(b.begin(), b.end(), x) - b.begin());
-    if (c.shape == InputChannel::Shape::kPiecewiseConstant) {
-      u[c.input] = c.values[k == 0 ? (c.period > 0 ? b.size() - 1 : 0) : k - 1];
-    } else if (k == 0) {
-      u[c.input] = c.values.front();
-    } else if (k == b.size()) {
-      u[c.input] = c.values.back();
-    } else {
-      const double s = (x - b[k - 1]) / (b[k] - b[k - 1]);
-      u[c.input] = (1 - s) * c.values[k - 1] + s * c.values[k];
-    }
+  for (size_t k = 0; k < channels_.size(); ++k) {
+    const InputChannel& c = channels_[k];
+    u[c.input] += channel_value(k, c.variable == InputChannel::Variable::kTime ? t : data.q[c.coordinate]);
   }
   for (const auto& f : feedback_)
     u[f.input] += -f.kp * (data.q[f.coordinate] - f.target) - f.kd * data.qd[f.coordinate];

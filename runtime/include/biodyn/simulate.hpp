@@ -35,11 +35,15 @@ class ConstantInputs : public InputSchedule {
 };
 
 /// One input as a function of a variable: piecewise constant (bang-bang,
-/// switched at breakpoints) or tabulated with linear interpolation; the
-/// variable is time (s) or a coordinate (rad or m), optionally periodic.
+/// switched at breakpoints) or tabulated, with linear or cubic-spline
+/// interpolation; the variable is time (s) or a coordinate (rad or m),
+/// optionally periodic. A periodic table closes over the period (the last
+/// value joins the first at breaks.front() + period; a periodic spline has
+/// continuous first and second derivatives there too); a table that is not
+/// periodic holds its end values beyond its ends (a natural spline inside).
 struct InputChannel {
   enum class Variable { kTime, kCoordinate };
-  enum class Shape { kPiecewiseConstant, kLinear };
+  enum class Shape { kPiecewiseConstant, kLinear, kCubicSpline };
   int input = 0;         ///< index into u
   Variable variable = Variable::kTime;
   int coordinate = -1;   ///< index into q for kCoordinate
@@ -47,7 +51,8 @@ struct InputChannel {
   double period = 0;     ///< > 0: the variable is taken modulo period from breaks.front()
   /// kPiecewiseConstant: values[k] holds from breaks[k] to breaks[k+1]
   /// (values has breaks.size() entries; the last holds beyond the last
-  /// break, the first before the first). kLinear: values at breaks.
+  /// break, the first before the first). kLinear, kCubicSpline: values at
+  /// breaks.
   std::vector<double> breaks, values;
 };
 
@@ -59,11 +64,16 @@ class ScheduledInputs : public InputSchedule {
     int input, coordinate;
     double kp, kd, target;
   };
+  /// Throws Error naming the input for breakpoints that do not increase,
+  /// tables that do not match them or span more than their period.
   ScheduledInputs(const Model& model, std::vector<InputChannel> channels, std::vector<Feedback> feedback = {});
   void evaluate(double t, const Model& model, const Data& data, double* u) const override;
+  /// The value of channel k at x (time or coordinate).
+  double channel_value(size_t k, double x) const;
 
  private:
   std::vector<InputChannel> channels_;
+  std::vector<std::vector<double>> curvature_;  ///< spline second derivatives at the breaks
   std::vector<Feedback> feedback_;
 };
 
