@@ -2,6 +2,7 @@
 add_library(biodyn_runtime STATIC
   src/model.cpp
   src/dynamics.cpp
+  src/drawing.cpp
   src/io.cpp
   src/simulate.cpp)
 add_library(biodyn::runtime ALIAS biodyn_runtime)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "biodyn/drawing.hpp"
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
@@ -16,27 +17,13 @@ namespace {
 void draw(const Model& model, const Eigen::VectorXd& q_independent, const std::string& title, StudyOutput& out,
           const std::string& suffix) {
   const ModelInfo& info = model.info();
-  if (info.num_drawing_indices == 0) throw Error(std::string(info.name) + " has no 'drawing' in its model file");
   Data data(model);
   assemble(model, data, q_independent.data());
-  std::vector<double> xy(2 * info.num_points);
-  info.point_positions(model.args(data.q.data()), xy.data());
-
-  // One data block per polyline, then the points with their names.
-  std::ostringstream lines, labels;
-  double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
-  for (int k = 0; k < info.num_drawing_indices; ++k) {
-    const int i = info.drawing[k];
-    if (i < 0) {
-      lines << "\n\n";
-      continue;
-    }
-    lines << xy[2 * i] << " " << xy[2 * i + 1] << "\n";
-    lo_x = std::min(lo_x, xy[2 * i]), hi_x = std::max(hi_x, xy[2 * i]);
-    lo_y = std::min(lo_y, xy[2 * i + 1]), hi_y = std::max(hi_y, xy[2 * i + 1]);
-  }
+  const StickFigure figure = stick_figure(model, data.q.data());
+  const std::vector<double>& xy = figure.xy;
   // Labels for the drawn points, one per place (H_l and H coincide when the
   // loop is closed).
+  std::ostringstream labels;
   std::vector<int> labelled;
   for (int k = 0; k < info.num_drawing_indices; ++k) {
     const int i = info.drawing[k];
@@ -47,18 +34,13 @@ void draw(const Model& model, const Eigen::VectorXd& q_independent, const std::s
     labelled.push_back(i);
     labels << xy[2 * i] << " " << xy[2 * i + 1] << " " << info.points[i].name << "\n";
   }
-  const std::string data_path = out.path(suffix + ".dat");
-  write_file_atomic(data_path, lines.str() + "\n\n" + labels.str());
-  const double pad = 0.08 * std::max(hi_x - lo_x, hi_y - lo_y) + 0.02;
-  const double cx = 0.5 * (lo_x + hi_x), cy = 0.5 * (lo_y + hi_y);
-  const double half = 0.5 * std::max(hi_x - lo_x, hi_y - lo_y) + pad;
   // Every polyline is its own index; labels are the last block.
-  int blocks = 0;
-  for (int k = 0; k < info.num_drawing_indices; ++k) blocks += info.drawing[k] < 0;
+  const std::string data_path = out.path(suffix + ".dat");
+  write_file_atomic(data_path, figure.polylines + labels.str());
+  const int blocks = figure.num_polylines;
   std::ostringstream script;
-  script << "set title '" << title << "'\nset size ratio -1\nset grid\nunset key\n"
-         << "set xrange [" << cx - half << ":" << cx + half << "]\nset yrange [" << cy - half << ":" << cy + half << "]\n"
-         << "set xlabel 'x [m]'\nset ylabel 'y [m]'\n"
+  script << "set title '" << title << "'\nset grid\nunset key\n"
+         << square_view(figure.lo_x, figure.hi_x, figure.lo_y, figure.hi_y) << "set xlabel 'x [m]'\nset ylabel 'y [m]'\n"
          << "plot for [i=0:" << blocks - 1 << "] '" << data_path << "' index i with linespoints lw 3 pt 7 ps 1.2 lc i+1, \\\n"
          << "     '" << data_path << "' index " << blocks << " using 1:2:3 with labels offset 1.2,0.8 font 'Sans,10'\n";
   render_plot(out.path(suffix + ".png"), script.str(), 800, 800);

@@ -1,5 +1,7 @@
 #include "biodyn/io.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -74,13 +76,15 @@ void CsvWriter::close() {
   if (ec) throw Error(path_ + ": cannot rename the temporary file: " + ec.message());
 }
 
-void render_plot(const std::string& png_path, const std::string& script, int width, int height) {
-  make_parent(png_path);
-  const std::string tmp_png = temporary_for(png_path) + ".png";
-  const std::string script_path = temporary_for(png_path) + ".gp";
-  std::string full = "set terminal pngcairo size " + std::to_string(width) + "," + std::to_string(height) +
-                     " noenhanced font 'Sans,11'\nset output '" + tmp_png + "'\n" + script + "\nset output\n";
-  write_file_atomic(script_path, full);
+namespace {
+// Runs gnuplot on `script` with the terminal line `terminal`, writing a
+// temporary image beside `image_path` that is renamed when gnuplot succeeds.
+void run_gnuplot(const std::string& image_path, const std::string& terminal, const std::string& script) {
+  make_parent(image_path);
+  const std::string extension = fs::path(image_path).extension().string();
+  const std::string tmp_image = temporary_for(image_path) + extension;
+  const std::string script_path = temporary_for(image_path) + ".gp";
+  write_file_atomic(script_path, terminal + "\nset output '" + tmp_image + "'\n" + script + "\nset output\n");
   const std::string command = "gnuplot '" + script_path + "' 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) throw Error("cannot run gnuplot (install the gnuplot-nox package)");
@@ -91,16 +95,32 @@ void render_plot(const std::string& png_path, const std::string& script, int wid
   std::error_code ignored;
   fs::remove(script_path, ignored);
   if (status != 0) {
-    std::error_code ec;
-    fs::remove(tmp_png, ec);
+    fs::remove(tmp_image, ignored);
     if (messages.find("not found") != std::string::npos || WEXITSTATUS(status) == 127)
-      throw Error("gnuplot is not installed (apt-get install gnuplot-nox); needed for " + png_path);
+      throw Error("gnuplot is not installed (apt-get install gnuplot-nox); needed for " + image_path);
     const auto newline = messages.find_last_not_of("\n");
-    throw Error("gnuplot failed on the plot for " + png_path + ": " + messages.substr(0, newline + 1));
+    throw Error("gnuplot failed on " + image_path + ": " + messages.substr(0, newline + 1));
   }
   std::error_code ec;
-  fs::rename(tmp_png, png_path, ec);
-  if (ec) throw Error(png_path + ": cannot rename the temporary file: " + ec.message());
+  fs::rename(tmp_image, image_path, ec);
+  if (ec) throw Error(image_path + ": cannot rename the temporary file: " + ec.message());
+}
+}  // namespace
+
+void render_plot(const std::string& png_path, const std::string& script, int width, int height) {
+  run_gnuplot(png_path,
+              "set terminal pngcairo size " + std::to_string(width) + "," + std::to_string(height) +
+                  " noenhanced font 'Sans,11'",
+              script);
+}
+
+void render_animation(const std::string& gif_path, const std::string& script, double frame_seconds, int width,
+                      int height) {
+  const int delay = std::max(1, static_cast<int>(std::lround(frame_seconds * 100.0)));  // in 1/100 s
+  run_gnuplot(gif_path,
+              "set terminal gif animate delay " + std::to_string(delay) + " loop 0 optimize size " +
+                  std::to_string(width) + "," + std::to_string(height) + " noenhanced",
+              script);
 }
 
 }  // namespace biodyn

@@ -1,6 +1,6 @@
 // Results on disk: CSV tables and text files written through a temporary
-// file and renamed, so a reader never sees half a file, and PNG plots
-// rendered by gnuplot from those tables.
+// file and renamed, so a reader never sees half a file, and PNG plots and
+// GIF animations rendered by gnuplot from those tables.
 #pragma once
 
 #include <fstream>
@@ -38,5 +38,10 @@ class CsvWriter {
 /// terminal and output lines, which this adds. Throws Error when gnuplot is
 /// missing or fails.
 void render_plot(const std::string& png_path, const std::string& script, int width = 1000, int height = 700);
+
+/// Renders an animated GIF with gnuplot: every `plot` in `script` is a
+/// frame, shown for `frame_seconds`. Throws Error as render_plot does.
+void render_animation(const std::string& gif_path, const std::string& script, double frame_seconds, int width = 600,
+                      int height = 600);
 
 }  // namespace biodyn
