@@ -15,6 +15,7 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/model.hpp"
+#include "biodyn/simulate.hpp"
 
 namespace biodyn::cli {
 
@@ -67,6 +68,10 @@ InitialState read_initial_state(const Model& model, const Options& o);
 
 // Closes the loops at the initial state, naming changed parameters on failure.
 void assemble_initial(const Model& model, Data& data, const InitialState& s);
+
+// Reads an input-schedule file (docs/simulation.md); errors are one line
+// "FILE:LINE:COL: error: ...".
+ScheduledInputs read_schedule_file(const std::string& path, const Model& model);
 
 int command_models(const Options& o);
 int command_describe(const Options& o);

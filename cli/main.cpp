@@ -17,8 +17,9 @@ constexpr const char* kUsage =
     "       biodyn describe MODEL [--json]\n"
     "       biodyn eval MODEL [--q NAME=VALUE,...] [--qd NAME=VALUE,...] [--u NAME=VALUE,...]\n"
     "                         [--param NAME=VALUE,...] [--preset NAME] [--degrees] [--json]\n"
-    "       biodyn simulate MODEL [--q ...] [--qd ...] [--u NAME=VALUE,...] [--t-end T] [--until NAME=VALUE,...]\n"
-    "                         [--rtol R] [--atol A] [--interval DT] [--out CSV] [--param ...] [--preset ...]\n"
+    "       biodyn simulate MODEL [--q ...] [--qd ...] [--u NAME=VALUE,... | --inputs SCHEDULE.yaml]\n"
+    "                         [--t-end T] [--until NAME=VALUE,...] [--rtol R] [--atol A] [--interval DT]\n"
+    "                         [--out CSV] [--plot PNG] [--animation GIF] [--param ...] [--preset ...]\n"
     "                         [--degrees] [--json]\n"
     "       biodyn studies\n"
     "       biodyn study NAME [--out DIR] [--preset NAME,...] [--param NAME=VALUE,...] [--degrees]\n"
@@ -42,7 +43,7 @@ int main(int argc, char** argv) {
     if (command == "simulate")
       return command_simulate(parse_options(
           argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset", "--t-end", "--until", "--rtol", "--atol",
-                          "--interval", "--out"}));
+                          "--interval", "--out", "--inputs", "--plot", "--animation"}));
     if (command == "study")
       return command_study(parse_options(argc, argv, 2, {"--out", "--preset", "--param", "--set", "--model"}));
     throw UsageError("unknown command '" + command + "'");

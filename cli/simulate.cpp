@@ -3,16 +3,92 @@
 #include <cstdio>
 #include <iostream>
 
+#include <algorithm>
+#include <memory>
+#include <sstream>
+
+#include "biodyn/drawing.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/simulate.hpp"
 #include "cli.hpp"
 
 namespace biodyn::cli {
 
-// biodyn simulate: constant inputs, an end time and/or terminal events
-// (--until NAME=VALUE,... on coordinates or outputs), CSV through a
-// temporary file (complete up to a failure), JSON summary with the energy
-// balance, and a plot of the independent coordinates and the energies.
+namespace {
+
+// Frames of the stick figure, rendered as one animated GIF at the end.
+struct Animation {
+  std::string frames;  // every frame's polylines, one gnuplot index each
+  std::vector<double> times;
+  int polylines = 0;
+  double lo_x = 0, hi_x = 0, lo_y = 0, hi_y = 0, next_time = -1e300;
+
+  void add(double t, const StickFigure& f) {
+    if (times.empty()) lo_x = f.lo_x, hi_x = f.hi_x, lo_y = f.lo_y, hi_y = f.hi_y;
+    lo_x = std::min(lo_x, f.lo_x), hi_x = std::max(hi_x, f.hi_x);
+    lo_y = std::min(lo_y, f.lo_y), hi_y = std::max(hi_y, f.hi_y);
+    frames += f.polylines;
+    polylines = f.num_polylines;
+    times.push_back(t);
+  }
+
+  void render(const std::string& gif_path, const std::string& title, double frame_seconds) const {
+    const std::string data_path = gif_path + ".dat";
+    write_file_atomic(data_path, frames);
+    std::ostringstream script;
+    script << "set grid\nunset key\n" << square_view(lo_x, hi_x, lo_y, hi_y)
+           << "set xlabel 'x [m]'\nset ylabel 'y [m]'\narray T[" << times.size() << "]\n";
+    for (size_t k = 0; k < times.size(); ++k) script << "T[" << k + 1 << "] = " << times[k] << "\n";
+    script << "do for [f=0:" << times.size() - 1 << "] {\n  set title sprintf('" << title << "   t = %.2f s', T[f+1])\n"
+           << "  plot for [i=0:" << polylines - 1 << "] '" << data_path << "' index f*" << polylines
+           << "+i with linespoints lw 3 pt 7 ps 1 lc i+1\n}\n";
+    try {
+      render_animation(gif_path, script.str(), frame_seconds);
+    } catch (...) {
+      std::remove(data_path.c_str());
+      throw;
+    }
+    std::remove(data_path.c_str());
+  }
+};
+
+// Three panels from the run's CSV: the independent coordinates (angles in
+// degrees), the inputs, and the energies with the work done.
+void plot_run(const Model& model, const std::string& csv_path, const std::string& png_path) {
+  const ModelInfo& info = model.info();
+  const int nq = info.num_coordinates, nu = info.num_inputs;
+  std::ostringstream s;
+  s << "set datafile separator ','\nset grid\nset key outside right\nset lmargin at screen 0.09\nset rmargin at screen 0.84\nset multiplot layout 3,1\n"
+    << "set xlabel 't [s]'\n";
+  s << "set ylabel 'coordinates [deg or m]'\nplot ";
+  for (int k = 0; k < info.num_independent; ++k) {
+    const int i = info.independent_index[k];
+    const bool angle = std::string_view(info.coordinates[i].unit) == "rad";
+    s << (k ? ", " : "") << "'" << csv_path << "' every ::1 using 1:($" << 2 + i << (angle ? "*180/pi" : "")
+      << ") with lines lw 2 title '" << info.coordinates[i].name << "'";
+  }
+  s << "\nset ylabel 'inputs'\nplot ";
+  for (int j = 0; j < nu; ++j)
+    s << (j ? ", " : "") << "'" << csv_path << "' every ::1 using 1:" << 2 + 3 * nq + j << " with lines lw 2 title '"
+      << info.inputs[j].name << "'";
+  if (nu == 0) s << "0 notitle";
+  const int energy = 2 + 3 * nq + nu;
+  s << "\nset ylabel 'energy [J]'\nplot ";
+  const char* names[] = {"kinetic", "potential", "total", "work"};
+  for (int k = 0; k < 4; ++k)
+    s << (k ? ", " : "") << "'" << csv_path << "' every ::1 using 1:" << energy + k << " with lines lw 2 title '"
+      << names[k] << "'";
+  s << "\nunset multiplot\n";
+  render_plot(png_path, s.str(), 1000, 1000);
+}
+
+}  // namespace
+
+// biodyn simulate: constant inputs (--u) or schedules (--inputs FILE), an
+// end time and/or terminal events (--until NAME=VALUE,... on coordinates or
+// outputs), CSV through a temporary file (complete up to a failure), JSON
+// summary with the energy balance, a PNG plot and optionally a GIF
+// animation of the stick figure.
 int command_simulate(const Options& o) {
   const Model model = configured_model(o);
   const ModelInfo& info = model.info();
@@ -52,14 +128,32 @@ int command_simulate(const Options& o) {
   if (!(t_end > 0) && events.empty()) throw UsageError("give --t-end T (s) or --until NAME=VALUE");
   const double horizon = t_end > 0 ? t_end : 10.0;
 
-  ConstantInputs inputs(initial.u);
-  Simulator sim(model, inputs, options);
+  // Inputs: constants from --u, or the schedules of an --inputs file.
+  std::unique_ptr<InputSchedule> inputs;
+  if (auto it = o.values.find("--inputs"); it != o.values.end()) {
+    if (o.values.count("--u")) throw UsageError("give either --u or --inputs, not both");
+    inputs = std::make_unique<ScheduledInputs>(read_schedule_file(it->second, model));
+  } else {
+    inputs = std::make_unique<ConstantInputs>(initial.u);
+  }
+  Simulator sim(model, *inputs, options);
   sim.set_events(events);
   sim.data() = start;
   sim.reset_from_data(0.0);
 
   const std::string csv_path =
       o.values.count("--out") ? o.values.at("--out") : "results/simulate_" + std::string(info.name) + ".csv";
+  const std::string stem = csv_path.size() > 4 && csv_path.substr(csv_path.size() - 4) == ".csv"
+                               ? csv_path.substr(0, csv_path.size() - 4)
+                               : csv_path;
+  const std::string plot_path = o.values.count("--plot") ? o.values.at("--plot") : stem + ".png";
+  const std::string animation_path = o.values.count("--animation") ? o.values.at("--animation") : "";
+  if (!animation_path.empty() && info.num_drawing_indices == 0)
+    throw Error(std::string(info.name) + " has no 'drawing' in its model file, so --animation has nothing to draw");
+  // Animation frames every 0.02 s of simulated time (at most 500 frames),
+  // shown in real time.
+  const double frame_step = std::max(0.02, horizon / 500);
+  Animation animation;
   std::vector<std::string> columns = {"t"};
   for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(info.coordinates[i].name);
   for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(std::string(info.coordinates[i].name) + "_d");
@@ -89,6 +183,10 @@ int command_simulate(const Options& o) {
         for (double x : {data.energy[2 * ns], data.energy[2 * ns + 1], energy, sim.work(), residual}) row.push_back(x);
         for (int k = 0; k < data.outputs.size(); ++k) row.push_back(data.outputs[k]);
         csv.row(row);
+        if (!animation_path.empty() && t >= animation.next_time - 1e-9) {
+          animation.add(t, stick_figure(model, data.q.data()));
+          animation.next_time = t + frame_step;
+        }
       });
     } catch (const Error& e) {
       failure = e.what();
@@ -96,6 +194,8 @@ int command_simulate(const Options& o) {
     csv.close();  // the rows up to a failure stay a complete table
   }
   if (!failure.empty()) throw Error(failure + " (rows up to then in " + csv_path + ")");
+  plot_run(model, csv_path, plot_path);
+  if (!animation_path.empty()) animation.render(animation_path, info.name, frame_step);
 
   ordered_json out;
   out["model"] = info.name;
@@ -114,6 +214,8 @@ int command_simulate(const Options& o) {
   out["steps"] = sim.steps();
   out["rhs_evaluations"] = sim.rhs_evaluations();
   out["csv"] = csv_path;
+  out["plot"] = plot_path;
+  if (!animation_path.empty()) out["animation"] = animation_path;
   if (o.json) {
     std::cout << out.dump(2) << "\n";
   } else {

@@ -84,8 +84,11 @@ void solve_positions(const Model& model, Data& data, const NewtonOptions& option
     }
     data.newton_step = data.dependent_lu.solve(data.constraints);
     // Damped Newton: halve the step while it does not reduce the residual.
-    // A full step that does not reduce a residual below 1e-11 means the
-    // rounding floor is reached: the loop is closed.
+    // A tiny step that does not reduce a residual below 1e-11 means the
+    // rounding floor is reached: the loop is closed. A large one means there
+    // is no solution nearby (just beyond a toggle, where the loop cannot
+    // close): that is a failure, however small the residual.
+    const double step_size = data.newton_step.cwiseAbs().maxCoeff();
     data.q_saved = data.q;
     double scale = 1.0;
     for (int halvings = 0;; ++halvings) {
@@ -95,9 +98,10 @@ void solve_positions(const Model& model, Data& data, const NewtonOptions& option
         residual = trial;
         break;
       }
-      if (halvings == 8 || residual < 1e-11) {
+      const bool rounding_floor = residual < 1e-11 && step_size < 1e-9;
+      if (halvings == 8 || rounding_floor) {
         for (int k = 0; k < nd; ++k) data.q[info.dependent_index[k]] = data.q_saved[info.dependent_index[k]];
-        if (residual < 1e-11) {
+        if (rounding_floor) {
           check_branch(model, data);
           return;
         }

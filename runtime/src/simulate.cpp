@@ -247,6 +247,7 @@ void Simulator::reset_from_data(double t0) {
   failure_.clear();
   CVodeReInit(impl_->cvode, t0, impl_->y);
   evaluate(t0, y);
+  accepted_q_ = data_.q;
 }
 
 double Simulator::work() const { return N_VGetArrayPointer(impl_->y)[2 * model_.num_independent()]; }
@@ -280,12 +281,23 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
       std::snprintf(buf, sizeof buf, "%s: the integration failed at t = %.9g s (%s)", model_.name(), reached,
                     flag_name);
       std::free(flag_name);
-      // The dynamics' own message names the configuration; CVODE's does not.
+      char accepted[64];
+      std::snprintf(accepted, sizeof accepted, "last accepted state at t = %.9g s: ", t_);
+      // When the dynamics failed, their own message names the configuration;
+      // otherwise CVODE gave up (too many steps, repeated error or
+      // convergence failures: usually a singular configuration near), and
+      // the last accepted state says where.
+      const bool dynamics_failed = flag == CV_RHSFUNC_FAIL || flag == CV_UNREC_RHSFUNC_ERR || flag == CV_RTFUNC_FAIL ||
+                                   flag == CV_REPTD_RHSFUNC_ERR;
       throw Error(std::string(buf) + ": " +
-                  (failure_.empty() ? "state " + describe_configuration(model_, data_.q) : failure_));
+                  (dynamics_failed && !failure_.empty()
+                       ? failure_
+                       : std::string(accepted) + describe_configuration(model_, accepted_q_) +
+                             (failure_.empty() ? "" : "; the last failed evaluation: " + failure_)));
     }
     t_ = reached;
     evaluate(t_, y);
+    accepted_q_ = data_.q;
     bool stop = false;
     if (flag == CV_ROOT_RETURN) {
       CVodeGetRootInfo(impl_->cvode, found.data());

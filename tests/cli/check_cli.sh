@@ -5,6 +5,7 @@
 # stderr that names the culprit.
 set -uo pipefail
 biodyn=$1
+src=$(cd "$(dirname "$0")/../.." && pwd)
 py=/usr/bin/python3
 passed=0 failed=0
 tmp=$(mktemp -d)
@@ -108,6 +109,80 @@ bad simulate_input 1 "unknown input 'torque'" -- simulate four_bar --t-end 1 --u
 bad simulate_loop 1 "the loop cannot close" -- simulate four_bar --t-end 1 --param l0=2.5 --out "$tmp/x.csv"
 bad simulate_no_end 2 "give --t-end T (s) or --until NAME=VALUE" -- simulate four_bar --out "$tmp/x.csv"
 bad simulate_event_name 1 "unknown output 'crank'" -- simulate four_bar --until crank=1 --out "$tmp/x.csv"
+
+# Simulation from an input-schedule file: the seed's analytic switch rule for
+# one revolution from rest. The CSV holds what the schedule says at every row,
+# the loops closed and the energy balance.
+ok simulate_schedule '"event": "theta4"' -- simulate bicycle_1dof --inputs "$src/examples/inputs/cyclist_bang_bang.yaml" \
+  --q theta4=0 --until theta4=360 --degrees --rtol 1e-10 --atol 1e-12 --out "$tmp/bang.csv" \
+  --animation "$tmp/bang.gif" --json
+if "$py" - "$tmp/bang.csv" "$tmp/out" <<'PY'
+import csv, json, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+summary = json.load(open(sys.argv[2]))
+assert len(rows) > 20, len(rows)
+t = [float(r["t"]) for r in rows]
+assert all(b > a for a, b in zip(t, t[1:])), "time must increase"
+assert abs(t[-1] - summary["t_end"]) < 1e-12 and abs(t[-1] - 0.2675) < 5e-4, t[-1]
+e0 = float(rows[0]["total"])
+def window(angle, lo, hi):  # the schedule's +20 window [lo, hi) in degrees, periodic
+    a = math.degrees(angle) % 360
+    return 20.0 if lo <= a < hi else -20.0
+for r in rows:
+    th = float(r["theta4"])
+    assert float(r["constraint_residual"]) < 1e-12, r["constraint_residual"]
+    assert abs(float(r["total"]) - float(r["kinetic"]) - float(r["potential"])) < 1e-9
+    assert abs(float(r["total"]) - e0 - float(r["work"])) < 1e-8 * max(1.0, abs(float(r["work"]))), r["t"]
+    expected = {"u_kl": window(th, 85, 265), "u_kr": -window(th, 85, 265), "u_hl": window(th, 123.23, 299.05)}
+    for name, value in expected.items():
+        # at a switch the row may sit exactly on the break: skip rows within 1e-6 rad of one
+        near = any(abs((math.degrees(th) - b + 180) % 360 - 180) < 1e-4 for b in (85, 265, 123.23, 299.05))
+        assert near or float(r[name]) == value, (r["t"], name, r[name], value)
+    knee = float(r["knee_l"])
+    th1, th2 = float(r["theta1_l"]), float(r["theta2_l"])
+    assert abs(knee - (th1 + math.pi - th2)) < 1e-12
+PY
+then passed=$((passed + 1)); else fail "simulate schedule csv contents"; fi
+if [ "$(head -c 6 "$tmp/bang.gif" 2>/dev/null)" = "GIF89a" ] && [ -s "$tmp/bang.png" ]; then passed=$((passed + 1)); else fail "simulate: no GIF animation or PNG plot"; fi
+
+# A run that fails midway (the four-bar reaches a toggle): one line naming the
+# time and state, and the CSV up to then is complete.
+bad simulate_midway 1 "the integration failed at t = " -- simulate four_bar --param l1=0.55 --u tau=-20 --t-end 2 \
+  --out "$tmp/mid.csv"
+if "$py" - "$tmp/mid.csv" <<'PY'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+assert len(rows) > 2 and all(len(r) == len(rows[0]) for r in rows), "incomplete rows"
+[float(x) for r in rows[1:] for x in r]
+PY
+then passed=$((passed + 1)); else fail "simulate midway: CSV incomplete"; fi
+
+# Bad schedule files: one line FILE:LINE:COL naming the culprit.
+schedule() { printf '%s\n' "$@" >"$tmp/s.yaml"; }
+schedule "inputs:" "  u_hx: 5"
+bad schedule_input 1 "s.yaml:2:3: error: bicycle_1dof has no input 'u_hx' (inputs: u_hl, u_hr, u_kl, u_kr)" -- \
+  simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
+schedule "degrees: true" "inputs:" "  u_hl: {table: steps, variable: theta4, period: 360, breaks: [0, 200, 120], values: [1, 2, 3]}"
+bad schedule_order 1 "s.yaml:3:63: error: u_hl: breakpoints must increase, but 2.094395 follows 3.490659" -- \
+  simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
+schedule "inputs:" "  u_hl: {table: cubic, breaks: [0, 1], values: [1, 2]}"
+bad schedule_shape 1 "s.yaml:2:17: error: u_hl: table must be steps, linear or spline, not 'cubic'" -- \
+  simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
+schedule "inputs:" "  u_hl: {pd: theta9, kp: 1}"
+bad schedule_coordinate 1 "s.yaml:2:14: error: u_hl: pd: bicycle_1dof has no coordinate 'theta9'" -- \
+  simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
+schedule "inputs:" "  u_hl: {table: linear, breaks: [0, 1], values: [1]}"
+bad schedule_values 1 "u_hl: needs as many values as breakpoints (2 breakpoints, 1 values)" -- \
+  simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
+schedule "inputs:" "  u_hl: {table: linear, breaks: [0, 1], value: [1, 2]}"
+bad schedule_key 1 "s.yaml:2:41: error: u_hl: unknown key 'value'" -- \
+  simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
+schedule "inputs:" "  u_hl: [1, 2"
+bad schedule_yaml 1 "s.yaml:3:1: error:" -- simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
+bad schedule_and_u 2 "give either --u or --inputs" -- simulate bicycle_1dof --inputs "$tmp/s.yaml" --u u_hl=1 \
+  --t-end 0.1 --out "$tmp/x.csv"
+bad schedule_missing 1 "nothere.yaml: cannot read the input-schedule file" -- simulate bicycle_1dof \
+  --inputs "$tmp/nothere.yaml" --t-end 0.1 --out "$tmp/x.csv"
 
 # A study writes its summary, and the picture a PNG.
 if "$biodyn" study picture --out "$tmp/study" --model bicycle_1dof --set theta4=200 >/dev/null 2>&1 &&

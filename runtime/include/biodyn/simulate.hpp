@@ -160,6 +160,7 @@ class Simulator {
   const InputSchedule& inputs_;
   SimulationOptions options_;
   Data data_;
+  Eigen::VectorXd accepted_q_;  ///< coordinates at the last accepted step, for error messages
   std::vector<Event> events_;
   std::vector<EventRecord> fired_;
   bool outputs_needed_ = false;

@@ -1,0 +1,176 @@
+// Input-schedule files for `biodyn simulate --inputs FILE` (format in
+// docs/simulation.md): per input a constant, a table over time or a
+// coordinate (steps, linear or cubic spline, optionally periodic), PD
+// feedback on a coordinate, or a list of these, which add up.
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <set>
+
+#include "cli.hpp"
+
+namespace biodyn::cli {
+namespace {
+
+class ScheduleReader {
+ public:
+  ScheduleReader(std::string path, const Model& model) : path_(std::move(path)), model_(model) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const {
+    const YAML::Mark m = node.Mark();
+    throw Error(path_ + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": error: " + message);
+  }
+
+  double number(const YAML::Node& node, const std::string& what) const {
+    if (!node.IsScalar()) fail(node, what + ": expected a number");
+    try {
+      const double v = node.as<double>();
+      if (!std::isfinite(v)) fail(node, what + ": expected a finite number, got '" + node.Scalar() + "'");
+      return v;
+    } catch (const YAML::Exception&) {
+      fail(node, what + ": expected a number, got '" + node.Scalar() + "'");
+    }
+  }
+
+  std::vector<double> numbers(const YAML::Node& node, const std::string& what) const {
+    if (!node.IsSequence() || node.size() == 0) fail(node, what + ": expected a list of numbers");
+    std::vector<double> out;
+    for (const auto& item : node) out.push_back(number(item, what));
+    return out;
+  }
+
+  void allow_keys(const YAML::Node& node, const std::set<std::string>& keys, const std::string& what) const {
+    for (const auto& kv : node) {
+      const std::string key = kv.first.Scalar();
+      if (keys.count(key)) continue;
+      std::string list;
+      for (const auto& k : keys) list += (list.empty() ? "" : ", ") + k;
+      fail(kv.first, what + ": unknown key '" + key + "' (expected " + list + ")");
+    }
+  }
+
+  YAML::Node required(const YAML::Node& node, const char* key, const std::string& what) const {
+    if (!node[key]) fail(node, what + ": missing '" + key + "'");
+    return node[key];
+  }
+
+  int coordinate(const YAML::Node& node, const std::string& what) const {
+    const ModelInfo& info = model_.info();
+    const std::string name = node.Scalar();
+    for (int i = 0; i < info.num_coordinates; ++i)
+      if (name == info.coordinates[i].name) return i;
+    std::string list;
+    for (int i = 0; i < info.num_coordinates; ++i) list += (i ? ", " : "") + std::string(info.coordinates[i].name);
+    fail(node, what + ": " + model_.name() + " has no coordinate '" + name + "' (coordinates: " + list + ")");
+  }
+
+  bool is_angle(int coordinate) const { return std::string_view(model_.info().coordinates[coordinate].unit) == "rad"; }
+
+  // One term of an input: a constant, a table or PD feedback.
+  void term(const YAML::Node& node, int input, const std::string& what) {
+    if (node.IsScalar()) {
+      channels_.push_back({input, InputChannel::Variable::kTime, -1, InputChannel::Shape::kPiecewiseConstant, 0.0,
+                           {0.0}, {number(node, what)}});
+      return;
+    }
+    if (!node.IsMap()) fail(node, what + ": expected a number, a table (table: ...) or PD feedback (pd: COORDINATE)");
+    if (node["pd"]) {
+      allow_keys(node, {"pd", "kp", "kd", "target"}, what);
+      const int c = coordinate(node["pd"], what + ": pd");
+      const double scale = degrees_ && is_angle(c) ? M_PI / 180.0 : 1.0;
+      feedback_.push_back({input, c, number(required(node, "kp", what), what + ": kp"),
+                           node["kd"] ? number(node["kd"], what + ": kd") : 0.0,
+                           node["target"] ? scale * number(node["target"], what + ": target") : 0.0});
+      return;
+    }
+    allow_keys(node, {"table", "variable", "period", "breaks", "values"}, what);
+    InputChannel c;
+    c.input = input;
+    const YAML::Node shape = required(node, "table", what);
+    const std::string s = shape.Scalar();
+    if (s == "steps") c.shape = InputChannel::Shape::kPiecewiseConstant;
+    else if (s == "linear") c.shape = InputChannel::Shape::kLinear;
+    else if (s == "spline") c.shape = InputChannel::Shape::kCubicSpline;
+    else fail(shape, what + ": table must be steps, linear or spline, not '" + s + "'");
+    double scale = 1.0;
+    if (node["variable"] && node["variable"].Scalar() != "time") {
+      c.variable = InputChannel::Variable::kCoordinate;
+      c.coordinate = coordinate(node["variable"], what + ": variable");
+      if (degrees_ && is_angle(c.coordinate)) scale = M_PI / 180.0;
+    }
+    const YAML::Node breaks = required(node, "breaks", what);
+    c.breaks = numbers(breaks, what + ": breaks");
+    for (double& b : c.breaks) b *= scale;
+    c.values = numbers(required(node, "values", what), what + ": values");
+    if (node["period"]) {
+      c.period = scale * number(node["period"], what + ": period");
+      if (!(c.period > 0)) fail(node["period"], what + ": the period must be positive");
+    }
+    try {
+      ScheduledInputs check(model_, {c});  // the runtime's own checks, reported at this table
+    } catch (const Error& e) {
+      std::string message = e.what();
+      const std::string prefix = std::string(model_.name()) + ": input schedule for ";
+      if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+      fail(breaks, message);
+    }
+    channels_.push_back(c);
+  }
+
+  ScheduledInputs read() {
+    YAML::Node root;
+    try {
+      root = YAML::LoadFile(path_);
+    } catch (const YAML::BadFile&) {
+      throw Error(path_ + ": cannot read the input-schedule file");
+    } catch (const YAML::ParserException& e) {
+      throw Error(path_ + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                  ": error: " + e.msg);
+    }
+    if (!root.IsMap()) fail(root, "expected a map with 'inputs' (and optionally 'degrees')");
+    allow_keys(root, {"degrees", "inputs"}, "input schedule");
+    if (root["degrees"]) {
+      try {
+        degrees_ = root["degrees"].as<bool>();
+      } catch (const YAML::Exception&) {
+        fail(root["degrees"], "degrees: expected true or false");
+      }
+    }
+    const YAML::Node inputs = required(root, "inputs", "input schedule");
+    if (!inputs.IsMap()) fail(inputs, "inputs: expected a map from input names to schedules");
+    std::set<std::string> seen;
+    for (const auto& kv : inputs) {
+      const std::string name = kv.first.Scalar();
+      int input = -1;
+      for (int j = 0; j < model_.num_inputs(); ++j)
+        if (name == model_.info().inputs[j].name) input = j;
+      if (input < 0) {
+        std::string list;
+        for (int j = 0; j < model_.num_inputs(); ++j) list += (j ? ", " : "") + std::string(model_.info().inputs[j].name);
+        fail(kv.first, std::string(model_.name()) + " has no input '" + name + "' (inputs: " + list + ")");
+      }
+      if (!seen.insert(name).second) fail(kv.first, "input '" + name + "' is given twice");
+      if (kv.second.IsSequence()) {
+        for (const auto& item : kv.second) term(item, input, name);
+      } else {
+        term(kv.second, input, name);
+      }
+    }
+    return ScheduledInputs(model_, channels_, feedback_);
+  }
+
+ private:
+  std::string path_;
+  const Model& model_;
+  bool degrees_ = false;
+  std::vector<InputChannel> channels_;
+  std::vector<ScheduledInputs::Feedback> feedback_;
+};
+
+}  // namespace
+
+ScheduledInputs read_schedule_file(const std::string& path, const Model& model) {
+  return ScheduleReader(path, model).read();
+}
+
+}  // namespace biodyn::cli
