@@ -63,6 +63,12 @@ ${entries}  };
   add_library(${target} STATIC ${sources} ${registry} ${BIODYN_ROOT}/runtime/src/registry.cpp)
   target_include_directories(${target} PUBLIC ${dirs})
   target_link_libraries(${target} PUBLIC biodyn::runtime)
+  # Kernels never read errno: without it the compiler may treat sin and cos as
+  # pure, share them between expressions and pair them into sincos
+  # (bench/simulate_bench: see docs/performance.md).
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    set_source_files_properties(${sources} PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+  endif()
   if(NOT TARGET biodyn::models)
     add_library(biodyn::models ALIAS ${target})
   endif()

@@ -22,10 +22,16 @@ double total_energy(const Model& model, Data& data) {
 }
 
 // E(t) - E(0) equals the work of the inputs and passive loads, integrated as
-// an extra state. The residual is the integration error (rtol 1e-10).
+// an extra state. The residual is the integration error (rtol 1e-10). With a
+// `crank` (an independent coordinate), the run ends when it has turned once.
 void expect_energy_balance(const Model& model, const biodyn::InputSchedule& inputs, const Eigen::VectorXd& q0,
-                           const Eigen::VectorXd& qd0, double t_end) {
+                           const Eigen::VectorXd& qd0, double t_end, const char* crank = nullptr) {
   Simulator sim(model, inputs, {1e-10, 1e-12});
+  if (crank) {
+    const int q = model.coordinate_index(crank);
+    sim.set_events({{"revolution", Event::Source::kCoordinate, q, q0[model.independent_position(crank)] + 2 * M_PI, +1,
+                     true}});
+  }
   sim.reset(0.0, q0.data(), qd0.data());
   const double e0 = total_energy(model, sim.data());
   double worst = 0, scale = 1.0, worst_residual = 0;
@@ -37,12 +43,14 @@ void expect_energy_balance(const Model& model, const biodyn::InputSchedule& inpu
   });
   EXPECT_LT(worst / scale, 1e-8) << model.name() << ": energy balance";
   EXPECT_LT(worst_residual, 1e-12) << model.name() << ": constraint residual";
+  if (crank) EXPECT_EQ(sim.fired().size(), 1u) << model.name() << ": the crank did not turn once before " << t_end << " s";
 }
 
 TEST(Simulate, FourBarEnergyBalanceWithTorqueAndDamping) {
   const Model model = Model(biodyn::find_model("four_bar")).with_parameter("c", 0.2);
   biodyn::ConstantInputs inputs(Eigen::VectorXd::Constant(1, 3.0));
-  expect_energy_balance(model, inputs, Eigen::VectorXd::Constant(1, M_PI / 2), Eigen::VectorXd::Constant(1, 1.0), 3.0);
+  expect_energy_balance(model, inputs, Eigen::VectorXd::Constant(1, M_PI / 2), Eigen::VectorXd::Constant(1, 1.0), 3.0,
+                        "theta1");
 }
 
 TEST(Simulate, CyclistEnergyBalanceWithResistanceAndFlywheel) {

@@ -10,9 +10,9 @@ namespace biodyn::generated::bicycle_1dof {
 
 // M, nq x nq, column-major.
 // Operations: 337 as trees, 139 after CSE.
-void mass_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = p[3] * p[3];
   const double w1 = std::cos(q[0]);
   const double w2 = std::sin(q[0]);
@@ -68,10 +68,10 @@ void mass_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // F, nq: gravity, velocity products and passive loads.
 // Operations: 407 as trees, 167 after CSE.
-void forcing(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void forcing(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = qd[4] * qd[4];
   const double w1 = std::cos(q[4]);
   const double w2 = w0 * w1 * p[2];
@@ -110,7 +110,7 @@ void forcing(const biodyn::KernelArgs& args, double* out) {
 
 // B, nq x nu, column-major: generalised force per unit input.
 // Operations: 0 as trees, 0 after CSE.
-void input_matrix(const biodyn::KernelArgs&, double* out) {
+void input_matrix(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = 0.0;
   out[1] = 1.0;
   out[2] = 0.0;
@@ -135,9 +135,9 @@ void input_matrix(const biodyn::KernelArgs&, double* out) {
 
 // phi, nd.
 // Operations: 44 as trees, 36 after CSE.
-void constraints(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void constraints(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = p[10] * std::cos(p[11]);
   const double w1 = std::cos(q[0]) * p[3];
   out[0] = p[1] * std::cos(q[1]) + p[2] * std::cos(q[2]) - w0 + w1;
@@ -150,9 +150,9 @@ void constraints(const biodyn::KernelArgs& args, double* out) {
 
 // J = dphi/dq, nd x nq, column-major.
 // Operations: 24 as trees, 22 after CSE.
-void constraint_jacobian(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void constraint_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[0]);
   out[0] = -p[3] * w0;
   const double w1 = std::cos(q[0]);
@@ -179,10 +179,10 @@ void constraint_jacobian(const biodyn::KernelArgs& args, double* out) {
 
 // gamma = -(dJ/dt) qd, nd, so that J qdd = gamma.
 // Operations: 56 as trees, 43 after CSE.
-void constraint_bias(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void constraint_bias(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = qd[2] * qd[2];
   const double w1 = qd[1] * qd[1];
   const double w2 = qd[0] * qd[0];
@@ -198,9 +198,9 @@ void constraint_bias(const biodyn::KernelArgs& args, double* out) {
 
 // A, nd x ni, column-major: qd_dep = A qd_ind.
 // Operations: 148 as trees, 48 after CSE.
-void velocity_map(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void velocity_map(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[0]);
   const double J_0_0 = -p[3] * w0;
   const double J_0_1 = -p[1] * std::sin(q[1]);
@@ -229,10 +229,10 @@ void velocity_map(const biodyn::KernelArgs& args, double* out) {
 
 // b, nd: qdd_dep = A qdd_ind + b.
 // Operations: 244 as trees, 77 after CSE.
-void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void acceleration_bias(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[1]);
   const double J_0_1 = -p[1] * w0;
   const double w1 = std::sin(q[2]);
@@ -249,6 +249,8 @@ void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
   const double J_3_3 = p[1] * w6;
   const double w7 = std::cos(q[4]);
   const double J_3_4 = w7 * p[2];
+  const double det_0 = J_1_2 * J_0_1 - J_1_1 * J_0_2;
+  const double det_2 = J_3_4 * J_2_3 - J_3_3 * J_2_4;
   const double w8 = qd[2] * qd[2];
   const double w9 = qd[1] * qd[1];
   const double w10 = qd[0] * qd[0];
@@ -260,8 +262,6 @@ void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
   const double w14 = qd[4] * qd[4];
   const double gamma_2 = w13 * p[1] * w6 + w14 * w7 * p[2] - w11;
   const double gamma_3 = w5 * w14 * p[2] + w13 * p[1] * w4 - w12;
-  const double det_0 = J_1_2 * J_0_1 - J_1_1 * J_0_2;
-  const double det_2 = J_3_4 * J_2_3 - J_3_3 * J_2_4;
   const double b_0 = gamma_0 * J_1_2 / det_0 - gamma_1 * J_0_2 / det_0;
   const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
   const double b_2 = -(gamma_3 * J_2_4 / det_2 - J_3_4 * gamma_2 / det_2);
@@ -274,9 +274,9 @@ void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
 
 // M_r = N^T M N, ni x ni, column-major.
 // Operations: 961 as trees, 209 after CSE.
-void reduced_mass_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void reduced_mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[0]);
   const double J_0_0 = -p[3] * w0;
   const double w1 = std::sin(q[1]);
@@ -331,10 +331,10 @@ void reduced_mass_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // F_r = N^T (F - M b), ni.
 // Operations: 1543 as trees, 373 after CSE.
-void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void reduced_forcing(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[0]);
   const double J_0_0 = -p[3] * w0;
   const double w1 = std::sin(q[1]);
@@ -357,6 +357,12 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
   const double J_3_3 = p[1] * w8;
   const double w9 = std::cos(q[4]);
   const double J_3_4 = w9 * p[2];
+  const double det_0 = J_1_2 * J_0_1 - J_1_1 * J_0_2;
+  const double det_2 = J_3_4 * J_2_3 - J_3_3 * J_2_4;
+  const double A_0 = -(J_0_0 * J_1_2 / det_0 - J_0_2 * J_1_0 / det_0);
+  const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
+  const double A_2 = -(J_2_0 * J_3_4 / det_2 - J_2_4 * J_3_0 / det_2);
+  const double A_3 = -(J_2_3 * J_3_0 / det_2 - J_2_0 * J_3_3 / det_2);
   const double w10 = qd[2] * qd[2];
   const double w11 = w10 * p[2] * w5;
   const double w12 = qd[1] * qd[1];
@@ -376,12 +382,6 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
   const double w23 = w7 * w21 * p[2];
   const double w24 = w19 * p[1] * w6;
   const double gamma_3 = w23 + w24 - w18;
-  const double det_0 = J_1_2 * J_0_1 - J_1_1 * J_0_2;
-  const double det_2 = J_3_4 * J_2_3 - J_3_3 * J_2_4;
-  const double A_0 = -(J_0_0 * J_1_2 / det_0 - J_0_2 * J_1_0 / det_0);
-  const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
-  const double A_2 = -(J_2_0 * J_3_4 / det_2 - J_2_4 * J_3_0 / det_2);
-  const double A_3 = -(J_2_3 * J_3_0 / det_2 - J_2_0 * J_3_3 / det_2);
   const double b_0 = gamma_0 * J_1_2 / det_0 - gamma_1 * J_0_2 / det_0;
   const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
   const double b_2 = -(gamma_3 * J_2_4 / det_2 - J_3_4 * gamma_2 / det_2);
@@ -422,9 +422,9 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
 
 // B_r = N^T B, ni x nu, column-major.
 // Operations: 224 as trees, 50 after CSE.
-void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void reduced_input_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[0]);
   const double J_0_0 = -p[3] * w0;
   const double J_0_1 = -p[1] * std::sin(q[1]);
@@ -453,10 +453,10 @@ void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // [kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J.
 // Operations: 609 as trees, 159 after CSE.
-void energy(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void energy(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = p[3] * p[3];
   const double T_0 = 0.08333333333333333 * (3.0 * w0 * p[6] + (w0 + 3.0 * p[9] * p[9]) * p[6] + 6.0 * p[15]) * qd[0] * qd[0];
   const double w1 = std::sin(q[0]);
@@ -508,11 +508,11 @@ void energy(const biodyn::KernelArgs& args, double* out) {
 
 // named outputs, in model order.
 // Operations: 19 as trees, 19 after CSE.
-void outputs(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* u = args.u;
-  const double* p = args.p;
+void outputs(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict u = args.u;
+  const double* __restrict p = args.p;
   out[0] = -(q[2] - q[1] - 3.141592653589793);
   out[1] = -(q[4] - q[3] - 3.141592653589793);
   out[2] = u[0] * qd[1] + (qd[3] - qd[4]) * u[3] + u[2] * (qd[1] - qd[2]) + u[1] * qd[3];
@@ -521,17 +521,17 @@ void outputs(const biodyn::KernelArgs& args, double* out) {
 
 // branch conditions, each > 0 on the intended branch.
 // Operations: 4 as trees, 4 after CSE.
-void branch(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
+void branch(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
   out[0] = std::sin(q[2] - q[1]);
   out[1] = std::sin(q[4] - q[3]);
 }
 
 // named points [x0, y0, x1, y1, ...], m.
 // Operations: 64 as trees, 38 after CSE.
-void points(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void points(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = 0.0;
   out[1] = 0.0;
   out[2] = p[10] * std::cos(p[11]);
@@ -560,9 +560,9 @@ void points(const biodyn::KernelArgs& args, double* out) {
 
 // Q_p, nq: generalised forces of the passive loads (part of F).
 // Operations: 5 as trees, 5 after CSE.
-void passive_forces(const biodyn::KernelArgs& args, double* out) {
-  const double* qd = args.qd;
-  const double* p = args.p;
+void passive_forces(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   out[0] = -(p[14] * qd[0] * qd[0] + p[12] + p[13] * qd[0]);
   out[1] = 0.0;
   out[2] = 0.0;
@@ -572,12 +572,130 @@ void passive_forces(const biodyn::KernelArgs& args, double* out) {
 
 // parameter checks, each > 0 for valid parameters.
 // Operations: 8 as trees, 8 after CSE.
-void parameter_checks(const biodyn::KernelArgs& args, double* out) {
-  const double* p = args.p;
+void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict p = args.p;
   out[0] = p[10];
   out[1] = -(p[10] - p[1] + p[3] - p[2]);
   const double w0 = p[1] - p[2];
   out[2] = p[10] - p[3] - std::sqrt(w0 * w0);
+}
+
+// [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
+// Operations: 6926 as trees, 435 after CSE.
+void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
+  const double w0 = std::sin(q[0]);
+  const double J_0_0 = -p[3] * w0;
+  const double w1 = std::sin(q[1]);
+  const double J_0_1 = -p[1] * w1;
+  const double w2 = std::sin(q[2]);
+  const double J_0_2 = -w2 * p[2];
+  const double w3 = std::cos(q[0]);
+  const double J_1_0 = w3 * p[3];
+  const double w4 = std::cos(q[1]);
+  const double J_1_1 = p[1] * w4;
+  const double w5 = std::cos(q[2]);
+  const double J_1_2 = p[2] * w5;
+  const double J_2_0 = p[3] * w0;
+  const double w6 = std::sin(q[3]);
+  const double J_2_3 = -p[1] * w6;
+  const double w7 = std::sin(q[4]);
+  const double J_2_4 = -w7 * p[2];
+  const double J_3_0 = -w3 * p[3];
+  const double w8 = std::cos(q[3]);
+  const double J_3_3 = p[1] * w8;
+  const double w9 = std::cos(q[4]);
+  const double J_3_4 = w9 * p[2];
+  const double det_0 = J_1_2 * J_0_1 - J_1_1 * J_0_2;
+  const double det_2 = J_3_4 * J_2_3 - J_3_3 * J_2_4;
+  const double A_0 = -(J_0_0 * J_1_2 / det_0 - J_0_2 * J_1_0 / det_0);
+  const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
+  const double A_2 = -(J_2_0 * J_3_4 / det_2 - J_2_4 * J_3_0 / det_2);
+  const double A_3 = -(J_2_3 * J_3_0 / det_2 - J_2_0 * J_3_3 / det_2);
+  const double qd_dep_0 = qd[0] * A_0;
+  const double qd_dep_1 = qd[0] * A_1;
+  const double qd_dep_2 = qd[0] * A_2;
+  const double qd_dep_3 = A_3 * qd[0];
+  const double w10 = qd_dep_0 * qd_dep_0;
+  const double w11 = w10 * p[1] * w4;
+  const double w12 = qd_dep_1 * qd_dep_1;
+  const double w13 = w12 * p[2] * w5;
+  const double w14 = qd[0] * qd[0];
+  const double w15 = w3 * w14 * p[3];
+  const double gamma_0 = w11 + w13 + w15;
+  const double w16 = w2 * w12 * p[2];
+  const double w17 = w10 * p[1] * w1;
+  const double w18 = w14 * p[3] * w0;
+  const double gamma_1 = w16 + w17 + w18;
+  const double w19 = qd_dep_3 * qd_dep_3;
+  const double w20 = w19 * w9 * p[2];
+  const double w21 = qd_dep_2 * qd_dep_2;
+  const double w22 = p[1] * w21 * w8;
+  const double gamma_2 = w20 + w22 - w15;
+  const double w23 = w19 * w7 * p[2];
+  const double w24 = p[1] * w21 * w6;
+  const double gamma_3 = w23 + w24 - w18;
+  const double b_0 = gamma_0 * J_1_2 / det_0 - gamma_1 * J_0_2 / det_0;
+  const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
+  const double b_2 = -(gamma_3 * J_2_4 / det_2 - J_3_4 * gamma_2 / det_2);
+  const double b_3 = gamma_3 * J_2_3 / det_2 - gamma_2 * J_3_3 / det_2;
+  const double w25 = p[3] * p[3];
+  const double w26 = w25 * w3 * w3 + w25 * w0 * w0;
+  const double M_0_0 = 0.5 * w25 * p[6] + 2.0 * p[4] * w26 + 0.16666666666666666 * (w25 + 3.0 * p[9] * p[9]) * p[6] + p[15] + 2.0 * p[5] * w26;
+  const double M_0_1 = 0.5 * (p[1] * w3 * p[3] * w4 + p[1] * w1 * p[3] * w0) * p[4];
+  const double w27 = w3 * p[3] * p[2] * w5 + w2 * p[3] * w0 * p[2];
+  const double M_0_2 = 0.5 * p[5] * w27 + p[4] * w27;
+  const double M_0_3 = -0.5 * p[4] * (p[1] * w3 * p[3] * w8 + p[1] * p[3] * w6 * w0);
+  const double w28 = w9 * w3 * p[3] * p[2] + w7 * p[3] * w0 * p[2];
+  const double M_0_4 = -(w28 * p[4] + 0.5 * p[5] * w28);
+  const double w29 = p[1] * p[1];
+  const double w30 = p[4] * (3.0 * p[7] * p[7] + w29);
+  const double M_1_1 = 0.25 * (w1 * w1 * w29 + w4 * w4 * w29) * p[4] + 0.08333333333333333 * w30;
+  const double M_1_2 = 0.5 * (p[1] * w4 * p[2] * w5 + w2 * p[1] * w1 * p[2]) * p[4];
+  const double w31 = p[2] * p[2];
+  const double w32 = w31 * w5 * w5 + w2 * w2 * w31;
+  const double w33 = p[5] * (3.0 * p[8] * p[8] + w31);
+  const double M_2_2 = p[4] * w32 + 0.25 * p[5] * w32 + 0.08333333333333333 * w33;
+  const double M_3_3 = 0.25 * p[4] * (w29 * w8 * w8 + w29 * w6 * w6) + 0.08333333333333333 * w30;
+  const double M_3_4 = 0.5 * p[4] * (w9 * p[1] * w8 * p[2] + w7 * p[1] * w6 * p[2]);
+  const double w34 = w9 * w9 * w31 + w7 * w7 * w31;
+  const double M_4_4 = 0.25 * p[5] * w34 + p[4] * w34 + 0.08333333333333333 * w33;
+  const double w35 = w13 + 2.0 * w15;
+  const double w36 = w16 + 2.0 * w18;
+  const double w37 = p[14] * w14;
+  const double w38 = 2.0 * w16 + w17 + 2.0 * w18;
+  const double w39 = w11 + 2.0 * w13 + 2.0 * w15;
+  const double w40 = w20 - 2.0 * w15;
+  const double w41 = w23 - 2.0 * w18;
+  const double w42 = p[13] * qd[0];
+  const double w43 = 2.0 * w23 + w24 - 2.0 * w18;
+  const double w44 = 2.0 * w20 + w22 - 2.0 * w15;
+  const double F_0 = -(0.5 * p[5] * (w35 * p[3] * w0 - w3 * p[3] * w36) + w37 + p[12] - 0.5 * (w38 * w3 * p[3] - w39 * p[3] * w0) * p[4] - 0.5 * p[5] * (w40 * p[3] * w0 - w41 * w3 * p[3]) + w42 + 0.5 * p[4] * (w3 * p[3] * w43 - w44 * p[3] * w0));
+  const double F_1 = 0.25 * p[4] * (p[1] * w38 * w4 - p[1] * w1 * w39) - 0.5 * p[0] * p[4] * p[1] * w4;
+  const double F_2 = -(0.5 * p[5] * p[0] * p[2] * w5 + 0.5 * p[4] * (w2 * w39 * p[2] - w38 * p[2] * w5) + p[0] * p[4] * p[2] * w5 - 0.25 * p[5] * (w36 * p[2] * w5 - w2 * w35 * p[2]));
+  const double F_3 = -(0.5 * p[0] * p[4] * p[1] * w8 + 0.25 * p[4] * (w44 * p[1] * w6 - p[1] * w8 * w43));
+  const double F_4 = 0.5 * p[4] * (w9 * w43 * p[2] - w44 * w7 * p[2]) - 0.5 * p[5] * p[0] * w9 * p[2] - 0.25 * p[5] * (w40 * w7 * p[2] - w9 * w41 * p[2]) - p[0] * p[4] * w9 * p[2];
+  out[0] = A_0;
+  out[1] = A_1;
+  out[2] = A_2;
+  out[3] = A_3;
+  out[4] = qd_dep_0;
+  out[5] = qd_dep_1;
+  out[6] = qd_dep_2;
+  out[7] = qd_dep_3;
+  out[8] = b_0;
+  out[9] = b_1;
+  out[10] = b_2;
+  out[11] = b_3;
+  out[12] = M_0_1 * A_0 + (M_1_2 * A_0 + M_0_2 + A_1 * M_2_2) * A_1 + A_3 * M_0_4 + M_0_3 * A_2 + M_0_2 * A_1 + (A_2 * M_3_3 + M_0_3 + A_3 * M_3_4) * A_2 + A_3 * (A_2 * M_3_4 + A_3 * M_4_4 + M_0_4) + A_0 * (M_0_1 + M_1_2 * A_1 + M_1_1 * A_0) + M_0_0;
+  out[13] = -((b_1 * M_1_2 - F_1 + M_1_1 * b_0) * A_0 + b_2 * M_0_3 + (M_1_2 * b_0 - F_2 + b_1 * M_2_2) * A_1 - F_0 + b_0 * M_0_1 + b_3 * M_0_4 + A_3 * (b_2 * M_3_4 + b_3 * M_4_4 - F_4) + (b_3 * M_3_4 + b_2 * M_3_3 - F_3) * A_2 + b_1 * M_0_2);
+  out[14] = A_0;
+  out[15] = A_2;
+  out[16] = -(A_1 - A_0);
+  out[17] = -(A_3 - A_2);
+  out[18] = -(w37 + p[12] + w42) * qd[0];
 }
 
 namespace {
@@ -672,6 +790,7 @@ const biodyn::KernelStats kStats[] = {
     {"points", 64.0, 38.0},
     {"passive_forces", 5.0, 5.0},
     {"parameter_checks", 8.0, 8.0},
+    {"reduced_dynamics", 6926.0, 435.0},
 };
 
 }  // namespace
@@ -682,10 +801,10 @@ const biodyn::ModelInfo& info() {
       "Two-legged cyclist with the feet fixed to the pedals: one degree of freedom, the crank angle; hip and knee torques of both legs.",
       "0.1.0",
       "f67178de8a0572d1",
-      5, 1, 4, 4, 16, 5, 4, 2, 2, 17, 8, 3, 14,
+      5, 1, 4, 4, 16, 5, 4, 2, 2, 18, 8, 3, 14,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics,
   };
   return kInfo;
 }

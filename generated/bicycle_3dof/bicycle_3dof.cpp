@@ -10,9 +10,9 @@ namespace biodyn::generated::bicycle_3dof {
 
 // M, nq x nq, column-major.
 // Operations: 847 as trees, 287 after CSE.
-void mass_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = p[3] * p[3];
   const double w1 = p[8] * (w0 + 3.0 * p[13] * p[13]);
   const double w2 = std::sin(q[0]);
@@ -116,10 +116,10 @@ void mass_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // F, nq: gravity, velocity products and passive loads.
 // Operations: 1001 as trees, 351 after CSE.
-void forcing(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void forcing(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::cos(q[0]);
   const double w1 = qd[2] * qd[2];
   const double w2 = std::cos(q[2]);
@@ -178,7 +178,7 @@ void forcing(const biodyn::KernelArgs& args, double* out) {
 
 // B, nq x nu, column-major: generalised force per unit input.
 // Operations: 0 as trees, 0 after CSE.
-void input_matrix(const biodyn::KernelArgs&, double* out) {
+void input_matrix(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = 1.0;
   out[1] = 0.0;
   out[2] = 0.0;
@@ -225,9 +225,9 @@ void input_matrix(const biodyn::KernelArgs&, double* out) {
 
 // phi, nd.
 // Operations: 56 as trees, 48 after CSE.
-void constraints(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void constraints(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = p[5] * std::cos(q[2]);
   const double w1 = std::cos(p[17]) * p[16];
   out[0] = w0 + p[1] * std::cos(q[3]) + std::cos(q[4]) * p[2] - w1 + std::cos(q[0]) * p[3];
@@ -240,9 +240,9 @@ void constraints(const biodyn::KernelArgs& args, double* out) {
 
 // J = dphi/dq, nd x nq, column-major.
 // Operations: 32 as trees, 30 after CSE.
-void constraint_jacobian(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void constraint_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = -p[3] * std::sin(q[0]);
   out[1] = std::cos(q[0]) * p[3];
   out[2] = 0.0;
@@ -277,10 +277,10 @@ void constraint_jacobian(const biodyn::KernelArgs& args, double* out) {
 
 // gamma = -(dJ/dt) qd, nd, so that J qdd = gamma.
 // Operations: 76 as trees, 61 after CSE.
-void constraint_bias(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void constraint_bias(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = qd[3] * qd[3];
   const double w1 = qd[2] * qd[2];
   const double w2 = p[5] * w1 * std::cos(q[2]);
@@ -298,9 +298,9 @@ void constraint_bias(const biodyn::KernelArgs& args, double* out) {
 
 // A, nd x ni, column-major: qd_dep = A qd_ind.
 // Operations: 296 as trees, 76 after CSE.
-void velocity_map(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void velocity_map(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double J_0_0 = -p[3] * std::sin(q[0]);
   const double w0 = std::sin(q[2]);
   const double J_0_2 = -p[5] * w0;
@@ -345,10 +345,10 @@ void velocity_map(const biodyn::KernelArgs& args, double* out) {
 
 // b, nd: qdd_dep = A qdd_ind + b.
 // Operations: 284 as trees, 95 after CSE.
-void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void acceleration_bias(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[3]);
   const double J_0_3 = -p[1] * w0;
   const double w1 = std::sin(q[4]);
@@ -365,6 +365,8 @@ void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
   const double J_3_5 = w6 * p[1];
   const double w7 = std::cos(q[6]);
   const double J_3_6 = w7 * p[2];
+  const double det_0 = J_1_4 * J_0_3 - J_1_3 * J_0_4;
+  const double det_2 = J_2_5 * J_3_6 - J_3_5 * J_2_6;
   const double w8 = qd[3] * qd[3];
   const double w9 = qd[2] * qd[2];
   const double w10 = p[5] * w9 * std::cos(q[2]);
@@ -378,8 +380,6 @@ void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
   const double w16 = qd[5] * qd[5];
   const double gamma_2 = w7 * w14 * p[2] - w10 + w15 * p[3] * std::cos(q[1]) + w6 * p[1] * w16;
   const double gamma_3 = -(w13 - std::sin(q[1]) * w15 * p[3] - p[1] * w16 * w4 - w5 * w14 * p[2]);
-  const double det_0 = J_1_4 * J_0_3 - J_1_3 * J_0_4;
-  const double det_2 = J_2_5 * J_3_6 - J_3_5 * J_2_6;
   const double b_0 = J_1_4 * gamma_0 / det_0 - gamma_1 * J_0_4 / det_0;
   const double b_1 = -(J_1_3 * gamma_0 / det_0 - gamma_1 * J_0_3 / det_0);
   const double b_2 = -(gamma_3 * J_2_6 / det_2 - gamma_2 * J_3_6 / det_2);
@@ -392,9 +392,9 @@ void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
 
 // M_r = N^T M N, ni x ni, column-major.
 // Operations: 4093 as trees, 445 after CSE.
-void reduced_mass_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void reduced_mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[0]);
   const double J_0_0 = -p[3] * w0;
   const double w1 = std::sin(q[2]);
@@ -499,10 +499,10 @@ void reduced_mass_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // F_r = N^T (F - M b), ni.
 // Operations: 3843 as trees, 641 after CSE.
-void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void reduced_forcing(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[0]);
   const double J_0_0 = -p[3] * w0;
   const double w1 = std::sin(q[2]);
@@ -533,6 +533,16 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
   const double J_3_5 = w12 * p[1];
   const double w13 = std::cos(q[6]);
   const double J_3_6 = w13 * p[2];
+  const double det_0 = J_1_4 * J_0_3 - J_1_3 * J_0_4;
+  const double det_2 = J_2_5 * J_3_6 - J_3_5 * J_2_6;
+  const double A_0_0 = -(J_1_4 * J_0_0 / det_0 - J_0_4 * J_1_0 / det_0);
+  const double A_0_2 = J_1_2 * J_0_4 / det_0 - J_1_4 * J_0_2 / det_0;
+  const double A_1_0 = J_1_3 * J_0_0 / det_0 - J_0_3 * J_1_0 / det_0;
+  const double A_1_2 = -(J_0_3 * J_1_2 / det_0 - J_1_3 * J_0_2 / det_0);
+  const double A_2_1 = -(J_3_6 * J_2_1 / det_2 - J_3_1 * J_2_6 / det_2);
+  const double A_2_2 = J_2_6 * J_3_2 / det_2 - J_3_6 * J_2_2 / det_2;
+  const double A_3_1 = -(J_2_5 * J_3_1 / det_2 - J_3_5 * J_2_1 / det_2);
+  const double A_3_2 = J_3_5 * J_2_2 / det_2 - J_2_5 * J_3_2 / det_2;
   const double w14 = qd[3] * qd[3];
   const double w15 = w14 * p[1] * w6;
   const double w16 = qd[2] * qd[2];
@@ -558,16 +568,6 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
   const double w33 = p[1] * w30 * w9;
   const double w34 = w10 * w26 * p[2];
   const double gamma_3 = -(w23 - w32 - w33 - w34);
-  const double det_0 = J_1_4 * J_0_3 - J_1_3 * J_0_4;
-  const double det_2 = J_2_5 * J_3_6 - J_3_5 * J_2_6;
-  const double A_0_0 = -(J_1_4 * J_0_0 / det_0 - J_0_4 * J_1_0 / det_0);
-  const double A_0_2 = J_1_2 * J_0_4 / det_0 - J_1_4 * J_0_2 / det_0;
-  const double A_1_0 = J_1_3 * J_0_0 / det_0 - J_0_3 * J_1_0 / det_0;
-  const double A_1_2 = -(J_0_3 * J_1_2 / det_0 - J_1_3 * J_0_2 / det_0);
-  const double A_2_1 = -(J_3_6 * J_2_1 / det_2 - J_3_1 * J_2_6 / det_2);
-  const double A_2_2 = J_2_6 * J_3_2 / det_2 - J_3_6 * J_2_2 / det_2;
-  const double A_3_1 = -(J_2_5 * J_3_1 / det_2 - J_3_5 * J_2_1 / det_2);
-  const double A_3_2 = J_3_5 * J_2_2 / det_2 - J_2_5 * J_3_2 / det_2;
   const double b_0 = J_1_4 * gamma_0 / det_0 - gamma_1 * J_0_4 / det_0;
   const double b_1 = -(J_1_3 * gamma_0 / det_0 - gamma_1 * J_0_3 / det_0);
   const double b_2 = -(gamma_3 * J_2_6 / det_2 - gamma_2 * J_3_6 / det_2);
@@ -630,9 +630,9 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
 
 // B_r = N^T B, ni x nu, column-major.
 // Operations: 598 as trees, 82 after CSE.
-void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void reduced_input_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double J_0_0 = -p[3] * std::sin(q[0]);
   const double w0 = std::sin(q[2]);
   const double J_0_2 = -p[5] * w0;
@@ -683,10 +683,10 @@ void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // [kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J.
 // Operations: 1261 as trees, 305 after CSE.
-void energy(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void energy(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = p[5] * p[5];
   const double T_0 = 0.08333333333333333 * qd[2] * qd[2] * (p[10] * (w0 + 3.0 * p[15] * p[15]) + 6.0 * p[23] + 3.0 * w0 * p[10]);
   const double w1 = qd[0] * qd[0];
@@ -776,11 +776,11 @@ void energy(const biodyn::KernelArgs& args, double* out) {
 
 // named outputs, in model order.
 // Operations: 29 as trees, 29 after CSE.
-void outputs(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* u = args.u;
-  const double* p = args.p;
+void outputs(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict u = args.u;
+  const double* __restrict p = args.p;
   out[0] = -(q[4] - q[3] - 3.141592653589793);
   out[1] = q[5] - q[6] + 3.141592653589793;
   out[2] = -(q[4] - q[0] - 3.141592653589793);
@@ -791,17 +791,17 @@ void outputs(const biodyn::KernelArgs& args, double* out) {
 
 // branch conditions, each > 0 on the intended branch.
 // Operations: 4 as trees, 4 after CSE.
-void branch(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
+void branch(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
   out[0] = std::sin(q[4] - q[3]);
   out[1] = std::sin(-(q[5] - q[6]));
 }
 
 // named points [x0, y0, x1, y1, ...], m.
 // Operations: 128 as trees, 66 after CSE.
-void points(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void points(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = 0.0;
   out[1] = 0.0;
   out[2] = std::cos(p[17]) * p[16];
@@ -846,9 +846,9 @@ void points(const biodyn::KernelArgs& args, double* out) {
 
 // Q_p, nq: generalised forces of the passive loads (part of F).
 // Operations: 5 as trees, 5 after CSE.
-void passive_forces(const biodyn::KernelArgs& args, double* out) {
-  const double* qd = args.qd;
-  const double* p = args.p;
+void passive_forces(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   out[0] = 0.0;
   out[1] = 0.0;
   out[2] = -(p[21] * qd[2] + p[22] * qd[2] * qd[2] + p[20]);
@@ -860,12 +860,224 @@ void passive_forces(const biodyn::KernelArgs& args, double* out) {
 
 // parameter checks, each > 0 for valid parameters.
 // Operations: 2 as trees, 2 after CSE.
-void parameter_checks(const biodyn::KernelArgs& args, double* out) {
-  const double* p = args.p;
+void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict p = args.p;
   out[0] = p[16];
   out[1] = p[19] - p[18];
   out[2] = p[18];
   out[3] = -(p[19] - 6.283185307179586);
+}
+
+// [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
+// Operations: 22980 as trees, 883 after CSE.
+void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
+  const double w0 = std::sin(q[0]);
+  const double J_0_0 = -p[3] * w0;
+  const double w1 = std::sin(q[2]);
+  const double J_0_2 = -p[5] * w1;
+  const double w2 = std::sin(q[3]);
+  const double J_0_3 = -p[1] * w2;
+  const double w3 = std::sin(q[4]);
+  const double J_0_4 = -w3 * p[2];
+  const double w4 = std::cos(q[0]);
+  const double J_1_0 = w4 * p[3];
+  const double w5 = std::cos(q[2]);
+  const double J_1_2 = p[5] * w5;
+  const double w6 = std::cos(q[3]);
+  const double J_1_3 = p[1] * w6;
+  const double w7 = std::cos(q[4]);
+  const double J_1_4 = w7 * p[2];
+  const double w8 = std::sin(q[1]);
+  const double J_2_1 = -w8 * p[3];
+  const double J_2_2 = p[5] * w1;
+  const double w9 = std::sin(q[5]);
+  const double J_2_5 = -p[1] * w9;
+  const double w10 = std::sin(q[6]);
+  const double J_2_6 = -w10 * p[2];
+  const double w11 = std::cos(q[1]);
+  const double J_3_1 = p[3] * w11;
+  const double J_3_2 = -p[5] * w5;
+  const double w12 = std::cos(q[5]);
+  const double J_3_5 = w12 * p[1];
+  const double w13 = std::cos(q[6]);
+  const double J_3_6 = w13 * p[2];
+  const double det_0 = J_1_4 * J_0_3 - J_1_3 * J_0_4;
+  const double det_2 = J_2_5 * J_3_6 - J_3_5 * J_2_6;
+  const double A_0_0 = -(J_1_4 * J_0_0 / det_0 - J_0_4 * J_1_0 / det_0);
+  const double A_0_2 = J_1_2 * J_0_4 / det_0 - J_1_4 * J_0_2 / det_0;
+  const double A_1_0 = J_1_3 * J_0_0 / det_0 - J_0_3 * J_1_0 / det_0;
+  const double A_1_2 = -(J_0_3 * J_1_2 / det_0 - J_1_3 * J_0_2 / det_0);
+  const double A_2_1 = -(J_3_6 * J_2_1 / det_2 - J_3_1 * J_2_6 / det_2);
+  const double A_2_2 = J_2_6 * J_3_2 / det_2 - J_3_6 * J_2_2 / det_2;
+  const double A_3_1 = -(J_2_5 * J_3_1 / det_2 - J_3_5 * J_2_1 / det_2);
+  const double A_3_2 = J_3_5 * J_2_2 / det_2 - J_2_5 * J_3_2 / det_2;
+  const double qd_dep_0 = A_0_0 * qd[0] + qd[2] * A_0_2;
+  const double qd_dep_1 = qd[0] * A_1_0 + A_1_2 * qd[2];
+  const double qd_dep_2 = A_2_2 * qd[2] + A_2_1 * qd[1];
+  const double qd_dep_3 = A_3_2 * qd[2] + A_3_1 * qd[1];
+  const double w14 = qd[2] * qd[2];
+  const double w15 = p[5] * w14 * w5;
+  const double w16 = qd_dep_1 * qd_dep_1;
+  const double w17 = w7 * w16 * p[2];
+  const double w18 = qd_dep_0 * qd_dep_0;
+  const double w19 = w18 * p[1] * w6;
+  const double w20 = qd[0] * qd[0];
+  const double w21 = w4 * w20 * p[3];
+  const double gamma_0 = w15 + w17 + w19 + w21;
+  const double w22 = w18 * p[1] * w2;
+  const double w23 = p[5] * w1 * w14;
+  const double w24 = w3 * w16 * p[2];
+  const double w25 = w20 * p[3] * w0;
+  const double gamma_1 = w22 + w23 + w24 + w25;
+  const double w26 = qd_dep_2 * qd_dep_2;
+  const double w27 = w12 * p[1] * w26;
+  const double w28 = qd[1] * qd[1];
+  const double w29 = w28 * p[3] * w11;
+  const double w30 = qd_dep_3 * qd_dep_3;
+  const double w31 = w13 * w30 * p[2];
+  const double gamma_2 = w27 - w15 + w29 + w31;
+  const double w32 = p[1] * w26 * w9;
+  const double w33 = w10 * w30 * p[2];
+  const double w34 = w8 * w28 * p[3];
+  const double gamma_3 = w32 + w33 - w23 + w34;
+  const double b_0 = J_1_4 * gamma_0 / det_0 - gamma_1 * J_0_4 / det_0;
+  const double b_1 = -(J_1_3 * gamma_0 / det_0 - gamma_1 * J_0_3 / det_0);
+  const double b_2 = -(gamma_3 * J_2_6 / det_2 - gamma_2 * J_3_6 / det_2);
+  const double b_3 = J_2_5 * gamma_3 / det_2 - J_3_5 * gamma_2 / det_2;
+  const double w35 = p[3] * p[3];
+  const double w36 = p[8] * (w35 + 3.0 * p[13] * p[13]);
+  const double w37 = w0 * w0;
+  const double w38 = p[4] * p[4];
+  const double w39 = w4 * w4;
+  const double w40 = w35 * w39 + w35 * w37;
+  const double w41 = (w38 + 3.0 * p[14] * p[14]) * p[9];
+  const double M_0_0 = 0.08333333333333333 * w36 + 0.25 * p[9] * (w37 * w38 + w39 * w38) + w40 * p[6] + 0.25 * p[8] * w40 + 0.08333333333333333 * w41 + p[7] * w40;
+  const double w42 = p[5] * w1 * p[3] * w0 + p[5] * w4 * p[3] * w5;
+  const double M_0_2 = p[6] * w42 - 0.5 * p[9] * (p[5] * p[4] * w1 * w0 + p[5] * p[4] * w4 * w5) + 0.5 * p[8] * w42 + p[7] * w42;
+  const double M_0_3 = 0.5 * (p[1] * w4 * p[3] * w6 + p[1] * p[3] * w2 * w0) * p[6];
+  const double w43 = w7 * w4 * p[3] * p[2] + w3 * p[3] * w0 * p[2];
+  const double M_0_4 = w43 * p[6] + 0.5 * w43 * p[7];
+  const double w44 = w8 * w8;
+  const double w45 = w11 * w11;
+  const double w46 = w44 * w35 + w35 * w45;
+  const double M_1_1 = w46 * p[6] + 0.08333333333333333 * w36 + 0.25 * w46 * p[8] + 0.08333333333333333 * w41 + w46 * p[7] + 0.25 * (w44 * w38 + w45 * w38) * p[9];
+  const double w47 = p[5] * w1 * w8 * p[3] + p[5] * p[3] * w11 * w5;
+  const double M_1_2 = 0.5 * p[9] * (p[5] * p[4] * w1 * w8 + p[5] * p[4] * w11 * w5) - w47 * p[6] - w47 * p[7] - 0.5 * w47 * p[8];
+  const double M_1_5 = 0.5 * (p[1] * w8 * p[3] * w9 + w12 * p[1] * p[3] * w11) * p[6];
+  const double w48 = w10 * w8 * p[3] * p[2] + w13 * p[3] * w11 * p[2];
+  const double M_1_6 = 0.5 * p[7] * w48 + w48 * p[6];
+  const double w49 = p[5] * p[5];
+  const double w50 = w49 * w1 * w1 + w49 * w5 * w5;
+  const double M_2_2 = 0.16666666666666666 * p[10] * (w49 + 3.0 * p[15] * p[15]) + 2.0 * w50 * p[6] + 2.0 * w50 * p[7] + 2.0 * w50 * p[9] + 2.0 * w50 * p[8] + p[23] + 0.5 * w49 * p[10];
+  const double M_2_3 = 0.5 * (p[5] * p[1] * w6 * w5 + p[5] * w1 * p[1] * w2) * p[6];
+  const double w51 = p[5] * w7 * p[2] * w5 + p[5] * w3 * w1 * p[2];
+  const double M_2_4 = 0.5 * p[7] * w51 + p[6] * w51;
+  const double M_2_5 = -0.5 * (p[5] * w1 * p[1] * w9 + w12 * p[5] * p[1] * w5) * p[6];
+  const double w52 = w13 * p[5] * p[2] * w5 + w10 * p[5] * w1 * p[2];
+  const double M_2_6 = -(0.5 * w52 * p[7] + w52 * p[6]);
+  const double w53 = p[1] * p[1];
+  const double w54 = p[6] * (3.0 * p[11] * p[11] + w53);
+  const double M_3_3 = 0.25 * (w53 * w6 * w6 + w53 * w2 * w2) * p[6] + 0.08333333333333333 * w54;
+  const double M_3_4 = 0.5 * (w7 * p[1] * w6 * p[2] + w3 * p[1] * w2 * p[2]) * p[6];
+  const double w55 = p[2] * p[2];
+  const double w56 = w7 * w7 * w55 + w3 * w3 * w55;
+  const double w57 = (3.0 * p[12] * p[12] + w55) * p[7];
+  const double M_4_4 = w56 * p[6] + 0.08333333333333333 * w57 + 0.25 * p[7] * w56;
+  const double M_5_5 = 0.25 * (w9 * w9 * w53 + w53 * w12 * w12) * p[6] + 0.08333333333333333 * w54;
+  const double M_5_6 = 0.5 * (w10 * p[1] * w9 * p[2] + w13 * w12 * p[1] * p[2]) * p[6];
+  const double w58 = w13 * w13 * w55 + w55 * w10 * w10;
+  const double M_6_6 = w58 * p[6] + 0.08333333333333333 * w57 + 0.25 * w58 * p[7];
+  const double w59 = 2.0 * w15 + w21;
+  const double w60 = 2.0 * w23 + w25;
+  const double w61 = w22 + 2.0 * w23 + 2.0 * w24 + 2.0 * w25;
+  const double w62 = 2.0 * w15 + 2.0 * w17 + w19 + 2.0 * w21;
+  const double w63 = 2.0 * w23 - p[4] * w20 * w0;
+  const double w64 = 2.0 * w15 - p[4] * w4 * w20;
+  const double w65 = 2.0 * w23 + w24 + 2.0 * w25;
+  const double w66 = 2.0 * w15 + w17 + 2.0 * w21;
+  const double F_0 = 0.5 * p[0] * p[4] * p[9] * w4 - 0.25 * p[8] * (w59 * p[3] * w0 - w60 * w4 * p[3]) + 0.5 * (w61 * w4 * p[3] - w62 * p[3] * w0) * p[6] - 0.5 * p[0] * w4 * p[8] * p[3] - p[0] * w4 * p[3] * p[6] - 0.25 * p[9] * (p[4] * w4 * w63 - p[4] * w64 * w0) + 0.5 * (w65 * w4 * p[3] - w66 * p[3] * w0) * p[7] - p[0] * w4 * p[7] * p[3];
+  const double w67 = 2.0 * w23 - w34;
+  const double w68 = 2.0 * w15 - w29;
+  const double w69 = w27 - 2.0 * w15 + 2.0 * w29 + 2.0 * w31;
+  const double w70 = w32 + 2.0 * w33 - 2.0 * w23 + 2.0 * w34;
+  const double w71 = 2.0 * w15 - 2.0 * w29 - w31;
+  const double w72 = w33 - 2.0 * w23 + 2.0 * w34;
+  const double w73 = p[4] * w8 * w28 + 2.0 * w23;
+  const double w74 = 2.0 * w15 + p[4] * w28 * w11;
+  const double F_1 = -(p[0] * p[3] * w11 * p[6] - 0.5 * p[0] * p[4] * p[9] * w11 + 0.25 * p[8] * (w67 * p[3] * w11 - w8 * p[3] * w68) + 0.5 * (w8 * p[3] * w69 - w70 * p[3] * w11) * p[6] + p[0] * p[7] * p[3] * w11 + 0.5 * p[0] * p[8] * p[3] * w11 - 0.5 * p[7] * (w8 * p[3] * w71 + w72 * p[3] * w11) - 0.25 * p[9] * (p[4] * w73 * w11 - w74 * p[4] * w8));
+  const double w75 = p[21] * qd[2];
+  const double w76 = p[22] * w14;
+  const double F_2 = 0.5 * p[9] * (p[5] * w73 * w5 - w74 * p[5] * w1) - 0.5 * (w59 * p[5] * w1 - p[5] * w60 * w5) * p[8] - 0.5 * (p[5] * w70 * w5 - p[5] * w1 * w69) * p[6] - 0.5 * (p[5] * w1 * w66 - w65 * p[5] * w5) * p[7] - w75 - 0.5 * (p[5] * w1 * w64 - p[5] * w63 * w5) * p[9] - w76 - 0.5 * (w72 * p[5] * w5 + p[5] * w1 * w71) * p[7] - 0.5 * p[8] * (p[5] * w1 * w68 - p[5] * w67 * w5) + 0.5 * (w61 * p[5] * w5 - w62 * p[5] * w1) * p[6] - p[20];
+  const double F_3 = -(0.5 * p[0] * p[1] * w6 * p[6] - 0.25 * (w61 * p[1] * w6 - w62 * p[1] * w2) * p[6]);
+  const double F_4 = -(p[0] * w7 * p[6] * p[2] + 0.5 * (w62 * w3 * p[2] - w61 * w7 * p[2]) * p[6] + 0.5 * p[0] * w7 * p[7] * p[2] + 0.25 * (w3 * w66 * p[2] - w65 * w7 * p[2]) * p[7]);
+  const double F_5 = 0.25 * p[6] * (w12 * w70 * p[1] - p[1] * w69 * w9) - 0.5 * w12 * p[0] * p[1] * p[6];
+  const double F_6 = -(0.5 * w13 * p[0] * p[7] * p[2] - 0.25 * p[7] * (w10 * w71 * p[2] + w72 * w13 * p[2]) + w13 * p[0] * p[6] * p[2] + 0.5 * (w10 * w69 * p[2] - w13 * w70 * p[2]) * p[6]);
+  out[0] = A_0_0;
+  out[1] = A_1_0;
+  out[2] = 0.0;
+  out[3] = 0.0;
+  out[4] = 0.0;
+  out[5] = 0.0;
+  out[6] = A_2_1;
+  out[7] = A_3_1;
+  out[8] = A_0_2;
+  out[9] = A_1_2;
+  out[10] = A_2_2;
+  out[11] = A_3_2;
+  out[12] = qd_dep_0;
+  out[13] = qd_dep_1;
+  out[14] = qd_dep_2;
+  out[15] = qd_dep_3;
+  out[16] = b_0;
+  out[17] = b_1;
+  out[18] = b_2;
+  out[19] = b_3;
+  const double w77 = A_0_0 * M_3_3 + A_1_0 * M_3_4 + M_0_3;
+  const double w78 = M_4_4 * A_1_0 + A_0_0 * M_3_4 + M_0_4;
+  out[20] = A_0_0 * w77 + w78 * A_1_0 + M_0_0 + A_1_0 * M_0_4 + A_0_0 * M_0_3;
+  out[21] = 0.0;
+  const double w79 = M_2_4 + M_4_4 * A_1_2 + M_3_4 * A_0_2;
+  const double w80 = A_1_2 * M_3_4 + M_3_3 * A_0_2 + M_2_3;
+  out[22] = A_1_2 * M_0_4 + M_0_2 + M_0_3 * A_0_2 + A_1_0 * w79 + A_0_0 * w80;
+  out[23] = 0.0;
+  const double w81 = M_1_5 + A_2_1 * M_5_5 + A_3_1 * M_5_6;
+  const double w82 = M_1_6 + M_5_6 * A_2_1 + A_3_1 * M_6_6;
+  out[24] = M_1_1 + w81 * A_2_1 + A_3_1 * M_1_6 + M_1_5 * A_2_1 + A_3_1 * w82;
+  const double w83 = A_3_2 * M_5_6 + M_2_5 + A_2_2 * M_5_5;
+  const double w84 = M_2_6 + A_2_2 * M_5_6 + A_3_2 * M_6_6;
+  out[25] = w83 * A_2_1 + M_1_2 + M_1_5 * A_2_2 + A_3_2 * M_1_6 + A_3_1 * w84;
+  out[26] = A_0_0 * M_2_3 + w78 * A_1_2 + M_2_4 * A_1_0 + M_0_2 + w77 * A_0_2;
+  out[27] = A_3_2 * w82 + w81 * A_2_2 + M_1_2 + M_2_5 * A_2_1 + A_3_1 * M_2_6;
+  out[28] = M_2_3 * A_0_2 + A_2_2 * w83 + A_3_2 * w84 + A_1_2 * w79 + A_2_2 * M_2_5 + w80 * A_0_2 + M_2_4 * A_1_2 + A_3_2 * M_2_6 + M_2_2;
+  const double w85 = F_3 - b_1 * M_3_4 - b_0 * M_3_3;
+  const double w86 = b_1 * M_4_4 - F_4 + b_0 * M_3_4;
+  out[29] = -(b_0 * M_0_3 - A_0_0 * w85 + A_1_0 * w86 - F_0 + b_1 * M_0_4);
+  const double w87 = b_2 * M_5_6 + M_6_6 * b_3 - F_6;
+  const double w88 = M_5_6 * b_3 - F_5 + b_2 * M_5_5;
+  out[30] = F_1 - A_3_1 * w87 - A_2_1 * w88 - M_1_6 * b_3 - M_1_5 * b_2;
+  out[31] = -(A_1_2 * w86 + A_3_2 * w87 + b_0 * M_2_3 + b_2 * M_2_5 + A_2_2 * w88 - F_2 - w85 * A_0_2 + b_3 * M_2_6 + b_1 * M_2_4);
+  out[32] = -(A_1_0 - 1.0);
+  out[33] = 0.0;
+  out[34] = -A_1_2;
+  out[35] = 0.0;
+  out[36] = -(A_3_1 - 1.0);
+  out[37] = -A_3_2;
+  out[38] = A_0_0;
+  out[39] = 0.0;
+  out[40] = A_0_2;
+  out[41] = 0.0;
+  out[42] = A_2_1;
+  out[43] = A_2_2;
+  out[44] = A_0_0 - A_1_0;
+  out[45] = 0.0;
+  out[46] = -(A_1_2 - A_0_2);
+  out[47] = 0.0;
+  out[48] = -(A_3_1 - A_2_1);
+  out[49] = -(A_3_2 - A_2_2);
+  out[50] = -(w75 + w76 + p[20]) * qd[2];
 }
 
 namespace {
@@ -989,6 +1201,7 @@ const biodyn::KernelStats kStats[] = {
     {"points", 128.0, 66.0},
     {"passive_forces", 5.0, 5.0},
     {"parameter_checks", 2.0, 2.0},
+    {"reduced_dynamics", 22980.0, 883.0},
 };
 
 }  // namespace
@@ -999,10 +1212,10 @@ const biodyn::ModelInfo& info() {
       "Two-legged cyclist with rigid feet on the pedals: three degrees of freedom (both foot angles and the crank angle); ankle, hip and knee torques.",
       "0.1.0",
       "0650ab76d6bd0b0a",
-      7, 3, 4, 6, 24, 9, 6, 2, 5, 17, 12, 4, 18,
+      7, 3, 4, 6, 24, 9, 6, 2, 5, 18, 12, 4, 18,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics,
   };
   return kInfo;
 }

@@ -10,9 +10,9 @@ namespace biodyn::generated::four_bar {
 
 // M, nq x nq, column-major.
 // Operations: 82 as trees, 50 after CSE.
-void mass_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = std::cos(q[0]);
   const double w1 = p[2] * p[2];
   const double w2 = std::sin(q[0]);
@@ -35,10 +35,10 @@ void mass_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // F, nq: gravity, velocity products and passive loads.
 // Operations: 82 as trees, 53 after CSE.
-void forcing(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void forcing(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = qd[0] * qd[0];
   const double w1 = std::sin(q[0]);
   const double w2 = std::sin(q[1]);
@@ -54,7 +54,7 @@ void forcing(const biodyn::KernelArgs& args, double* out) {
 
 // B, nq x nu, column-major: generalised force per unit input.
 // Operations: 0 as trees, 0 after CSE.
-void input_matrix(const biodyn::KernelArgs&, double* out) {
+void input_matrix(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = 1.0;
   out[1] = 0.0;
   out[2] = 0.0;
@@ -62,18 +62,18 @@ void input_matrix(const biodyn::KernelArgs&, double* out) {
 
 // phi, nd.
 // Operations: 17 as trees, 17 after CSE.
-void constraints(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void constraints(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = p[3] * std::cos(q[1]) + std::cos(q[0]) * p[2] - p[4] * std::cos(q[2]) - p[1];
   out[1] = std::sin(q[1]) * p[3] - p[4] * std::sin(q[2]) + std::sin(q[0]) * p[2];
 }
 
 // J = dphi/dq, nd x nq, column-major.
 // Operations: 12 as trees, 12 after CSE.
-void constraint_jacobian(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void constraint_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = -std::sin(q[0]) * p[2];
   out[1] = std::cos(q[0]) * p[2];
   out[2] = -std::sin(q[1]) * p[3];
@@ -84,10 +84,10 @@ void constraint_jacobian(const biodyn::KernelArgs& args, double* out) {
 
 // gamma = -(dJ/dt) qd, nd, so that J qdd = gamma.
 // Operations: 28 as trees, 25 after CSE.
-void constraint_bias(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void constraint_bias(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = qd[0] * qd[0];
   const double w1 = qd[2] * qd[2];
   const double w2 = qd[1] * qd[1];
@@ -97,9 +97,9 @@ void constraint_bias(const biodyn::KernelArgs& args, double* out) {
 
 // A, nd x ni, column-major: qd_dep = A qd_ind.
 // Operations: 74 as trees, 25 after CSE.
-void velocity_map(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void velocity_map(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double J_0_0 = -std::sin(q[0]) * p[2];
   const double J_0_1 = -std::sin(q[1]) * p[3];
   const double J_0_2 = p[4] * std::sin(q[2]);
@@ -115,10 +115,10 @@ void velocity_map(const biodyn::KernelArgs& args, double* out) {
 
 // b, nd: qdd_dep = A qdd_ind + b.
 // Operations: 122 as trees, 42 after CSE.
-void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void acceleration_bias(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[1]);
   const double J_0_1 = -w0 * p[3];
   const double w1 = std::sin(q[2]);
@@ -127,12 +127,12 @@ void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
   const double J_1_1 = p[3] * w2;
   const double w3 = std::cos(q[2]);
   const double J_1_2 = -p[4] * w3;
+  const double det_0 = J_1_2 * J_0_1 - J_1_1 * J_0_2;
   const double w4 = qd[0] * qd[0];
   const double w5 = qd[2] * qd[2];
   const double w6 = qd[1] * qd[1];
   const double gamma_0 = std::cos(q[0]) * w4 * p[2] - p[4] * w5 * w3 + w6 * p[3] * w2;
   const double gamma_1 = w4 * std::sin(q[0]) * p[2] - p[4] * w1 * w5 + w0 * w6 * p[3];
-  const double det_0 = J_1_2 * J_0_1 - J_1_1 * J_0_2;
   const double b_0 = gamma_0 * J_1_2 / det_0 - gamma_1 * J_0_2 / det_0;
   const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
   out[0] = b_0;
@@ -141,9 +141,9 @@ void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
 
 // M_r = N^T M N, ni x ni, column-major.
 // Operations: 239 as trees, 78 after CSE.
-void reduced_mass_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void reduced_mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[0]);
   const double J_0_0 = -w0 * p[2];
   const double w1 = std::sin(q[1]);
@@ -172,10 +172,10 @@ void reduced_mass_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // F_r = N^T (F - M b), ni.
 // Operations: 392 as trees, 133 after CSE.
-void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void reduced_forcing(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[0]);
   const double J_0_0 = -w0 * p[2];
   const double w1 = std::sin(q[1]);
@@ -188,6 +188,9 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
   const double J_1_1 = p[3] * w4;
   const double w5 = std::cos(q[2]);
   const double J_1_2 = -p[4] * w5;
+  const double det_0 = J_1_2 * J_0_1 - J_1_1 * J_0_2;
+  const double A_0 = -(J_0_0 * J_1_2 / det_0 - J_0_2 * J_1_0 / det_0);
+  const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
   const double w6 = qd[0] * qd[0];
   const double w7 = w3 * w6 * p[2];
   const double w8 = qd[2] * qd[2];
@@ -197,9 +200,6 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
   const double w11 = w6 * w0 * p[2];
   const double w12 = w1 * w9 * p[3];
   const double gamma_1 = w11 - p[4] * w2 * w8 + w12;
-  const double det_0 = J_1_2 * J_0_1 - J_1_1 * J_0_2;
-  const double A_0 = -(J_0_0 * J_1_2 / det_0 - J_0_2 * J_1_0 / det_0);
-  const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
   const double b_0 = gamma_0 * J_1_2 / det_0 - gamma_1 * J_0_2 / det_0;
   const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
   const double M_0_1 = 0.5 * (w1 * p[3] * w0 * p[2] + w3 * p[3] * w4 * p[2]) * p[6];
@@ -217,16 +217,16 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
 
 // B_r = N^T B, ni x nu, column-major.
 // Operations: 0 as trees, 0 after CSE.
-void reduced_input_matrix(const biodyn::KernelArgs&, double* out) {
+void reduced_input_matrix(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = 1.0;
 }
 
 // [kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J.
 // Operations: 273 as trees, 83 after CSE.
-void energy(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void energy(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = qd[0] * qd[0];
   const double w1 = p[2] * p[2];
   const double w2 = std::cos(q[0]);
@@ -256,27 +256,27 @@ void energy(const biodyn::KernelArgs& args, double* out) {
 
 // named outputs, in model order.
 // Operations: 2 as trees, 2 after CSE.
-void outputs(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* u = args.u;
+void outputs(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict u = args.u;
   out[0] = q[2] - q[1];
   out[1] = u[0] * qd[0];
 }
 
 // branch conditions, each > 0 on the intended branch.
 // Operations: 12 as trees, 12 after CSE.
-void branch(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void branch(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = -((std::cos(q[0]) * p[2] - p[1]) * std::sin(q[1]) * p[3] - p[3] * std::cos(q[1]) * std::sin(q[0]) * p[2]);
 }
 
 // named points [x0, y0, x1, y1, ...], m.
 // Operations: 19 as trees, 15 after CSE.
-void points(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void points(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = 0.0;
   out[1] = 0.0;
   out[2] = p[1];
@@ -293,9 +293,9 @@ void points(const biodyn::KernelArgs& args, double* out) {
 
 // Q_p, nq: generalised forces of the passive loads (part of F).
 // Operations: 1 as trees, 1 after CSE.
-void passive_forces(const biodyn::KernelArgs& args, double* out) {
-  const double* qd = args.qd;
-  const double* p = args.p;
+void passive_forces(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   out[0] = -p[8] * qd[0];
   out[1] = 0.0;
   out[2] = 0.0;
@@ -304,6 +304,65 @@ void passive_forces(const biodyn::KernelArgs& args, double* out) {
 // parameter checks, each > 0 for valid parameters.
 // Operations: 0 as trees, 0 after CSE.
 void parameter_checks(const biodyn::KernelArgs&, double*) {
+}
+
+// [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
+// Operations: 1817 as trees, 158 after CSE.
+void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
+  const double w0 = std::sin(q[0]);
+  const double J_0_0 = -w0 * p[2];
+  const double w1 = std::sin(q[1]);
+  const double J_0_1 = -w1 * p[3];
+  const double w2 = std::sin(q[2]);
+  const double J_0_2 = p[4] * w2;
+  const double w3 = std::cos(q[0]);
+  const double J_1_0 = w3 * p[2];
+  const double w4 = std::cos(q[1]);
+  const double J_1_1 = p[3] * w4;
+  const double w5 = std::cos(q[2]);
+  const double J_1_2 = -p[4] * w5;
+  const double det_0 = J_1_2 * J_0_1 - J_1_1 * J_0_2;
+  const double A_0 = -(J_0_0 * J_1_2 / det_0 - J_0_2 * J_1_0 / det_0);
+  const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
+  const double qd_dep_0 = qd[0] * A_0;
+  const double qd_dep_1 = qd[0] * A_1;
+  const double w6 = qd[0] * qd[0];
+  const double w7 = w3 * w6 * p[2];
+  const double w8 = qd_dep_0 * qd_dep_0;
+  const double w9 = w8 * p[3] * w4;
+  const double w10 = qd_dep_1 * qd_dep_1;
+  const double gamma_0 = w7 + w9 - p[4] * w10 * w5;
+  const double w11 = w6 * w0 * p[2];
+  const double w12 = w8 * w1 * p[3];
+  const double gamma_1 = w11 - p[4] * w2 * w10 + w12;
+  const double b_0 = gamma_0 * J_1_2 / det_0 - gamma_1 * J_0_2 / det_0;
+  const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
+  const double w13 = p[2] * p[2];
+  const double w14 = w3 * w3 * w13 + w0 * w0 * w13;
+  const double M_0_0 = p[6] * w14 + 0.08333333333333333 * p[5] * w13 + 0.25 * p[5] * w14;
+  const double M_0_1 = 0.5 * (w1 * p[3] * w0 * p[2] + w3 * p[3] * w4 * p[2]) * p[6];
+  const double w15 = p[3] * p[3];
+  const double M_1_1 = 0.25 * (w1 * w1 * w15 + w15 * w4 * w4) * p[6] + 0.08333333333333333 * w15 * p[6];
+  const double w16 = p[4] * p[4];
+  const double M_2_2 = 0.25 * (w2 * w2 * w16 + w16 * w5 * w5) * p[7] + 0.08333333333333333 * p[7] * w16;
+  const double w17 = 2.0 * w7 + w9;
+  const double w18 = 2.0 * w11 + w12;
+  const double F_0 = -(0.5 * p[6] * (w17 * w0 * p[2] - w18 * w3 * p[2]) + p[8] * qd[0] + p[0] * w3 * p[6] * p[2] + 0.5 * p[5] * p[0] * w3 * p[2]);
+  const double F_1 = -(0.5 * p[0] * p[3] * w4 * p[6] - 0.25 * (w18 * p[3] * w4 - w17 * w1 * p[3]) * p[6]);
+  const double F_2 = -0.5 * p[0] * p[4] * p[7] * w5;
+  out[0] = A_0;
+  out[1] = A_1;
+  out[2] = qd_dep_0;
+  out[3] = qd_dep_1;
+  out[4] = b_0;
+  out[5] = b_1;
+  out[6] = M_0_1 * A_0 + (M_0_1 + M_1_1 * A_0) * A_0 + A_1 * A_1 * M_2_2 + M_0_0;
+  out[7] = F_0 - b_0 * M_0_1 + (F_1 - M_1_1 * b_0) * A_0 + (F_2 - b_1 * M_2_2) * A_1;
+  out[8] = 1.0;
+  out[9] = -p[8] * w6;
 }
 
 namespace {
@@ -373,6 +432,7 @@ const biodyn::KernelStats kStats[] = {
     {"points", 19.0, 15.0},
     {"passive_forces", 1.0, 1.0},
     {"parameter_checks", 0.0, 0.0},
+    {"reduced_dynamics", 1817.0, 158.0},
 };
 
 }  // namespace
@@ -383,10 +443,10 @@ const biodyn::ModelInfo& info() {
       "Planar four-bar linkage (crank-rocker) driven by a torque at the crank, with viscous damping at the crank pivot.",
       "0.1.0",
       "143d39610a4ba9cc",
-      3, 1, 2, 1, 9, 3, 2, 1, 0, 17, 5, 0, 6,
+      3, 1, 2, 1, 9, 3, 2, 1, 0, 18, 5, 0, 6,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics,
   };
   return kInfo;
 }

@@ -10,24 +10,24 @@ namespace biodyn::generated::pendulum_chain_1 {
 
 // M, nq x nq, column-major.
 // Operations: 15 as trees, 13 after CSE.
-void mass_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = p[2] * p[2];
   out[0] = 0.08333333333333333 * p[1] * w0 + 0.25 * p[1] * (std::cos(q[0]) * std::cos(q[0]) * w0 + std::sin(q[0]) * std::sin(q[0]) * w0);
 }
 
 // F, nq: gravity, velocity products and passive loads.
 // Operations: 5 as trees, 5 after CSE.
-void forcing(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void forcing(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = -0.5 * p[0] * p[1] * std::sin(q[0]) * p[2];
 }
 
 // B, nq x nu, column-major: generalised force per unit input.
 // Operations: 0 as trees, 0 after CSE.
-void input_matrix(const biodyn::KernelArgs&, double* out) {
+void input_matrix(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = 1.0;
 }
 
@@ -67,10 +67,10 @@ void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) { input_m
 
 // [kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J.
 // Operations: 79 as trees, 22 after CSE.
-void energy(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void energy(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = qd[0] * qd[0];
   const double w1 = p[2] * p[2];
   const double w2 = std::cos(q[0]);
@@ -85,9 +85,9 @@ void energy(const biodyn::KernelArgs& args, double* out) {
 
 // named outputs, in model order.
 // Operations: 4 as trees, 4 after CSE.
-void outputs(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void outputs(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = std::sin(q[0]) * p[2];
   out[1] = -std::cos(q[0]) * p[2];
 }
@@ -99,9 +99,9 @@ void branch(const biodyn::KernelArgs&, double*) {
 
 // named points [x0, y0, x1, y1, ...], m.
 // Operations: 4 as trees, 4 after CSE.
-void points(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void points(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = 0.0;
   out[1] = 0.0;
   out[2] = std::sin(q[0]) * p[2];
@@ -110,13 +110,28 @@ void points(const biodyn::KernelArgs& args, double* out) {
 
 // Q_p, nq: generalised forces of the passive loads (part of F).
 // Operations: 0 as trees, 0 after CSE.
-void passive_forces(const biodyn::KernelArgs&, double* out) {
+void passive_forces(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = 0.0;
 }
 
 // parameter checks, each > 0 for valid parameters.
 // Operations: 0 as trees, 0 after CSE.
 void parameter_checks(const biodyn::KernelArgs&, double*) {
+}
+
+// [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
+// Operations: 20 as trees, 17 after CSE.
+void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
+  const double w0 = p[2] * p[2];
+  const double w1 = std::sin(q[0]);
+  const double M_0 = 0.08333333333333333 * p[1] * w0 + 0.25 * p[1] * (std::cos(q[0]) * std::cos(q[0]) * w0 + w1 * w1 * w0);
+  const double F_0 = -0.5 * p[0] * p[1] * w1 * p[2];
+  out[0] = M_0;
+  out[1] = F_0;
+  out[2] = 1.0;
+  out[3] = 0.0;
 }
 
 namespace {
@@ -173,6 +188,7 @@ const biodyn::KernelStats kStats[] = {
     {"points", 4.0, 4.0},
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
+    {"reduced_dynamics", 20.0, 17.0},
 };
 
 }  // namespace
@@ -183,10 +199,10 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 1 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "6ec66b5fb1290519",
-      1, 1, 0, 1, 3, 1, 2, 0, 0, 17, 2, 0, 0,
+      1, 1, 0, 1, 3, 1, 2, 0, 0, 18, 2, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics,
   };
   return kInfo;
 }

@@ -10,9 +10,9 @@ namespace biodyn::generated::pendulum_chain_10 {
 
 // M, nq x nq, column-major.
 // Operations: 4935 as trees, 865 after CSE.
-void mass_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = p[2] * p[2];
   const double w1 = std::cos(q[0]);
   const double w2 = std::sin(q[0]);
@@ -237,10 +237,10 @@ void mass_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // F, nq: gravity, velocity products and passive loads.
 // Operations: 5207 as trees, 902 after CSE.
-void forcing(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void forcing(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = qd[2] * qd[2];
   const double w1 = std::cos(q[2]);
   const double w2 = w0 * p[6] * w1;
@@ -321,7 +321,7 @@ void forcing(const biodyn::KernelArgs& args, double* out) {
 
 // B, nq x nu, column-major: generalised force per unit input.
 // Operations: 0 as trees, 0 after CSE.
-void input_matrix(const biodyn::KernelArgs&, double* out) {
+void input_matrix(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = 1.0;
   out[1] = 0.0;
   out[2] = 0.0;
@@ -460,10 +460,10 @@ void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) { input_m
 
 // [kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J.
 // Operations: 2599 as trees, 522 after CSE.
-void energy(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void energy(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = qd[0] * qd[0];
   const double w1 = p[2] * p[2];
   const double w2 = std::cos(q[0]);
@@ -569,9 +569,9 @@ void energy(const biodyn::KernelArgs& args, double* out) {
 
 // named outputs, in model order.
 // Operations: 58 as trees, 58 after CSE.
-void outputs(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void outputs(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = p[4] * std::sin(q[1]) + p[8] * std::sin(q[3]) + std::sin(q[6]) * p[14] + std::sin(q[9]) * p[20] + std::sin(q[8]) * p[18] + std::sin(q[7]) * p[16] + p[12] * std::sin(q[5]) + p[10] * std::sin(q[4]) + std::sin(q[2]) * p[6] + std::sin(q[0]) * p[2];
   out[1] = -(std::cos(q[5]) * p[12] + p[6] * std::cos(q[2]) + p[8] * std::cos(q[3]) + std::cos(q[0]) * p[2] + p[4] * std::cos(q[1]) + std::cos(q[6]) * p[14] + p[16] * std::cos(q[7]) + p[10] * std::cos(q[4]) + std::cos(q[9]) * p[20] + p[18] * std::cos(q[8]));
 }
@@ -583,9 +583,9 @@ void branch(const biodyn::KernelArgs&, double*) {
 
 // named points [x0, y0, x1, y1, ...], m.
 // Operations: 310 as trees, 131 after CSE.
-void points(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void points(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = 0.0;
   out[1] = 0.0;
   const double w0 = std::sin(q[0]) * p[2];
@@ -631,7 +631,7 @@ void points(const biodyn::KernelArgs& args, double* out) {
 
 // Q_p, nq: generalised forces of the passive loads (part of F).
 // Operations: 0 as trees, 0 after CSE.
-void passive_forces(const biodyn::KernelArgs&, double* out) {
+void passive_forces(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = 0.0;
   out[1] = 0.0;
   out[2] = 0.0;
@@ -647,6 +647,411 @@ void passive_forces(const biodyn::KernelArgs&, double* out) {
 // parameter checks, each > 0 for valid parameters.
 // Operations: 0 as trees, 0 after CSE.
 void parameter_checks(const biodyn::KernelArgs&, double*) {
+}
+
+// [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
+// Operations: 10142 as trees, 1747 after CSE.
+void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
+  const double w0 = p[2] * p[2];
+  const double w1 = std::cos(q[0]);
+  const double w2 = std::sin(q[0]);
+  const double w3 = w1 * w1 * w0 + w2 * w2 * w0;
+  const double M_0_0 = 0.08333333333333333 * p[1] * w0 + p[5] * w3 + p[15] * w3 + p[17] * w3 + p[3] * w3 + p[13] * w3 + p[11] * w3 + 0.25 * p[1] * w3 + p[19] * w3 + p[9] * w3 + p[7] * w3;
+  const double w4 = std::cos(q[1]);
+  const double w5 = std::sin(q[1]);
+  const double w6 = p[4] * w1 * w4 * p[2] + p[4] * w5 * w2 * p[2];
+  const double M_0_1 = p[5] * w6 + p[9] * w6 + p[7] * w6 + p[11] * w6 + p[17] * w6 + p[19] * w6 + p[13] * w6 + p[15] * w6 + 0.5 * p[3] * w6;
+  const double w7 = std::cos(q[2]);
+  const double w8 = std::sin(q[2]);
+  const double w9 = w1 * p[6] * p[2] * w7 + w8 * p[6] * w2 * p[2];
+  const double M_0_2 = w9 * p[7] + w9 * p[11] + p[13] * w9 + p[17] * w9 + 0.5 * p[5] * w9 + p[19] * w9 + p[9] * w9 + w9 * p[15];
+  const double w10 = std::cos(q[3]);
+  const double w11 = std::sin(q[3]);
+  const double w12 = w1 * p[8] * w10 * p[2] + p[8] * w11 * w2 * p[2];
+  const double M_0_3 = p[17] * w12 + 0.5 * p[7] * w12 + p[11] * w12 + w12 * p[15] + p[9] * w12 + p[19] * w12 + p[13] * w12;
+  const double w13 = std::cos(q[4]);
+  const double w14 = std::sin(q[4]);
+  const double w15 = p[10] * w13 * w1 * p[2] + p[10] * w14 * w2 * p[2];
+  const double M_0_4 = w15 * p[13] + w15 * p[15] + w15 * p[19] + w15 * p[17] + 0.5 * w15 * p[9] + w15 * p[11];
+  const double w16 = std::cos(q[5]);
+  const double w17 = std::sin(q[5]);
+  const double w18 = w16 * p[12] * w1 * p[2] + p[12] * w17 * w2 * p[2];
+  const double M_0_5 = 0.5 * p[11] * w18 + w18 * p[15] + p[13] * w18 + p[19] * w18 + p[17] * w18;
+  const double w19 = std::sin(q[6]);
+  const double w20 = std::cos(q[6]);
+  const double w21 = w19 * p[14] * w2 * p[2] + w20 * p[14] * w1 * p[2];
+  const double M_0_6 = 0.5 * p[13] * w21 + p[17] * w21 + w21 * p[15] + w21 * p[19];
+  const double w22 = std::sin(q[7]);
+  const double w23 = std::cos(q[7]);
+  const double w24 = w22 * p[16] * w2 * p[2] + w1 * p[16] * w23 * p[2];
+  const double M_0_7 = p[17] * w24 + w24 * p[19] + 0.5 * w24 * p[15];
+  const double w25 = std::cos(q[8]);
+  const double w26 = std::sin(q[8]);
+  const double w27 = w1 * p[18] * w25 * p[2] + w26 * p[18] * w2 * p[2];
+  const double M_0_8 = w27 * p[19] + 0.5 * p[17] * w27;
+  const double w28 = std::sin(q[9]);
+  const double w29 = std::cos(q[9]);
+  const double M_0_9 = 0.5 * p[19] * (w28 * p[20] * w2 * p[2] + w29 * w1 * p[20] * p[2]);
+  const double w30 = p[4] * p[4];
+  const double w31 = w5 * w5 * w30 + w4 * w4 * w30;
+  const double M_1_1 = 0.25 * w31 * p[3] + p[17] * w31 + p[5] * w31 + 0.08333333333333333 * p[3] * w30 + w31 * p[15] + p[13] * w31 + w31 * p[19] + w31 * p[9] + w31 * p[11] + w31 * p[7];
+  const double w32 = p[4] * w4 * p[6] * w7 + p[4] * w8 * w5 * p[6];
+  const double M_1_2 = p[17] * w32 + p[9] * w32 + p[11] * w32 + p[13] * w32 + 0.5 * p[5] * w32 + p[7] * w32 + p[19] * w32 + w32 * p[15];
+  const double w33 = p[4] * w5 * p[8] * w11 + p[4] * p[8] * w10 * w4;
+  const double M_1_3 = w33 * p[15] + p[9] * w33 + w33 * p[11] + w33 * p[19] + 0.5 * w33 * p[7] + p[17] * w33 + p[13] * w33;
+  const double w34 = p[10] * w14 * p[4] * w5 + p[10] * p[4] * w13 * w4;
+  const double M_1_4 = w34 * p[15] + 0.5 * p[9] * w34 + p[13] * w34 + p[19] * w34 + p[17] * w34 + w34 * p[11];
+  const double w35 = w16 * p[4] * p[12] * w4 + p[4] * p[12] * w5 * w17;
+  const double M_1_5 = p[13] * w35 + 0.5 * w35 * p[11] + p[17] * w35 + p[19] * w35 + w35 * p[15];
+  const double w36 = w19 * p[14] * p[4] * w5 + w20 * p[14] * p[4] * w4;
+  const double M_1_6 = w36 * p[15] + p[17] * w36 + 0.5 * p[13] * w36 + p[19] * w36;
+  const double w37 = p[4] * w22 * w5 * p[16] + p[4] * p[16] * w4 * w23;
+  const double M_1_7 = p[17] * w37 + p[19] * w37 + 0.5 * w37 * p[15];
+  const double w38 = p[4] * p[18] * w25 * w4 + w26 * p[4] * w5 * p[18];
+  const double M_1_8 = w38 * p[19] + 0.5 * p[17] * w38;
+  const double M_1_9 = 0.5 * (p[4] * w5 * w28 * p[20] + w29 * p[4] * w4 * p[20]) * p[19];
+  const double w39 = p[6] * p[6];
+  const double w40 = w7 * w7 * w39 + w8 * w8 * w39;
+  const double M_2_2 = w40 * p[11] + w40 * p[9] + p[17] * w40 + w40 * p[15] + p[13] * w40 + 0.08333333333333333 * p[5] * w39 + w40 * p[7] + w40 * p[19] + 0.25 * p[5] * w40;
+  const double w41 = p[8] * w10 * p[6] * w7 + w8 * p[8] * w11 * p[6];
+  const double M_2_3 = w41 * p[19] + p[17] * w41 + w41 * p[15] + 0.5 * w41 * p[7] + w41 * p[11] + p[13] * w41 + p[9] * w41;
+  const double w42 = p[10] * w13 * p[6] * w7 + p[10] * w14 * w8 * p[6];
+  const double M_2_4 = 0.5 * p[9] * w42 + w42 * p[15] + p[13] * w42 + p[17] * w42 + p[11] * w42 + p[19] * w42;
+  const double w43 = w16 * p[12] * p[6] * w7 + p[12] * w8 * p[6] * w17;
+  const double M_2_5 = w43 * p[15] + 0.5 * w43 * p[11] + w43 * p[13] + w43 * p[17] + w43 * p[19];
+  const double w44 = w19 * p[14] * w8 * p[6] + w20 * p[14] * p[6] * w7;
+  const double M_2_6 = p[19] * w44 + 0.5 * p[13] * w44 + p[15] * w44 + p[17] * w44;
+  const double w45 = w22 * w8 * p[16] * p[6] + p[16] * p[6] * w23 * w7;
+  const double M_2_7 = 0.5 * w45 * p[15] + w45 * p[19] + p[17] * w45;
+  const double w46 = p[18] * w25 * p[6] * w7 + w26 * w8 * p[18] * p[6];
+  const double M_2_8 = p[19] * w46 + 0.5 * p[17] * w46;
+  const double M_2_9 = 0.5 * (w8 * w28 * p[6] * p[20] + w29 * p[6] * p[20] * w7) * p[19];
+  const double w47 = p[8] * p[8];
+  const double w48 = w47 * w11 * w11 + w47 * w10 * w10;
+  const double M_3_3 = p[13] * w48 + w48 * p[9] + w48 * p[11] + w48 * p[19] + 0.08333333333333333 * w47 * p[7] + w48 * p[15] + p[17] * w48 + 0.25 * w48 * p[7];
+  const double w49 = p[10] * w13 * p[8] * w10 + p[10] * w14 * p[8] * w11;
+  const double M_3_4 = w49 * p[15] + w49 * p[13] + w49 * p[17] + w49 * p[11] + w49 * p[19] + 0.5 * w49 * p[9];
+  const double w50 = w16 * p[12] * p[8] * w10 + p[12] * p[8] * w11 * w17;
+  const double M_3_5 = p[17] * w50 + 0.5 * w50 * p[11] + p[13] * w50 + w50 * p[19] + w50 * p[15];
+  const double w51 = w20 * p[14] * p[8] * w10 + w19 * p[14] * p[8] * w11;
+  const double M_3_6 = p[17] * w51 + 0.5 * p[13] * w51 + p[19] * w51 + w51 * p[15];
+  const double w52 = w22 * p[8] * p[16] * w11 + p[8] * p[16] * w10 * w23;
+  const double M_3_7 = w52 * p[19] + p[17] * w52 + 0.5 * w52 * p[15];
+  const double w53 = p[8] * p[18] * w10 * w25 + w26 * p[8] * p[18] * w11;
+  const double M_3_8 = w53 * p[19] + 0.5 * p[17] * w53;
+  const double M_3_9 = 0.5 * p[19] * (p[8] * w28 * w11 * p[20] + w29 * p[8] * w10 * p[20]);
+  const double w54 = p[10] * p[10];
+  const double w55 = w13 * w13 * w54 + w14 * w14 * w54;
+  const double M_4_4 = 0.08333333333333333 * w54 * p[9] + p[17] * w55 + 0.25 * w55 * p[9] + p[13] * w55 + w55 * p[15] + w55 * p[11] + w55 * p[19];
+  const double w56 = p[10] * w14 * p[12] * w17 + w16 * p[10] * p[12] * w13;
+  const double M_4_5 = p[19] * w56 + p[13] * w56 + w56 * p[15] + p[17] * w56 + 0.5 * p[11] * w56;
+  const double w57 = w20 * p[10] * p[14] * w13 + p[10] * w19 * w14 * p[14];
+  const double M_4_6 = p[17] * w57 + 0.5 * p[13] * w57 + w57 * p[19] + w57 * p[15];
+  const double w58 = p[10] * w14 * w22 * p[16] + p[10] * w13 * p[16] * w23;
+  const double M_4_7 = p[17] * w58 + 0.5 * p[15] * w58 + p[19] * w58;
+  const double w59 = p[10] * w13 * p[18] * w25 + p[10] * w26 * w14 * p[18];
+  const double M_4_8 = 0.5 * p[17] * w59 + w59 * p[19];
+  const double M_4_9 = 0.5 * p[19] * (w29 * p[10] * w13 * p[20] + p[10] * w14 * w28 * p[20]);
+  const double w60 = p[12] * p[12];
+  const double w61 = w17 * w17 * w60 + w60 * w16 * w16;
+  const double M_5_5 = w61 * p[15] + p[13] * w61 + p[17] * w61 + 0.25 * p[11] * w61 + 0.08333333333333333 * w60 * p[11] + p[19] * w61;
+  const double w62 = w20 * w16 * p[14] * p[12] + w19 * p[14] * p[12] * w17;
+  const double M_5_6 = w62 * p[17] + w62 * p[19] + 0.5 * w62 * p[13] + w62 * p[15];
+  const double w63 = w22 * p[12] * p[16] * w17 + w16 * p[12] * p[16] * w23;
+  const double M_5_7 = 0.5 * w63 * p[15] + p[19] * w63 + p[17] * w63;
+  const double w64 = w16 * p[12] * p[18] * w25 + w26 * p[12] * p[18] * w17;
+  const double M_5_8 = 0.5 * p[17] * w64 + p[19] * w64;
+  const double M_5_9 = 0.5 * p[19] * (p[12] * w28 * p[20] * w17 + w16 * w29 * p[12] * p[20]);
+  const double w65 = p[14] * p[14];
+  const double w66 = w20 * w20 * w65 + w65 * w19 * w19;
+  const double M_6_6 = 0.08333333333333333 * p[13] * w65 + 0.25 * p[13] * w66 + w66 * p[15] + p[19] * w66 + p[17] * w66;
+  const double w67 = w19 * p[14] * w22 * p[16] + w20 * p[14] * p[16] * w23;
+  const double M_6_7 = p[17] * w67 + p[19] * w67 + 0.5 * w67 * p[15];
+  const double w68 = w20 * p[14] * p[18] * w25 + w19 * w26 * p[14] * p[18];
+  const double M_6_8 = w68 * p[19] + 0.5 * w68 * p[17];
+  const double M_6_9 = 0.5 * (w19 * p[14] * w28 * p[20] + w20 * w29 * p[14] * p[20]) * p[19];
+  const double w69 = p[16] * p[16];
+  const double w70 = w69 * w23 * w23 + w69 * w22 * w22;
+  const double M_7_7 = 0.08333333333333333 * w69 * p[15] + 0.25 * w70 * p[15] + p[19] * w70 + p[17] * w70;
+  const double w71 = w26 * w22 * p[18] * p[16] + p[18] * p[16] * w25 * w23;
+  const double M_7_8 = p[19] * w71 + 0.5 * p[17] * w71;
+  const double M_7_9 = 0.5 * (w22 * w28 * p[16] * p[20] + w29 * p[16] * w23 * p[20]) * p[19];
+  const double w72 = p[18] * p[18];
+  const double w73 = w72 * w26 * w26 + w72 * w25 * w25;
+  const double M_8_8 = 0.08333333333333333 * w72 * p[17] + 0.25 * w73 * p[17] + w73 * p[19];
+  const double M_8_9 = 0.5 * p[19] * (w29 * p[18] * w25 * p[20] + w26 * p[18] * w28 * p[20]);
+  const double w74 = p[20] * p[20];
+  const double M_9_9 = 0.08333333333333333 * w74 * p[19] + 0.25 * p[19] * (w74 * w28 * w28 + w29 * w29 * w74);
+  const double w75 = qd[2] * qd[2];
+  const double w76 = w75 * p[6] * w7;
+  const double w77 = qd[6] * qd[6];
+  const double w78 = w20 * p[14] * w77;
+  const double w79 = qd[4] * qd[4];
+  const double w80 = p[10] * w79 * w13;
+  const double w81 = qd[3] * qd[3];
+  const double w82 = w81 * p[8] * w10;
+  const double w83 = qd[0] * qd[0];
+  const double w84 = w1 * w83 * p[2];
+  const double w85 = qd[5] * qd[5];
+  const double w86 = w16 * p[12] * w85;
+  const double w87 = qd[1] * qd[1];
+  const double w88 = p[4] * w87 * w4;
+  const double w89 = 2.0 * w76 + w78 + 2.0 * w80 + 2.0 * w82 + 2.0 * w84 + 2.0 * w86 + 2.0 * w88;
+  const double w90 = p[12] * w85 * w17;
+  const double w91 = w8 * w75 * p[6];
+  const double w92 = w83 * w2 * p[2];
+  const double w93 = w81 * p[8] * w11;
+  const double w94 = p[4] * w5 * w87;
+  const double w95 = p[10] * w14 * w79;
+  const double w96 = w19 * p[14] * w77;
+  const double w97 = 2.0 * w90 + 2.0 * w91 + 2.0 * w92 + 2.0 * w93 + 2.0 * w94 + 2.0 * w95 + w96;
+  const double w98 = 2.0 * w92 + w94;
+  const double w99 = 2.0 * w84 + w88;
+  const double w100 = qd[8] * qd[8];
+  const double w101 = w26 * w100 * p[18];
+  const double w102 = qd[7] * qd[7];
+  const double w103 = w22 * p[16] * w102;
+  const double w104 = qd[9] * qd[9];
+  const double w105 = 2.0 * w101 + 2.0 * w90 + 2.0 * w91 + 2.0 * w92 + 2.0 * w93 + 2.0 * w103 + 2.0 * w94 + w104 * w28 * p[20] + 2.0 * w95 + 2.0 * w96;
+  const double w106 = w100 * p[18] * w25;
+  const double w107 = p[16] * w102 * w23;
+  const double w108 = 2.0 * w76 + 2.0 * w78 + 2.0 * w80 + 2.0 * w82 + 2.0 * w84 + w29 * w104 * p[20] + 2.0 * w106 + 2.0 * w86 + 2.0 * w107 + 2.0 * w88;
+  const double w109 = 2.0 * w91 + 2.0 * w92 + w93 + 2.0 * w94;
+  const double w110 = 2.0 * w76 + w82 + 2.0 * w84 + 2.0 * w88;
+  const double w111 = 2.0 * w76 + 2.0 * w78 + 2.0 * w80 + 2.0 * w82 + 2.0 * w84 + w106 + 2.0 * w86 + 2.0 * w107 + 2.0 * w88;
+  const double w112 = w101 + 2.0 * w90 + 2.0 * w91 + 2.0 * w92 + 2.0 * w93 + 2.0 * w103 + 2.0 * w94 + 2.0 * w95 + 2.0 * w96;
+  const double w113 = w91 + 2.0 * w92 + 2.0 * w94;
+  const double w114 = w76 + 2.0 * w84 + 2.0 * w88;
+  const double w115 = 2.0 * w91 + 2.0 * w92 + 2.0 * w93 + 2.0 * w94 + w95;
+  const double w116 = 2.0 * w76 + w80 + 2.0 * w82 + 2.0 * w84 + 2.0 * w88;
+  const double w117 = 2.0 * w76 + 2.0 * w80 + 2.0 * w82 + 2.0 * w84 + w86 + 2.0 * w88;
+  const double w118 = w90 + 2.0 * w91 + 2.0 * w92 + 2.0 * w93 + 2.0 * w94 + 2.0 * w95;
+  const double w119 = 2.0 * w90 + 2.0 * w91 + 2.0 * w92 + 2.0 * w93 + w103 + 2.0 * w94 + 2.0 * w95 + 2.0 * w96;
+  const double w120 = 2.0 * w76 + 2.0 * w78 + 2.0 * w80 + 2.0 * w82 + 2.0 * w84 + 2.0 * w86 + w107 + 2.0 * w88;
+  const double F_0 = -(0.5 * p[13] * (w89 * w2 * p[2] - w97 * w1 * p[2]) - 0.5 * (w1 * w98 * p[2] - w99 * w2 * p[2]) * p[3] + 0.5 * p[0] * p[1] * w2 * p[2] - 0.5 * (w105 * w1 * p[2] - w108 * w2 * p[2]) * p[19] - 0.5 * p[7] * (w109 * w1 * p[2] - w110 * w2 * p[2]) + 0.5 * p[17] * (w111 * w2 * p[2] - w112 * w1 * p[2]) + p[13] * p[0] * w2 * p[2] + p[0] * p[19] * w2 * p[2] - 0.5 * p[5] * (w1 * w113 * p[2] - w114 * w2 * p[2]) + p[0] * p[11] * w2 * p[2] - 0.5 * (w115 * w1 * p[2] - w116 * w2 * p[2]) * p[9] + p[0] * p[9] * w2 * p[2] + p[17] * p[0] * w2 * p[2] + p[0] * p[15] * w2 * p[2] + 0.5 * p[11] * (w117 * w2 * p[2] - w1 * w118 * p[2]) + p[5] * p[0] * w2 * p[2] - 0.5 * (w119 * w1 * p[2] - w120 * w2 * p[2]) * p[15] + p[0] * p[7] * w2 * p[2] + p[0] * p[3] * w2 * p[2]);
+  const double F_1 = -(p[17] * p[0] * p[4] * w5 + 0.5 * (w110 * p[4] * w5 - w109 * p[4] * w4) * p[7] + p[5] * p[0] * p[4] * w5 - 0.5 * (p[4] * w115 * w4 - w116 * p[4] * w5) * p[9] + p[0] * p[4] * w5 * p[11] + 0.25 * p[3] * (w99 * p[4] * w5 - p[4] * w98 * w4) + p[13] * p[0] * p[4] * w5 + p[0] * p[4] * p[19] * w5 - 0.5 * (w97 * p[4] * w4 - w89 * p[4] * w5) * p[13] - 0.5 * p[17] * (p[4] * w112 * w4 - w111 * p[4] * w5) - 0.5 * (w119 * p[4] * w4 - w120 * p[4] * w5) * p[15] + 0.5 * (p[4] * w5 * w117 - p[4] * w118 * w4) * p[11] + p[0] * p[4] * p[9] * w5 + 0.5 * p[0] * p[4] * w5 * p[3] + p[0] * p[4] * w5 * p[15] - 0.5 * p[5] * (p[4] * w4 * w113 - w114 * p[4] * w5) + p[0] * p[4] * w5 * p[7] + 0.5 * (p[4] * w108 * w5 - w105 * p[4] * w4) * p[19]);
+  const double F_2 = -(p[0] * w8 * p[7] * p[6] + p[0] * w8 * p[6] * p[15] - 0.5 * (w112 * p[6] * w7 - w111 * w8 * p[6]) * p[17] + 0.5 * (w116 * w8 * p[6] - w115 * p[6] * w7) * p[9] - 0.5 * p[13] * (w97 * p[6] * w7 - w89 * w8 * p[6]) - 0.5 * (w105 * p[6] * w7 - w8 * w108 * p[6]) * p[19] + p[0] * w8 * p[19] * p[6] + 0.25 * p[5] * (w114 * w8 * p[6] - p[6] * w113 * w7) + p[0] * p[9] * w8 * p[6] + p[0] * w8 * p[11] * p[6] + 0.5 * p[5] * p[0] * w8 * p[6] + p[13] * p[0] * w8 * p[6] + 0.5 * (w120 * w8 * p[6] - w119 * p[6] * w7) * p[15] + p[17] * p[0] * w8 * p[6] - 0.5 * p[11] * (w118 * p[6] * w7 - w8 * w117 * p[6]) + 0.5 * p[7] * (w110 * w8 * p[6] - w109 * p[6] * w7));
+  const double F_3 = -(p[0] * p[9] * p[8] * w11 + p[0] * p[11] * p[8] * w11 + 0.5 * p[0] * p[8] * p[7] * w11 - 0.5 * p[17] * (w112 * p[8] * w10 - w111 * p[8] * w11) - 0.25 * (w109 * p[8] * w10 - w110 * p[8] * w11) * p[7] + 0.5 * p[13] * (w89 * p[8] * w11 - w97 * p[8] * w10) + 0.5 * p[19] * (w108 * p[8] * w11 - w105 * p[8] * w10) - 0.5 * (p[8] * w118 * w10 - p[8] * w11 * w117) * p[11] + p[0] * p[8] * w11 * p[15] + p[0] * p[19] * p[8] * w11 + p[13] * p[0] * p[8] * w11 - 0.5 * (w119 * p[8] * w10 - w120 * p[8] * w11) * p[15] + 0.5 * p[9] * (w116 * p[8] * w11 - w115 * p[8] * w10) + p[17] * p[0] * p[8] * w11);
+  const double F_4 = -(p[10] * w14 * p[0] * p[19] + p[10] * p[13] * w14 * p[0] - 0.25 * p[9] * (p[10] * w13 * w115 - w116 * p[10] * w14) - 0.5 * p[17] * (p[10] * w13 * w112 - p[10] * w111 * w14) + 0.5 * p[10] * w14 * p[0] * p[9] + p[10] * w14 * p[0] * p[15] + 0.5 * (p[10] * w14 * w108 - w105 * p[10] * w13) * p[19] + 0.5 * (p[10] * w14 * w117 - p[10] * w13 * w118) * p[11] + p[10] * w14 * p[0] * p[11] - 0.5 * p[13] * (w97 * p[10] * w13 - p[10] * w14 * w89) + p[10] * p[17] * w14 * p[0] + 0.5 * (p[10] * w120 * w14 - w119 * p[10] * w13) * p[15]);
+  const double F_5 = -(0.5 * p[0] * p[12] * p[11] * w17 + 0.5 * (w89 * p[12] * w17 - w97 * w16 * p[12]) * p[13] + p[17] * p[0] * p[12] * w17 - 0.25 * (w16 * p[12] * w118 - p[12] * w117 * w17) * p[11] + 0.5 * p[17] * (w111 * p[12] * w17 - w16 * p[12] * w112) + p[13] * p[0] * p[12] * w17 + 0.5 * (p[12] * w108 * w17 - w16 * w105 * p[12]) * p[19] + p[0] * p[12] * p[19] * w17 + p[0] * p[12] * p[15] * w17 - 0.5 * (w119 * w16 * p[12] - w120 * p[12] * w17) * p[15]);
+  const double F_6 = -(w19 * p[17] * p[14] * p[0] - 0.25 * (w97 * w20 * p[14] - w19 * p[14] * w89) * p[13] + 0.5 * (w19 * w111 * p[14] - w20 * p[14] * w112) * p[17] + 0.5 * (w19 * w120 * p[14] - w119 * w20 * p[14]) * p[15] + w19 * p[14] * p[0] * p[15] - 0.5 * (w20 * w105 * p[14] - w19 * p[14] * w108) * p[19] + 0.5 * w19 * p[13] * p[14] * p[0] + w19 * p[14] * p[0] * p[19]);
+  const double F_7 = 0.5 * (w105 * p[16] * w23 - w22 * w108 * p[16]) * p[19] - 0.5 * p[0] * w22 * p[16] * p[15] - 0.5 * (w111 * w22 * p[16] - w112 * p[16] * w23) * p[17] - p[17] * p[0] * w22 * p[16] - 0.25 * (w120 * w22 * p[16] - w119 * p[16] * w23) * p[15] - p[0] * w22 * p[19] * p[16];
+  const double F_8 = -(0.25 * p[17] * (w26 * w111 * p[18] - w112 * p[18] * w25) + 0.5 * w26 * p[17] * p[0] * p[18] + w26 * p[0] * p[19] * p[18] + 0.5 * (w26 * w108 * p[18] - w105 * p[18] * w25) * p[19]);
+  const double F_9 = -(0.25 * (w108 * w28 * p[20] - w105 * w29 * p[20]) * p[19] + 0.5 * p[0] * p[19] * w28 * p[20]);
+  out[0] = M_0_0;
+  out[1] = M_0_1;
+  out[2] = M_0_2;
+  out[3] = M_0_3;
+  out[4] = M_0_4;
+  out[5] = M_0_5;
+  out[6] = M_0_6;
+  out[7] = M_0_7;
+  out[8] = M_0_8;
+  out[9] = M_0_9;
+  out[10] = M_0_1;
+  out[11] = M_1_1;
+  out[12] = M_1_2;
+  out[13] = M_1_3;
+  out[14] = M_1_4;
+  out[15] = M_1_5;
+  out[16] = M_1_6;
+  out[17] = M_1_7;
+  out[18] = M_1_8;
+  out[19] = M_1_9;
+  out[20] = M_0_2;
+  out[21] = M_1_2;
+  out[22] = M_2_2;
+  out[23] = M_2_3;
+  out[24] = M_2_4;
+  out[25] = M_2_5;
+  out[26] = M_2_6;
+  out[27] = M_2_7;
+  out[28] = M_2_8;
+  out[29] = M_2_9;
+  out[30] = M_0_3;
+  out[31] = M_1_3;
+  out[32] = M_2_3;
+  out[33] = M_3_3;
+  out[34] = M_3_4;
+  out[35] = M_3_5;
+  out[36] = M_3_6;
+  out[37] = M_3_7;
+  out[38] = M_3_8;
+  out[39] = M_3_9;
+  out[40] = M_0_4;
+  out[41] = M_1_4;
+  out[42] = M_2_4;
+  out[43] = M_3_4;
+  out[44] = M_4_4;
+  out[45] = M_4_5;
+  out[46] = M_4_6;
+  out[47] = M_4_7;
+  out[48] = M_4_8;
+  out[49] = M_4_9;
+  out[50] = M_0_5;
+  out[51] = M_1_5;
+  out[52] = M_2_5;
+  out[53] = M_3_5;
+  out[54] = M_4_5;
+  out[55] = M_5_5;
+  out[56] = M_5_6;
+  out[57] = M_5_7;
+  out[58] = M_5_8;
+  out[59] = M_5_9;
+  out[60] = M_0_6;
+  out[61] = M_1_6;
+  out[62] = M_2_6;
+  out[63] = M_3_6;
+  out[64] = M_4_6;
+  out[65] = M_5_6;
+  out[66] = M_6_6;
+  out[67] = M_6_7;
+  out[68] = M_6_8;
+  out[69] = M_6_9;
+  out[70] = M_0_7;
+  out[71] = M_1_7;
+  out[72] = M_2_7;
+  out[73] = M_3_7;
+  out[74] = M_4_7;
+  out[75] = M_5_7;
+  out[76] = M_6_7;
+  out[77] = M_7_7;
+  out[78] = M_7_8;
+  out[79] = M_7_9;
+  out[80] = M_0_8;
+  out[81] = M_1_8;
+  out[82] = M_2_8;
+  out[83] = M_3_8;
+  out[84] = M_4_8;
+  out[85] = M_5_8;
+  out[86] = M_6_8;
+  out[87] = M_7_8;
+  out[88] = M_8_8;
+  out[89] = M_8_9;
+  out[90] = M_0_9;
+  out[91] = M_1_9;
+  out[92] = M_2_9;
+  out[93] = M_3_9;
+  out[94] = M_4_9;
+  out[95] = M_5_9;
+  out[96] = M_6_9;
+  out[97] = M_7_9;
+  out[98] = M_8_9;
+  out[99] = M_9_9;
+  out[100] = F_0;
+  out[101] = F_1;
+  out[102] = F_2;
+  out[103] = F_3;
+  out[104] = F_4;
+  out[105] = F_5;
+  out[106] = F_6;
+  out[107] = F_7;
+  out[108] = F_8;
+  out[109] = F_9;
+  out[110] = 1.0;
+  out[111] = 0.0;
+  out[112] = 0.0;
+  out[113] = 0.0;
+  out[114] = 0.0;
+  out[115] = 0.0;
+  out[116] = 0.0;
+  out[117] = 0.0;
+  out[118] = 0.0;
+  out[119] = 0.0;
+  out[120] = -1.0;
+  out[121] = 1.0;
+  out[122] = 0.0;
+  out[123] = 0.0;
+  out[124] = 0.0;
+  out[125] = 0.0;
+  out[126] = 0.0;
+  out[127] = 0.0;
+  out[128] = 0.0;
+  out[129] = 0.0;
+  out[130] = 0.0;
+  out[131] = -1.0;
+  out[132] = 1.0;
+  out[133] = 0.0;
+  out[134] = 0.0;
+  out[135] = 0.0;
+  out[136] = 0.0;
+  out[137] = 0.0;
+  out[138] = 0.0;
+  out[139] = 0.0;
+  out[140] = 0.0;
+  out[141] = 0.0;
+  out[142] = -1.0;
+  out[143] = 1.0;
+  out[144] = 0.0;
+  out[145] = 0.0;
+  out[146] = 0.0;
+  out[147] = 0.0;
+  out[148] = 0.0;
+  out[149] = 0.0;
+  out[150] = 0.0;
+  out[151] = 0.0;
+  out[152] = 0.0;
+  out[153] = -1.0;
+  out[154] = 1.0;
+  out[155] = 0.0;
+  out[156] = 0.0;
+  out[157] = 0.0;
+  out[158] = 0.0;
+  out[159] = 0.0;
+  out[160] = 0.0;
+  out[161] = 0.0;
+  out[162] = 0.0;
+  out[163] = 0.0;
+  out[164] = -1.0;
+  out[165] = 1.0;
+  out[166] = 0.0;
+  out[167] = 0.0;
+  out[168] = 0.0;
+  out[169] = 0.0;
+  out[170] = 0.0;
+  out[171] = 0.0;
+  out[172] = 0.0;
+  out[173] = 0.0;
+  out[174] = 0.0;
+  out[175] = -1.0;
+  out[176] = 1.0;
+  out[177] = 0.0;
+  out[178] = 0.0;
+  out[179] = 0.0;
+  out[180] = 0.0;
+  out[181] = 0.0;
+  out[182] = 0.0;
+  out[183] = 0.0;
+  out[184] = 0.0;
+  out[185] = 0.0;
+  out[186] = -1.0;
+  out[187] = 1.0;
+  out[188] = 0.0;
+  out[189] = 0.0;
+  out[190] = 0.0;
+  out[191] = 0.0;
+  out[192] = 0.0;
+  out[193] = 0.0;
+  out[194] = 0.0;
+  out[195] = 0.0;
+  out[196] = 0.0;
+  out[197] = -1.0;
+  out[198] = 1.0;
+  out[199] = 0.0;
+  out[200] = 0.0;
+  out[201] = 0.0;
+  out[202] = 0.0;
+  out[203] = 0.0;
+  out[204] = 0.0;
+  out[205] = 0.0;
+  out[206] = 0.0;
+  out[207] = 0.0;
+  out[208] = -1.0;
+  out[209] = 1.0;
+  out[210] = 0.0;
 }
 
 namespace {
@@ -757,6 +1162,7 @@ const biodyn::KernelStats kStats[] = {
     {"points", 310.0, 131.0},
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
+    {"reduced_dynamics", 10142.0, 1747.0},
 };
 
 }  // namespace
@@ -767,10 +1173,10 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 10 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "9b47f600d6b38091",
-      10, 10, 0, 10, 21, 10, 2, 0, 0, 17, 11, 0, 0,
+      10, 10, 0, 10, 21, 10, 2, 0, 0, 18, 11, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics,
   };
   return kInfo;
 }

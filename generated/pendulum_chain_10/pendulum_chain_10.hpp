@@ -58,5 +58,7 @@ void points(const biodyn::KernelArgs& args, double* out);
 void passive_forces(const biodyn::KernelArgs& args, double* out);
 /// parameter checks, each > 0 for valid parameters
 void parameter_checks(const biodyn::KernelArgs& args, double* out);
+/// [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major
+void reduced_dynamics(const biodyn::KernelArgs& args, double* out);
 
 }  // namespace biodyn::generated::pendulum_chain_10

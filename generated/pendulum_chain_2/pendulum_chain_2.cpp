@@ -10,9 +10,9 @@ namespace biodyn::generated::pendulum_chain_2 {
 
 // M, nq x nq, column-major.
 // Operations: 67 as trees, 37 after CSE.
-void mass_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = p[2] * p[2];
   const double w1 = std::cos(q[0]);
   const double w2 = std::sin(q[0]);
@@ -29,10 +29,10 @@ void mass_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // F, nq: gravity, velocity products and passive loads.
 // Operations: 75 as trees, 46 after CSE.
-void forcing(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void forcing(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::cos(q[0]);
   const double w1 = qd[0] * qd[0];
   const double w2 = std::sin(q[0]);
@@ -47,7 +47,7 @@ void forcing(const biodyn::KernelArgs& args, double* out) {
 
 // B, nq x nu, column-major: generalised force per unit input.
 // Operations: 0 as trees, 0 after CSE.
-void input_matrix(const biodyn::KernelArgs&, double* out) {
+void input_matrix(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = 1.0;
   out[1] = 0.0;
   out[2] = -1.0;
@@ -90,10 +90,10 @@ void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) { input_m
 
 // [kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J.
 // Operations: 191 as trees, 58 after CSE.
-void energy(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void energy(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = qd[0] * qd[0];
   const double w1 = p[2] * p[2];
   const double w2 = std::cos(q[0]);
@@ -116,9 +116,9 @@ void energy(const biodyn::KernelArgs& args, double* out) {
 
 // named outputs, in model order.
 // Operations: 10 as trees, 10 after CSE.
-void outputs(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void outputs(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = p[4] * std::sin(q[1]) + std::sin(q[0]) * p[2];
   out[1] = -(std::cos(q[0]) * p[2] + p[4] * std::cos(q[1]));
 }
@@ -130,9 +130,9 @@ void branch(const biodyn::KernelArgs&, double*) {
 
 // named points [x0, y0, x1, y1, ...], m.
 // Operations: 14 as trees, 11 after CSE.
-void points(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void points(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = 0.0;
   out[1] = 0.0;
   const double w0 = std::sin(q[0]) * p[2];
@@ -145,7 +145,7 @@ void points(const biodyn::KernelArgs& args, double* out) {
 
 // Q_p, nq: generalised forces of the passive loads (part of F).
 // Operations: 0 as trees, 0 after CSE.
-void passive_forces(const biodyn::KernelArgs&, double* out) {
+void passive_forces(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = 0.0;
   out[1] = 0.0;
 }
@@ -153,6 +153,41 @@ void passive_forces(const biodyn::KernelArgs&, double* out) {
 // parameter checks, each > 0 for valid parameters.
 // Operations: 0 as trees, 0 after CSE.
 void parameter_checks(const biodyn::KernelArgs&, double*) {
+}
+
+// [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
+// Operations: 142 as trees, 79 after CSE.
+void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
+  const double w0 = p[2] * p[2];
+  const double w1 = std::cos(q[0]);
+  const double w2 = std::sin(q[0]);
+  const double w3 = w1 * w1 * w0 + w2 * w2 * w0;
+  const double M_0_0 = 0.08333333333333333 * p[1] * w0 + p[3] * w3 + 0.25 * p[1] * w3;
+  const double w4 = std::cos(q[1]);
+  const double w5 = std::sin(q[1]);
+  const double M_0_1 = 0.5 * p[3] * (p[4] * w1 * w4 * p[2] + p[4] * w5 * w2 * p[2]);
+  const double w6 = p[4] * p[4];
+  const double M_1_1 = 0.25 * (w5 * w5 * w6 + w4 * w4 * w6) * p[3] + 0.08333333333333333 * p[3] * w6;
+  const double w7 = qd[0] * qd[0];
+  const double w8 = qd[1] * qd[1];
+  const double w9 = 2.0 * w7 * w2 * p[2] + p[4] * w5 * w8;
+  const double w10 = 2.0 * w1 * w7 * p[2] + p[4] * w8 * w4;
+  const double F_0 = 0.5 * (w1 * w9 * p[2] - w10 * w2 * p[2]) * p[3] - 0.5 * p[0] * p[1] * w2 * p[2] - p[0] * p[3] * w2 * p[2];
+  const double F_1 = -(0.25 * p[3] * (w10 * p[4] * w5 - p[4] * w9 * w4) + 0.5 * p[0] * p[4] * w5 * p[3]);
+  out[0] = M_0_0;
+  out[1] = M_0_1;
+  out[2] = M_0_1;
+  out[3] = M_1_1;
+  out[4] = F_0;
+  out[5] = F_1;
+  out[6] = 1.0;
+  out[7] = 0.0;
+  out[8] = -1.0;
+  out[9] = 1.0;
+  out[10] = 0.0;
 }
 
 namespace {
@@ -215,6 +250,7 @@ const biodyn::KernelStats kStats[] = {
     {"points", 14.0, 11.0},
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
+    {"reduced_dynamics", 142.0, 79.0},
 };
 
 }  // namespace
@@ -225,10 +261,10 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 2 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "8947eb3411b24d19",
-      2, 2, 0, 2, 5, 2, 2, 0, 0, 17, 3, 0, 0,
+      2, 2, 0, 2, 5, 2, 2, 0, 0, 18, 3, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics,
   };
   return kInfo;
 }

@@ -10,9 +10,9 @@ namespace biodyn::generated::rowing_legs {
 
 // M, nq x nq, column-major.
 // Operations: 65 as trees, 36 after CSE.
-void mass_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[0]);
   const double w1 = w0 * w0;
   const double w2 = p[4] * p[4];
@@ -38,10 +38,10 @@ void mass_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // F, nq: gravity, velocity products and passive loads.
 // Operations: 75 as trees, 42 after CSE.
-void forcing(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void forcing(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::cos(q[0]);
   const double w1 = p[5] - p[7];
   const double w2 = std::sin(q[1]);
@@ -58,7 +58,7 @@ void forcing(const biodyn::KernelArgs& args, double* out) {
 
 // B, nq x nu, column-major: generalised force per unit input.
 // Operations: 0 as trees, 0 after CSE.
-void input_matrix(const biodyn::KernelArgs&, double* out) {
+void input_matrix(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = -1.0;
   out[1] = 1.0;
   out[2] = 0.0;
@@ -66,18 +66,18 @@ void input_matrix(const biodyn::KernelArgs&, double* out) {
 
 // phi, nd.
 // Operations: 11 as trees, 11 after CSE.
-void constraints(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void constraints(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = p[4] * std::sin(q[0]) - p[5] * std::cos(q[1]);
   out[1] = -(p[4] * std::cos(q[0]) - q[2] + p[5] * std::sin(q[1]));
 }
 
 // J = dphi/dq, nd x nq, column-major.
 // Operations: 8 as trees, 8 after CSE.
-void constraint_jacobian(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void constraint_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = p[4] * std::cos(q[0]);
   out[1] = p[4] * std::sin(q[0]);
   out[2] = p[5] * std::sin(q[1]);
@@ -88,10 +88,10 @@ void constraint_jacobian(const biodyn::KernelArgs& args, double* out) {
 
 // gamma = -(dJ/dt) qd, nd, so that J qdd = gamma.
 // Operations: 18 as trees, 16 after CSE.
-void constraint_bias(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void constraint_bias(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = qd[1] * qd[1];
   const double w1 = qd[0] * qd[0];
   out[0] = -(p[5] * w0 * std::cos(q[1]) - p[4] * w1 * std::sin(q[0]));
@@ -100,9 +100,9 @@ void constraint_bias(const biodyn::KernelArgs& args, double* out) {
 
 // A, nd x ni, column-major: qd_dep = A qd_ind.
 // Operations: 25 as trees, 14 after CSE.
-void velocity_map(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void velocity_map(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double J_0_0 = p[4] * std::cos(q[0]);
   const double J_0_1 = p[5] * std::sin(q[1]);
   const double J_1_0 = p[4] * std::sin(q[0]);
@@ -116,19 +116,19 @@ void velocity_map(const biodyn::KernelArgs& args, double* out) {
 
 // b, nd: qdd_dep = A qdd_ind + b.
 // Operations: 46 as trees, 24 after CSE.
-void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void acceleration_bias(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[1]);
   const double J_0_1 = p[5] * w0;
   const double w1 = std::cos(q[1]);
   const double J_1_1 = -p[5] * w1;
+  const double det_0 = J_0_1;
   const double w2 = qd[1] * qd[1];
   const double w3 = qd[0] * qd[0];
   const double gamma_0 = -(p[5] * w2 * w1 - p[4] * w3 * std::sin(q[0]));
   const double gamma_1 = -(p[4] * std::cos(q[0]) * w3 + p[5] * w0 * w2);
-  const double det_0 = J_0_1;
   const double b_0 = gamma_0 / det_0;
   const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
   out[0] = b_0;
@@ -137,9 +137,9 @@ void acceleration_bias(const biodyn::KernelArgs& args, double* out) {
 
 // M_r = N^T M N, ni x ni, column-major.
 // Operations: 111 as trees, 55 after CSE.
-void reduced_mass_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void reduced_mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double w0 = std::cos(q[0]);
   const double J_0_0 = p[4] * w0;
   const double w1 = std::sin(q[1]);
@@ -167,10 +167,10 @@ void reduced_mass_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // F_r = N^T (F - M b), ni.
 // Operations: 195 as trees, 89 after CSE.
-void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void reduced_forcing(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::cos(q[0]);
   const double J_0_0 = p[4] * w0;
   const double w1 = std::sin(q[1]);
@@ -179,15 +179,15 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
   const double J_1_0 = p[4] * w2;
   const double w3 = std::cos(q[1]);
   const double J_1_1 = -p[5] * w3;
+  const double det_0 = J_0_1;
+  const double A_0 = -J_0_0 / det_0;
+  const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
   const double w4 = qd[1] * qd[1];
   const double w5 = qd[0] * qd[0];
   const double w6 = p[4] * w5 * w2;
   const double gamma_0 = -(p[5] * w4 * w3 - w6);
   const double w7 = p[4] * w0 * w5;
   const double gamma_1 = -(w7 + p[5] * w1 * w4);
-  const double det_0 = J_0_1;
-  const double A_0 = -J_0_0 / det_0;
-  const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
   const double b_0 = gamma_0 / det_0;
   const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
   const double w8 = p[5] - p[7];
@@ -204,9 +204,9 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) {
 
 // B_r = N^T B, ni x nu, column-major.
 // Operations: 7 as trees, 6 after CSE.
-void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void reduced_input_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   const double J_0_0 = p[4] * std::cos(q[0]);
   const double J_0_1 = p[5] * std::sin(q[1]);
   const double det_0 = J_0_1;
@@ -216,10 +216,10 @@ void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) {
 
 // [kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J.
 // Operations: 193 as trees, 57 after CSE.
-void energy(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* p = args.p;
+void energy(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
   const double w0 = std::sin(q[0]);
   const double w1 = qd[0] * qd[0];
   const double w2 = p[4] - p[6];
@@ -247,12 +247,12 @@ void energy(const biodyn::KernelArgs& args, double* out) {
 
 // named outputs, in model order.
 // Operations: 6 as trees, 6 after CSE.
-void outputs(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* qd = args.qd;
-  const double* qdd = args.qdd;
-  const double* u = args.u;
-  const double* p = args.p;
+void outputs(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict qdd = args.qdd;
+  const double* __restrict u = args.u;
+  const double* __restrict p = args.p;
   out[0] = -(q[0] - q[1] - 1.5707963267948966);
   out[1] = q[2];
   out[2] = qdd[2] * p[3] * qd[2];
@@ -266,9 +266,9 @@ void branch(const biodyn::KernelArgs&, double*) {
 
 // named points [x0, y0, x1, y1, ...], m.
 // Operations: 15 as trees, 11 after CSE.
-void points(const biodyn::KernelArgs& args, double* out) {
-  const double* q = args.q;
-  const double* p = args.p;
+void points(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict p = args.p;
   out[0] = 0.0;
   out[1] = 0.0;
   const double w0 = p[4] * std::cos(q[0]);
@@ -285,7 +285,7 @@ void points(const biodyn::KernelArgs& args, double* out) {
 
 // Q_p, nq: generalised forces of the passive loads (part of F).
 // Operations: 0 as trees, 0 after CSE.
-void passive_forces(const biodyn::KernelArgs&, double* out) {
+void passive_forces(const biodyn::KernelArgs&, double* __restrict out) {
   out[0] = 0.0;
   out[1] = 0.0;
   out[2] = 0.0;
@@ -294,6 +294,60 @@ void passive_forces(const biodyn::KernelArgs&, double* out) {
 // parameter checks, each > 0 for valid parameters.
 // Operations: 0 as trees, 0 after CSE.
 void parameter_checks(const biodyn::KernelArgs&, double*) {
+}
+
+// [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
+// Operations: 488 as trees, 115 after CSE.
+void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
+  const double* __restrict p = args.p;
+  const double w0 = std::cos(q[0]);
+  const double J_0_0 = p[4] * w0;
+  const double w1 = std::sin(q[1]);
+  const double J_0_1 = p[5] * w1;
+  const double w2 = std::sin(q[0]);
+  const double J_1_0 = p[4] * w2;
+  const double w3 = std::cos(q[1]);
+  const double J_1_1 = -p[5] * w3;
+  const double det_0 = J_0_1;
+  const double A_0 = -J_0_0 / det_0;
+  const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
+  const double qd_dep_0 = qd[0] * A_0;
+  const double qd_dep_1 = qd[0] * A_1;
+  const double w4 = qd_dep_0 * qd_dep_0;
+  const double w5 = qd[0] * qd[0];
+  const double w6 = p[4] * w5 * w2;
+  const double gamma_0 = -(p[5] * w4 * w3 - w6);
+  const double w7 = p[4] * w0 * w5;
+  const double gamma_1 = -(p[5] * w4 * w1 + w7);
+  const double b_0 = gamma_0 / det_0;
+  const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
+  const double w8 = w2 * w2;
+  const double w9 = p[4] * p[4];
+  const double w10 = w0 * w0;
+  const double w11 = p[4] - p[6];
+  const double w12 = w11 * w11;
+  const double M_0_0 = (w8 * w9 + w10 * w9) * p[2] + p[1] * (w8 * w12 + w10 * w12) + p[8];
+  const double w13 = p[5] - p[7];
+  const double M_0_1 = (w13 * p[4] * w1 * w0 - w13 * p[4] * w3 * w2) * p[2];
+  const double w14 = w13 * w13;
+  const double M_1_1 = p[9] + (w1 * w1 * w14 + w3 * w3 * w14) * p[2];
+  const double M_2_2 = p[3];
+  const double w15 = w13 * w4 * w3 - w6;
+  const double w16 = w13 * w4 * w1 + w7;
+  const double F_0 = -(p[0] * p[4] * w0 * p[2] + w11 * p[0] * p[1] * w0 + (w15 * p[4] * w0 + w16 * p[4] * w2) * p[2]);
+  const double F_1 = -(w13 * p[0] * w1 * p[2] - (w13 * w16 * w3 - w13 * w15 * w1) * p[2]);
+  out[0] = A_0;
+  out[1] = A_1;
+  out[2] = qd_dep_0;
+  out[3] = qd_dep_1;
+  out[4] = b_0;
+  out[5] = b_1;
+  out[6] = M_0_1 * A_0 + (M_0_1 + M_1_1 * A_0) * A_0 + A_1 * A_1 * M_2_2 + M_0_0;
+  out[7] = F_0 - b_0 * M_0_1 + (F_1 - M_1_1 * b_0) * A_0 - b_1 * A_1 * M_2_2;
+  out[8] = A_0 - 1.0;
+  out[9] = 0.0;
 }
 
 namespace {
@@ -366,6 +420,7 @@ const biodyn::KernelStats kStats[] = {
     {"points", 15.0, 11.0},
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
+    {"reduced_dynamics", 488.0, 115.0},
 };
 
 }  // namespace
@@ -376,10 +431,10 @@ const biodyn::ModelInfo& info() {
       "Rower's legs as a slider-crank: shank and thigh of both legs lumped, upper body as a point mass sliding on the hip line y = 0.",
       "0.1.0",
       "15f8f034eba5b3c0",
-      3, 1, 2, 1, 10, 3, 4, 0, 0, 17, 5, 0, 7,
+      3, 1, 2, 1, 10, 3, 4, 0, 0, 18, 5, 0, 7,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics,
   };
   return kInfo;
 }

@@ -127,21 +127,27 @@ struct Partition {
 };
 
 // Adds to `program` the lets that compute A (and b when `with_bias`) from
-// the constraint Jacobian (and bias), block by block.
-Partition partition(const Model& model, const Dynamics& d, Program& program, bool with_bias) {
+// the constraint Jacobian (and bias), block by block. `bias_of` gives gamma
+// once A is named (the fused kernel's gamma uses the dependent rates A qd_ind);
+// by default it is the model's constraint bias.
+Partition partition(const Model& model, const Dynamics& d, Program& program, bool with_bias,
+                    const std::function<GiNaC::matrix(const GiNaC::matrix&)>& bias_of = nullptr) {
   const auto ind = model.independent();
   const auto dep = model.dependent();
   const size_t nd = dep.size(), ni = ind.size();
   Lets lets(program);
   const GiNaC::matrix jacobian = lets.name(d.constraint_jacobian, "J");
-  GiNaC::matrix gamma;
-  if (with_bias) gamma = lets.name(d.constraint_bias, "gamma");
 
   GiNaC::matrix jac_dep(nd, nd), jac_ind(nd, ni);
   for (size_t r = 0; r < nd; ++r) {
     for (size_t j = 0; j < nd; ++j) jac_dep(r, j) = jacobian(r, dep[j]);
     for (size_t j = 0; j < ni; ++j) jac_ind(r, j) = jacobian(r, ind[j]);
   }
+  struct Inverted {
+    Block block;
+    GiNaC::matrix inverse;
+  };
+  std::vector<Inverted> inverted;
   GiNaC::matrix a(nd, ni), b(nd, 1);
   for (const Block& block : blocks_of(jac_dep)) {
     const size_t k = block.rows.size();
@@ -156,21 +162,26 @@ Partition partition(const Model& model, const Dynamics& d, Program& program, boo
       for (size_t c = 0; c < k; ++c) sub(r, c) = jac_dep(block.rows[r], block.columns[c]);
     const GiNaC::matrix inverse = cofactor_inverse(sub, lets, "det_" + std::to_string(block.rows[0]));
     for (size_t c = 0; c < k; ++c) {
-      const int row_of_a = block.columns[c];
       for (size_t j = 0; j < ni; ++j) {
         ex sum = 0;
         for (size_t r = 0; r < k; ++r) sum -= inverse(c, r) * jac_ind(block.rows[r], j);
-        a(row_of_a, j) = sum;
-      }
-      if (with_bias) {
-        ex sum = 0;
-        for (size_t r = 0; r < k; ++r) sum += inverse(c, r) * gamma(block.rows[r], 0);
-        b(row_of_a, 0) = sum;
+        a(block.columns[c], j) = sum;
       }
     }
+    inverted.push_back({block, inverse});
   }
   Partition out{lets.name(a, "A"), GiNaC::matrix(nd, 1)};
-  if (with_bias) out.bias = lets.name(b, "b");
+  if (!with_bias) return out;
+  const GiNaC::matrix gamma = lets.name(bias_of ? bias_of(out.velocity_map) : d.constraint_bias, "gamma");
+  for (const Inverted& inv : inverted) {
+    const size_t k = inv.block.rows.size();
+    for (size_t c = 0; c < k; ++c) {
+      ex sum = 0;
+      for (size_t r = 0; r < k; ++r) sum += inv.inverse(c, r) * gamma(inv.block.rows[r], 0);
+      b(inv.block.columns[c], 0) = sum;
+    }
+  }
+  out.bias = lets.name(b, "b");
   return out;
 }
 
@@ -196,6 +207,64 @@ KernelProgram kernel(std::string name, std::string doc, int rows, int cols, cons
   k.uses_qd = u.find("v") != std::string::npos;
   k.uses_qdd = u.find("a") != std::string::npos;
   k.uses_u = u.find("u") != std::string::npos;
+  return k;
+}
+
+// Everything one evaluation of the reduced dynamics needs, from q and the
+// independent rates, in one program so the trigonometry and the dependent
+// Jacobian are computed once (the simulator's right-hand side):
+// [A (nd x ni), qd_dep = A qd_ind (nd), b (nd), M_r (ni x ni), F_r (ni),
+//  B_r (ni x nu), qd . Q_p (1)], each column-major. The dependent rates in
+// qd are not read: they are computed here.
+KernelProgram fused_reduced_dynamics(const Model& model, const Dynamics& d) {
+  const auto ind = model.independent();
+  const auto dep = model.dependent();
+  const int nq = static_cast<int>(model.coordinates.size());
+  const int ni = static_cast<int>(ind.size()), nd = static_cast<int>(dep.size());
+  const int nu = static_cast<int>(model.inputs.size());
+  KernelProgram k = kernel("reduced_dynamics", "[A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major",
+                           nd * ni + 2 * nd + ni * ni + ni + ni * nu + 1, 1, "qv");
+  Lets lets(k.program);
+  // The dependent rates qd_dep = A qd_ind as lets; every later expression
+  // uses them instead of the dependent entries of qd.
+  GiNaC::exmap rates;
+  GiNaC::matrix qd_dep(nd, 1), qd_full(nq, 1);
+  for (int j = 0; j < ni; ++j) qd_full(ind[j], 0) = model.coordinates[ind[j]].qd;
+  auto name_rates = [&](const GiNaC::matrix& a) {
+    for (int r = 0; r < nd; ++r) {
+      ex v = 0;
+      for (int j = 0; j < ni; ++j) v += a(r, j) * model.coordinates[ind[j]].qd;
+      qd_dep(r, 0) = lets.name(v, "qd_dep_" + std::to_string(r));
+      qd_full(dep[r], 0) = qd_dep(r, 0);
+      rates[model.coordinates[dep[r]].qd] = qd_dep(r, 0);
+    }
+  };
+  auto with_rates = [&](const GiNaC::matrix& m) { return GiNaC::ex_to<GiNaC::matrix>(m.subs(rates)); };
+  GiNaC::matrix a(nd, ni), b(nd, 1);
+  if (nd > 0) {
+    const Partition p = partition(model, d, k.program, true, [&](const GiNaC::matrix& named_a) {
+      name_rates(named_a);
+      return with_rates(d.constraint_bias);
+    });
+    a = p.velocity_map;
+    b = p.bias;
+  }
+  const GiNaC::matrix n = velocity_basis(model, a);
+  const GiNaC::matrix m = lets.name(d.mass_matrix, "M", true);
+  const GiNaC::matrix f = lets.name(with_rates(d.forcing), "F");
+  const GiNaC::matrix input = lets.name(d.input_matrix, "B");
+  GiNaC::matrix b_full(nq, 1);
+  for (int r = 0; r < nd; ++r) b_full(dep[r], 0) = b(r, 0);
+  const GiNaC::matrix passive = with_rates(d.passive_forces);
+  ex passive_power = 0;
+  for (int i = 0; i < nq; ++i) passive_power += qd_full(i, 0) * passive(i, 0);
+  for (const GiNaC::matrix& part : {a, qd_dep, b, GiNaC::matrix(n.transpose().mul(m).mul(n)),
+                                    GiNaC::matrix(n.transpose().mul(f.sub(m.mul(b_full)))),
+                                    GiNaC::matrix(n.transpose().mul(input))}) {
+    const auto entries = column_major(part);
+    k.program.outputs.insert(k.program.outputs.end(), entries.begin(), entries.end());
+  }
+  k.program.outputs.push_back(passive_power);
   return k;
 }
 
@@ -331,6 +400,7 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d) 
     for (const auto& c : model.checks) k.program.outputs.push_back(c.expr);
     out.push_back(std::move(k));
   }
+  out.push_back(fused_reduced_dynamics(model, d));
   return out;
 }
 

@@ -126,12 +126,14 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     s << "// " << k.doc << ".\n// Operations: " << body.ops_before_cse << " as trees, " << body.ops_after_cse
       << " after CSE.\n"
       << "void " << k.name << "(const biodyn::KernelArgs&" << (reads ? " args" : "") << ", double*"
-      << (k.program.outputs.empty() ? "" : " out") << ") {\n";
-    if (uses("q")) s << "  const double* q = args.q;\n";
-    if (uses("qd")) s << "  const double* qd = args.qd;\n";
-    if (uses("qdd")) s << "  const double* qdd = args.qdd;\n";
-    if (uses("u")) s << "  const double* u = args.u;\n";
-    if (uses("p")) s << "  const double* p = args.p;\n";
+      << (k.program.outputs.empty() ? "" : " __restrict out") << ") {\n";
+    // Restricted pointers: the compiler may keep q[i] in a register across
+    // writes to out, so sin(q[i]) and cos(q[i]) become one sincos.
+    if (uses("q")) s << "  const double* __restrict q = args.q;\n";
+    if (uses("qd")) s << "  const double* __restrict qd = args.qd;\n";
+    if (uses("qdd")) s << "  const double* __restrict qdd = args.qdd;\n";
+    if (uses("u")) s << "  const double* __restrict u = args.u;\n";
+    if (uses("p")) s << "  const double* __restrict p = args.p;\n";
     s << body.code << "}\n\n";
   }
 

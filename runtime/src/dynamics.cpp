@@ -1,5 +1,6 @@
 #include "biodyn/dynamics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string_view>
@@ -238,11 +239,31 @@ void solve_velocities(const Model& model, Data& data) {
 }
 
 void forward_dynamics(const Model& model, Data& data) {
+  evaluate_reduced_dynamics(model, data);
+  solve_accelerations(model, data);
+}
+
+void evaluate_reduced_dynamics(const Model& model, Data& data) {
   const ModelInfo& info = model.info();
-  const KernelArgs args = model.args(data.q.data(), data.qd.data(), nullptr, data.u.data());
-  info.reduced_mass_matrix(args, data.reduced_mass_matrix.data());
-  info.reduced_forcing(args, data.reduced_forcing.data());
-  info.reduced_input_matrix(args, data.reduced_input_matrix.data());
+  const int nd = info.num_dependent, nu = info.num_inputs;
+  info.reduced_dynamics(model.args(data.q.data(), data.qd.data()), data.reduced_dynamics.data());
+  // Unpack [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
+  const double* x = data.reduced_dynamics.data();
+  auto take = [&x](auto& m) {
+    std::copy(x, x + m.size(), m.data());
+    x += m.size();
+  };
+  take(data.velocity_map);
+  for (int r = 0; r < nd; ++r) data.qd[info.dependent_index[r]] = *x++;
+  take(data.acceleration_bias);
+  take(data.reduced_mass_matrix);
+  take(data.reduced_forcing);
+  if (nu > 0) take(data.reduced_input_matrix);
+  data.passive_power = *x;
+}
+
+void solve_accelerations(const Model& model, Data& data) {
+  const ModelInfo& info = model.info();
   data.reduced_llt.compute(data.reduced_mass_matrix);
   if (data.reduced_llt.info() != Eigen::Success || !data.reduced_mass_matrix.allFinite()) {
     throw Error(std::string(info.name) + ": the reduced mass matrix is not positive definite (a singular "
@@ -252,9 +273,6 @@ void forward_dynamics(const Model& model, Data& data) {
   data.rhs.noalias() += data.reduced_input_matrix * data.u;
   data.qdd_independent = data.reduced_llt.solve(data.rhs);
   for (int k = 0; k < info.num_independent; ++k) data.qdd[info.independent_index[k]] = data.qdd_independent[k];
-  if (info.num_dependent == 0) return;
-  info.velocity_map(args, data.velocity_map.data());
-  info.acceleration_bias(args, data.acceleration_bias.data());
   for (int r = 0; r < info.num_dependent; ++r) {
     double a = data.acceleration_bias[r];
     for (int k = 0; k < info.num_independent; ++k) a += data.velocity_map(r, k) * data.qdd_independent[k];

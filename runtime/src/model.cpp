@@ -145,6 +145,7 @@ Data::Data(const Model& model)
   newton_step.resize(nd);
   rhs.resize(ni);
   q_saved.resize(nq);
+  reduced_dynamics.resize(nd * ni + 2 * nd + ni * ni + ni + ni * nu + 1);
 }
 
 }  // namespace biodyn

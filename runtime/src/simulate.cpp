@@ -151,6 +151,13 @@ struct SimulatorAccess {
 
   static int roots(realtype t, N_Vector y, realtype* g, void* user) {
     auto* s = static_cast<Simulator*>(user);
+    if (s->events_on_state_) {
+      // Every event is on an independent coordinate: the state has it.
+      const double* state = N_VGetArrayPointer(y);
+      for (size_t k = 0; k < s->events_.size(); ++k)
+        g[k] = state[s->event_state_index_[k]] - s->events_[k].value;
+      return 0;
+    }
     try {
       s->evaluate(t, N_VGetArrayPointer(y));
       if (s->outputs_needed_) compute_outputs(s->model_, s->data_);
@@ -199,6 +206,14 @@ void Simulator::set_events(std::vector<Event> events) {
   }
   events_ = std::move(events);
   outputs_needed_ = std::any_of(events_.begin(), events_.end(), [](const Event& e) { return e.source == Event::Source::kOutput; });
+  event_state_index_.clear();
+  for (const auto& e : events_) {
+    const int* ind = model_.info().independent_index;
+    const int* found = std::find(ind, ind + model_.num_independent(), e.index);
+    if (e.source == Event::Source::kCoordinate && found != ind + model_.num_independent())
+      event_state_index_.push_back(static_cast<int>(found - ind));
+  }
+  events_on_state_ = !events_.empty() && event_state_index_.size() == events_.size();
   CVodeRootInit(impl_->cvode, static_cast<int>(events_.size()), events_.empty() ? nullptr : SimulatorAccess::roots);
   if (!events_.empty()) {
     std::vector<int> directions;
@@ -209,21 +224,40 @@ void Simulator::set_events(std::vector<Event> events) {
 
 void Simulator::evaluate(double t, const double* y) {
   const ModelInfo& info = model_.info();
-  const int ni = info.num_independent;
+  const int ni = info.num_independent, nd = info.num_dependent;
+  // Predictor for the position solve, from the last evaluation: along the
+  // motion the dependent coordinates follow q_dep(t + h) = q_dep + A qd_ind h
+  // + b h^2 / 2 + O(h^3) (qdd_dep = A qdd_ind + b). With dq_ind = qd_ind s
+  // + (the rest), q_dep += A dq_ind + b s^2 / 2 starts Newton within
+  // O(h^3) of the solution on the trajectory (and on its branch).
+  if (predictor_ready_) {
+    double along = 0.0, speed = 0.0;
+    for (int k = 0; k < ni; ++k) {
+      const double rate = data_.qd[info.independent_index[k]];
+      along += rate * (y[k] - data_.q[info.independent_index[k]]);
+      speed += rate * rate;
+    }
+    const double s = speed > 0 ? along / speed : 0.0;
+    for (int r = 0; r < nd; ++r) {
+      double dq = 0.5 * data_.acceleration_bias[r] * s * s;
+      for (int k = 0; k < ni; ++k) dq += data_.velocity_map(r, k) * (y[k] - data_.q[info.independent_index[k]]);
+      data_.q[info.dependent_index[r]] += dq;
+    }
+  }
   for (int k = 0; k < ni; ++k) {
     data_.q[info.independent_index[k]] = y[k];
     data_.qd[info.independent_index[k]] = y[ni + k];
   }
-  solve_positions(model_, data_);  // from the previous solution: the branch is kept
-  solve_velocities(model_, data_);
+  predictor_ready_ = false;  // until A is evaluated at the new q
+  solve_positions(model_, data_);
+  evaluate_reduced_dynamics(model_, data_);  // also the dependent rates, for feedback inputs
+  predictor_ready_ = true;
   inputs_.evaluate(t, model_, data_, data_.u.data());
-  forward_dynamics(model_, data_);
-  // Power of the inputs and the passive loads: qd . (B u + Q_p).
-  const KernelArgs args = model_.args(data_.q.data(), data_.qd.data());
-  info.input_matrix(args, data_.input_matrix.data());
-  info.passive_forces(args, data_.passive_forces.data());
-  data_.passive_forces.noalias() += data_.input_matrix * data_.u;
-  power_ = data_.qd.dot(data_.passive_forces);
+  solve_accelerations(model_, data_);
+  // Power of the inputs and the passive loads: qd . (B u + Q_p), with
+  // qd . B u = qd_ind . B_r u.
+  power_ = data_.passive_power;
+  for (int k = 0; k < ni; ++k) power_ += y[ni + k] * data_.reduced_input_matrix.row(k).dot(data_.u);
 }
 
 void Simulator::reset(double t0, const double* q_independent, const double* qd_independent) {
@@ -234,6 +268,7 @@ void Simulator::reset(double t0, const double* q_independent, const double* qd_i
 }
 
 void Simulator::reset_from_data(double t0) {
+  predictor_ready_ = false;  // data_ may have been replaced
   const ModelInfo& info = model_.info();
   const int ni = info.num_independent;
   double* y = N_VGetArrayPointer(impl_->y);

@@ -30,9 +30,21 @@ void assemble(const Model& model, Data& data, const double* q_independent, const
 /// satisfy the constraints).
 void solve_velocities(const Model& model, Data& data);
 
-/// Reduced forward dynamics at a consistent (q, qd) and inputs data.u: fills
-/// the reduced matrices, qdd_independent and the full qdd.
+/// Reduced forward dynamics at consistent q, the independent rates and the
+/// inputs data.u: sets the dependent rates (as solve_velocities), fills A, b,
+/// the reduced matrices, qdd_independent and the full qdd. The same as
+/// evaluate_reduced_dynamics then solve_accelerations.
 void forward_dynamics(const Model& model, Data& data);
+
+/// The first half of forward_dynamics, everything that does not depend on
+/// the inputs, in one kernel call: dependent rates, A, b, M_r, F_r, B_r and
+/// the power of the passive loads (data.passive_power). A caller whose inputs
+/// depend on the full state (feedback) evaluates them in between.
+void evaluate_reduced_dynamics(const Model& model, Data& data);
+
+/// The second half: qdd_independent and the full qdd from data.u. Throws
+/// Error when M_r is not positive definite (a singular configuration).
+void solve_accelerations(const Model& model, Data& data);
 
 /// G = M_r^-1 B_r and f = M_r^-1 F_r (after forward_dynamics).
 void compute_g_matrix(const Model& model, Data& data);

@@ -102,6 +102,7 @@ struct Data {
   Eigen::VectorXd outputs;  // model outputs
   Eigen::VectorXd branch;   // branch conditions, > 0 on the intended branch
   Eigen::VectorXd passive_forces;  // Q_p, nq (workspace of the power computations)
+  double passive_power = 0;        // qd . Q_p, W (set by evaluate_reduced_dynamics)
 
   int newton_iterations = 0;  // of the last position solve
 
@@ -110,6 +111,7 @@ struct Data {
   Eigen::VectorXd newton_step;         // nd
   Eigen::VectorXd rhs;                 // ni
   Eigen::VectorXd q_saved;             // nq
+  Eigen::VectorXd reduced_dynamics;    // output of the fused reduced_dynamics kernel
   Eigen::PartialPivLU<Eigen::MatrixXd> dependent_lu;
   Eigen::LLT<Eigen::MatrixXd> reduced_llt;
 };

@@ -123,6 +123,12 @@ struct ModelInfo {
   Kernel point_positions;  ///< (q, p) -> [x0, y0, x1, y1, ...] of the named points, m
   Kernel passive_forces;   ///< (q, qd, p) -> Q_p, nq: the passive loads' generalised forces (included in F)
   Kernel parameter_check_values;  ///< (p) -> parameter checks, each > 0 for valid parameters
+
+  /// (q, qd_ind, p) -> [A (nd x ni), qd_dep = A qd_ind (nd), b (nd), M_r (ni x ni),
+  /// F_r (ni), B_r (ni x nu), qd . Q_p (1)], each column-major: one evaluation of
+  /// the reduced dynamics with the trigonometry shared (the dependent entries
+  /// of qd are not read).
+  Kernel reduced_dynamics;
 };
 
 }  // namespace biodyn

@@ -155,6 +155,7 @@ class Simulator {
   // the inputs and the dynamics; the power of inputs and loads into power_.
   void evaluate(double t, const double* y);
   double power_ = 0;
+  bool predictor_ready_ = false;  ///< data_.velocity_map belongs to data_.q
 
   const Model& model_;
   const InputSchedule& inputs_;
@@ -164,6 +165,8 @@ class Simulator {
   std::vector<Event> events_;
   std::vector<EventRecord> fired_;
   bool outputs_needed_ = false;
+  bool events_on_state_ = false;       ///< all events on independent coordinates
+  std::vector<int> event_state_index_;  ///< their positions in the state
   double t_ = 0;
   std::string failure_;
   std::unique_ptr<Impl> impl_;
