@@ -10,7 +10,8 @@ target_link_libraries(rowing_sweep PRIVATE biodyn::models)
 file(GLOB study_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studies/*.cpp)
 list(REMOVE_ITEM study_sources ${CMAKE_CURRENT_SOURCE_DIR}/studies/study.cpp
                                ${CMAKE_CURRENT_SOURCE_DIR}/studies/study_main.cpp)
-add_library(biodyn_studies OBJECT studies/study.cpp studies/common/cycling.cpp ${study_sources})
+add_library(biodyn_studies OBJECT studies/study.cpp studies/common/cycling.cpp studies/common/rowing.cpp
+            ${study_sources})
 target_include_directories(biodyn_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/studies)
 target_link_libraries(biodyn_studies PUBLIC biodyn::models nlohmann_json::nlohmann_json)
 find_package(NLopt QUIET)

@@ -1,0 +1,195 @@
+#include "common/rowing.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "biodyn/dynamics.hpp"
+#include "biodyn/error.hpp"
+#include "common/cycling.hpp"
+
+namespace biodyn::studies::rowing {
+
+Rower::Rower(const Model& m)
+    : model(m),
+      q1(m.coordinate_index("q1")),
+      q2(m.coordinate_index("q2")),
+      q3(m.coordinate_index("q3")),
+      torque(m.input_index("T_knee")),
+      knee(m.output_index("knee_angle")),
+      slider_power(m.output_index("slider_power")),
+      num_segments(m.num_segments()),
+      catch_q1(rad(kCatchQ1Deg)) {
+  Data data(m);
+  assemble(m, data, &catch_q1);
+  catch_knee = kPi / 2 + data.q[q2] - data.q[q1];
+}
+
+CallbackInputs torque_inputs(const Rower& rower, TorqueCurve curve) {
+  const int input = rower.torque, n = rower.model.num_inputs();
+  return CallbackInputs([curve = std::move(curve), input, n](double t, const Model&, const Data&, double* u) {
+    for (int j = 0; j < n; ++j) u[j] = 0.0;
+    u[input] = curve(t);
+  });
+}
+
+namespace {
+
+// The knee is the included angle pi/2 + q2 - q1 (models.md section 1).
+double knee_rate(const Rower& r, const Data& d) { return d.qd[r.q2] - d.qd[r.q1]; }
+
+StrokeSample make_sample(const Rower& r, double t, Data& d, double work) {
+  compute_energy(r.model, d);
+  compute_outputs(r.model, d);
+  StrokeSample s;
+  s.t = t;
+  const int idx[3] = {r.q1, r.q2, r.q3};
+  for (int k = 0; k < 3; ++k) s.q[k] = d.q[idx[k]], s.qd[k] = d.qd[idx[k]], s.qdd[k] = d.qdd[idx[k]];
+  s.torque = d.u[r.torque];
+  s.knee = d.outputs[r.knee];
+  s.knee_rate = knee_rate(r, d);
+  s.slider_power = d.outputs[r.slider_power];
+  s.slider_force = s.qd[2] != 0 ? s.slider_power / s.qd[2] : r.model.parameters()[r.model.parameter_index("m3")] * s.qdd[2];
+  s.knee_power = s.torque * s.knee_rate;
+  s.energy = d.energy;
+  s.work = work;
+  return s;
+}
+
+}  // namespace
+
+Stroke simulate_stroke(const Rower& rower, const InputSchedule& inputs, double q1_0, double q1d_0,
+                       const StrokeOptions& options) {
+  const Model& model = rower.model;
+  const SimulationOptions sim_options{options.rtol, options.rtol * 1e-2};
+  Simulator sim(model, inputs, sim_options);
+  std::vector<Event> events;
+  if (options.stop_at_catch)
+    events.push_back({"catch", Event::Source::kOutput, rower.knee, rower.catch_knee, -1, true});
+  if (options.stop_at_full_extension)
+    events.push_back({"full_extension", Event::Source::kOutput, rower.knee, kPi, +1, true});
+  sim.set_events(events);
+  sim.reset(0.0, &q1_0, &q1d_0);
+
+  Stroke stroke;
+  std::vector<StrokeSample> samples;
+  double e0 = 0;
+  sim.run(options.duration, options.interval, [&](double t, Data& d) {
+    StrokeSample s = make_sample(rower, t, d, sim.work());
+    if (samples.empty()) e0 = s.energy[s.energy.size() - 1];
+    stroke.max_balance_error =
+        std::max(stroke.max_balance_error, std::abs(s.energy[s.energy.size() - 1] - e0 - s.work));
+    stroke.max_constraint_residual = std::max(stroke.max_constraint_residual, constraint_residual(model, d));
+    samples.push_back(std::move(s));
+  });
+  stroke.end_time = sim.time();
+  for (const EventRecord& f : sim.fired())
+    if (sim.events()[f.event].terminal) stroke.end = sim.events()[f.event].name;
+  stroke.q1_end = sim.data().q[rower.q1];
+  stroke.q1d_end = sim.data().qd[rower.q1];
+  stroke.work = sim.work();
+  stroke.energy_change = samples.back().energy[samples.back().energy.size() - 1] - e0;
+  stroke.steps = sim.steps();
+  stroke.rhs_evaluations = sim.rhs_evaluations();
+
+  // Turning points of the knee between samples, refined by integrating again
+  // from the sample before (a probe without events).
+  Simulator probe(model, inputs, sim_options);
+  auto rate_at = [&](const StrokeSample& from, double t) {
+    Data& d = probe.data();
+    const int idx[3] = {rower.q1, rower.q2, rower.q3};
+    for (int k = 0; k < 3; ++k) d.q[idx[k]] = from.q[k], d.qd[idx[k]] = from.qd[k];
+    probe.reset_from_data(from.t);
+    if (t > from.t) probe.run(t, 0, nullptr);
+    return knee_rate(rower, probe.data());
+  };
+  stroke.knee_max = stroke.knee_min = samples.front().knee;
+  stroke.knee_max_time = stroke.knee_min_time = samples.front().t;
+  auto consider = [&](double t, double knee) {
+    if (knee > stroke.knee_max) stroke.knee_max = knee, stroke.knee_max_time = t;
+    if (knee < stroke.knee_min) stroke.knee_min = knee, stroke.knee_min_time = t;
+  };
+  consider(samples.back().t, samples.back().knee);
+  for (size_t i = 0; i + 1 < samples.size(); ++i) {
+    const StrokeSample &a = samples[i], &b = samples[i + 1];
+    if (a.knee_rate == 0 || (a.knee_rate > 0) == (b.knee_rate > 0) || b.knee_rate == 0) continue;
+    const double t = refine_root([&](double x) { return rate_at(a, x); }, a.t, b.t, a.knee_rate, b.knee_rate, 1e-13);
+    rate_at(a, t);
+    compute_outputs(model, probe.data());
+    const double knee = probe.data().outputs[rower.knee];
+    consider(t, knee);
+    if (!stroke.finish_found && a.knee_rate > 0) {
+      stroke.finish_found = true;
+      stroke.finish_time = t;
+      stroke.finish_knee = knee;
+    }
+  }
+  if (options.keep_samples) stroke.samples = std::move(samples);
+  return stroke;
+}
+
+NewtonResult newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& guess,
+                    const Eigen::VectorXd& h, const NewtonOptions& options) {
+  NewtonResult result;
+  result.x = guess;
+  const Eigen::Index n = guess.size();
+  Eigen::VectorXd r;
+  try {
+    r = f(result.x);
+  } catch (const Error& e) {
+    result.failure = std::string("at the guess: ") + e.what();
+    return result;
+  }
+  double norm = r.norm();
+  result.residual_norms.push_back(norm);
+  Eigen::MatrixXd jacobian(r.size(), n);
+  while (true) {
+    if (norm <= options.tolerance) {
+      result.converged = true;
+      return result;
+    }
+    if (result.iterations >= options.max_iterations) {
+      result.failure = "no convergence in " + std::to_string(options.max_iterations) + " iterations";
+      return result;
+    }
+    try {
+      for (Eigen::Index j = 0; j < n; ++j) {
+        Eigen::VectorXd plus = result.x, minus = result.x;
+        plus[j] += h[j];
+        minus[j] -= h[j];
+        jacobian.col(j) = (f(plus) - f(minus)) / (2 * h[j]);
+      }
+    } catch (const Error& e) {
+      result.failure = std::string("finite-difference Jacobian: ") + e.what();
+      return result;
+    }
+    const Eigen::VectorXd step = jacobian.colPivHouseholderQr().solve(-r);
+    // Halve the step until the residual falls (a trajectory that fails,
+    // e.g. over-extends, counts as no decrease).
+    bool accepted = false;
+    for (double lambda = 1; lambda >= 1.0 / 1024; lambda /= 2) {
+      const Eigen::VectorXd trial = result.x + lambda * step;
+      Eigen::VectorXd trial_r;
+      try {
+        trial_r = f(trial);
+      } catch (const Error&) {
+        continue;
+      }
+      if (trial_r.norm() < norm) {
+        result.x = trial;
+        r = trial_r;
+        norm = trial_r.norm();
+        accepted = true;
+        break;
+      }
+    }
+    ++result.iterations;
+    if (!accepted) {
+      result.failure = "the residual does not fall along the Newton direction (local minimum of the residual or a "
+                       "failing trajectory)";
+      return result;
+    }
+    result.residual_norms.push_back(norm);
+  }
+}
+
+}  // namespace biodyn::studies::rowing

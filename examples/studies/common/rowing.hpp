@@ -1,0 +1,109 @@
+// Helpers the rowing studies share (seed 000, rowing_legs): knee torque
+// curves, one stroke simulated and sampled with its finish (the largest knee
+// angle) located, and a damped Newton iteration with a finite-difference
+// Jacobian for the shooting and calibration problems.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "biodyn/model.hpp"
+#include "biodyn/simulate.hpp"
+
+namespace biodyn::studies::rowing {
+
+/// The seed's stroke: 20 strokes/min (its Results), from rest at the catch
+/// q1 = 66.6 deg (Table I), knee no further than 164 deg (its Figure 6 flow).
+inline constexpr double kPeriod = 3.0;          // s
+inline constexpr double kCatchQ1Deg = 66.6;     // deg
+inline constexpr double kFinishKneeDeg = 164.0; // deg
+
+/// Indices of the model's names the studies use.
+struct Rower {
+  explicit Rower(const Model& model);
+  const Model& model;
+  int q1, q2, q3;          // coordinates
+  int torque;              // input T_knee
+  int knee, slider_power;  // outputs
+  int num_segments;
+  double catch_q1;         // rad
+  double catch_knee;       // rad, the included knee angle at the catch
+};
+
+/// Knee torque T(t) in N m.
+using TorqueCurve = std::function<double(double t)>;
+
+/// The inputs of rowing_legs from a torque curve (T_knee = curve(t)).
+CallbackInputs torque_inputs(const Rower& rower, TorqueCurve curve);
+
+/// One sampled instant of a stroke.
+struct StrokeSample {
+  double t;
+  double q[3], qd[3], qdd[3];  // q1, q2, q3 (rad, rad, m) and rates
+  double torque;               // N m
+  double knee, knee_rate;      // rad, rad/s
+  double slider_force;         // m3 q3'' (N)
+  double slider_power;         // m3 q3'' q3' (W)
+  double knee_power;           // T_knee (q2' - q1') (W)
+  Eigen::VectorXd energy;      // [T per segment, V per segment, T, V, T + V] (J)
+  double work;                 // of the knee torque since t0 (J)
+};
+
+struct StrokeOptions {
+  double duration = kPeriod;  // s
+  double interval = 0.002;    // s between samples (also at events and the end)
+  double rtol = 1e-10;
+  /// Terminal events: the knee back at its catch angle (falling) and the
+  /// knee at full extension (rising, 180 deg).
+  bool stop_at_catch = true;
+  bool stop_at_full_extension = true;
+  bool keep_samples = true;
+};
+
+struct Stroke {
+  std::vector<StrokeSample> samples;
+  std::string end = "time";  // "time", "catch" or "full_extension"
+  double end_time = 0;
+  double q1_end = 0, q1d_end = 0;  // rad, rad/s at the end
+  double knee_max = 0;             // rad, largest knee angle (at a turning point or the end)
+  double knee_max_time = 0;        // s
+  double knee_min = 0;             // rad
+  double knee_min_time = 0;        // s
+  bool finish_found = false;       // the knee turned (its rate crossed zero falling) before the end
+  double finish_time = 0;          // s, the first such turning point
+  double finish_knee = 0;          // rad
+  double work = 0;                 // J
+  double energy_change = 0;        // J, E(end) - E(0)
+  double max_balance_error = 0;    // J, max over samples of |E(t) - E(0) - W(t)|
+  double max_constraint_residual = 0;
+  long steps = 0, rhs_evaluations = 0;
+};
+
+/// Integrates rowing_legs from (q1_0, q1d_0) at t = 0 under `inputs`.
+/// Extremal knee angles are located to about 1e-12 s by re-integrating from
+/// the samples on either side (TOMS 748 on the knee rate).
+Stroke simulate_stroke(const Rower& rower, const InputSchedule& inputs, double q1_0, double q1d_0,
+                       const StrokeOptions& options);
+
+/// Damped Newton on f(x) = 0 with a central-difference Jacobian (steps h) and
+/// Eigen's column-pivoting QR; `scale` divides each residual for the norm.
+struct NewtonOptions {
+  double tolerance = 1e-10;  // on the scaled residual norm
+  int max_iterations = 30;
+};
+struct NewtonResult {
+  Eigen::VectorXd x;
+  bool converged = false;
+  int iterations = 0;
+  std::vector<double> residual_norms;  // per iterate, starting with the guess
+  std::string failure;                 // why it stopped, if it did not converge
+};
+/// f may throw biodyn::Error (the trajectory failed); a trial step is then
+/// halved, and a failure at the guess ends the iteration.
+NewtonResult newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& guess,
+                    const Eigen::VectorXd& h, const NewtonOptions& options);
+
+}  // namespace biodyn::studies::rowing

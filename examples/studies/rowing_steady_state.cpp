@@ -1,0 +1,309 @@
+// A periodic rowing stroke (seed 000, "Steady-State Analysis", Figure 6):
+// the knee torque is periodic with the stroke period P = 3 s,
+//   T(t) = a0 + a1 cos(2 pi t / P) + b1 sin(2 pi t / P),
+// and a steady state is a fixed point of the stroke map
+//   S: (q1, q1') at t = 0  ->  (q1, q1') at t = P,
+// found by Newton shooting on S(x) - x = 0 (Jacobian by central differences
+// of whole periods; the runtime has no CVODES sensitivities). The seed's
+// flow then adjusts the torque until the largest included knee angle of the
+// steady stroke is 164 deg: an outer Newton iteration on the torque
+// parameters, each of its evaluations an inner fixed-point solve (warm
+// started from the previous fixed point). Two adjusted parameters by
+// default, a0 and a1, with two targets: the largest knee angle 164 deg and
+// the smallest the catch's 49.97 deg (Table I), so the stroke spans the
+// seed's catch and finish; adjust=a1 is the seed's flow with one target.
+//
+// With no load at the slider the constant-torque equilibria are unstable
+// (gravity extends the legs, and the torque that holds them grows as they
+// extend), so the orbits found are saddles: plain iteration of the stroke map
+// (the seed's SteadyStateIC.m) diverges from them, Newton does not.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "biodyn/error.hpp"
+#include "biodyn/io.hpp"
+#include "common/cycling.hpp"
+#include "common/rowing.hpp"
+#include "study.hpp"
+
+namespace biodyn::studies {
+namespace {
+
+using rowing::kPeriod;
+using rowing::Rower;
+
+struct Torque {
+  double a0, a1, b1;  // N m
+  double operator()(double t) const {
+    const double w = 2 * kPi / kPeriod;
+    return a0 + a1 * std::cos(w * t) + b1 * std::sin(w * t);
+  }
+};
+
+rowing::StrokeOptions period_options(double rtol) {
+  rowing::StrokeOptions o;
+  o.duration = kPeriod;
+  o.rtol = rtol;
+  o.stop_at_catch = false;
+  o.keep_samples = false;
+  return o;
+}
+
+// One period from x = (q1, q1'); throws Error when the knee reaches full
+// extension (the orbit is not physical).
+rowing::Stroke one_period(const Rower& rower, const Torque& torque, const Eigen::Vector2d& x,
+                          const rowing::StrokeOptions& options) {
+  const CallbackInputs inputs = rowing::torque_inputs(rower, torque);
+  rowing::Stroke s = rowing::simulate_stroke(rower, inputs, x[0], x[1], options);
+  if (s.end != "time")
+    throw Error("rowing_steady_state: the knee reached full extension at t = " + std::to_string(s.end_time) + " s");
+  if (!(s.knee_min > 0)) throw Error("rowing_steady_state: the knee angle fell to " + std::to_string(deg(s.knee_min)) + " deg");
+  return s;
+}
+
+struct FixedPoint {
+  rowing::NewtonResult newton;
+  rowing::Stroke stroke;  // the period from the fixed point
+};
+
+// Residual S(x) - x, its rate scaled by 1 s so both parts are radians.
+FixedPoint fixed_point(const Rower& rower, const Torque& torque, const Eigen::Vector2d& guess, double rtol) {
+  const auto options = period_options(rtol);
+  auto residual = [&](const Eigen::VectorXd& x) {
+    const rowing::Stroke s = one_period(rower, torque, x, options);
+    return Eigen::Vector2d(s.q1_end - x[0], (s.q1d_end - x[1]) * 1.0);
+  };
+  FixedPoint fp;
+  rowing::NewtonOptions newton_options;
+  newton_options.tolerance = 1e-10;
+  fp.newton = rowing::newton(residual, guess, Eigen::Vector2d(1e-6, 1e-6), newton_options);
+  if (fp.newton.converged) fp.stroke = one_period(rower, torque, fp.newton.x, options);
+  return fp;
+}
+
+std::string number(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+nlohmann::ordered_json newton_json(const rowing::NewtonResult& r) {
+  nlohmann::ordered_json j;
+  j["converged"] = r.converged;
+  j["iterations"] = r.iterations;
+  j["residual_norms"] = r.residual_norms;
+  if (!r.failure.empty()) j["failure"] = r.failure;
+  return j;
+}
+
+void run(const StudyArgs& args, StudyOutput& out) {
+  allow_options(args, "rowing_steady_state",
+                {"a0", "a1", "b1", "q1", "q1_rate", "adjust", "knee_max", "knee_min", "rtol", "periods"});
+  const auto wall_start = std::chrono::steady_clock::now();
+  const Model model = configured_model("rowing_legs", args);
+  const Rower rower(model);
+  Torque torque{option(args, "a0", -14), option(args, "a1", -6), option(args, "b1", 0)};
+  const Eigen::Vector2d state_guess(rad(option(args, "q1", 45)), option(args, "q1_rate", 0));
+  const double adjust = option(args, "adjust", 2);  // 0: none, 1: a1, 2: a0 and a1
+  const double knee_max = rad(option(args, "knee_max", rowing::kFinishKneeDeg));
+  const double knee_min = args.options.count("knee_min") ? rad(option(args, "knee_min", 0)) : rower.catch_knee;
+  const double rtol = option(args, "rtol", 1e-10);
+  const double periods_option = option(args, "periods", 5);
+  Eigen::Vector2d state_guess_final = state_guess;
+  if (adjust != 0 && adjust != 1 && adjust != 2)
+    throw Error("rowing_steady_state: adjust must be 0 (fixed torque), 1 (a1 for knee_max) or 2 (a0 and a1 for "
+                "knee_max and knee_min); got " + number(adjust));
+  if (!(rtol >= 1e-13 && rtol <= 1e-6)) throw Error("rowing_steady_state: rtol must be from 1e-13 to 1e-6 (got " + number(rtol) + ")");
+  if (!(periods_option >= 1 && periods_option <= 100) || periods_option != std::floor(periods_option))
+    throw Error("rowing_steady_state: periods must be a whole number from 1 to 100 (got " + number(periods_option) + ")");
+  if (!(knee_max > knee_min)) throw Error("rowing_steady_state: knee_max must exceed knee_min");
+  for (double v : {torque.a0, torque.a1, torque.b1, state_guess[0], state_guess[1]})
+    if (!std::isfinite(v)) throw Error("rowing_steady_state: the torque parameters and the guess must be finite");
+
+  // The fixed point at the guessed torque first; then the torque adjusted by
+  // one Newton iteration on the state and the adjusted parameters together
+  // (x = q1, q1', then a0 and/or a1; residual = the return error and the
+  // knee extremes against the targets), by continuation: the targets move
+  // from the extremes of the first orbit to the requested ones in steps,
+  // each solved from the last, a failing step halved. (Solving the seed's
+  // way, an inner fixed point inside an outer torque iteration, fails as
+  // soon as an inner solve does: the saddle orbits vanish or jump.)
+  auto torque_from = [&](const Eigen::VectorXd& x) {
+    Torque t = torque;
+    if (adjust == 2) t.a0 = x[2], t.a1 = x[3];
+    if (adjust == 1) t.a1 = x[2];
+    return t;
+  };
+  const FixedPoint first = fixed_point(rower, torque, state_guess, rtol);
+  if (!first.newton.converged)
+    throw Error("rowing_steady_state: no fixed point of the stroke map at a0 = " + number(torque.a0) + ", a1 = " +
+                number(torque.a1) + ", b1 = " + number(torque.b1) + " N m from q1 = " + number(deg(state_guess[0])) +
+                " deg, q1' = " + number(state_guess[1]) + " rad/s: " + first.newton.failure);
+  nlohmann::ordered_json adjust_json;
+  if (adjust > 0) {
+    const int n = adjust == 2 ? 4 : 3;
+    Eigen::VectorXd x(n);
+    x[0] = first.newton.x[0], x[1] = first.newton.x[1];
+    if (adjust == 2) x[2] = torque.a0, x[3] = torque.a1;
+    else x[2] = torque.a1;
+    const Eigen::Vector2d from(first.stroke.knee_max, first.stroke.knee_min), to(knee_max, knee_min);
+    const auto options = period_options(rtol);
+    double s = 0, ds = 0.25;
+    int steps = 0, halvings = 0, iterations = 0;
+    rowing::NewtonResult last;
+    while (s < 1) {
+      const double next = std::min(1.0, s + ds);
+      const Eigen::Vector2d target = (1 - next) * from + next * to;
+      auto residual = [&](const Eigen::VectorXd& y) {
+        const rowing::Stroke st = one_period(rower, torque_from(y), y.head<2>(), options);
+        Eigen::VectorXd r(n);
+        r[0] = st.q1_end - y[0], r[1] = st.q1d_end - y[1], r[2] = st.knee_max - target[0];
+        if (n == 4) r[3] = st.knee_min - target[1];
+        return r;
+      };
+      rowing::NewtonOptions o;
+      o.tolerance = 1e-10;
+      o.max_iterations = 12;
+      Eigen::VectorXd h = Eigen::VectorXd::Constant(n, 1e-6);
+      for (int k = 2; k < n; ++k) h[k] = 1e-5;  // N m
+      rowing::NewtonResult r = rowing::newton(residual, x, h, o);
+      iterations += r.iterations;
+      if (r.converged) {
+        x = r.x, s = next, ++steps, last = r;
+        ds = std::min(0.5, 1.5 * ds);
+      } else if ((ds /= 2) < 1e-3) {
+        out.summary["converged"] = false;
+        throw Error("rowing_steady_state: the torque adjustment stalled at " + number(100 * s) +
+                    "% of the way to the targets (knee " + number(deg(target[1])) + " to " + number(deg(target[0])) +
+                    " deg): " + r.failure);
+      } else {
+        ++halvings;
+      }
+    }
+    torque = torque_from(x);
+    state_guess_final = x.head<2>();
+    adjust_json["continuation_steps"] = steps;
+    adjust_json["halved_steps"] = halvings;
+    adjust_json["newton_iterations"] = iterations;
+    adjust_json["last_step"] = newton_json(last);
+    adjust_json["first_orbit_knee_deg"] = {deg(from[1]), deg(from[0])};
+  }
+  // The final fixed point from the (warm) guess, reported in full.
+  const FixedPoint fp = adjust > 0 ? fixed_point(rower, torque, state_guess_final, rtol) : first;
+  if (!fp.newton.converged)
+    throw Error("rowing_steady_state: no fixed point of the stroke map from q1 = " + number(deg(state_guess[0])) +
+                " deg, q1' = " + number(state_guess[1]) + " rad/s: " + fp.newton.failure);
+
+  // Several periods from the fixed point: how far the state comes back, and
+  // the samples for the CSV and plots.
+  const int periods = static_cast<int>(periods_option);
+  rowing::StrokeOptions many = period_options(rtol);
+  many.duration = periods * kPeriod;
+  many.keep_samples = true;
+  many.interval = 0.005;
+  const CallbackInputs inputs = rowing::torque_inputs(rower, torque);
+  const rowing::Stroke long_run = rowing::simulate_stroke(rower, inputs, fp.newton.x[0], fp.newton.x[1], many);
+  // The state at each multiple of P (the samples fall on them: P / interval is whole).
+  nlohmann::ordered_json returns = nlohmann::ordered_json::array();
+  const int per_period = static_cast<int>(std::lround(kPeriod / many.interval));
+  for (int k = 1; k <= periods && k * per_period < static_cast<int>(long_run.samples.size()); ++k) {
+    const auto& s = long_run.samples[k * per_period];
+    returns.push_back({{"t_s", s.t},
+                       {"q1_error_rad", s.q[0] - fp.newton.x[0]},
+                       {"q1_rate_error_rad_per_s", s.qd[0] - fp.newton.x[1]}});
+  }
+  // Monodromy matrix (the stroke map's Jacobian at the fixed point) and its
+  // eigenvalues: the stability of the steady stroke.
+  Eigen::Matrix2d monodromy;
+  {
+    const auto options = period_options(rtol);
+    for (int j = 0; j < 2; ++j) {
+      Eigen::Vector2d plus = fp.newton.x, minus = fp.newton.x;
+      plus[j] += 1e-6;
+      minus[j] -= 1e-6;
+      const auto sp = one_period(rower, torque, plus, options), sm = one_period(rower, torque, minus, options);
+      monodromy.col(j) = Eigen::Vector2d(sp.q1_end - sm.q1_end, sp.q1d_end - sm.q1d_end) / 2e-6;
+    }
+  }
+  const Eigen::Vector2cd multipliers = monodromy.eigenvalues();
+
+  CsvWriter csv(out.path("orbit.csv"),
+                {"t_s", "q1_deg", "q2_deg", "q3_m", "q1_rate_rad_per_s", "knee_deg", "T_knee_N_m", "slider_power_W",
+                 "knee_power_W", "kinetic_J", "potential_J", "total_J", "work_J"});
+  const int ns = rower.num_segments;
+  for (const auto& s : long_run.samples)
+    csv.row({s.t, deg(s.q[0]), deg(s.q[1]), s.q[2], s.qd[0], deg(s.knee), s.torque, s.slider_power, s.knee_power,
+             s.energy[2 * ns], s.energy[2 * ns + 1], s.energy[2 * ns + 2], s.work});
+  csv.close();
+
+  out.summary["model"] = model.name();
+  out.summary["parameters"] = model.changed_parameters().empty() ? "defaults (Table III)" : model.changed_parameters();
+  out.summary["period_s"] = kPeriod;
+  out.summary["torque_curve"] = "T(t) = a0 + a1 cos(2 pi t / P) + b1 sin(2 pi t / P)";
+  out.summary["adjusted"] = adjust == 2 ? "a0, a1" : adjust == 1 ? "a1" : "none";
+  out.summary["targets_deg"] = {{"knee_max", deg(knee_max)}, {"knee_min", adjust == 2 ? deg(knee_min) : NAN}};
+  out.summary["guess"] = {{"a0_N_m", option(args, "a0", -14)},
+                          {"a1_N_m", option(args, "a1", -6)},
+                          {"b1_N_m", option(args, "b1", 0)},
+                          {"q1_deg", deg(state_guess[0])},
+                          {"q1_rate_rad_per_s", state_guess[1]}};
+  out.summary["converged"] = true;
+  out.summary["torque_N_m"] = {{"a0", torque.a0}, {"a1", torque.a1}, {"b1", torque.b1}};
+  out.summary["first_fixed_point"] = {{"q1_deg", deg(first.newton.x[0])},
+                                      {"q1_rate_rad_per_s", first.newton.x[1]},
+                                      {"newton", newton_json(first.newton)}};
+  if (adjust > 0) out.summary["adjustment"] = adjust_json;
+  out.summary["fixed_point"] = {{"q1_deg", deg(fp.newton.x[0])},
+                                {"q1_rad", fp.newton.x[0]},
+                                {"q1_rate_rad_per_s", fp.newton.x[1]},
+                                {"newton", newton_json(fp.newton)}};
+  out.summary["stroke"] = {{"knee_max_deg", deg(fp.stroke.knee_max)},
+                           {"knee_max_time_s", fp.stroke.knee_max_time},
+                           {"knee_min_deg", deg(fp.stroke.knee_min)},
+                           {"knee_min_time_s", fp.stroke.knee_min_time},
+                           {"work_per_period_J", fp.stroke.work},
+                           {"energy_change_per_period_J", fp.stroke.energy_change},
+                           {"max_energy_balance_error_J", fp.stroke.max_balance_error},
+                           {"max_constraint_residual", fp.stroke.max_constraint_residual}};
+  out.summary["monodromy"] = {{"matrix", {{monodromy(0, 0), monodromy(0, 1)}, {monodromy(1, 0), monodromy(1, 1)}}},
+                              {"multipliers_abs", {std::abs(multipliers[0]), std::abs(multipliers[1])}},
+                              {"stable", std::abs(multipliers[0]) < 1 && std::abs(multipliers[1]) < 1}};
+  out.summary["returns"] = returns;
+  out.summary["seed"] = "Figure 6 flow; the seed's search never converged (its q.m did not divide by M)";
+
+  const std::string path = csv.path();
+  std::ostringstream plot;
+  plot << "set multiplot layout 3,1 title 'rowing_legs: steady stroke, T = " << number(torque.a0) << " + "
+       << number(torque.a1) << " cos(2 pi t/3) + " << number(torque.b1) << " sin(2 pi t/3) N m, " << periods
+       << " periods'\nset grid\nset datafile separator ','\nset xlabel 'time [s]'\n"
+       << "set ylabel 'knee angle [deg]'\nplot '" << path << "' skip 1 using 1:6 with lines lw 2 title 'knee', "
+       << deg(knee_max) << " with lines dt 2 lc rgb 'red' title 'target max'\n"
+       << "set ylabel 'T_knee [N m]'\nplot '" << path << "' skip 1 using 1:7 with lines lw 2 title 'torque'\n"
+       << "set ylabel 'energy [J]'\nplot '" << path << "' skip 1 using 1:10 with lines title 'kinetic', '' skip 1 using 1:11 "
+       << "with lines title 'potential', '' skip 1 using 1:12 with lines lw 2 title 'total'\nunset multiplot\n";
+  render_plot(out.path("orbit.png"), plot.str(), 1100, 1000);
+  std::ostringstream phase;
+  phase << "set title 'phase portrait over " << periods << " periods from the fixed point'\nset grid\n"
+        << "set datafile separator ','\nset xlabel 'q1 [deg]'\nset ylabel 'dq1/dt [rad/s]'\n"
+        << "plot '" << path << "' skip 1 using 2:5 with lines lw 2 title 'orbit', '-' with points pt 7 ps 2 title 'fixed point'\n"
+        << deg(fp.newton.x[0]) << " " << fp.newton.x[1] << "\ne\n";
+  render_plot(out.path("phase.png"), phase.str(), 900, 700);
+  out.summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+}
+
+}  // namespace
+
+BIODYN_REGISTER_STUDY(kRowingSteadyState, "rowing_steady_state",
+                      "seed 000 Figure 6: a periodic stroke by Newton shooting, torque adjusted to a 164 deg knee",
+                      "rowing_legs",
+                      "a0=-14,a1=-6,b1=0: torque a0 + a1 cos(2 pi t/3) + b1 sin(2 pi t/3) N m (guesses when adjusted); "
+                      "q1=45: guess of q1 at t = 0 (deg); q1_rate=0: guess of its rate (rad/s); "
+                      "adjust=2: 0 fixed torque, 1 a1 for knee_max (the seed's flow), 2 a0 and a1 for knee_max and "
+                      "knee_min; knee_max=164, knee_min=catch (49.97): targets (deg); rtol=1e-10; periods=5: re-simulated",
+                      run);
+
+}  // namespace biodyn::studies
