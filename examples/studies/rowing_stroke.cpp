@@ -46,11 +46,6 @@ std::string number(double v) {
   return buf;
 }
 
-struct Ramp {
-  double torque, zero;  // N m at t = 0; s where it crosses zero
-  double operator()(double t) const { return torque * (1 - t / zero); }
-};
-
 struct Knots {
   std::vector<double> t, u;
   double operator()(double x) const {
@@ -60,24 +55,6 @@ struct Knots {
     return u.back();
   }
 };
-
-rowing::Stroke stroke(const Rower& rower, const rowing::TorqueCurve& curve, const rowing::StrokeOptions& options) {
-  const CallbackInputs inputs = rowing::torque_inputs(rower, curve);
-  return rowing::simulate_stroke(rower, inputs, rower.catch_q1, 0.0, options);
-}
-
-// Ramp residual: (finish knee - 164 deg, time back at the catch - P).
-Eigen::VectorXd ramp_residual(const Rower& rower, const Eigen::VectorXd& p, const rowing::StrokeOptions& options) {
-  if (!(p[1] > 0)) throw Error("rowing_stroke: the ramp's zero crossing must be after t = 0");
-  const rowing::Stroke s = stroke(rower, Ramp{p[0], p[1]}, options);
-  if (s.end != "catch" || !s.finish_found)
-    throw Error("rowing_stroke: with T0 = " + number(p[0]) + " N m, t_zero = " + number(p[1]) +
-                " s the knee does not turn and come back to the catch (" + s.end + ")");
-  Eigen::VectorXd r(2);
-  r[0] = s.finish_knee - rad(rowing::kFinishKneeDeg);
-  r[1] = (s.end_time - kPeriod) * 1.0;  // s, weighted like a radian
-  return r;
-}
 
 nlohmann::ordered_json stroke_json(const Rower& rower, const rowing::Stroke& s) {
   const int ns = rower.num_segments;
@@ -219,21 +196,13 @@ void run(const StudyArgs& args, StudyOutput& out) {
   const bool given = args.options.count("ramp_torque") || args.options.count("ramp_zero");
   if (given && !(args.options.count("ramp_torque") && args.options.count("ramp_zero")))
     throw Error("rowing_stroke: give both ramp_torque (N m) and ramp_zero (s), or neither (calibrated)");
-  Ramp ramp{option(args, "ramp_torque", 10), option(args, "ramp_zero", 0.4)};
+  rowing::Ramp ramp{option(args, "ramp_torque", 10), option(args, "ramp_zero", 0.4)};
   if (!(ramp.zero > 0) || !std::isfinite(ramp.zero) || !std::isfinite(ramp.torque))
     throw Error("rowing_stroke: ramp_zero must be positive and ramp_torque finite");
   nlohmann::ordered_json calibration;
   if (!given) {
-    rowing::StrokeOptions o = options;
-    o.keep_samples = false;
-    o.interval = 0.01;
-    rowing::NewtonOptions newton_options;
-    newton_options.tolerance = 1e-11;
-    const Eigen::Vector2d guess(ramp.torque, ramp.zero);
-    const rowing::NewtonResult r = rowing::newton(
-        [&](const Eigen::VectorXd& p) { return ramp_residual(rower, p, o); }, guess, Eigen::Vector2d(1e-5, 1e-7),
-        newton_options);
-    calibration = {{"guess", {{"T0_N_m", guess[0]}, {"t_zero_s", guess[1]}}},
+    const rowing::NewtonResult r = rowing::calibrate_ramp(rower, ramp, options);
+    calibration = {{"guess", {{"T0_N_m", ramp.torque}, {"t_zero_s", ramp.zero}}},
                    {"conditions", "finish (knee turning) at 164 deg; knee back at the catch angle at t = 3 s"},
                    {"converged", r.converged},
                    {"iterations", r.iterations},
@@ -249,7 +218,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
   out.summary["events"] = "terminal: knee back at the catch angle (falling); knee at 180 deg (rising); time limit " +
                           number(options.duration) + " s";
   {
-    const rowing::Stroke s = stroke(rower, ramp, options);
+    const rowing::Stroke s = rowing::stroke_from_catch(rower, ramp, options);
     const std::string csv = out.path("ramp.csv");
     write_csv(rower, s, csv);
     nlohmann::ordered_json j = {{"curve", "T(t) = T0 (1 - t / t_zero)"},
@@ -263,7 +232,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
                            ") N m", csv);
   }
   if (!knots.t.empty()) {
-    const rowing::Stroke s = stroke(rower, knots, options);
+    const rowing::Stroke s = rowing::stroke_from_catch(rower, knots, options);
     const std::string csv = out.path("user.csv");
     write_csv(rower, s, csv);
     nlohmann::ordered_json j = {{"curve", "linear between knots, held beyond them"},

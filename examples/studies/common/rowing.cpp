@@ -127,6 +127,30 @@ Stroke simulate_stroke(const Rower& rower, const InputSchedule& inputs, double q
   return stroke;
 }
 
+Stroke stroke_from_catch(const Rower& rower, const TorqueCurve& curve, const StrokeOptions& options) {
+  const CallbackInputs inputs = torque_inputs(rower, curve);
+  return simulate_stroke(rower, inputs, rower.catch_q1, 0.0, options);
+}
+
+NewtonResult calibrate_ramp(const Rower& rower, const Ramp& guess, const StrokeOptions& options) {
+  StrokeOptions o = options;
+  o.keep_samples = false;
+  o.interval = 0.01;
+  o.stop_at_catch = o.stop_at_full_extension = true;
+  o.duration = std::max(o.duration, 2 * kPeriod);
+  auto residual = [&](const Eigen::VectorXd& p) {
+    if (!(p[1] > 0)) throw Error("rowing: the ramp's zero crossing must be after t = 0");
+    const Stroke s = stroke_from_catch(rower, Ramp{p[0], p[1]}, o);
+    if (s.end != "catch" || !s.finish_found)
+      throw Error("rowing: the knee does not turn and come back to the catch (" + s.end + ")");
+    // Both parts weighted alike: a radian and a second.
+    return Eigen::Vector2d(s.finish_knee - rad(kFinishKneeDeg), s.end_time - kPeriod);
+  };
+  NewtonOptions newton_options;
+  newton_options.tolerance = 1e-11;
+  return newton(residual, Eigen::Vector2d(guess.torque, guess.zero), Eigen::Vector2d(1e-5, 1e-7), newton_options);
+}
+
 NewtonResult newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& guess,
                     const Eigen::VectorXd& h, const NewtonOptions& options) {
   NewtonResult result;

@@ -88,6 +88,21 @@ struct Stroke {
 Stroke simulate_stroke(const Rower& rower, const InputSchedule& inputs, double q1_0, double q1d_0,
                        const StrokeOptions& options);
 
+/// One stroke from rest at the catch under a torque curve.
+Stroke stroke_from_catch(const Rower& rower, const TorqueCurve& curve, const StrokeOptions& options);
+
+/// The seed's linear ramp (its Figure 5): T(t) = torque (1 - t / zero).
+struct Ramp {
+  double torque, zero;  // N m at t = 0; s where it crosses zero
+  double operator()(double t) const { return torque * (1 - t / zero); }
+};
+
+/// The ramp's two numbers from two conditions of the seed: from rest at the
+/// catch, the knee turns (the finish) at 164 deg and is back at the catch
+/// angle at t = kPeriod. Newton from `guess`; result.x = (torque, zero).
+struct NewtonResult;
+NewtonResult calibrate_ramp(const Rower& rower, const Ramp& guess, const StrokeOptions& options);
+
 /// Damped Newton on f(x) = 0 with a central-difference Jacobian (steps h) and
 /// Eigen's column-pivoting QR; `scale` divides each residual for the norm.
 struct NewtonOptions {

@@ -1,0 +1,191 @@
+// Crew timing (seed 000, "Analyzing the Effect of Timing"): the power at the
+// slider of one rower over a stroke, repeated every period P = 3 s, for k
+// rowers each a phase offset d later than the one before,
+//   S(t) = sum_{j=0}^{k-1} P1(t - j d)   (P1 periodic),
+// and the peak and the RMS fluctuation of S about its mean against d. The
+// seed proposes exactly this and never ran it (no torque curve was found).
+//
+// One rower's curve is the seed's single stroke (rowing_stroke's calibrated
+// ramp: from rest at the catch, finish at 164 deg, back at the catch at 3 s),
+// sampled every P / N. Offsets are whole multiples of that step, so shifting
+// is exact on the samples; the mean over a period and the RMS are sums over
+// the N samples (the rectangle rule is the trapezoid rule for a periodic
+// function, exact to the smoothness of P1; the test checks it against an
+// independent adaptive integration).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "biodyn/error.hpp"
+#include "biodyn/io.hpp"
+#include "common/cycling.hpp"
+#include "common/rowing.hpp"
+#include "study.hpp"
+
+namespace biodyn::studies {
+namespace {
+
+using rowing::kPeriod;
+
+std::string number(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+struct Fluctuation {
+  double mean, peak, minimum, rms;  // W; rms about the mean
+};
+
+// S for k rowers offset by `shift` samples each, over one period of N samples.
+std::vector<double> summed(const std::vector<double>& one, int k, int shift) {
+  const int n = static_cast<int>(one.size());
+  std::vector<double> s(n, 0.0);
+  for (int j = 0; j < k; ++j) {
+    const int d = static_cast<int>((static_cast<long>(j) * shift) % n);
+    for (int i = 0; i < n; ++i) s[i] += one[(i - d + n) % n];
+  }
+  return s;
+}
+
+Fluctuation fluctuation(const std::vector<double>& s) {
+  Fluctuation f{0, -INFINITY, INFINITY, 0};
+  for (double v : s) f.mean += v, f.peak = std::max(f.peak, v), f.minimum = std::min(f.minimum, v);
+  f.mean /= static_cast<double>(s.size());
+  for (double v : s) f.rms += (v - f.mean) * (v - f.mean);
+  f.rms = std::sqrt(f.rms / static_cast<double>(s.size()));
+  return f;
+}
+
+void run(const StudyArgs& args, StudyOutput& out) {
+  allow_options(args, "crew_timing", {"samples", "max_rowers", "offset_step", "ramp_torque", "ramp_zero"});
+  const auto wall_start = std::chrono::steady_clock::now();
+  const double samples_option = option(args, "samples", 3000);
+  const double rowers_option = option(args, "max_rowers", 8);
+  const double offset_step = option(args, "offset_step", 0.01);
+  if (!(samples_option >= 100 && samples_option <= 1e6) || samples_option != std::floor(samples_option))
+    throw Error("crew_timing: samples must be a whole number from 100 to 1e6 (got " + number(samples_option) + ")");
+  if (!(rowers_option >= 2 && rowers_option <= 16) || rowers_option != std::floor(rowers_option))
+    throw Error("crew_timing: max_rowers must be a whole number from 2 to 16 (got " + number(rowers_option) + ")");
+  const int n = static_cast<int>(samples_option), max_rowers = static_cast<int>(rowers_option);
+  const double dt = kPeriod / n;
+  const int step = static_cast<int>(std::lround(offset_step / dt));
+  if (!(offset_step > 0) || step < 1 || std::abs(step * dt - offset_step) > 1e-9 * kPeriod)
+    throw Error("crew_timing: offset_step must be a positive multiple of the sampling step " + number(dt) +
+                " s (got " + number(offset_step) + ")");
+
+  // One rower: the calibrated ramp stroke (or the ramp given).
+  const Model model = configured_model("rowing_legs", args);
+  const rowing::Rower rower(model);
+  rowing::StrokeOptions options;
+  options.interval = dt;
+  options.duration = kPeriod;
+  rowing::Ramp ramp{option(args, "ramp_torque", 10), option(args, "ramp_zero", 0.4)};
+  const bool given = args.options.count("ramp_torque") || args.options.count("ramp_zero");
+  if (given && !(args.options.count("ramp_torque") && args.options.count("ramp_zero")))
+    throw Error("crew_timing: give both ramp_torque (N m) and ramp_zero (s), or neither (calibrated)");
+  if (!given) {
+    const rowing::NewtonResult r = rowing::calibrate_ramp(rower, ramp, options);
+    if (!r.converged) throw Error("crew_timing: the ramp calibration did not converge: " + r.failure);
+    ramp = {r.x[0], r.x[1]};
+  }
+  // Samples at i dt, i < n; the stroke ends at the catch at (about) P, so
+  // only the time limit P ends it (the catch event is not needed).
+  options.stop_at_catch = false;
+  const rowing::Stroke stroke = rowing::stroke_from_catch(rower, ramp, options);
+  if (stroke.end != "time")
+    throw Error("crew_timing: the stroke ended early (" + stroke.end + " at " + number(stroke.end_time) + " s)");
+  std::vector<double> one;
+  for (const auto& s : stroke.samples) {
+    const long i = std::lround(s.t / dt);
+    if (std::abs(s.t - i * dt) < 1e-9 && i == static_cast<long>(one.size()) && i < n) one.push_back(s.slider_power);
+  }
+  if (static_cast<int>(one.size()) != n)
+    throw Error("crew_timing: expected " + std::to_string(n) + " samples of the stroke, got " + std::to_string(one.size()));
+  const Fluctuation single = fluctuation(one);
+
+  // Peak and RMS against the offset, for k = 2 .. max_rowers, offsets from 0
+  // to P / k (beyond it the crew's pattern repeats shifted).
+  const std::string table_path = out.path("fluctuation.csv");
+  CsvWriter table(table_path, {"rowers", "offset_s", "offset_fraction_of_period", "mean_W", "peak_W", "min_W", "rms_W",
+                               "rms_relative_to_synchronised"});
+  nlohmann::ordered_json crews = nlohmann::ordered_json::array();
+  for (int k = 2; k <= max_rowers; ++k) {
+    const int last = n / k;
+    Fluctuation best{0, 0, 0, INFINITY}, sync{};
+    double best_offset = 0, best_peak = INFINITY, best_peak_offset = 0;
+    for (int shift = 0; shift <= last; shift += step) {
+      const Fluctuation f = fluctuation(summed(one, k, shift));
+      if (shift == 0) sync = f;
+      const double d = shift * dt;
+      table.row({static_cast<double>(k), d, d / kPeriod, f.mean, f.peak, f.minimum, f.rms, f.rms / sync.rms});
+      if (f.rms < best.rms) best = f, best_offset = d;
+      if (f.peak < best_peak) best_peak = f.peak, best_peak_offset = d;
+    }
+    crews.push_back({{"rowers", k},
+                     {"synchronised", {{"peak_W", sync.peak}, {"rms_W", sync.rms}, {"mean_W", sync.mean}}},
+                     {"smallest_rms", {{"offset_s", best_offset}, {"rms_W", best.rms}, {"peak_W", best.peak}}},
+                     {"smallest_peak", {{"offset_s", best_peak_offset}, {"peak_W", best_peak}}}});
+  }
+  table.close();
+  const std::string one_path = out.path("one_rower.csv");
+  {
+    CsvWriter csv(one_path, {"t_s", "slider_power_W", "crew8_sync_W", "crew8_offset_0p1s_W", "crew8_even_W"});
+    const int k = std::min(8, max_rowers);
+    const auto even = summed(one, k, n / k), sync = summed(one, k, 0);
+    const int tenth = static_cast<int>(std::lround(0.1 / dt));
+    const auto tenth_sum = summed(one, k, tenth);
+    for (int i = 0; i < n; ++i) csv.row({i * dt, one[i], sync[i], tenth_sum[i], even[i]});
+  }
+
+  out.summary["model"] = model.name();
+  out.summary["one_rower"] = {{"curve", "rowing_stroke's ramp T0 (1 - t / t_zero)"},
+                              {"T0_N_m", ramp.torque},
+                              {"t_zero_s", ramp.zero},
+                              {"calibrated", !given},
+                              {"samples_per_period", n},
+                              {"power_mean_W", single.mean},
+                              {"power_peak_W", single.peak},
+                              {"power_min_W", single.minimum},
+                              {"power_rms_W", single.rms},
+                              {"stroke_work_J", stroke.work},
+                              {"slider_kinetic_end_J", stroke.samples.back().energy[2]}};
+  out.summary["offsets"] = "rower j starts j * offset later; offsets 0 to P/k in steps of " + number(step * dt) + " s";
+  out.summary["crews"] = crews;
+  out.summary["note"] = "the single stroke is not periodic (it ends at the catch moving), so its repeated power curve jumps at the period";
+
+  std::ostringstream plot;
+  plot << "set multiplot layout 2,1 title 'crew of k rowers, each offset by d: summed slider power'\nset grid\n"
+       << "set datafile separator ','\nset key outside right\nset xlabel 'offset d / period'\n"
+       << "set ylabel 'RMS fluctuation / synchronised'\nplot ";
+  for (int k = 2; k <= max_rowers; ++k)
+    plot << (k > 2 ? ", " : "") << "'" << table_path << "' skip 1 using ($1 == " << k << " ? $3 : NaN):8 with lines lw 2 title 'k = " << k << "'";
+  plot << "\nset ylabel 'peak summed power [W]'\nplot ";
+  for (int k = 2; k <= max_rowers; ++k)
+    plot << (k > 2 ? ", " : "") << "'" << table_path << "' skip 1 using ($1 == " << k << " ? $3 : NaN):5 with lines lw 2 title 'k = " << k << "'";
+  plot << "\nunset multiplot\n";
+  render_plot(out.path("fluctuation.png"), plot.str(), 1100, 900);
+  std::ostringstream curves;
+  curves << "set title 'slider power: one rower and crews of " << std::min(8, max_rowers) << "'\nset grid\n"
+         << "set datafile separator ','\nset key outside right\nset xlabel 'time [s]'\nset ylabel 'power [W]'\n"
+         << "plot '" << one_path << "' skip 1 using 1:2 with lines lw 2 title 'one rower', '' skip 1 using 1:3 with lines "
+         << "title 'synchronised', '' skip 1 using 1:4 with lines title 'offset 0.1 s', '' skip 1 using 1:5 with lines "
+         << "title 'evenly spread'\n";
+  render_plot(out.path("curves.png"), curves.str(), 1100, 650);
+  out.summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+}
+
+}  // namespace
+
+BIODYN_REGISTER_STUDY(kCrewTiming, "crew_timing",
+                      "seed 000 \"Analyzing the Effect of Timing\": summed slider power of k rowers against the phase offset",
+                      "rowing_legs",
+                      "samples=3000: per 3 s period; max_rowers=8; offset_step=0.01: s; ramp_torque,ramp_zero: "
+                      "one rower's ramp (default: calibrated as in rowing_stroke)",
+                      run);
+
+}  // namespace biodyn::studies
