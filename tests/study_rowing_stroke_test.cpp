@@ -1,0 +1,200 @@
+// Checks of the rowing_stroke study (seed 000, one stroke from rest at the
+// catch): the calibrated ramp against an independent SciPy integration of
+// the spec, the energy balance at tight tolerance, the slider power against
+// the slider's kinetic energy read from the CSV, the terminal events, the
+// user curve against the ramp it reproduces, and errors on bad input.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "biodyn/error.hpp"
+#include "study.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace studies = biodyn::studies;
+using Options = std::map<std::string, double>;
+
+fs::path results_dir(const std::string& name) {
+  return fs::temp_directory_path() / ("biodyn_study_rowing_stroke_test_" + std::to_string(::getpid()) + "_" + name);
+}
+
+nlohmann::json run_study(const std::string& name, const Options& options) {
+  const fs::path dir = results_dir(name);
+  fs::remove_all(dir);
+  studies::StudyArgs args;
+  args.results_dir = dir.string();
+  args.quiet = true;
+  args.options = options;
+  std::ifstream in(studies::run_study(studies::find_study("rowing_stroke"), args));
+  return nlohmann::json::parse(in);
+}
+
+// Columns of a CSV by header name.
+std::map<std::string, std::vector<double>> read_csv(const fs::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream header(line);
+  for (std::string cell; std::getline(header, cell, ',');) names.push_back(cell);
+  std::map<std::string, std::vector<double>> columns;
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    size_t k = 0;
+    for (std::string cell; std::getline(row, cell, ','); ++k) columns[names.at(k)].push_back(std::stod(cell));
+    EXPECT_EQ(k, names.size()) << line;
+  }
+  return columns;
+}
+
+// The ramp's two numbers, the finish time and the shank rate back at the
+// catch from an independent model: the slider-crank reduced by hand to q1
+// (q2 = acos(L1 sin q1 / L2), q3 = L1 cos q1 + L2 sin q2), its kinetic energy
+// (1/2) M(q1) q1'^2 and potential V(q1) differentiated by SymPy, the equation
+// M q1'' + M'/2 q1'^2 + V' = T d(knee)/dq1 integrated by SciPy's DOP853 at
+// rtol = atol = 1e-13, and the two conditions solved by scipy.optimize.fsolve
+// from (10 N m, 0.4 s):
+//
+//   import numpy as np, sympy as sp, math; from scipy.integrate import solve_ivp; from scipy.optimize import fsolve
+//   m1,m2,m3,L1,L2,Lc1,Lc2,I1,I2,g = 6.47,15.0,51.6,0.421,0.432,0.182,0.187,0.1045,0.2928,9.81
+//   q = sp.symbols('q'); q2 = sp.acos(L1*sp.sin(q)/L2); a, b = L1-Lc1, L2-Lc2; d = lambda e: sp.diff(e, q)
+//   x1, y1 = a*sp.cos(q), a*sp.sin(q); x2, y2 = L1*sp.cos(q)+b*sp.sin(q2), L1*sp.sin(q)-b*sp.cos(q2)
+//   x3 = L1*sp.cos(q)+L2*sp.sin(q2)
+//   M = m1*(d(x1)**2+d(y1)**2)+I1+m2*(d(x2)**2+d(y2)**2)+I2*d(q2)**2+m3*d(x3)**2; V = g*(m1*y1+m2*y2)
+//   knee = sp.pi/2+q2-q; fM, fdM, fdV, fk, fdk = [sp.lambdify(q, e) for e in (M, d(M), d(V), knee, d(knee))]
+//   D = math.pi/180; q0 = 66.6*D
+//   def run(T0, td):
+//       f = lambda t, y: [y[1], (T0*(1-t/td)*fdk(y[0])-fdV(y[0])-0.5*fdM(y[0])*y[1]**2)/fM(y[0])]
+//       ev = lambda t, y: fk(y[0])-fk(q0); ev.terminal, ev.direction = True, -1
+//       fin = lambda t, y: y[1]; fin.direction = 1
+//       return solve_ivp(f, (0, 10), [q0, 0], method='DOP853', rtol=1e-13, atol=1e-13, events=[ev, fin])
+//   def res(p): s = run(*p); return [fk(s.y_events[1][0][0])/D-164, s.t_events[0][0]-3]
+//   x = fsolve(res, (10, 0.4), xtol=1e-14); s = run(*x)
+//   print(x, s.t_events[1][0], s.y_events[0][0][1])
+//
+// It printed T0 = 4.397664399266, t_zero = 0.282181853514, the finish at
+// 2.133975892055 s and q1' = 1.568663379288 rad/s at the catch.
+TEST(RowingStroke, CalibratedRampMatchesAnIndependentIntegration) {
+  const nlohmann::json j = run_study("calibrated", {})["ramp"];
+  ASSERT_TRUE(j["calibrated"].get<bool>());
+  EXPECT_TRUE(j["calibration"]["converged"].get<bool>());
+  // The two solutions agree to about 1e-9 relative (both integrations at
+  // 1e-10 to 1e-13); 1e-7 is far below any modelling difference (a 1% change
+  // in any mass moves T0 by more than 1e-3 relative).
+  EXPECT_NEAR(j["T0_N_m"].get<double>(), 4.397664399266, 1e-7 * 4.4);
+  EXPECT_NEAR(j["t_zero_s"].get<double>(), 0.282181853514, 1e-7 * 0.28);
+  const auto& s = j["stroke"];
+  EXPECT_EQ(s["end"], "catch");
+  EXPECT_NEAR(s["end_time_s"].get<double>(), 3.0, 1e-8);
+  EXPECT_NEAR(s["finish"]["t_s"].get<double>(), 2.133975892055, 1e-7);
+  EXPECT_NEAR(s["finish"]["knee_deg"].get<double>(), 164.0, 1e-6);
+  EXPECT_NEAR(s["end_state"]["q1_rate_rad_per_s"].get<double>(), 1.568663379288, 1e-7);
+  EXPECT_NEAR(s["end_state"]["knee_deg"].get<double>(), 49.970344154832, 1e-8);
+  EXPECT_LT(s["max_constraint_residual"].get<double>(), 1e-12);
+}
+
+// Work of the torque = change of the total energy, along the whole stroke.
+TEST(RowingStroke, EnergyBalanceClosesAtTightTolerance) {
+  const nlohmann::json s = run_study("balance", {{"ramp_torque", 4.4}, {"ramp_zero", 0.2822}, {"rtol", 1e-12}})["ramp"]["stroke"];
+  EXPECT_LT(s["energy_balance"]["max_relative_error"].get<double>(), 1e-8);
+  EXPECT_NEAR(s["work_J"].get<double>(), s["energy_change_J"].get<double>(), 1e-8 * std::abs(s["work_J"].get<double>()));
+  EXPECT_GT(std::abs(s["work_J"].get<double>()), 1.0);  // the check is not vacuous
+}
+
+// The CSV: the slider power m3 q3'' q3' against the slider's kinetic energy
+// (1/2) m3 q3'^2 from the same file: its time derivative by central
+// differences, and the power's integral by the trapezoid rule against the
+// energy's change; the per-body energies sum to the system's; total - work
+// stays constant.
+TEST(RowingStroke, CsvPowerAndEnergiesAgree) {
+  run_study("csv", {{"ramp_torque", 4.4}, {"ramp_zero", 0.2822}, {"interval", 0.0005}});
+  auto c = read_csv(results_dir("csv") / "rowing_stroke_ramp.csv");
+  const auto &t = c["t_s"], &v = c["slider_velocity_m_per_s"], &power = c["slider_power_W"];
+  const auto& torso = c["kinetic_torso_J"];
+  ASSERT_GT(t.size(), 1000u);
+  const double m3 = 51.6;
+  double scale = 0, worst = 0, integral = 0;
+  for (double p : power) scale = std::max(scale, std::abs(p));
+  for (size_t i = 0; i < t.size(); ++i) {
+    EXPECT_NEAR(torso[i], 0.5 * m3 * v[i] * v[i], 1e-9 * (1 + torso[i]));
+    if (i + 1 < t.size()) integral += 0.5 * (power[i] + power[i + 1]) * (t[i + 1] - t[i]);
+    if (i == 0 || i + 2 >= t.size() || t[i + 1] - t[i] < 1e-4 || t[i] - t[i - 1] < 1e-4) continue;
+    const double derivative = (torso[i + 1] - torso[i - 1]) / (t[i + 1] - t[i - 1]);
+    worst = std::max(worst, std::abs(derivative - power[i]));
+    const double total = c["kinetic_J"][i] + c["potential_J"][i];
+    EXPECT_NEAR(c["total_J"][i], total, 1e-9 * std::abs(total));
+    EXPECT_NEAR(c["kinetic_J"][i], c["kinetic_shank_J"][i] + c["kinetic_thigh_J"][i] + torso[i], 1e-9 * (1 + torso[i]));
+    EXPECT_NEAR(c["total_J"][i] - c["work_J"][i], c["total_J"][0], 1e-6);
+  }
+  // Central differences at 0.5 ms: error about h^2/6 |P''|, under 1e-4 of the peak here.
+  EXPECT_LT(worst, 1e-4 * scale);
+  EXPECT_NEAR(integral, torso.back() - torso.front(), 1e-5 * std::abs(torso.back()));
+}
+
+// Terminal events: the knee at full extension ends an over-driven stroke
+// (180 deg exactly), a strongly braked one flexes from the catch
+// and runs to the time limit.
+TEST(RowingStroke, TerminalEvents) {
+  const nlohmann::json over = run_study("over", {{"ramp_torque", 50}, {"ramp_zero", 1}})["ramp"]["stroke"];
+  EXPECT_EQ(over["end"], "full_extension");
+  EXPECT_NEAR(over["end_state"]["knee_deg"].get<double>(), 180.0, 1e-8);
+  EXPECT_LT(over["end_time_s"].get<double>(), 1.0);
+  // Gravity alone extends the legs: a holding torque below -8.94 N m (the
+  // static torque at the catch) flexes them, so they never leave the catch
+  // and only the time limit ends the run (the catch event fires falling only
+  // and the knee angle starts there).
+  const nlohmann::json held = run_study("flex", {{"ramp_torque", -20}, {"ramp_zero", 100}, {"duration", 0.5}})["ramp"]["stroke"];
+  EXPECT_EQ(held["end"], "time");
+  EXPECT_NEAR(held["end_time_s"].get<double>(), 0.5, 1e-12);
+  EXPECT_LT(held["end_state"]["knee_deg"].get<double>(), 49.97);
+}
+
+// A user curve of two knots is a linear ramp: the same stroke as the ramp.
+TEST(RowingStroke, UserCurveThroughTheRampsKnotsIsTheRamp) {
+  const double T0 = 4.3976643993, zero = 0.2821818535;
+  const nlohmann::json j = run_study(
+      "user", {{"ramp_torque", T0}, {"ramp_zero", zero}, {"t1", 0}, {"u1", T0}, {"t2", 6}, {"u2", T0 * (1 - 6 / zero)}});
+  const auto &ramp = j["ramp"]["stroke"], &user = j["user"]["stroke"];
+  EXPECT_EQ(user["end"], "catch");
+  EXPECT_NEAR(user["end_time_s"].get<double>(), ramp["end_time_s"].get<double>(), 1e-9);
+  EXPECT_NEAR(user["finish"]["knee_deg"].get<double>(), ramp["finish"]["knee_deg"].get<double>(), 1e-7);
+  EXPECT_NEAR(user["work_J"].get<double>(), ramp["work_J"].get<double>(), 1e-7);
+}
+
+std::string error_of(const Options& options) {
+  try {
+    run_study("bad", options);
+  } catch (const biodyn::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RowingStroke, BadInputGivesOneLineErrors) {
+  const std::pair<Options, std::string> cases[] = {
+      {{{"t1", 0}, {"u1", 1}, {"t2", 0}, {"u2", 2}}, "knot times must increase, but t2 = 0 s follows 0 s"},
+      {{{"t1", 0}}, "knot 1 needs both t1 and u1"},
+      {{{"t2", 0}, {"u2", 1}}, "knot t2 given without t1"},
+      {{{"ramp_torque", 5}}, "give both ramp_torque"},
+      {{{"ramp_torque", 5}, {"ramp_zero", 0}}, "ramp_zero must be positive"},
+      {{{"rtol", 0}}, "rtol must be from 1e-13 to 1e-4"},
+      {{{"knee", 1}}, "unknown option 'knee'"},
+  };
+  for (const auto& [options, fragment] : cases) {
+    const std::string message = error_of(options);
+    EXPECT_NE(message.find(fragment), std::string::npos) << "'" << message << "' lacks '" << fragment << "'";
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
+
+}  // namespace
