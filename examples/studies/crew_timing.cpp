@@ -7,11 +7,11 @@
 //
 // One rower's curve is the seed's single stroke (rowing_stroke's calibrated
 // ramp: from rest at the catch, finish at 164 deg, back at the catch at 3 s),
-// sampled every P / N. Offsets are whole multiples of that step, so shifting
-// is exact on the samples; the mean over a period and the RMS are sums over
-// the N samples (the rectangle rule is the trapezoid rule for a periodic
-// function, exact to the smoothness of P1; the test checks it against an
-// independent adaptive integration).
+// sampled every P / N and averaged over the N cells between samples.
+// Offsets are whole cells, so shifting is exact; the mean over a period and
+// the RMS are sums over the cells (the test checks them against an
+// independent integration). Peaks are those of the cell averages (below the
+// sampled peak by O(dt^2)).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -99,13 +99,19 @@ void run(const StudyArgs& args, StudyOutput& out) {
   const rowing::Stroke stroke = rowing::stroke_from_catch(rower, ramp, options);
   if (stroke.end != "time")
     throw Error("crew_timing: the stroke ended early (" + stroke.end + " at " + number(stroke.end_time) + " s)");
-  std::vector<double> one;
-  for (const auto& s : stroke.samples) {
-    const long i = std::lround(s.t / dt);
-    if (std::abs(s.t - i * dt) < 1e-9 && i == static_cast<long>(one.size()) && i < n) one.push_back(s.slider_power);
+  std::vector<double> at;  // P(i dt), i = 0 .. n
+  for (const auto& p : stroke.samples) {
+    const long i = std::lround(p.t / dt);
+    if (std::abs(p.t - i * dt) < 1e-9 && i == static_cast<long>(at.size()) && i <= n) at.push_back(p.slider_power);
   }
-  if (static_cast<int>(one.size()) != n)
-    throw Error("crew_timing: expected " + std::to_string(n) + " samples of the stroke, got " + std::to_string(one.size()));
+  if (static_cast<int>(at.size()) != n + 1)
+    throw Error("crew_timing: expected " + std::to_string(n + 1) + " samples of the stroke, got " + std::to_string(at.size()));
+  // Cell i covers [i dt, (i + 1) dt): the trapezoid average of its ends.
+  // The stroke does not end at rest, so P jumps at the period; cells put the
+  // jump (and, with offsets in whole cells, every rower's jump) on a cell
+  // boundary, so sums over cells integrate each smooth piece to O(dt^2).
+  std::vector<double> one(n);
+  for (int i = 0; i < n; ++i) one[i] = 0.5 * (at[i] + at[i + 1]);
   const Fluctuation single = fluctuation(one);
 
   // Peak and RMS against the offset, for k = 2 .. max_rowers, offsets from 0
@@ -134,7 +140,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
   table.close();
   const std::string one_path = out.path("one_rower.csv");
   {
-    CsvWriter csv(one_path, {"t_s", "slider_power_W", "crew8_sync_W", "crew8_offset_0p1s_W", "crew8_even_W"});
+    CsvWriter csv(one_path, {"cell_start_s", "slider_power_W", "crew8_sync_W", "crew8_offset_0p1s_W", "crew8_even_W"});
     const int k = std::min(8, max_rowers);
     const auto even = summed(one, k, n / k), sync = summed(one, k, 0);
     const int tenth = static_cast<int>(std::lround(0.1 / dt));

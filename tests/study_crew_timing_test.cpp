@@ -1,0 +1,156 @@
+// Checks of the crew_timing study (seed 000, "Analyzing the Effect of
+// Timing"): synchronised crews are k times one rower, the mean power does
+// not depend on the offsets, and the RMS fluctuation of a crew of two
+// against an independent computation: one rower's stroke integrated here
+// with the Simulator directly at rtol 1e-12, sampled ten times finer, the
+// two shifted curves summed and the integrals of S and S^2 taken by
+// Simpson's rule on each piece where S is smooth.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "biodyn/dynamics.hpp"
+#include "biodyn/error.hpp"
+#include "biodyn/registry.hpp"
+#include "biodyn/simulate.hpp"
+#include "study.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace studies = biodyn::studies;
+using Options = std::map<std::string, double>;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kPeriod = 3.0;
+
+fs::path results_dir(const std::string& name) {
+  return fs::temp_directory_path() / ("biodyn_study_crew_timing_test_" + std::to_string(::getpid()) + "_" + name);
+}
+
+nlohmann::json run_study(const std::string& name, const Options& options) {
+  const fs::path dir = results_dir(name);
+  fs::remove_all(dir);
+  studies::StudyArgs args;
+  args.results_dir = dir.string();
+  args.quiet = true;
+  args.options = options;
+  std::ifstream in(studies::run_study(studies::find_study("crew_timing"), args));
+  return nlohmann::json::parse(in);
+}
+
+// Rows of a CSV (after the header).
+std::vector<std::vector<double>> read_rows(const fs::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream s(line);
+    for (std::string cell; std::getline(s, cell, ',');) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// Simpson's rule over samples f[0..n] at step h (n even).
+double simpson(const std::vector<double>& f, double h) {
+  const size_t n = f.size() - 1;
+  EXPECT_EQ(n % 2, 0u);
+  double s = f.front() + f.back();
+  for (size_t i = 1; i < n; ++i) s += (i % 2 ? 4 : 2) * f[i];
+  return s * h / 3;
+}
+
+TEST(CrewTiming, SynchronisedIsKTimesOneAndTheMeanDoesNotMove) {
+  const nlohmann::json j = run_study("default", {});
+  const auto& one = j["one_rower"];
+  for (const auto& crew : j["crews"]) {
+    const int k = crew["rowers"];
+    EXPECT_NEAR(crew["synchronised"]["peak_W"].get<double>(), k * one["power_peak_W"].get<double>(), 1e-9);
+    EXPECT_NEAR(crew["synchronised"]["rms_W"].get<double>(), k * one["power_rms_W"].get<double>(), 1e-9);
+    // Spreading the crew lowers the fluctuation.
+    EXPECT_LT(crew["smallest_rms"]["rms_W"].get<double>(), 0.7 * crew["synchronised"]["rms_W"].get<double>());
+  }
+  for (const auto& row : read_rows(results_dir("default") / "crew_timing_fluctuation.csv"))
+    EXPECT_NEAR(row[3], row[0] * one["power_mean_W"].get<double>(), 1e-9) << "k = " << row[0] << ", d = " << row[1];
+  for (const auto& row : read_rows(results_dir("default") / "crew_timing_one_rower.csv"))
+    EXPECT_NEAR(row[2], 8 * row[1], 1e-9 * (1 + std::abs(row[2])));
+}
+
+TEST(CrewTiming, FluctuationMatchesAnIndependentIntegration) {
+  const nlohmann::json j = run_study("two", {{"max_rowers", 2}, {"offset_step", 0.5}});
+  const double T0 = j["one_rower"]["T0_N_m"], zero = j["one_rower"]["t_zero_s"];
+  // One stroke from rest at the catch, P(t) = m3 q3'' q3' every h.
+  const biodyn::Model model(biodyn::find_model("rowing_legs"));
+  const int input = model.input_index("T_knee"), q3 = model.coordinate_index("q3");
+  const double m3 = model.parameters()[model.parameter_index("m3")];
+  const biodyn::CallbackInputs inputs(
+      [&](double t, const biodyn::Model&, const biodyn::Data&, double* u) { u[input] = T0 * (1 - t / zero); });
+  biodyn::Simulator sim(model, inputs, {1e-12, 1e-14});
+  const double catch_q1 = 66.6 * kPi / 180, rest = 0;
+  sim.reset(0.0, &catch_q1, &rest);
+  const int n = 30000;  // samples per period
+  const double h = kPeriod / n;
+  std::vector<double> power;
+  sim.run(kPeriod, h, [&](double, biodyn::Data& d) { power.push_back(m3 * d.qdd[q3] * d.qd[q3]); });
+  ASSERT_EQ(power.size(), static_cast<size_t>(n + 1));  // 0, h, ..., P
+  // Crew of two, the second 1 s later: S(t) = P(t) + P(t - 1 + 3) on [0, 1),
+  // P(t) + P(t - 1) on [1, 3]; each piece smooth (P jumps only at the period).
+  const int shift = n / 3;
+  std::vector<double> s1, s1sq, s2, s2sq;
+  for (int i = 0; i <= shift; ++i) {
+    const double s = power[i] + power[i - shift + n];
+    s1.push_back(s), s1sq.push_back(s * s);
+  }
+  for (int i = shift; i <= n; ++i) {
+    const double s = power[i] + power[i - shift];
+    s2.push_back(s), s2sq.push_back(s * s);
+  }
+  const double mean = (simpson(s1, h) + simpson(s2, h)) / kPeriod;
+  const double rms = std::sqrt((simpson(s1sq, h) + simpson(s2sq, h)) / kPeriod - mean * mean);
+  double study_rms = NAN, study_mean = NAN;
+  for (const auto& row : read_rows(results_dir("two") / "crew_timing_fluctuation.csv"))
+    if (row[0] == 2 && std::abs(row[1] - 1.0) < 1e-12) study_rms = row[6], study_mean = row[3];
+  ASSERT_FALSE(std::isnan(study_rms)) << "no row for k = 2, d = 1 s";
+  // The study sums 3000 cell averages (the trapezoid rule on each smooth
+  // piece, error about dt^2/12 |P''|): observed 3e-7 relative for both. A
+  // study that summed the point samples instead (the jump of P at the
+  // period, 80 W, then costs about J dt / 2) is off by 1.2e-3.
+  EXPECT_NEAR(study_mean, mean, 2e-6 * mean);
+  EXPECT_NEAR(study_rms, rms, 2e-6 * rms);
+  EXPECT_GT(rms, 1.0);
+}
+
+std::string error_of(const Options& options) {
+  try {
+    run_study("bad", options);
+  } catch (const biodyn::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CrewTiming, BadInputGivesOneLineErrors) {
+  const std::pair<Options, std::string> cases[] = {
+      {{{"max_rowers", 1}}, "max_rowers must be a whole number from 2 to 16"},
+      {{{"samples", 10}}, "samples must be a whole number from 100"},
+      {{{"offset_step", 0.0015}}, "offset_step must be a positive multiple of the sampling step 0.001 s"},
+      {{{"ramp_zero", 1}}, "give both ramp_torque"},
+  };
+  for (const auto& [options, fragment] : cases) {
+    const std::string message = error_of(options);
+    EXPECT_NE(message.find(fragment), std::string::npos) << "'" << message << "' lacks '" << fragment << "'";
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
+
+}  // namespace
