@@ -36,55 +36,6 @@ namespace {
 using rowing::kPeriod;
 using rowing::Rower;
 
-struct Torque {
-  double a0, a1, b1;  // N m
-  double operator()(double t) const {
-    const double w = 2 * kPi / kPeriod;
-    return a0 + a1 * std::cos(w * t) + b1 * std::sin(w * t);
-  }
-};
-
-rowing::StrokeOptions period_options(double rtol) {
-  rowing::StrokeOptions o;
-  o.duration = kPeriod;
-  o.rtol = rtol;
-  o.stop_at_catch = false;
-  o.keep_samples = false;
-  return o;
-}
-
-// One period from x = (q1, q1'); throws Error when the knee reaches full
-// extension (the orbit is not physical).
-rowing::Stroke one_period(const Rower& rower, const Torque& torque, const Eigen::Vector2d& x,
-                          const rowing::StrokeOptions& options) {
-  const CallbackInputs inputs = rowing::torque_inputs(rower, torque);
-  rowing::Stroke s = rowing::simulate_stroke(rower, inputs, x[0], x[1], options);
-  if (s.end != "time")
-    throw Error("rowing_steady_state: the knee reached full extension at t = " + std::to_string(s.end_time) + " s");
-  if (!(s.knee_min > 0)) throw Error("rowing_steady_state: the knee angle fell to " + std::to_string(deg(s.knee_min)) + " deg");
-  return s;
-}
-
-struct FixedPoint {
-  rowing::NewtonResult newton;
-  rowing::Stroke stroke;  // the period from the fixed point
-};
-
-// Residual S(x) - x, its rate scaled by 1 s so both parts are radians.
-FixedPoint fixed_point(const Rower& rower, const Torque& torque, const Eigen::Vector2d& guess, double rtol) {
-  const auto options = period_options(rtol);
-  auto residual = [&](const Eigen::VectorXd& x) {
-    const rowing::Stroke s = one_period(rower, torque, x, options);
-    return Eigen::Vector2d(s.q1_end - x[0], (s.q1d_end - x[1]) * 1.0);
-  };
-  FixedPoint fp;
-  rowing::NewtonOptions newton_options;
-  newton_options.tolerance = 1e-10;
-  fp.newton = rowing::newton(residual, guess, Eigen::Vector2d(1e-6, 1e-6), newton_options);
-  if (fp.newton.converged) fp.stroke = one_period(rower, torque, fp.newton.x, options);
-  return fp;
-}
-
 std::string number(double v) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "%.10g", v);
@@ -106,14 +57,13 @@ void run(const StudyArgs& args, StudyOutput& out) {
   const auto wall_start = std::chrono::steady_clock::now();
   const Model model = configured_model("rowing_legs", args);
   const Rower rower(model);
-  Torque torque{option(args, "a0", -14), option(args, "a1", -6), option(args, "b1", 0)};
+  rowing::PeriodicTorque torque{option(args, "a0", -14), option(args, "a1", -6), option(args, "b1", 0)};
   const Eigen::Vector2d state_guess(rad(option(args, "q1", 45)), option(args, "q1_rate", 0));
   const double adjust = option(args, "adjust", 2);  // 0: none, 1: a1, 2: a0 and a1
   const double knee_max = rad(option(args, "knee_max", rowing::kFinishKneeDeg));
   const double knee_min = args.options.count("knee_min") ? rad(option(args, "knee_min", 0)) : rower.catch_knee;
   const double rtol = option(args, "rtol", 1e-10);
   const double periods_option = option(args, "periods", 5);
-  Eigen::Vector2d state_guess_final = state_guess;
   if (adjust != 0 && adjust != 1 && adjust != 2)
     throw Error("rowing_steady_state: adjust must be 0 (fixed torque), 1 (a1 for knee_max) or 2 (a0 and a1 for "
                 "knee_max and knee_min); got " + number(adjust));
@@ -124,84 +74,34 @@ void run(const StudyArgs& args, StudyOutput& out) {
   for (double v : {torque.a0, torque.a1, torque.b1, state_guess[0], state_guess[1]})
     if (!std::isfinite(v)) throw Error("rowing_steady_state: the torque parameters and the guess must be finite");
 
-  // The fixed point at the guessed torque first; then the torque adjusted by
-  // one Newton iteration on the state and the adjusted parameters together
-  // (x = q1, q1', then a0 and/or a1; residual = the return error and the
-  // knee extremes against the targets), by continuation: the targets move
-  // from the extremes of the first orbit to the requested ones in steps,
-  // each solved from the last, a failing step halved. (Solving the seed's
-  // way, an inner fixed point inside an outer torque iteration, fails as
-  // soon as an inner solve does: the saddle orbits vanish or jump.)
-  auto torque_from = [&](const Eigen::VectorXd& x) {
-    Torque t = torque;
-    if (adjust == 2) t.a0 = x[2], t.a1 = x[3];
-    if (adjust == 1) t.a1 = x[2];
-    return t;
-  };
-  const FixedPoint first = fixed_point(rower, torque, state_guess, rtol);
-  if (!first.newton.converged)
-    throw Error("rowing_steady_state: no fixed point of the stroke map at a0 = " + number(torque.a0) + ", a1 = " +
-                number(torque.a1) + ", b1 = " + number(torque.b1) + " N m from q1 = " + number(deg(state_guess[0])) +
-                " deg, q1' = " + number(state_guess[1]) + " rad/s: " + first.newton.failure);
+  rowing::SteadySearch search;
+  search.torque = torque;
+  search.state_guess = state_guess;
+  search.adjust = static_cast<int>(adjust);
+  search.knee_max = knee_max;
+  search.knee_min = knee_min;
+  search.rtol = rtol;
+  const rowing::SteadyStroke steady = rowing::find_steady_stroke(rower, search);
+  const rowing::FixedPoint& first = steady.first;
+  if (!steady.converged) {
+    out.summary["converged"] = false;
+    throw Error("rowing_steady_state: " + steady.failure);
+  }
+  torque = steady.torque;
+  const rowing::FixedPoint& fp = steady.fixed_point;
   nlohmann::ordered_json adjust_json;
   if (adjust > 0) {
-    const int n = adjust == 2 ? 4 : 3;
-    Eigen::VectorXd x(n);
-    x[0] = first.newton.x[0], x[1] = first.newton.x[1];
-    if (adjust == 2) x[2] = torque.a0, x[3] = torque.a1;
-    else x[2] = torque.a1;
-    const Eigen::Vector2d from(first.stroke.knee_max, first.stroke.knee_min), to(knee_max, knee_min);
-    const auto options = period_options(rtol);
-    double s = 0, ds = 0.25;
-    int steps = 0, halvings = 0, iterations = 0;
-    rowing::NewtonResult last;
-    while (s < 1) {
-      const double next = std::min(1.0, s + ds);
-      const Eigen::Vector2d target = (1 - next) * from + next * to;
-      auto residual = [&](const Eigen::VectorXd& y) {
-        const rowing::Stroke st = one_period(rower, torque_from(y), y.head<2>(), options);
-        Eigen::VectorXd r(n);
-        r[0] = st.q1_end - y[0], r[1] = st.q1d_end - y[1], r[2] = st.knee_max - target[0];
-        if (n == 4) r[3] = st.knee_min - target[1];
-        return r;
-      };
-      rowing::NewtonOptions o;
-      o.tolerance = 1e-10;
-      o.max_iterations = 12;
-      Eigen::VectorXd h = Eigen::VectorXd::Constant(n, 1e-6);
-      for (int k = 2; k < n; ++k) h[k] = 1e-5;  // N m
-      rowing::NewtonResult r = rowing::newton(residual, x, h, o);
-      iterations += r.iterations;
-      if (r.converged) {
-        x = r.x, s = next, ++steps, last = r;
-        ds = std::min(0.5, 1.5 * ds);
-      } else if ((ds /= 2) < 1e-3) {
-        out.summary["converged"] = false;
-        throw Error("rowing_steady_state: the torque adjustment stalled at " + number(100 * s) +
-                    "% of the way to the targets (knee " + number(deg(target[1])) + " to " + number(deg(target[0])) +
-                    " deg): " + r.failure);
-      } else {
-        ++halvings;
-      }
-    }
-    torque = torque_from(x);
-    state_guess_final = x.head<2>();
-    adjust_json["continuation_steps"] = steps;
-    adjust_json["halved_steps"] = halvings;
-    adjust_json["newton_iterations"] = iterations;
-    adjust_json["last_step"] = newton_json(last);
-    adjust_json["first_orbit_knee_deg"] = {deg(from[1]), deg(from[0])};
+    adjust_json["continuation_steps"] = steady.continuation_steps;
+    adjust_json["halved_steps"] = steady.halved_steps;
+    adjust_json["newton_iterations"] = steady.newton_iterations;
+    adjust_json["last_step"] = newton_json(steady.last_step);
+    adjust_json["first_orbit_knee_deg"] = {deg(first.stroke.knee_min), deg(first.stroke.knee_max)};
   }
-  // The final fixed point from the (warm) guess, reported in full.
-  const FixedPoint fp = adjust > 0 ? fixed_point(rower, torque, state_guess_final, rtol) : first;
-  if (!fp.newton.converged)
-    throw Error("rowing_steady_state: no fixed point of the stroke map from q1 = " + number(deg(state_guess[0])) +
-                " deg, q1' = " + number(state_guess[1]) + " rad/s: " + fp.newton.failure);
 
   // Several periods from the fixed point: how far the state comes back, and
   // the samples for the CSV and plots.
   const int periods = static_cast<int>(periods_option);
-  rowing::StrokeOptions many = period_options(rtol);
+  rowing::StrokeOptions many = rowing::period_options(rtol);
   many.duration = periods * kPeriod;
   many.keep_samples = true;
   many.interval = 0.005;
@@ -220,12 +120,13 @@ void run(const StudyArgs& args, StudyOutput& out) {
   // eigenvalues: the stability of the steady stroke.
   Eigen::Matrix2d monodromy;
   {
-    const auto options = period_options(rtol);
+    const auto options = rowing::period_options(rtol);
     for (int j = 0; j < 2; ++j) {
       Eigen::Vector2d plus = fp.newton.x, minus = fp.newton.x;
       plus[j] += 1e-6;
       minus[j] -= 1e-6;
-      const auto sp = one_period(rower, torque, plus, options), sm = one_period(rower, torque, minus, options);
+      const auto sp = rowing::one_period(rower, torque, plus, options);
+      const auto sm = rowing::one_period(rower, torque, minus, options);
       monodromy.col(j) = Eigen::Vector2d(sp.q1_end - sm.q1_end, sp.q1d_end - sm.q1d_end) / 2e-6;
     }
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
@@ -214,6 +215,125 @@ NewtonResult newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>
     }
     result.residual_norms.push_back(norm);
   }
+}
+
+double PeriodicTorque::operator()(double t) const {
+  const double w = 2 * kPi / kPeriod;
+  return a0 + a1 * std::cos(w * t) + b1 * std::sin(w * t);
+}
+
+StrokeOptions period_options(double rtol) {
+  StrokeOptions o;
+  o.duration = kPeriod;
+  o.rtol = rtol;
+  o.stop_at_catch = false;
+  o.keep_samples = false;
+  return o;
+}
+
+Stroke one_period(const Rower& rower, const PeriodicTorque& torque, const Eigen::Vector2d& x,
+                  const StrokeOptions& options) {
+  const CallbackInputs inputs = torque_inputs(rower, torque);
+  Stroke s = simulate_stroke(rower, inputs, x[0], x[1], options);
+  if (s.end != "time")
+    throw Error("the knee reached full extension at t = " + std::to_string(s.end_time) + " s");
+  if (!(s.knee_min > 0)) throw Error("the knee angle fell to " + std::to_string(deg(s.knee_min)) + " deg");
+  return s;
+}
+
+FixedPoint fixed_point(const Rower& rower, const PeriodicTorque& torque, const Eigen::Vector2d& guess, double rtol) {
+  const StrokeOptions options = period_options(rtol);
+  // Residual S(x) - x; the rate error counts as radians (times 1 s).
+  auto residual = [&](const Eigen::VectorXd& x) {
+    const Stroke s = one_period(rower, torque, x, options);
+    return Eigen::Vector2d(s.q1_end - x[0], s.q1d_end - x[1]);
+  };
+  FixedPoint fp;
+  NewtonOptions newton_options;
+  newton_options.tolerance = 1e-10;
+  fp.newton = newton(residual, guess, Eigen::Vector2d(1e-6, 1e-6), newton_options);
+  if (fp.newton.converged) fp.stroke = one_period(rower, torque, fp.newton.x, options);
+  return fp;
+}
+
+namespace {
+std::string number(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+}  // namespace
+
+// The seed's way, an inner fixed-point solve inside an outer torque
+// iteration, fails as soon as an inner solve does (the saddle orbits jump or
+// vanish as the torque changes); solving state and torque together does not.
+SteadyStroke find_steady_stroke(const Rower& rower, const SteadySearch& search) {
+  SteadyStroke result;
+  result.torque = search.torque;
+  result.first = fixed_point(rower, search.torque, search.state_guess, search.rtol);
+  if (!result.first.newton.converged) {
+    result.failure = "no fixed point of the stroke map at a0 = " + number(search.torque.a0) + ", a1 = " +
+                     number(search.torque.a1) + ", b1 = " + number(search.torque.b1) + " N m from q1 = " +
+                     number(deg(search.state_guess[0])) + " deg, q1' = " + number(search.state_guess[1]) +
+                     " rad/s: " + result.first.newton.failure;
+    return result;
+  }
+  if (search.adjust == 0) {
+    result.fixed_point = result.first;
+    result.converged = true;
+    return result;
+  }
+  const int n = search.adjust == 2 ? 4 : 3;
+  auto torque_from = [&](const Eigen::VectorXd& x) {
+    PeriodicTorque t = search.torque;
+    if (n == 4) t.a0 = x[2], t.a1 = x[3];
+    else t.a1 = x[2];
+    return t;
+  };
+  Eigen::VectorXd x(n);
+  x.head<2>() = result.first.newton.x;
+  if (n == 4) x[2] = search.torque.a0, x[3] = search.torque.a1;
+  else x[2] = search.torque.a1;
+  const Eigen::Vector2d from(result.first.stroke.knee_max, result.first.stroke.knee_min);
+  const Eigen::Vector2d to(search.knee_max, search.knee_min);
+  const StrokeOptions options = period_options(search.rtol);
+  double s = 0, ds = 0.25;
+  while (s < 1) {
+    const double next = std::min(1.0, s + ds);
+    const Eigen::Vector2d target = (1 - next) * from + next * to;
+    auto residual = [&](const Eigen::VectorXd& y) {
+      const Stroke st = one_period(rower, torque_from(y), y.head<2>(), options);
+      Eigen::VectorXd r(n);
+      r[0] = st.q1_end - y[0], r[1] = st.q1d_end - y[1], r[2] = st.knee_max - target[0];
+      if (n == 4) r[3] = st.knee_min - target[1];
+      return r;
+    };
+    NewtonOptions o;
+    o.tolerance = 1e-10;
+    o.max_iterations = 12;
+    Eigen::VectorXd h = Eigen::VectorXd::Constant(n, 1e-6);
+    for (int k = 2; k < n; ++k) h[k] = 1e-5;  // N m
+    const NewtonResult r = newton(residual, x, h, o);
+    result.newton_iterations += r.iterations;
+    if (r.converged) {
+      x = r.x, s = next, ++result.continuation_steps, result.last_step = r;
+      ds = std::min(0.5, 1.5 * ds);  // grow the step after a success
+    } else if ((ds /= 2) < 1e-3) {
+      result.failure = "the torque adjustment stalled at " + number(100 * s) + "% of the way to the targets (knee " +
+                       number(deg(target[1])) + " to " + number(deg(target[0])) + " deg): " + r.failure;
+      return result;
+    } else {
+      ++result.halved_steps;
+    }
+  }
+  result.torque = torque_from(x);
+  result.fixed_point = fixed_point(rower, result.torque, x.head<2>(), search.rtol);
+  if (!result.fixed_point.newton.converged) {
+    result.failure = "no fixed point at the adjusted torque: " + result.fixed_point.newton.failure;
+    return result;
+  }
+  result.converged = true;
+  return result;
 }
 
 }  // namespace biodyn::studies::rowing

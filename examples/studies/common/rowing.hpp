@@ -121,4 +121,49 @@ struct NewtonResult {
 NewtonResult newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& guess,
                     const Eigen::VectorXd& h, const NewtonOptions& options);
 
+/// A knee torque periodic with the stroke period:
+/// T(t) = a0 + a1 cos(2 pi t / P) + b1 sin(2 pi t / P) (N m).
+struct PeriodicTorque {
+  double a0, a1, b1;
+  double operator()(double t) const;
+};
+
+/// Options of one period of the stroke map: no catch event, no samples kept.
+StrokeOptions period_options(double rtol);
+
+/// One period from x = (q1, q1') at t = 0; throws Error when the knee reaches
+/// full extension or folds below 0 (the orbit is not physical).
+Stroke one_period(const Rower& rower, const PeriodicTorque& torque, const Eigen::Vector2d& x,
+                  const StrokeOptions& options);
+
+struct FixedPoint {
+  NewtonResult newton;
+  Stroke stroke;  // the period from the fixed point (when converged)
+};
+/// Newton on S(x) - x, S the stroke map (Jacobian by central differences of
+/// whole periods, h = 1e-6), to 1e-10.
+FixedPoint fixed_point(const Rower& rower, const PeriodicTorque& torque, const Eigen::Vector2d& guess, double rtol);
+
+/// The seed's Figure 6 search: the fixed point at the guessed torque, then
+/// (adjust = 1) a1, or (adjust = 2) a0 and a1, adjusted until the steady
+/// stroke's largest knee angle is knee_max (and its smallest knee_min): one
+/// Newton iteration on the state and the parameters together, by
+/// continuation of the targets from the first orbit's extremes.
+struct SteadySearch {
+  PeriodicTorque torque{-14, -6, 0};  // N m; guesses of the adjusted ones
+  Eigen::Vector2d state_guess{0.785398163397448, 0.0};  // q1 (rad), q1' (rad/s): 45 deg, at rest
+  int adjust = 2;
+  double knee_max = 0, knee_min = 0;  // rad
+  double rtol = 1e-10;
+};
+struct SteadyStroke {
+  bool converged = false;
+  std::string failure;
+  PeriodicTorque torque{0, 0, 0};
+  FixedPoint first, fixed_point;  // at the guessed torque; at the final one
+  int continuation_steps = 0, halved_steps = 0, newton_iterations = 0;
+  NewtonResult last_step;
+};
+SteadyStroke find_steady_stroke(const Rower& rower, const SteadySearch& search);
+
 }  // namespace biodyn::studies::rowing
