@@ -130,6 +130,22 @@ TEST(CrewTiming, FluctuationMatchesAnIndependentIntegration) {
   EXPECT_GT(rms, 1.0);
 }
 
+// The steady stroke is periodic: the slider's kinetic energy comes back, so
+// its power has zero mean, the synchronised crew is still k times one rower,
+// and evenly spread crews of 6 to 8 cancel most of the fluctuation.
+TEST(CrewTiming, SteadyStrokeHasZeroMeanPower) {
+  const nlohmann::json j = run_study("steady", {{"curve", 1}});
+  const auto& one = j["one_rower"];
+  EXPECT_NEAR(one["power_mean_W"].get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(one["stroke_work_J"].get<double>(), 0.0, 1e-6);
+  EXPECT_GT(one["power_rms_W"].get<double>(), 1.0);
+  for (const auto& crew : j["crews"]) {
+    const int k = crew["rowers"];
+    EXPECT_NEAR(crew["synchronised"]["rms_W"].get<double>(), k * one["power_rms_W"].get<double>(), 1e-9);
+    if (k >= 6) EXPECT_LT(crew["smallest_rms"]["rms_W"].get<double>(), 0.05 * crew["synchronised"]["rms_W"].get<double>());
+  }
+}
+
 std::string error_of(const Options& options) {
   try {
     run_study("bad", options);
@@ -145,6 +161,8 @@ TEST(CrewTiming, BadInputGivesOneLineErrors) {
       {{{"samples", 10}}, "samples must be a whole number from 100"},
       {{{"offset_step", 0.0015}}, "offset_step must be a positive multiple of the sampling step 0.001 s"},
       {{{"ramp_zero", 1}}, "give both ramp_torque"},
+      {{{"curve", 2}}, "curve must be 0 (the single stroke of rowing_stroke) or 1"},
+      {{{"curve", 1}, {"ramp_zero", 1}}, "ramp_torque and ramp_zero are for curve=0"},
   };
   for (const auto& [options, fragment] : cases) {
     const std::string message = error_of(options);

@@ -5,9 +5,10 @@
 // and the peak and the RMS fluctuation of S about its mean against d. The
 // seed proposes exactly this and never ran it (no torque curve was found).
 //
-// One rower's curve is the seed's single stroke (rowing_stroke's calibrated
-// ramp: from rest at the catch, finish at 164 deg, back at the catch at 3 s),
-// sampled every P / N and averaged over the N cells between samples.
+// One rower's curve is the seed's single stroke (curve=0, the default:
+// rowing_stroke's calibrated ramp, from rest at the catch, finish at 164 deg,
+// back at the catch at 3 s, not at rest) or the periodic stroke that
+// rowing_steady_state finds from its defaults (curve=1), sampled every P / N and averaged over the N cells between samples.
 // Offsets are whole cells, so shifting is exact; the mean over a period and
 // the RMS are sums over the cells (the test checks them against an
 // independent integration). Peaks are those of the cell averages (below the
@@ -62,7 +63,7 @@ Fluctuation fluctuation(const std::vector<double>& s) {
 }
 
 void run(const StudyArgs& args, StudyOutput& out) {
-  allow_options(args, "crew_timing", {"samples", "max_rowers", "offset_step", "ramp_torque", "ramp_zero"});
+  allow_options(args, "crew_timing", {"samples", "max_rowers", "offset_step", "ramp_torque", "ramp_zero", "curve"});
   const auto wall_start = std::chrono::steady_clock::now();
   const double samples_option = option(args, "samples", 3000);
   const double rowers_option = option(args, "max_rowers", 8);
@@ -84,19 +85,47 @@ void run(const StudyArgs& args, StudyOutput& out) {
   rowing::StrokeOptions options;
   options.interval = dt;
   options.duration = kPeriod;
+  const double curve = option(args, "curve", 0);
+  if (curve != 0 && curve != 1)
+    throw Error("crew_timing: curve must be 0 (the single stroke of rowing_stroke) or 1 (the steady stroke of "
+                "rowing_steady_state); got " + number(curve));
   rowing::Ramp ramp{option(args, "ramp_torque", 10), option(args, "ramp_zero", 0.4)};
   const bool given = args.options.count("ramp_torque") || args.options.count("ramp_zero");
+  if (given && curve == 1) throw Error("crew_timing: ramp_torque and ramp_zero are for curve=0");
   if (given && !(args.options.count("ramp_torque") && args.options.count("ramp_zero")))
     throw Error("crew_timing: give both ramp_torque (N m) and ramp_zero (s), or neither (calibrated)");
-  if (!given) {
-    const rowing::NewtonResult r = rowing::calibrate_ramp(rower, ramp, options);
-    if (!r.converged) throw Error("crew_timing: the ramp calibration did not converge: " + r.failure);
-    ramp = {r.x[0], r.x[1]};
-  }
-  // Samples at i dt, i < n; the stroke ends at the catch at (about) P, so
-  // only the time limit P ends it (the catch event is not needed).
+  nlohmann::ordered_json one_json;
+  rowing::Stroke stroke;
+  // Samples at i dt, i <= n; only the time limit P ends the run (the single
+  // stroke is back at the catch at about P, calibrated so).
   options.stop_at_catch = false;
-  const rowing::Stroke stroke = rowing::stroke_from_catch(rower, ramp, options);
+  if (curve == 0) {
+    if (!given) {
+      const rowing::NewtonResult r = rowing::calibrate_ramp(rower, ramp, options);
+      if (!r.converged) throw Error("crew_timing: the ramp calibration did not converge: " + r.failure);
+      ramp = {r.x[0], r.x[1]};
+    }
+    stroke = rowing::stroke_from_catch(rower, ramp, options);
+    one_json = {{"curve", "rowing_stroke's ramp T0 (1 - t / t_zero), from rest at the catch"},
+                {"T0_N_m", ramp.torque},
+                {"t_zero_s", ramp.zero},
+                {"calibrated", !given}};
+  } else {
+    rowing::SteadySearch search;  // rowing_steady_state's defaults
+    search.knee_max = rad(rowing::kFinishKneeDeg);
+    search.knee_min = rower.catch_knee;
+    const rowing::SteadyStroke steady = rowing::find_steady_stroke(rower, search);
+    if (!steady.converged) throw Error("crew_timing: no steady stroke: " + steady.failure);
+    const CallbackInputs inputs = rowing::torque_inputs(rower, steady.torque);
+    const Eigen::Vector2d x = steady.fixed_point.newton.x;
+    stroke = rowing::simulate_stroke(rower, inputs, x[0], x[1], options);
+    one_json = {{"curve", "rowing_steady_state's periodic stroke, from its fixed point"},
+                {"a0_N_m", steady.torque.a0},
+                {"a1_N_m", steady.torque.a1},
+                {"b1_N_m", steady.torque.b1},
+                {"fixed_point_q1_deg", deg(x[0])},
+                {"fixed_point_q1_rate_rad_per_s", x[1]}};
+  }
   if (stroke.end != "time")
     throw Error("crew_timing: the stroke ended early (" + stroke.end + " at " + number(stroke.end_time) + " s)");
   std::vector<double> at;  // P(i dt), i = 0 .. n
@@ -149,20 +178,19 @@ void run(const StudyArgs& args, StudyOutput& out) {
   }
 
   out.summary["model"] = model.name();
-  out.summary["one_rower"] = {{"curve", "rowing_stroke's ramp T0 (1 - t / t_zero)"},
-                              {"T0_N_m", ramp.torque},
-                              {"t_zero_s", ramp.zero},
-                              {"calibrated", !given},
-                              {"samples_per_period", n},
-                              {"power_mean_W", single.mean},
-                              {"power_peak_W", single.peak},
-                              {"power_min_W", single.minimum},
-                              {"power_rms_W", single.rms},
-                              {"stroke_work_J", stroke.work},
-                              {"slider_kinetic_end_J", stroke.samples.back().energy[2]}};
+  one_json["samples_per_period"] = n;
+  one_json["power_mean_W"] = single.mean;
+  one_json["power_peak_W"] = single.peak;
+  one_json["power_min_W"] = single.minimum;
+  one_json["power_rms_W"] = single.rms;
+  one_json["stroke_work_J"] = stroke.work;
+  one_json["slider_kinetic_end_J"] = stroke.samples.back().energy[2];
+  out.summary["one_rower"] = one_json;
   out.summary["offsets"] = "rower j starts j * offset later; offsets 0 to P/k in steps of " + number(step * dt) + " s";
   out.summary["crews"] = crews;
-  out.summary["note"] = "the single stroke is not periodic (it ends at the catch moving), so its repeated power curve jumps at the period";
+  out.summary["note"] = curve == 0 ? "the single stroke is not periodic (it ends at the catch moving), so its repeated "
+                                     "power curve jumps at the period and has a positive mean"
+                                   : "the steady stroke is periodic: its power curve is continuous and has zero mean";
 
   std::ostringstream plot;
   plot << "set multiplot layout 2,1 title 'crew of k rowers, each offset by d: summed slider power'\nset grid\n"
@@ -190,8 +218,9 @@ void run(const StudyArgs& args, StudyOutput& out) {
 BIODYN_REGISTER_STUDY(kCrewTiming, "crew_timing",
                       "seed 000 \"Analyzing the Effect of Timing\": summed slider power of k rowers against the phase offset",
                       "rowing_legs",
-                      "samples=3000: per 3 s period; max_rowers=8; offset_step=0.01: s; ramp_torque,ramp_zero: "
-                      "one rower's ramp (default: calibrated as in rowing_stroke)",
+                      "curve=0: one rower's stroke, 0 the single stroke (rowing_stroke), 1 the steady stroke "
+                      "(rowing_steady_state); samples=3000: per 3 s period; max_rowers=8; offset_step=0.01: s; "
+                      "ramp_torque,ramp_zero: the single stroke's ramp (default: calibrated as in rowing_stroke)",
                       run);
 
 }  // namespace biodyn::studies
