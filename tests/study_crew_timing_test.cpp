@@ -21,30 +21,14 @@
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/simulate.hpp"
-#include "study.hpp"
+#include "study_test_helpers.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-namespace studies = biodyn::studies;
-using Options = std::map<std::string, double>;
+using study_test::Options;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kPeriod = 3.0;
-
-fs::path results_dir(const std::string& name) {
-  return fs::temp_directory_path() / ("biodyn_study_crew_timing_test_" + std::to_string(::getpid()) + "_" + name);
-}
-
-nlohmann::json run_study(const std::string& name, const Options& options) {
-  const fs::path dir = results_dir(name);
-  fs::remove_all(dir);
-  studies::StudyArgs args;
-  args.results_dir = dir.string();
-  args.quiet = true;
-  args.options = options;
-  std::ifstream in(studies::run_study(studies::find_study("crew_timing"), args));
-  return nlohmann::json::parse(in);
-}
 
 // Rows of a CSV (after the header).
 std::vector<std::vector<double>> read_rows(const fs::path& path) {
@@ -71,7 +55,7 @@ double simpson(const std::vector<double>& f, double h) {
 }
 
 TEST(CrewTiming, SynchronisedIsKTimesOneAndTheMeanDoesNotMove) {
-  const nlohmann::json j = run_study("default", {});
+  const nlohmann::json j = study_test::run("crew_timing", "default", {});
   const auto& one = j["one_rower"];
   for (const auto& crew : j["crews"]) {
     const int k = crew["rowers"];
@@ -80,14 +64,14 @@ TEST(CrewTiming, SynchronisedIsKTimesOneAndTheMeanDoesNotMove) {
     // Spreading the crew lowers the fluctuation.
     EXPECT_LT(crew["smallest_rms"]["rms_W"].get<double>(), 0.7 * crew["synchronised"]["rms_W"].get<double>());
   }
-  for (const auto& row : read_rows(results_dir("default") / "crew_timing_fluctuation.csv"))
+  for (const auto& row : read_rows(study_test::results_dir("crew_timing", "default") / "crew_timing_fluctuation.csv"))
     EXPECT_NEAR(row[3], row[0] * one["power_mean_W"].get<double>(), 1e-9) << "k = " << row[0] << ", d = " << row[1];
-  for (const auto& row : read_rows(results_dir("default") / "crew_timing_one_rower.csv"))
+  for (const auto& row : read_rows(study_test::results_dir("crew_timing", "default") / "crew_timing_one_rower.csv"))
     EXPECT_NEAR(row[2], 8 * row[1], 1e-9 * (1 + std::abs(row[2])));
 }
 
 TEST(CrewTiming, FluctuationMatchesAnIndependentIntegration) {
-  const nlohmann::json j = run_study("two", {{"max_rowers", 2}, {"offset_step", 0.5}});
+  const nlohmann::json j = study_test::run("crew_timing", "two", {{"max_rowers", 2}, {"offset_step", 0.5}});
   const double T0 = j["one_rower"]["T0_N_m"], zero = j["one_rower"]["t_zero_s"];
   // One stroke from rest at the catch, P(t) = m3 q3'' q3' every h.
   const biodyn::Model model(biodyn::find_model("rowing_legs"));
@@ -118,7 +102,7 @@ TEST(CrewTiming, FluctuationMatchesAnIndependentIntegration) {
   const double mean = (simpson(s1, h) + simpson(s2, h)) / kPeriod;
   const double rms = std::sqrt((simpson(s1sq, h) + simpson(s2sq, h)) / kPeriod - mean * mean);
   double study_rms = NAN, study_mean = NAN;
-  for (const auto& row : read_rows(results_dir("two") / "crew_timing_fluctuation.csv"))
+  for (const auto& row : read_rows(study_test::results_dir("crew_timing", "two") / "crew_timing_fluctuation.csv"))
     if (row[0] == 2 && std::abs(row[1] - 1.0) < 1e-12) study_rms = row[6], study_mean = row[3];
   ASSERT_FALSE(std::isnan(study_rms)) << "no row for k = 2, d = 1 s";
   // The study sums 3000 cell averages (the trapezoid rule on each smooth
@@ -134,7 +118,7 @@ TEST(CrewTiming, FluctuationMatchesAnIndependentIntegration) {
 // its power has zero mean, the synchronised crew is still k times one rower,
 // and evenly spread crews of 6 to 8 cancel most of the fluctuation.
 TEST(CrewTiming, SteadyStrokeHasZeroMeanPower) {
-  const nlohmann::json j = run_study("steady", {{"curve", 1}});
+  const nlohmann::json j = study_test::run("crew_timing", "steady", {{"curve", 1}});
   const auto& one = j["one_rower"];
   EXPECT_NEAR(one["power_mean_W"].get<double>(), 0.0, 1e-6);
   EXPECT_NEAR(one["stroke_work_J"].get<double>(), 0.0, 1e-6);
@@ -142,17 +126,10 @@ TEST(CrewTiming, SteadyStrokeHasZeroMeanPower) {
   for (const auto& crew : j["crews"]) {
     const int k = crew["rowers"];
     EXPECT_NEAR(crew["synchronised"]["rms_W"].get<double>(), k * one["power_rms_W"].get<double>(), 1e-9);
-    if (k >= 6) EXPECT_LT(crew["smallest_rms"]["rms_W"].get<double>(), 0.05 * crew["synchronised"]["rms_W"].get<double>());
+    if (k >= 6) {
+      EXPECT_LT(crew["smallest_rms"]["rms_W"].get<double>(), 0.05 * crew["synchronised"]["rms_W"].get<double>());
+    }
   }
-}
-
-std::string error_of(const Options& options) {
-  try {
-    run_study("bad", options);
-  } catch (const biodyn::Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(CrewTiming, BadInputGivesOneLineErrors) {
@@ -164,11 +141,7 @@ TEST(CrewTiming, BadInputGivesOneLineErrors) {
       {{{"curve", 2}}, "curve must be 0 (the single stroke of rowing_stroke) or 1"},
       {{{"curve", 1}, {"ramp_zero", 1}}, "ramp_torque and ramp_zero are for curve=0"},
   };
-  for (const auto& [options, fragment] : cases) {
-    const std::string message = error_of(options);
-    EXPECT_NE(message.find(fragment), std::string::npos) << "'" << message << "' lacks '" << fragment << "'";
-    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  }
+  study_test::expect_one_line_errors("crew_timing", cases);
 }
 
 }  // namespace

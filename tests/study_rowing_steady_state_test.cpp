@@ -18,28 +18,15 @@
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/simulate.hpp"
-#include "study.hpp"
+#include "study_test_helpers.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-namespace studies = biodyn::studies;
-using Options = std::map<std::string, double>;
+using study_test::Options;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180;
 constexpr double kPeriod = 3.0;
-
-nlohmann::json run_study(const std::string& name, const Options& options) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("biodyn_study_rowing_steady_state_test_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(dir);
-  studies::StudyArgs args;
-  args.results_dir = dir.string();
-  args.quiet = true;
-  args.options = options;
-  std::ifstream in(studies::run_study(studies::find_study("rowing_steady_state"), args));
-  return nlohmann::json::parse(in);
-}
 
 struct Orbit {
   std::vector<double> t, q1, q1d, knee;
@@ -80,7 +67,7 @@ double refined_max(const std::vector<double>& v) {
 // Default run: a0 and a1 adjusted until the knee spans the catch (49.97 deg)
 // to 164 deg. About 7 s.
 TEST(RowingSteadyState, OrbitIsPeriodicAndSpansTheTargets) {
-  const nlohmann::json j = run_study("default", {{"periods", 2}});
+  const nlohmann::json j = study_test::run("rowing_steady_state", "default", {{"periods", 2}});
   ASSERT_TRUE(j["converged"].get<bool>());
   const double q1 = j["fixed_point"]["q1_rad"], q1d = j["fixed_point"]["q1_rate_rad_per_s"];
   EXPECT_LT(j["fixed_point"]["newton"]["residual_norms"].back().get<double>(), 1e-9);
@@ -112,7 +99,7 @@ TEST(RowingSteadyState, OrbitIsPeriodicAndSpansTheTargets) {
 
 // A fixed torque: the fixed point found is one (returns after a period).
 TEST(RowingSteadyState, FixedTorqueFixedPoint) {
-  const nlohmann::json j = run_study("fixed", {{"adjust", 0}, {"a0", -14}, {"a1", -6}, {"periods", 1}});
+  const nlohmann::json j = study_test::run("rowing_steady_state", "fixed", {{"adjust", 0}, {"a0", -14}, {"a1", -6}, {"periods", 1}});
   const double q1 = j["fixed_point"]["q1_rad"], q1d = j["fixed_point"]["q1_rate_rad_per_s"];
   const Orbit o = simulate(j["torque_N_m"], q1, q1d, 1, 1e-2);
   EXPECT_NEAR(o.q1.back(), q1, 1e-8);
@@ -123,15 +110,6 @@ TEST(RowingSteadyState, FixedTorqueFixedPoint) {
   EXPECT_GT((hi - lo) / kDeg, 10.0);
 }
 
-std::string error_of(const Options& options) {
-  try {
-    run_study("bad", options);
-  } catch (const biodyn::Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(RowingSteadyState, BadInputGivesOneLineErrors) {
   const std::pair<Options, std::string> cases[] = {
       {{{"adjust", 3}}, "adjust must be 0 (fixed torque), 1"},
@@ -140,11 +118,7 @@ TEST(RowingSteadyState, BadInputGivesOneLineErrors) {
       {{{"adjust", 0}, {"a0", 20}, {"a1", 0}}, "no fixed point of the stroke map at a0 = 20"},
       {{{"torque", 1}}, "unknown option 'torque'"},
   };
-  for (const auto& [options, fragment] : cases) {
-    const std::string message = error_of(options);
-    EXPECT_NE(message.find(fragment), std::string::npos) << "'" << message << "' lacks '" << fragment << "'";
-    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  }
+  study_test::expect_one_line_errors("rowing_steady_state", cases);
 }
 
 }  // namespace

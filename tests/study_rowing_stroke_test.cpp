@@ -16,28 +16,12 @@
 #include <vector>
 
 #include "biodyn/error.hpp"
-#include "study.hpp"
+#include "study_test_helpers.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-namespace studies = biodyn::studies;
-using Options = std::map<std::string, double>;
-
-fs::path results_dir(const std::string& name) {
-  return fs::temp_directory_path() / ("biodyn_study_rowing_stroke_test_" + std::to_string(::getpid()) + "_" + name);
-}
-
-nlohmann::json run_study(const std::string& name, const Options& options) {
-  const fs::path dir = results_dir(name);
-  fs::remove_all(dir);
-  studies::StudyArgs args;
-  args.results_dir = dir.string();
-  args.quiet = true;
-  args.options = options;
-  std::ifstream in(studies::run_study(studies::find_study("rowing_stroke"), args));
-  return nlohmann::json::parse(in);
-}
+using study_test::Options;
 
 // Columns of a CSV by header name.
 std::map<std::string, std::vector<double>> read_csv(const fs::path& path) {
@@ -85,7 +69,7 @@ std::map<std::string, std::vector<double>> read_csv(const fs::path& path) {
 // It printed T0 = 4.397664399266, t_zero = 0.282181853514, the finish at
 // 2.133975892055 s and q1' = 1.568663379288 rad/s at the catch.
 TEST(RowingStroke, CalibratedRampMatchesAnIndependentIntegration) {
-  const nlohmann::json j = run_study("calibrated", {})["ramp"];
+  const nlohmann::json j = study_test::run("rowing_stroke", "calibrated", {})["ramp"];
   ASSERT_TRUE(j["calibrated"].get<bool>());
   EXPECT_TRUE(j["calibration"]["converged"].get<bool>());
   // The two solutions agree to about 1e-9 relative (both integrations at
@@ -105,7 +89,7 @@ TEST(RowingStroke, CalibratedRampMatchesAnIndependentIntegration) {
 
 // Work of the torque = change of the total energy, along the whole stroke.
 TEST(RowingStroke, EnergyBalanceClosesAtTightTolerance) {
-  const nlohmann::json s = run_study("balance", {{"ramp_torque", 4.4}, {"ramp_zero", 0.2822}, {"rtol", 1e-12}})["ramp"]["stroke"];
+  const nlohmann::json s = study_test::run("rowing_stroke", "balance", {{"ramp_torque", 4.4}, {"ramp_zero", 0.2822}, {"rtol", 1e-12}})["ramp"]["stroke"];
   EXPECT_LT(s["energy_balance"]["max_relative_error"].get<double>(), 1e-8);
   EXPECT_NEAR(s["work_J"].get<double>(), s["energy_change_J"].get<double>(), 1e-8 * std::abs(s["work_J"].get<double>()));
   EXPECT_GT(std::abs(s["work_J"].get<double>()), 1.0);  // the check is not vacuous
@@ -117,8 +101,8 @@ TEST(RowingStroke, EnergyBalanceClosesAtTightTolerance) {
 // energy's change; the per-body energies sum to the system's; total - work
 // stays constant.
 TEST(RowingStroke, CsvPowerAndEnergiesAgree) {
-  run_study("csv", {{"ramp_torque", 4.4}, {"ramp_zero", 0.2822}, {"interval", 0.0005}});
-  auto c = read_csv(results_dir("csv") / "rowing_stroke_ramp.csv");
+  study_test::run("rowing_stroke", "csv", {{"ramp_torque", 4.4}, {"ramp_zero", 0.2822}, {"interval", 0.0005}});
+  auto c = read_csv(study_test::results_dir("rowing_stroke", "csv") / "rowing_stroke_ramp.csv");
   const auto &t = c["t_s"], &v = c["slider_velocity_m_per_s"], &power = c["slider_power_W"];
   const auto& torso = c["kinetic_torso_J"];
   ASSERT_GT(t.size(), 1000u);
@@ -145,7 +129,7 @@ TEST(RowingStroke, CsvPowerAndEnergiesAgree) {
 // (180 deg exactly), a strongly braked one flexes from the catch
 // and runs to the time limit.
 TEST(RowingStroke, TerminalEvents) {
-  const nlohmann::json over = run_study("over", {{"ramp_torque", 50}, {"ramp_zero", 1}})["ramp"]["stroke"];
+  const nlohmann::json over = study_test::run("rowing_stroke", "over", {{"ramp_torque", 50}, {"ramp_zero", 1}})["ramp"]["stroke"];
   EXPECT_EQ(over["end"], "full_extension");
   EXPECT_NEAR(over["end_state"]["knee_deg"].get<double>(), 180.0, 1e-8);
   EXPECT_LT(over["end_time_s"].get<double>(), 1.0);
@@ -153,7 +137,7 @@ TEST(RowingStroke, TerminalEvents) {
   // static torque at the catch) flexes them, so they never leave the catch
   // and only the time limit ends the run (the catch event fires falling only
   // and the knee angle starts there).
-  const nlohmann::json held = run_study("flex", {{"ramp_torque", -20}, {"ramp_zero", 100}, {"duration", 0.5}})["ramp"]["stroke"];
+  const nlohmann::json held = study_test::run("rowing_stroke", "flex", {{"ramp_torque", -20}, {"ramp_zero", 100}, {"duration", 0.5}})["ramp"]["stroke"];
   EXPECT_EQ(held["end"], "time");
   EXPECT_NEAR(held["end_time_s"].get<double>(), 0.5, 1e-12);
   EXPECT_LT(held["end_state"]["knee_deg"].get<double>(), 49.97);
@@ -162,22 +146,13 @@ TEST(RowingStroke, TerminalEvents) {
 // A user curve of two knots is a linear ramp: the same stroke as the ramp.
 TEST(RowingStroke, UserCurveThroughTheRampsKnotsIsTheRamp) {
   const double T0 = 4.3976643993, zero = 0.2821818535;
-  const nlohmann::json j = run_study(
+  const nlohmann::json j = study_test::run("rowing_stroke",
       "user", {{"ramp_torque", T0}, {"ramp_zero", zero}, {"t1", 0}, {"u1", T0}, {"t2", 6}, {"u2", T0 * (1 - 6 / zero)}});
   const auto &ramp = j["ramp"]["stroke"], &user = j["user"]["stroke"];
   EXPECT_EQ(user["end"], "catch");
   EXPECT_NEAR(user["end_time_s"].get<double>(), ramp["end_time_s"].get<double>(), 1e-9);
   EXPECT_NEAR(user["finish"]["knee_deg"].get<double>(), ramp["finish"]["knee_deg"].get<double>(), 1e-7);
   EXPECT_NEAR(user["work_J"].get<double>(), ramp["work_J"].get<double>(), 1e-7);
-}
-
-std::string error_of(const Options& options) {
-  try {
-    run_study("bad", options);
-  } catch (const biodyn::Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(RowingStroke, BadInputGivesOneLineErrors) {
@@ -190,11 +165,7 @@ TEST(RowingStroke, BadInputGivesOneLineErrors) {
       {{{"rtol", 0}}, "rtol must be from 1e-13 to 1e-4"},
       {{{"knee", 1}}, "unknown option 'knee'"},
   };
-  for (const auto& [options, fragment] : cases) {
-    const std::string message = error_of(options);
-    EXPECT_NE(message.find(fragment), std::string::npos) << "'" << message << "' lacks '" << fragment << "'";
-    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  }
+  study_test::expect_one_line_errors("rowing_stroke", cases);
 }
 
 }  // namespace

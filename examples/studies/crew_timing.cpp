@@ -31,12 +31,7 @@ namespace biodyn::studies {
 namespace {
 
 using rowing::kPeriod;
-
-std::string number(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+using rowing::number;
 
 struct Fluctuation {
   double mean, peak, minimum, rms;  // W; rms about the mean

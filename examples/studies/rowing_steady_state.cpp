@@ -34,13 +34,8 @@ namespace biodyn::studies {
 namespace {
 
 using rowing::kPeriod;
+using rowing::number;
 using rowing::Rower;
-
-std::string number(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 nlohmann::ordered_json newton_json(const rowing::NewtonResult& r) {
   nlohmann::ordered_json j;

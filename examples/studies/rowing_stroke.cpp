@@ -36,15 +36,10 @@ namespace biodyn::studies {
 namespace {
 
 using rowing::kPeriod;
+using rowing::number;
 using rowing::Rower;
 
 constexpr int kMaxKnots = 16;
-
-std::string number(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 struct Knots {
   std::vector<double> t, u;
@@ -154,9 +149,17 @@ void plots(StudyOutput& out, const std::string& name, const std::string& title, 
   render_plot(out.path(name + "_power.png"), power.str(), 1100, 600);
 }
 
+// "t3", "u3": the option names of knot k. (Appending, not "t" + to_string:
+// GCC 12 warns falsely, -Wrestrict, on that operator+.)
+std::string knot_key(char variable, int k) {
+  std::string key(1, variable);
+  key += std::to_string(k);
+  return key;
+}
+
 void run(const StudyArgs& args, StudyOutput& out) {
   std::vector<std::string> keys = {"ramp_torque", "ramp_zero", "duration", "rtol", "interval"};
-  for (int k = 1; k <= kMaxKnots; ++k) keys.push_back("t" + std::to_string(k)), keys.push_back("u" + std::to_string(k));
+  for (int k = 1; k <= kMaxKnots; ++k) keys.push_back(knot_key('t', k)), keys.push_back(knot_key('u', k));
   allow_options(args, "rowing_stroke", keys);
   const auto wall_start = std::chrono::steady_clock::now();
   const Model model = configured_model("rowing_legs", args);
@@ -175,13 +178,14 @@ void run(const StudyArgs& args, StudyOutput& out) {
   // The user curve's knots, in order.
   Knots knots;
   for (int k = 1; k <= kMaxKnots; ++k) {
-    const std::string tk = "t" + std::to_string(k), uk = "u" + std::to_string(k);
+    const std::string tk = knot_key('t', k), uk = knot_key('u', k);
     const bool has_t = args.options.count(tk), has_u = args.options.count(uk);
     if (has_t != has_u) throw Error("rowing_stroke: knot " + std::to_string(k) + " needs both " + tk + " and " + uk);
     if (!has_t) {
       for (int later = k + 1; later <= kMaxKnots; ++later)
-        if (args.options.count("t" + std::to_string(later)))
-          throw Error("rowing_stroke: knot t" + std::to_string(later) + " given without " + tk + " (knots are t1, t2, ... in order)");
+        if (args.options.count(knot_key('t', later)))
+          throw Error("rowing_stroke: knot " + knot_key('t', later) + " given without " + tk +
+                      " (knots are t1, t2, ... in order)");
       break;
     }
     const double t = option(args, tk, 0), u = option(args, uk, 0);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
@@ -255,14 +254,6 @@ FixedPoint fixed_point(const Rower& rower, const PeriodicTorque& torque, const E
   if (fp.newton.converged) fp.stroke = one_period(rower, torque, fp.newton.x, options);
   return fp;
 }
-
-namespace {
-std::string number(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-}  // namespace
 
 // The seed's way, an inner fixed-point solve inside an outer torque
 // iteration, fails as soon as an inner solve does (the saddle orbits jump or

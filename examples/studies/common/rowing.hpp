@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -20,6 +21,13 @@ namespace biodyn::studies::rowing {
 inline constexpr double kPeriod = 3.0;          // s
 inline constexpr double kCatchQ1Deg = 66.6;     // deg
 inline constexpr double kFinishKneeDeg = 164.0; // deg
+
+/// A number for messages and plot titles (10 significant digits).
+inline std::string number(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
 
 /// Indices of the model's names the studies use.
 struct Rower {
