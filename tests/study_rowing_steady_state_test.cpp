@@ -32,14 +32,14 @@ struct Orbit {
   std::vector<double> t, q1, q1d, knee;
 };
 
-// `periods` periods from (q1, q1') under T = a0 + a1 cos(w t) + b1 sin(w t),
+// `periods` periods from (q1, q1') under T = a0 + a1 sin(w t) + b1 cos(w t),
 // sampled every `dt`.
 Orbit simulate(const nlohmann::json& torque, double q1, double q1d, int periods, double dt) {
   const biodyn::Model model(biodyn::find_model("rowing_legs"));
   const double a0 = torque["a0"], a1 = torque["a1"], b1 = torque["b1"], w = 2 * kPi / kPeriod;
   const int input = model.input_index("T_knee"), iq1 = model.coordinate_index("q1"), iq2 = model.coordinate_index("q2");
   const biodyn::CallbackInputs inputs([&](double t, const biodyn::Model&, const biodyn::Data&, double* u) {
-    u[input] = a0 + a1 * std::cos(w * t) + b1 * std::sin(w * t);
+    u[input] = a0 + a1 * std::sin(w * t) + b1 * std::cos(w * t);
   });
   biodyn::Simulator sim(model, inputs, {1e-12, 1e-14});
   sim.reset(0.0, &q1, &q1d);
@@ -99,7 +99,7 @@ TEST(RowingSteadyState, OrbitIsPeriodicAndSpansTheTargets) {
 
 // A fixed torque: the fixed point found is one (returns after a period).
 TEST(RowingSteadyState, FixedTorqueFixedPoint) {
-  const nlohmann::json j = study_test::run("rowing_steady_state", "fixed", {{"adjust", 0}, {"a0", -14}, {"a1", -6}, {"periods", 1}});
+  const nlohmann::json j = study_test::run("rowing_steady_state", "fixed", {{"adjust", 0}, {"a0", -12}, {"a1", -6}, {"periods", 1}});
   const double q1 = j["fixed_point"]["q1_rad"], q1d = j["fixed_point"]["q1_rate_rad_per_s"];
   const Orbit o = simulate(j["torque_N_m"], q1, q1d, 1, 1e-2);
   EXPECT_NEAR(o.q1.back(), q1, 1e-8);

@@ -1,22 +1,24 @@
 // A periodic rowing stroke (seed 000, "Steady-State Analysis", Figure 6):
 // the knee torque is periodic with the stroke period P = 3 s,
-//   T(t) = a0 + a1 cos(2 pi t / P) + b1 sin(2 pi t / P),
+//   T(t) = a0 + a1 sin(2 pi t / P) + b1 cos(2 pi t / P),
 // and a steady state is a fixed point of the stroke map
 //   S: (q1, q1') at t = 0  ->  (q1, q1') at t = P,
 // found by Newton shooting on S(x) - x = 0 (Jacobian by central differences
 // of whole periods; the runtime has no CVODES sensitivities). The seed's
 // flow then adjusts the torque until the largest included knee angle of the
-// steady stroke is 164 deg: an outer Newton iteration on the torque
-// parameters, each of its evaluations an inner fixed-point solve (warm
-// started from the previous fixed point). Two adjusted parameters by
-// default, a0 and a1, with two targets: the largest knee angle 164 deg and
-// the smallest the catch's 49.97 deg (Table I), so the stroke spans the
-// seed's catch and finish; adjust=a1 is the seed's flow with one target.
+// steady stroke is 164 deg. Here the state and the adjusted parameters are
+// solved together (common/rowing: find_steady_stroke), by continuation of
+// the targets from the first orbit's knee extremes. Two adjusted parameters
+// by default, a0 and a1, with two targets: the largest knee angle 164 deg
+// and the smallest the catch's 49.97 deg (Table I), so the stroke spans the
+// seed's catch and finish; adjust=1 is the seed's flow with one target (a1).
 //
 // With no load at the slider the constant-torque equilibria are unstable
 // (gravity extends the legs, and the torque that holds them grows as they
 // extend), so the orbits found are saddles: plain iteration of the stroke map
-// (the seed's SteadyStateIC.m) diverges from them, Newton does not.
+// (the seed's SteadyStateIC.m) diverges from them, Newton does not. The
+// study reports the monodromy matrix (the map's Jacobian at the fixed point)
+// and how far several re-simulated periods come back.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -52,8 +54,8 @@ void run(const StudyArgs& args, StudyOutput& out) {
   const auto wall_start = std::chrono::steady_clock::now();
   const Model model = configured_model("rowing_legs", args);
   const Rower rower(model);
-  rowing::PeriodicTorque torque{option(args, "a0", -14), option(args, "a1", -6), option(args, "b1", 0)};
-  const Eigen::Vector2d state_guess(rad(option(args, "q1", 45)), option(args, "q1_rate", 0));
+  rowing::PeriodicTorque torque{option(args, "a0", -12), option(args, "a1", -6), option(args, "b1", 0)};
+  const Eigen::Vector2d state_guess(rad(option(args, "q1", 50)), option(args, "q1_rate", 0));
   const double adjust = option(args, "adjust", 2);  // 0: none, 1: a1, 2: a0 and a1
   const double knee_max = rad(option(args, "knee_max", rowing::kFinishKneeDeg));
   const double knee_min = args.options.count("knee_min") ? rad(option(args, "knee_min", 0)) : rower.catch_knee;
@@ -139,10 +141,10 @@ void run(const StudyArgs& args, StudyOutput& out) {
   out.summary["model"] = model.name();
   out.summary["parameters"] = model.changed_parameters().empty() ? "defaults (Table III)" : model.changed_parameters();
   out.summary["period_s"] = kPeriod;
-  out.summary["torque_curve"] = "T(t) = a0 + a1 cos(2 pi t / P) + b1 sin(2 pi t / P)";
+  out.summary["torque_curve"] = "T(t) = a0 + a1 sin(2 pi t / P) + b1 cos(2 pi t / P)";
   out.summary["adjusted"] = adjust == 2 ? "a0, a1" : adjust == 1 ? "a1" : "none";
   out.summary["targets_deg"] = {{"knee_max", deg(knee_max)}, {"knee_min", adjust == 2 ? deg(knee_min) : NAN}};
-  out.summary["guess"] = {{"a0_N_m", option(args, "a0", -14)},
+  out.summary["guess"] = {{"a0_N_m", option(args, "a0", -12)},
                           {"a1_N_m", option(args, "a1", -6)},
                           {"b1_N_m", option(args, "b1", 0)},
                           {"q1_deg", deg(state_guess[0])},
@@ -174,7 +176,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
   const std::string path = csv.path();
   std::ostringstream plot;
   plot << "set multiplot layout 3,1 title 'rowing_legs: steady stroke, T = " << number(torque.a0) << " + "
-       << number(torque.a1) << " cos(2 pi t/3) + " << number(torque.b1) << " sin(2 pi t/3) N m, " << periods
+       << number(torque.a1) << " sin(2 pi t/3) + " << number(torque.b1) << " cos(2 pi t/3) N m, " << periods
        << " periods'\nset grid\nset datafile separator ','\nset xlabel 'time [s]'\n"
        << "set ylabel 'knee angle [deg]'\nplot '" << path << "' skip 1 using 1:6 with lines lw 2 title 'knee', "
        << deg(knee_max) << " with lines dt 2 lc rgb 'red' title 'target max'\n"
@@ -196,8 +198,8 @@ void run(const StudyArgs& args, StudyOutput& out) {
 BIODYN_REGISTER_STUDY(kRowingSteadyState, "rowing_steady_state",
                       "seed 000 Figure 6: a periodic stroke by Newton shooting, torque adjusted to a 164 deg knee",
                       "rowing_legs",
-                      "a0=-14,a1=-6,b1=0: torque a0 + a1 cos(2 pi t/3) + b1 sin(2 pi t/3) N m (guesses when adjusted); "
-                      "q1=45: guess of q1 at t = 0 (deg); q1_rate=0: guess of its rate (rad/s); "
+                      "a0=-12,a1=-6,b1=0: torque a0 + a1 sin(2 pi t/3) + b1 cos(2 pi t/3) N m (guesses when adjusted); "
+                      "q1=50: guess of q1 at t = 0 (deg); q1_rate=0: guess of its rate (rad/s); "
                       "adjust=2: 0 fixed torque, 1 a1 for knee_max (the seed's flow), 2 a0 and a1 for knee_max and "
                       "knee_min; knee_max=164, knee_min=catch (49.97): targets (deg); rtol=1e-10; periods=5: re-simulated",
                       run);

@@ -218,7 +218,7 @@ NewtonResult newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>
 
 double PeriodicTorque::operator()(double t) const {
   const double w = 2 * kPi / kPeriod;
-  return a0 + a1 * std::cos(w * t) + b1 * std::sin(w * t);
+  return a0 + a1 * std::sin(w * t) + b1 * std::cos(w * t);
 }
 
 StrokeOptions period_options(double rtol) {

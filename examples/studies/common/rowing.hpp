@@ -99,22 +99,11 @@ Stroke simulate_stroke(const Rower& rower, const InputSchedule& inputs, double q
 /// One stroke from rest at the catch under a torque curve.
 Stroke stroke_from_catch(const Rower& rower, const TorqueCurve& curve, const StrokeOptions& options);
 
-/// The seed's linear ramp (its Figure 5): T(t) = torque (1 - t / zero).
-struct Ramp {
-  double torque, zero;  // N m at t = 0; s where it crosses zero
-  double operator()(double t) const { return torque * (1 - t / zero); }
-};
-
-/// The ramp's two numbers from two conditions of the seed: from rest at the
-/// catch, the knee turns (the finish) at 164 deg and is back at the catch
-/// angle at t = kPeriod. Newton from `guess`; result.x = (torque, zero).
-struct NewtonResult;
-NewtonResult calibrate_ramp(const Rower& rower, const Ramp& guess, const StrokeOptions& options);
-
 /// Damped Newton on f(x) = 0 with a central-difference Jacobian (steps h) and
-/// Eigen's column-pivoting QR; `scale` divides each residual for the norm.
+/// Eigen's column-pivoting QR; the caller weighs the residuals so that their
+/// Euclidean norm is meaningful.
 struct NewtonOptions {
-  double tolerance = 1e-10;  // on the scaled residual norm
+  double tolerance = 1e-10;  // on the residual norm
   int max_iterations = 30;
 };
 struct NewtonResult {
@@ -129,8 +118,22 @@ struct NewtonResult {
 NewtonResult newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& guess,
                     const Eigen::VectorXd& h, const NewtonOptions& options);
 
+/// The seed's linear ramp (its Figure 5): T(t) = torque (1 - t / zero).
+struct Ramp {
+  double torque, zero;  // N m at t = 0; s where it crosses zero
+  double operator()(double t) const { return torque * (1 - t / zero); }
+};
+
+/// The ramp's two numbers from two conditions of the seed: from rest at the
+/// catch, the knee turns (the finish) at 164 deg and is back at the catch
+/// angle at t = kPeriod. Newton from `guess`; result.x = (torque, zero).
+NewtonResult calibrate_ramp(const Rower& rower, const Ramp& guess, const StrokeOptions& options);
+
 /// A knee torque periodic with the stroke period:
-/// T(t) = a0 + a1 cos(2 pi t / P) + b1 sin(2 pi t / P) (N m).
+/// T(t) = a0 + a1 sin(2 pi t / P) + b1 cos(2 pi t / P) (N m). With b1 = 0 the
+/// steady stroke is symmetric about t = P/4 and 3P/4, so the knee's extremes
+/// fall inside the period, where they are smooth functions of the state and
+/// the torque (at t = 0 they would switch between the ends and the inside).
 struct PeriodicTorque {
   double a0, a1, b1;
   double operator()(double t) const;
@@ -158,8 +161,8 @@ FixedPoint fixed_point(const Rower& rower, const PeriodicTorque& torque, const E
 /// Newton iteration on the state and the parameters together, by
 /// continuation of the targets from the first orbit's extremes.
 struct SteadySearch {
-  PeriodicTorque torque{-14, -6, 0};  // N m; guesses of the adjusted ones
-  Eigen::Vector2d state_guess{0.785398163397448, 0.0};  // q1 (rad), q1' (rad/s): 45 deg, at rest
+  PeriodicTorque torque{-12, -6, 0};  // N m; guesses of the adjusted ones
+  Eigen::Vector2d state_guess{0.872664625997165, 0.0};  // q1 (rad), q1' (rad/s): 50 deg, at rest
   int adjust = 2;
   double knee_max = 0, knee_min = 0;  // rad
   double rtol = 1e-10;
