@@ -75,7 +75,7 @@ TEST(RowingSteadyState, OrbitIsPeriodicAndSpansTheTargets) {
   // in the fixed point grows to about 42 e per period. The study's fixed
   // point is that of its stroke map at rtol 1e-10 (Newton to 1e-10); here
   // the map is integrated at 1e-12, so the difference of the two maps
-  // (about 1e-9) returns amplified: observed 1.6e-8 after one period. One
+  // (about 1e-9) returns amplified: observed 1.5e-8 after one period. One
   // period is held to 1e-7, two to 5e-6 (a wrong orbit misses by degrees).
   const Orbit o = simulate(j["torque_N_m"], q1, q1d, 2, 1e-3);
   const size_t per = o.t.size() / 2;
