@@ -18,7 +18,8 @@ Rower::Rower(const Model& m)
       knee(m.output_index("knee_angle")),
       slider_power(m.output_index("slider_power")),
       num_segments(m.num_segments()),
-      catch_q1(rad(kCatchQ1Deg)) {
+      catch_q1(rad(kCatchQ1Deg)),
+      torso_mass(m.parameters()[m.parameter_index("m3")]) {
   Data data(m);
   assemble(m, data, &catch_q1);
   catch_knee = kPi / 2 + data.q[q2] - data.q[q1];
@@ -48,7 +49,7 @@ StrokeSample make_sample(const Rower& r, double t, Data& d, double work) {
   s.knee = d.outputs[r.knee];
   s.knee_rate = knee_rate(r, d);
   s.slider_power = d.outputs[r.slider_power];
-  s.slider_force = s.qd[2] != 0 ? s.slider_power / s.qd[2] : r.model.parameters()[r.model.parameter_index("m3")] * s.qdd[2];
+  s.slider_force = r.torso_mass * s.qdd[2];
   s.knee_power = s.torque * s.knee_rate;
   s.energy = d.energy;
   s.work = work;

@@ -39,6 +39,7 @@ struct Rower {
   int num_segments;
   double catch_q1;         // rad
   double catch_knee;       // rad, the included knee angle at the catch
+  double torso_mass;       // m3, kg
 };
 
 /// Knee torque T(t) in N m.
