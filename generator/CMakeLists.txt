@@ -9,6 +9,7 @@ add_library(biodyn_gen_core STATIC
   src/model.cpp
   src/derive.cpp
   src/eliminate.cpp
+  src/derivatives.cpp
   src/cse.cpp
   src/emit.cpp
   src/chain.cpp)

@@ -119,6 +119,75 @@ void passive_forces(const biodyn::KernelArgs&, double* out) {
 void parameter_checks(const biodyn::KernelArgs&, double*) {
 }
 
+// r = M_r a - F_r - B_r u, ni, at z = [q, qd_ind, a = qdd_ind, u] (qd_dep = A qd_ind inside).
+// Operations: 23 as trees, 20 after CSE.
+void implicit_residual(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* qdd = args.qdd;
+  const double* u = args.u;
+  const double* p = args.p;
+  const double w0 = p[2] * p[2];
+  const double w1 = std::sin(q[0]);
+  const double M_0 = 0.08333333333333333 * p[1] * w0 + 0.25 * p[1] * (std::cos(q[0]) * std::cos(q[0]) * w0 + w1 * w1 * w0);
+  const double F_0 = -0.5 * p[0] * p[1] * w1 * p[2];
+  const double acc_0 = qdd[0];
+  const double Q_0 = -(u[0] + F_0 - acc_0 * M_0);
+  out[0] = Q_0;
+}
+
+// nonzeros of d(implicit_residual)/dz at (residual_jacobian_rows, _cols).
+// Operations: 20 as trees, 17 after CSE.
+void residual_jacobian(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  const double w0 = p[2] * p[2];
+  const double w1 = std::cos(q[0]);
+  const double M_0 = 0.08333333333333333 * p[1] * w0 + 0.25 * p[1] * (w1 * w1 * w0 + std::sin(q[0]) * std::sin(q[0]) * w0);
+  const double dz_1_0 = -0.5 * p[0] * p[1] * w1 * p[2];
+  const double dz_3_0 = -dz_1_0;
+  out[0] = dz_3_0;
+  out[1] = M_0;
+  out[2] = -1.0;
+}
+
+// lower triangle of sum_k lambda_k d2r_k/dz2 + sum_j lambda_(ni+j) d2phi_j/dz2 at (lagrangian_hessian_rows, _cols).
+// Operations: 6 as trees, 6 after CSE.
+void lagrangian_hessian(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  const double* lambda = args.lambda;
+  const double hz_4_0 = 0.5 * p[0] * p[1] * std::sin(q[0]) * p[2];
+  const double hz_5_0 = -hz_4_0;
+  out[0] = lambda[0] * hz_5_0;
+}
+
+// outputs at z = [q, qd_ind, a, u] (dependent rates and accelerations computed).
+// Operations: 4 as trees, 4 after CSE.
+void reduced_outputs(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  out[0] = std::sin(q[0]) * p[2];
+  out[1] = -std::cos(q[0]) * p[2];
+}
+
+// nonzeros of d(reduced_outputs)/dz at (output_jacobian_rows, _cols).
+// Operations: 4 as trees, 4 after CSE.
+void output_jacobian(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  out[0] = std::cos(q[0]) * p[2];
+  out[1] = std::sin(q[0]) * p[2];
+}
+
+// lower triangle of sum_k lambda_k d2y_k/dz2 at (output_hessian_rows, _cols).
+// Operations: 7 as trees, 7 after CSE.
+void output_hessian(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  const double* lambda = args.lambda;
+  out[0] = -(lambda[0] * std::sin(q[0]) * p[2] - std::cos(q[0]) * lambda[1] * p[2]);
+}
+
 namespace {
 
 const biodyn::CoordinateInfo kCoordinates[] = {
@@ -173,7 +242,21 @@ const biodyn::KernelStats kStats[] = {
     {"points", 4.0, 4.0},
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
+    {"implicit_residual", 23.0, 20.0},
+    {"residual_jacobian", 20.0, 17.0},
+    {"lagrangian_hessian", 6.0, 6.0},
+    {"reduced_outputs", 4.0, 4.0},
+    {"output_jacobian", 4.0, 4.0},
+    {"output_hessian", 7.0, 7.0},
 };
+const int k_residual_jacobian_rows[] = {0, 0, 0, };
+const int k_residual_jacobian_cols[] = {0, 2, 3, };
+const int k_lagrangian_hessian_rows[] = {0, };
+const int k_lagrangian_hessian_cols[] = {0, };
+const int k_output_jacobian_rows[] = {0, 1, };
+const int k_output_jacobian_cols[] = {0, 0, };
+const int k_output_hessian_rows[] = {0, };
+const int k_output_hessian_cols[] = {0, };
 
 }  // namespace
 
@@ -183,10 +266,14 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 1 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "6ec66b5fb1290519",
-      1, 1, 0, 1, 3, 1, 2, 0, 0, 17, 2, 0, 0,
+      1, 1, 0, 1, 3, 1, 2, 0, 0, 23, 2, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, implicit_residual, residual_jacobian, lagrangian_hessian, reduced_outputs, output_jacobian, output_hessian,
+      3, k_residual_jacobian_rows, k_residual_jacobian_cols,
+      1, k_lagrangian_hessian_rows, k_lagrangian_hessian_cols,
+      2, k_output_jacobian_rows, k_output_jacobian_cols,
+      1, k_output_hessian_rows, k_output_hessian_cols,
   };
   return kInfo;
 }

@@ -58,5 +58,17 @@ void points(const biodyn::KernelArgs& args, double* out);
 void passive_forces(const biodyn::KernelArgs& args, double* out);
 /// parameter checks, each > 0 for valid parameters
 void parameter_checks(const biodyn::KernelArgs& args, double* out);
+/// r = M_r a - F_r - B_r u, ni, at z = [q, qd_ind, a = qdd_ind, u] (qd_dep = A qd_ind inside)
+void implicit_residual(const biodyn::KernelArgs& args, double* out);
+/// nonzeros of d(implicit_residual)/dz at (residual_jacobian_rows, _cols)
+void residual_jacobian(const biodyn::KernelArgs& args, double* out);
+/// lower triangle of sum_k lambda_k d2r_k/dz2 + sum_j lambda_(ni+j) d2phi_j/dz2 at (lagrangian_hessian_rows, _cols)
+void lagrangian_hessian(const biodyn::KernelArgs& args, double* out);
+/// outputs at z = [q, qd_ind, a, u] (dependent rates and accelerations computed)
+void reduced_outputs(const biodyn::KernelArgs& args, double* out);
+/// nonzeros of d(reduced_outputs)/dz at (output_jacobian_rows, _cols)
+void output_jacobian(const biodyn::KernelArgs& args, double* out);
+/// lower triangle of sum_k lambda_k d2y_k/dz2 at (output_hessian_rows, _cols)
+void output_hessian(const biodyn::KernelArgs& args, double* out);
 
 }  // namespace biodyn::generated::pendulum_chain_10

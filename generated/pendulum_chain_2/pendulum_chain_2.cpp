@@ -155,6 +155,194 @@ void passive_forces(const biodyn::KernelArgs&, double* out) {
 void parameter_checks(const biodyn::KernelArgs&, double*) {
 }
 
+// r = M_r a - F_r - B_r u, ni, at z = [q, qd_ind, a = qdd_ind, u] (qd_dep = A qd_ind inside).
+// Operations: 153 as trees, 90 after CSE.
+void implicit_residual(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* qd = args.qd;
+  const double* qdd = args.qdd;
+  const double* u = args.u;
+  const double* p = args.p;
+  const double w0 = p[2] * p[2];
+  const double w1 = std::cos(q[0]);
+  const double w2 = std::sin(q[0]);
+  const double w3 = w1 * w1 * w0 + w2 * w2 * w0;
+  const double M_0_0 = 0.08333333333333333 * p[1] * w0 + p[3] * w3 + 0.25 * p[1] * w3;
+  const double w4 = std::cos(q[1]);
+  const double w5 = std::sin(q[1]);
+  const double M_0_1 = 0.5 * p[3] * (p[4] * w1 * w4 * p[2] + p[4] * w5 * w2 * p[2]);
+  const double w6 = p[4] * p[4];
+  const double M_1_1 = 0.25 * (w5 * w5 * w6 + w4 * w4 * w6) * p[3] + 0.08333333333333333 * p[3] * w6;
+  const double acc_0 = qdd[0];
+  const double acc_1 = qdd[1];
+  const double w7 = qd[0] * qd[0];
+  const double w8 = qd[1] * qd[1];
+  const double w9 = 2.0 * w7 * w2 * p[2] + p[4] * w5 * w8;
+  const double w10 = 2.0 * w1 * w7 * p[2] + p[4] * w8 * w4;
+  const double F_0 = 0.5 * (w1 * w9 * p[2] - w10 * w2 * p[2]) * p[3] - 0.5 * p[0] * p[1] * w2 * p[2] - p[0] * p[3] * w2 * p[2];
+  const double F_1 = -(0.25 * p[3] * (w10 * p[4] * w5 - p[4] * w9 * w4) + 0.5 * p[0] * p[4] * w5 * p[3]);
+  const double Q_0 = u[1] - u[0] - F_0 + M_0_1 * acc_1 + acc_0 * M_0_0;
+  const double Q_1 = -(u[1] - M_1_1 * acc_1 + F_1 - acc_0 * M_0_1);
+  out[0] = Q_0;
+  out[1] = Q_1;
+}
+
+// nonzeros of d(implicit_residual)/dz at (residual_jacobian_rows, _cols).
+// Operations: 294 as trees, 154 after CSE.
+void residual_jacobian(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* qd = args.qd;
+  const double* qdd = args.qdd;
+  const double* p = args.p;
+  const double w0 = p[2] * p[2];
+  const double w1 = std::cos(q[0]);
+  const double w2 = w1 * w1;
+  const double w3 = std::sin(q[0]);
+  const double w4 = w3 * w3;
+  const double w5 = w2 * w0 + w4 * w0;
+  const double M_0_0 = 0.08333333333333333 * p[1] * w0 + p[3] * w5 + 0.25 * p[1] * w5;
+  const double w6 = std::cos(q[1]);
+  const double w7 = std::sin(q[1]);
+  const double M_0_1 = 0.5 * p[3] * (p[4] * w1 * w6 * p[2] + p[4] * w7 * w3 * p[2]);
+  const double w8 = w7 * w7;
+  const double w9 = p[4] * p[4];
+  const double w10 = w6 * w6;
+  const double M_1_1 = 0.25 * (w8 * w9 + w10 * w9) * p[3] + 0.08333333333333333 * p[3] * w9;
+  const double acc_0 = qdd[0];
+  const double acc_1 = qdd[1];
+  const double w11 = p[4] * w6 * w3 * p[2] - p[4] * w7 * w1 * p[2];
+  const double dz_1_0 = -0.5 * w11 * p[3];
+  const double dz_1_1 = 0.5 * w11 * p[3];
+  const double w12 = qd[0] * qd[0];
+  const double w13 = qd[1] * qd[1];
+  const double w14 = 2.0 * w12 * w3 * p[2] + p[4] * w7 * w13;
+  const double w15 = 2.0 * w1 * w12 * p[2] + p[4] * w13 * w6;
+  const double dz_5_0 = -(0.5 * p[0] * p[1] * w1 * p[2] - 0.5 * (2.0 * w2 * w12 * w0 - w14 * w3 * p[2] + 2.0 * w4 * w12 * w0 - w15 * w1 * p[2]) * p[3] + p[0] * w1 * p[3] * p[2]);
+  const double dz_5_1 = 0.5 * p[3] * (p[4] * w7 * w13 * w3 * p[2] + p[4] * w13 * w1 * w6 * p[2]);
+  const double dz_5_3 = (p[4] * w7 * w1 * qd[1] * p[2] - p[4] * qd[1] * w6 * w3 * p[2]) * p[3];
+  const double dz_6_0 = 0.5 * (p[4] * w1 * w12 * w6 * p[2] + p[4] * w7 * w12 * w3 * p[2]) * p[3];
+  const double dz_6_1 = -(0.5 * p[0] * p[4] * p[3] * w6 - 0.25 * (w8 * w13 * w9 + w10 * w13 * w9 - w15 * p[4] * w6 - p[4] * w7 * w14) * p[3]);
+  const double dz_6_2 = (p[4] * qd[0] * w6 * w3 * p[2] - p[4] * w7 * w1 * qd[0] * p[2]) * p[3];
+  const double dz_7_0 = -(dz_5_0 - dz_1_0 * acc_1);
+  const double dz_7_1 = dz_1_1 * acc_1 - dz_5_1;
+  const double dz_7_3 = -dz_5_3;
+  const double dz_8_0 = acc_0 * dz_1_0 - dz_6_0;
+  const double dz_8_1 = -(dz_6_1 - acc_0 * dz_1_1);
+  const double dz_8_2 = -dz_6_2;
+  out[0] = dz_7_0;
+  out[1] = dz_7_1;
+  out[2] = dz_7_3;
+  out[3] = M_0_0;
+  out[4] = M_0_1;
+  out[5] = -1.0;
+  out[6] = 1.0;
+  out[7] = dz_8_0;
+  out[8] = dz_8_1;
+  out[9] = dz_8_2;
+  out[10] = M_0_1;
+  out[11] = M_1_1;
+  out[12] = -1.0;
+}
+
+// lower triangle of sum_k lambda_k d2r_k/dz2 + sum_j lambda_(ni+j) d2phi_j/dz2 at (lagrangian_hessian_rows, _cols).
+// Operations: 384 as trees, 149 after CSE.
+void lagrangian_hessian(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* qd = args.qd;
+  const double* qdd = args.qdd;
+  const double* p = args.p;
+  const double* lambda = args.lambda;
+  const double acc_0 = qdd[0];
+  const double acc_1 = qdd[1];
+  const double w0 = std::cos(q[1]);
+  const double w1 = std::sin(q[0]);
+  const double w2 = std::sin(q[1]);
+  const double w3 = std::cos(q[0]);
+  const double w4 = p[4] * w0 * w1 * p[2] - p[4] * w2 * w3 * p[2];
+  const double gz_1_0 = -0.5 * w4 * p[3];
+  const double gz_1_1 = 0.5 * w4 * p[3];
+  const double w5 = p[4] * w3 * w0 * p[2] + p[4] * w2 * w1 * p[2];
+  const double w6 = -0.5 * p[3] * w5;
+  const double hz_9_0 = w6;
+  const double hz_9_1 = 0.5 * p[3] * w5;
+  const double hz_10_1 = w6;
+  const double w7 = qd[0] * qd[0];
+  const double w8 = qd[1] * qd[1];
+  const double w9 = 2.0 * w7 * w1 * p[2] + p[4] * w2 * w8;
+  const double w10 = 2.0 * w3 * w7 * p[2] + p[4] * w8 * w0;
+  const double hz_11_0 = -(0.5 * (w3 * w9 * p[2] - w10 * w1 * p[2]) * p[3] - 0.5 * p[0] * p[1] * w1 * p[2] - p[0] * p[3] * w1 * p[2]);
+  const double w11 = p[4] * w2 * w8 * w3 * p[2] - p[4] * w8 * w0 * w1 * p[2];
+  const double hz_11_1 = 0.5 * w11 * p[3];
+  const double w12 = p[4] * w2 * qd[1] * w1 * p[2] + p[4] * w3 * qd[1] * w0 * p[2];
+  const double hz_11_3 = -w12 * p[3];
+  const double hz_12_1 = -0.5 * w11 * p[3];
+  const double hz_12_3 = w12 * p[3];
+  const double hz_13_3 = -w4 * p[3];
+  const double w13 = p[4] * w7 * w0 * w1 * p[2] - p[4] * w2 * w3 * w7 * p[2];
+  const double hz_14_0 = -0.5 * p[3] * w13;
+  const double hz_14_1 = 0.5 * p[3] * w13;
+  const double w14 = p[4] * w3 * qd[0] * w0 * p[2] + p[4] * w2 * qd[0] * w1 * p[2];
+  const double hz_14_2 = w14 * p[3];
+  const double hz_15_1 = 0.25 * p[3] * (w10 * p[4] * w2 - p[4] * w9 * w0) + 0.5 * p[0] * p[4] * w2 * p[3];
+  const double hz_15_2 = -w14 * p[3];
+  const double hz_16_2 = w4 * p[3];
+  const double hz_17_0 = hz_9_0 * acc_1 - hz_11_0;
+  const double hz_17_1 = hz_9_1 * acc_1 - hz_11_1;
+  const double hz_17_3 = -hz_11_3;
+  const double hz_18_1 = hz_10_1 * acc_1 - hz_12_1;
+  const double hz_18_3 = -hz_12_3;
+  const double hz_19_3 = -hz_13_3;
+  const double hz_20_0 = -(hz_14_0 - acc_0 * hz_9_0);
+  const double hz_20_1 = acc_0 * hz_9_1 - hz_14_1;
+  const double hz_20_2 = -hz_14_2;
+  const double hz_21_1 = -(hz_15_1 - acc_0 * hz_10_1);
+  const double hz_21_2 = -hz_15_2;
+  const double hz_22_2 = -hz_16_2;
+  out[0] = lambda[1] * hz_20_0 + lambda[0] * hz_17_0;
+  out[1] = hz_20_1 * lambda[1] + lambda[0] * hz_17_1;
+  out[2] = hz_21_1 * lambda[1] + lambda[0] * hz_18_1;
+  out[3] = hz_20_2 * lambda[1];
+  out[4] = hz_21_2 * lambda[1];
+  out[5] = hz_22_2 * lambda[1];
+  out[6] = lambda[0] * hz_17_3;
+  out[7] = hz_18_3 * lambda[0];
+  out[8] = hz_19_3 * lambda[0];
+  out[9] = lambda[1] * gz_1_0;
+  out[10] = gz_1_1 * lambda[1];
+  out[11] = lambda[0] * gz_1_0;
+  out[12] = gz_1_1 * lambda[0];
+}
+
+// outputs at z = [q, qd_ind, a, u] (dependent rates and accelerations computed).
+// Operations: 10 as trees, 10 after CSE.
+void reduced_outputs(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  out[0] = p[4] * std::sin(q[1]) + std::sin(q[0]) * p[2];
+  out[1] = -(std::cos(q[0]) * p[2] + p[4] * std::cos(q[1]));
+}
+
+// nonzeros of d(reduced_outputs)/dz at (output_jacobian_rows, _cols).
+// Operations: 8 as trees, 8 after CSE.
+void output_jacobian(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  out[0] = std::cos(q[0]) * p[2];
+  out[1] = p[4] * std::cos(q[1]);
+  out[2] = std::sin(q[0]) * p[2];
+  out[3] = p[4] * std::sin(q[1]);
+}
+
+// lower triangle of sum_k lambda_k d2y_k/dz2 at (output_hessian_rows, _cols).
+// Operations: 14 as trees, 14 after CSE.
+void output_hessian(const biodyn::KernelArgs& args, double* out) {
+  const double* q = args.q;
+  const double* p = args.p;
+  const double* lambda = args.lambda;
+  out[0] = -(lambda[0] * std::sin(q[0]) * p[2] - std::cos(q[0]) * lambda[1] * p[2]);
+  out[1] = -(lambda[0] * p[4] * std::sin(q[1]) - p[4] * lambda[1] * std::cos(q[1]));
+}
+
 namespace {
 
 const biodyn::CoordinateInfo kCoordinates[] = {
@@ -215,7 +403,21 @@ const biodyn::KernelStats kStats[] = {
     {"points", 14.0, 11.0},
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
+    {"implicit_residual", 153.0, 90.0},
+    {"residual_jacobian", 294.0, 154.0},
+    {"lagrangian_hessian", 384.0, 149.0},
+    {"reduced_outputs", 10.0, 10.0},
+    {"output_jacobian", 8.0, 8.0},
+    {"output_hessian", 14.0, 14.0},
 };
+const int k_residual_jacobian_rows[] = {0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, };
+const int k_residual_jacobian_cols[] = {0, 1, 3, 4, 5, 6, 7, 0, 1, 2, 4, 5, 7, };
+const int k_lagrangian_hessian_rows[] = {0, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 5, 5, };
+const int k_lagrangian_hessian_cols[] = {0, 0, 1, 0, 1, 2, 0, 1, 3, 0, 1, 0, 1, };
+const int k_output_jacobian_rows[] = {0, 0, 1, 1, };
+const int k_output_jacobian_cols[] = {0, 1, 0, 1, };
+const int k_output_hessian_rows[] = {0, 1, };
+const int k_output_hessian_cols[] = {0, 1, };
 
 }  // namespace
 
@@ -225,10 +427,14 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 2 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "8947eb3411b24d19",
-      2, 2, 0, 2, 5, 2, 2, 0, 0, 17, 3, 0, 0,
+      2, 2, 0, 2, 5, 2, 2, 0, 0, 23, 3, 0, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
-      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, implicit_residual, residual_jacobian, lagrangian_hessian, reduced_outputs, output_jacobian, output_hessian,
+      13, k_residual_jacobian_rows, k_residual_jacobian_cols,
+      13, k_lagrangian_hessian_rows, k_lagrangian_hessian_cols,
+      4, k_output_jacobian_rows, k_output_jacobian_cols,
+      2, k_output_hessian_rows, k_output_hessian_cols,
   };
   return kInfo;
 }

@@ -1,5 +1,9 @@
 #include "eliminate.hpp"
 
+#include <set>
+
+#include "derivatives.hpp"
+
 #include <functional>
 #include <numeric>
 #include <stdexcept>
@@ -199,6 +203,159 @@ KernelProgram kernel(std::string name, std::string doc, int rows, int cols, cons
   return k;
 }
 
+// ----- Optimal-control kernels ----------------------------------------------
+// Variables of one collocation point: z = [q (nq), qd_ind (ni), a = qdd_ind
+// (ni), u (nu)]. The dependent rates are not variables: qd_dep = A qd_ind and
+// qdd_dep = A a + b are computed inside the kernels, so every derivative is a
+// plain partial derivative of a straight-line program.
+
+std::vector<symbol> point_variables(const Model& model) {
+  std::vector<symbol> z;
+  for (const auto& c : model.coordinates) z.push_back(c.q);
+  for (int i : model.independent()) z.push_back(model.coordinates[i].qd);
+  for (int i : model.independent()) z.push_back(model.coordinates[i].qdd);
+  for (const auto& u : model.inputs) z.push_back(u.symbol);
+  return z;
+}
+
+// Rewrites `program` so that it reads the rates of the independent
+// coordinates only: lets free of rates first, then qd_dep = A qd_ind, then the
+// rate-dependent lets with qd_dep substituted (and the outputs too).
+void reduce_rates(const Model& model, Program& program, const GiNaC::matrix& a) {
+  const auto ind = model.independent();
+  const auto dep = model.dependent();
+  std::set<ex, GiNaC::ex_is_less> rate_symbols;
+  for (const auto& c : model.coordinates) rate_symbols.insert(c.qd);
+  std::vector<std::pair<symbol, ex>> free, rated;
+  for (const auto& let : program.lets) {
+    bool reads_rates = false;
+    for (const ex& s : symbols_of(let.second)) reads_rates = reads_rates || rate_symbols.count(s);
+    (reads_rates ? rated : free).push_back(let);
+    if (reads_rates) rate_symbols.insert(let.first);
+  }
+  GiNaC::exmap subs;
+  for (size_t r = 0; r < dep.size(); ++r) {
+    ex v = 0;
+    for (size_t j = 0; j < ind.size(); ++j) v += a(r, j) * model.coordinates[ind[j]].qd;
+    symbol s("qd_dep_" + std::to_string(r));
+    free.emplace_back(s, v);
+    subs[model.coordinates[dep[r]].qd] = s;
+  }
+  for (auto& let : rated) free.emplace_back(let.first, let.second.subs(subs));
+  program.lets = std::move(free);
+  for (ex& o : program.outputs) o = o.subs(subs);
+}
+
+// The implicit reduced residual r = N^T (M qdd - F - B u), qdd = N a + b,
+// which equals M_r a - F_r - B_r u.
+Program residual_program(const Model& model, const Dynamics& d) {
+  const auto ind = model.independent();
+  const auto dep = model.dependent();
+  const size_t nq = model.coordinates.size();
+  Program program;
+  // (GiNaC has no empty matrices; rows beyond nd are never read.)
+  GiNaC::matrix velocity_map(std::max<size_t>(dep.size(), 1), ind.size()), bias(std::max<size_t>(dep.size(), 1), 1);
+  if (!dep.empty()) {
+    const Partition p = partition(model, d, program, true);
+    velocity_map = p.velocity_map;
+    bias = p.bias;
+  }
+  const GiNaC::matrix n = velocity_basis(model, velocity_map);
+  Lets lets(program);
+  const GiNaC::matrix m = lets.name(d.mass_matrix, "M", true);
+  const GiNaC::matrix f = lets.name(d.forcing, "F");
+  const GiNaC::matrix b = lets.name(d.input_matrix, "B");
+  GiNaC::matrix acc(nq, 1);
+  for (size_t i = 0; i < ind.size(); ++i) acc(ind[i], 0) = model.coordinates[ind[i]].qdd;
+  for (size_t r = 0; r < dep.size(); ++r) {
+    ex v = bias(r, 0);
+    for (size_t j = 0; j < ind.size(); ++j) v += velocity_map(r, j) * model.coordinates[ind[j]].qdd;
+    acc(dep[r], 0) = v;
+  }
+  acc = lets.name(acc, "acc");
+  GiNaC::matrix u(model.inputs.size(), 1);
+  for (size_t k = 0; k < model.inputs.size(); ++k) u(k, 0) = model.inputs[k].symbol;
+  const GiNaC::matrix generalised = lets.name(m.mul(acc).sub(f).sub(b.mul(u)), "Q");
+  program.outputs = column_major(n.transpose().mul(generalised));
+  reduce_rates(model, program, velocity_map);
+  return program;
+}
+
+// The model's outputs with qd_dep = A qd_ind and qdd_dep = A a + b.
+Program reduced_output_program(const Model& model, const Dynamics& d) {
+  const auto ind = model.independent();
+  const auto dep = model.dependent();
+  Program program;
+  for (const auto& o : model.outputs) program.outputs.push_back(o.expr);
+  if (dep.empty()) return program;
+  const Partition p = partition(model, d, program, true);
+  GiNaC::exmap subs;
+  for (size_t r = 0; r < dep.size(); ++r) {
+    ex v = p.bias(r, 0);
+    for (size_t j = 0; j < ind.size(); ++j) v += p.velocity_map(r, j) * model.coordinates[ind[j]].qdd;
+    symbol s("qdd_dep_" + std::to_string(r));
+    program.lets.emplace_back(s, v);
+    subs[model.coordinates[dep[r]].qdd] = s;
+  }
+  for (ex& o : program.outputs) o = o.subs(subs);
+  reduce_rates(model, program, p.velocity_map);
+  return program;
+}
+
+// Appends `name` (the program), `name`_jacobian (its nonzero partial
+// derivatives in z, row by row) and `name`_hessian: the lower triangle of the
+// second derivatives of sum_k lambda_k out_k + sum_j lambda_(n+j) extra_j.
+void add_with_derivatives(std::vector<KernelProgram>& out, const Model& model, const Program& program,
+                          const std::string& name, const std::string& doc, const std::string& jacobian_name,
+                          const std::string& hessian_name, const std::vector<ex>& extra, const std::string& hessian_doc) {
+  const std::vector<symbol> z = point_variables(model);
+  const int rows = static_cast<int>(program.outputs.size());
+  {
+    KernelProgram k = kernel(name, doc, rows, 1, "qvau");
+    k.program = program;
+    out.push_back(std::move(k));
+  }
+  {
+    const ProgramJacobian d = differentiate(program, z, "dz");
+    KernelProgram k = kernel(jacobian_name, "nonzeros of d(" + name + ")/dz at (" + jacobian_name + "_rows, _cols)", 0,
+                             1, "qvau");
+    k.program.lets = d.program.lets;
+    for (int i = 0; i < rows; ++i)
+      for (size_t j = 0; j < z.size(); ++j)
+        if (!d.jacobian[i][j].is_zero()) {
+          k.program.outputs.push_back(d.jacobian[i][j]);
+          k.pattern.emplace_back(i, static_cast<int>(j));
+        }
+    k.rows = static_cast<int>(k.pattern.size());
+    k.pattern_name = jacobian_name;
+    out.push_back(std::move(k));
+  }
+  {
+    KernelProgram k = kernel(hessian_name, hessian_doc, 0, 1, "qvau");
+    Program lagrangian = program;
+    ex sum = 0;
+    for (int i = 0; i < rows + static_cast<int>(extra.size()); ++i) {
+      k.multipliers.emplace_back("lambda_" + std::to_string(i));
+      sum += k.multipliers.back() * (i < rows ? program.outputs[i] : extra[i - rows]);
+    }
+    lagrangian.outputs = {sum};
+    const ProgramJacobian first = differentiate(lagrangian, z, "gz");
+    Program gradient = first.program;
+    gradient.outputs = first.jacobian[0];
+    const ProgramJacobian second = differentiate(gradient, z, "hz");
+    k.program.lets = second.program.lets;
+    for (size_t i = 0; i < z.size(); ++i)
+      for (size_t j = 0; j <= i; ++j)
+        if (!second.jacobian[j][i].is_zero()) {
+          k.program.outputs.push_back(second.jacobian[j][i]);
+          k.pattern.emplace_back(static_cast<int>(i), static_cast<int>(j));
+        }
+    k.rows = static_cast<int>(k.pattern.size());
+    k.pattern_name = hessian_name;
+    out.push_back(std::move(k));
+  }
+}
+
 }  // namespace
 
 std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d) {
@@ -331,6 +488,18 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d) 
     for (const auto& c : model.checks) k.program.outputs.push_back(c.expr);
     out.push_back(std::move(k));
   }
+  // Optimal control (appended, so the order of the kernels above is kept).
+  std::vector<ex> phi;
+  for (int j = 0; j < nd; ++j) phi.push_back(d.constraints(j, 0));
+  add_with_derivatives(out, model, residual_program(model, d), "implicit_residual",
+                       "r = M_r a - F_r - B_r u, ni, at z = [q, qd_ind, a = qdd_ind, u] (qd_dep = A qd_ind inside)",
+                       "residual_jacobian", "lagrangian_hessian", phi,
+                       "lower triangle of sum_k lambda_k d2r_k/dz2 + sum_j lambda_(ni+j) d2phi_j/dz2 at "
+                       "(lagrangian_hessian_rows, _cols)");
+  add_with_derivatives(out, model, reduced_output_program(model, d), "reduced_outputs",
+                       "outputs at z = [q, qd_ind, a, u] (dependent rates and accelerations computed)",
+                       "output_jacobian", "output_hessian", {},
+                       "lower triangle of sum_k lambda_k d2y_k/dz2 at (output_hessian_rows, _cols)");
   return out;
 }
 

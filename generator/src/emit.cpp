@@ -118,11 +118,13 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
         << "(args, out); }\n\n";
       continue;
     }
-    const EmittedBody body = emit_body(k.program, names);
+    std::map<GiNaC::ex, std::string, GiNaC::ex_is_less> kernel_names = names;
+    for (size_t i = 0; i < k.multipliers.size(); ++i) kernel_names[k.multipliers[i]] = "lambda[" + std::to_string(i) + "]";
+    const EmittedBody body = emit_body(k.program, kernel_names);
     reports[k.name] = {k.name, body.ops_before_cse, body.ops_after_cse};
     out.kernels.push_back({k.name, body.ops_before_cse, body.ops_after_cse});
     auto uses = [&](const char* array) { return body.code.find(std::string(array) + "[") != std::string::npos; };
-    const bool reads = uses("q") || uses("qd") || uses("qdd") || uses("u") || uses("p");
+    const bool reads = uses("q") || uses("qd") || uses("qdd") || uses("u") || uses("p") || uses("lambda");
     s << "// " << k.doc << ".\n// Operations: " << body.ops_before_cse << " as trees, " << body.ops_after_cse
       << " after CSE.\n"
       << "void " << k.name << "(const biodyn::KernelArgs&" << (reads ? " args" : "") << ", double*"
@@ -132,6 +134,7 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     if (uses("qdd")) s << "  const double* qdd = args.qdd;\n";
     if (uses("u")) s << "  const double* u = args.u;\n";
     if (uses("p")) s << "  const double* p = args.p;\n";
+    if (uses("lambda")) s << "  const double* lambda = args.lambda;\n";
     s << body.code << "}\n\n";
   }
 
@@ -191,7 +194,17 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   s << "const biodyn::KernelStats kStats[] = {\n";
   for (const auto& k : out.kernels)
     s << "    {" << quoted(k.name) << ", " << number(k.ops_before_cse) << ", " << number(k.ops_after_cse) << "},\n";
-  s << "};\n\n}  // namespace\n\n";
+  s << "};\n";
+  // Sparsity patterns of the sparse kernels.
+  for (const auto& k : kernels) {
+    if (k.pattern_name.empty()) continue;
+    for (const char* side : {"rows", "cols"}) {
+      s << "const int k_" << k.pattern_name << "_" << side << "[] = {";
+      for (const auto& [r, c] : k.pattern) s << (side[0] == 'r' ? r : c) << ", ";
+      s << (k.pattern.empty() ? "-1" : "") << "};\n";
+    }
+  }
+  s << "\n}  // namespace\n\n";
 
   s << "const biodyn::ModelInfo& info() {\n"
     << "  static const biodyn::ModelInfo kInfo = {\n"
@@ -206,6 +219,9 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     << "      kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,\n"
     << "      kPresets, kStats, kPoints, kChecks, kDrawing,\n     ";
   for (const auto& k : kernels) s << " " << k.name << ",";
+  for (const auto& k : kernels)
+    if (!k.pattern_name.empty())
+      s << "\n      " << k.pattern.size() << ", k_" << k.pattern_name << "_rows, k_" << k.pattern_name << "_cols,";
   s << "\n  };\n  return kInfo;\n}\n\n}  // namespace " << ns << "\n";
   out.source = s.str();
   return out;

@@ -27,6 +27,12 @@ struct KernelProgram {
   /// When not empty, the kernel is the same function as this one (the
   /// reduced kernels of a model without constraints) and calls it.
   std::string alias_of;
+  /// Symbols read from args.lambda (multipliers of a Hessian kernel), in order.
+  std::vector<GiNaC::symbol> multipliers;
+  /// Sparse kernels: the (row, column) of each output. Emitted as the index
+  /// arrays `<pattern_name>_rows/_cols` of the ModelInfo.
+  std::vector<std::pair<int, int>> pattern;
+  std::string pattern_name;
 };
 
 }  // namespace biodyn::gen

@@ -16,6 +16,7 @@ struct KernelArgs {
   const double* qdd = nullptr;
   const double* u = nullptr;
   const double* p = nullptr;
+  const double* lambda = nullptr;  ///< multipliers of the Hessian kernels
 };
 
 /// A generated kernel writes its result into `out` (column-major for
@@ -123,6 +124,34 @@ struct ModelInfo {
   Kernel point_positions;  ///< (q, p) -> [x0, y0, x1, y1, ...] of the named points, m
   Kernel passive_forces;   ///< (q, qd, p) -> Q_p, nq: the passive loads' generalised forces (included in F)
   Kernel parameter_check_values;  ///< (p) -> parameter checks, each > 0 for valid parameters
+
+  // Optimal control: kernels at one collocation point z = [q (nq), qd_ind
+  // (ni), a = qdd_ind (ni), u (nu)], nz = nq + 2 ni + nu. They read q, and the
+  // independent entries of qd and qdd (full-length arrays; the dependent
+  // entries are ignored: qd_dep = A qd_ind and qdd_dep = A a + b are computed
+  // inside). Sparse kernels write their nonzeros in the order of their
+  // pattern (row and column index arrays below); Hessians give the lower
+  // triangle (row >= column) in z.
+  Kernel implicit_residual;   ///< r = M_r a - F_r - B_r u, ni
+  Kernel residual_jacobian;   ///< dr/dz at residual_jacobian_rows/cols (rows: 0..ni-1)
+  /// sum_k lambda_k d2 r_k/dz2 + sum_j lambda_(ni+j) d2 phi_j/dz2; lambda has ni + nd entries.
+  Kernel lagrangian_hessian;
+  Kernel reduced_outputs;     ///< the outputs at z, num_outputs
+  Kernel output_jacobian;     ///< dy/dz at output_jacobian_rows/cols
+  Kernel output_hessian;      ///< sum_k lambda_k d2 y_k/dz2; lambda has num_outputs entries
+
+  int residual_jacobian_nnz;
+  const int* residual_jacobian_rows;
+  const int* residual_jacobian_cols;
+  int lagrangian_hessian_nnz;
+  const int* lagrangian_hessian_rows;
+  const int* lagrangian_hessian_cols;
+  int output_jacobian_nnz;
+  const int* output_jacobian_rows;
+  const int* output_jacobian_cols;
+  int output_hessian_nnz;
+  const int* output_hessian_rows;
+  const int* output_hessian_cols;
 };
 
 }  // namespace biodyn
