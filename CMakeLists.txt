@@ -28,6 +28,7 @@ if(BIODYN_BUILD_GENERATOR)
 endif()
 include(BiodynModels)
 add_subdirectory(runtime)
+add_subdirectory(optimize)
 
 # Every models/<name>.yaml is a model: dropping a file there adds it.
 file(GLOB model_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/models/*.yaml)

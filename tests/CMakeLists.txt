@@ -14,6 +14,7 @@ biodyn_add_test(dynamics_test biodyn::models)
 biodyn_add_test(io_test biodyn::runtime)
 biodyn_add_test(simulate_test biodyn::models)
 biodyn_add_test(derivative_kernels_test biodyn::models)
+biodyn_add_test(optimize_test biodyn::models biodyn::optimize)
 # The studies' tests: tests/study_<name>_test.cpp for examples/studies/<name>.cpp.
 file(GLOB study_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study_*_test.cpp)
 foreach(source IN LISTS study_tests)
