@@ -1,3 +1,3 @@
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(biodyn main.cpp options.cpp inspect.cpp simulate.cpp study.cpp)
-target_link_libraries(biodyn PRIVATE biodyn::models biodyn::studies nlohmann_json::nlohmann_json)
+add_executable(biodyn main.cpp options.cpp inspect.cpp simulate.cpp study.cpp optimize.cpp)
+target_link_libraries(biodyn PRIVATE biodyn::models biodyn::studies biodyn::optimize nlohmann_json::nlohmann_json)

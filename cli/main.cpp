@@ -22,7 +22,8 @@ constexpr const char* kUsage =
     "                         [--degrees] [--json]\n"
     "       biodyn studies\n"
     "       biodyn study NAME [--out DIR] [--preset NAME,...] [--param NAME=VALUE,...] [--degrees]\n"
-    "                         [--set KEY=VALUE,...] [--model MODEL] [--json]\n";
+    "                         [--set KEY=VALUE,...] [--model MODEL] [--json]\n"
+    "       biodyn optimize PROBLEM.yaml [--out PREFIX] [--intervals N] [--guess CSV] [--progress no] [--json]\n";
 
 }  // namespace
 
@@ -43,6 +44,8 @@ int main(int argc, char** argv) {
       return command_simulate(parse_options(
           argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset", "--t-end", "--until", "--rtol", "--atol",
                           "--interval", "--out"}));
+    if (command == "optimize")
+      return command_optimize(parse_options(argc, argv, 2, {"--out", "--intervals", "--guess", "--progress"}));
     if (command == "study")
       return command_study(parse_options(argc, argv, 2, {"--out", "--preset", "--param", "--set", "--model"}));
     throw UsageError("unknown command '" + command + "'");

@@ -397,12 +397,21 @@ std::vector<double> Transcription::interpolate_guess(int point, double duration)
   auto coordinate = [&](int i, double s) {
     using K = PointVariable::Kind;
     if (const int c = column(K::kCoordinate, i); c >= 0) return table(c, s);
-    double a = 0, b = 0;
+    double a = 0, b = 0, v0 = 0;
     const bool has_a = condition(problem_.initial, K::kCoordinate, i, a);
+    // With a fixed initial rate the path bends to start at that rate (from
+    // rest: constant acceleration), so the guess satisfies the first defects.
+    const bool has_v0 = info_.coordinates[i].independent && condition(problem_.initial, K::kRate, i, v0);
+    auto line = [&](double from, double to) {
+      return has_v0 ? from + v0 * duration * s + (to - from - v0 * duration) * s * s : from + (to - from) * s;
+    };
     bool has_b = condition(problem_.final, K::kCoordinate, i, b);
     for (const auto& pc : problem_.periodic)
-      if (!has_b && has_a && pc.variable.kind == K::kCoordinate && pc.variable.index == i) b = a + pc.offset, has_b = true;
-    if (has_a && has_b) return a + (b - a) * s;
+      if (pc.variable.kind == K::kCoordinate && pc.variable.index == i && !has_b) {
+        if (!has_a) a = has_b ? b - pc.offset : info_.coordinates[i].guess;
+        return line(a, a + pc.offset);
+      }
+    if (has_a && has_b) return line(a, b);
     if (has_a) return a;
     if (has_b) return b;
     return info_.coordinates[i].guess;
@@ -437,6 +446,8 @@ std::vector<double> Transcription::interpolate_guess(int point, double duration)
 std::vector<double> Transcription::initial_guess() const {
   std::vector<double> x(num_variables_, 0.0);
   Data data(model_);
+  bool guessed_inputs = false;
+  for (const auto& c : problem_.guess.columns) guessed_inputs = guessed_inputs || c.kind == PointVariable::Kind::kInput;
   for (int p = 0; p < points_; ++p) {
     const std::vector<double> z = interpolate_guess(p, problem_.duration);
     Eigen::VectorXd qi(ni_);
@@ -453,6 +464,26 @@ std::vector<double> Transcription::initial_guess() const {
     }
     std::copy(z.begin(), z.end(), x.begin() + z_index(p, 0));
     for (int k = 0; k < nq_; ++k) x[z_index(p, k)] = data.q[k];
+    // Inputs the guess does not give: the least-norm ones that make the
+    // residual vanish (M_r a - F_r = B_r u), within their bounds.
+    if (nu_ > 0 && !guessed_inputs) {
+      for (int i = 0; i < ni_; ++i) data.qd[info_.independent_index[i]] = z[nq_ + i];
+      solve_velocities(model_, data);
+      const KernelArgs a = model_.args(data.q.data(), data.qd.data());
+      Eigen::MatrixXd mr(ni_, ni_), br(ni_, nu_);
+      Eigen::VectorXd fr(ni_), acc(ni_);
+      info_.reduced_mass_matrix(a, mr.data());
+      info_.reduced_forcing(a, fr.data());
+      info_.reduced_input_matrix(a, br.data());
+      for (int i = 0; i < ni_; ++i) acc[i] = z[nq_ + ni_ + i];
+      const Eigen::VectorXd u = br.completeOrthogonalDecomposition().solve(mr * acc - fr);
+      for (int k = 0; k < nu_; ++k) {
+        double v = u[k];
+        if (!problem_.input_bounds.empty())
+          v = std::clamp(v, problem_.input_bounds[k].lower, problem_.input_bounds[k].upper);
+        x[z_index(p, nq_ + 2 * ni_ + k)] = v;
+      }
+    }
   }
   if (problem_.free_duration) x[num_variables_ - 1] = problem_.duration;
   return x;

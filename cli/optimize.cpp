@@ -1,0 +1,200 @@
+// biodyn optimize PROBLEM.yaml: direct-collocation optimal control.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "biodyn/io.hpp"
+#include "biodyn/problem_file.hpp"
+#include "biodyn/registry.hpp"
+#include "biodyn/simulate.hpp"
+#include "cli.hpp"
+
+namespace biodyn::cli {
+namespace {
+
+std::vector<std::string> solution_columns(const ModelInfo& info) {
+  std::vector<std::string> columns = {"t"};
+  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(info.coordinates[i].name);
+  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(std::string(info.coordinates[i].name) + "_d");
+  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(std::string(info.coordinates[i].name) + "_dd");
+  for (int j = 0; j < info.num_inputs; ++j) columns.push_back(info.inputs[j].name);
+  for (int k = 0; k < info.num_outputs; ++k) columns.push_back(info.outputs[k].name);
+  return columns;
+}
+
+std::vector<double> solution_row(const OptimalControlSolution& s, int p) {
+  std::vector<double> row = {s.times[p]};
+  for (const Eigen::MatrixXd* m : {&s.q, &s.qd, &s.qdd, &s.u, &s.outputs})
+    for (int c = 0; c < m->cols(); ++c) row.push_back((*m)(p, c));
+  return row;
+}
+
+// OpenSim Storage (.sto): a header, then tab-separated columns.
+std::string storage_text(const std::string& name, const ModelInfo& info, const OptimalControlSolution& s) {
+  const auto columns = solution_columns(info);
+  std::ostringstream os;
+  os.precision(12);
+  os << name << "\nversion=1\nnRows=" << s.times.size() << "\nnColumns=" << columns.size()
+     << "\ninDegrees=no\nconverged=" << (s.converged ? "yes" : "no") << "\nendheader\n";
+  os << "time";
+  for (size_t c = 1; c < columns.size(); ++c) os << "\t" << columns[c];
+  os << "\n";
+  for (size_t p = 0; p < s.times.size(); ++p) {
+    const auto row = solution_row(s, static_cast<int>(p));
+    for (size_t c = 0; c < row.size(); ++c) os << (c ? "\t" : "") << row[c];
+    os << "\n";
+  }
+  return os.str();
+}
+
+struct Replay {
+  double coordinate_error = 0, rate_error = 0;  // max abs over the points, independent coordinates
+  std::string failure;
+};
+
+// Re-integrates the optimal inputs (piecewise linear in time) with the
+// simulator from the optimal initial state and compares the states at the
+// collocation points.
+Replay replay(const Model& model, const OptimalControlSolution& s) {
+  const ModelInfo& info = model.info();
+  const int ni = info.num_independent;
+  std::vector<InputChannel> channels;
+  for (int j = 0; j < info.num_inputs; ++j) {
+    InputChannel c;
+    c.input = j;
+    c.shape = InputChannel::Shape::kLinear;
+    c.breaks = s.times;
+    for (size_t p = 0; p < s.times.size(); ++p) c.values.push_back(s.u(p, j));
+    channels.push_back(std::move(c));
+  }
+  ScheduledInputs inputs(model, channels);
+  SimulationOptions options;
+  options.rtol = 1e-10;
+  options.atol = 1e-12;
+  options.max_step = s.duration / (s.times.size() - 1);  // do not step over the inputs' breaks
+  Simulator sim(model, inputs, options);
+  Eigen::VectorXd q0(ni), qd0(ni);
+  for (int i = 0; i < ni; ++i) q0[i] = s.q(0, info.independent_index[i]), qd0[i] = s.qd(0, info.independent_index[i]);
+  Replay out;
+  try {
+    sim.reset(0.0, q0.data(), qd0.data());
+    const double dt = s.duration / (s.times.size() - 1);
+    sim.run(s.duration, dt, [&](double t, Data& data) {
+      const long p = std::lround(t / dt);
+      if (p < 0 || p >= static_cast<long>(s.times.size()) || std::abs(t - s.times[p]) > 1e-9 * std::max(1.0, t)) return;
+      for (int i = 0; i < ni; ++i) {
+        const int k = info.independent_index[i];
+        out.coordinate_error = std::max(out.coordinate_error, std::abs(data.q[k] - s.q(p, k)));
+        out.rate_error = std::max(out.rate_error, std::abs(data.qd[k] - s.qd(p, k)));
+      }
+    });
+  } catch (const Error& e) {
+    out.failure = e.what();
+  }
+  return out;
+}
+
+void plot(const std::string& prefix, const ModelInfo& info, const std::string& csv) {
+  const int nq = info.num_coordinates, nu = info.num_inputs;
+  std::ostringstream script;
+  script << "set datafile separator ','\nset grid\nset key outside right\nset multiplot layout 3,1\n"
+         << "set xlabel 'time [s]'\nset ylabel 'coordinates'\nplot ";
+  for (int i = 0; i < info.num_independent; ++i) {
+    const int k = info.independent_index[i];
+    script << (i ? ", " : "") << "'" << csv << "' skip 1 using 1:" << 2 + k << " with linespoints pt 7 ps 0.4 title '"
+           << info.coordinates[k].name << " [" << info.coordinates[k].unit << "]'";
+  }
+  script << "\nset ylabel 'rates'\nplot ";
+  for (int i = 0; i < info.num_independent; ++i) {
+    const int k = info.independent_index[i];
+    script << (i ? ", " : "") << "'" << csv << "' skip 1 using 1:" << 2 + nq + k
+           << " with linespoints pt 7 ps 0.4 title '" << info.coordinates[k].name << "_d'";
+  }
+  script << "\nset ylabel 'inputs'\nplot ";
+  for (int j = 0; j < nu; ++j)
+    script << (j ? ", " : "") << "'" << csv << "' skip 1 using 1:" << 2 + 3 * nq + j
+           << " with linespoints pt 7 ps 0.4 title '" << info.inputs[j].name << " [" << info.inputs[j].unit << "]'";
+  script << "\nunset multiplot\n";
+  render_plot(prefix + ".png", script.str(), 1100, 1000);
+}
+
+}  // namespace
+
+int command_optimize(const Options& o) {
+  if (o.positional.empty()) throw UsageError("no problem file given (biodyn optimize PROBLEM.yaml)");
+  if (o.positional.size() > 1) throw UsageError("unexpected argument '" + o.positional[1] + "'");
+  ProblemFile file = read_problem_file(o.positional[0], [](std::string_view n) -> const ModelInfo& {
+    return find_model(n);
+  });
+  OptimalControlProblem& problem = file.problem;
+  if (o.values.count("--intervals")) {
+    const double n = parse_number(o.values.at("--intervals"), "--intervals");
+    if (n < 2 || n != std::floor(n)) throw Error("--intervals must be an integer >= 2, got " + o.values.at("--intervals"));
+    problem.intervals = static_cast<int>(n);
+  }
+  if (o.values.count("--guess")) problem.guess = read_guess_csv(file.model, o.values.at("--guess"));
+  const bool quiet = o.values.count("--progress") && o.values.at("--progress") == "no";
+  std::ostream& log = o.json ? std::cerr : std::cout;
+  if (!quiet) {
+    problem.progress = [&](int iteration, double objective, double infeasibility) {
+      char line[128];
+      std::snprintf(line, sizeof line, "iter %4d  objective %.9g  infeasibility %.3g\n", iteration, objective,
+                    infeasibility);
+      log << line << std::flush;
+      return true;
+    };
+  }
+  const ModelInfo& info = file.model.info();
+  std::string prefix = o.values.count("--out") ? o.values.at("--out") : file.output;
+  if (prefix.empty()) prefix = "results/" + std::filesystem::path(file.path).stem().string();
+
+  const OptimalControlSolution s = solve(file.model, problem);
+
+  {
+    CsvWriter csv(prefix + ".csv", solution_columns(info));
+    for (size_t p = 0; p < s.times.size(); ++p) csv.row(solution_row(s, static_cast<int>(p)));
+  }
+  write_file_atomic(prefix + ".sto", storage_text(std::filesystem::path(file.path).stem().string(), info, s));
+  const Replay r = replay(file.model, s);
+
+  ordered_json out;
+  out["problem"] = file.path;
+  out["model"] = info.name;
+  out["status"] = s.status;
+  out["converged"] = s.converged;
+  out["objective"] = s.objective;
+  out["final_time"] = s.duration;
+  out["iterations"] = s.iterations;
+  out["solve_seconds"] = s.solve_seconds;
+  out["intervals"] = problem.intervals;
+  out["transcription"] = problem.transcription == OptimalControlProblem::Transcription::kTrapezoidal
+                             ? "trapezoidal" : "hermite-simpson";
+  out["max_constraint_violation"] = s.max_constraint_violation;
+  out["max_state_error"] = std::max(r.coordinate_error, r.rate_error);
+  out["max_coordinate_error"] = r.coordinate_error;
+  out["max_rate_error"] = r.rate_error;
+  if (!r.failure.empty()) out["resimulation_failure"] = r.failure;
+  out["csv"] = prefix + ".csv";
+  out["sto"] = prefix + ".sto";
+  try {
+    plot(prefix, info, prefix + ".csv");
+    out["plot"] = prefix + ".png";
+  } catch (const Error& e) {
+    out["plot_failure"] = e.what();
+  }
+  write_file_atomic(prefix + ".json", out.dump(2) + "\n");
+  if (o.json) std::cout << out.dump(2) << "\n";
+  if (!s.converged)
+    throw Error("Ipopt did not converge (" + s.status + " after " + std::to_string(s.iterations) +
+                " iterations); the last iterate is in " + prefix + ".csv, marked not converged in " + prefix + ".json");
+  if (!o.json)
+    std::printf("%s: %s, objective %.9g, final time %.9g s, %d iterations, %.3f s; re-simulated state error %.3g; "
+                "wrote %s.{csv,sto,json,png}\n",
+                file.path.c_str(), s.status.c_str(), s.objective, s.duration, s.iterations, s.solve_seconds,
+                std::max(r.coordinate_error, r.rate_error), prefix.c_str());
+  return 0;
+}
+
+}  // namespace biodyn::cli

@@ -1,0 +1,425 @@
+#include "biodyn/problem_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "biodyn/error.hpp"
+
+namespace biodyn {
+namespace {
+
+std::map<std::string, OptimalControlProblem::UserTerm>& user_terms() {
+  static std::map<std::string, OptimalControlProblem::UserTerm> terms;
+  return terms;
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string path) : path_(std::move(path)) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const {
+    const YAML::Mark m = node.Mark();
+    throw Error(path_ + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": error: " + message);
+  }
+
+  std::string text(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsScalar()) fail(n, what + " must be a single value");
+    return n.Scalar();
+  }
+
+  // A number, optionally "<number> deg" (to rad) or "<number> pi".
+  double number(const YAML::Node& n, const std::string& what) const {
+    std::string s = text(n, what);
+    double scale = 1;
+    for (const auto& [suffix, factor] : {std::pair<std::string, double>{"deg", M_PI / 180}, {"pi", M_PI}}) {
+      if (s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        s = s.substr(0, s.size() - suffix.size());
+        scale = factor;
+        break;
+      }
+    }
+    while (!s.empty() && (s.back() == ' ' || s.back() == '*')) s.pop_back();
+    if (s.empty() && scale == M_PI) s = "1";
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || *end != '\0' || !std::isfinite(v))
+      fail(n, what + ": '" + n.Scalar() + "' is not a number (a number, optionally with 'deg' or 'pi')");
+    return v * scale;
+  }
+
+  // [lower, upper], either may be null (unbounded).
+  Bounds bounds(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsSequence() || n.size() != 2) fail(n, what + ": expected [lower, upper] (null for none)");
+    Bounds b;
+    if (!n[0].IsNull()) b.lower = number(n[0], what + " lower bound");
+    if (!n[1].IsNull()) b.upper = number(n[1], what + " upper bound");
+    if (b.lower > b.upper)
+      fail(n, what + ": the lower bound " + std::to_string(b.lower) + " is above the upper bound " +
+                  std::to_string(b.upper));
+    return b;
+  }
+
+  void keys(const YAML::Node& map, const std::string& what, const std::set<std::string>& allowed) const {
+    if (!map.IsMap()) fail(map, what + " must be a mapping");
+    for (const auto& kv : map) {
+      const std::string key = kv.first.Scalar();
+      if (!allowed.count(key)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(kv.first, "unknown key '" + key + "' in " + what + " (expected one of: " + list + ")");
+      }
+    }
+  }
+
+  // "theta4" (coordinate), "theta4'" (rate), or an input name.
+  PointVariable variable(const Model& model, const YAML::Node& n, bool inputs_allowed) const {
+    const ModelInfo& info = model.info();
+    std::string name = n.Scalar();
+    const bool rate = !name.empty() && name.back() == '\'';
+    if (rate) name.pop_back();
+    for (int k = 0; k < info.num_coordinates; ++k)
+      if (name == info.coordinates[k].name) {
+        if (rate && !info.coordinates[k].independent)
+          fail(n, "'" + n.Scalar() + "' is the rate of a dependent coordinate; conditions and bounds apply to the "
+                  "rates of independent coordinates");
+        return {rate ? PointVariable::Kind::kRate : PointVariable::Kind::kCoordinate, k};
+      }
+    if (!rate && inputs_allowed)
+      for (int k = 0; k < info.num_inputs; ++k)
+        if (name == info.inputs[k].name) return {PointVariable::Kind::kInput, k};
+    std::string list;
+    for (int k = 0; k < info.num_coordinates; ++k) list += (list.empty() ? "" : ", ") + std::string(info.coordinates[k].name);
+    if (inputs_allowed)
+      for (int k = 0; k < info.num_inputs; ++k) list += ", " + std::string(info.inputs[k].name);
+    fail(n, "unknown " + std::string(inputs_allowed ? "coordinate or input" : "coordinate") + " '" + n.Scalar() +
+                "' of model " + info.name + " (known: " + list + "; rates as NAME')");
+  }
+
+  int output(const Model& model, const YAML::Node& n) const {
+    const ModelInfo& info = model.info();
+    for (int k = 0; k < info.num_outputs; ++k)
+      if (n.Scalar() == info.outputs[k].name) return k;
+    std::string list;
+    for (int k = 0; k < info.num_outputs; ++k) list += (list.empty() ? "" : ", ") + std::string(info.outputs[k].name);
+    fail(n, "unknown output '" + n.Scalar() + "' of model " + info.name + " (known: " + (list.empty() ? "none" : list) +
+                ")");
+  }
+
+  std::vector<double> numbers(const YAML::Node& n, const std::string& what) const {
+    if (!n.IsSequence()) fail(n, what + " must be a list of numbers");
+    std::vector<double> out;
+    for (const auto& v : n) out.push_back(number(v, what));
+    return out;
+  }
+
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace
+
+void register_user_term(const std::string& name, OptimalControlProblem::UserTerm term) {
+  term.name = name;
+  user_terms()[name] = std::move(term);
+}
+
+OptimalControlProblem::Guess read_guess_csv(const Model& model, const std::string& path) {
+  const ModelInfo& info = model.info();
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": error: cannot read the guess file");
+  std::string line;
+  if (!std::getline(in, line)) throw Error(path + ":1: error: the guess file is empty");
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) header.push_back(cell);
+  }
+  OptimalControlProblem::Guess g;
+  int time_column = -1;
+  std::vector<int> used;
+  for (size_t c = 0; c < header.size(); ++c) {
+    const std::string& h = header[c];
+    if (h == "t" || h == "time" || h == "phase") {
+      time_column = static_cast<int>(c);
+      g.phase = h == "phase";
+      continue;
+    }
+    for (int k = 0; k < info.num_coordinates; ++k) {
+      if (h == info.coordinates[k].name) g.columns.push_back({PointVariable::Kind::kCoordinate, k}), used.push_back(c);
+      if (h == std::string(info.coordinates[k].name) + "_d" && info.coordinates[k].independent)
+        g.columns.push_back({PointVariable::Kind::kRate, k}), used.push_back(c);
+    }
+    for (int k = 0; k < info.num_inputs; ++k)
+      if (h == info.inputs[k].name) g.columns.push_back({PointVariable::Kind::kInput, k}), used.push_back(c);
+  }
+  if (time_column < 0) throw Error(path + ":1: error: the guess file has no column 't' (s) or 'phase'");
+  if (g.columns.empty())
+    throw Error(path + ":1: error: no column of the guess file names a coordinate (NAME), an independent rate "
+                       "(NAME_d) or an input of model " + std::string(info.name));
+  int line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    std::vector<double> cells;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (cell.empty() || *end != '\0')
+        throw Error(path + ":" + std::to_string(line_number) + ": error: '" + cell + "' is not a number");
+      cells.push_back(v);
+    }
+    if (cells.size() != header.size())
+      throw Error(path + ":" + std::to_string(line_number) + ": error: " + std::to_string(cells.size()) +
+                  " values, expected " + std::to_string(header.size()) + " (one per column)");
+    if (!g.times.empty() && cells[time_column] <= g.times.back())
+      throw Error(path + ":" + std::to_string(line_number) + ": error: times must increase");
+    g.times.push_back(cells[time_column]);
+    std::vector<double> row;
+    for (int c : used) row.push_back(cells[c]);
+    g.rows.push_back(std::move(row));
+  }
+  if (g.times.size() < 2) throw Error(path + ": error: the guess file needs at least 2 rows");
+  return g;
+}
+
+ProblemFile read_problem_file(const std::string& path,
+                              const std::function<const ModelInfo&(std::string_view)>& find_model) {
+  Reader r(path);
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw Error(path + ": error: cannot read the problem file");
+  } catch (const YAML::Exception& e) {
+    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                ": error: " + e.msg);
+  }
+  if (!root.IsMap()) throw Error(path + ":1:1: error: a problem file is a mapping (model:, duration:, ...)");
+  r.keys(root, "the problem",
+         {"model", "preset", "parameters", "duration", "mesh", "bounds", "initial", "final", "periodic", "path",
+          "objective", "guess", "solver", "output", "description"});
+  if (!root["model"]) r.fail(root, "no 'model' given");
+  const YAML::Node model_node = root["model"];
+  const ModelInfo* info = nullptr;
+  try {
+    info = &find_model(r.text(model_node, "model"));
+  } catch (const Error& e) {
+    r.fail(model_node, e.what());
+  }
+  Model model(*info);
+  try {
+    if (const auto n = root["preset"]) {
+      if (n.IsSequence())
+        for (const auto& p : n) model = model.with_preset(r.text(p, "preset"));
+      else
+        model = model.with_preset(r.text(n, "preset"));
+    }
+  } catch (const Error& e) {
+    r.fail(root["preset"], e.what());
+  }
+  if (const auto n = root["parameters"]) {
+    if (!n.IsMap()) r.fail(n, "parameters must be a mapping NAME: value");
+    std::vector<std::pair<std::string, double>> values;
+    for (const auto& kv : n) {
+      try {
+        model.parameter_index(kv.first.Scalar());
+      } catch (const Error& e) {
+        r.fail(kv.first, e.what());
+      }
+      values.emplace_back(kv.first.Scalar(), r.number(kv.second, "parameter " + kv.first.Scalar()));
+    }
+    try {
+      model = model.with_parameters(values);
+    } catch (const Error& e) {
+      r.fail(n, e.what());
+    }
+  }
+
+  OptimalControlProblem p;
+  const int nq = info->num_coordinates, nu = info->num_inputs;
+  if (const auto n = root["duration"]) {
+    if (n.IsMap()) {
+      r.keys(n, "duration", {"free", "guess", "lower", "upper"});
+      p.free_duration = n["free"] ? n["free"].as<bool>() : true;
+      if (n["guess"]) p.duration = r.number(n["guess"], "duration guess");
+      if (n["lower"]) p.duration_bounds.lower = r.number(n["lower"], "duration lower");
+      if (n["upper"]) p.duration_bounds.upper = r.number(n["upper"], "duration upper");
+      if (p.duration_bounds.lower > p.duration_bounds.upper)
+        r.fail(n, "duration: the lower bound is above the upper bound");
+      if (!(p.duration_bounds.lower > 0)) r.fail(n, "duration: the lower bound must be > 0 s");
+      if (!n["guess"]) p.duration = std::isfinite(p.duration_bounds.upper)
+                                        ? 0.5 * (p.duration_bounds.lower + p.duration_bounds.upper)
+                                        : 2 * p.duration_bounds.lower;
+    } else {
+      p.duration = r.number(n, "duration");
+    }
+    if (!(p.duration > 0)) r.fail(n, "duration must be > 0 s");
+  } else {
+    r.fail(root, "no 'duration' given (seconds, or {free: true, lower: .., upper: ..})");
+  }
+  if (const auto n = root["mesh"]) {
+    r.keys(n, "mesh", {"intervals", "transcription"});
+    if (n["intervals"]) {
+      const double v = r.number(n["intervals"], "intervals");
+      if (v < 2 || v != std::floor(v) || v > 100000) r.fail(n["intervals"], "intervals must be an integer >= 2");
+      p.intervals = static_cast<int>(v);
+    }
+    if (n["transcription"]) {
+      const std::string t = r.text(n["transcription"], "transcription");
+      if (t == "trapezoidal") p.transcription = OptimalControlProblem::Transcription::kTrapezoidal;
+      else if (t == "hermite-simpson") p.transcription = OptimalControlProblem::Transcription::kHermiteSimpson;
+      else r.fail(n["transcription"], "transcription must be trapezoidal or hermite-simpson, got '" + t + "'");
+    }
+  }
+  if (const auto n = root["bounds"]) {
+    if (!n.IsMap()) r.fail(n, "bounds must be a mapping NAME: [lower, upper]");
+    for (const auto& kv : n) {
+      const std::string name = kv.first.Scalar();
+      if (name == "inputs") {
+        const Bounds b = r.bounds(kv.second, "bounds of the inputs");
+        p.input_bounds.assign(nu, b);
+        continue;
+      }
+      const PointVariable v = r.variable(model, kv.first, true);
+      const Bounds b = r.bounds(kv.second, "bounds of " + name);
+      auto& list = v.kind == PointVariable::Kind::kInput ? p.input_bounds
+                   : v.kind == PointVariable::Kind::kRate ? p.rate_bounds : p.coordinate_bounds;
+      list.resize(v.kind == PointVariable::Kind::kInput ? nu : nq);
+      list[v.index] = b;
+    }
+  }
+  auto conditions = [&](const char* key, std::vector<OptimalControlProblem::Condition>& out) {
+    const auto n = root[key];
+    if (!n) return;
+    if (!n.IsMap()) r.fail(n, std::string(key) + " must be a mapping NAME: value");
+    for (const auto& kv : n) out.push_back({r.variable(model, kv.first, true), r.number(kv.second, kv.first.Scalar())});
+  };
+  conditions("initial", p.initial);
+  conditions("final", p.final);
+  if (const auto n = root["periodic"]) {
+    if (!n.IsMap()) r.fail(n, "periodic must be a mapping NAME: offset (value at the end minus value at the start)");
+    for (const auto& kv : n) {
+      const OptimalControlProblem::Periodic c{r.variable(model, kv.first, true), r.number(kv.second, "offset")};
+      // Fixed values at both ends must differ by the offset.
+      double a = NAN, b = NAN;
+      for (const auto& i : p.initial)
+        if (i.variable.kind == c.variable.kind && i.variable.index == c.variable.index) a = i.value;
+      for (const auto& f : p.final)
+        if (f.variable.kind == c.variable.kind && f.variable.index == c.variable.index) b = f.value;
+      if (std::isfinite(a) && std::isfinite(b) && std::abs(b - a - c.offset) > 1e-9 * std::max(1.0, std::abs(c.offset)))
+        r.fail(kv.first, "periodic " + kv.first.Scalar() + " is infeasible: initial " + std::to_string(a) +
+                             " and final " + std::to_string(b) + " differ by " + std::to_string(b - a) +
+                             ", not by the offset " + std::to_string(c.offset));
+      p.periodic.push_back(c);
+    }
+  }
+  if (const auto n = root["path"]) {
+    if (!n.IsMap()) r.fail(n, "path must be a mapping OUTPUT: [lower, upper]");
+    for (const auto& kv : n) p.path.push_back({r.output(model, kv.first), r.bounds(kv.second, kv.first.Scalar())});
+  }
+  if (const auto n = root["objective"]) {
+    r.keys(n, "objective", {"final_time", "effort", "tracking", "user"});
+    if (n["final_time"]) p.final_time_weight = r.number(n["final_time"], "final_time weight");
+    if (const auto e = n["effort"]) {
+      p.effort_weights = Eigen::VectorXd::Zero(nu);
+      if (e.IsMap()) {
+        for (const auto& kv : e) {
+          const PointVariable v = r.variable(model, kv.first, true);
+          if (v.kind != PointVariable::Kind::kInput) r.fail(kv.first, "effort weights are per input; '" +
+                                                                          kv.first.Scalar() + "' is a coordinate");
+          p.effort_weights[v.index] = r.number(kv.second, "effort weight");
+        }
+      } else {
+        p.effort_weights.setConstant(r.number(e, "effort weight"));
+      }
+    }
+    if (const auto t = n["tracking"]) {
+      if (!t.IsSequence()) r.fail(t, "tracking must be a list of {output, weight, time or phase, values}");
+      for (const auto& item : t) {
+        r.keys(item, "tracking", {"output", "weight", "time", "phase", "values"});
+        if (!item["output"]) r.fail(item, "tracking: no 'output' given");
+        OptimalControlProblem::Tracking tr;
+        tr.output = r.output(model, item["output"]);
+        if (item["weight"]) tr.weight = r.number(item["weight"], "tracking weight");
+        if (!!item["time"] == !!item["phase"]) r.fail(item, "tracking: give either 'time' (s) or 'phase' (0..1)");
+        tr.reference.phase = !!item["phase"];
+        tr.reference.times = r.numbers(tr.reference.phase ? item["phase"] : item["time"], "tracking times");
+        if (!item["values"]) r.fail(item, "tracking: no 'values' given");
+        tr.reference.values = r.numbers(item["values"], "tracking values");
+        if (tr.reference.values.size() != tr.reference.times.size() || tr.reference.times.size() < 2)
+          r.fail(item["values"], "tracking: 'values' must have one entry per time, at least 2");
+        for (size_t k = 1; k < tr.reference.times.size(); ++k)
+          if (tr.reference.times[k] <= tr.reference.times[k - 1]) r.fail(item, "tracking: times must increase");
+        if (p.free_duration && !tr.reference.phase)
+          r.fail(item, "tracking over time needs a fixed duration; give the reference over 'phase' (0..1)");
+        p.tracking.push_back(std::move(tr));
+      }
+    }
+    if (const auto u = n["user"]) {
+      if (!u.IsMap()) r.fail(u, "user must be a mapping NAME: weight");
+      for (const auto& kv : u) {
+        auto it = user_terms().find(kv.first.Scalar());
+        if (it == user_terms().end())
+          r.fail(kv.first, "unknown user objective term '" + kv.first.Scalar() +
+                               "' (register it in C++ with biodyn::register_user_term)");
+        auto term = it->second;
+        term.weight = r.number(kv.second, "user term weight");
+        p.user_terms.push_back(std::move(term));
+      }
+    }
+  }
+  if (p.final_time_weight == 0 && p.effort_weights.size() == 0 && p.tracking.empty() && p.user_terms.empty())
+    r.fail(root["objective"] ? root["objective"] : root, "the objective has no term (final_time, effort, tracking, user)");
+  if (p.final_time_weight != 0 && !p.free_duration)
+    r.fail(root["objective"]["final_time"], "a final-time term needs a free duration (duration: {free: true, ...})");
+
+  ProblemFile out{path, model, {}, ""};
+  if (const auto g = root["guess"]) {
+    r.keys(g, "guess", {"file", "linear"});
+    if (g["file"]) {
+      std::string file = r.text(g["file"], "guess file");
+      if (!file.empty() && file[0] != '/') {
+        const size_t slash = path.rfind('/');
+        if (slash != std::string::npos) file = path.substr(0, slash + 1) + file;
+      }
+      try {
+        p.guess = read_guess_csv(model, file);
+      } catch (const Error& e) {
+        r.fail(g["file"], e.what());
+      }
+    }
+  }
+  if (const auto s = root["solver"]) {
+    r.keys(s, "solver", {"hessian", "tolerance", "max_iterations", "scaling", "print_level", "derivative_test"});
+    if (s["print_level"]) p.print_level = static_cast<int>(r.number(s["print_level"], "print_level"));
+    if (s["derivative_test"]) p.derivative_test = r.text(s["derivative_test"], "derivative_test");
+    if (s["hessian"]) {
+      const std::string h = r.text(s["hessian"], "hessian");
+      if (h != "exact" && h != "limited-memory") r.fail(s["hessian"], "hessian must be exact or limited-memory");
+      p.exact_hessian = h == "exact";
+    }
+    if (s["tolerance"]) p.tolerance = r.number(s["tolerance"], "tolerance");
+    if (s["max_iterations"]) p.max_iterations = static_cast<int>(r.number(s["max_iterations"], "max_iterations"));
+    if (s["scaling"]) p.scaling = s["scaling"].as<bool>();
+  }
+  if (root["output"]) out.output = r.text(root["output"], "output");
+  try {
+    validate(model, p);
+  } catch (const Error& e) {
+    r.fail(root, e.what());
+  }
+  out.problem = std::move(p);
+  return out;
+}
+
+}  // namespace biodyn
