@@ -23,7 +23,8 @@ constexpr const char* kUsage =
     "       biodyn studies\n"
     "       biodyn study NAME [--out DIR] [--preset NAME,...] [--param NAME=VALUE,...] [--degrees]\n"
     "                         [--set KEY=VALUE,...] [--model MODEL] [--json]\n"
-    "       biodyn optimize PROBLEM.yaml [--out PREFIX] [--intervals N] [--guess CSV] [--progress no] [--json]\n";
+    "       biodyn optimize PROBLEM.yaml [--out PREFIX] [--intervals N] [--guess CSV] [--repeat N]\n"
+    "                         [--progress no] [--json]\n";
 
 }  // namespace
 
@@ -45,7 +46,7 @@ int main(int argc, char** argv) {
           argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset", "--t-end", "--until", "--rtol", "--atol",
                           "--interval", "--out"}));
     if (command == "optimize")
-      return command_optimize(parse_options(argc, argv, 2, {"--out", "--intervals", "--guess", "--progress"}));
+      return command_optimize(parse_options(argc, argv, 2, {"--out", "--intervals", "--guess", "--progress", "--repeat"}));
     if (command == "study")
       return command_study(parse_options(argc, argv, 2, {"--out", "--preset", "--param", "--set", "--model"}));
     throw UsageError("unknown command '" + command + "'");

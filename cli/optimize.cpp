@@ -1,4 +1,5 @@
 // biodyn optimize PROBLEM.yaml: direct-collocation optimal control.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -120,6 +121,80 @@ void plot(const std::string& prefix, const ModelInfo& info, const std::string& c
   render_plot(prefix + ".png", script.str(), 1100, 1000);
 }
 
+// Repeats the periodic optimal inputs over `cycles` periods and returns, per
+// cycle, the largest difference of the independent coordinates (less the
+// periodic offsets) and rates from the start of the optimal cycle.
+// With `feedback`, a PD correction towards the optimal cycle (5 Hz, critically
+// damped, as generalised accelerations mapped to the inputs by the
+// pseudo-inverse of B_r) stabilises the open-loop-unstable repetition;
+// `largest_feedback` then returns the largest |correction| over the inputs.
+std::vector<double> repeat_cycles(const Model& model, const OptimalControlProblem& problem,
+                                  const OptimalControlSolution& s, int cycles, bool feedback,
+                                  double* largest_feedback) {
+  const ModelInfo& info = model.info();
+  const int ni = info.num_independent;
+  std::vector<InputChannel> channels;
+  for (int j = 0; j < info.num_inputs; ++j) {
+    InputChannel c;
+    c.input = j;
+    c.shape = InputChannel::Shape::kLinear;
+    c.period = s.duration;
+    c.breaks = s.times;
+    for (size_t p = 0; p < s.times.size(); ++p) c.values.push_back(s.u(p, j));
+    channels.push_back(std::move(c));
+  }
+  ScheduledInputs open_loop(model, channels);
+  Eigen::VectorXd offset = Eigen::VectorXd::Zero(ni);
+  for (const auto& c : problem.periodic)
+    if (c.variable.kind == PointVariable::Kind::kCoordinate && info.coordinates[c.variable.index].independent)
+      offset[model.independent_position(info.coordinates[c.variable.index].name)] = c.offset;
+  const double omega = 2 * M_PI * 5;
+  double worst = 0;
+  CallbackInputs closed_loop([&](double t, const Model& m, const Data& data, double* u) {
+    open_loop.evaluate(t, m, data, u);
+    const int cycle = static_cast<int>(std::floor(t / s.duration));
+    const double local = t - cycle * s.duration;
+    const size_t k = std::min<size_t>(std::upper_bound(s.times.begin(), s.times.end(), local) - s.times.begin(),
+                                      s.times.size() - 1);
+    const size_t k0 = k == 0 ? 0 : k - 1;
+    const double f = k == k0 ? 0 : (local - s.times[k0]) / (s.times[k] - s.times[k0]);
+    Eigen::VectorXd acc(ni);
+    for (int i = 0; i < ni; ++i) {
+      const int c = info.independent_index[i];
+      const double q_ref = s.q(k0, c) + f * (s.q(k, c) - s.q(k0, c)) + cycle * offset[i];
+      const double qd_ref = s.qd(k0, c) + f * (s.qd(k, c) - s.qd(k0, c));
+      acc[i] = -omega * omega * (data.q[c] - q_ref) - 2 * omega * (data.qd[c] - qd_ref);
+    }
+    const KernelArgs a = m.args(data.q.data(), data.qd.data());
+    Eigen::MatrixXd mr(ni, ni), br(ni, info.num_inputs);
+    info.reduced_mass_matrix(a, mr.data());
+    info.reduced_input_matrix(a, br.data());
+    const Eigen::VectorXd du = br.completeOrthogonalDecomposition().solve(mr * acc);
+    for (int j = 0; j < info.num_inputs; ++j) u[j] += du[j];
+    worst = std::max(worst, du.cwiseAbs().maxCoeff());
+  });
+  SimulationOptions options;
+  options.rtol = 1e-10;
+  options.atol = 1e-12;
+  options.max_step = s.duration / (s.times.size() - 1);
+  Simulator sim(model, feedback ? static_cast<const InputSchedule&>(closed_loop) : open_loop, options);
+  Eigen::VectorXd q0(ni), qd0(ni);
+  for (int i = 0; i < ni; ++i) q0[i] = s.q(0, info.independent_index[i]), qd0[i] = s.qd(0, info.independent_index[i]);
+  sim.reset(0.0, q0.data(), qd0.data());
+  std::vector<double> drift;
+  for (int k = 1; k <= cycles; ++k) {
+    sim.run(k * s.duration, 0.0, [](double, Data&) {});
+    double d = 0;
+    for (int i = 0; i < ni; ++i) {
+      const int c = info.independent_index[i];
+      d = std::max({d, std::abs(sim.data().q[c] - q0[i] - k * offset[i]), std::abs(sim.data().qd[c] - qd0[i])});
+    }
+    drift.push_back(d);
+  }
+  if (largest_feedback) *largest_feedback = worst;
+  return drift;
+}
+
 }  // namespace
 
 int command_optimize(const Options& o) {
@@ -176,6 +251,25 @@ int command_optimize(const Options& o) {
   out["max_coordinate_error"] = r.coordinate_error;
   out["max_rate_error"] = r.rate_error;
   if (!r.failure.empty()) out["resimulation_failure"] = r.failure;
+  if (o.values.count("--repeat")) {
+    const double n = parse_number(o.values.at("--repeat"), "--repeat");
+    if (n < 1 || n != std::floor(n)) throw Error("--repeat must be a whole number of cycles >= 1");
+    if (problem.periodic.empty()) throw Error("--repeat needs a periodic problem (periodic: in " + file.path + ")");
+    out["repeat_cycles"] = static_cast<int>(n);
+    try {
+      out["repeat_open_loop_drift"] = repeat_cycles(file.model, problem, s, static_cast<int>(n), false, nullptr);
+    } catch (const Error& e) {
+      out["repeat_open_loop_failure"] = e.what();
+    }
+    try {
+      double largest = 0;
+      out["repeat_feedback_drift"] = repeat_cycles(file.model, problem, s, static_cast<int>(n), true, &largest);
+      out["repeat_feedback_largest_correction"] = largest;
+      out["largest_optimal_input"] = s.u.cwiseAbs().maxCoeff();
+    } catch (const Error& e) {
+      out["repeat_feedback_failure"] = e.what();
+    }
+  }
   out["csv"] = prefix + ".csv";
   out["sto"] = prefix + ".sto";
   try {
