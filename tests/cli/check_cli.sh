@@ -109,6 +109,63 @@ bad simulate_loop 1 "the loop cannot close" -- simulate four_bar --t-end 1 --par
 bad simulate_no_end 2 "give --t-end T (s) or --until NAME=VALUE" -- simulate four_bar --out "$tmp/x.csv"
 bad simulate_event_name 1 "unknown output 'crank'" -- simulate four_bar --until crank=1 --out "$tmp/x.csv"
 
+# biodyn optimize: a double integrator (pendulum_chain_1 without gravity,
+# pin inertia 1) in minimum time, then bad problem files.
+di() {  # di FILE EXTRA-YAML...: the double-integrator problem plus changes
+  local f=$1; shift
+  { echo "model: pendulum_chain_1"
+    echo "parameters: {g: 0, m1: 1, L1: 1.7320508075688772}"
+    echo "duration: {free: true, guess: 1, lower: 0.1, upper: 10}"
+    echo "mesh: {intervals: 20}"
+    echo "bounds: {u1: [-1, 1]}"
+    echo "initial: {q1: 0, q1': 0}"
+    echo "final: {q1: 1, q1': 0}"
+    echo "objective: {final_time: 1}"
+    for line in "$@"; do echo "$line"; done; } > "$f"
+}
+di "$tmp/di.yaml"
+if "$biodyn" optimize "$tmp/di.yaml" --out "$tmp/di" --json >"$tmp/di.json" 2>"$tmp/di.err" &&
+   grep -q '^iter    0  objective' "$tmp/di.err" && [ -s "$tmp/di.csv" ] && [ -s "$tmp/di.sto" ] &&
+   grep -q '^endheader' "$tmp/di.sto" && "$py" - "$tmp/di.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for k in ["status", "objective", "final_time", "iterations", "solve_seconds", "max_state_error"]:
+    assert k in d, k
+assert d["converged"] and d["status"] == "Solve_Succeeded"
+assert abs(d["final_time"] - 2.0) < 1e-2, d["final_time"]  # T = 2 sqrt(d); 20 trapezoidal intervals
+assert d["max_state_error"] < 1e-2, d["max_state_error"]
+PY
+then passed=$((passed + 1)); else fail "optimize double integrator: $(head -c 300 "$tmp/di.err")"; fi
+# Ipopt stopped early: plain message, exit 1, the last iterate written and marked.
+di "$tmp/stop.yaml" "solver: {max_iterations: 2}"
+"$biodyn" optimize "$tmp/stop.yaml" --out "$tmp/stop" --progress no >"$tmp/out" 2>"$tmp/err"
+if [ $? -eq 1 ] && grep -q "Ipopt did not converge (Maximum_Iterations_Exceeded" "$tmp/err" && [ -s "$tmp/stop.csv" ] &&
+   grep -q '"converged": false' "$tmp/stop.json" && grep -q '^converged=no' "$tmp/stop.sto"; then
+  passed=$((passed + 1))
+else
+  fail "optimize not converged: $(cat "$tmp/err")"
+fi
+sed 's/pendulum_chain_1/pendulum_chain_7/' "$tmp/di.yaml" > "$tmp/b1.yaml"
+bad optimize_model 1 "b1.yaml:1:8: error: unknown model 'pendulum_chain_7'" -- optimize "$tmp/b1.yaml" --out "$tmp/o"
+di "$tmp/b2.yaml"; sed -i "s/final: {q1: 1/final: {q9: 1/" "$tmp/b2.yaml"
+bad optimize_coordinate 1 "b2.yaml:7:9: error: unknown coordinate or input 'q9' of model pendulum_chain_1" -- optimize "$tmp/b2.yaml" --out "$tmp/o"
+di "$tmp/b3.yaml" "path: {tip_z: [null, 1]}"
+bad optimize_output 1 "b3.yaml:9:8: error: unknown output 'tip_z' of model pendulum_chain_1 (known: tip_x, tip_y)" -- optimize "$tmp/b3.yaml" --out "$tmp/o"
+di "$tmp/b4.yaml"; sed -i "s/u1: \[-1, 1\]/u1: [1, -1]/" "$tmp/b4.yaml"
+bad optimize_bounds 1 "b4.yaml:5:14: error: bounds of u1: the lower bound 1.000000 is above the upper bound -1.000000" -- optimize "$tmp/b4.yaml" --out "$tmp/o"
+di "$tmp/b5.yaml" "periodic: {q1: 0.5}"
+bad optimize_periodic 1 "b5.yaml:9:12: error: periodic q1 is infeasible: initial 0.000000 and final 1.000000 differ by 1.000000, not by the offset 0.500000" -- optimize "$tmp/b5.yaml" --out "$tmp/o"
+printf 't,x,y\n0,1,2\n1,3,4\n' > "$tmp/guess.csv"
+di "$tmp/b6.yaml" "guess: {file: $tmp/guess.csv}"
+bad optimize_guess_columns 1 "guess.csv:1: error: no column of the guess file names a coordinate (NAME), an independent rate (NAME_d) or an input of model pendulum_chain_1" -- optimize "$tmp/b6.yaml" --out "$tmp/o"
+printf 't,q1,q1_d\n0,0,0\n1,0.5\n' > "$tmp/guess2.csv"
+di "$tmp/b7.yaml" "guess: {file: $tmp/guess2.csv}"
+bad optimize_guess_row 1 "guess2.csv:3: error: 2 values, expected 3 (one per column)" -- optimize "$tmp/b7.yaml" --out "$tmp/o"
+di "$tmp/b8.yaml" "colour: red"
+bad optimize_key 1 "b8.yaml:9:1: error: unknown key 'colour' in the problem" -- optimize "$tmp/b8.yaml" --out "$tmp/o"
+bad optimize_no_file 1 "nothing.yaml: error: cannot read the problem file" -- optimize "$tmp/nothing.yaml"
+bad optimize_usage 2 "no problem file given" -- optimize
+
 # A study writes its summary, and the picture a PNG.
 if "$biodyn" study picture --out "$tmp/study" --model bicycle_1dof --set theta4=200 >/dev/null 2>&1 &&
    [ -s "$tmp/study/picture.json" ] && [ -s "$tmp/study/picture_bicycle_1dof.png" ]; then
