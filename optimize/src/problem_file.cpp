@@ -385,7 +385,7 @@ ProblemFile read_problem_file(const std::string& path,
 
   ProblemFile out{path, model, {}, ""};
   if (const auto g = root["guess"]) {
-    r.keys(g, "guess", {"file", "linear"});
+    r.keys(g, "guess", {"file", "values"});
     if (g["file"]) {
       std::string file = r.text(g["file"], "guess file");
       if (!file.empty() && file[0] != '/') {
@@ -396,6 +396,24 @@ ProblemFile read_problem_file(const std::string& path,
         p.guess = read_guess_csv(model, file);
       } catch (const Error& e) {
         r.fail(g["file"], e.what());
+      }
+    }
+    // Constant values, over the file's times or the whole duration.
+    if (const auto v = g["values"]) {
+      if (!v.IsMap()) r.fail(v, "guess values must be a mapping NAME: value");
+      if (p.guess.times.empty()) {
+        p.guess.phase = true;
+        p.guess.times = {0, 1};
+        p.guess.rows.assign(2, {});
+      }
+      for (const auto& kv : v) {
+        const PointVariable var = r.variable(model, kv.first, true);
+        for (const auto& c : p.guess.columns)
+          if (c.kind == var.kind && c.index == var.index)
+            r.fail(kv.first, "the guess file already gives '" + kv.first.Scalar() + "'");
+        const double value = r.number(kv.second, kv.first.Scalar());
+        p.guess.columns.push_back(var);
+        for (auto& row : p.guess.rows) row.push_back(value);
       }
     }
   }
