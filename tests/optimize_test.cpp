@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "biodyn/error.hpp"
 #include "biodyn/optimal_control.hpp"
+#include "biodyn/problem_file.hpp"
 #include "biodyn/registry.hpp"
 
 namespace {
@@ -174,6 +176,37 @@ TEST(Optimize, InvalidProblemsAreRefused) {
   p = minimum_time(1.0);
   p.periodic = {{{Kind::kCoordinate, 0}, 0.5}};  // initial 0, final 1: offset must be 1
   EXPECT_THROW(biodyn::solve(model, p), biodyn::Error);
+}
+
+const biodyn::ModelInfo& lookup(std::string_view name) { return biodyn::find_model(name); }
+
+TEST(ProblemFiles, EveryShippedProblemReads) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(BIODYN_SOURCE_DIR) + "/models/problems")) {
+    if (entry.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(biodyn::read_problem_file(entry.path().string(), lookup)) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 5);
+}
+
+// Flagship (a) on a coarse mesh: it converges from its default guess, is no
+// slower than the best switch-angle schedule of the learning study (0.2579 s
+// from 150 deg, docs/studies/learning.md), and its torques are at the bounds.
+TEST(ProblemFiles, MinimumTimeRevolutionBeatsTheSwitchAngleOptimum) {
+  auto file = biodyn::read_problem_file(std::string(BIODYN_SOURCE_DIR) + "/models/problems/bicycle_1dof_min_time.yaml",
+                                        lookup);
+  file.problem.intervals = 40;
+  const auto s = biodyn::solve(file.model, file.problem);
+  ASSERT_TRUE(s.converged) << s.status;
+  EXPECT_LT(s.duration, 0.2579);
+  EXPECT_GT(s.duration, 0.25);
+  int saturated = 0;
+  for (int k = 0; k < s.u.size(); ++k) saturated += std::abs(std::abs(s.u.data()[k]) - 20) < 1e-3;
+  EXPECT_GT(saturated, 0.8 * s.u.size());
+  const int last = static_cast<int>(s.times.size()) - 1;
+  EXPECT_NEAR(s.q(last, 0) - s.q(0, 0), 2 * M_PI, 1e-8);
+  EXPECT_NEAR(s.qd(0, 0), 0.0, 1e-12);
 }
 
 }  // namespace
