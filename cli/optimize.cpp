@@ -243,6 +243,7 @@ int command_optimize(const Options& o) {
   out["final_time"] = s.duration;
   out["iterations"] = s.iterations;
   out["solve_seconds"] = s.solve_seconds;
+  out["solve_cpu_seconds"] = s.solve_cpu_seconds;
   out["intervals"] = problem.intervals;
   out["transcription"] = problem.transcription == OptimalControlProblem::Transcription::kTrapezoidal
                              ? "trapezoidal" : "hermite-simpson";

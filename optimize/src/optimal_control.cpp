@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -268,7 +269,9 @@ OptimalControlSolution solve(const Model& model, const OptimalControlProblem& pr
   }
   if (app->Initialize() != Ipopt::Solve_Succeeded) throw Error("Ipopt could not be initialised");
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
+  const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   OptimalControlSolution s = transcription.unpack(nlp->x().data());
@@ -277,6 +280,7 @@ OptimalControlSolution solve(const Model& model, const OptimalControlProblem& pr
   s.objective = transcription.objective(nlp->x().data());
   s.iterations = nlp->iterations();
   s.solve_seconds = seconds;
+  s.solve_cpu_seconds = cpu_seconds;
   {
     std::vector<double> g(transcription.num_constraints()), gl(g.size()), gu(g.size());
     std::vector<double> xl(transcription.num_variables()), xu(xl.size());

@@ -131,7 +131,8 @@ struct OptimalControlSolution {
   double objective = 0;
   double duration = 0;
   int iterations = 0;
-  double solve_seconds = 0;
+  double solve_seconds = 0;      ///< wall time of Ipopt's solve
+  double solve_cpu_seconds = 0;  ///< CPU time of this process during the solve
   double max_constraint_violation = 0;
   /// Derivative checker (when requested): entries Ipopt flagged.
   int derivative_errors = 0;
