@@ -79,6 +79,7 @@ class DerivativeKernels : public testing::TestWithParam<const biodyn::ModelInfo*
 TEST_P(DerivativeKernels, MatchReducedKernelsAndFiniteDifferences) {
   const Model model(*GetParam());
   const auto& info = model.info();
+  if (!info.implicit_residual) GTEST_SKIP() << info.name << " has no optimal-control kernels";
   const int nq = info.num_coordinates, ni = info.num_independent, nd = info.num_dependent;
   const int nu = info.num_inputs, ny = info.num_outputs;
   Data data(model);

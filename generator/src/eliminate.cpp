@@ -358,7 +358,7 @@ void add_with_derivatives(std::vector<KernelProgram>& out, const Model& model, c
 
 }  // namespace
 
-std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d) {
+std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d, OptimalControlKernels optimal_control) {
   const int nq = static_cast<int>(model.coordinates.size());
   const int ni = static_cast<int>(model.independent().size());
   const int nd = nq - ni;
@@ -489,6 +489,9 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d) 
     out.push_back(std::move(k));
   }
   // Optimal control (appended, so the order of the kernels above is kept).
+  if (optimal_control == OptimalControlKernels::kNo ||
+      (optimal_control == OptimalControlKernels::kAuto && nq > kMaxOptimalControlCoordinates))
+    return out;
   std::vector<ex> phi;
   for (int j = 0; j < nd; ++j) phi.push_back(d.constraints(j, 0));
   add_with_derivatives(out, model, residual_program(model, d), "implicit_residual",

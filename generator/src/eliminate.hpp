@@ -15,7 +15,16 @@
 
 namespace biodyn::gen {
 
-std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& dynamics);
+/// Whether to add the optimal-control kernels (implicit residual, reduced
+/// outputs, their Jacobians and Hessians). kAuto: for models of at most
+/// kMaxOptimalControlCoordinates coordinates, since the second derivatives
+/// are formed forward over forward and their cost grows with the square of
+/// the number of variables (pendulum_chain_20: 5.6 s instead of 0.1 s).
+enum class OptimalControlKernels { kAuto, kYes, kNo };
+constexpr int kMaxOptimalControlCoordinates = 12;
+
+std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& dynamics,
+                                         OptimalControlKernels optimal_control = OptimalControlKernels::kAuto);
 
 /// Largest block of the dependent-coordinate Jacobian that is inverted
 /// symbolically; the blocks are the connected components of its structure.

@@ -219,6 +219,11 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     << "      kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,\n"
     << "      kPresets, kStats, kPoints, kChecks, kDrawing,\n     ";
   for (const auto& k : kernels) s << " " << k.name << ",";
+  bool optimal_control = false;
+  for (const auto& k : kernels) optimal_control = optimal_control || k.name == "implicit_residual";
+  if (!optimal_control) s << "\n      // no optimal-control kernels (biodyn-gen --optimal-control yes adds them)\n     "
+                          << " nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,"
+                          << " 0, nullptr, nullptr, 0, nullptr, nullptr, 0, nullptr, nullptr, 0, nullptr, nullptr,";
   for (const auto& k : kernels)
     if (!k.pattern_name.empty())
       s << "\n      " << k.pattern.size() << ", k_" << k.pattern_name << "_rows, k_" << k.pattern_name << "_cols,";

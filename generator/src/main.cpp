@@ -1,6 +1,7 @@
 // biodyn-gen: model file -> generated kernels.
 //
 //   biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--expect-name NAME] [--quiet]
+//              [--optimal-control auto|yes|no]
 //   biodyn-gen chain N [--out FILE]      the pendulum_chain_N model file
 //
 // Writes DIR/<name>.hpp and DIR/<name>.cpp through temporary files and
@@ -26,6 +27,7 @@ namespace fs = std::filesystem;
 [[noreturn]] void usage_error(const std::string& message) {
   std::cerr << "biodyn-gen: error: " << message
             << "\nusage: biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--quiet]\n"
+               "                  [--optimal-control auto|yes|no]\n"
                "       biodyn-gen chain N [--out FILE]\n";
   std::exit(2);
 }
@@ -79,13 +81,14 @@ int main(int argc, char** argv) {
       std::cout << "biodyn-gen " << kGeneratorVersion << "\n";
       return 0;
     }
-    std::string model_path, out_dir, derivation_name = "jacobian", expect_name;
+    std::string model_path, out_dir, derivation_name = "jacobian", expect_name, optimal_control_name = "auto";
     bool quiet = false;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
       else if (a == "--derivation" && i + 1 < argc) derivation_name = argv[++i];
       else if (a == "--expect-name" && i + 1 < argc) expect_name = argv[++i];
+      else if (a == "--optimal-control" && i + 1 < argc) optimal_control_name = argv[++i];
       else if (a == "--quiet") quiet = true;
       else if (!a.empty() && a[0] == '-') usage_error("unknown option '" + a + "'");
       else if (model_path.empty()) model_path = a;
@@ -96,6 +99,11 @@ int main(int argc, char** argv) {
     if (derivation_name != "jacobian" && derivation_name != "lagrange")
       usage_error("--derivation must be 'jacobian' or 'lagrange', got '" + derivation_name + "'");
     const Derivation derivation = derivation_name == "lagrange" ? Derivation::kLagrange : Derivation::kJacobian;
+    if (optimal_control_name != "auto" && optimal_control_name != "yes" && optimal_control_name != "no")
+      usage_error("--optimal-control must be 'auto', 'yes' or 'no', got '" + optimal_control_name + "'");
+    const OptimalControlKernels optimal_control = optimal_control_name == "yes"  ? OptimalControlKernels::kYes
+                                                  : optimal_control_name == "no" ? OptimalControlKernels::kNo
+                                                                                 : OptimalControlKernels::kAuto;
 
     const auto start = std::chrono::steady_clock::now();
     const Model model = parse_model_file(model_path);
@@ -103,7 +111,7 @@ int main(int argc, char** argv) {
       throw ModelError(model_path + ":1:1: error: the model is named '" + model.name + "' but its file is " +
                        expect_name + ".yaml; the file name and 'name' must agree");
     const Dynamics dynamics = derive(model, derivation);
-    const auto kernels = build_kernels(model, dynamics);
+    const auto kernels = build_kernels(model, dynamics, optimal_control);
     const EmittedModel emitted = emit_model(model, kernels, derivation_name);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

@@ -30,6 +30,9 @@ void SparseAssembly::finish_structure() {
 Transcription::Transcription(const Model& model, const OptimalControlProblem& problem)
     : model_(model), problem_(problem), info_(model.info()) {
   validate(model, problem);
+  if (!info_.implicit_residual)
+    throw Error(std::string("model ") + info_.name +
+                " was generated without the optimal-control kernels (regenerate it with biodyn-gen --optimal-control yes)");
   nq_ = info_.num_coordinates;
   ni_ = info_.num_independent;
   nd_ = info_.num_dependent;
