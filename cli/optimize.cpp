@@ -55,27 +55,39 @@ struct Replay {
   std::string failure;
 };
 
+// The optimal inputs as channels, linear in time between the collocation
+// points (repeating with `period` > 0), and integrator options that step on
+// the points.
+std::vector<InputChannel> optimal_inputs(const ModelInfo& info, const OptimalControlSolution& s, double period) {
+  std::vector<InputChannel> channels;
+  for (int j = 0; j < info.num_inputs; ++j) {
+    InputChannel c;
+    c.input = j;
+    c.shape = InputChannel::Shape::kLinear;
+    c.period = period;
+    c.breaks = s.times;
+    for (size_t p = 0; p < s.times.size(); ++p) c.values.push_back(s.u(p, j));
+    channels.push_back(std::move(c));
+  }
+  return channels;
+}
+
+SimulationOptions replay_options(const OptimalControlSolution& s) {
+  SimulationOptions options;
+  options.rtol = 1e-10;
+  options.atol = 1e-12;
+  options.max_step = s.duration / (s.times.size() - 1);  // do not step over the inputs' breaks
+  return options;
+}
+
 // Re-integrates the optimal inputs (piecewise linear in time) with the
 // simulator from the optimal initial state and compares the states at the
 // collocation points.
 Replay replay(const Model& model, const OptimalControlSolution& s) {
   const ModelInfo& info = model.info();
   const int ni = info.num_independent;
-  std::vector<InputChannel> channels;
-  for (int j = 0; j < info.num_inputs; ++j) {
-    InputChannel c;
-    c.input = j;
-    c.shape = InputChannel::Shape::kLinear;
-    c.breaks = s.times;
-    for (size_t p = 0; p < s.times.size(); ++p) c.values.push_back(s.u(p, j));
-    channels.push_back(std::move(c));
-  }
-  ScheduledInputs inputs(model, channels);
-  SimulationOptions options;
-  options.rtol = 1e-10;
-  options.atol = 1e-12;
-  options.max_step = s.duration / (s.times.size() - 1);  // do not step over the inputs' breaks
-  Simulator sim(model, inputs, options);
+  ScheduledInputs inputs(model, optimal_inputs(info, s, 0.0));
+  Simulator sim(model, inputs, replay_options(s));
   Eigen::VectorXd q0(ni), qd0(ni);
   for (int i = 0; i < ni; ++i) q0[i] = s.q(0, info.independent_index[i]), qd0[i] = s.qd(0, info.independent_index[i]);
   Replay out;
@@ -133,17 +145,7 @@ std::vector<double> repeat_cycles(const Model& model, const OptimalControlProble
                                   double* largest_feedback) {
   const ModelInfo& info = model.info();
   const int ni = info.num_independent;
-  std::vector<InputChannel> channels;
-  for (int j = 0; j < info.num_inputs; ++j) {
-    InputChannel c;
-    c.input = j;
-    c.shape = InputChannel::Shape::kLinear;
-    c.period = s.duration;
-    c.breaks = s.times;
-    for (size_t p = 0; p < s.times.size(); ++p) c.values.push_back(s.u(p, j));
-    channels.push_back(std::move(c));
-  }
-  ScheduledInputs open_loop(model, channels);
+  ScheduledInputs open_loop(model, optimal_inputs(info, s, s.duration));
   Eigen::VectorXd offset = Eigen::VectorXd::Zero(ni);
   for (const auto& c : problem.periodic)
     if (c.variable.kind == PointVariable::Kind::kCoordinate && info.coordinates[c.variable.index].independent)
@@ -173,11 +175,7 @@ std::vector<double> repeat_cycles(const Model& model, const OptimalControlProble
     for (int j = 0; j < info.num_inputs; ++j) u[j] += du[j];
     worst = std::max(worst, du.cwiseAbs().maxCoeff());
   });
-  SimulationOptions options;
-  options.rtol = 1e-10;
-  options.atol = 1e-12;
-  options.max_step = s.duration / (s.times.size() - 1);
-  Simulator sim(model, feedback ? static_cast<const InputSchedule&>(closed_loop) : open_loop, options);
+  Simulator sim(model, feedback ? static_cast<const InputSchedule&>(closed_loop) : open_loop, replay_options(s));
   Eigen::VectorXd q0(ni), qd0(ni);
   for (int i = 0; i < ni; ++i) q0[i] = s.q(0, info.independent_index[i]), qd0[i] = s.qd(0, info.independent_index[i]);
   sim.reset(0.0, q0.data(), qd0.data());
