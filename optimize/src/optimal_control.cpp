@@ -119,6 +119,8 @@ void validate(const Model& model, const OptimalControlProblem& p) {
     for (const auto& row : g.rows)
       if (row.size() != g.columns.size()) throw Error("guess: a row has the wrong number of values");
   }
+  if (p.mu_strategy != "monotone" && p.mu_strategy != "adaptive")
+    throw Error("mu_strategy must be monotone or adaptive, got '" + p.mu_strategy + "'");
   if (!p.derivative_test.empty() && p.derivative_test != "first-order" && p.derivative_test != "second-order")
     throw Error("derivative_test must be first-order or second-order, got '" + p.derivative_test + "'");
 }
@@ -254,7 +256,7 @@ OptimalControlSolution solve(const Model& model, const OptimalControlProblem& pr
   o.SetStringValue("sb", "yes");
   o.SetNumericValue("tol", problem.tolerance);
   o.SetIntegerValue("max_iter", problem.max_iterations);
-  o.SetStringValue("mu_strategy", "adaptive");
+  o.SetStringValue("mu_strategy", problem.mu_strategy);
   o.SetStringValue("hessian_approximation", problem.exact_hessian ? "exact" : "limited-memory");
   o.SetStringValue("nlp_scaling_method", problem.scaling ? "user-scaling" : "none");
   std::string report_file;

@@ -418,7 +418,8 @@ ProblemFile read_problem_file(const std::string& path,
     }
   }
   if (const auto s = root["solver"]) {
-    r.keys(s, "solver", {"hessian", "tolerance", "max_iterations", "scaling", "print_level", "derivative_test"});
+    r.keys(s, "solver", {"hessian", "tolerance", "max_iterations", "scaling", "print_level", "derivative_test", "mu_strategy"});
+    if (s["mu_strategy"]) p.mu_strategy = r.text(s["mu_strategy"], "mu_strategy");
     if (s["print_level"]) p.print_level = static_cast<int>(r.number(s["print_level"], "print_level"));
     if (s["derivative_test"]) p.derivative_test = r.text(s["derivative_test"], "derivative_test");
     if (s["hessian"]) {

@@ -120,6 +120,9 @@ struct OptimalControlProblem {
   double tolerance = 1e-8;
   int max_iterations = 500;
   int print_level = 0;         ///< Ipopt's own output (0: none)
+  /// Ipopt's barrier update: "monotone" (Fiacco-McCormick; fewer iterations
+  /// on the flagship problems) or "adaptive".
+  std::string mu_strategy = "monotone";
   std::string derivative_test;  ///< "", "first-order" or "second-order"
   /// Called after every Ipopt iteration; return false to stop.
   std::function<bool(int iteration, double objective, double infeasibility)> progress;
