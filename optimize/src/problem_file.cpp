@@ -110,6 +110,13 @@ class Reader {
                 ")");
   }
 
+  bool boolean(const YAML::Node& n, const std::string& what) const {
+    const std::string v = text(n, what);
+    if (v == "true" || v == "yes") return true;
+    if (v == "false" || v == "no") return false;
+    fail(n, what + ": expected true or false, got '" + v + "'");
+  }
+
   std::vector<double> numbers(const YAML::Node& n, const std::string& what) const {
     if (!n.IsSequence()) fail(n, what + " must be a list of numbers");
     std::vector<double> out;
@@ -250,7 +257,7 @@ ProblemFile read_problem_file(const std::string& path,
   if (const auto n = root["duration"]) {
     if (n.IsMap()) {
       r.keys(n, "duration", {"free", "guess", "lower", "upper"});
-      p.free_duration = n["free"] ? n["free"].as<bool>() : true;
+      p.free_duration = n["free"] ? r.boolean(n["free"], "free") : true;
       if (n["guess"]) p.duration = r.number(n["guess"], "duration guess");
       if (n["lower"]) p.duration_bounds.lower = r.number(n["lower"], "duration lower");
       if (n["upper"]) p.duration_bounds.upper = r.number(n["upper"], "duration upper");
@@ -429,7 +436,7 @@ ProblemFile read_problem_file(const std::string& path,
     }
     if (s["tolerance"]) p.tolerance = r.number(s["tolerance"], "tolerance");
     if (s["max_iterations"]) p.max_iterations = static_cast<int>(r.number(s["max_iterations"], "max_iterations"));
-    if (s["scaling"]) p.scaling = s["scaling"].as<bool>();
+    if (s["scaling"]) p.scaling = r.boolean(s["scaling"], "scaling");
   }
   if (root["output"]) out.output = r.text(root["output"], "output");
   try {
