@@ -54,6 +54,10 @@ Transcription::Transcription(const Model& model, const OptimalControlProblem& pr
   phi_jacobian_.resize(std::max(nd_, 1), nq_);
   work_.resize(std::max(ni_ + nd_, 1));
   if (problem_.effort_weights.size() == 0) problem_.effort_weights = Eigen::VectorXd::Zero(nu_);
+  // A guess over time (a simulation, an earlier solution) brings its duration.
+  if (problem_.free_duration && !problem_.guess.phase && !problem_.guess.times.empty())
+    problem_.duration = std::clamp(problem_.guess.times.back(), problem_.duration_bounds.lower,
+                                   problem_.duration_bounds.upper);
 
   build_defects();
   residual_row0_ = 0;

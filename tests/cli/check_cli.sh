@@ -136,6 +136,15 @@ assert abs(d["final_time"] - 2.0) < 1e-2, d["final_time"]  # T = 2 sqrt(d); 20 t
 assert d["max_state_error"] < 1e-2, d["max_state_error"]
 PY
 then passed=$((passed + 1)); else fail "optimize double integrator: $(head -c 300 "$tmp/di.err")"; fi
+# An earlier solution as the guess: the same optimum in fewer iterations.
+if "$biodyn" optimize "$tmp/di.yaml" --out "$tmp/di2" --guess "$tmp/di.csv" --json >"$tmp/di2.json" 2>/dev/null &&
+   "$py" - "$tmp/di.json" "$tmp/di2.json" <<'PY'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+assert b["converged"] and abs(b["final_time"] - a["final_time"]) < 1e-6, (a["final_time"], b["final_time"])
+assert b["iterations"] < a["iterations"], (a["iterations"], b["iterations"])
+PY
+then passed=$((passed + 1)); else fail "optimize warm start from an earlier solution"; fi
 # Ipopt stopped early: plain message, exit 1, the last iterate written and marked.
 di "$tmp/stop.yaml" "solver: {max_iterations: 2}"
 "$biodyn" optimize "$tmp/stop.yaml" --out "$tmp/stop" --progress no >"$tmp/out" 2>"$tmp/err"

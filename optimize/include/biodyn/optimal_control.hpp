@@ -105,7 +105,8 @@ struct OptimalControlProblem {
   // Initial guess: a table over time (s) or phase of point variables,
   // linearly interpolated at the points; coordinates missing from it come
   // from the linear interpolation between initial and final conditions (or
-  // the reference configuration), then every point's loops are closed.
+  // the reference configuration), then every point's loops are closed. With a
+  // free duration, a guess over time also sets the starting duration.
   struct Guess {
     std::vector<PointVariable> columns;
     std::vector<double> times;
