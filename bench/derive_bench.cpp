@@ -61,7 +61,7 @@ void derive_and_emit(benchmark::State& state, Derivation derivation) {
     derive_s += seconds_since(t);
     const auto kernels = build_kernels(model, dynamics);
     kernels_s += seconds_since(t);
-    const EmittedModel emitted = emit_model(model, kernels, name);
+    const EmittedModel emitted = emit_model(model, kernels, name, sparsity_of(model, dynamics));
     emit_s += seconds_since(t);
     benchmark::DoNotOptimize(emitted.source.data());
     ops_before = ops_after = 0;

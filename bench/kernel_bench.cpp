@@ -12,6 +12,14 @@
 //                                 (1e-3 or 1e-2 rad or m): the branch
 //                                 continuity case of a time step. Only for
 //                                 models with constraints.
+//   forward_dynamics_{dense,sparse}/<model>   forward_dynamics with
+//                                 Data::solver forced (the crossover of
+//                                 issue 6; models without reduced kernels
+//                                 solve the augmented system)
+//   solve_positions_{dense,sparse}/<model>    solve_positions, step 1e-3
+//
+// Built twice: kernel_bench (the shipped models) and, with
+// -DBIODYN_BENCH_SCALE_MODELS=ON, scale_bench (large chains and ladders).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -65,8 +73,9 @@ void add_sizes(benchmark::State& state, const biodyn::ModelInfo& info) {
   state.counters["nd"] = info.num_dependent;
 }
 
-void bm_forward_dynamics(benchmark::State& state, const Fixture* f) {
+void bm_forward_dynamics(benchmark::State& state, const Fixture* f, biodyn::Solver solver) {
   biodyn::Data data = f->data;
+  data.solver = solver;
   for (auto _ : state) {
     biodyn::forward_dynamics(f->model, data);
     benchmark::DoNotOptimize(data.qdd.data());
@@ -87,9 +96,10 @@ void bm_kernel(benchmark::State& state, const Fixture* f, biodyn::Kernel biodyn:
   add_sizes(state, f->model.info());
 }
 
-void bm_solve_positions(benchmark::State& state, const Fixture* f, double step) {
+void bm_solve_positions(benchmark::State& state, const Fixture* f, double step, biodyn::Solver solver) {
   const biodyn::ModelInfo& info = f->model.info();
   biodyn::Data data = f->data;
+  data.solver = solver;
   // The previous solution with the independent coordinates moved by +-step.
   Eigen::VectorXd start = f->data.q;
   for (int k = 0; k < info.num_independent; ++k) start[info.independent_index[k]] += (k % 2 ? -step : step);
@@ -116,17 +126,27 @@ int main(int argc, char** argv) {
     const Fixture* f = fixtures.back().get();
     const std::string name = info->name;
     const int nq = info->num_coordinates, ni = info->num_independent;
-    benchmark::RegisterBenchmark(("forward_dynamics/" + name).c_str(), bm_forward_dynamics, f);
+    using biodyn::Solver;
+    benchmark::RegisterBenchmark(("forward_dynamics/" + name).c_str(), bm_forward_dynamics, f, Solver::kAuto);
     benchmark::RegisterBenchmark(("mass_matrix/" + name).c_str(), bm_kernel, f, &biodyn::ModelInfo::mass_matrix,
                                  nq * nq);
-    benchmark::RegisterBenchmark(("reduced_mass_matrix/" + name).c_str(), bm_kernel, f,
-                                 &biodyn::ModelInfo::reduced_mass_matrix, ni * ni);
+    if (info->reduced_mass_matrix)
+      benchmark::RegisterBenchmark(("reduced_mass_matrix/" + name).c_str(), bm_kernel, f,
+                                   &biodyn::ModelInfo::reduced_mass_matrix, ni * ni);
     if (info->num_dependent > 0) {
       for (const double step : {1e-3, 1e-2}) {
         char label[32];
         std::snprintf(label, sizeof label, "/step:%g", step);
-        benchmark::RegisterBenchmark(("solve_positions/" + name + label).c_str(), bm_solve_positions, f, step);
+        benchmark::RegisterBenchmark(("solve_positions/" + name + label).c_str(), bm_solve_positions, f, step,
+                                     Solver::kAuto);
       }
+    }
+    for (const auto& [label, solver] : {std::pair{"dense", Solver::kDense}, std::pair{"sparse", Solver::kSparse}}) {
+      benchmark::RegisterBenchmark(("forward_dynamics_" + std::string(label) + "/" + name).c_str(),
+                                   bm_forward_dynamics, f, solver);
+      if (info->num_dependent > 0)
+        benchmark::RegisterBenchmark(("solve_positions_" + std::string(label) + "/" + name).c_str(),
+                                     bm_solve_positions, f, 1e-3, solver);
     }
   }
   benchmark::RunSpecifiedBenchmarks();

@@ -1,8 +1,15 @@
 # biodyn_add_model(NAME FILE)
-#   Generates the kernels of the model file FILE into the build tree whenever
+#   Generates the kernels of the model file FILE into the build tree (or
+#   the folder given as a third argument) whenever
 #   the file or the generator changes, and adds them to the model registry.
 #   Without the generator (BIODYN_BUILD_GENERATOR=OFF, no GiNaC) the committed
 #   copies in generated/NAME are compiled instead.
+#
+# biodyn_add_made_model(NAME)
+#   A model whose file biodyn-gen writes (pendulum_chain_N, loop_ladder_N,
+#   loop_ladder_bodies_N): the file is made in the build tree, then added as
+#   with biodyn_add_model. For tests and benchmarks of large models that are
+#   not shipped in models/; needs the generator (does nothing without it).
 #
 # biodyn_model_registry(TARGET)
 #   Makes the static library TARGET holding the models added since the last
@@ -17,6 +24,9 @@ set(BIODYN_GENERATED_DIR ${BIODYN_ROOT}/generated CACHE INTERNAL "committed kern
 function(biodyn_add_model name file)
   if(TARGET biodyn-gen)
     set(dir ${CMAKE_BINARY_DIR}/generated/${name})
+    if(ARGC GREATER 2)  # another folder for the kernels (made models)
+      set(dir ${ARGV2}/${name})
+    endif()
     add_custom_command(
       OUTPUT ${dir}/${name}.hpp ${dir}/${name}.cpp
       COMMAND biodyn-gen ${file} --out ${dir} --expect-name ${name} --quiet
@@ -33,6 +43,30 @@ function(biodyn_add_model name file)
   set_property(GLOBAL APPEND PROPERTY BIODYN_MODEL_SOURCES ${dir}/${name}.cpp)
   set_property(GLOBAL APPEND PROPERTY BIODYN_MODEL_DIRS ${dir})
   set_property(GLOBAL APPEND PROPERTY BIODYN_MODEL_FILES ${file})
+endfunction()
+
+function(biodyn_add_made_model name)
+  if(NOT TARGET biodyn-gen)
+    return()
+  endif()
+  if(name MATCHES "^pendulum_chain_([0-9]+)$")
+    set(args chain ${CMAKE_MATCH_1})
+  elseif(name MATCHES "^loop_ladder_bodies_([0-9]+)$")
+    set(args ladder ${CMAKE_MATCH_1} --bodies)
+  elseif(name MATCHES "^loop_ladder_([0-9]+)$")
+    set(args ladder ${CMAKE_MATCH_1})
+  else()
+    message(FATAL_ERROR "biodyn_add_made_model(${name}): not a model biodyn-gen makes")
+  endif()
+  set(file ${CMAKE_CURRENT_BINARY_DIR}/models/${name}.yaml)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/models)
+  add_custom_command(
+    OUTPUT ${file}
+    COMMAND biodyn-gen ${args} --out ${file}
+    DEPENDS biodyn-gen
+    COMMENT "biodyn-gen ${args}"
+    VERBATIM)
+  biodyn_add_model(${name} ${file} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 endfunction()
 
 function(biodyn_model_registry target)

@@ -11,7 +11,10 @@ add_library(biodyn_gen_core STATIC
   src/eliminate.cpp
   src/cse.cpp
   src/emit.cpp
-  src/chain.cpp)
+  src/chain.cpp
+  src/ladder.cpp
+  src/sparsity.cpp
+  src/split.cpp)
 target_include_directories(biodyn_gen_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(biodyn_gen_core PUBLIC PkgConfig::GINAC yaml-cpp)
 

@@ -62,3 +62,15 @@ if(TARGET biodyn-gen)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_deterministic.sh $<TARGET_FILE:biodyn-gen>
                    ${PROJECT_SOURCE_DIR}/models)
 endif()
+
+# Large models for the sparse path (issue 6), made by biodyn-gen in the build
+# tree (not shipped in models/): a 40-link chain with split kernels and the
+# loop ladders without reduced kernels. Their own registry, so this comes
+# after the generated_up_to_date tests of the shipped models.
+if(TARGET biodyn-gen)
+  foreach(model pendulum_chain_40 loop_ladder_6 loop_ladder_bodies_6)
+    biodyn_add_made_model(${model})
+  endforeach()
+  biodyn_model_registry(biodyn_scale_models)
+  biodyn_add_test(sparse_test biodyn_scale_models)
+endif()

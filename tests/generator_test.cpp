@@ -87,9 +87,10 @@ TEST_P(EveryModelFile, KineticEnergyIsQuadraticFormOfMassMatrix) {
 // The same parsed model emits the same bytes; CSE never increases work.
 TEST_P(EveryModelFile, EmissionIsDeterministicAndCseReducesOperations) {
   const Model model = parse_model_file(model_path(GetParam()));
-  const auto kernels = build_kernels(model, derive(model, Derivation::kJacobian));
-  const EmittedModel a = emit_model(model, kernels, "jacobian");
-  const EmittedModel b = emit_model(model, kernels, "jacobian");
+  const Dynamics dynamics = derive(model, Derivation::kJacobian);
+  const auto kernels = build_kernels(model, dynamics);
+  const EmittedModel a = emit_model(model, kernels, "jacobian", sparsity_of(model, dynamics));
+  const EmittedModel b = emit_model(model, kernels, "jacobian", sparsity_of(model, dynamics));
   EXPECT_EQ(a.source, b.source);
   EXPECT_EQ(a.header, b.header);
   for (const auto& k : a.kernels) EXPECT_LE(k.ops_after_cse, k.ops_before_cse) << k.name;

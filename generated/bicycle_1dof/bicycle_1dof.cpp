@@ -673,11 +673,27 @@ const biodyn::KernelStats kStats[] = {
     {"passive_forces", 5.0, 5.0},
     {"parameter_checks", 8.0, 8.0},
 };
+const int kMassPatternStart[] = {0, 5, 8, 11, 14, 17};
+const int kMassPatternRow[] = {0, 1, 2, 3, 4, 0, 1, 2, 0, 1, 2, 0, 3, 4, 0, 3, 4};
+const int kJacobianPatternStart[] = {0, 4, 6, 8, 10, 12};
+const int kJacobianPatternRow[] = {0, 1, 2, 3, 0, 1, 0, 1, 2, 3, 2, 3};
+const int kVelocityMapPatternStart[] = {0, 4};
+const int kVelocityMapPatternRow[] = {0, 1, 2, 3};
+const int kReducedMassPatternStart[] = {0, 1};
+const int kReducedMassPatternRow[] = {0};
+const biodyn::SparsityInfo kSparsity = {
+    {5, 5, 17, kMassPatternStart, kMassPatternRow},
+    {4, 5, 12, kJacobianPatternStart, kJacobianPatternRow},
+    {4, 1, 4, kVelocityMapPatternStart, kVelocityMapPatternRow},
+    {1, 1, 1, kReducedMassPatternStart, kReducedMassPatternRow},
+    2, true,
+};
 
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
       "bicycle_1dof",
       "Two-legged cyclist with the feet fixed to the pedals: one degree of freedom, the crank angle; hip and knee torques of both legs.",
       "0.1.0",
@@ -686,7 +702,10 @@ const biodyn::ModelInfo& info() {
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
-  };
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

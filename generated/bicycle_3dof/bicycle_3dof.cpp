@@ -990,11 +990,27 @@ const biodyn::KernelStats kStats[] = {
     {"passive_forces", 5.0, 5.0},
     {"parameter_checks", 2.0, 2.0},
 };
+const int kMassPatternStart[] = {0, 4, 8, 15, 19, 23, 27, 31};
+const int kMassPatternRow[] = {0, 2, 3, 4, 1, 2, 5, 6, 0, 1, 2, 3, 4, 5, 6, 0, 2, 3, 4, 0, 2, 3, 4, 1, 2, 5, 6, 1, 2, 5, 6};
+const int kJacobianPatternStart[] = {0, 2, 4, 8, 10, 12, 14, 16};
+const int kJacobianPatternRow[] = {0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 0, 1, 2, 3, 2, 3};
+const int kVelocityMapPatternStart[] = {0, 2, 4, 8};
+const int kVelocityMapPatternRow[] = {0, 1, 2, 3, 0, 1, 2, 3};
+const int kReducedMassPatternStart[] = {0, 2, 4, 7};
+const int kReducedMassPatternRow[] = {0, 2, 1, 2, 0, 1, 2};
+const biodyn::SparsityInfo kSparsity = {
+    {7, 7, 31, kMassPatternStart, kMassPatternRow},
+    {4, 7, 16, kJacobianPatternStart, kJacobianPatternRow},
+    {4, 3, 8, kVelocityMapPatternStart, kVelocityMapPatternRow},
+    {3, 3, 7, kReducedMassPatternStart, kReducedMassPatternRow},
+    2, true,
+};
 
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
       "bicycle_3dof",
       "Two-legged cyclist with rigid feet on the pedals: three degrees of freedom (both foot angles and the crank angle); ankle, hip and knee torques.",
       "0.1.0",
@@ -1003,7 +1019,10 @@ const biodyn::ModelInfo& info() {
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
-  };
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

@@ -174,11 +174,27 @@ const biodyn::KernelStats kStats[] = {
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
 };
+const int kMassPatternStart[] = {0, 1};
+const int kMassPatternRow[] = {0};
+const int kJacobianPatternStart[] = {0, 0};
+const int kJacobianPatternRow[] = {-1};
+const int kVelocityMapPatternStart[] = {0, 0};
+const int kVelocityMapPatternRow[] = {-1};
+const int kReducedMassPatternStart[] = {0, 1};
+const int kReducedMassPatternRow[] = {0};
+const biodyn::SparsityInfo kSparsity = {
+    {1, 1, 1, kMassPatternStart, kMassPatternRow},
+    {0, 1, 0, kJacobianPatternStart, kJacobianPatternRow},
+    {0, 1, 0, kVelocityMapPatternStart, kVelocityMapPatternRow},
+    {1, 1, 1, kReducedMassPatternStart, kReducedMassPatternRow},
+    0, true,
+};
 
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
       "pendulum_chain_1",
       "Planar chain of 1 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
@@ -187,7 +203,10 @@ const biodyn::ModelInfo& info() {
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
-  };
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

@@ -758,11 +758,27 @@ const biodyn::KernelStats kStats[] = {
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
 };
+const int kMassPatternStart[] = {0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100};
+const int kMassPatternRow[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+const int kJacobianPatternStart[] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+const int kJacobianPatternRow[] = {-1};
+const int kVelocityMapPatternStart[] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+const int kVelocityMapPatternRow[] = {-1};
+const int kReducedMassPatternStart[] = {0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100};
+const int kReducedMassPatternRow[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+const biodyn::SparsityInfo kSparsity = {
+    {10, 10, 100, kMassPatternStart, kMassPatternRow},
+    {0, 10, 0, kJacobianPatternStart, kJacobianPatternRow},
+    {0, 10, 0, kVelocityMapPatternStart, kVelocityMapPatternRow},
+    {10, 10, 100, kReducedMassPatternStart, kReducedMassPatternRow},
+    0, true,
+};
 
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
       "pendulum_chain_10",
       "Planar chain of 10 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
@@ -771,7 +787,10 @@ const biodyn::ModelInfo& info() {
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
-  };
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

@@ -216,11 +216,27 @@ const biodyn::KernelStats kStats[] = {
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
 };
+const int kMassPatternStart[] = {0, 2, 4};
+const int kMassPatternRow[] = {0, 1, 0, 1};
+const int kJacobianPatternStart[] = {0, 0, 0};
+const int kJacobianPatternRow[] = {-1};
+const int kVelocityMapPatternStart[] = {0, 0, 0};
+const int kVelocityMapPatternRow[] = {-1};
+const int kReducedMassPatternStart[] = {0, 2, 4};
+const int kReducedMassPatternRow[] = {0, 1, 0, 1};
+const biodyn::SparsityInfo kSparsity = {
+    {2, 2, 4, kMassPatternStart, kMassPatternRow},
+    {0, 2, 0, kJacobianPatternStart, kJacobianPatternRow},
+    {0, 2, 0, kVelocityMapPatternStart, kVelocityMapPatternRow},
+    {2, 2, 4, kReducedMassPatternStart, kReducedMassPatternRow},
+    0, true,
+};
 
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
       "pendulum_chain_2",
       "Planar chain of 2 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
@@ -229,7 +245,10 @@ const biodyn::ModelInfo& info() {
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
-  };
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

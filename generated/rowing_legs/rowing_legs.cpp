@@ -367,11 +367,27 @@ const biodyn::KernelStats kStats[] = {
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
 };
+const int kMassPatternStart[] = {0, 2, 4, 5};
+const int kMassPatternRow[] = {0, 1, 0, 1, 2};
+const int kJacobianPatternStart[] = {0, 2, 4, 5};
+const int kJacobianPatternRow[] = {0, 1, 0, 1, 1};
+const int kVelocityMapPatternStart[] = {0, 2};
+const int kVelocityMapPatternRow[] = {0, 1};
+const int kReducedMassPatternStart[] = {0, 1};
+const int kReducedMassPatternRow[] = {0};
+const biodyn::SparsityInfo kSparsity = {
+    {3, 3, 5, kMassPatternStart, kMassPatternRow},
+    {2, 3, 5, kJacobianPatternStart, kJacobianPatternRow},
+    {2, 1, 2, kVelocityMapPatternStart, kVelocityMapPatternRow},
+    {1, 1, 1, kReducedMassPatternStart, kReducedMassPatternRow},
+    2, true,
+};
 
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
       "rowing_legs",
       "Rower's legs as a slider-crank: shank and thigh of both legs lumped, upper body as a point mass sliding on the hip line y = 0.",
       "0.1.0",
@@ -380,7 +396,10 @@ const biodyn::ModelInfo& info() {
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks,
-  };
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

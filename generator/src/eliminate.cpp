@@ -1,5 +1,7 @@
 #include "eliminate.hpp"
 
+#include "sparsity.hpp"
+
 #include <functional>
 #include <numeric>
 #include <stdexcept>
@@ -221,7 +223,16 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d) 
   direct("constraint_jacobian", "J = dphi/dq, nd x nq, column-major", d.constraint_jacobian, "q");
   direct("constraint_bias", "gamma = -(dJ/dt) qd, nd, so that J qdd = gamma", d.constraint_bias, "qv");
 
-  if (nd == 0) {
+  if (nd > 0 && sparsity_of(model, d).largest_dependent_block > kMaxSymbolicBlock) {
+    // Large coupled loops: no symbolic reduction (the runtime reduces, or
+    // solves the augmented system, numerically).
+    for (const char* name :
+         {"velocity_map", "acceleration_bias", "reduced_mass_matrix", "reduced_forcing", "reduced_input_matrix"}) {
+      KernelProgram k = kernel(name, "computed by the runtime from the full kernels", 0, 0, "");
+      k.absent = true;
+      out.push_back(std::move(k));
+    }
+  } else if (nd == 0) {
     // No constraints: N = I, and the reduced kernels are the full ones.
     auto alias = [&](std::string name, std::string doc, int rows, int cols, const char* uses, const char* of) {
       KernelProgram k = kernel(std::move(name), std::move(doc), rows, cols, uses);

@@ -19,6 +19,7 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& dyn
 
 /// Largest block of the dependent-coordinate Jacobian that is inverted
 /// symbolically; the blocks are the connected components of its structure.
+/// A model with a larger block gets no reduced kernels (null in ModelInfo).
 constexpr int kMaxSymbolicBlock = 4;
 
 }  // namespace biodyn::gen

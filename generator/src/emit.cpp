@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "cse.hpp"
+#include "split.hpp"
 
 namespace biodyn::gen {
 namespace {
@@ -57,7 +58,7 @@ std::string fnv1a64(const std::string& text) {
 }
 
 EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& kernels,
-                        const std::string& derivation) {
+                        const std::string& derivation, const Sparsity& sparsity, size_t split_above) {
   EmittedModel out;
   const std::string ns = "biodyn::generated::" + model.name;
   const auto ind = model.independent();
@@ -100,6 +101,7 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   }
   h << "\n/// The registry entry: sizes, names, units, defaults and kernels.\nconst biodyn::ModelInfo& info();\n\n";
   for (const auto& k : kernels) {
+    if (k.absent) continue;
     h << "/// " << k.doc << "\nvoid " << k.name << "(const biodyn::KernelArgs& args, double* out);\n";
   }
   h << "\n}  // namespace " << ns << "\n";
@@ -110,7 +112,13 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   s << banner(model, derivation) << "#include \"" << model.name << ".hpp\"\n\n#include <cmath>\n\n"
     << "namespace " << ns << " {\n\n";
   std::map<std::string, KernelReport> reports;
+  bool reduced_kernels = true;
   for (const auto& k : kernels) {
+    if (k.absent) {
+      reduced_kernels = false;
+      out.kernels.push_back({k.name, 0, 0});
+      continue;
+    }
     if (!k.alias_of.empty()) {
       const KernelReport& of = reports.at(k.alias_of);
       out.kernels.push_back({k.name, of.ops_before_cse, of.ops_after_cse});
@@ -124,8 +132,12 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     auto uses = [&](const char* array) { return body.code.find(std::string(array) + "[") != std::string::npos; };
     const bool reads = uses("q") || uses("qd") || uses("qdd") || uses("u") || uses("p");
     s << "// " << k.doc << ".\n// Operations: " << body.ops_before_cse << " as trees, " << body.ops_after_cse
-      << " after CSE.\n"
-      << "void " << k.name << "(const biodyn::KernelArgs&" << (reads ? " args" : "") << ", double*"
+      << " after CSE.\n";
+    if (body.code.size() > split_above) {
+      s << split_kernel(k.name, body.code);
+      continue;
+    }
+    s << "void " << k.name << "(const biodyn::KernelArgs&" << (reads ? " args" : "") << ", double*"
       << (k.program.outputs.empty() ? "" : " out") << ") {\n";
     if (uses("q")) s << "  const double* q = args.q;\n";
     if (uses("qd")) s << "  const double* qd = args.qd;\n";
@@ -191,10 +203,11 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   s << "const biodyn::KernelStats kStats[] = {\n";
   for (const auto& k : out.kernels)
     s << "    {" << quoted(k.name) << ", " << number(k.ops_before_cse) << ", " << number(k.ops_after_cse) << "},\n";
-  s << "};\n\n}  // namespace\n\n";
+  s << "};\n" << emit_sparsity(sparsity, reduced_kernels) << "\n}  // namespace\n\n";
 
   s << "const biodyn::ModelInfo& info() {\n"
-    << "  static const biodyn::ModelInfo kInfo = {\n"
+    << "  static const biodyn::ModelInfo kInfo = [] {\n"
+    << "    biodyn::ModelInfo m = {\n"
     << "      " << quoted(model.name) << ",\n"
     << "      " << quoted(model.description) << ",\n"
     << "      " << quoted(kGeneratorVersion) << ",\n"
@@ -205,8 +218,9 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     << kernels.size() << ", " << model.points.size() << ", " << model.checks.size() << ", " << drawing_size << ",\n"
     << "      kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,\n"
     << "      kPresets, kStats, kPoints, kChecks, kDrawing,\n     ";
-  for (const auto& k : kernels) s << " " << k.name << ",";
-  s << "\n  };\n  return kInfo;\n}\n\n}  // namespace " << ns << "\n";
+  for (const auto& k : kernels) s << " " << (k.absent ? "nullptr" : k.name) << ",";
+  s << "\n    };\n    m.sparsity = &kSparsity;\n    return m;\n  }();\n  return kInfo;\n}\n\n}  // namespace "
+    << ns << "\n";
   out.source = s.str();
   return out;
 }

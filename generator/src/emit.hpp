@@ -8,6 +8,8 @@
 
 #include "model.hpp"
 #include "program.hpp"
+#include "sparsity.hpp"
+#include "split.hpp"
 
 namespace biodyn::gen {
 
@@ -25,9 +27,11 @@ struct EmittedModel {
 };
 
 /// `derivation` names the derivation used ("jacobian" or "lagrange"), for the
-/// banner.
+/// banner; `sparsity` (sparsity_of the dynamics) goes into ModelInfo.
+/// Kernels with more than `split_above` bytes of code are split.
 EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& kernels,
-                        const std::string& derivation);
+                        const std::string& derivation, const Sparsity& sparsity,
+                        size_t split_above = kSplitAboveBytes);
 
 /// 64-bit FNV-1a of `text`, as 16 hex digits.
 std::string fnv1a64(const std::string& text);

@@ -1,7 +1,8 @@
 // biodyn-gen: model file -> generated kernels.
 //
-//   biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--expect-name NAME] [--quiet]
+//   biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--expect-name NAME] [--no-split] [--quiet]
 //   biodyn-gen chain N [--out FILE]      the pendulum_chain_N model file
+//   biodyn-gen ladder N [--bodies] [--out FILE]   the loop_ladder_N (or loop_ladder_bodies_N) model file
 //
 // Writes DIR/<name>.hpp and DIR/<name>.cpp through temporary files and
 // renames, so a failure never leaves a partial output. Prints the operation
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "chain.hpp"
+#include "ladder.hpp"
 #include "derive.hpp"
 #include "eliminate.hpp"
 #include "emit.hpp"
@@ -25,8 +27,9 @@ namespace fs = std::filesystem;
 
 [[noreturn]] void usage_error(const std::string& message) {
   std::cerr << "biodyn-gen: error: " << message
-            << "\nusage: biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--quiet]\n"
-               "       biodyn-gen chain N [--out FILE]\n";
+            << "\nusage: biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--no-split] [--quiet]\n"
+               "       biodyn-gen chain N [--out FILE]\n"
+               "       biodyn-gen ladder N [--bodies] [--out FILE]\n";
   std::exit(2);
 }
 
@@ -52,18 +55,26 @@ void write_if_changed(const fs::path& path, const std::string& text) {
   write_file(path, text);
 }
 
-int run_chain(int argc, char** argv) {
-  if (argc < 3) usage_error("'chain' needs the number of links");
+// `biodyn-gen chain N` and `biodyn-gen ladder N`: a generated model file.
+int run_model_file(int argc, char** argv) {
+  const std::string kind = argv[1];
+  const char* what = kind == "chain" ? "chain length" : "ladder length";
+  if (argc < 3) usage_error("'" + kind + "' needs the number of " + (kind == "chain" ? "links" : "loops"));
   char* end = nullptr;
   const long n = std::strtol(argv[2], &end, 10);
-  if (*end != '\0' || n < 1 || n > 1000) usage_error(std::string("chain length must be 1 to 1000, got '") + argv[2] + "'");
+  if (*end != '\0' || n < 1 || n > 1000) usage_error(std::string(what) + " must be 1 to 1000, got '" + argv[2] + "'");
   std::string out_path;
+  bool bodies = false;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--out" && i + 1 < argc) out_path = argv[++i];
+    else if (a == "--bodies" && kind == "ladder") bodies = true;
     else usage_error("unknown argument '" + a + "'");
   }
-  const std::string text = biodyn::gen::pendulum_chain_yaml(static_cast<int>(n));
+  const std::string text =
+      kind == "chain" ? biodyn::gen::pendulum_chain_yaml(static_cast<int>(n))
+                      : biodyn::gen::loop_ladder_yaml(static_cast<int>(n), bodies ? biodyn::gen::LadderCoordinates::kBodies
+                                                                                   : biodyn::gen::LadderCoordinates::kAngles);
   if (out_path.empty()) std::cout << text;
   else write_if_changed(out_path, text);
   return 0;
@@ -74,19 +85,21 @@ int run_chain(int argc, char** argv) {
 int main(int argc, char** argv) {
   using namespace biodyn::gen;
   try {
-    if (argc >= 2 && std::string(argv[1]) == "chain") return run_chain(argc, argv);
+    if (argc >= 2 && (std::string(argv[1]) == "chain" || std::string(argv[1]) == "ladder"))
+      return run_model_file(argc, argv);
     if (argc >= 2 && std::string(argv[1]) == "--version") {
       std::cout << "biodyn-gen " << kGeneratorVersion << "\n";
       return 0;
     }
     std::string model_path, out_dir, derivation_name = "jacobian", expect_name;
-    bool quiet = false;
+    bool quiet = false, split = true;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
       else if (a == "--derivation" && i + 1 < argc) derivation_name = argv[++i];
       else if (a == "--expect-name" && i + 1 < argc) expect_name = argv[++i];
       else if (a == "--quiet") quiet = true;
+      else if (a == "--no-split") split = false;  // one function per kernel, for measuring what splitting saves
       else if (!a.empty() && a[0] == '-') usage_error("unknown option '" + a + "'");
       else if (model_path.empty()) model_path = a;
       else usage_error("more than one model file given ('" + model_path + "', '" + a + "')");
@@ -104,7 +117,8 @@ int main(int argc, char** argv) {
                        expect_name + ".yaml; the file name and 'name' must agree");
     const Dynamics dynamics = derive(model, derivation);
     const auto kernels = build_kernels(model, dynamics);
-    const EmittedModel emitted = emit_model(model, kernels, derivation_name);
+    const EmittedModel emitted = emit_model(model, kernels, derivation_name, sparsity_of(model, dynamics),
+                                              split ? kSplitAboveBytes : static_cast<size_t>(-1));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     fs::create_directories(out_dir);

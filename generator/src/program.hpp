@@ -27,6 +27,9 @@ struct KernelProgram {
   /// When not empty, the kernel is the same function as this one (the
   /// reduced kernels of a model without constraints) and calls it.
   std::string alias_of;
+  /// Not emitted: its ModelInfo entry is null and the runtime computes the
+  /// quantity from the full kernels (the reduced kernels of large loops).
+  bool absent = false;
 };
 
 }  // namespace biodyn::gen

@@ -46,6 +46,177 @@ void check_branch(const Model& model, Data& data) {
   }
 }
 
+// ----- The sparse path (issue 6) ---------------------------------------------
+
+bool use_sparse(const Data& data, int size, int from) {
+  return data.solver == Solver::kSparse || (data.solver == Solver::kAuto && size >= from);
+}
+
+Pattern pattern_of(const SparsityPattern* p, int rows, int cols) {
+  Pattern out;
+  out.rows = rows;
+  out.cols = cols;
+  if (p) {
+    out.column_start.assign(p->column_start, p->column_start + cols + 1);
+    out.row_index.assign(p->row_index, p->row_index + p->nnz);
+    return out;
+  }
+  // Kernels generated before patterns existed: dense.
+  for (int j = 0; j <= cols; ++j) out.column_start.push_back(j * rows);
+  for (int j = 0; j < cols; ++j)
+    for (int i = 0; i < rows; ++i) out.row_index.push_back(i);
+  return out;
+}
+
+void gather(SparseWorkspace::System& sys, const double* first, int first_size, const double* second) {
+  for (size_t k = 0; k < sys.source.size(); ++k) {
+    const int at = sys.source[k];
+    sys.values[k] = at < first_size ? first[at] : second[at - first_size];
+  }
+}
+
+// J_dep's pattern: the dependent columns of J; values gathered from J.
+SparseWorkspace::System& newton_system(const Model& model, Data& data) {
+  SparseWorkspace::System& sys = data.sparse.newton;
+  if (!sys.source.empty() || model.num_dependent() == 0) return sys;
+  const ModelInfo& info = model.info();
+  const int nd = info.num_dependent, nq = info.num_coordinates;
+  const Pattern jac = pattern_of(info.sparsity ? &info.sparsity->constraint_jacobian : nullptr, nd, nq);
+  sys.pattern = {nd, nd, {0}, {}};
+  for (int k = 0; k < nd; ++k) {
+    const int c = info.dependent_index[k];
+    for (int e = jac.column_start[c]; e < jac.column_start[c + 1]; ++e) {
+      sys.pattern.row_index.push_back(jac.row_index[e]);
+      sys.source.push_back(c * nd + jac.row_index[e]);
+    }
+    sys.pattern.column_start.push_back(sys.pattern.nnz());
+  }
+  sys.values.resize(sys.source.size());
+  return sys;
+}
+
+// [M J^T; J 0]: values gathered from M (offsets < nq^2) and J.
+SparseWorkspace::System& augmented_system(const Model& model, Data& data) {
+  SparseWorkspace::System& sys = data.sparse.augmented;
+  if (!sys.source.empty()) return sys;
+  const ModelInfo& info = model.info();
+  const int nq = info.num_coordinates, nd = info.num_dependent;
+  const Pattern m = pattern_of(info.sparsity ? &info.sparsity->mass_matrix : nullptr, nq, nq);
+  const Pattern jac = pattern_of(info.sparsity ? &info.sparsity->constraint_jacobian : nullptr, nd, nq);
+  sys.pattern = {nq + nd, nq + nd, {0}, {}};
+  std::vector<std::vector<int>> jac_rows(nd);  // J^T columns: the q entries of each constraint
+  for (int j = 0; j < nq; ++j) {
+    for (int e = m.column_start[j]; e < m.column_start[j + 1]; ++e) {
+      sys.pattern.row_index.push_back(m.row_index[e]);
+      sys.source.push_back(j * nq + m.row_index[e]);
+    }
+    for (int e = jac.column_start[j]; e < jac.column_start[j + 1]; ++e) {
+      const int r = jac.row_index[e];
+      sys.pattern.row_index.push_back(nq + r);
+      sys.source.push_back(nq * nq + j * nd + r);
+      jac_rows[r].push_back(j);
+    }
+    sys.pattern.column_start.push_back(sys.pattern.nnz());
+  }
+  for (int r = 0; r < nd; ++r) {
+    for (int j : jac_rows[r]) {
+      sys.pattern.row_index.push_back(j);
+      sys.source.push_back(nq * nq + j * nd + r);
+    }
+    sys.pattern.column_start.push_back(sys.pattern.nnz());
+  }
+  sys.values.resize(sys.source.size());
+  return sys;
+}
+
+SparseWorkspace::System& mass_system(const Model& model, Data& data) {
+  SparseWorkspace::System& sys = data.sparse.mass;
+  if (!sys.source.empty() || model.num_independent() == 0) return sys;
+  const ModelInfo& info = model.info();
+  const int ni = info.num_independent;
+  sys.pattern = pattern_of(info.sparsity ? &info.sparsity->reduced_mass_matrix : nullptr, ni, ni);
+  for (int j = 0; j < ni; ++j)
+    for (int e = sys.pattern.column_start[j]; e < sys.pattern.column_start[j + 1]; ++e)
+      sys.source.push_back(j * ni + sys.pattern.row_index[e]);
+  sys.values.resize(sys.source.size());
+  return sys;
+}
+
+// Factorises J_dep at data.constraint_jacobian (dense LU or KLU); returns the
+// pivot ratio min |u_ii| / max |u_ii| of the factors.
+double factor_dependent_jacobian(const Model& model, Data& data) {
+  const ModelInfo& info = model.info();
+  const int nd = info.num_dependent;
+  if (use_sparse(data, nd, kSparseNewtonFrom)) {
+    SparseWorkspace::System& sys = newton_system(model, data);
+    gather(sys, data.constraint_jacobian.data(), nd * info.num_coordinates, nullptr);
+    if (!data.sparse.newton_lu.analyzed()) data.sparse.newton_lu.analyze(sys.pattern);
+    return data.sparse.newton_lu.factorize(sys.values.data()) ? data.sparse.newton_lu.rcond() : 0.0;
+  }
+  for (int k = 0; k < nd; ++k) data.dependent_jacobian.col(k) = data.constraint_jacobian.col(info.dependent_index[k]);
+  data.dependent_lu.compute(data.dependent_jacobian);
+  const auto pivots = data.dependent_lu.matrixLU().diagonal().cwiseAbs();
+  return pivots.minCoeff() / pivots.maxCoeff();
+}
+
+// x = J_dep^-1 b with the factors of factor_dependent_jacobian (b and x
+// distinct: Eigen's in-place permutation would allocate).
+void solve_dependent(const Model& model, Data& data, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+  if (use_sparse(data, model.num_dependent(), kSparseNewtonFrom)) {
+    x = b;
+    data.sparse.newton_lu.solve(x.data());
+  } else {
+    x = data.dependent_lu.solve(b);
+  }
+}
+
+[[noreturn]] void throw_singular_dependent(const Model& model, Data& data, double rcond) {
+  throw Error(std::string(model.name()) + ": the Jacobian of the constraints in the dependent coordinates (" +
+              dependent_names(model) + ") is singular (pivot ratio " + format_number(rcond) + ") at " +
+              describe_configuration(model, data.q));
+}
+
+[[noreturn]] void throw_not_positive_definite(const Model& model, Data& data) {
+  throw Error(std::string(model.name()) + ": the reduced mass matrix is not positive definite (a singular "
+              "configuration of the loops) at " + describe_configuration(model, data.q));
+}
+
+// Forward dynamics of a model without reduced kernels: the augmented system
+//   [M J^T; J 0] [qdd; mu] = [F + B u; gamma],  lambda = -mu.
+void augmented_forward_dynamics(const Model& model, Data& data) {
+  const ModelInfo& info = model.info();
+  const int nq = info.num_coordinates, nd = info.num_dependent;
+  compute_full_dynamics(model, data);
+  data.augmented_rhs.head(nq) = data.forcing;
+  data.augmented_rhs.head(nq).noalias() += data.input_matrix * data.u;
+  data.augmented_rhs.tail(nd) = data.constraint_bias;
+  double rcond;
+  if (use_sparse(data, nq + nd, kSparseAugmentedFrom)) {
+    SparseWorkspace::System& sys = augmented_system(model, data);
+    gather(sys, data.mass_matrix.data(), nq * nq, data.constraint_jacobian.data());
+    if (!data.sparse.augmented_lu.analyzed()) data.sparse.augmented_lu.analyze(sys.pattern);
+    rcond = data.sparse.augmented_lu.factorize(sys.values.data()) ? data.sparse.augmented_lu.rcond() : 0.0;
+    data.augmented_solution = data.augmented_rhs;
+    if (rcond > 1e-14) data.sparse.augmented_lu.solve(data.augmented_solution.data());
+  } else {
+    data.augmented.topLeftCorner(nq, nq) = data.mass_matrix;
+    data.augmented.topRightCorner(nq, nd) = data.constraint_jacobian.transpose();
+    data.augmented.bottomLeftCorner(nd, nq) = data.constraint_jacobian;
+    data.augmented.bottomRightCorner(nd, nd).setZero();
+    data.augmented_lu.compute(data.augmented);
+    const auto pivots = data.augmented_lu.matrixLU().diagonal().cwiseAbs();
+    rcond = pivots.minCoeff() / pivots.maxCoeff();
+    if (rcond > 1e-14) data.augmented_solution = data.augmented_lu.solve(data.augmented_rhs);
+  }
+  if (!(rcond > 1e-14))
+    throw Error(std::string(info.name) + ": the augmented system [M J^T; J 0] is singular (pivot ratio " +
+                format_number(rcond) + ": redundant constraints or a singular configuration of the loops) at " +
+                describe_configuration(model, data.q));
+  data.qdd = data.augmented_solution.head(nq);
+  data.lambda = -data.augmented_solution.tail(nd);
+  for (int k = 0; k < info.num_independent; ++k) data.qdd_independent[k] = data.qdd[info.independent_index[k]];
+}
+
 }  // namespace
 
 std::string describe_configuration(const Model& model, const Eigen::VectorXd& q) {
@@ -72,17 +243,10 @@ void solve_positions(const Model& model, Data& data, const NewtonOptions& option
                   ", at " + describe_configuration(model, data.q));
     }
     info.constraint_jacobian(model.args(data.q.data()), data.constraint_jacobian.data());
-    for (int k = 0; k < nd; ++k) data.dependent_jacobian.col(k) = data.constraint_jacobian.col(info.dependent_index[k]);
-    data.dependent_lu.compute(data.dependent_jacobian);
     // Pivot ratio of the LU factors: a cheap, allocation-free singularity test.
-    const auto pivots = data.dependent_lu.matrixLU().diagonal().cwiseAbs();
-    const double rcond = pivots.minCoeff() / pivots.maxCoeff();
-    if (!(rcond > 1e-13)) {
-      throw Error(std::string(info.name) + ": the Jacobian of the constraints in the dependent coordinates (" +
-                  dependent_names(model) + ") is singular (pivot ratio " + format_number(rcond) + ") at " +
-                  describe_configuration(model, data.q));
-    }
-    data.newton_step = data.dependent_lu.solve(data.constraints);
+    const double rcond = factor_dependent_jacobian(model, data);
+    if (!(rcond > 1e-13)) throw_singular_dependent(model, data, rcond);
+    solve_dependent(model, data, data.constraints, data.newton_step);
     // Damped Newton: halve the step while it does not reduce the residual.
     // A full step that does not reduce a residual below 1e-11 means the
     // rounding floor is reached: the loop is closed.
@@ -225,6 +389,18 @@ void assemble(const Model& model, Data& data, const double* q_independent, const
 void solve_velocities(const Model& model, Data& data) {
   const ModelInfo& info = model.info();
   if (info.num_dependent == 0) return;
+  if (!info.velocity_map) {
+    // No reduced kernels: J_dep qd_dep = -J_ind qd_ind.
+    info.constraint_jacobian(model.args(data.q.data()), data.constraint_jacobian.data());
+    const double rcond = factor_dependent_jacobian(model, data);
+    if (!(rcond > 1e-13)) throw_singular_dependent(model, data, rcond);
+    data.dependent_rhs.setZero();
+    for (int k = 0; k < info.num_independent; ++k)
+      data.dependent_rhs -= data.constraint_jacobian.col(info.independent_index[k]) * data.qd[info.independent_index[k]];
+    solve_dependent(model, data, data.dependent_rhs, data.newton_step);
+    for (int r = 0; r < info.num_dependent; ++r) data.qd[info.dependent_index[r]] = data.newton_step[r];
+    return;
+  }
   info.velocity_map(model.args(data.q.data()), data.velocity_map.data());
   for (int r = 0; r < info.num_dependent; ++r) {
     double v = 0.0;
@@ -235,18 +411,26 @@ void solve_velocities(const Model& model, Data& data) {
 
 void forward_dynamics(const Model& model, Data& data) {
   const ModelInfo& info = model.info();
+  if (!info.reduced_mass_matrix) return augmented_forward_dynamics(model, data);
   const KernelArgs args = model.args(data.q.data(), data.qd.data(), nullptr, data.u.data());
   info.reduced_mass_matrix(args, data.reduced_mass_matrix.data());
   info.reduced_forcing(args, data.reduced_forcing.data());
   info.reduced_input_matrix(args, data.reduced_input_matrix.data());
-  data.reduced_llt.compute(data.reduced_mass_matrix);
-  if (data.reduced_llt.info() != Eigen::Success || !data.reduced_mass_matrix.allFinite()) {
-    throw Error(std::string(info.name) + ": the reduced mass matrix is not positive definite (a singular "
-                "configuration of the loops) at " + describe_configuration(model, data.q));
-  }
   data.rhs = data.reduced_forcing;
   data.rhs.noalias() += data.reduced_input_matrix * data.u;
-  data.qdd_independent = data.reduced_llt.solve(data.rhs);
+  if (use_sparse(data, info.num_independent, kSparseMassFrom)) {
+    SparseWorkspace::System& sys = mass_system(model, data);
+    gather(sys, data.reduced_mass_matrix.data(), info.num_independent * info.num_independent, nullptr);
+    if (!data.sparse.mass_llt.analyzed()) data.sparse.mass_llt.analyze(sys.pattern);
+    if (!data.sparse.mass_llt.factorize(sys.values.data()) || !data.reduced_mass_matrix.allFinite())
+      throw_not_positive_definite(model, data);
+    data.sparse.mass_llt.solve(data.rhs.data(), data.qdd_independent.data());
+  } else {
+    data.reduced_llt.compute(data.reduced_mass_matrix);
+    if (data.reduced_llt.info() != Eigen::Success || !data.reduced_mass_matrix.allFinite())
+      throw_not_positive_definite(model, data);
+    data.qdd_independent = data.reduced_llt.solve(data.rhs);
+  }
   for (int k = 0; k < info.num_independent; ++k) data.qdd[info.independent_index[k]] = data.qdd_independent[k];
   if (info.num_dependent == 0) return;
   info.velocity_map(args, data.velocity_map.data());
@@ -258,7 +442,14 @@ void forward_dynamics(const Model& model, Data& data) {
   }
 }
 
-void compute_g_matrix(const Model&, Data& data) {
+void compute_g_matrix(const Model& model, Data& data) {
+  const ModelInfo& info = model.info();
+  if (!info.reduced_mass_matrix) reduce_numerically(model, data);
+  if (!info.reduced_mass_matrix || use_sparse(data, info.num_independent, kSparseMassFrom)) {
+    // forward_dynamics did not leave dense factors of M_r.
+    data.reduced_llt.compute(data.reduced_mass_matrix);
+    if (data.reduced_llt.info() != Eigen::Success) throw_not_positive_definite(model, data);
+  }
   data.g_matrix = data.reduced_llt.solve(data.reduced_input_matrix);
   data.drift = data.reduced_llt.solve(data.reduced_forcing);
 }
@@ -281,6 +472,39 @@ void compute_energy(const Model& model, Data& data) {
 void compute_outputs(const Model& model, Data& data) {
   model.info().output_values(model.args(data.q.data(), data.qd.data(), data.qdd.data(), data.u.data()),
                        data.outputs.data());
+}
+
+void reduce_numerically(const Model& model, Data& data) {
+  const ModelInfo& info = model.info();
+  const int nq = info.num_coordinates, ni = info.num_independent, nd = info.num_dependent;
+  compute_full_dynamics(model, data);
+  // N = [I; A] in coordinate order, A = -J_dep^-1 J_ind, b = J_dep^-1 gamma.
+  Eigen::MatrixXd basis = Eigen::MatrixXd::Zero(nq, ni);
+  Eigen::VectorXd b_full = Eigen::VectorXd::Zero(nq);
+  for (int k = 0; k < ni; ++k) basis(info.independent_index[k], k) = 1.0;
+  if (nd > 0) {
+    const double rcond = factor_dependent_jacobian(model, data);
+    if (!(rcond > 1e-13)) throw_singular_dependent(model, data, rcond);
+    for (int k = 0; k < ni; ++k) {
+      data.dependent_rhs = -data.constraint_jacobian.col(info.independent_index[k]);
+      solve_dependent(model, data, data.dependent_rhs, data.newton_step);
+      data.velocity_map.col(k) = data.newton_step;
+    }
+    solve_dependent(model, data, data.constraint_bias, data.acceleration_bias);
+    for (int r = 0; r < nd; ++r) {
+      basis.row(info.dependent_index[r]) = data.velocity_map.row(r);
+      b_full[info.dependent_index[r]] = data.acceleration_bias[r];
+    }
+  }
+  data.reduced_mass_matrix.noalias() = basis.transpose() * data.mass_matrix * basis;
+  data.reduced_forcing.noalias() = basis.transpose() * (data.forcing - data.mass_matrix * b_full);
+  data.reduced_input_matrix.noalias() = basis.transpose() * data.input_matrix;
+}
+
+int constraint_rank(const Model& model, Data& data) {
+  if (model.num_dependent() == 0) return 0;
+  model.info().constraint_jacobian(model.args(data.q.data()), data.constraint_jacobian.data());
+  return sparse_rank(data.constraint_jacobian);
 }
 
 double constraint_residual(const Model& model, Data& data) { return evaluate_constraints(model, data); }

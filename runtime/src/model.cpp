@@ -115,7 +115,9 @@ int Model::output_index(std::string_view name) const {
 // The factorisations are sized here, in the initialiser list: assigning a
 // default-constructed one later copies its unset status (UBSan reports it).
 Data::Data(const Model& model)
-    : dependent_lu(model.num_dependent()), reduced_llt(model.num_independent()) {
+    : dependent_lu(model.num_dependent()),
+      reduced_llt(model.num_independent()),
+      augmented_lu(model.info().reduced_mass_matrix ? 0 : model.num_coordinates() + model.num_dependent()) {
   const int nq = model.num_coordinates(), ni = model.num_independent(), nd = model.num_dependent();
   const int nu = model.num_inputs(), ns = model.num_segments();
   q.resize(nq);
@@ -145,6 +147,11 @@ Data::Data(const Model& model)
   newton_step.resize(nd);
   rhs.resize(ni);
   q_saved.resize(nq);
+  if (!model.info().reduced_mass_matrix) augmented.resize(nq + nd, nq + nd);
+  augmented_rhs.resize(nq + nd);
+  augmented_solution.resize(nq + nd);
+  dependent_rhs.resize(nd);
+  lambda.resize(nd);
 }
 
 }  // namespace biodyn

@@ -31,11 +31,24 @@ void assemble(const Model& model, Data& data, const double* q_independent, const
 void solve_velocities(const Model& model, Data& data);
 
 /// Reduced forward dynamics at a consistent (q, qd) and inputs data.u: fills
-/// the reduced matrices, qdd_independent and the full qdd.
+/// the reduced matrices, qdd_independent and the full qdd. A model without
+/// reduced kernels (ModelInfo::sparsity->reduced_kernels false) solves the
+/// augmented system instead: qdd, qdd_independent and data.lambda; its
+/// reduced matrices are filled by compute_g_matrix. data.solver picks dense
+/// or sparse factorisations (kAuto: by the measured crossovers in sparse.hpp).
 void forward_dynamics(const Model& model, Data& data);
 
 /// G = M_r^-1 B_r and f = M_r^-1 F_r (after forward_dynamics).
 void compute_g_matrix(const Model& model, Data& data);
+
+/// The reduced quantities A, b, M_r, F_r, B_r computed numerically from the
+/// full kernels (M, F, B, J, gamma, which it evaluates): what the reduced
+/// kernels give, for models that have none. Needs a consistent (q, qd).
+void reduce_numerically(const Model& model, Data& data);
+
+/// Numerical rank of the constraint Jacobian J at data.q by SPQR (less than
+/// nd: redundant or singular constraints).
+int constraint_rank(const Model& model, Data& data);
 
 /// The full-coordinate quantities M, F, B, phi, J, gamma.
 void compute_full_dynamics(const Model& model, Data& data);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "biodyn/model_info.hpp"
+#include "biodyn/sparse.hpp"
 
 namespace biodyn {
 
@@ -112,6 +113,19 @@ struct Data {
   Eigen::VectorXd q_saved;             // nq
   Eigen::PartialPivLU<Eigen::MatrixXd> dependent_lu;
   Eigen::LLT<Eigen::MatrixXd> reduced_llt;
+
+  // The sparse path (issue 6). `solver` chooses the linear algebra of
+  // forward_dynamics, solve_positions and solve_velocities.
+  Solver solver = Solver::kAuto;
+  // Models without reduced kernels (large coupled loops) solve the
+  // augmented system [M J^T; J 0] [qdd; -lambda] = [F + B u; gamma].
+  Eigen::MatrixXd augmented;      // (nq + nd)^2, dense path only
+  Eigen::VectorXd augmented_rhs;  // nq + nd
+  Eigen::VectorXd augmented_solution;  // [qdd; -lambda]
+  Eigen::VectorXd dependent_rhs;  // nd
+  Eigen::PartialPivLU<Eigen::MatrixXd> augmented_lu;
+  Eigen::VectorXd lambda;         // nd, constraint multipliers (augmented path)
+  SparseWorkspace sparse;
 };
 
 }  // namespace biodyn

@@ -63,6 +63,30 @@ struct KernelStats {
   double ops_after_cse;
 };
 
+/// A sparsity pattern in compressed-column form: the rows of the entries of
+/// column j are row_index[column_start[j] .. column_start[j + 1]), ascending.
+struct SparsityPattern {
+  int rows;
+  int cols;
+  int nnz;
+  const int* column_start;  ///< cols + 1 entries
+  const int* row_index;     ///< nnz entries
+};
+
+/// Structural patterns (an entry is absent only if identically zero), for
+/// the sparse factorisations of the runtime (issue 6).
+struct SparsityInfo {
+  SparsityPattern mass_matrix;          ///< nq x nq
+  SparsityPattern constraint_jacobian;  ///< nd x nq
+  SparsityPattern velocity_map;         ///< nd x ni
+  SparsityPattern reduced_mass_matrix;  ///< ni x ni
+  int largest_dependent_block;          ///< coupled dependent coordinates inverted together
+  /// False when a coupled block was too large to invert symbolically: the
+  /// reduced kernels (velocity_map ... reduced_input_matrix) are then null
+  /// and the runtime reduces numerically from the full kernels.
+  bool reduced_kernels;
+};
+
 struct ModelInfo {
   const char* name;
   const char* description;
@@ -109,6 +133,7 @@ struct ModelInfo {
 
   // Reduced (independent) coordinates: q_dep' = A q_ind',
   // q_dep'' = A q_ind'' + b, M_r q_ind'' = F_r + B_r u.
+  // Null when sparsity->reduced_kernels is false (large coupled loops).
   Kernel velocity_map;          ///< (q, p) -> A, nd x ni
   Kernel acceleration_bias;     ///< (q, qd, p) -> b, nd
   Kernel reduced_mass_matrix;   ///< (q, p) -> M_r, ni x ni
@@ -123,6 +148,10 @@ struct ModelInfo {
   Kernel point_positions;  ///< (q, p) -> [x0, y0, x1, y1, ...] of the named points, m
   Kernel passive_forces;   ///< (q, qd, p) -> Q_p, nq: the passive loads' generalised forces (included in F)
   Kernel parameter_check_values;  ///< (p) -> parameter checks, each > 0 for valid parameters
+
+  /// Set by name after the positional initialiser of the generated info(),
+  /// so new kernels may be added before it.
+  const SparsityInfo* sparsity = nullptr;
 };
 
 }  // namespace biodyn
