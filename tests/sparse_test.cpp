@@ -165,6 +165,40 @@ TEST(Ladder, LargeCoupledLoopsHaveNoReducedKernels) {
   EXPECT_TRUE(biodyn::find_model("pendulum_chain_40").sparsity->reduced_kernels);
 }
 
+// The 40-link chain's mass matrix (emitted in several parts) against its
+// closed form for uniform links in absolute angles:
+//   M_ii = (m_i / 3 + sum_{k>i} m_k) L_i^2,
+//   M_ij = (m_j / 2 + sum_{k>j} m_k) L_i L_j cos(q_i - q_j), i < j.
+TEST(Chain, SplitMassMatrixMatchesClosedForm) {
+  Model model(biodyn::find_model("pendulum_chain_40"));
+  const int n = model.num_coordinates();
+  std::vector<std::pair<std::string, double>> values;
+  std::mt19937 rng(53);
+  std::uniform_real_distribution<double> unit(0.5, 1.5);
+  for (int i = 1; i <= n; ++i) {
+    values.emplace_back("m" + std::to_string(i), unit(rng));
+    values.emplace_back("L" + std::to_string(i), 0.5 * unit(rng));
+  }
+  model = model.with_parameters(values);
+  Data data(model);
+  auto p = [&](const std::string& name) { return model.parameters()[model.parameter_index(name)]; };
+  for (int trial = 0; trial < 5; ++trial) {
+    for (int i = 0; i < n; ++i) data.q[i] = 2 * unit(rng) - 2;
+    biodyn::compute_full_dynamics(model, data);
+    double worst = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = i; j < n; ++j) {
+        double below = 0;
+        for (int k = j + 1; k < n; ++k) below += p("m" + std::to_string(k + 1));
+        const double li = p("L" + std::to_string(i + 1)), lj = p("L" + std::to_string(j + 1));
+        const double mj = p("m" + std::to_string(j + 1));
+        const double expected = i == j ? (mj / 3 + below) * li * li : (mj / 2 + below) * li * lj * std::cos(data.q[i] - data.q[j]);
+        worst = std::max({worst, std::abs(data.mass_matrix(i, j) - expected), std::abs(data.mass_matrix(j, i) - expected)});
+      }
+    EXPECT_LT(worst, 1e-12 * data.mass_matrix.cwiseAbs().maxCoeff()) << "trial " << trial;
+  }
+}
+
 // The same mechanism in link angles and in body coordinates: the left rail's
 // accelerations and the inputs' generalised forces agree.
 TEST(Ladder, LinkAnglesAndBodyCoordinatesGiveTheSameMotion) {
