@@ -16,6 +16,7 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
+#include "energy_rate.hpp"
 
 // ----- allocation counter ---------------------------------------------------
 // GCC warns on free() of memory from this operator new once both are inlined;
@@ -172,25 +173,11 @@ TEST_P(EveryModel, EnergyRateEqualsInputAndPassivePower) {
     model = model.with_parameters({{"c0", 0.3}, {"c1", 0.05}, {"c2", 0.01}, {"J_f", 0.2}});
   Data data(model), probe(model);
   std::mt19937 rng(5);
-  const int ns = model.num_segments();
-  auto energy_at = [&](double s) {
-    probe.q = data.q + s * data.qd + 0.5 * s * s * data.qdd;
-    probe.qd = data.qd + s * data.qdd;
-    biodyn::compute_energy(model, probe);
-    return probe.energy[2 * ns + 2];
-  };
   for (int trial = 0; trial < 50; ++trial) {
     random_state(model, data, rng);
     biodyn::forward_dynamics(model, data);
     biodyn::compute_full_dynamics(model, data);
-    auto central = [&](double h) { return (energy_at(h) - energy_at(-h)) / (2 * h); };
-    // Step from the state's own time scale (fast links of the long chain
-    // reach accelerations of 1e3 rad/s^2).
-    const double rate_scale = std::max({1.0, data.qd.cwiseAbs().maxCoeff(), std::sqrt(data.qdd.cwiseAbs().maxCoeff())});
-    const double h = 5e-3 / rate_scale;
-    const double r1 = (4 * central(h / 2) - central(h)) / 3;
-    const double r2 = (4 * central(h / 4) - central(h / 2)) / 3;
-    const double rate = (16 * r2 - r1) / 15;
+    const double rate = biodyn::test::energy_rate(model, data, probe);
     const double power = data.qd.dot(data.input_matrix * data.u) + passive_power(model, data);
     const double scale = std::max(1.0, std::abs(power));
     EXPECT_LT(std::abs(rate - power), 1e-9 * scale) << "trial " << trial << ": dE/dt " << rate << ", power " << power;

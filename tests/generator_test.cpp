@@ -4,12 +4,15 @@
 
 #include <cmath>
 #include <random>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include "chain.hpp"
 #include "cse.hpp"
 #include "derive.hpp"
 #include "eliminate.hpp"
+#include "ladder.hpp"
 #include "emit.hpp"
 #include "numeric_eval.hpp"
 #include "parse.hpp"
@@ -182,6 +185,87 @@ TEST(Chain, ModelFileHasOneCoordinateInputAndSegmentPerLink) {
   EXPECT_EQ(m.inputs.size(), 7u);
   EXPECT_EQ(m.segments.size(), 7u);
   EXPECT_TRUE(m.constraints.empty());
+}
+
+// ----- issue 6: ladders, patterns, splitting ----------------------------------
+
+size_t count_of(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(Ladder, ModelFilesParseWithOneCoupledBlock) {
+  for (const auto coordinates : {LadderCoordinates::kAngles, LadderCoordinates::kBodies}) {
+    const bool bodies = coordinates == LadderCoordinates::kBodies;
+    const Model m = parse_model_text(loop_ladder_yaml(5, coordinates), "ladder5.yaml");
+    EXPECT_EQ(m.name, bodies ? "loop_ladder_bodies_5" : "loop_ladder_5");
+    EXPECT_EQ(m.coordinates.size(), bodies ? 45u : 15u);
+    EXPECT_EQ(m.independent().size(), 5u);
+    EXPECT_EQ(m.segments.size(), 15u);
+    const Dynamics d = derive(m, Derivation::kJacobian);
+    const Sparsity sp = sparsity_of(m, d);
+    EXPECT_EQ(sp.largest_dependent_block, static_cast<int>(m.dependent().size()));
+    // Too large to invert symbolically: no reduced kernels, null in ModelInfo.
+    const auto kernels = build_kernels(m, d);
+    int absent = 0;
+    for (const auto& k : kernels) absent += k.absent;
+    EXPECT_EQ(absent, 5);
+    const EmittedModel e = emit_model(m, kernels, "jacobian", sp);
+    EXPECT_EQ(e.source.find("void reduced_mass_matrix("), std::string::npos);
+    EXPECT_NE(e.source.find("nullptr, nullptr, nullptr, nullptr, nullptr,"), std::string::npos);
+    EXPECT_NE(e.source.find("m.sparsity = &kSparsity;"), std::string::npos);
+    // Body coordinates: M is diagonal (m, m, I per body).
+    if (bodies) {
+      for (int i = 0; i < sp.mass_matrix.rows; ++i)
+        for (int j = 0; j < sp.mass_matrix.cols; ++j) EXPECT_EQ(sp.mass_matrix.at(i, j), i == j);
+    }
+  }
+}
+
+// Patterns are exactly the entries that are not identically zero, and the
+// reduced patterns cover the numerically nonzero entries of A and M_r.
+TEST(Sparsity, PatternsMatchTheSymbolicMatrices) {
+  const Model m = parse_model_file(model_path("bicycle_3dof"));
+  const Dynamics d = derive(m, Derivation::kJacobian);
+  const Sparsity sp = sparsity_of(m, d);
+  EXPECT_EQ(sp.largest_dependent_block, 2);  // one 2x2 block per leg
+  for (unsigned i = 0; i < d.mass_matrix.rows(); ++i)
+    for (unsigned j = 0; j < d.mass_matrix.cols(); ++j) EXPECT_EQ(sp.mass_matrix.at(i, j), !d.mass_matrix(i, j).is_zero());
+  for (unsigned i = 0; i < d.constraint_jacobian.rows(); ++i)
+    for (unsigned j = 0; j < d.constraint_jacobian.cols(); ++j)
+      EXPECT_EQ(sp.constraint_jacobian.at(i, j), !d.constraint_jacobian(i, j).is_zero());
+  // Each leg's dependent angles depend on that leg's foot angle and the crank only.
+  int zeros = 0;
+  for (bool b : sp.velocity_map.nonzero) zeros += !b;
+  EXPECT_EQ(zeros, 4);
+}
+
+// A kernel split into parts computes what the whole one does: every value
+// passed between parts is written before it is read, and every output is
+// written once.
+TEST(Split, PartsPassValuesForwardAndWriteEveryOutputOnce) {
+  const Model m = parse_model_text(pendulum_chain_yaml(6), "chain6.yaml");
+  const Dynamics d = derive(m, Derivation::kJacobian);
+  const auto kernels = build_kernels(m, d);
+  const EmittedModel whole = emit_model(m, kernels, "jacobian", sparsity_of(m, d));
+  const EmittedModel split = emit_model(m, kernels, "jacobian", sparsity_of(m, d), 2000);
+  EXPECT_EQ(whole.source.find("_part"), std::string::npos);
+  const size_t begin = split.source.find("// mass_matrix in ");
+  ASSERT_NE(begin, std::string::npos);
+  const std::string code = split.source.substr(begin, split.source.find("\nvoid mass_matrix(", begin) - begin);
+  EXPECT_GT(count_of(code, "[[gnu::noinline]] void mass_matrix_part"), 2u);
+  std::set<std::string> written;
+  std::istringstream lines(code);
+  for (std::string line; std::getline(lines, line);) {
+    for (size_t at = line.find("t["); at != std::string::npos; at = line.find("t[", at + 1)) {
+      if (at > 0 && (std::isalnum(static_cast<unsigned char>(line[at - 1])) || line[at - 1] == '_')) continue;
+      const std::string ref = line.substr(at, line.find(']', at) - at + 1);
+      if (at == 2 && line.find(" = ") == line.find(']', at) + 1) written.insert(ref);
+      else EXPECT_TRUE(written.count(ref)) << ref << " read before written: " << line;
+    }
+  }
+  for (int k = 0; k < 36; ++k) EXPECT_EQ(count_of(code, "  out[" + std::to_string(k) + "] = "), 1u) << k;
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/sparse.hpp"
+#include "energy_rate.hpp"
 
 namespace {
 
@@ -111,33 +112,23 @@ TEST_P(ScaleModel, AccelerationsSatisfyConstraintsAndReducedEquations) {
   }
 }
 
-// dE/dt = qd . B u (no passive loads; constraint forces do no work), by
-// Richardson-extrapolated central differences of the energy kernel along
-// the motion: checks the (split) mass matrix and forcing against the
-// energy kernel.
+// dE/dt = qd . B u (no passive loads; constraint forces do no work), from
+// the energy kernel along the motion: checks the (split) mass matrix and
+// forcing against the energy kernel.
 TEST_P(ScaleModel, EnergyRateEqualsInputPower) {
   Data data(model), probe(model);
   data.solver = Solver::kSparse;
   std::mt19937 rng(31);
-  const int ns = model.num_segments();
-  auto energy_at = [&](double s) {
-    probe.q = data.q + s * data.qd + 0.5 * s * s * data.qdd;
-    probe.qd = data.qd + s * data.qdd;
-    biodyn::compute_energy(model, probe);
-    return probe.energy[2 * ns + 2];
-  };
   for (int trial = 0; trial < 10; ++trial) {
     random_state(model, data, rng, span_of(model));
     biodyn::forward_dynamics(model, data);
     biodyn::compute_full_dynamics(model, data);
-    auto central = [&](double h) { return (energy_at(h) - energy_at(-h)) / (2 * h); };
-    const double h = 5e-3 / std::max({1.0, data.qd.cwiseAbs().maxCoeff(), std::sqrt(data.qdd.cwiseAbs().maxCoeff())});
-    const double r1 = (4 * central(h / 2) - central(h)) / 3;
-    const double r2 = (4 * central(h / 4) - central(h / 2)) / 3;
-    const double rate = (16 * r2 - r1) / 15;
+    double h = 0;
+    const double rate = biodyn::test::energy_rate(model, data, probe, &h);
     const double power = data.qd.dot(data.input_matrix * data.u);
     // Truncation O(h^6) plus rounding of the differences, about 1e-13 E / h.
-    const double rounding = 1e-12 * std::max(1.0, std::abs(energy_at(0))) / h;
+    biodyn::compute_energy(model, data);
+    const double rounding = 1e-12 * std::max(1.0, std::abs(data.energy[2 * model.num_segments() + 2])) / h;
     EXPECT_LT(std::abs(rate - power), 1e-9 * std::max(1.0, std::abs(power)) + rounding) << "trial " << trial;
   }
 }

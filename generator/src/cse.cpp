@@ -524,7 +524,14 @@ EmittedBody emit_body(const Program& program, const std::map<ex, std::string, Gi
     const std::string value = printer.print(let_nodes[k]).s;
     code << "  const double " << names[program.lets[k].first] << " = " << value << ";\n";
   }
+  // Large sparse outputs (the full matrices of big models): zero everything
+  // in a loop, then write the other entries, instead of one line per zero.
+  size_t zeros = 0;
+  for (const ex& o : program.outputs) zeros += o.is_zero();
+  const bool zero_fill = zeros > 64;
+  if (zero_fill) code << "  for (int k = 0; k < " << output_nodes.size() << "; ++k) out[k] = 0.0;\n";
   for (size_t k = 0; k < output_nodes.size(); ++k) {
+    if (zero_fill && program.outputs[k].is_zero()) continue;
     const std::string value = printer.print(output_nodes[k]).s;
     code << "  out[" << k << "] = " << value << ";\n";
   }

@@ -1,5 +1,6 @@
 #include "emit.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -134,7 +135,7 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     s << "// " << k.doc << ".\n// Operations: " << body.ops_before_cse << " as trees, " << body.ops_after_cse
       << " after CSE.\n";
     if (body.code.size() > split_above) {
-      s << split_kernel(k.name, body.code);
+      s << split_kernel(k.name, body.code, std::min(kPartBytes, split_above / 2));
       continue;
     }
     s << "void " << k.name << "(const biodyn::KernelArgs&" << (reads ? " args" : "") << ", double*"

@@ -5,15 +5,14 @@
 namespace biodyn::gen {
 namespace {
 
-void header(std::ostringstream& y, int n, const char* name, const char* what) {
-  y << "# Made by `biodyn-gen ladder " << n << (name[11] == 'b' ? " --bodies" : "")
-    << "`; do not edit.\n"
+void header(std::ostringstream& y, int n, bool bodies, const char* what) {
+  y << "# Made by `biodyn-gen ladder " << n << (bodies ? " --bodies" : "") << "`; do not edit.\n"
     << "# A ladder of " << n << " four-bar loops in series: two rails of " << n << " uniform links\n"
     << "# hanging from pins at (0, 0) and (w, 0), joined at every joint by a rung of\n"
     << "# length w. " << what << "\n"
     << "# u_k: torque at joint k of the left rail.\n"
-    << "name: " << name << n << "\n"
-    << "description: Ladder of " << n << " four-bar loops in series (" << (name[11] == 'b' ? "body" : "link angle")
+    << "name: " << (bodies ? "loop_ladder_bodies_" : "loop_ladder_") << n << "\n"
+    << "description: Ladder of " << n << " four-bar loops in series (" << (bodies ? "body" : "link angle")
     << " coordinates).\n"
     << "planar: true\ngravity: [0, -g]\n\nparameters:\n"
     << "  g: {value: 9.81, unit: m/s^2, doc: gravitational acceleration}\n"
@@ -24,18 +23,30 @@ void header(std::ostringstream& y, int n, const char* name, const char* what) {
     << "  m_rung: {value: 0.7, unit: kg, doc: mass of a rung}\n";
 }
 
-void inputs(std::ostringstream& y, int n, const char* left_angle) {
+// Branch conditions, inputs (torques at the left rail's joints), drawing
+// and outputs: the same for both coordinate sets (points l_k, r_k).
+void tail(std::ostringstream& y, int n) {
+  y << "\nbranch:\n";
+  for (int k = 1; k <= n; ++k) y << "  - {positive: cos(c" << k << "), doc: rung " << k << " points from the left rail to the right}\n";
   y << "\ninputs:\n";
   for (int k = 1; k <= n; ++k) {
-    y << "  u" << k << ": {unit: N m, conjugate: " << left_angle << k;
-    if (k > 1) y << " - " << left_angle << k - 1;
+    y << "  u" << k << ": {unit: N m, conjugate: a" << k;
+    if (k > 1) y << " - a" << k - 1;
     y << ", doc: torque at joint " << k << " of the left rail}\n";
   }
+  y << "\ndrawing:\n  - [l0";
+  for (int k = 1; k <= n; ++k) y << ", l" << k;
+  y << "]\n  - [r0";
+  for (int k = 1; k <= n; ++k) y << ", r" << k;
+  y << "]\n";
+  for (int k = 1; k <= n; ++k) y << "  - [l" << k << ", r" << k << "]\n";
+  y << "\noutputs:\n  foot_x: {expr: l" << n << ".x, unit: m, doc: bottom of the left rail}\n"
+    << "  foot_y: {expr: l" << n << ".y, unit: m, doc: bottom of the left rail}\n";
 }
 
 std::string angles(int n) {
   std::ostringstream y;
-  header(y, n, "loop_ladder_",
+  header(y, n, false,
          "a_k, b_k: absolute angles of the left and right rail\n# links from the downward vertical; c_k: angle of "
          "rung k from +x (counter-\n# clockwise).");
   y << "\ncoordinates:\n";
@@ -60,23 +71,13 @@ std::string angles(int n) {
   }
   y << "\nconstraints:\n";
   for (int k = 1; k <= n; ++k) y << "  - {coincide: [e" << k << ", r" << k << "]}\n";
-  y << "\nbranch:\n";
-  for (int k = 1; k <= n; ++k) y << "  - {positive: cos(c" << k << "), doc: rung " << k << " points from the left rail to the right}\n";
-  inputs(y, n, "a");
-  y << "\ndrawing:\n  - [l0";
-  for (int k = 1; k <= n; ++k) y << ", l" << k;
-  y << "]\n  - [r0";
-  for (int k = 1; k <= n; ++k) y << ", r" << k;
-  y << "]\n";
-  for (int k = 1; k <= n; ++k) y << "  - [l" << k << ", r" << k << "]\n";
-  y << "\noutputs:\n  foot_x: {expr: l" << n << ".x, unit: m, doc: bottom of the left rail}\n"
-    << "  foot_y: {expr: l" << n << ".y, unit: m, doc: bottom of the left rail}\n";
+  tail(y, n);
   return y.str();
 }
 
 std::string bodies(int n) {
   std::ostringstream y;
-  header(y, n, "loop_ladder_bodies_",
+  header(y, n, true,
          "Every body has the coordinates of its centre of mass\n# (x, y) and its angle: rails from the downward "
          "vertical, rungs from +x.");
   y << "\ncoordinates:\n";
@@ -119,17 +120,7 @@ std::string bodies(int n) {
       << "  - {coincide: [s" << k << ", l" << k << "]}\n"
       << "  - {coincide: [e" << k << ", r" << k << "]}\n";
   }
-  y << "\nbranch:\n";
-  for (int k = 1; k <= n; ++k) y << "  - {positive: cos(c" << k << "), doc: rung " << k << " points from the left rail to the right}\n";
-  inputs(y, n, "a");
-  y << "\ndrawing:\n  - [l0";
-  for (int k = 1; k <= n; ++k) y << ", l" << k;
-  y << "]\n  - [r0";
-  for (int k = 1; k <= n; ++k) y << ", r" << k;
-  y << "]\n";
-  for (int k = 1; k <= n; ++k) y << "  - [l" << k << ", r" << k << "]\n";
-  y << "\noutputs:\n  foot_x: {expr: l" << n << ".x, unit: m, doc: bottom of the left rail}\n"
-    << "  foot_y: {expr: l" << n << ".y, unit: m, doc: bottom of the left rail}\n";
+  tail(y, n);
   return y.str();
 }
 

@@ -14,11 +14,17 @@ struct Statement {
   std::string lhs;   // "out[3]" for outputs
   std::string value;
   int part = 0;
+  bool verbatim = false;  // the loop that zeroes the outputs
 };
 
 Statement parse_statement(const std::string& line) {
   static const std::string decl = "  const double ";
   Statement st;
+  if (line.compare(0, 7, "  for (") == 0) {
+    st.verbatim = true;
+    st.value = line;
+    return st;
+  }
   const size_t eq = line.find(" = ");
   if (eq == std::string::npos || line.back() != ';') throw std::logic_error("split_kernel: unexpected line: " + line);
   if (line.compare(0, decl.size(), decl) == 0) st.name = line.substr(decl.size(), eq - decl.size());
@@ -59,7 +65,7 @@ bool reads(const std::string& text, const char* array) {
 
 }  // namespace
 
-std::string split_kernel(const std::string& name, const std::string& body) {
+std::string split_kernel(const std::string& name, const std::string& body, size_t part_bytes) {
   std::vector<Statement> statements;
   {
     std::istringstream in(body);
@@ -68,7 +74,7 @@ std::string split_kernel(const std::string& name, const std::string& body) {
     int part = 0;
     while (std::getline(in, line)) {
       if (line.empty()) continue;
-      if (bytes > kPartBytes) {
+      if (bytes > part_bytes) {
         ++part;
         bytes = 0;
       }
@@ -96,8 +102,7 @@ std::string split_kernel(const std::string& name, const std::string& body) {
   }
 
   std::ostringstream s;
-  s << "// " << name << " in " << parts << " parts (biodyn-gen splits kernels above " << kSplitAboveBytes / 1024
-    << " KB of code); " << slot.size() << " values pass between parts.\n";
+  s << "// " << name << " in " << parts << " parts; " << slot.size() << " values pass between parts.\n";
   s << "namespace {\n";
   if (!slot.empty()) s << "thread_local double " << name << "_values[" << slot.size() << "];\n";
   size_t k = 0;
@@ -106,6 +111,11 @@ std::string split_kernel(const std::string& name, const std::string& body) {
     bool uses_values = false, writes_out = false;
     for (; k < statements.size() && statements[k].part == part; ++k) {
       const Statement& st = statements[k];
+      if (st.verbatim) {
+        code << st.value << "\n";
+        writes_out = true;
+        continue;
+      }
       std::string value;
       size_t last = 0;
       for_each_identifier(st.value, [&](size_t b, size_t e) {

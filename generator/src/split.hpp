@@ -17,6 +17,6 @@ inline constexpr size_t kPartBytes = 24 * 1024;
 /// as consecutive parts, each a function of its own, called in order by
 /// `name`. Values used by a later part are kept in a thread-local array
 /// (no allocation, safe for concurrent callers); the rest stay local.
-std::string split_kernel(const std::string& name, const std::string& body);
+std::string split_kernel(const std::string& name, const std::string& body, size_t part_bytes = kPartBytes);
 
 }  // namespace biodyn::gen

@@ -21,14 +21,24 @@ enum class Solver {
   kSparse,  ///< SuiteSparse
 };
 
-// Crossovers measured by bench/sparse_bench (docs/performance.md, "Dense or
-// sparse"): the smallest size from which the sparse factorisation was faster
-// on every larger size measured. kAuto compares these with the model's sizes.
-/// nq + nd of the augmented system [M J^T; J 0] (KLU vs Eigen's PartialPivLU).
-inline constexpr int kSparseAugmentedFrom = 1 << 30;
-/// nd of the Newton step on J_dep (KLU vs PartialPivLU).
-inline constexpr int kSparseNewtonFrom = 1 << 30;
-/// ni of the reduced mass matrix (CHOLMOD vs LLT).
+// Crossovers measured by bench/run_scaling.sh (scale_bench: forward_dynamics
+// and solve_positions with Solver::kDense and kSparse, CPU time, median of
+// 5; table in docs/performance.md, "Dense or sparse"): the smallest size
+// from which the sparse factorisation was faster at every larger size
+// measured. kAuto compares these with the model's sizes.
+/// nq + nd of the augmented system [M J^T; J 0] (KLU vs PartialPivLU):
+/// loop_ladder_2 (size 10) dense 0.42 us vs sparse 1.17 us, loop_ladder_4
+/// (size 20) 4.0 vs 3.0 us, and sparse faster at every larger ladder (body
+/// coordinates from size 34: 6.1 vs 1.6 us; 540 + 480: 46 ms vs 0.20 ms).
+inline constexpr int kSparseAugmentedFrom = 20;
+/// nd of the Newton step on J_dep (KLU vs PartialPivLU): nd = 4 a tie
+/// (1.40 vs 1.41 us per position solve), nd = 8 3.0 vs 2.7 us, sparse faster
+/// at every larger size.
+inline constexpr int kSparseNewtonFrom = 8;
+/// ni of the reduced mass matrix (CHOLMOD vs LLT): never. The reduced mass
+/// matrices measured (pendulum chains, ni = 5 to 40) are dense, and CHOLMOD
+/// was 1.9 to 2.6 times slower at every size; a model with a sparse M_r
+/// (branched trees) would need its own measurement.
 inline constexpr int kSparseMassFrom = 1 << 30;
 
 /// A compressed-column pattern owned by the runtime.
