@@ -1054,6 +1054,21 @@ const biodyn::KernelStats kStats[] = {
     {"output_jacobian", 0.0, 0.0},
     {"output_hessian", 0.0, 0.0},
 };
+const int kMassPatternStart[] = {0, 2, 4, 5};
+const int kMassPatternRow[] = {0, 1, 0, 1, 2};
+const int kJacobianPatternStart[] = {0, 2, 4, 6};
+const int kJacobianPatternRow[] = {0, 1, 0, 1, 0, 1};
+const int kVelocityMapPatternStart[] = {0, 2};
+const int kVelocityMapPatternRow[] = {0, 1};
+const int kReducedMassPatternStart[] = {0, 1};
+const int kReducedMassPatternRow[] = {0};
+const biodyn::SparsityInfo kSparsity = {
+    {3, 3, 5, kMassPatternStart, kMassPatternRow},
+    {2, 3, 6, kJacobianPatternStart, kJacobianPatternRow},
+    {2, 1, 2, kVelocityMapPatternStart, kVelocityMapPatternRow},
+    {1, 1, 1, kReducedMassPatternStart, kReducedMassPatternRow},
+    2, true,
+};
 const int k_residual_jacobian_rows[] = {0, 0, 0, 0, 0, 0, };
 const int k_residual_jacobian_cols[] = {0, 1, 2, 3, 4, 5, };
 const int k_lagrangian_hessian_rows[] = {0, 1, 1, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, };
@@ -1066,7 +1081,8 @@ const int k_output_hessian_cols[] = {3, };
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
       "four_bar",
       "Planar four-bar linkage (crank-rocker) driven by a torque at the crank, with viscous damping at the crank pivot.",
       "0.1.0",
@@ -1079,7 +1095,10 @@ const biodyn::ModelInfo& info() {
       13, k_lagrangian_hessian_rows, k_lagrangian_hessian_cols,
       4, k_output_jacobian_rows, k_output_jacobian_cols,
       1, k_output_hessian_rows, k_output_hessian_cols,
-  };
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

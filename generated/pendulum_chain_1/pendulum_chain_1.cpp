@@ -265,6 +265,21 @@ const biodyn::KernelStats kStats[] = {
     {"output_jacobian", 4.0, 4.0},
     {"output_hessian", 7.0, 7.0},
 };
+const int kMassPatternStart[] = {0, 1};
+const int kMassPatternRow[] = {0};
+const int kJacobianPatternStart[] = {0, 0};
+const int kJacobianPatternRow[] = {-1};
+const int kVelocityMapPatternStart[] = {0, 0};
+const int kVelocityMapPatternRow[] = {-1};
+const int kReducedMassPatternStart[] = {0, 1};
+const int kReducedMassPatternRow[] = {0};
+const biodyn::SparsityInfo kSparsity = {
+    {1, 1, 1, kMassPatternStart, kMassPatternRow},
+    {0, 1, 0, kJacobianPatternStart, kJacobianPatternRow},
+    {0, 1, 0, kVelocityMapPatternStart, kVelocityMapPatternRow},
+    {1, 1, 1, kReducedMassPatternStart, kReducedMassPatternRow},
+    0, true,
+};
 const int k_residual_jacobian_rows[] = {0, 0, 0, };
 const int k_residual_jacobian_cols[] = {0, 2, 3, };
 const int k_lagrangian_hessian_rows[] = {0, };
@@ -277,7 +292,8 @@ const int k_output_hessian_cols[] = {0, };
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
       "pendulum_chain_1",
       "Planar chain of 1 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
@@ -290,7 +306,10 @@ const biodyn::ModelInfo& info() {
       1, k_lagrangian_hessian_rows, k_lagrangian_hessian_cols,
       2, k_output_jacobian_rows, k_output_jacobian_cols,
       1, k_output_hessian_rows, k_output_hessian_cols,
-  };
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

@@ -446,6 +446,21 @@ const biodyn::KernelStats kStats[] = {
     {"output_jacobian", 8.0, 8.0},
     {"output_hessian", 14.0, 14.0},
 };
+const int kMassPatternStart[] = {0, 2, 4};
+const int kMassPatternRow[] = {0, 1, 0, 1};
+const int kJacobianPatternStart[] = {0, 0, 0};
+const int kJacobianPatternRow[] = {-1};
+const int kVelocityMapPatternStart[] = {0, 0, 0};
+const int kVelocityMapPatternRow[] = {-1};
+const int kReducedMassPatternStart[] = {0, 2, 4};
+const int kReducedMassPatternRow[] = {0, 1, 0, 1};
+const biodyn::SparsityInfo kSparsity = {
+    {2, 2, 4, kMassPatternStart, kMassPatternRow},
+    {0, 2, 0, kJacobianPatternStart, kJacobianPatternRow},
+    {0, 2, 0, kVelocityMapPatternStart, kVelocityMapPatternRow},
+    {2, 2, 4, kReducedMassPatternStart, kReducedMassPatternRow},
+    0, true,
+};
 const int k_residual_jacobian_rows[] = {0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, };
 const int k_residual_jacobian_cols[] = {0, 1, 3, 4, 5, 6, 7, 0, 1, 2, 4, 5, 7, };
 const int k_lagrangian_hessian_rows[] = {0, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 5, 5, };
@@ -458,7 +473,8 @@ const int k_output_hessian_cols[] = {0, 1, };
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
       "pendulum_chain_2",
       "Planar chain of 2 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
@@ -471,7 +487,10 @@ const biodyn::ModelInfo& info() {
       13, k_lagrangian_hessian_rows, k_lagrangian_hessian_cols,
       4, k_output_jacobian_rows, k_output_jacobian_cols,
       2, k_output_hessian_rows, k_output_hessian_cols,
-  };
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

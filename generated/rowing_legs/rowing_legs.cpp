@@ -1095,6 +1095,21 @@ const biodyn::KernelStats kStats[] = {
     {"output_jacobian", 817.0, 156.0},
     {"output_hessian", 4700.0, 638.0},
 };
+const int kMassPatternStart[] = {0, 2, 4, 5};
+const int kMassPatternRow[] = {0, 1, 0, 1, 2};
+const int kJacobianPatternStart[] = {0, 2, 4, 5};
+const int kJacobianPatternRow[] = {0, 1, 0, 1, 1};
+const int kVelocityMapPatternStart[] = {0, 2};
+const int kVelocityMapPatternRow[] = {0, 1};
+const int kReducedMassPatternStart[] = {0, 1};
+const int kReducedMassPatternRow[] = {0};
+const biodyn::SparsityInfo kSparsity = {
+    {3, 3, 5, kMassPatternStart, kMassPatternRow},
+    {2, 3, 5, kJacobianPatternStart, kJacobianPatternRow},
+    {2, 1, 2, kVelocityMapPatternStart, kVelocityMapPatternRow},
+    {1, 1, 1, kReducedMassPatternStart, kReducedMassPatternRow},
+    2, true,
+};
 const int k_residual_jacobian_rows[] = {0, 0, 0, 0, 0, };
 const int k_residual_jacobian_cols[] = {0, 1, 3, 4, 5, };
 const int k_lagrangian_hessian_rows[] = {0, 1, 1, 3, 3, 3, 4, 4, 5, 5, };
@@ -1107,7 +1122,8 @@ const int k_output_hessian_cols[] = {0, 0, 1, 0, 1, 3, 0, 1, 3, 0, 1, 3, };
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
       "rowing_legs",
       "Rower's legs as a slider-crank: shank and thigh of both legs lumped, upper body as a point mass sliding on the hip line y = 0.",
       "0.1.0",
@@ -1120,7 +1136,10 @@ const biodyn::ModelInfo& info() {
       10, k_lagrangian_hessian_rows, k_lagrangian_hessian_cols,
       11, k_output_jacobian_rows, k_output_jacobian_cols,
       12, k_output_hessian_rows, k_output_hessian_cols,
-  };
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

@@ -1,5 +1,6 @@
 #include "emit.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <sstream>
 
 #include "cse.hpp"
+#include "split.hpp"
 
 namespace biodyn::gen {
 namespace {
@@ -57,7 +59,7 @@ std::string fnv1a64(const std::string& text) {
 }
 
 EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& kernels,
-                        const std::string& derivation) {
+                        const std::string& derivation, const Sparsity& sparsity, size_t split_above) {
   EmittedModel out;
   const std::string ns = "biodyn::generated::" + model.name;
   const auto ind = model.independent();
@@ -100,6 +102,7 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   }
   h << "\n/// The registry entry: sizes, names, units, defaults and kernels.\nconst biodyn::ModelInfo& info();\n\n";
   for (const auto& k : kernels) {
+    if (k.absent) continue;
     h << "/// " << k.doc << "\nvoid " << k.name << "(const biodyn::KernelArgs& args, double* out);\n";
   }
   h << "\n}  // namespace " << ns << "\n";
@@ -110,7 +113,13 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   s << banner(model, derivation) << "#include \"" << model.name << ".hpp\"\n\n#include <cmath>\n\n"
     << "namespace " << ns << " {\n\n";
   std::map<std::string, KernelReport> reports;
+  bool reduced_kernels = true;
   for (const auto& k : kernels) {
+    if (k.absent) {
+      reduced_kernels = false;
+      out.kernels.push_back({k.name, 0, 0});
+      continue;
+    }
     if (!k.alias_of.empty()) {
       const KernelReport& of = reports.at(k.alias_of);
       out.kernels.push_back({k.name, of.ops_before_cse, of.ops_after_cse});
@@ -126,8 +135,12 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     auto uses = [&](const char* array) { return body.code.find(std::string(array) + "[") != std::string::npos; };
     const bool reads = uses("q") || uses("qd") || uses("qdd") || uses("u") || uses("p") || uses("lambda");
     s << "// " << k.doc << ".\n// Operations: " << body.ops_before_cse << " as trees, " << body.ops_after_cse
-      << " after CSE.\n"
-      << "void " << k.name << "(const biodyn::KernelArgs&" << (reads ? " args" : "") << ", double*"
+      << " after CSE.\n";
+    if (body.code.size() > split_above) {
+      s << split_kernel(k.name, body.code, std::min(kPartBytes, split_above / 2));
+      continue;
+    }
+    s << "void " << k.name << "(const biodyn::KernelArgs&" << (reads ? " args" : "") << ", double*"
       << (k.program.outputs.empty() ? "" : " __restrict out") << ") {\n";
     // Restricted pointers: the compiler may keep q[i] in a register across
     // writes to out, so sin(q[i]) and cos(q[i]) become one sincos.
@@ -196,7 +209,7 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   s << "const biodyn::KernelStats kStats[] = {\n";
   for (const auto& k : out.kernels)
     s << "    {" << quoted(k.name) << ", " << number(k.ops_before_cse) << ", " << number(k.ops_after_cse) << "},\n";
-  s << "};\n";
+  s << "};\n" << emit_sparsity(sparsity, reduced_kernels);
   // Sparsity patterns of the sparse kernels.
   for (const auto& k : kernels) {
     if (k.pattern_name.empty()) continue;
@@ -209,7 +222,8 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   s << "\n}  // namespace\n\n";
 
   s << "const biodyn::ModelInfo& info() {\n"
-    << "  static const biodyn::ModelInfo kInfo = {\n"
+    << "  static const biodyn::ModelInfo kInfo = [] {\n"
+    << "    biodyn::ModelInfo m = {\n"
     << "      " << quoted(model.name) << ",\n"
     << "      " << quoted(model.description) << ",\n"
     << "      " << quoted(kGeneratorVersion) << ",\n"
@@ -220,7 +234,7 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     << kernels.size() << ", " << model.points.size() << ", " << model.checks.size() << ", " << drawing_size << ",\n"
     << "      kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,\n"
     << "      kPresets, kStats, kPoints, kChecks, kDrawing,\n     ";
-  for (const auto& k : kernels) s << " " << k.name << ",";
+  for (const auto& k : kernels) s << " " << (k.absent ? "nullptr" : k.name) << ",";
   bool optimal_control = false;
   for (const auto& k : kernels) optimal_control = optimal_control || k.name == "implicit_residual";
   if (!optimal_control) s << "\n      // no optimal-control kernels (biodyn-gen --optimal-control yes adds them)\n     "
@@ -229,7 +243,8 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   for (const auto& k : kernels)
     if (!k.pattern_name.empty())
       s << "\n      " << k.pattern.size() << ", k_" << k.pattern_name << "_rows, k_" << k.pattern_name << "_cols,";
-  s << "\n  };\n  return kInfo;\n}\n\n}  // namespace " << ns << "\n";
+  s << "\n    };\n    m.sparsity = &kSparsity;\n    return m;\n  }();\n  return kInfo;\n}\n\n}  // namespace "
+    << ns << "\n";
   out.source = s.str();
   return out;
 }

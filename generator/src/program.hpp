@@ -33,6 +33,9 @@ struct KernelProgram {
   /// arrays `<pattern_name>_rows/_cols` of the ModelInfo.
   std::vector<std::pair<int, int>> pattern;
   std::string pattern_name;
+  /// Not emitted: its ModelInfo entry is null and the runtime computes the
+  /// quantity from the full kernels (the reduced kernels of large loops).
+  bool absent = false;
 };
 
 }  // namespace biodyn::gen

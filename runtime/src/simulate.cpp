@@ -250,6 +250,19 @@ void Simulator::evaluate(double t, const double* y) {
   }
   predictor_ready_ = false;  // until A is evaluated at the new q
   solve_positions(model_, data_);
+  if (!info.reduced_dynamics) {
+    // Large loops without reduced kernels: the dependent rates and the
+    // augmented system numerically, the power from the full kernels.
+    solve_velocities(model_, data_);
+    inputs_.evaluate(t, model_, data_, data_.u.data());
+    forward_dynamics(model_, data_);
+    const KernelArgs args = model_.args(data_.q.data(), data_.qd.data());
+    info.input_matrix(args, data_.input_matrix.data());
+    info.passive_forces(args, data_.passive_forces.data());
+    data_.passive_forces.noalias() += data_.input_matrix * data_.u;
+    power_ = data_.qd.dot(data_.passive_forces);
+    return;
+  }
   evaluate_reduced_dynamics(model_, data_);  // also the dependent rates, for feedback inputs
   predictor_ready_ = true;
   inputs_.evaluate(t, model_, data_, data_.u.data());
