@@ -74,5 +74,6 @@ int command_eval(const Options& o);
 int command_simulate(const Options& o);
 int command_studies();
 int command_study(const Options& o);
+int command_sweep(const Options& o);
 
 }  // namespace biodyn::cli

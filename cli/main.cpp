@@ -22,7 +22,9 @@ constexpr const char* kUsage =
     "                         [--degrees] [--json]\n"
     "       biodyn studies\n"
     "       biodyn study NAME [--out DIR] [--preset NAME,...] [--param NAME=VALUE,...] [--degrees]\n"
-    "                         [--set KEY=VALUE,...] [--model MODEL] [--json]\n";
+    "                         [--set KEY=VALUE,...] [--model MODEL] [--json]\n"
+    "       biodyn sweep SWEEP.yaml [--out DIR] [--jobs N] [--shard I/N]\n"
+    "       biodyn sweep --merge DIR... [--out CSV]\n";
 
 }  // namespace
 
@@ -45,6 +47,8 @@ int main(int argc, char** argv) {
                           "--interval", "--out"}));
     if (command == "study")
       return command_study(parse_options(argc, argv, 2, {"--out", "--preset", "--param", "--set", "--model"}));
+    if (command == "sweep")
+      return command_sweep(parse_options(argc, argv, 2, {"--out", "--jobs", "--shard", "--merge"}));
     throw UsageError("unknown command '" + command + "'");
   } catch (const UsageError& e) {
     std::cerr << "biodyn: error: " << e.what() << " (biodyn --help shows the usage)\n";

@@ -8,6 +8,7 @@
 #   Makes the static library TARGET holding the models added since the last
 #   call and their registry table, biodyn::registered_models(). A program
 #   links exactly one registry library. The first one is biodyn::models.
+#   A model may be added to several registries; it is generated once.
 include_guard(GLOBAL)
 
 get_filename_component(BIODYN_ROOT ${CMAKE_CURRENT_LIST_DIR}/.. ABSOLUTE)
@@ -15,15 +16,19 @@ set(BIODYN_ROOT ${BIODYN_ROOT} CACHE INTERNAL "biodyn's source tree")
 set(BIODYN_GENERATED_DIR ${BIODYN_ROOT}/generated CACHE INTERNAL "committed kernels")
 
 function(biodyn_add_model name file)
+  get_property(generated GLOBAL PROPERTY BIODYN_GENERATED_NAMES)
   if(TARGET biodyn-gen)
     set(dir ${CMAKE_BINARY_DIR}/generated/${name})
+  endif()
+  if(TARGET biodyn-gen AND NOT name IN_LIST generated)
+    set_property(GLOBAL APPEND PROPERTY BIODYN_GENERATED_NAMES ${name})
     add_custom_command(
       OUTPUT ${dir}/${name}.hpp ${dir}/${name}.cpp
       COMMAND biodyn-gen ${file} --out ${dir} --expect-name ${name} --quiet
       DEPENDS ${file} biodyn-gen
       COMMENT "biodyn-gen: ${name}"
       VERBATIM)
-  else()
+  elseif(NOT TARGET biodyn-gen)
     set(dir ${BIODYN_GENERATED_DIR}/${name})
     if(NOT EXISTS ${dir}/${name}.cpp)
       message(FATAL_ERROR "biodyn_add_model(${name}): no generator (GiNaC, yaml-cpp) and no committed kernels in ${dir}")

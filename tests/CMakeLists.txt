@@ -44,6 +44,8 @@ if(DEBIAN_PYTHON)
 endif()
 
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:biodyn>)
+# Sweeps: kill and resume, shards merged, bad sweep files.
+add_test(NAME cli_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_sweep.sh $<TARGET_FILE:biodyn>)
 
 # The committed kernels in generated/ must be what the generator emits now
 # (the build regenerates them into the build tree from the model files).

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# Side-by-side benchmarks on the planar chain pendulum_chain_N, one run, one
+# table of ratios (docs/performance.md, "biodyn against SymPy and Simbody"):
+#
+#   (i)  derive + emit: biodyn-gen (derive_bench: parse, derive, kernels,
+#        emit; and the biodyn-gen process end to end) against SymPy's
+#        KanesMethod and LagrangesMethod (bench/sympy_chain.py: equations of
+#        motion, then CSE and C printing), N = 5, 10, 20, 40
+#   (ii) right-hand side qdd(q, qd, u): biodyn::forward_dynamics against
+#        Simbody (bench/simbody_bench.cpp, same chain with pin joints, checked
+#        to agree to 1e-10 first), N = 5, 10, 20, 40, 60
+#
+#   bench/compare.sh [BUILD_DIR]        (default: build-bench/ in the source tree)
+#
+# BUILD_DIR is the benchmark's own build: configured with
+# -DBIODYN_BENCH_CHAINS="5;10;20;40;60" (the big chain models are generated
+# and compiled only there; pendulum_chain_60's kernels alone take about 150 s
+# and 2.3 GB in g++ -O2) and without tests.
+#
+# Environment:
+#   BIODYN_BENCH_SYMPY_CAP   CPU-time cap per SymPy run in s (default 600);
+#                            a capped run is reported as "> cap"
+#   BIODYN_BENCH_DERIVE_N    chain sizes of (i) (default "5 10 20 40")
+#   BIODYN_BENCH_RHS_N       chain sizes of (ii) (default "5 10 20 40 60")
+#
+# Writes results/bench/compare/: derive.json, simbody.json, sympy.jsonl,
+# gen_process.json, table.txt. Benchmarks measure; only a failed
+# cross-check (SymPy or Simbody against biodyn) makes this exit non-zero.
+set -euo pipefail
+
+src="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${1:-$src/build-bench}"
+out="$src/results/bench/compare"
+py=/usr/bin/python3
+derive_ns="${BIODYN_BENCH_DERIVE_N:-5 10 20 40}"
+rhs_ns="${BIODYN_BENCH_RHS_N:-5 10 20 40 60}"
+cap="${BIODYN_BENCH_SYMPY_CAP:-600}"
+mkdir -p "$out"
+
+# Every chain size needed by (ii), plus 10 for the SymPy cross-check.
+chains="$(echo "$rhs_ns 10" | tr ' ' '\n' | sort -n -u | paste -sd ';')"
+echo "== configure and build $build (chains $chains)"
+cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DBIODYN_BUILD_TESTS=OFF \
+  "-DBIODYN_BENCH_CHAINS=$chains" >/dev/null
+start=$(date +%s)
+cmake --build "$build" --target biodyn-gen derive_bench simbody_bench biodyn
+echo "   build: $(($(date +%s) - start)) s wall"
+echo "== machine: $(nproc) cores, $(uname -m), load average $(cut -d' ' -f1-3 /proc/loadavg)"
+
+max_derive=$(echo "$derive_ns" | tr ' ' '\n' | sort -n | tail -1)
+echo "== (i) derive_bench, Jacobian derivation, N <= $max_derive"
+"$build/bench/derive_bench" --max_n="$max_derive" --lagrange_max_n=0 --benchmark_filter='jacobian' \
+  --benchmark_out="$out/derive.json" --benchmark_out_format=json
+
+echo "== (i) biodyn-gen processes (chain N, then the model file to C++), wall s"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+records=()
+for n in $derive_ns; do
+  s=$(date +%s.%N)
+  "$build/generator/biodyn-gen" chain "$n" --out "$tmp/pendulum_chain_$n.yaml"
+  "$build/generator/biodyn-gen" "$tmp/pendulum_chain_$n.yaml" --out "$tmp/gen$n" --quiet
+  e=$(date +%s.%N)
+  wall=$("$py" -c "print(f'{$e - $s:.4f}')")
+  echo "   N = $n: $wall s"
+  records+=("{\"N\": $n, \"wall_s\": $wall}")
+done
+(IFS=,; echo "[${records[*]}]") >"$out/gen_process.json"
+
+echo "== (ii) simbody_bench (checks the accelerations first)"
+filter="rhs/.*/($(echo "$rhs_ns" | tr ' ' '|'))\$"
+"$build/bench/simbody_bench" --benchmark_filter="$filter" --benchmark_repetitions=5 --benchmark_min_time=0.2 \
+  --benchmark_report_aggregates_only=true --benchmark_out="$out/simbody.json" --benchmark_out_format=json
+
+echo "== (i) SymPy (cap $cap s CPU per run) and the table"
+"$py" "$src/bench/compare.py" --out "$out" --biodyn "$build/cli/biodyn" --cap "$cap" --derive-n $derive_ns |
+  tee "$out/table.txt"

@@ -1,0 +1,724 @@
+// biodyn sweep: a study or simulation at every point of a parameter grid or
+// list, on all cores, resumable, shardable (docs/sweeps.md).
+//
+// Each point runs as a child process of this executable (`biodyn study ...
+// --json` or `biodyn simulate ... --json`), so a crash or a failed assembly at
+// one point is recorded for that point and the sweep goes on. A finished
+// point's result is written atomically to DIR/points/NNNN.json; a restarted
+// sweep skips the points found there, so a killed sweep loses none and
+// redoes none. The table (DIR/table.csv) is built from those files, in grid
+// order, so it does not depend on the order in which points finished.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "biodyn/io.hpp"
+#include "biodyn/registry.hpp"
+#include "cli.hpp"
+#include "study.hpp"
+
+namespace biodyn::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Shortest text that reads back as the same double (0.7, not 0.69999...).
+std::string number_text(double x) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
+// What a sweep file says, checked, with every point expanded.
+struct Sweep {
+  std::string file, name;
+  std::string kind;    // "study" or "simulate"
+  std::string target;  // the study or model name
+  std::vector<std::string> fixed_args;           // options common to all points (--preset, --degrees, --model)
+  std::vector<std::string> fixed_keys;           // fixed: NAME: VALUE, the same kinds of names as keys
+  std::vector<double> fixed_values;
+  std::vector<std::string> keys;                 // the varied quantities, in file order
+  std::vector<std::vector<double>> points;       // values per point, in grid order
+  std::vector<std::string> columns;              // summary fields in the table (empty: all numeric scalars)
+};
+
+class SweepFile {
+ public:
+  explicit SweepFile(std::string path) : path_(std::move(path)) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const {
+    const YAML::Mark m = node.Mark();
+    if (m.is_null()) throw Error(path_ + ": " + message);
+    throw Error(path_ + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": " + message);
+  }
+
+  double number(const YAML::Node& node, const std::string& what) const {
+    if (!node.IsScalar()) fail(node, what + ": expected a number");
+    const std::string& text = node.Scalar();
+    double value = 0;
+    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(value))
+      fail(node, what + ": '" + text + "' is not a finite number");
+    return value;
+  }
+
+  std::string text(const YAML::Node& node, const std::string& what) const {
+    if (!node.IsScalar() || node.Scalar().empty()) fail(node, what + ": expected a name");
+    return node.Scalar();
+  }
+
+  // [v1, v2, ...] or {from: A, to: B, step: S} or {from: A, to: B, count: K}.
+  std::vector<double> values(const YAML::Node& node, const std::string& key) const {
+    std::vector<double> out;
+    if (node.IsSequence()) {
+      for (const auto& v : node) out.push_back(number(v, "grid '" + key + "'"));
+    } else if (node.IsMap()) {
+      for (const auto& kv : node) {
+        const std::string k = kv.first.Scalar();
+        if (k != "from" && k != "to" && k != "step" && k != "count")
+          fail(kv.first, "grid '" + key + "': unknown key '" + k + "' (expected from, to and step or count)");
+      }
+      if (!node["from"] || !node["to"] || (!node["step"] == !node["count"]))
+        fail(node, "grid '" + key + "': expected {from: A, to: B, step: S} or {from: A, to: B, count: K}");
+      const double from = number(node["from"], key + ".from"), to = number(node["to"], key + ".to");
+      if (node["step"]) {
+        const double step = number(node["step"], key + ".step");
+        if (!(step > 0)) fail(node["step"], "grid '" + key + "': step must be positive");
+        if (to < from) fail(node["to"], "grid '" + key + "': to < from");
+        // from + k step, not a running sum: no drift; the end point is kept within 1e-9 steps.
+        const long n = static_cast<long>(std::floor((to - from) / step + 1e-9));
+        if (n > 1000000) fail(node, "grid '" + key + "': over a million values");
+        for (long k = 0; k <= n; ++k) out.push_back(from + static_cast<double>(k) * step);
+      } else {
+        const double count = number(node["count"], key + ".count");
+        if (!(count >= 1) || count != std::floor(count) || count > 1e6)
+          fail(node["count"], "grid '" + key + "': count must be a whole number >= 1");
+        const int n = static_cast<int>(count);
+        for (int k = 0; k < n; ++k) out.push_back(n == 1 ? from : from + (to - from) * k / (n - 1));
+      }
+    } else {
+      fail(node, "grid '" + key + "': expected a list of values or {from, to, step}");
+    }
+    if (out.empty()) fail(node, "grid '" + key + "' has no values");
+    return out;
+  }
+
+ private:
+  std::string path_;
+};
+
+// A varied or fixed quantity: a model parameter NAME, a study option
+// set.KEY, or (simulations) q.NAME, qd.NAME, u.NAME, until.NAME (a
+// terminal event), t_end. Checked against
+// the model; returns the command-line flag it goes to and the name there.
+std::pair<std::string, std::string> classify(const SweepFile& f, const YAML::Node& key_node, const Sweep& s,
+                                             const Model& model) {
+  const std::string key = key_node.Scalar();
+  const size_t dot = key.find('.');
+  const std::string head = dot == std::string::npos ? "" : key.substr(0, dot);
+  const std::string name = dot == std::string::npos ? key : key.substr(dot + 1);
+  // The model's lookups throw naming the valid names; add the location.
+  const auto check = [&](auto lookup) {
+    try {
+      lookup();
+    } catch (const Error& e) {
+      f.fail(key_node, e.what());
+    }
+  };
+  if (head == "set") {
+    if (s.kind != "study") f.fail(key_node, "'" + key + "': study options (set.KEY) need 'study:'");
+    return {"--set", name};
+  }
+  if (head == "q" || head == "qd") {
+    if (s.kind != "simulate") f.fail(key_node, "'" + key + "': initial states need 'simulate:'");
+    check([&] { model.independent_position(name); });
+    return {"--" + head, name};
+  }
+  if (head == "u") {
+    if (s.kind != "simulate") f.fail(key_node, "'" + key + "': inputs need 'simulate:'");
+    check([&] { model.input_index(name); });
+    return {"--u", name};
+  }
+  if (head == "until") {
+    if (s.kind != "simulate") f.fail(key_node, "'" + key + "': events need 'simulate:'");
+    return {"--until", name};  // biodyn simulate checks the name
+  }
+  if (key == "t_end") {
+    if (s.kind != "simulate") f.fail(key_node, "'t_end' needs 'simulate:'");
+    return {"--t-end", ""};
+  }
+  if (!head.empty())
+    f.fail(key_node, "'" + key + "': unknown prefix '" + head + ".' (expected a parameter of " + model.name() +
+                         ", set.KEY, q.NAME, qd.NAME, u.NAME, until.NAME or t_end)");
+  check([&] { model.parameter_index(name); });
+  return {"--param", name};
+}
+
+struct Plan {
+  Sweep sweep;
+  // Per key and per fixed key: the flag and the name there.
+  std::vector<std::pair<std::string, std::string>> where, fixed_where;
+};
+
+// The command line of point i: the fixed options, then the fixed and the
+// point's values grouped by flag (--param a=1,b=2).
+std::vector<std::string> point_args(const Plan& plan, const std::vector<double>& values) {
+  const Sweep& s = plan.sweep;
+  std::vector<std::string> args = {s.kind, s.target};
+  args.insert(args.end(), s.fixed_args.begin(), s.fixed_args.end());
+  std::map<std::string, std::string> grouped;  // flag -> "a=1,b=2"
+  const auto add = [&](const std::pair<std::string, std::string>& where, double value) {
+    std::string& list = grouped[where.first];
+    if (where.second.empty()) list = number_text(value);
+    else list += (list.empty() ? "" : ",") + where.second + "=" + number_text(value);
+  };
+  for (size_t k = 0; k < plan.fixed_where.size(); ++k) add(plan.fixed_where[k], s.fixed_values[k]);
+  for (size_t k = 0; k < plan.where.size(); ++k) add(plan.where[k], values[k]);
+  for (const auto& [flag, list] : grouped) args.insert(args.end(), {flag, list});
+  return args;
+}
+
+Plan read_sweep(const std::string& path) {
+  SweepFile f(path);
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw Error(path + ": cannot read the sweep file");
+  } catch (const YAML::ParserException& e) {
+    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) + ": " +
+                e.msg);
+  }
+  if (!root.IsMap()) f.fail(root, "expected a mapping with study: or simulate:, and grid: or points:");
+  static const std::vector<std::string> known = {"name",   "study", "simulate", "model", "preset", "degrees",
+                                                 "fixed",  "grid",  "points",   "columns"};
+  for (const auto& kv : root) {
+    const std::string k = kv.first.Scalar();
+    if (std::find(known.begin(), known.end(), k) == known.end())
+      f.fail(kv.first, "unknown key '" + k +
+                           "' (expected name, study, simulate, model, preset, degrees, fixed, grid, points, columns)");
+  }
+  Plan plan;
+  Sweep& s = plan.sweep;
+  s.file = path;
+  s.name = root["name"] ? f.text(root["name"], "name") : fs::path(path).stem().string();
+  if (root["study"] && root["simulate"]) f.fail(root["simulate"], "give either study: or simulate:, not both");
+  if (!root["study"] && !root["simulate"]) f.fail(root, "no study: or simulate: (what runs at each point)");
+  std::string model_name;
+  if (root["study"]) {
+    s.kind = "study";
+    const YAML::Node n = root["study"];
+    s.target = f.text(n, "study");
+    try {
+      model_name = biodyn::studies::find_study(s.target).model;
+    } catch (const Error& e) {
+      f.fail(n, e.what());
+    }
+    if (root["model"]) {
+      model_name = f.text(root["model"], "model");
+      s.fixed_args.insert(s.fixed_args.end(), {"--model", model_name});
+    }
+  } else {
+    s.kind = "simulate";
+    s.target = model_name = f.text(root["simulate"], "simulate");
+    if (root["model"]) f.fail(root["model"], "'model:' is for studies; simulate: names the model");
+  }
+  const YAML::Node model_node = root["model"] ? root["model"] : root[s.kind];
+  Model model = [&] {
+    try {
+      return Model(find_model(model_name));
+    } catch (const Error& e) {
+      f.fail(model_node, e.what());
+    }
+  }();
+  if (root["preset"]) {
+    const std::string preset = f.text(root["preset"], "preset");
+    try {
+      Options o;
+      o.positional = {model_name};
+      o.values["--preset"] = preset;
+      model = configured_model(o);
+    } catch (const Error& e) {
+      f.fail(root["preset"], e.what());
+    }
+    s.fixed_args.insert(s.fixed_args.end(), {"--preset", preset});
+  }
+  if (root["degrees"]) {
+    const YAML::Node n = root["degrees"];
+    if (!n.IsScalar() || (n.Scalar() != "true" && n.Scalar() != "false"))
+      f.fail(n, "degrees: expected true or false");
+    if (n.Scalar() == "true") s.fixed_args.push_back("--degrees");
+  }
+
+  // Fixed values: the same grammar as the grid's keys, one value each.
+  if (root["fixed"]) {
+    const YAML::Node n = root["fixed"];
+    if (!n.IsMap()) f.fail(n, "fixed: expected a mapping NAME: VALUE");
+    for (const auto& kv : n) {
+      const std::string key = kv.first.Scalar();
+      if (std::find(s.fixed_keys.begin(), s.fixed_keys.end(), key) != s.fixed_keys.end())
+        f.fail(kv.first, "'" + key + "' is given twice");
+      plan.fixed_where.push_back(classify(f, kv.first, s, model));
+      s.fixed_values.push_back(f.number(kv.second, "fixed '" + key + "'"));
+      s.fixed_keys.push_back(key);
+    }
+  }
+
+  if (root["grid"] && root["points"]) f.fail(root["points"], "give either grid: or points:, not both");
+  auto add_key = [&](const YAML::Node& key_node) {
+    const std::string key = key_node.Scalar();
+    if (std::find(s.fixed_keys.begin(), s.fixed_keys.end(), key) != s.fixed_keys.end())
+      f.fail(key_node, "'" + key + "' is both fixed and varied");
+    if (std::find(s.keys.begin(), s.keys.end(), key) != s.keys.end()) f.fail(key_node, "'" + key + "' is given twice");
+    plan.where.push_back(classify(f, key_node, s, model));
+    s.keys.push_back(key);
+  };
+  if (root["grid"]) {
+    const YAML::Node grid = root["grid"];
+    if (!grid.IsMap() || grid.size() == 0) f.fail(grid, "grid: expected a mapping NAME: [values] (the grid is empty)");
+    std::vector<std::vector<double>> axes;
+    for (const auto& kv : grid) {
+      add_key(kv.first);
+      axes.push_back(f.values(kv.second, kv.first.Scalar()));
+    }
+    // Cartesian product, the first key varying slowest (nested loops in file order).
+    size_t total = 1;
+    for (const auto& a : axes) total *= a.size();
+    if (total > 10000000) f.fail(grid, "the grid has " + std::to_string(total) + " points (over ten million)");
+    for (size_t i = 0; i < total; ++i) {
+      std::vector<double> p(axes.size());
+      size_t rest = i;
+      for (size_t k = axes.size(); k-- > 0;) {
+        p[k] = axes[k][rest % axes[k].size()];
+        rest /= axes[k].size();
+      }
+      s.points.push_back(p);
+    }
+  } else if (root["points"]) {
+    const YAML::Node list = root["points"];
+    if (!list.IsSequence() || list.size() == 0) f.fail(list, "points: expected a non-empty list of {NAME: VALUE, ...}");
+    for (const auto& kv : list[0]) add_key(kv.first);
+    for (const auto& p : list) {
+      if (!p.IsMap()) f.fail(p, "points: each point is a mapping {NAME: VALUE, ...}");
+      std::vector<double> values(s.keys.size());
+      std::vector<bool> seen(s.keys.size(), false);
+      for (const auto& kv : p) {
+        const auto it = std::find(s.keys.begin(), s.keys.end(), kv.first.Scalar());
+        if (it == s.keys.end())
+          f.fail(kv.first, "'" + kv.first.Scalar() + "' is not in the first point (every point sets the same names)");
+        const size_t k = static_cast<size_t>(it - s.keys.begin());
+        if (seen[k]) f.fail(kv.first, "'" + kv.first.Scalar() + "' is given twice");
+        seen[k] = true;
+        values[k] = f.number(kv.second, "'" + kv.first.Scalar() + "'");
+      }
+      for (size_t k = 0; k < seen.size(); ++k)
+        if (!seen[k]) f.fail(p, "this point does not set '" + s.keys[k] + "' (every point sets the same names)");
+      s.points.push_back(values);
+    }
+  } else {
+    f.fail(root, "no grid: or points: (the parameter values to run)");
+  }
+
+  if (root["columns"]) {
+    const YAML::Node n = root["columns"];
+    if (!n.IsSequence() || n.size() == 0) f.fail(n, "columns: expected a non-empty list of summary fields");
+    for (const auto& c : n) s.columns.push_back(f.text(c, "columns"));
+  }
+  return plan;
+}
+
+// The identity of a sweep: what must match for saved points to be reused.
+ordered_json identity(const Sweep& s) {
+  ordered_json points = ordered_json::array();
+  for (const auto& p : s.points) points.push_back(p);
+  ordered_json fixed = ordered_json::object();
+  for (size_t k = 0; k < s.fixed_keys.size(); ++k) fixed[s.fixed_keys[k]] = s.fixed_values[k];
+  return {{"name", s.name}, {"run", s.kind},   {"target", s.target}, {"options", s.fixed_args},
+          {"fixed", fixed},  {"keys", s.keys}, {"points", points}};
+}
+
+std::string point_file(const std::string& dir, size_t i, const char* ext) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%04zu%s", i + 1, ext);
+  return (fs::path(dir) / "points" / name).string();
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The saved result of point i, or null when it has not finished (or the file
+// belongs to another sweep).
+ordered_json load_point(const std::string& dir, size_t i, const std::vector<double>& values) {
+  const std::string path = point_file(dir, i, ".json");
+  if (!fs::exists(path)) return nullptr;
+  try {
+    ordered_json j = ordered_json::parse(read_text(path));
+    if (j.at("values").get<std::vector<double>>() != values) return nullptr;
+    return j;
+  } catch (const std::exception&) {
+    return nullptr;  // not ours or unreadable: run the point again
+  }
+}
+
+const ordered_json* field(const ordered_json& summary, const std::string& path) {
+  const ordered_json* at = &summary;
+  size_t start = 0;
+  while (start <= path.size()) {
+    const size_t dot = path.find('.', start);
+    const std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (at->is_object()) {
+      auto it = at->find(part);
+      if (it == at->end()) return nullptr;
+      at = &*it;
+    } else if (at->is_array()) {
+      size_t k = 0;
+      const auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), k);
+      if (ec != std::errc() || ptr != part.data() + part.size() || k >= at->size()) return nullptr;
+      at = &(*at)[k];
+    } else {
+      return nullptr;
+    }
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return at;
+}
+
+std::string csv_cell(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string cell(const ordered_json* v) {
+  if (!v || v->is_null()) return "";
+  if (v->is_number_float()) return number_text(v->get<double>());
+  if (v->is_number()) return v->dump();
+  if (v->is_boolean()) return v->get<bool>() ? "true" : "false";
+  if (v->is_string()) return csv_cell(v->get<std::string>());
+  return csv_cell(v->dump());
+}
+
+// The table: point, the varied values, status, the chosen fields, error.
+// Default fields: the numeric and boolean top-level fields of the first
+// successful point in grid order (so every run of the same sweep, sharded
+// or not, picks the same ones).
+std::string table(const ordered_json& id, const std::vector<std::string>& chosen,
+                  const std::vector<ordered_json>& results) {
+  std::vector<std::string> columns = chosen;
+  if (columns.empty())
+    for (const auto& r : results)
+      if (!r.is_null() && r["status"] == "ok") {
+        for (const auto& [k, v] : r["summary"].items())
+          if (v.is_number() || v.is_boolean()) columns.push_back(k);
+        break;
+      }
+  std::string out = "point";
+  for (const auto& k : id["keys"]) out += "," + csv_cell(k.get<std::string>());
+  out += ",status";
+  for (const auto& c : columns) out += "," + csv_cell(c);
+  out += ",error\n";
+  for (size_t i = 0; i < results.size(); ++i) {
+    const ordered_json& r = results[i];
+    if (r.is_null()) continue;  // another shard's point
+    out += std::to_string(i + 1);
+    for (const auto& v : r["values"]) out += "," + number_text(v.get<double>());
+    const bool ok = r["status"] == "ok";
+    out += "," + r["status"].get<std::string>();
+    for (const auto& c : columns) out += "," + (ok ? cell(field(r["summary"], c)) : "");
+    out += "," + (ok ? "" : csv_cell(r.value("error", ""))) + "\n";
+  }
+  return out;
+}
+
+struct Running {
+  size_t point;
+  std::string out_path, log_path;
+};
+
+// Starts `biodyn ARGS... --json` for point i with stdout and stderr in files.
+pid_t start_point(const std::string& self, const std::vector<std::string>& args, const Running& r) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(self.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw Error(std::string("cannot start a process: ") + std::strerror(errno));
+  if (pid == 0) {
+    // A point dies with the sweep (killed or interrupted), so a restarted
+    // sweep never races an orphan writing the same files.
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);
+    const int out = open(r.out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err = open(r.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (out < 0 || err < 0) _exit(126);
+    dup2(out, 1);
+    dup2(err, 2);
+    execv(self.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string last_line(const std::string& text) {
+  std::string t = text;
+  while (!t.empty() && (t.back() == '\n' || t.back() == '\r')) t.pop_back();
+  const size_t nl = t.rfind('\n');
+  return nl == std::string::npos ? t : t.substr(nl + 1);
+}
+
+// The result record of a finished child.
+ordered_json finish_point(const Sweep& s, const Running& r, int status) {
+  ordered_json j;
+  j["point"] = r.point + 1;
+  j["values"] = s.points[r.point];
+  const std::string log = read_text(r.log_path);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+    try {
+      j["status"] = "ok";
+      j["summary"] = ordered_json::parse(read_text(r.out_path));
+    } catch (const std::exception& e) {
+      j["status"] = "failed";
+      j["error"] = std::string("the point's output is not JSON: ") + e.what();
+    }
+  } else {
+    j["status"] = "failed";
+    if (WIFSIGNALED(status))
+      j["error"] = std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
+                   strsignal(WTERMSIG(status)) + ")" + (log.empty() ? "" : ": " + last_line(log));
+    else
+      j["error"] = log.empty() ? "exit status " + std::to_string(WEXITSTATUS(status)) : last_line(log);
+  }
+  return j;
+}
+
+class Progress {
+ public:
+  Progress(std::string name, size_t total, size_t done)
+      : name_(std::move(name)), total_(total), done_(done), tty_(isatty(2)), start_(clock::now()) {}
+
+  void update(size_t done, size_t failed, size_t running, const std::string& finished) {
+    done_ = done;
+    const double elapsed = std::chrono::duration<double>(clock::now() - start_).count();
+    if (!tty_) {
+      std::fprintf(stderr, "sweep %s: %zu/%zu done, %zu failed: %s\n", name_.c_str(), done, total_, failed,
+                   finished.c_str());
+      return;
+    }
+    constexpr int width = 30;
+    const int filled = total_ ? static_cast<int>(width * done / total_) : width;
+    const size_t ran = done - resumed_;
+    const double eta = ran ? elapsed / static_cast<double>(ran) * static_cast<double>(total_ - done) : 0;
+    std::fprintf(stderr, "\r%s [%s%s] %zu/%zu, %zu failed, %zu running, %.0f s, eta %.0f s\033[K", name_.c_str(),
+                 std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), done, total_, failed,
+                 running, elapsed, eta);
+    if (done == total_) std::fputc('\n', stderr);
+  }
+  void resumed(size_t n) { resumed_ = n; }
+
+ private:
+  using clock = std::chrono::steady_clock;
+  std::string name_;
+  size_t total_, done_, resumed_ = 0;
+  bool tty_;
+  clock::time_point start_;
+};
+
+std::pair<int, int> parse_shard(const std::string& text) {
+  const size_t slash = text.find('/');
+  int i = 0, n = 0;
+  const auto ok = [](const std::string& t, int& v) {
+    const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    return ec == std::errc() && p == t.data() + t.size() && !t.empty();
+  };
+  if (slash == std::string::npos || !ok(text.substr(0, slash), i) || !ok(text.substr(slash + 1), n) || n < 1 ||
+      i < 1 || i > n)
+    throw UsageError("--shard: expected I/N with 1 <= I <= N, got '" + text + "'");
+  return {i, n};
+}
+
+std::string self_executable() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw Error("cannot find the biodyn executable (/proc/self/exe): " + ec.message());
+  return p.string();
+}
+
+int merge(const Options& o) {
+  std::vector<std::string> dirs = {o.values.at("--merge")};
+  dirs.insert(dirs.end(), o.positional.begin(), o.positional.end());
+  ordered_json id;
+  std::vector<std::string> columns;
+  std::vector<ordered_json> results;
+  for (const auto& dir : dirs) {
+    const std::string path = (fs::path(dir) / "sweep.json").string();
+    if (!fs::exists(path)) throw Error(dir + ": not a sweep folder (no sweep.json)");
+    ordered_json meta;
+    try {
+      meta = ordered_json::parse(read_text(path));
+    } catch (const std::exception& e) {
+      throw Error(path + ": unreadable: " + e.what());
+    }
+    if (id.is_null()) {
+      id = meta["identity"];
+      columns = meta["columns"].get<std::vector<std::string>>();
+      results.assign(id["points"].size(), nullptr);
+    } else if (meta["identity"] != id) {
+      throw Error(dir + ": holds another sweep than " + dirs[0] + " (different file, points or options)");
+    }
+    for (size_t i = 0; i < results.size(); ++i)
+      if (results[i].is_null()) results[i] = load_point(dir, i, id["points"][i].get<std::vector<double>>());
+  }
+  size_t missing = 0, first_missing = 0;
+  for (size_t i = results.size(); i-- > 0;)
+    if (results[i].is_null()) ++missing, first_missing = i;
+  if (missing)
+    throw Error("merge: " + std::to_string(missing) + " of " + std::to_string(results.size()) +
+                " points have no result in these folders (first: point " + std::to_string(first_missing + 1) +
+                "); run the missing shards first");
+  const std::string text = table(id, columns, results);
+  if (auto it = o.values.find("--out"); it != o.values.end()) {
+    write_file_atomic(it->second, text);
+    std::fprintf(stderr, "merged %zu points from %zu folders into %s\n", results.size(), dirs.size(),
+                 it->second.c_str());
+  } else {
+    std::cout << text;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int command_sweep(const Options& o) {
+  if (o.values.count("--merge")) {
+    for (const char* k : {"--jobs", "--shard"})
+      if (o.values.count(k)) throw UsageError(std::string(k) + " does not go with --merge");
+    return merge(o);
+  }
+  if (o.positional.empty()) throw UsageError("no sweep file given (docs/sweeps.md describes them)");
+  if (o.positional.size() > 1) throw UsageError("unexpected argument '" + o.positional[1] + "'");
+  if (o.json || o.degrees) throw UsageError("--json and --degrees are not sweep options (degrees: goes in the file)");
+  const Plan plan = read_sweep(o.positional[0]);
+  const Sweep& s = plan.sweep;
+  const std::string dir = o.values.count("--out") ? o.values.at("--out") : "results/sweeps/" + s.name;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (auto it = o.values.find("--jobs"); it != o.values.end()) {
+    const double j = parse_number(it->second, "--jobs");
+    if (!(j >= 1) || j != std::floor(j) || j > 1024) throw UsageError("--jobs: expected a whole number >= 1");
+    jobs = static_cast<int>(j);
+  }
+  auto [shard, shards] = o.values.count("--shard") ? parse_shard(o.values.at("--shard")) : std::pair{1, 1};
+
+  // The folder remembers its sweep; refuse to mix results of another one.
+  const ordered_json id = identity(s);
+  const std::string meta_path = (fs::path(dir) / "sweep.json").string();
+  if (fs::exists(meta_path)) {
+    ordered_json meta;
+    try {
+      meta = ordered_json::parse(read_text(meta_path));
+    } catch (const std::exception&) {
+    }
+    if (meta.is_null() || meta["identity"] != id)
+      throw Error(dir + " holds the results of another sweep (its file, points or options differ from " + s.file +
+                  "); give another --out or remove the folder");
+  }
+  ordered_json meta = {{"file", s.file}, {"identity", id}, {"columns", s.columns}};
+  write_file_atomic(meta_path, meta.dump(2) + "\n");
+  fs::create_directories(fs::path(dir) / "points");
+
+  std::vector<ordered_json> results(s.points.size());
+  std::vector<size_t> todo;
+  size_t mine = 0, done = 0, failed = 0;
+  for (size_t i = 0; i < s.points.size(); ++i) {
+    if (static_cast<int>(i % static_cast<size_t>(shards)) != shard - 1) continue;
+    ++mine;
+    results[i] = load_point(dir, i, s.points[i]);
+    if (results[i].is_null()) {
+      todo.push_back(i);
+    } else {
+      ++done;
+      if (results[i]["status"] != "ok") ++failed;
+    }
+  }
+  if (done)
+    std::fprintf(stderr, "sweep %s: %zu of %zu points already done in %s, %zu to run\n", s.name.c_str(), done, mine,
+                 dir.c_str(), todo.size());
+  Progress progress(s.name, mine, done);
+  progress.resumed(done);
+
+  const std::string self = self_executable();
+  std::map<pid_t, Running> running;
+  size_t next = 0;
+  while (next < todo.size() || !running.empty()) {
+    while (next < todo.size() && static_cast<int>(running.size()) < jobs) {
+      const size_t i = todo[next++];
+      Running r{i, point_file(dir, i, ".out"), point_file(dir, i, ".log")};
+      std::vector<std::string> args = point_args(plan, s.points[i]);
+      const std::string out_dir = point_file(dir, i, "");
+      args.insert(args.end(), {"--out", s.kind == "study" ? out_dir : out_dir + "/simulate.csv", "--json"});
+      running[start_point(self, args, r)] = r;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      throw Error(std::string("waiting for a point: ") + std::strerror(errno));
+    }
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const Running r = it->second;
+    running.erase(it);
+    ordered_json result = finish_point(s, r, status);
+    write_file_atomic(point_file(dir, r.point, ".json"), result.dump(2) + "\n");
+    std::error_code ignored;
+    fs::remove(r.out_path, ignored);
+    if (fs::file_size(r.log_path, ignored) == 0) fs::remove(r.log_path, ignored);
+    ++done;
+    const bool ok = result["status"] == "ok";
+    if (!ok) ++failed;
+    std::string label = "point " + std::to_string(r.point + 1);
+    for (size_t k = 0; k < s.keys.size(); ++k) label += " " + s.keys[k] + "=" + number_text(s.points[r.point][k]);
+    label += ok ? ": ok" : ": failed: " + result.value("error", "");
+    results[r.point] = std::move(result);
+    progress.update(done, failed, running.size(), label);
+  }
+
+  const std::string table_path =
+      (fs::path(dir) / (shards == 1 ? std::string("table.csv")
+                                    : "table_shard_" + std::to_string(shard) + "_of_" + std::to_string(shards) +
+                                          ".csv"))
+          .string();
+  write_file_atomic(table_path, table(id, s.columns, results));
+  std::printf("sweep %s: %zu points, %zu failed; wrote %s\n", s.name.c_str(), mine, failed, table_path.c_str());
+  // A sweep whose every point failed is misconfigured rather than a result.
+  if (mine > 0 && failed == mine) {
+    const auto first = std::find_if(results.begin(), results.end(), [](const auto& r) { return !r.is_null(); });
+    throw Error("every point of the sweep failed; the first: " + first->value("error", std::string()) + " (logs in " +
+                dir + "/points/)");
+  }
+  return 0;
+}
+
+}  // namespace biodyn::cli
