@@ -10,14 +10,15 @@
 //                   is what a Simbody integrator does per evaluation
 //                   (kinematics, forces, articulated-body O(N) solve)
 //
-// Before timing, both give qdd at the same random state, compared to a
+// Masses and lengths are drawn at random (the same for both). Before timing,
+// both give qdd at the same random state, compared to a
 // relative 1e-10 (the program exits with status 1 otherwise). Simbody's
 // coordinates are relative joint angles, biodyn's absolute link angles:
 // q_abs_i = sum_{j <= i} q_rel_j, the same for rates and accelerations, and
 // the torque u_i acts on the relative angle in both.
-#include <Simbody.h>
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -28,64 +29,38 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/model.hpp"
 #include "biodyn/registry.hpp"
+#include "simbody_chain.hpp"
 
 namespace {
-
-struct SimbodyChain {
-  SimTK::MultibodySystem system;
-  SimTK::SimbodyMatterSubsystem matter{system};
-  SimTK::GeneralForceSubsystem forces{system};
-  std::unique_ptr<SimTK::Force::DiscreteForces> torques;
-  SimTK::State state;
-};
-
-// Link i: mass m_i, length L_i, centre of mass halfway, inertia m L^2 / 12
-// about the centre (a thin rod along the body's y axis), pinned about z at
-// the end of link i - 1, hanging along -y at q = 0; gravity -g y.
-std::unique_ptr<SimbodyChain> make_simbody(const biodyn::Model& model, int n) {
-  auto c = std::make_unique<SimbodyChain>();
-  const double g = model.parameters()[model.parameter_index("g")];
-  SimTK::Force::UniformGravity gravity(c->forces, c->matter, SimTK::Vec3(0, -g, 0));
-  c->torques = std::make_unique<SimTK::Force::DiscreteForces>(c->forces, c->matter);
-  SimTK::MobilizedBody parent = c->matter.Ground();
-  double parent_length = 0;
-  for (int i = 1; i <= n; ++i) {
-    const double m = model.parameters()[model.parameter_index("m" + std::to_string(i))];
-    const double L = model.parameters()[model.parameter_index("L" + std::to_string(i))];
-    const SimTK::Vec3 com(0, -L / 2, 0);
-    const double I = m * L * L / 12;
-    const SimTK::Inertia about_com(I, 0, I);  // rod along y: Ixx = Izz, Iyy = 0
-    const SimTK::Body::Rigid body(SimTK::MassProperties(m, com, about_com.shiftFromMassCenter(com, m)));
-    parent = SimTK::MobilizedBody::Pin(parent, SimTK::Transform(SimTK::Vec3(0, -parent_length, 0)), body,
-                                       SimTK::Transform());
-    parent_length = L;
-  }
-  c->state = c->system.realizeTopology();
-  return c;
-}
 
 struct Case {
   int n;
   biodyn::Model model;
   biodyn::Data data;
   std::unique_ptr<SimbodyChain> simbody;
-  SimTK::Vector q_rel, u_rel;
+  std::vector<double> q_rel, u_rel, udot;
   explicit Case(const biodyn::ModelInfo& info, int links) : n(links), model(info), data(model) {}
 };
-
-void set_simbody(Case& c) {
-  c.simbody->state.updQ() = c.q_rel;
-  c.simbody->state.updU() = c.u_rel;
-}
 
 std::unique_ptr<Case> make_case(int n, unsigned seed) {
   auto c = std::make_unique<Case>(biodyn::find_model("pendulum_chain_" + std::to_string(n)), n);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  c->simbody = make_simbody(c->model, n);
+  // Unequal links, so that an index slip between the two systems shows.
+  std::vector<std::pair<std::string, double>> values;
+  for (int i = 1; i <= n; ++i) {
+    values.emplace_back("m" + std::to_string(i), 1.25 + 0.75 * unit(rng));
+    values.emplace_back("L" + std::to_string(i), 0.5 + 0.2 * unit(rng));
+  }
+  c->model = c->model.with_parameters(values);
+  const biodyn::Model& model = c->model;
+  const auto p = [&](const std::string& name) { return model.parameters()[model.parameter_index(name)]; };
+  std::vector<double> m(n), L(n), torque(n);
+  for (int i = 0; i < n; ++i) m[i] = p("m" + std::to_string(i + 1)), L[i] = p("L" + std::to_string(i + 1));
+  c->simbody = std::make_unique<SimbodyChain>(m, L, p("g"));
   c->q_rel.resize(n);
   c->u_rel.resize(n);
-  SimTK::Vector torque(n);
+  c->udot.resize(n);
   double q_abs = 0, qd_abs = 0;
   for (int i = 0; i < n; ++i) {
     c->q_rel[i] = unit(rng);
@@ -96,17 +71,15 @@ std::unique_ptr<Case> make_case(int n, unsigned seed) {
     c->data.qd[i] = qd_abs;
     c->data.u[i] = torque[i] = unit(rng);
   }
-  c->torques->setAllMobilityForces(c->simbody->state, torque);
-  set_simbody(*c);
+  c->simbody->set_torques(torque.data());
   return c;
 }
 
 // max |qdd_biodyn - qdd_simbody| / max |qdd|.
 double compare(Case& c) {
   biodyn::forward_dynamics(c.model, c.data);
-  set_simbody(c);
-  c.simbody->system.realize(c.simbody->state, SimTK::Stage::Acceleration);
-  const SimTK::Vector& udot = c.simbody->state.getUDot();
+  c.simbody->accelerations(c.q_rel.data(), c.u_rel.data(), c.udot.data());
+  const std::vector<double>& udot = c.udot;
   double qdd_abs = 0, worst = 0, scale = 0;
   for (int i = 0; i < c.n; ++i) {
     qdd_abs += udot[i];
@@ -126,11 +99,9 @@ void bm_biodyn(benchmark::State& state, Case* c) {
 }
 
 void bm_simbody(benchmark::State& state, Case* c) {
-  SimTK::State& s = c->simbody->state;
   for (auto _ : state) {
-    set_simbody(*c);  // invalidates the position stage: everything is recomputed
-    c->simbody->system.realize(s, SimTK::Stage::Acceleration);
-    benchmark::DoNotOptimize(s.getUDot()[0]);
+    c->simbody->accelerations(c->q_rel.data(), c->u_rel.data(), c->udot.data());
+    benchmark::DoNotOptimize(c->udot.data());
     benchmark::ClobberMemory();
   }
   state.counters["N"] = c->n;

@@ -45,6 +45,12 @@ std::string number_text(double x) {
   return std::string(buf, r.ptr);
 }
 
+double round15(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", x);
+  return std::strtod(buf, nullptr);
+}
+
 // What a sweep file says, checked, with every point expanded.
 struct Sweep {
   std::string file, name;
@@ -84,6 +90,8 @@ class SweepFile {
   }
 
   // [v1, v2, ...] or {from: A, to: B, step: S} or {from: A, to: B, count: K}.
+  // Computed values are rounded to 15 significant digits, so that 0.55 +
+  // 0.025 is the 0.575 the user means, not 0.5750000000000001.
   std::vector<double> values(const YAML::Node& node, const std::string& key) const {
     std::vector<double> out;
     if (node.IsSequence()) {
@@ -104,13 +112,13 @@ class SweepFile {
         // from + k step, not a running sum: no drift; the end point is kept within 1e-9 steps.
         const long n = static_cast<long>(std::floor((to - from) / step + 1e-9));
         if (n > 1000000) fail(node, "grid '" + key + "': over a million values");
-        for (long k = 0; k <= n; ++k) out.push_back(from + static_cast<double>(k) * step);
+        for (long k = 0; k <= n; ++k) out.push_back(round15(from + static_cast<double>(k) * step));
       } else {
         const double count = number(node["count"], key + ".count");
         if (!(count >= 1) || count != std::floor(count) || count > 1e6)
           fail(node["count"], "grid '" + key + "': count must be a whole number >= 1");
         const int n = static_cast<int>(count);
-        for (int k = 0; k < n; ++k) out.push_back(n == 1 ? from : from + (to - from) * k / (n - 1));
+        for (int k = 0; k < n; ++k) out.push_back(n == 1 ? from : round15(from + (to - from) * k / (n - 1)));
       }
     } else {
       fail(node, "grid '" + key + "': expected a list of values or {from, to, step}");
