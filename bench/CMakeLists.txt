@@ -46,6 +46,9 @@ if(BIODYN_BENCH_CHAINS)
   # Simbody 3.7's headers do not compile as C++20: its part is C++17.
   add_library(biodyn_simbody_chain STATIC simbody_chain.cpp)
   set_target_properties(biodyn_simbody_chain PROPERTIES CXX_STANDARD 17)
+  # Debian builds Simbody without NDEBUG, and its headers have members under
+  # #ifndef NDEBUG: with our Release -DNDEBUG the class layouts differ (crash).
+  target_compile_options(biodyn_simbody_chain PRIVATE -UNDEBUG)
   target_include_directories(biodyn_simbody_chain PRIVATE ${Simbody_INCLUDE_DIR})
   target_link_libraries(biodyn_simbody_chain PUBLIC ${Simbody_LIBRARIES})
   add_executable(simbody_bench simbody_bench.cpp)

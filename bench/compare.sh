@@ -18,7 +18,7 @@
 # and 2.3 GB in g++ -O2) and without tests.
 #
 # Environment:
-#   BIODYN_BENCH_SYMPY_CAP   CPU-time cap per SymPy run in s (default 600);
+#   BIODYN_BENCH_SYMPY_CAP   CPU-time cap per SymPy run in s (default 300);
 #                            a capped run is reported as "> cap"
 #   BIODYN_BENCH_DERIVE_N    chain sizes of (i) (default "5 10 20 40")
 #   BIODYN_BENCH_RHS_N       chain sizes of (ii) (default "5 10 20 40 60")
@@ -34,7 +34,7 @@ out="$src/results/bench/compare"
 py=/usr/bin/python3
 derive_ns="${BIODYN_BENCH_DERIVE_N:-5 10 20 40}"
 rhs_ns="${BIODYN_BENCH_RHS_N:-5 10 20 40 60}"
-cap="${BIODYN_BENCH_SYMPY_CAP:-600}"
+cap="${BIODYN_BENCH_SYMPY_CAP:-300}"
 mkdir -p "$out"
 
 # Every chain size needed by (ii), plus 10 for the SymPy cross-check.
