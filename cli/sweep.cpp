@@ -165,7 +165,12 @@ std::pair<std::string, std::string> classify(const SweepFile& f, const YAML::Nod
   }
   if (head == "until") {
     if (s.kind != "simulate") f.fail(key_node, "'" + key + "': events need 'simulate:'");
-    return {"--until", name};  // biodyn simulate checks the name
+    check([&] {
+      for (int i = 0; i < model.num_coordinates(); ++i)
+        if (name == model.info().coordinates[i].name) return;
+      model.output_index(name);  // throws, listing the outputs
+    });
+    return {"--until", name};
   }
   if (key == "t_end") {
     if (s.kind != "simulate") f.fail(key_node, "'t_end' needs 'simulate:'");

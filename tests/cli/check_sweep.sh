@@ -148,6 +148,7 @@ badfile both_lists ":4:9: give either grid: or points:" $'simulate: bicycle_1dof
 badfile point_missing ":4:5: this point does not set 'xi'" $'simulate: bicycle_1dof\npoints:\n  - {d: 0.6, xi: 1}\n  - {d: 0.7}'
 badfile set_on_simulate ":3:3: 'set.steps': study options (set.KEY) need 'study:'" $'simulate: bicycle_1dof\ngrid:\n  set.steps: [1]'
 badfile unknown_coordinate ":3:3: rowing_legs: 'q9' is not an independent coordinate" $'simulate: rowing_legs\ngrid:\n  q.q9: [1]'
+badfile unknown_event ":3:3: rowing_legs: unknown output 'knee'" $'simulate: rowing_legs\nfixed:\n  until.knee: 1\ngrid:\n  t_end: [1]'
 badfile fixed_and_varied ":5:3: 'd' is both fixed and varied" $'simulate: bicycle_1dof\nfixed:\n  d: 0.6\ngrid:\n  d: [0.6]'
 badfile unknown_preset ":2:9: bicycle_1dof: unknown preset 'sideways'" $'simulate: bicycle_1dof\npreset: sideways\ngrid:\n  d: [0.6]'
 bad missing_file 1 "nosuch.yaml: cannot read the sweep file" -- sweep "$tmp/nosuch.yaml"
