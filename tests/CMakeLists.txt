@@ -45,7 +45,8 @@ endif()
 
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:biodyn>)
 # Sweeps: kill and resume, shards merged, bad sweep files.
-add_test(NAME cli_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_sweep.sh $<TARGET_FILE:biodyn>)
+add_test(NAME cli_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_sweep.sh $<TARGET_FILE:biodyn>
+                                 ${PROJECT_SOURCE_DIR}/examples/sweeps)
 
 # The committed kernels in generated/ must be what the generator emits now
 # (the build regenerates them into the build tree from the model files).

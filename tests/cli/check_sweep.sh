@@ -5,6 +5,7 @@
 # sweep files fail with one line naming file:line:col and the culprit.
 set -uo pipefail
 biodyn=$1
+examples=${2:-}  # examples/sweeps: each file is checked by running its first point
 passed=0 failed=0
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -158,6 +159,19 @@ sed 's/step: 10/step: 15/' "$tmp/drive.yaml" >"$tmp/changed.yaml"
 bad other_sweep 1 "holds the results of another sweep" -- sweep "$tmp/changed.yaml" --out "$tmp/full"
 bad merge_missing 1 "points have no result in these folders (first: point 3)" -- sweep --merge "$tmp/shard_a"
 bad merge_other 1 "holds another sweep" -- sweep --merge "$tmp/full" "$tmp/partly"
+
+# The shipped examples: valid files, and their first point runs (shard 1 of
+# a million is point 1 alone).
+for file in "$examples"/*.yaml; do
+  [ -f "$file" ] || continue
+  name=$(basename "$file" .yaml)
+  if "$biodyn" sweep "$file" --out "$tmp/example_$name" --shard 1/1000000 >/dev/null 2>"$tmp/example.err" &&
+    grep -q '^1,.*,ok,' "$tmp/example_$name/table_shard_1_of_1000000.csv"; then
+    pass
+  else
+    fail "example $name: $(tail -1 "$tmp/example.err") $(tail -1 "$tmp/example_$name/table_shard_1_of_1000000.csv" 2>/dev/null)"
+  fi
+done
 
 echo "check_sweep: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]
