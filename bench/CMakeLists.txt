@@ -35,3 +35,36 @@ if(BIODYN_BENCH_SCALE_MODELS AND TARGET biodyn-gen)
   add_executable(scale_bench kernel_bench.cpp)
   target_link_libraries(scale_bench PRIVATE biodyn_bench_scale_models benchmark::benchmark)
 endif()
+
+# biodyn against Simbody on pendulum_chain_N (bench/compare.sh). Opt-in:
+# the large chains are generated and compiled only for this benchmark
+# (g++ -O2 needs about 150 s and 2.3 GB of memory for the kernels of
+# pendulum_chain_60), never in the default build and tests.
+#   -DBIODYN_BENCH_CHAINS="5;10;20;40;60"   chain sizes (empty: off)
+#   needs the generator and Simbody (Debian libsimbody-dev)
+set(BIODYN_BENCH_CHAINS "" CACHE STRING "pendulum_chain_N sizes for simbody_bench (empty: not built)")
+if(BIODYN_BENCH_CHAINS)
+  if(NOT TARGET biodyn-gen)
+    message(FATAL_ERROR "BIODYN_BENCH_CHAINS needs the generator (BIODYN_BUILD_GENERATOR=ON)")
+  endif()
+  find_package(Simbody REQUIRED)
+  foreach(n IN LISTS BIODYN_BENCH_CHAINS)
+    set(name pendulum_chain_${n})
+    if(EXISTS ${BIODYN_ROOT}/models/${name}.yaml)
+      biodyn_add_model(${name} ${BIODYN_ROOT}/models/${name}.yaml)
+    else()
+      biodyn_add_made_model(${name})
+    endif()
+  endforeach()
+  biodyn_model_registry(biodyn_bench_chains)
+  # Simbody 3.7's headers do not compile as C++20: its part is C++17.
+  add_library(biodyn_simbody_chain STATIC simbody_chain.cpp)
+  set_target_properties(biodyn_simbody_chain PROPERTIES CXX_STANDARD 17)
+  # Debian builds Simbody without NDEBUG, and its headers have members under
+  # #ifndef NDEBUG: with our Release -DNDEBUG the class layouts differ (crash).
+  target_compile_options(biodyn_simbody_chain PRIVATE -UNDEBUG)
+  target_include_directories(biodyn_simbody_chain PRIVATE ${Simbody_INCLUDE_DIR})
+  target_link_libraries(biodyn_simbody_chain PUBLIC ${Simbody_LIBRARIES})
+  add_executable(simbody_bench simbody_bench.cpp)
+  target_link_libraries(simbody_bench PRIVATE biodyn_bench_chains biodyn_simbody_chain benchmark::benchmark)
+endif()

@@ -80,5 +80,6 @@ int command_simulate(const Options& o);
 int command_studies();
 int command_study(const Options& o);
 int command_optimize(const Options& o);
+int command_sweep(const Options& o);
 
 }  // namespace biodyn::cli
