@@ -22,6 +22,7 @@
 set -euo pipefail
 
 src="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+source "$src/bench/configure.sh"
 build="${1:-$src/build}"
 out="$src/results/bench"
 py=/usr/bin/python3
@@ -31,11 +32,7 @@ cxx="${CXX:-g++}"
 mkdir -p "$out"
 
 echo "== configure and build ($build)"
-if [[ -f "$build/CMakeCache.txt" ]]; then
-  cmake -S "$src" -B "$build" >/dev/null
-else
-  cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-fi
+configure_build "$build"
 targets=(kernel_bench)
 have_gen=0
 if ninja -C "$build" -t targets all 2>/dev/null | grep -q '^derive_bench:'; then

@@ -26,6 +26,7 @@
 set -euo pipefail
 
 src="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+source "$src/bench/configure.sh"
 build="${1:-$src/build}"
 out="$src/results/bench"
 py=/usr/bin/python3
@@ -37,11 +38,7 @@ families="${BIODYN_SCALING_FAMILIES-chain ladder bodies}"
 mkdir -p "$out"
 
 echo "== configure and build biodyn-gen ($build)"
-if [[ -f "$build/CMakeCache.txt" ]]; then
-  cmake -S "$src" -B "$build" >/dev/null
-else
-  cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-fi
+configure_build "$build"
 ninja -C "$build" biodyn-gen
 gen="$build/generator/biodyn-gen"
 echo "== machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
