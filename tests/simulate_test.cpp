@@ -202,6 +202,50 @@ TEST(Schedule, TablesSpanningMoreThanTheirPeriodAreAnError) {
   }
 }
 
+// Feedback linearisation as an input schedule: the three-DOF cyclist with
+// both feet held at 30 deg and the crank accelerated at 10 rad/s^2 from rest
+// at 0 deg follows the reference exactly, and the effort integral of u^T u
+// over the revolution equals the SymPy reference of the feedback
+// linearisation study (tests/study_feedback_linearization_test.cpp:
+// 187.06746353395, quad's error estimate 1.1e-11).
+TEST(Schedule, FeedbackLinearizationTracksAndMatchesTheSympyEffort) {
+  const Model model(biodyn::find_model("bicycle_3dof"));
+  const double foot = 30 * M_PI / 180, k = 10.0, period = std::sqrt(4 * M_PI / k);
+  biodyn::FeedbackLinearization inputs(
+      model,
+      [&](double t, biodyn::FeedbackLinearization::Reference& r) {
+        r.q << foot, foot, 0.5 * k * t * t;
+        r.qd << 0, 0, k * t;
+        r.qdd << 0, 0, k;
+      },
+      Eigen::Vector3d::Constant(100.0), Eigen::Vector3d::Constant(20.0));
+  Simulator sim(model, inputs, {1e-10, 1e-12});
+  const Eigen::Vector3d q0(foot, foot, 0.0), qd0 = Eigen::Vector3d::Zero();
+  sim.reset(0.0, q0.data(), qd0.data());
+  const int n = 2000;  // Simpson's rule on the observed u^T u
+  double effort = 0, worst_tracking = 0, last_t = -1;
+  int i = 0;
+  sim.run(period, period / n, [&](double t, Data& data) {
+    EXPECT_GT(t, last_t);  // every time once
+    last_t = t;
+    const double w = (i == 0 || i == n) ? 1 : (i % 2 ? 4 : 2);
+    effort += w * data.u.squaredNorm();
+    for (int side = 0; side < 2; ++side) worst_tracking = std::max(worst_tracking, std::abs(data.q[model.coordinate_index(side ? "theta3_r" : "theta3_l")] - foot));
+    worst_tracking = std::max(worst_tracking, std::abs(data.q[model.coordinate_index("theta4")] - 0.5 * k * t * t));
+    ++i;
+  });
+  effort *= period / n / 3;
+  EXPECT_EQ(i, n + 1);
+  EXPECT_LT(worst_tracking, 1e-7);
+  EXPECT_NEAR(effort, 187.06746353395, 1e-6 * 187.06746353395);
+}
+
+TEST(Schedule, FeedbackLinearizationNeedsOneGainPerIndependentCoordinate) {
+  const Model model(biodyn::find_model("bicycle_3dof"));
+  EXPECT_THROW(biodyn::FeedbackLinearization(model, nullptr, Eigen::VectorXd::Ones(2), Eigen::VectorXd::Ones(3)),
+               biodyn::Error);
+}
+
 // A run that reaches a configuration where the loop cannot close stops with
 // an error that names the time and the state.
 TEST(Simulate, LoopFailureDuringRunNamesTimeAndState) {

@@ -113,6 +113,41 @@ void ScheduledInputs::evaluate(double t, const Model& model, const Data& data, d
     u[f.input] += -f.kp * (data.q[f.coordinate] - f.target) - f.kd * data.qd[f.coordinate];
 }
 
+FeedbackLinearization::FeedbackLinearization(const Model& model, ReferenceFunction reference, Eigen::VectorXd kp,
+                                             Eigen::VectorXd kd)
+    : reference_(std::move(reference)), kp_(std::move(kp)), kd_(std::move(kd)) {
+  const int ni = model.num_independent();
+  if (kp_.size() != ni || kd_.size() != ni)
+    throw Error(std::string(model.name()) + ": feedback linearisation needs " + std::to_string(ni) +
+                " gains kp and kd (one per independent coordinate), got " + std::to_string(kp_.size()) + " and " +
+                std::to_string(kd_.size()));
+  if (!model.info().reduced_dynamics)
+    throw Error(std::string(model.name()) + ": feedback linearisation needs the reduced kernels (its loops are too "
+                "large for the symbolic reduction)");
+  r_ = {Eigen::VectorXd::Zero(ni), Eigen::VectorXd::Zero(ni), Eigen::VectorXd::Zero(ni)};
+  v_.resize(ni);
+}
+
+void FeedbackLinearization::evaluate(double t, const Model& model, const Data& data, double* u) const {
+  const ModelInfo& info = model.info();
+  const int ni = info.num_independent;
+  reference_(t, r_);
+  for (int k = 0; k < ni; ++k) {
+    const int i = info.independent_index[k];
+    v_[k] = r_.qdd[k] - kd_[k] * (data.qd[i] - r_.qd[k]) - kp_[k] * (data.q[i] - r_.q[k]);
+  }
+  // M_r v = F_r + B_r u: u = B_r^+ (M_r v - F_r), the same as G^+ (v - f)
+  // (G = M_r^-1 B_r has the rank of B_r, and M_r is invertible), minimum norm.
+  v_ = data.reduced_mass_matrix * v_ - data.reduced_forcing;
+  g_ = data.reduced_input_matrix;
+  const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(g_);
+  if (cod.rank() < ni)
+    throw Error(std::string(info.name) + ": feedback linearisation: the g-matrix has rank " +
+                std::to_string(cod.rank()) + " < " + std::to_string(ni) + " at " +
+                describe_configuration(model, data.q));
+  Eigen::Map<Eigen::VectorXd>(u, model.num_inputs()) = cod.solve(v_);
+}
+
 // ----- simulator -------------------------------------------------------------
 
 struct Simulator::Impl {
@@ -320,7 +355,8 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
   double next = interval > 0 ? t_ + interval : t_end;
   std::vector<int> found(events_.size());
   while (t_ < t_end) {
-    const double target = interval > 0 ? std::min(next, t_end) : t_end;
+    // An output time within rounding of the end is the end (no row twice).
+    const double target = interval > 0 && next < t_end - 1e-9 * interval ? next : t_end;
     realtype reached = t_;
     const int flag = CVode(impl_->cvode, target, impl_->y, &reached, interval > 0 ? CV_NORMAL : CV_ONE_STEP);
     if (flag < 0) {

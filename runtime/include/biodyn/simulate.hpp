@@ -77,6 +77,32 @@ class ScheduledInputs : public InputSchedule {
   std::vector<Feedback> feedback_;
 };
 
+/// Feedback linearisation: the minimum-norm inputs u = G^+ (v - f) (G = M_r^-1
+/// B_r, f = M_r^-1 F_r) that give the independent coordinates the
+/// accelerations v = qdd_ref - kd (qd - qd_ref) - kp (q - q_ref), for a
+/// reference (q_ref, qd_ref, qdd_ref)(t) in the independent coordinates.
+/// It reads the reduced matrices of the Data it is given, which the
+/// Simulator evaluates at the current state before the inputs. Throws Error
+/// where G has rank below ni (the accelerations cannot all be set), and for
+/// models without reduced kernels.
+class FeedbackLinearization : public InputSchedule {
+ public:
+  struct Reference {
+    Eigen::VectorXd q, qd, qdd;  ///< ni each
+  };
+  using ReferenceFunction = std::function<void(double t, Reference& reference)>;
+  /// kp, kd: ni gains (1/s^2, 1/s) on the tracking errors.
+  FeedbackLinearization(const Model& model, ReferenceFunction reference, Eigen::VectorXd kp, Eigen::VectorXd kd);
+  void evaluate(double t, const Model& model, const Data& data, double* u) const override;
+
+ private:
+  ReferenceFunction reference_;
+  Eigen::VectorXd kp_, kd_;
+  mutable Reference r_;
+  mutable Eigen::VectorXd v_;
+  mutable Eigen::MatrixXd g_;
+};
+
 /// u from a C++ callback.
 class CallbackInputs : public InputSchedule {
  public:
