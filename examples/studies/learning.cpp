@@ -216,7 +216,8 @@ InputChannel joint_channel(int input, int crank_q, const Joint& j, double shift,
 
 struct Sample {
   double t, theta4, rate;  // s, rad, rad/s
-  double u[4];             // u_hl, u_hr, u_kl, u_kr (N m)
+  std::vector<double> u;   // every input, in the model's order (N m)
+  Eigen::VectorXd q;       // every coordinate (rad)
 };
 
 struct Revolution {
@@ -237,11 +238,17 @@ struct RunOptions {
   bool tolerate_failures = false;
 };
 
-// The time for one revolution from rest at `start` (rad). `trajectory`, if
-// given, receives every internal step.
-Revolution revolve(const Model& model, const Schedule& schedule, double start, const RunOptions& options,
-                   std::vector<Sample>* trajectory = nullptr) {
+// The time for one revolution from rest at the independent coordinates
+// `q0` (rad; the crank angle theta4 among them), with the hip and knee
+// torques from `schedule` and the inputs in `feedback` (the ankles of
+// bicycle_3dof) from PD feedback. `trajectory`, if given, receives every
+// internal step.
+Revolution revolve_from(const Model& model, const Schedule& schedule, const Eigen::VectorXd& q0,
+                        const std::vector<ScheduledInputs::Feedback>& feedback, const RunOptions& options,
+                        std::vector<Sample>* trajectory = nullptr) {
   const int crank_q = model.coordinate_index("theta4");
+  const int crank_position = model.independent_position("theta4");
+  const double start = q0[crank_position];
   const bool shifted = schedule.right == RightLeg::kShifted;
   if (shifted && !(schedule.hip.periodic && schedule.knee.periodic))
     throw Error("learning: a single switch cannot be shifted half a turn for the right leg");
@@ -257,10 +264,10 @@ Revolution revolve(const Model& model, const Schedule& schedule, double start, c
       for (double b : c.breaks) periodic_switches.push_back(wrap(b));
     if (c.period == 0) switches.push_back(c.breaks.back());
   }
-  const ScheduledInputs inputs(model, channels);
+  const ScheduledInputs inputs(model, channels, feedback);
   Simulator sim(model, inputs, {options.rtol, options.rtol * 1e-2});
-  const double rest = 0.0;
-  sim.reset(0.0, &start, &rest);
+  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(q0.size());
+  sim.reset(0.0, q0.data(), rest.data());
   // The switch angles beyond x, strictly, one either way (+-infinity if none).
   auto switch_above = [&](double x) {
     double best = INFINITY;
@@ -304,7 +311,7 @@ Revolution revolve(const Model& model, const Schedule& schedule, double start, c
       inputs.evaluate(0.0, model, probe, probe.u.data());
       probe.q[crank_q] = start;
       forward_dynamics(model, probe);
-      return probe.qdd_independent[0];
+      return probe.qdd_independent[crank_position];
     };
     const double above = acceleration(+2 * kOnSwitch), below = acceleration(-2 * kOnSwitch);
     r.stalled = above < 0 && below > 0;
@@ -328,7 +335,9 @@ Revolution revolve(const Model& model, const Schedule& schedule, double start, c
   int short_segments = 0;  // in a row
   const auto observe = [&](double t, Data& data) {
     r.reached = std::max(r.reached, data.q[crank_q]);
-    if (trajectory) trajectory->push_back({t, data.q[crank_q], data.qd[crank_q], {data.u[0], data.u[1], data.u[2], data.u[3]}});
+    if (trajectory)
+      trajectory->push_back(
+          {t, data.q[crank_q], data.qd[crank_q], std::vector<double>(data.u.data(), data.u.data() + data.u.size()), data.q});
   };
   while (true) {
     std::vector<Event> events = {{"revolution", Event::Source::kCoordinate, crank_q, goal, +1, true}};
@@ -376,6 +385,12 @@ Revolution revolve(const Model& model, const Schedule& schedule, double start, c
   r.work = work;
   r.energy_residual = total_energy(sim.data()) - energy0 - work;
   return r;
+}
+
+// bicycle_1dof: from rest at the crank angle `start` (rad).
+Revolution revolve(const Model& model, const Schedule& schedule, double start, const RunOptions& options,
+                   std::vector<Sample>* trajectory = nullptr) {
+  return revolve_from(model, schedule, Eigen::VectorXd::Constant(1, start), {}, options, trajectory);
 }
 
 // The objective: the revolution time, or, for a run that does not finish in
@@ -984,6 +999,386 @@ void run(const StudyArgs& args, StudyOutput& out) {
   out.summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 }
 
+// ----- bicycle_3dof: PD ankles, bang-bang hips and knees (seed 001, Table 3.1) ----
+//
+// Section 3.6 repeats Case 3 with the three degree-of-freedom model: a window
+// of +U per joint (hip and knee switched separately, two switches each per
+// revolution), the right leg opposite in polarity at the same crank angles,
+// U = 10 N m, and both ankles by PD feedback to one control point,
+// u_a = Kp (theta3_hat - theta3) - Kv theta3' (ScheduledInputs::Feedback
+// with kp = Kp, kd = Kv, target = theta3_hat). u_a is conjugate to
+// phi = pi - theta2 + theta3, so its generalised force on theta3 is
+// u_a dphi/dtheta3 (theta4 held) = u_a (1 - dtheta2/dtheta3): the feedback
+// stiffens theta3 while that factor is positive, which the study measures
+// along every reported revolution (`ankle_gain_range`).
+
+struct AnkleControl {
+  double kp, kv, target;  // N m/rad, N m s/rad, rad
+};
+
+// Table 3.1: Kp, Kv, theta3_hat (deg), t_cycle (s), knee on/off, hip on/off (deg).
+struct SeedRow {
+  double kp, kv, target_deg, time, knee_on, knee_off, hip_on, hip_off;
+};
+constexpr SeedRow kTable31[] = {{0, 100, 50, 0.79, 6, 77, 183, 268},
+                                {100, 100, 30, 0.89, 33, 44, 134, 295},
+                                {500, 0, 50, 0.87, 6, 77, 192, 268},
+                                {100, 100, 50, 0.88, 57, 81, 193, 246}};
+
+std::vector<ScheduledInputs::Feedback> ankle_feedback(const Model& model, const AnkleControl& a) {
+  return {{model.input_index("u_al"), model.coordinate_index("theta3_l"), a.kp, a.kv, a.target},
+          {model.input_index("u_ar"), model.coordinate_index("theta3_r"), a.kp, a.kv, a.target}};
+}
+
+// From rest with both feet at the control point.
+Eigen::VectorXd ankle_start(const Model& model, double theta4, double theta3) {
+  Eigen::VectorXd q0(model.num_independent());
+  q0[model.independent_position("theta3_l")] = theta3;
+  q0[model.independent_position("theta3_r")] = theta3;
+  q0[model.independent_position("theta4")] = theta4;
+  return q0;
+}
+
+// x = hip on, hip off, knee on, knee off (rad): +U inside each window.
+Schedule table_schedule(const std::vector<double>& x) {
+  return {window(x[0], x[1]), window(x[2], x[3]), RightLeg::kOpposite};
+}
+
+struct AnkleRun {
+  Revolution revolution;
+  double ankle_deviation = 0;  // rad: largest |theta3 - theta3_hat|, either foot
+  double phi_min = 0, phi_max = 0;  // rad: the knee-ankle-toe angle, either foot
+  double gain_min = 0, gain_max = 0;  // dphi/dtheta3 at fixed theta4, either foot
+  std::vector<Sample> samples;
+};
+
+AnkleRun ankle_revolution(const Model& model, const std::vector<double>& x, double start, const AnkleControl& a,
+                          const RunOptions& options) {
+  AnkleRun run;
+  run.revolution = revolve_from(model, table_schedule(x), ankle_start(model, start, a.target), ankle_feedback(model, a),
+                                options, &run.samples);
+  run.phi_min = run.gain_min = INFINITY;
+  run.phi_max = run.gain_max = -INFINITY;
+  Data data(model);
+  for (const char* side : {"_l", "_r"}) {
+    const std::string s = side;
+    const int theta3 = model.coordinate_index("theta3" + s), theta2 = model.coordinate_index("theta2" + s);
+    for (const Sample& p : run.samples) {
+      run.ankle_deviation = std::max(run.ankle_deviation, std::abs(p.q[theta3] - a.target));
+      data.q = p.q;
+      data.qd.setZero();
+      data.qd[theta3] = 1.0;
+      solve_velocities(model, data);
+      const double gain = 1.0 - data.qd[theta2];
+      run.gain_min = std::min(run.gain_min, gain);
+      run.gain_max = std::max(run.gain_max, gain);
+      const double phi = kPi - p.q[theta2] + p.q[theta3];  // the model's output phi
+      run.phi_min = std::min(run.phi_min, phi);
+      run.phi_max = std::max(run.phi_max, phi);
+    }
+  }
+  return run;
+}
+
+struct AnkleResult {
+  SeedRow seed;
+  double start = 0;          // rad
+  std::vector<double> x;     // rad
+  double search_value = INFINITY;
+  int evaluations = 0;
+  std::string failure;       // the start cannot be used (the loop does not close there)
+  AnkleRun final;
+  Revolution seed_schedule;   // the seed's switch angles, run here (final tolerance)
+  double perturbation = NAN;  // s, as Result::perturbation
+};
+
+AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, const RunOptions& search,
+                         const RunOptions& final) {
+  AnkleResult r;
+  r.seed = row;
+  r.start = start;
+  const AnkleControl a{row.kp, row.kv, rad(row.target_deg)};
+  const Eigen::VectorXd q0 = ankle_start(model, start, a.target);
+  const auto feedback = ankle_feedback(model, a);
+  const auto f = [&](const std::vector<double>& x, const RunOptions& o) {
+    return cost(revolve_from(model, table_schedule(x), q0, feedback, o), start, o);
+  };
+  try {
+    f({0, kPi, 0, kPi}, search);
+  } catch (const Error& e) {
+    r.failure = e.what();
+    return r;
+  }
+  // Guesses: the seed's switch angles, and the best synchronised schedule
+  // (hip and knee +U on [s, s + 180 deg)) on a 30 deg scan, which the
+  // search then has to separate.
+  std::vector<std::vector<double>> guesses = {
+      {rad(row.hip_on), rad(row.hip_off), rad(row.knee_on), rad(row.knee_off)}};
+  {
+    RunOptions o = final;
+    o.tolerate_failures = true;
+    r.seed_schedule = revolve_from(model, table_schedule(guesses[0]), q0, feedback, o);
+  }
+  double best_sync = INFINITY, sync_on = 0;
+  for (int k = 0; k < 12; ++k, ++r.evaluations) {
+    const double on = rad(30.0 * k);
+    const double v = f({on, on + kPi, on, on + kPi}, search);
+    if (v < best_sync) best_sync = v, sync_on = on;
+  }
+  guesses.push_back({sync_on, sync_on + kPi, sync_on, sync_on + kPi});
+  for (const auto& guess : guesses) {
+    std::vector<double> lower, upper;
+    for (double x : guess) lower.push_back(x - kPi / 2), upper.push_back(x + kPi / 2);
+    const Minimum m = minimize([&](const std::vector<double>& x) { return f(x, search); }, guess, lower, upper,
+                               kScanSpacing, 500);
+    r.evaluations += m.evaluations;
+    if (m.value < r.search_value) r.search_value = m.value, r.x = m.x;
+  }
+  // Polished at the final tolerance within 5 deg (see finish()).
+  std::vector<double> lower, upper;
+  for (double x : r.x) lower.push_back(x - rad(5)), upper.push_back(x + rad(5));
+  RunOptions polish = final;
+  polish.tolerate_failures = true;
+  const Minimum m = minimize([&](const std::vector<double>& x) { return f(x, polish); }, r.x, lower, upper, rad(1), 200);
+  r.evaluations += m.evaluations;
+  r.x = m.x;
+  r.final = ankle_revolution(model, r.x, start, a, final);
+  r.perturbation = INFINITY;
+  const double base = cost(r.final.revolution, start, final);
+  for (size_t k = 0; k < r.x.size(); ++k)
+    for (double sign : {-1.0, 1.0}) {
+      std::vector<double> x = r.x;
+      x[k] += sign * rad(1.0);
+      r.perturbation = std::min(r.perturbation, f(x, polish) - base);
+    }
+  return r;
+}
+
+nlohmann::ordered_json ankle_run_json(const AnkleRun& run, double target) {
+  const Revolution& rev = run.revolution;
+  nlohmann::ordered_json j;
+  j["completed"] = rev.completed;
+  j["time_s"] = rev.time;
+  j["reached_deg"] = deg(rev.reached);
+  j["work_J"] = rev.work;
+  j["energy_residual_J"] = rev.energy_residual;
+  j["segments"] = rev.segments;
+  j["ankle_max_deviation_deg"] = deg(run.ankle_deviation);
+  j["phi_range_deg"] = {deg(run.phi_min), deg(run.phi_max)};
+  j["ankle_gain_range"] = {run.gain_min, run.gain_max};
+  j["theta3_hat_deg"] = deg(target);
+  return j;
+}
+
+// The ankle range of the presets against the motion's phi.
+nlohmann::ordered_json range_check(const AnkleRun& run) {
+  nlohmann::ordered_json j;
+  j["physiological_70_140"] = run.phi_min >= rad(70) && run.phi_max <= rad(140);
+  j["seed_compatible_15_240"] = run.phi_min >= rad(15) && run.phi_max <= rad(240);
+  return j;
+}
+
+const std::vector<std::string> kAnkleScheduleKeys = {"start", "hip_on", "hip_off", "knee_on", "knee_off",
+                                                     "kp",    "kv",     "target"};
+
+void write_joint_angles(const Model& model, const std::vector<Sample>& samples, const std::string& path) {
+  const char* const names[] = {"theta1_l", "theta2_l", "theta3_l", "theta1_r", "theta2_r", "theta3_r"};
+  std::vector<std::string> header = {"t_s", "theta4_deg", "theta4_rate_rad_per_s"};
+  for (const char* n : names) header.push_back(std::string(n) + "_deg");
+  header.push_back("knee_l_deg");
+  header.push_back("knee_r_deg");
+  for (int k = 0; k < model.num_inputs(); ++k) header.push_back(model.info().inputs[k].name);
+  CsvWriter csv(path, header);
+  const int t1l = model.coordinate_index("theta1_l"), t2l = model.coordinate_index("theta2_l");
+  const int t1r = model.coordinate_index("theta1_r"), t2r = model.coordinate_index("theta2_r");
+  for (const Sample& p : samples) {
+    std::vector<double> row = {p.t, deg(p.theta4), p.rate};
+    for (const char* n : names) row.push_back(deg(p.q[model.coordinate_index(n)]));
+    row.push_back(deg(p.q[t1l] + kPi - p.q[t2l]));
+    row.push_back(deg(p.q[t1r] + kPi - p.q[t2r]));
+    row.insert(row.end(), p.u.begin(), p.u.end());
+    csv.row(row);
+  }
+  csv.close();
+}
+
+void plot_joint_angles(const std::string& csv, const std::string& png, const std::string& title) {
+  std::ostringstream plot;
+  plot << "set title '" << title << "'\nset xlabel 'time [s]'\nset ylabel 'angle [deg]'\nset grid\n"
+       << "set key outside right\nset datafile separator ','\nplot "
+       << "'" << csv << "' skip 1 using 1:2 with lines lw 2 lc rgb 'black' title 'theta4 (crank)', \\\n"
+       << "     '' skip 1 using 1:4 with lines lw 2 lc rgb 'blue' title 'theta1_l (thigh)', \\\n"
+       << "     '' skip 1 using 1:5 with lines lw 2 lc rgb 'red' title 'theta2_l (calf)', \\\n"
+       << "     '' skip 1 using 1:6 with lines lw 2 lc rgb 'dark-green' title 'theta3_l (foot)', \\\n"
+       << "     '' skip 1 using 1:7 with lines lw 2 dt 2 lc rgb 'blue' title 'theta1_r', \\\n"
+       << "     '' skip 1 using 1:8 with lines lw 2 dt 2 lc rgb 'red' title 'theta2_r', \\\n"
+       << "     '' skip 1 using 1:9 with lines lw 2 dt 2 lc rgb 'dark-green' title 'theta3_r', \\\n"
+       << "     '' skip 1 using 1:10 with lines lw 1 lc rgb 'orange' title 'knee_l'\n";
+  render_plot(png, plot.str(), 1200, 650);
+}
+
+void run_ankle_schedule(const StudyArgs& args, const Model& model, const RunOptions& options, StudyOutput& out) {
+  for (const char* key : {"start", "hip_on", "hip_off", "knee_on", "knee_off", "target"})
+    if (!args.options.count(key))
+      throw Error(std::string("ankle_feedback_learning: a schedule needs ") + key +
+                  " (start, hip_on, hip_off, knee_on, knee_off, target in deg; kp, kv)");
+  const double start_deg = option(args, "start", 0);
+  const Joint hip = joint_option(args, "hip", start_deg), knee = joint_option(args, "knee", start_deg);
+  const AnkleControl a{option(args, "kp", 0), option(args, "kv", 0), rad(option(args, "target", 0))};
+  if (!(a.kp >= 0) || !(a.kv >= 0) || !std::isfinite(a.kp) || !std::isfinite(a.kv))
+    throw Error("ankle_feedback_learning: kp and kv must be >= 0 (got kp = " + number(a.kp) + ", kv = " + number(a.kv) + ")");
+  const AnkleRun run = ankle_revolution(model, {hip.on, hip.off, knee.on, knee.off}, rad(start_deg), a, options);
+  write_joint_angles(model, run.samples, out.path("schedule.csv"));
+  out.summary["model"] = model.name();
+  out.summary["parameters"] = model.changed_parameters().empty() ? "defaults (upright, d = 0.6 m)" : model.changed_parameters();
+  out.summary["torque_N_m"] = options.torque;
+  out.summary["rtol"] = options.rtol;
+  out.summary["theta4_0_deg"] = start_deg;
+  out.summary["kp"] = a.kp;
+  out.summary["kv"] = a.kv;
+  out.summary["hip"] = joint_json(hip);
+  out.summary["knee"] = joint_json(knee);
+  out.summary["right_leg"] = "opposite";
+  const nlohmann::ordered_json measured = ankle_run_json(run, a.target);
+  for (const auto& [k, v] : measured.items()) out.summary[k] = v;
+  out.summary["ankle_range_kept"] = range_check(run);
+}
+
+void run_ankle(const StudyArgs& args, StudyOutput& out) {
+  std::vector<std::string> keys = {"torque", "starts", "rows", "time_limit", "rtol"};
+  keys.insert(keys.end(), kAnkleScheduleKeys.begin(), kAnkleScheduleKeys.end());
+  allow_options(args, "ankle_feedback_learning", keys);
+  const auto wall_start = std::chrono::steady_clock::now();
+  RunOptions final;
+  final.torque = option(args, "torque", 10);
+  final.time_limit = option(args, "time_limit", 3);
+  final.rtol = option(args, "rtol", 1e-10);
+  if (!(final.torque > 0) || !std::isfinite(final.torque))
+    throw Error("ankle_feedback_learning: torque must be positive (got " + number(final.torque) + " N m)");
+  if (!(final.time_limit > 0) || !std::isfinite(final.time_limit))
+    throw Error("ankle_feedback_learning: time_limit must be positive (got " + number(final.time_limit) + " s)");
+  if (!(final.rtol >= 1e-13 && final.rtol <= 1e-4))
+    throw Error("ankle_feedback_learning: rtol must be from 1e-13 to 1e-4 (got " + number(final.rtol) + ")");
+  const Model model = configured_model("bicycle_3dof", args);
+  bool schedule = false;
+  for (const auto& key : kAnkleScheduleKeys) schedule = schedule || args.options.count(key) > 0;
+  if (schedule) {
+    if (args.options.count("starts") || args.options.count("rows"))
+      throw Error("ankle_feedback_learning: starts and rows are for the search, not for a given schedule");
+    run_ankle_schedule(args, model, final, out);
+    return;
+  }
+  const double starts_option = option(args, "starts", 4);
+  if (!(starts_option >= 1 && starts_option <= 360) || starts_option != std::floor(starts_option))
+    throw Error("ankle_feedback_learning: starts must be a whole number from 1 to 360 (got " + number(starts_option) + ")");
+  const int starts = static_cast<int>(starts_option);
+  // rows: the digits of Table 3.1's rows to run, such as 4 or 1234.
+  const double rows_option = option(args, "rows", 1234);
+  std::vector<int> rows;
+  for (char c : std::to_string(static_cast<long long>(rows_option))) {
+    if (c < '1' || c > '4' || rows_option != std::floor(rows_option))
+      throw Error("ankle_feedback_learning: rows must be digits 1 to 4 naming Table 3.1's rows, such as 1234 (got " +
+                  number(rows_option) + ")");
+    rows.push_back(c - '1');
+  }
+  RunOptions search = final;
+  search.rtol = std::max(final.rtol, 1e-8);
+  search.tolerate_failures = true;
+
+  std::vector<std::vector<AnkleResult>> results;  // [row][start]
+  for (int row : rows) {
+    std::vector<AnkleResult> list;
+    for (int k = 0; k < starts; ++k) list.push_back(ankle_search(model, kTable31[row], kTwoPi * k / starts, search, final));
+    results.push_back(std::move(list));
+  }
+
+  std::ostringstream table;
+  table << "row,kp,kv,theta3_hat_deg,theta4_0_deg,time_s,knee_on_deg,knee_off_deg,hip_on_deg,hip_off_deg,"
+           "ankle_max_deviation_deg,phi_min_deg,phi_max_deg,seed_time_s,seed_knee_on_deg,seed_knee_off_deg,"
+           "seed_hip_on_deg,seed_hip_off_deg\n";
+  nlohmann::ordered_json rows_json = nlohmann::ordered_json::array();
+  const AnkleResult* plotted = nullptr;
+  for (size_t i = 0; i < results.size(); ++i) {
+    nlohmann::ordered_json entry, per_start = nlohmann::ordered_json::array();
+    const AnkleResult* best = nullptr;
+    for (const AnkleResult& r : results[i]) {
+      const SeedRow& s = r.seed;
+      nlohmann::ordered_json j;
+      j["theta4_0_deg"] = std::round(deg(r.start) * 1e9) / 1e9;
+      if (!r.failure.empty()) {
+        j["failure"] = r.failure;
+        per_start.push_back(j);
+        continue;
+      }
+      const bool done = r.final.revolution.completed;
+      table << rows[i] + 1 << "," << s.kp << "," << s.kv << "," << s.target_deg << "," << fixed(deg(r.start), 4) << ","
+            << (done ? fixed(r.final.revolution.time, 9) : "NaN") << "," << fixed(deg(wrap(r.x[2])), 4) << ","
+            << fixed(deg(wrap(r.x[3])), 4) << "," << fixed(deg(wrap(r.x[0])), 4) << "," << fixed(deg(wrap(r.x[1])), 4)
+            << "," << fixed(deg(r.final.ankle_deviation), 4) << "," << fixed(deg(r.final.phi_min), 3) << ","
+            << fixed(deg(r.final.phi_max), 3) << "," << s.time << "," << s.knee_on << "," << s.knee_off << ","
+            << s.hip_on << "," << s.hip_off << "\n";
+      j["hip"] = joint_json(window(r.x[0], r.x[1]));
+      j["knee"] = joint_json(window(r.x[2], r.x[3]));
+      const nlohmann::ordered_json measured = ankle_run_json(r.final, rad(s.target_deg));
+      for (const auto& [k, v] : measured.items()) j[k] = v;
+      j["ankle_range_kept"] = range_check(r.final);
+      j["search_time_s"] = r.search_value;
+      j["evaluations"] = r.evaluations;
+      j["perturbation_1deg_min_change_s"] = r.perturbation;
+      j["seed_schedule"] = {{"completed", r.seed_schedule.completed},
+                            {"time_s", r.seed_schedule.time},
+                            {"reached_deg", deg(r.seed_schedule.reached)},
+                            {"failed", r.seed_schedule.failed}};
+      per_start.push_back(j);
+      if (done && (!best || r.final.revolution.time < best->final.revolution.time)) best = &r;
+    }
+    const SeedRow& s = kTable31[rows[i]];
+    entry["row"] = rows[i] + 1;
+    entry["kp"] = s.kp;
+    entry["kv"] = s.kv;
+    entry["theta3_hat_deg"] = s.target_deg;
+    entry["seed"] = {{"time_s", s.time}, {"knee_deg", {s.knee_on, s.knee_off}}, {"hip_deg", {s.hip_on, s.hip_off}}};
+    if (best) {
+      entry["best_theta4_0_deg"] = deg(best->start);
+      entry["best_time_s"] = best->final.revolution.time;
+      entry["best_knee_deg"] = {deg(wrap(best->x[2])), deg(wrap(best->x[3]))};
+      entry["best_hip_deg"] = {deg(wrap(best->x[0])), deg(wrap(best->x[1]))};
+      if (rows[i] == 3) plotted = best;
+    }
+    entry["per_start"] = per_start;
+    rows_json.push_back(entry);
+  }
+  write_file_atomic(out.path("table.csv"), table.str());
+  if (!plotted)
+    for (const auto& list : results)
+      for (const AnkleResult& r : list)
+        if (r.failure.empty() && r.final.revolution.completed &&
+            (!plotted || r.final.revolution.time < plotted->final.revolution.time))
+          plotted = &r;
+  if (plotted) {
+    const std::string csv = out.path("joint_angles.csv");
+    write_joint_angles(model, plotted->final.samples, csv);
+    const SeedRow& s = plotted->seed;
+    plot_joint_angles(csv, out.path("joint_angles.png"),
+                      "bicycle_3dof, Kp = " + number(s.kp) + ", Kv = " + number(s.kv) + ", theta3_hat = " +
+                          number(s.target_deg) + " deg, from theta4_0 = " + number(deg(plotted->start)) +
+                          " deg: bang-bang hip and knee " + number(final.torque) + " N m");
+    out.summary["plotted"] = {{"kp", s.kp}, {"kv", s.kv}, {"theta3_hat_deg", s.target_deg},
+                              {"theta4_0_deg", deg(plotted->start)}};
+  }
+  out.summary["model"] = model.name();
+  out.summary["parameters"] = model.changed_parameters().empty() ? "defaults (upright, d = 0.6 m)" : model.changed_parameters();
+  out.summary["torque_N_m"] = final.torque;
+  out.summary["starts"] = starts;
+  out.summary["search_rtol"] = search.rtol;
+  out.summary["final_rtol"] = final.rtol;
+  out.summary["schedule"] =
+      "+U on [on, off) of the crank angle, -U elsewhere, per joint of the left leg; the right leg the opposite torque "
+      "at the same crank angles; ankles u = Kp (theta3_hat - theta3) - Kv theta3', from rest at theta3 = theta3_hat";
+  out.summary["rows"] = rows_json;
+  out.summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+}
+
 }  // namespace
 
 BIODYN_REGISTER_STUDY(kLearning, "learning",
@@ -995,5 +1390,15 @@ BIODYN_REGISTER_STUDY(kLearning, "learning",
                       "<joint>_on=DEG,<joint>_off=DEG (+U between) or <joint>_switch=DEG,<joint>_before=+-1, "
                       "right_opposite=0|1",
                       run);
+
+BIODYN_REGISTER_STUDY(kAnkleFeedbackLearning, "ankle_feedback_learning",
+                      "seed 001 section 3.6, Table 3.1: minimum revolution time of bicycle_3dof with bang-bang hip and "
+                      "knee torques and PD-controlled ankles",
+                      "bicycle_3dof",
+                      "torque=10: bound U in N m; starts=4: starting crank angles 360/starts deg apart; rows=1234: "
+                      "Table 3.1's rows to run; time_limit=3: s per revolution; rtol=1e-10: of the reported times "
+                      "(searches use 1e-8); one schedule instead of the search: start=DEG,hip_on=DEG,hip_off=DEG,"
+                      "knee_on=DEG,knee_off=DEG,target=DEG (theta3_hat),kp=N m/rad,kv=N m s/rad",
+                      run_ankle);
 
 }  // namespace biodyn::studies
