@@ -1,0 +1,156 @@
+// Checks of the ankle_feedback_learning study (seed 001, section 3.6,
+// Table 3.1): the revolution time of a fixed schedule against a separate
+// integration made here (one CVODE run through the switches with the
+// torques from a callback, no restarts, no ScheduledInputs or Feedback), the
+// energy balance, that the PD feedback holds the ankles (and that without it
+// they drift), that a searched optimum is a local minimum under +-1 deg
+// moves of each switch angle, and the errors on bad input.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "biodyn/error.hpp"
+#include "biodyn/simulate.hpp"
+#include "study.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace studies = biodyn::studies;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180;
+
+using Options = std::map<std::string, double>;
+
+nlohmann::json run_study(const Options& options) {
+  const fs::path dir = fs::temp_directory_path() / ("biodyn_study_ankle_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  studies::StudyArgs args;
+  args.results_dir = dir.string();
+  args.quiet = true;
+  args.options = options;
+  std::ifstream in(studies::run_study(studies::find_study("ankle_feedback_learning"), args));
+  return nlohmann::json::parse(in);
+}
+
+// Row 4's ankle control, the windows near the searched optimum.
+const Options kSchedule = {{"start", 0},    {"hip_on", 121},  {"hip_off", 301}, {"knee_on", 84},
+                           {"knee_off", 264}, {"kp", 100}, {"kv", 100}, {"target", 50}};
+
+double window(double x, double on, double off) {
+  return std::fmod(std::fmod(x - on, 2 * kPi) + 2 * kPi, 2 * kPi) < off - on ? 1.0 : -1.0;
+}
+
+struct Independent {
+  double time = NAN, ankle_deviation = 0;
+};
+
+// One CVODE run from rest to theta4 = start + 360 deg, the bang-bang
+// torques and the PD law written out here; the integrator meets each switch
+// as a discontinuity inside a step and is held to small steps to pass it.
+Independent independent_revolution(const Options& o) {
+  const biodyn::Model model = studies::configured_model("bicycle_3dof", studies::StudyArgs{});
+  const double U = 10, kp = o.at("kp"), kv = o.at("kv"), target = o.at("target") * kDeg;
+  const double hip_on = o.at("hip_on") * kDeg, hip_off = o.at("hip_off") * kDeg;
+  const double knee_on = o.at("knee_on") * kDeg, knee_off = o.at("knee_off") * kDeg;
+  const int q3l = model.coordinate_index("theta3_l"), q3r = model.coordinate_index("theta3_r");
+  const int q4 = model.coordinate_index("theta4");
+  const int al = model.input_index("u_al"), ar = model.input_index("u_ar"), hl = model.input_index("u_hl"),
+            hr = model.input_index("u_hr"), kl = model.input_index("u_kl"), kr = model.input_index("u_kr");
+  const biodyn::CallbackInputs inputs([&](double, const biodyn::Model&, const biodyn::Data& d, double* u) {
+    const double x = d.q[q4];
+    u[hl] = U * window(x, hip_on, hip_off);
+    u[hr] = -u[hl];
+    u[kl] = U * window(x, knee_on, knee_off);
+    u[kr] = -u[kl];
+    u[al] = kp * (target - d.q[q3l]) - kv * d.qd[q3l];
+    u[ar] = kp * (target - d.q[q3r]) - kv * d.qd[q3r];
+  });
+  biodyn::Simulator sim(model, inputs, {1e-11, 1e-13, 2e-4, 2000000});
+  double q0[3], rest[3] = {0, 0, 0};
+  q0[model.independent_position("theta3_l")] = target;
+  q0[model.independent_position("theta3_r")] = target;
+  q0[model.independent_position("theta4")] = o.at("start") * kDeg;
+  sim.reset(0.0, q0, rest);
+  sim.set_events({{"revolution", biodyn::Event::Source::kCoordinate, q4, o.at("start") * kDeg + 2 * kPi, +1, true}});
+  Independent r;
+  const double end = sim.run(3.0, 0.0, [&](double, biodyn::Data& d) {
+    r.ankle_deviation = std::max({r.ankle_deviation, std::abs(d.q[q3l] - target), std::abs(d.q[q3r] - target)});
+  });
+  if (!sim.fired().empty()) r.time = end;
+  return r;
+}
+
+TEST(AnkleFeedbackLearning, RevolutionTimeMatchesAnIndependentIntegration) {
+  const nlohmann::json s = run_study(kSchedule);
+  ASSERT_TRUE(s["completed"].get<bool>());
+  const Independent ref = independent_revolution(kSchedule);
+  ASSERT_FALSE(std::isnan(ref.time));
+  // The callback run passes each switch inside a step: its error is about
+  // max_step times the tolerance on the event, far below 1e-5 s.
+  EXPECT_NEAR(s["time_s"].get<double>(), ref.time, 1e-5);
+  EXPECT_GT(s["time_s"].get<double>(), 0.3);
+  EXPECT_LT(s["time_s"].get<double>(), 1.5);
+  // The ankles' largest excursion, from the study's samples and from here.
+  EXPECT_NEAR(s["ankle_max_deviation_deg"].get<double>(), ref.ankle_deviation / kDeg, 0.05);
+  // Energy: the work of all six torques (PD ankles included) is the change
+  // of T + V.
+  EXPECT_LT(std::abs(s["energy_residual_J"].get<double>()), 1e-8 * std::abs(s["work_J"].get<double>()) + 1e-9);
+}
+
+// u_a is conjugate to phi = pi - theta2 + theta3; its force on theta3 is
+// u_a dphi/dtheta3, and dphi/dtheta3 > 0 all along, so the feedback holds the
+// ankles; without it they swing far.
+TEST(AnkleFeedbackLearning, FeedbackHoldsTheAnkles) {
+  Options held = kSchedule, free = kSchedule;
+  held["time_limit"] = free["time_limit"] = 0.1;
+  free["kp"] = free["kv"] = 0;
+  const nlohmann::json a = run_study(held), b = run_study(free);
+  EXPECT_GT(a["ankle_gain_range"][0].get<double>(), 0.5);
+  EXPECT_LT(a["ankle_max_deviation_deg"].get<double>(), 5);
+  EXPECT_GT(b["ankle_max_deviation_deg"].get<double>(), 5 * a["ankle_max_deviation_deg"].get<double>());
+}
+
+TEST(AnkleFeedbackLearning, SearchedOptimumIsALocalMinimum) {
+  const nlohmann::json s = run_study({{"rows", 4}, {"starts", 1}});
+  const nlohmann::json& best = s["rows"][0]["per_start"][0];
+  ASSERT_TRUE(best["completed"].get<bool>());
+  const double time = best["time_s"].get<double>();
+  EXPECT_LT(best["ankle_max_deviation_deg"].get<double>(), 5);
+  Options o = {{"start", 0}, {"kp", 100}, {"kv", 100}, {"target", 50}};
+  o["hip_on"] = best["hip"]["extension_from_deg"].get<double>();
+  o["hip_off"] = best["hip"]["extension_to_deg"].get<double>();
+  o["knee_on"] = best["knee"]["extension_from_deg"].get<double>();
+  o["knee_off"] = best["knee"]["extension_to_deg"].get<double>();
+  // The study reports angles in [0, 360): the window ends after its start.
+  if (o["hip_off"] < o["hip_on"]) o["hip_off"] += 360;
+  if (o["knee_off"] < o["knee_on"]) o["knee_off"] += 360;
+  EXPECT_NEAR(run_study(o)["time_s"].get<double>(), time, 1e-9);
+  for (auto* key : {"hip_on", "hip_off", "knee_on", "knee_off"})
+    for (double shift : {-1.0, 1.0}) {
+      Options moved = o;
+      moved[key] += shift;
+      const nlohmann::json m = run_study(moved);
+      ASSERT_TRUE(m["completed"].get<bool>()) << key << shift;
+      EXPECT_GT(m["time_s"].get<double>(), time - 1e-9) << key << " " << shift;
+    }
+}
+
+TEST(AnkleFeedbackLearning, BadInputIsAnError) {
+  EXPECT_THROW(run_study({{"rows", 5}}), biodyn::Error);
+  Options negative = kSchedule;
+  negative["kp"] = -1;
+  EXPECT_THROW(run_study(negative), biodyn::Error);
+  Options missing = kSchedule;
+  missing.erase("target");
+  EXPECT_THROW(run_study(missing), biodyn::Error);
+}
+
+}  // namespace
