@@ -1268,7 +1268,7 @@ void run_ankle(const StudyArgs& args, StudyOutput& out) {
     run_ankle_schedule(args, model, final, out);
     return;
   }
-  const double starts_option = option(args, "starts", 4);
+  const double starts_option = option(args, "starts", 1);
   if (!(starts_option >= 1 && starts_option <= 360) || starts_option != std::floor(starts_option))
     throw Error("ankle_feedback_learning: starts must be a whole number from 1 to 360 (got " + number(starts_option) + ")");
   const int starts = static_cast<int>(starts_option);
@@ -1395,7 +1395,7 @@ BIODYN_REGISTER_STUDY(kAnkleFeedbackLearning, "ankle_feedback_learning",
                       "seed 001 section 3.6, Table 3.1: minimum revolution time of bicycle_3dof with bang-bang hip and "
                       "knee torques and PD-controlled ankles",
                       "bicycle_3dof",
-                      "torque=10: bound U in N m; starts=4: starting crank angles 360/starts deg apart; rows=1234: "
+                      "torque=10: bound U in N m; starts=1: starting crank angles 360/starts deg apart (from 0); rows=1234: "
                       "Table 3.1's rows to run; time_limit=3: s per revolution; rtol=1e-10: of the reported times "
                       "(searches use 1e-8); one schedule instead of the search: start=DEG,hip_on=DEG,hip_off=DEG,"
                       "knee_on=DEG,knee_off=DEG,target=DEG (theta3_hat),kp=N m/rad,kv=N m s/rad",
