@@ -822,21 +822,27 @@ const char* const kCaseDocs[][2] = {
     {"case3", "Case 3, two switches each for hip and knee, right leg half a turn later"},
     {"case3_opposite", "Case 3, two switches each for hip and knee, right leg opposite (the seed's section 3.6 convention)"}};
 
+// The options torque, time_limit and rtol of the final runs, checked.
+RunOptions final_options(const StudyArgs& args, const std::string& study, double torque, double time_limit) {
+  RunOptions final;
+  final.torque = option(args, "torque", torque);
+  final.time_limit = option(args, "time_limit", time_limit);
+  final.rtol = option(args, "rtol", 1e-10);
+  if (!(final.torque > 0) || !std::isfinite(final.torque))
+    throw Error(study + ": torque must be positive (got " + number(final.torque) + " N m)");
+  if (!(final.time_limit > 0) || !std::isfinite(final.time_limit))
+    throw Error(study + ": time_limit must be positive (got " + number(final.time_limit) + " s)");
+  if (!(final.rtol >= 1e-13 && final.rtol <= 1e-4))
+    throw Error(study + ": rtol must be from 1e-13 to 1e-4 (got " + number(final.rtol) + ")");
+  return final;
+}
+
 void run(const StudyArgs& args, StudyOutput& out) {
   std::vector<std::string> keys = {"torque", "starts", "time_limit", "rtol"};
   keys.insert(keys.end(), kScheduleKeys.begin(), kScheduleKeys.end());
   allow_options(args, "learning", keys);
   const auto wall_start = std::chrono::steady_clock::now();
-  RunOptions final;
-  final.torque = option(args, "torque", 20);
-  final.time_limit = option(args, "time_limit", 2);
-  final.rtol = option(args, "rtol", 1e-10);
-  if (!(final.torque > 0) || !std::isfinite(final.torque))
-    throw Error("learning: torque must be positive (got " + number(final.torque) + " N m)");
-  if (!(final.time_limit > 0) || !std::isfinite(final.time_limit))
-    throw Error("learning: time_limit must be positive (got " + number(final.time_limit) + " s)");
-  if (!(final.rtol >= 1e-13 && final.rtol <= 1e-4))
-    throw Error("learning: rtol must be from 1e-13 to 1e-4 (got " + number(final.rtol) + ")");
+  const RunOptions final = final_options(args, "learning", 20, 2);
   const Model model = configured_model("bicycle_1dof", args);
   if (schedule_given(args)) {
     if (args.options.count("starts")) throw Error("learning: starts is for the search, not for a given schedule");
@@ -1249,16 +1255,7 @@ void run_ankle(const StudyArgs& args, StudyOutput& out) {
   keys.insert(keys.end(), kAnkleScheduleKeys.begin(), kAnkleScheduleKeys.end());
   allow_options(args, "ankle_feedback_learning", keys);
   const auto wall_start = std::chrono::steady_clock::now();
-  RunOptions final;
-  final.torque = option(args, "torque", 10);
-  final.time_limit = option(args, "time_limit", 3);
-  final.rtol = option(args, "rtol", 1e-10);
-  if (!(final.torque > 0) || !std::isfinite(final.torque))
-    throw Error("ankle_feedback_learning: torque must be positive (got " + number(final.torque) + " N m)");
-  if (!(final.time_limit > 0) || !std::isfinite(final.time_limit))
-    throw Error("ankle_feedback_learning: time_limit must be positive (got " + number(final.time_limit) + " s)");
-  if (!(final.rtol >= 1e-13 && final.rtol <= 1e-4))
-    throw Error("ankle_feedback_learning: rtol must be from 1e-13 to 1e-4 (got " + number(final.rtol) + ")");
+  const RunOptions final = final_options(args, "ankle_feedback_learning", 10, 3);
   const Model model = configured_model("bicycle_3dof", args);
   bool schedule = false;
   for (const auto& key : kAnkleScheduleKeys) schedule = schedule || args.options.count(key) > 0;
