@@ -5,6 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config git
+  ccache                              # shared compiler cache: cheap rebuilds
   libeigen3-dev                       # dense linear algebra (runtime)
   libboost-dev                        # Boost.Math root bracketing (TOMS 748) in the studies
   libginac-dev libcln-dev             # symbolic derivation (generator)
