@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "model.hpp"
+
 namespace biodyn::gen {
 namespace {
 
@@ -60,6 +62,7 @@ std::uint64_t double_key(double v) {
 
 // A double literal that reads back to the same value, in its shortest form.
 std::string literal(double v) {
+  if (!std::isfinite(v)) throw NonFiniteConstant(non_finite_message(v));
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   std::string s = buf;

@@ -1,6 +1,7 @@
 #include "emit.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -28,6 +29,7 @@ std::string quoted(const std::string& s) {
 }
 
 std::string number(double v) {
+  if (!std::isfinite(v)) throw NonFiniteConstant(non_finite_message(v));
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   std::string s = buf;

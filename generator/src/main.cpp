@@ -2,18 +2,24 @@
 //
 //   biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--expect-name NAME] [--no-split] [--quiet]
 //              [--optimal-control auto|yes|no]
+//              [--max-expression-depth N] [--max-expression-length N] [--max-count N] [--time-limit SECONDS]
 //   biodyn-gen chain N [--out FILE]      the pendulum_chain_N model file
 //   biodyn-gen ladder N [--bodies] [--out FILE]   the loop_ladder_N (or loop_ladder_bodies_N) model file
 //
 // Writes DIR/<name>.hpp and DIR/<name>.cpp through temporary files and
 // renames, so a failure never leaves a partial output. Prints the operation
 // count of every kernel before and after CSE.
+#include <cerrno>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "chain.hpp"
 #include "ladder.hpp"
@@ -30,26 +36,80 @@ namespace fs = std::filesystem;
   std::cerr << "biodyn-gen: error: " << message
             << "\nusage: biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--no-split] [--quiet]\n"
                "                  [--optimal-control auto|yes|no]\n"
+               "                  [--max-expression-depth N (64)] [--max-expression-length N (4000)] [--max-count N (5000)]\n"
+               "                  [--time-limit SECONDS (600)]\n"
                "       biodyn-gen chain N [--out FILE]\n"
                "       biodyn-gen ladder N [--bodies] [--out FILE]\n";
   std::exit(2);
 }
 
+// A limit given on the command line: a whole number from 1 to `most`.
+size_t limit_option(const std::string& flag, const std::string& text, size_t most) {
+  char* end = nullptr;
+  errno = 0;
+  const long long n = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno != 0 || n < 1 || static_cast<unsigned long long>(n) > most)
+    usage_error(flag + " must be a whole number from 1 to " + std::to_string(most) + ", got '" + text + "'");
+  return static_cast<size_t>(n);
+}
+
+// Ends the generator with a one-line error when deriving and emitting take
+// longer than `seconds`, so that every model file is read or refused in
+// bounded time: differentiating nested functions of the coordinates (the
+// optimal-control kernels hold second derivatives of the dynamics) grows the
+// expressions about as the fourth power of the nesting, 250 s for sin nested
+// 40 deep in one centre of mass. Nothing is written before it is disarmed.
+class Deadline {
+ public:
+  Deadline(double seconds, std::string message)
+      : thread_([this, seconds, message = std::move(message)] {
+          std::unique_lock<std::mutex> lock(mutex_);
+          if (!done_changed_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return done_; })) {
+            std::cerr << message << std::endl;
+            std::_Exit(1);
+          }
+        }) {}
+  ~Deadline() { disarm(); }
+  void disarm() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    done_changed_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable done_changed_;
+  bool done_ = false;
+  std::thread thread_;  // last: starts once the members above exist
+};
+
 // Writes `text` to `path` atomically: a temporary file beside it, then rename.
 void write_file(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
+  std::error_code ec;
+  if (fs::is_directory(path, ec) || fs::is_directory(tmp, ec))
+    throw std::runtime_error("cannot write " + path.string() + ": a folder of that name is in the way");
   {
     std::ofstream out(tmp, std::ios::binary);
     if (!out) throw std::runtime_error(path.string() + ": error: cannot write (is the folder writable?)");
     out << text;
     if (!out.flush()) throw std::runtime_error(path.string() + ": error: write failed");
   }
-  fs::rename(tmp, path);
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot write " + path.string() + " (is the folder writable?)");
+  }
 }
 
 // Writes only when the bytes differ, so unchanged kernels are not recompiled.
 void write_if_changed(const fs::path& path, const std::string& text) {
-  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  std::ifstream in;
+  if (fs::is_regular_file(path, ec)) in.open(path, std::ios::binary);
   if (in) {
     std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (old == text) return;
@@ -86,6 +146,7 @@ int run_model_file(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   using namespace biodyn::gen;
+  std::string model_path;
   try {
     if (argc >= 2 && (std::string(argv[1]) == "chain" || std::string(argv[1]) == "ladder"))
       return run_model_file(argc, argv);
@@ -93,14 +154,22 @@ int main(int argc, char** argv) {
       std::cout << "biodyn-gen " << kGeneratorVersion << "\n";
       return 0;
     }
-    std::string model_path, out_dir, derivation_name = "jacobian", expect_name, optimal_control_name = "auto";
+    std::string out_dir, derivation_name = "jacobian", expect_name, optimal_control_name = "auto";
     bool quiet = false, split = true;
+    ParseLimits limits;
+    double time_limit = 600;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       if (a == "--out" && i + 1 < argc) out_dir = argv[++i];
       else if (a == "--derivation" && i + 1 < argc) derivation_name = argv[++i];
       else if (a == "--expect-name" && i + 1 < argc) expect_name = argv[++i];
       else if (a == "--optimal-control" && i + 1 < argc) optimal_control_name = argv[++i];
+      else if (a == "--max-expression-depth" && i + 1 < argc)
+        limits.max_expression_depth = static_cast<int>(limit_option(a, argv[++i], 1000));  // deeper overflows the stack
+      else if (a == "--max-expression-length" && i + 1 < argc)
+        limits.max_expression_length = limit_option(a, argv[++i], 1000000);
+      else if (a == "--max-count" && i + 1 < argc) limits.max_count = limit_option(a, argv[++i], 1000000);
+      else if (a == "--time-limit" && i + 1 < argc) time_limit = static_cast<double>(limit_option(a, argv[++i], 86400 * 7));
       else if (a == "--quiet") quiet = true;
       else if (a == "--no-split") split = false;  // one function per kernel, for measuring what splitting saves
       else if (!a.empty() && a[0] == '-') usage_error("unknown option '" + a + "'");
@@ -119,7 +188,11 @@ int main(int argc, char** argv) {
                                                                                  : OptimalControlKernels::kAuto;
 
     const auto start = std::chrono::steady_clock::now();
-    const Model model = parse_model_file(model_path);
+    Deadline deadline(time_limit, model_path + ":1:1: error: deriving the model takes longer than " +
+                                      std::to_string(static_cast<long long>(time_limit)) +
+                                      " s (expressions nested deep in functions of the coordinates grow fast when "
+                                      "differentiated); simplify them, try --optimal-control no, or raise --time-limit");
+    const Model model = parse_model_file(model_path, limits);
     if (!expect_name.empty() && model.name != expect_name)
       throw ModelError(model_path + ":1:1: error: the model is named '" + model.name + "' but its file is " +
                        expect_name + ".yaml; the file name and 'name' must agree");
@@ -127,9 +200,12 @@ int main(int argc, char** argv) {
     const auto kernels = build_kernels(model, dynamics, optimal_control);
     const EmittedModel emitted = emit_model(model, kernels, derivation_name, sparsity_of(model, dynamics),
                                               split ? kSplitAboveBytes : static_cast<size_t>(-1));
+    deadline.disarm();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-    fs::create_directories(out_dir);
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (!fs::is_directory(out_dir, ec)) throw std::runtime_error("cannot create the output folder '" + out_dir + "'");
     write_if_changed(fs::path(out_dir) / (model.name + ".hpp"), emitted.header);
     write_if_changed(fs::path(out_dir) / (model.name + ".cpp"), emitted.source);
     if (!quiet) {
@@ -143,6 +219,9 @@ int main(int argc, char** argv) {
     return 0;
   } catch (const ModelError& e) {
     std::cerr << e.what() << "\n";
+    return 1;
+  } catch (const NonFiniteConstant& e) {  // no finer location than the file
+    std::cerr << model_path << ":1:1: error: " << e.what() << "\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "biodyn-gen: error: " << e.what() << "\n";

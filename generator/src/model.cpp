@@ -7,6 +7,14 @@
 
 namespace biodyn::gen {
 
+std::string non_finite_message(double value) {
+  std::ostringstream os;
+  os << "the derived equations hold the constant " << value
+     << ", which does not fit a double: numbers in the model file multiply beyond 1.8e308; use smaller units or "
+        "parameters";
+  return os.str();
+}
+
 std::vector<int> Model::independent() const {
   std::vector<int> out;
   for (size_t i = 0; i < coordinates.size(); ++i)

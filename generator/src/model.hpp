@@ -18,6 +18,16 @@ class ModelError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A constant of the derived equations that does not fit a double (numbers
+/// in the model file whose products overflow): thrown while emitting, the
+/// last guard that no inf or nan reaches generated code.
+class NonFiniteConstant : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+std::string non_finite_message(double value);
+
 /// Where a value came from in the model file (1-based line and column).
 struct SourceLocation {
   int line = 0;

@@ -1,5 +1,6 @@
 #include "parse.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -64,10 +65,65 @@ bool is_identifier(const std::string& s) {
   });
 }
 
+// Text from the model file as it may appear in a one-line message: control
+// characters escaped, shortened to about 60 characters.
+std::string echo(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (out.size() >= 60) return out + "...";
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+// How deep GiNaC's recursive-descent parser will recurse on `text`: each
+// parenthesis (a group or a function's arguments) opens a level, and so does
+// each unary sign until its operand ends. Chains of binary operators do not
+// nest. Returns the deepest level and the offset where it first exceeds
+// `limit`.
+std::pair<int, size_t> nesting_depth(const std::string& text, int limit) {
+  std::vector<int> open;  // levels each unclosed '(' holds, with the signs before it
+  int depth = 0, pending = 0, deepest = 0;
+  bool after_operand = false;
+  size_t at = 0;
+  for (size_t k = 0; k < text.size(); ++k) {
+    const char c = text[k];
+    if (std::isspace(static_cast<unsigned char>(c))) continue;
+    if (c == '(') {
+      open.push_back(pending + 1);
+      depth += pending + 1;
+      pending = 0;
+      after_operand = false;
+    } else if (c == ')') {
+      if (!open.empty()) depth -= open.back(), open.pop_back();
+      pending = 0;
+      after_operand = true;
+    } else if ((c == '-' || c == '+') && !after_operand) {
+      ++pending;
+    } else if (c == '-' || c == '+' || c == '*' || c == '/' || c == '^' || c == ',') {
+      pending = 0;
+      after_operand = false;
+    } else {
+      after_operand = true;  // a name or number
+      continue;
+    }
+    if (depth + pending > limit && deepest <= limit) at = k;
+    deepest = std::max(deepest, depth + pending);
+  }
+  return {deepest, at};
+}
+
 class Reader {
  public:
-  Reader(std::string path, std::string text)
-      : path_(std::move(path)), text_(std::move(text)) {}
+  Reader(std::string path, std::string text, const ParseLimits& limits)
+      : path_(std::move(path)), text_(std::move(text)), limits_(limits) {}
 
   Model read();
 
@@ -148,8 +204,9 @@ class Reader {
   }
   std::string declare(const YAML::Node& key, const std::string& kind) {
     const std::string name = scalar(key, kind + " name");
+    check_name_length(key, name, kind);
     if (!is_identifier(name))
-      fail(key, kind + " name '" + name +
+      fail(key, kind + " name '" + echo(name) +
                     "' is not an identifier (a letter, then letters, digits or _)");
     if (is_reserved(name))
       fail(key, kind + " name '" + name + "' is reserved (constants pi, deg, t, I, functions, or a '__')");
@@ -160,6 +217,14 @@ class Reader {
     }
     return name;
   }
+
+  void check_name_length(const YAML::Node& key, const std::string& name, const std::string& kind) const {
+    if (name.size() > limits_.max_name_length)
+      fail(key, kind + " name '" + echo(name) + "' has " + std::to_string(name.size()) + " characters; at most " +
+                    std::to_string(limits_.max_name_length) + " are allowed");
+  }
+  void check_structure(const YAML::Node& root);
+  void check_finite(const YAML::Node& node, const std::string& what, const ex& e) const;
 
   // ----- expressions ------------------------------------------------------
   ex expression(const YAML::Node& node, const std::string& what, unsigned allow);
@@ -189,6 +254,7 @@ class Reader {
   void assemble_reference(const YAML::Node& root);
 
   std::string path_, text_;
+  ParseLimits limits_;
   Model model_;
   std::map<std::string, SourceLocation> declared_;
   // symbol table: name -> expression, and what kind of name it is
@@ -218,6 +284,14 @@ ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned 
   }
   if (text.find_first_not_of(" \t") == std::string::npos)
     fail(node, what + " is empty; expected an expression");
+  if (text.size() > limits_.max_expression_length)
+    fail(node, what + " has " + std::to_string(text.size()) + " characters; at most " +
+                   std::to_string(limits_.max_expression_length) +
+                   " are allowed (split it with points or parameters, or raise --max-expression-length)");
+  if (const auto [depth, at] = nesting_depth(text, limits_.max_expression_depth); depth > limits_.max_expression_depth)
+    fail(node, what + " nests parentheses and signs " + std::to_string(depth) + " deep; at most " +
+                   std::to_string(limits_.max_expression_depth) + " are allowed (raise --max-expression-depth)",
+         static_cast<int>(at));
 
   std::string out;
   size_t i = 0;
@@ -235,7 +309,11 @@ ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned 
           while (j < text.size() && std::isdigit(static_cast<unsigned char>(text[j]))) ++j;
         }
       }
-      out += text.substr(i, j - i);
+      const std::string literal = text.substr(i, j - i);
+      if (!std::isfinite(std::strtod(literal.c_str(), nullptr)))
+        fail(node, "number '" + echo(literal) + "' in " + what + " is too large for a double (at most about 1.8e308)",
+             static_cast<int>(i));
+      out += literal;
       i = j;
       continue;
     }
@@ -308,7 +386,7 @@ ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned 
       }
       auto it = kind_.find(name);
       if (allow == 0)
-        fail(node, what + " must be a number (with the constants pi and deg), got '" + text + "'", column);
+        fail(node, what + " must be a number (with the constants pi and deg), got '" + echo(text) + "'", column);
       if (it == kind_.end() && later_.count(name)) {
         const std::string kind = later_.at(name);
         fail(node, kind + " '" + name + "' is not allowed in " + what, column);
@@ -343,11 +421,45 @@ ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned 
       const size_t at = reason.find(noise);
       if (at != std::string::npos) reason.erase(at, std::string(noise).size());
     }
+    // GiNaC's wording for a^b^c is about its internals: say what to write.
+    if (reason.find("power should have exactly 2 operands") != std::string::npos)
+      reason = "'^' cannot be chained; write (a^b)^c or a^(b^c)";
     const std::string hint = text.find("**") != std::string::npos ? " (use ^ for powers)" : "";
-    fail(node, what + ": cannot parse '" + text + "': " + reason + hint);
+    fail(node, what + ": cannot parse '" + echo(text) + "': " + reason + hint);
   }
   if (degrees) result = result * GiNaC::Pi / 180;
+  check_finite(node, what, result);
   return result;
+}
+
+// No constant in an expression may overflow a double: the number itself
+// (10^400 is exact in GiNaC) or a function of numbers (exp(1000)), so that
+// no inf can reach the emitted code.
+void Reader::check_finite(const YAML::Node& node, const std::string& what, const ex& e) const {
+  for (auto it = e.preorder_begin(); it != e.preorder_end(); ++it) {
+    const ex& sub = *it;
+    if (GiNaC::is_a<GiNaC::symbol>(sub) || GiNaC::is_a<GiNaC::constant>(sub)) continue;
+    bool finite = true;
+    if (GiNaC::is_a<GiNaC::numeric>(sub)) {
+      const GiNaC::numeric& n = GiNaC::ex_to<GiNaC::numeric>(sub);
+      finite = std::isfinite(GiNaC::real(n).to_double()) && std::isfinite(GiNaC::imag(n).to_double());
+    } else if (GiNaC::is_a<GiNaC::function>(sub) || GiNaC::is_a<GiNaC::power>(sub)) {
+      try {
+        const ex v = GiNaC::evalf(sub);
+        if (GiNaC::is_a<GiNaC::numeric>(v)) {
+          const GiNaC::numeric& n = GiNaC::ex_to<GiNaC::numeric>(v);
+          finite = std::isfinite(GiNaC::real(n).to_double()) && std::isfinite(GiNaC::imag(n).to_double());
+        }
+      } catch (const std::exception&) {
+        finite = false;
+      }
+    }
+    if (!finite) {
+      std::ostringstream os;
+      os << sub;
+      fail(node, what + ": the constant " + echo(os.str()) + " overflows a double (magnitude above about 1.8e308)");
+    }
+  }
 }
 
 double Reader::constant(const YAML::Node& node, const std::string& what) {
@@ -753,10 +865,49 @@ void Reader::assemble_reference(const YAML::Node& root) {
   }
 }
 
+// The YAML tree within the limits before anything is read from it: nesting
+// depth, entries per list or mapping, and nodes and characters in all (an
+// alias counts at every use, so a few lines cannot stand for billions).
+void Reader::check_structure(const YAML::Node& root) {
+  size_t nodes = 0, characters = 0;
+  const std::function<void(const YAML::Node&, int)> walk = [&](const YAML::Node& node, int depth) {
+    if (depth > limits_.max_yaml_depth)
+      fail(node, "YAML lists and mappings nest " + std::to_string(depth) + " deep here; at most " +
+                     std::to_string(limits_.max_yaml_depth) + " levels are allowed");
+    if (++nodes > limits_.max_yaml_nodes)
+      fail(node, "the model file has more than " + std::to_string(limits_.max_yaml_nodes) +
+                     " YAML values (counting every use of an alias)");
+    if (node.IsScalar()) {
+      characters += node.Scalar().size();
+      if (characters > limits_.max_file_bytes)
+        fail(node, "the model file's values add up to more than " + std::to_string(limits_.max_file_bytes) +
+                       " characters (counting every use of an alias)");
+      return;
+    }
+    if (!node.IsMap() && !node.IsSequence()) return;
+    if (node.size() > limits_.max_count)
+      fail(node, "this " + std::string(node.IsMap() ? "mapping" : "list") + " has " + std::to_string(node.size()) +
+                     " entries; at most " + std::to_string(limits_.max_count) + " are allowed (raise --max-count)");
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (node.IsMap()) {
+        walk(it->first, depth + 1);
+        walk(it->second, depth + 1);
+      } else {
+        walk(*it, depth + 1);
+      }
+    }
+  };
+  walk(root, 1);
+}
+
 Model Reader::read() {
   YAML::Node root;
   try {
     root = YAML::Load(text_);
+  } catch (const YAML::DeepRecursion& e) {
+    fail_at(e.mark.line + 1, e.mark.column + 1,
+            "YAML lists and mappings nest too deep here; at most " + std::to_string(limits_.max_yaml_depth) +
+                " levels are allowed");
   } catch (const YAML::ParserException& e) {
     // yaml-cpp reports an unclosed [ or { where it gave up; point at the
     // opener instead, the innermost one still open there.
@@ -790,6 +941,7 @@ Model Reader::read() {
     fail_at(e.mark.line + 1, e.mark.column + 1, "malformed YAML: " + e.msg);
   }
   if (!root.IsMap()) fail_at(1, 1, "a model file must be a YAML mapping with keys such as name, coordinates, segments");
+  check_structure(root);
   expect_keys(root, "the model file",
               {"name", "description", "planar", "gravity", "parameters", "presets", "coordinates", "points",
                "segments", "constraints", "branch", "checks", "inputs", "loads", "outputs", "drawing"});
@@ -797,8 +949,9 @@ Model Reader::read() {
   model_.source_text = text_;
   if (!root["name"]) fail_at(1, 1, "the model file has no 'name'");
   model_.name = scalar(root["name"], "'name'");
+  check_name_length(root["name"], model_.name, "model");
   if (!is_identifier(model_.name) || cpp_keywords().count(model_.name))
-    fail(root["name"], "model name '" + model_.name +
+    fail(root["name"], "model name '" + echo(model_.name) +
                            "' must be an identifier and not a C++ keyword (it names a C++ namespace)");
   model_.description = optional_string(root, "description");
   if (!root["planar"] || !boolean(root["planar"], "'planar'"))
@@ -839,18 +992,37 @@ Model Reader::read() {
 
 }  // namespace
 
-Model parse_model_text(const std::string& text, const std::string& path) {
-  return Reader(path, text).read();
+Model parse_model_text(const std::string& text, const std::string& path, const ParseLimits& limits) {
+  if (text.size() > limits.max_file_bytes)
+    throw ModelError(path + ":1:1: error: the model file has " + std::to_string(text.size()) + " bytes; at most " +
+                     std::to_string(limits.max_file_bytes) + " are read");
+  try {
+    return Reader(path, text, limits).read();
+  } catch (const YAML::Exception& e) {
+    // A YAML shape the checks above do not expect; never yaml-cpp's wording.
+    const int line = e.mark.is_null() ? 1 : e.mark.line + 1, column = e.mark.is_null() ? 1 : e.mark.column + 1;
+    throw ModelError(path + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                     ": error: a list, mapping or value where the model file format does not allow one");
+  }
 }
 
-Model parse_model_file(const std::string& path) {
+Model parse_model_file(const std::string& path, const ParseLimits& limits) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw ModelError(path + ":1:1: error: is a directory, not a model file");
+  if (!std::filesystem::exists(path, ec)) throw ModelError(path + ":1:1: error: cannot open the model file: no such file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError(path + ":1:1: error: cannot open the model file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return parse_model_text(buffer.str(), path);
+  if (!in) throw ModelError(path + ":1:1: error: cannot open the model file (is it readable?)");
+  // Read at most one byte past the limit (the file may be a pipe).
+  std::string text;
+  char chunk[65536];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text.append(chunk, static_cast<size_t>(in.gcount()));
+    if (text.size() > limits.max_file_bytes)
+      throw ModelError(path + ":1:1: error: the model file has more than " + std::to_string(limits.max_file_bytes) +
+                       " bytes");
+  }
+  if (in.bad()) throw ModelError(path + ":1:1: error: cannot read the model file");
+  return parse_model_text(text, path, limits);
 }
 
 }  // namespace biodyn::gen
