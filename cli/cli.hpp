@@ -73,6 +73,10 @@ void assemble_initial(const Model& model, Data& data, const InitialState& s);
 // "FILE:LINE:COL: error: ...".
 ScheduledInputs read_schedule_file(const std::string& path, const Model& model);
 
+// Reads and checks a sweep file and expands its points, running nothing
+// (for the fuzz target; `biodyn sweep` reads it the same way).
+void check_sweep_file(const std::string& path);
+
 int command_models(const Options& o);
 int command_describe(const Options& o);
 int command_eval(const Options& o);

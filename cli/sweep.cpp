@@ -624,6 +624,8 @@ int merge(const Options& o) {
 
 }  // namespace
 
+void check_sweep_file(const std::string& path) { (void)read_sweep(path); }
+
 int command_sweep(const Options& o) {
   if (o.values.count("--merge")) {
     for (const char* k : {"--jobs", "--shard"})

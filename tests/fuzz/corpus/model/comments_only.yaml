@@ -1,0 +1,2 @@
+# bad model: nothing but comments
+# name: base

@@ -1,0 +1,3 @@
+# bad model: the top level is a list, not a mapping
+- name: base
+- planar: true

@@ -1,0 +1,2 @@
+# bad model: the top level is a plain scalar
+just some text

@@ -1,0 +1,3 @@
+study: extremal_angles
+grid:
+  set.samples: [30, 60]
