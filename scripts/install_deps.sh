@@ -18,6 +18,7 @@ packages=(
   libgtest-dev libgmock-dev           # tests
   libbenchmark-dev                    # benchmarks
   clang-14 libclang-rt-14-dev         # scripts/fuzz.sh: libFuzzer targets under the sanitizers
+  time                                # scripts/test.sh: CPU time of each step
   libsimbody-dev                      # bench/compare.sh only: the right-hand side against Simbody
   gnuplot-nox                         # plots
   python3 python3-numpy python3-scipy python3-sympy  # independent reference checks

@@ -1,15 +1,57 @@
 #!/usr/bin/env bash
-# The quick start's second command: installs what is missing, builds, and runs
-# the whole test suite. `scripts/test.sh --sanitize` runs it once more under
-# AddressSanitizer and UndefinedBehaviorSanitizer (build-asan/).
+# The quick start's test command, and what CI runs (.ci/run): installs what
+# is missing, builds, and runs
+#   1. the whole test suite (build/, Release);
+#   2. the suite again under AddressSanitizer and UndefinedBehaviorSanitizer,
+#      halting on the first report (build-asan/, clang, with the fuzz
+#      targets), with the planted defects of tests/sanitizer that must stop;
+#      the tests labelled `long` (the slowest studies, already run in step 1)
+#      are left out there to stay within CI's time;
+#   3. each libFuzzer target for FUZZ_SECONDS (default 60) seconds
+#      (scripts/fuzz.sh); a finding fails the run.
+#
+#   scripts/test.sh            all three
+#   scripts/test.sh --quick    step 1 only
+#
+# Prints the wall-clock and CPU time of every step at the end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+quick=0
+case ${1:-} in
+  "") ;;
+  --quick) quick=1 ;;
+  --sanitize) ;;  # the former opt-in: now always on
+  *) echo "test.sh: error: unknown argument '$1' (expected --quick)" >&2; exit 2 ;;
+esac
 bash scripts/install_deps.sh
-bash scripts/build.sh
-(cd build && ctest --output-on-failure -j "$(nproc)")
-if [ "${1:-}" = "--sanitize" ]; then
-  # The generator runs during the build, so the suppressions apply there too.
-  export ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0"
-  BUILD_DIR=build-asan bash scripts/build.sh -DBIODYN_SANITIZE=ON -DBIODYN_BUILD_BENCHMARKS=OFF
-  (cd build-asan && ctest --output-on-failure -j "$(nproc)")
-fi
+jobs=$(nproc)
+timings=()
+step() {  # step NAME COMMAND...: runs it, records its wall-clock and CPU seconds
+  local name=$1
+  shift
+  local start=$SECONDS rc=0
+  /usr/bin/time -f "%U %S" -o "$times" "$@" || rc=$?
+  local cpu
+  cpu=$(awk '{printf "%.0f", $1 + $2}' "$times")
+  timings+=("$(printf '%-34s %6d s wall %7d s CPU' "$name" $((SECONDS - start)) "$cpu")")
+  return $rc
+}
+times=$(mktemp)
+trap 'rm -f "$times"; printf "test.sh: %s\n" "${timings[@]}"' EXIT
+
+step "build" bash scripts/build.sh
+step "test suite" ctest --test-dir build --output-on-failure -j "$jobs"
+[ $quick -eq 1 ] && exit 0
+
+# The sanitizers stop at the first report (-fno-sanitize-recover=all in the
+# build, halt_on_error here); leaks of GiNaC's and CLN's caches are
+# suppressed (tests/lsan.supp). The generator runs during the build, so
+# these apply there too.
+export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0"
+clang=$(command -v clang++-14 || command -v clang++)
+step "sanitizer build (clang)" env BUILD_DIR=build-asan bash scripts/build.sh -DCMAKE_CXX_COMPILER="$clang" \
+  -DBIODYN_FUZZ=ON -DBIODYN_BUILD_BENCHMARKS=OFF
+step "test suite, ASan+UBSan (not long)" ctest --test-dir build-asan --output-on-failure -j "$jobs" -LE long
+step "fuzzing, ${FUZZ_SECONDS:-60} s per target" env BUILD_DIR=build-asan bash scripts/fuzz.sh --no-build

@@ -3,7 +3,9 @@
 # diagnostic contract: a non-zero exit that is not a crash (status < 128),
 # exactly one line on stderr of the form "FILE:LINE:COL: error: MESSAGE" with
 # the expected LINE:COL and a MESSAGE containing the expected substring, and
-# no files written to the output folder.
+# no files written to the output folder. A fourth field gives biodyn-gen
+# options. Then runs the cases of raised.txt with the options that raise the
+# limit they exceed, which must be accepted.
 #
 #   check_bad_models.sh BIODYN_GEN_PATH
 #
@@ -71,10 +73,11 @@ n=0
 while IFS= read -r raw || [[ -n $raw ]]; do
   line=$(trim "$raw")
   [[ -z $line || $line == \#* ]] && continue
-  IFS='|' read -r f_name f_pos f_text <<<"$line"
+  IFS='|' read -r f_name f_pos f_text f_options <<<"$line"
   name=$(trim "${f_name:-}")
   pos=$(trim "${f_pos:-}")
   text=$(trim "${f_text:-}")
+  read -r -a options <<<"${f_options:-}"
   if [[ -z $name || -z $pos || -z $text ]]; then
     fail "expected.txt" "malformed line: $raw"
     continue
@@ -87,7 +90,7 @@ while IFS= read -r raw || [[ -n $raw ]]; do
   mkdir -p "$dir"
   out=$dir/out
   rc=0
-  "${timeout_cmd[@]}" "$gen" "$path" --out "$out" --quiet >"$dir/stdout" 2>"$dir/stderr" || rc=$?
+  "${timeout_cmd[@]}" "$gen" "$path" --out "$out" --quiet "${options[@]}" >"$dir/stdout" 2>"$dir/stderr" || rc=$?
 
   if [[ $rc -eq 0 ]]; then
     fail "$name" "accepted (exit 0); expected an error" "$dir/stderr"
@@ -134,6 +137,28 @@ while IFS= read -r raw || [[ -n $raw ]]; do
   fi
   passed=$((passed + 1))
 done <"$expected"
+
+# ----- limits raised on the command line: the same files are then accepted ----
+while IFS= read -r raw || [[ -n $raw ]]; do
+  line=$(trim "$raw")
+  [[ -z $line || $line == \#* ]] && continue
+  IFS='|' read -r f_name f_options <<<"$line"
+  name=$(trim "${f_name:-}")
+  read -r -a options <<<"${f_options:-}"
+  listed[$name]=1
+  n=$((n + 1))
+  dir=$work/case$n
+  mkdir -p "$dir"
+  rc=0
+  "${timeout_cmd[@]}" "$gen" "$cases/$name" --out "$dir/out" --quiet "${options[@]}" >"$dir/stdout" 2>"$dir/stderr" || rc=$?
+  if [[ $rc -ne 0 ]]; then
+    fail "$name ${options[*]}" "rejected (exit $rc) although the option raises the limit it exceeds" "$dir/stderr"
+  elif [[ -z $(find "$dir/out" -name '*.cpp' 2>/dev/null) ]]; then
+    fail "$name ${options[*]}" "accepted but wrote no .cpp file"
+  else
+    passed=$((passed + 1))
+  fi
+done <"$here/raised.txt"
 
 # ----- every case file must be listed -----------------------------------------
 for f in "$cases"/*; do
