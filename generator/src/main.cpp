@@ -90,8 +90,6 @@ class Deadline {
 void write_file(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
   std::error_code ec;
-  if (fs::is_directory(path, ec) || fs::is_directory(tmp, ec))
-    throw std::runtime_error("cannot write " + path.string() + ": a folder of that name is in the way");
   {
     std::ofstream out(tmp, std::ios::binary);
     if (!out) throw std::runtime_error(path.string() + ": error: cannot write (is the folder writable?)");
@@ -103,6 +101,14 @@ void write_file(const fs::path& path, const std::string& text) {
     fs::remove(tmp, ec);
     throw std::runtime_error("cannot write " + path.string() + " (is the folder writable?)");
   }
+}
+
+// Before anything is written: a folder where an output file goes would leave
+// the outputs half replaced.
+void check_not_folder(const fs::path& path) {
+  std::error_code ec;
+  for (const fs::path& p : {path, fs::path(path.string() + ".tmp")})
+    if (fs::is_directory(p, ec)) throw std::runtime_error("cannot write " + p.string() + ": a folder of that name is in the way");
 }
 
 // Writes only when the bytes differ, so unchanged kernels are not recompiled.
@@ -205,7 +211,11 @@ int main(int argc, char** argv) {
 
     std::error_code ec;
     fs::create_directories(out_dir, ec);
-    if (!fs::is_directory(out_dir, ec)) throw std::runtime_error("cannot create the output folder '" + out_dir + "'");
+    if (!fs::is_directory(out_dir, ec))
+      throw std::runtime_error("cannot create the output folder '" + out_dir + "'" +
+                               (fs::exists(out_dir, ec) ? ": it exists and is not a folder" : ""));
+    check_not_folder(fs::path(out_dir) / (model.name + ".hpp"));
+    check_not_folder(fs::path(out_dir) / (model.name + ".cpp"));
     write_if_changed(fs::path(out_dir) / (model.name + ".hpp"), emitted.header);
     write_if_changed(fs::path(out_dir) / (model.name + ".cpp"), emitted.source);
     if (!quiet) {

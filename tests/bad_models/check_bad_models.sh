@@ -67,6 +67,28 @@ else
   passed=$((passed + 1))
 fi
 
+# ----- an output folder that cannot take the outputs: one line, nothing written -
+for kind in folder-in-the-way not-a-folder; do
+  dir=$work/outputs-$kind
+  mkdir -p "$dir"
+  if [[ $kind == folder-in-the-way ]]; then
+    mkdir -p "$dir/out/base.cpp"
+    want="cannot write $dir/out/base.cpp: a folder of that name is in the way"
+  else
+    echo "a file" >"$dir/out"
+    want="cannot create the output folder '$dir/out': it exists and is not a folder"
+  fi
+  rc=0
+  "${timeout_cmd[@]}" "$gen" "$here/valid/base.yaml" --out "$dir/out" --quiet >"$dir/stdout" 2>"$dir/stderr" || rc=$?
+  if [[ $rc -ne 1 || $(cat "$dir/stderr") != "biodyn-gen: error: $want" ]]; then
+    fail "output $kind" "expected exit 1 and 'biodyn-gen: error: $want'" "$dir/stderr"
+  elif [[ -e $dir/out/base.hpp ]]; then
+    fail "output $kind" "wrote base.hpp although base.cpp could not be written"
+  else
+    passed=$((passed + 1))
+  fi
+done
+
 # ----- every bad case ----------------------------------------------------------
 declare -A listed=()
 n=0
