@@ -17,7 +17,7 @@ struct ParseLimits {
   size_t max_count = 5000;               ///< entries in one section: parameters, coordinates, ... (--max-count)
   size_t max_file_bytes = 16u << 20;     ///< the model file's size
   int max_yaml_depth = 32;               ///< nested YAML lists and mappings
-  size_t max_yaml_nodes = 1000000;       ///< YAML nodes, counting every use of an alias
+  size_t max_yaml_nodes = 200000;        ///< YAML nodes, counting every use of an alias
   size_t max_name_length = 64;           ///< characters in a declared name
 };
 

@@ -21,6 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     ParseLimits limits;
     limits.max_expression_depth = 24;  // the derivation's time grows fast with nesting (see main.cpp)
+    limits.max_yaml_nodes = 20000;     // an alias bomb at the default limit takes seconds under ASan
     const Model model = parse_model_text(text, "fuzz.yaml", limits);
     if (size <= 4096 && model.coordinates.size() <= 3 && model.segments.size() <= 4) {
       const Dynamics dynamics = derive(model, Derivation::kJacobian);
