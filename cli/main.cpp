@@ -19,14 +19,14 @@ constexpr const char* kUsage =
     "                         [--param NAME=VALUE,...] [--preset NAME] [--degrees] [--json]\n"
     "       biodyn simulate MODEL [--q ...] [--qd ...] [--u NAME=VALUE,... | --inputs SCHEDULE.yaml]\n"
     "                         [--t-end T] [--until NAME=VALUE,...] [--rtol R] [--atol A] [--interval DT]\n"
-    "                         [--out CSV] [--plot PNG] [--animation GIF] [--param ...] [--preset ...]\n"
-    "                         [--degrees] [--json]\n"
+    "                         [--out CSV] [--plot PNG] [--animation GIF] [--max-rows N] [--param ...]\n"
+    "                         [--preset ...] [--degrees] [--json]\n"
     "       biodyn studies\n"
     "       biodyn study NAME [--out DIR] [--preset NAME,...] [--param NAME=VALUE,...] [--degrees]\n"
     "                         [--set KEY=VALUE,...] [--model MODEL] [--json]\n"
     "       biodyn optimize PROBLEM.yaml [--out PREFIX] [--intervals N] [--guess CSV] [--repeat N]\n"
     "                         [--progress no] [--json]\n"
-    "       biodyn sweep SWEEP.yaml [--out DIR] [--jobs N] [--shard I/N]\n"
+    "       biodyn sweep SWEEP.yaml [--out DIR] [--jobs N] [--shard I/N] [--max-points N]\n"
     "       biodyn sweep --merge DIR... [--out CSV]\n";
 
 }  // namespace
@@ -47,13 +47,13 @@ int main(int argc, char** argv) {
     if (command == "simulate")
       return command_simulate(parse_options(
           argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset", "--t-end", "--until", "--rtol", "--atol",
-                          "--interval", "--out", "--inputs", "--plot", "--animation"}));
+                          "--interval", "--out", "--inputs", "--plot", "--animation", "--max-rows"}));
     if (command == "optimize")
       return command_optimize(parse_options(argc, argv, 2, {"--out", "--intervals", "--guess", "--progress", "--repeat"}));
     if (command == "study")
       return command_study(parse_options(argc, argv, 2, {"--out", "--preset", "--param", "--set", "--model"}));
     if (command == "sweep")
-      return command_sweep(parse_options(argc, argv, 2, {"--out", "--jobs", "--shard", "--merge"}));
+      return command_sweep(parse_options(argc, argv, 2, {"--out", "--jobs", "--shard", "--merge", "--max-points"}));
     throw UsageError("unknown command '" + command + "'");
   } catch (const UsageError& e) {
     std::cerr << "biodyn: error: " << e.what() << " (biodyn --help shows the usage)\n";

@@ -109,28 +109,28 @@ Replay replay(const Model& model, const OptimalControlSolution& s) {
   return out;
 }
 
-void plot(const std::string& prefix, const ModelInfo& info, const std::string& csv) {
+void plot(const std::string& png, const ModelInfo& info, const std::string& csv) {
   const int nq = info.num_coordinates, nu = info.num_inputs;
   std::ostringstream script;
   script << "set datafile separator ','\nset grid\nset key outside right\nset multiplot layout 3,1\n"
          << "set xlabel 'time [s]'\nset ylabel 'coordinates'\nplot ";
   for (int i = 0; i < info.num_independent; ++i) {
     const int k = info.independent_index[i];
-    script << (i ? ", " : "") << "'" << csv << "' skip 1 using 1:" << 2 + k << " with linespoints pt 7 ps 0.4 title '"
+    script << (i ? ", " : "") << gnuplot_string(csv) << " skip 1 using 1:" << 2 + k << " with linespoints pt 7 ps 0.4 title '"
            << info.coordinates[k].name << " [" << info.coordinates[k].unit << "]'";
   }
   script << "\nset ylabel 'rates'\nplot ";
   for (int i = 0; i < info.num_independent; ++i) {
     const int k = info.independent_index[i];
-    script << (i ? ", " : "") << "'" << csv << "' skip 1 using 1:" << 2 + nq + k
+    script << (i ? ", " : "") << gnuplot_string(csv) << " skip 1 using 1:" << 2 + nq + k
            << " with linespoints pt 7 ps 0.4 title '" << info.coordinates[k].name << "_d'";
   }
   script << "\nset ylabel 'inputs'\nplot ";
   for (int j = 0; j < nu; ++j)
-    script << (j ? ", " : "") << "'" << csv << "' skip 1 using 1:" << 2 + 3 * nq + j
+    script << (j ? ", " : "") << gnuplot_string(csv) << " skip 1 using 1:" << 2 + 3 * nq + j
            << " with linespoints pt 7 ps 0.4 title '" << info.inputs[j].name << " [" << info.inputs[j].unit << "]'";
   script << "\nunset multiplot\n";
-  render_plot(prefix + ".png", script.str(), 1100, 1000);
+  render_plot(png, script.str(), 1100, 1000);
 }
 
 // Repeats the periodic optimal inputs over `cycles` periods and returns, per
@@ -221,15 +221,29 @@ int command_optimize(const Options& o) {
   }
   const ModelInfo& info = file.model.info();
   std::string prefix = o.values.count("--out") ? o.values.at("--out") : file.output;
+  if (!o.values.count("--out") && !prefix.empty())
+    if (const std::string why = outside_folder_problem(prefix, false); !why.empty())
+      throw Error(file.path + ": output: '" + prefix + "' " + why +
+                  " (a problem file writes under the current folder; --out PREFIX writes elsewhere)");
   if (prefix.empty()) prefix = "results/" + std::filesystem::path(file.path).stem().string();
 
   const OptimalControlSolution s = solve(file.model, problem);
 
+  // The .csv, .sto, .png and .json are one output set, the JSON renamed
+  // last; a run that did not converge goes to PREFIX.partial.* and leaves
+  // an earlier result in place.
+  OutputSet outputs;
+  const std::string csv_tmp = outputs.add(prefix + ".csv");
   {
-    CsvWriter csv(prefix + ".csv", solution_columns(info));
+    CsvWriter csv(csv_tmp, solution_columns(info));
     for (size_t p = 0; p < s.times.size(); ++p) csv.row(solution_row(s, static_cast<int>(p)));
   }
-  write_file_atomic(prefix + ".sto", storage_text(std::filesystem::path(file.path).stem().string(), info, s));
+  write_file_atomic(outputs.add(prefix + ".sto"),
+                    storage_text(std::filesystem::path(file.path).stem().string(), info, s));
+  const bool complete = s.converged;
+  const auto final_name = [&](const std::string& extension) {
+    return complete ? prefix + extension : partial_path(prefix + extension);
+  };
   const Replay r = replay(file.model, s);
 
   ordered_json out;
@@ -269,19 +283,24 @@ int command_optimize(const Options& o) {
       out["repeat_feedback_failure"] = e.what();
     }
   }
-  out["csv"] = prefix + ".csv";
-  out["sto"] = prefix + ".sto";
+  out["csv"] = final_name(".csv");
+  out["sto"] = final_name(".sto");
   try {
-    plot(prefix, info, prefix + ".csv");
-    out["plot"] = prefix + ".png";
+    plot(outputs.add(prefix + ".png"), info, csv_tmp);
+    out["plot"] = final_name(".png");
   } catch (const Error& e) {
     out["plot_failure"] = e.what();
   }
-  write_file_atomic(prefix + ".json", out.dump(2) + "\n");
+  write_file_atomic(outputs.add_summary(prefix + ".json"), out.dump(2) + "\n");
+  if (complete)
+    outputs.commit();
+  else
+    outputs.commit_partial();
   if (o.json) std::cout << out.dump(2) << "\n";
   if (!s.converged)
     throw Error("Ipopt did not converge (" + s.status + " after " + std::to_string(s.iterations) +
-                " iterations); the last iterate is in " + prefix + ".csv, marked not converged in " + prefix + ".json");
+                " iterations); the last iterate is in " + final_name(".csv") + ", marked not converged in " +
+                final_name(".json") + "; " + prefix + ".* are left as they were");
   if (!o.json)
     std::printf("%s: %s, objective %.9g, final time %.9g s, %d iterations, %.3f s; re-simulated state error %.3g; "
                 "wrote %s.{csv,sto,json,png}\n",

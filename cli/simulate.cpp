@@ -33,22 +33,17 @@ struct Animation {
   }
 
   void render(const std::string& gif_path, const std::string& title, double frame_seconds) const {
-    const std::string data_path = gif_path + ".dat";
+    TemporaryFile data(gif_path + ".dat");
+    const std::string& data_path = data.path();
     write_file_atomic(data_path, frames);
     std::ostringstream script;
     script << "set grid\nunset key\n" << square_view(lo_x, hi_x, lo_y, hi_y)
            << "set xlabel 'x [m]'\nset ylabel 'y [m]'\narray T[" << times.size() << "]\n";
     for (size_t k = 0; k < times.size(); ++k) script << "T[" << k + 1 << "] = " << times[k] << "\n";
     script << "do for [f=0:" << times.size() - 1 << "] {\n  set title sprintf('" << title << "   t = %.2f s', T[f+1])\n"
-           << "  plot for [i=0:" << polylines - 1 << "] '" << data_path << "' index f*" << polylines
+           << "  plot for [i=0:" << polylines - 1 << "] " << gnuplot_string(data_path) << " index f*" << polylines
            << "+i with linespoints lw 3 pt 7 ps 1 lc i+1\n}\n";
-    try {
-      render_animation(gif_path, script.str(), frame_seconds);
-    } catch (...) {
-      std::remove(data_path.c_str());
-      throw;
-    }
-    std::remove(data_path.c_str());
+    render_animation(gif_path, script.str(), frame_seconds);
   }
 };
 
@@ -64,19 +59,19 @@ void plot_run(const Model& model, const std::string& csv_path, const std::string
   for (int k = 0; k < info.num_independent; ++k) {
     const int i = info.independent_index[k];
     const bool angle = std::string_view(info.coordinates[i].unit) == "rad";
-    s << (k ? ", " : "") << "'" << csv_path << "' every ::1 using 1:($" << 2 + i << (angle ? "*180/pi" : "")
+    s << (k ? ", " : "") << gnuplot_string(csv_path) << " every ::1 using 1:($" << 2 + i << (angle ? "*180/pi" : "")
       << ") with lines lw 2 title '" << info.coordinates[i].name << "'";
   }
   s << "\nset ylabel 'inputs'\nplot ";
   for (int j = 0; j < nu; ++j)
-    s << (j ? ", " : "") << "'" << csv_path << "' every ::1 using 1:" << 2 + 3 * nq + j << " with lines lw 2 title '"
+    s << (j ? ", " : "") << gnuplot_string(csv_path) << " every ::1 using 1:" << 2 + 3 * nq + j << " with lines lw 2 title '"
       << info.inputs[j].name << "'";
   if (nu == 0) s << "0 notitle";
   const int energy = 2 + 3 * nq + nu;
   s << "\nset ylabel 'energy [J]'\nplot ";
   const char* names[] = {"kinetic", "potential", "total", "work"};
   for (int k = 0; k < 4; ++k)
-    s << (k ? ", " : "") << "'" << csv_path << "' every ::1 using 1:" << energy + k << " with lines lw 2 title '"
+    s << (k ? ", " : "") << gnuplot_string(csv_path) << " every ::1 using 1:" << energy + k << " with lines lw 2 title '"
       << names[k] << "'";
   s << "\nunset multiplot\n";
   render_plot(png_path, s.str(), 1000, 1000);
@@ -127,6 +122,19 @@ int command_simulate(const Options& o) {
   if (o.values.count("--t-end") && !(t_end > 0)) throw Error("--t-end must be positive, got " + o.values.at("--t-end"));
   if (!(t_end > 0) && events.empty()) throw UsageError("give --t-end T (s) or --until NAME=VALUE");
   const double horizon = t_end > 0 ? t_end : 10.0;
+  // Rows are bounded before any work: one per --interval, or (--interval 0,
+  // a row per integrator step) counted as they come.
+  const double max_rows = parse_option_number(o, "--max-rows", 1e6);
+  if (!(max_rows >= 1) || max_rows != std::floor(max_rows))
+    throw Error("--max-rows must be a whole number >= 1, got " + o.values.at("--max-rows"));
+  if (interval > 0 && horizon / interval + 1 > max_rows) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "a run to t = %.6g s at --interval %.6g s would write %.3g rows, over the limit of %.0f "
+                  "(--max-rows N raises it)",
+                  horizon, interval, horizon / interval + 1, max_rows);
+    throw Error(line);
+  }
 
   // Inputs: constants from --u, or the schedules of an --inputs file.
   std::unique_ptr<InputSchedule> inputs;
@@ -165,11 +173,22 @@ int command_simulate(const Options& o) {
   double energy0 = 0, energy = 0, worst_balance = 0, worst_residual = 0;
   bool first = true;
   std::string failure;
+  // The CSV, PNG and GIF are one output set: a failed run leaves an earlier
+  // complete result in place and its rows in NAME.partial.csv.
+  OutputSet outputs;
+  const std::string csv_tmp = outputs.add(csv_path);
+  double rows = 0;
   {
-    CsvWriter csv(csv_path, columns);
+    CsvWriter csv(csv_tmp, columns);
     std::vector<double> row;
     try {
       sim.run(horizon, interval, [&](double t, Data& data) {
+        if (++rows > max_rows) {
+          char line[160];
+          std::snprintf(line, sizeof line, "at t = %.9g s: over %.0f rows (--max-rows N raises the limit)", t,
+                        max_rows);
+          throw Error(line);
+        }
         compute_energy(model, data);
         compute_outputs(model, data);
         const double residual = constraint_residual(model, data);
@@ -193,9 +212,16 @@ int command_simulate(const Options& o) {
     }
     csv.close();  // the rows up to a failure stay a complete table
   }
-  if (!failure.empty()) throw Error(failure + " (rows up to then in " + csv_path + ")");
-  plot_run(model, csv_path, plot_path);
-  if (!animation_path.empty()) animation.render(animation_path, info.name, frame_step);
+  try {
+    if (!failure.empty()) throw Error(failure);
+    plot_run(model, csv_tmp, outputs.add(plot_path));
+    if (!animation_path.empty()) animation.render(outputs.add(animation_path), info.name, frame_step);
+  } catch (const Error& e) {
+    outputs.commit_partial();
+    throw Error(std::string(e.what()) + " (rows up to then in " + partial_path(csv_path) + "; " + csv_path +
+                " is left as it was)");
+  }
+  outputs.commit();
 
   ordered_json out;
   out["model"] = info.name;

@@ -10,7 +10,7 @@
 // order, so it does not depend on the order in which points finished.
 #include <fcntl.h>
 #include <signal.h>
-#include <sys/prctl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -25,6 +25,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <thread>
 
@@ -207,7 +208,7 @@ std::vector<std::string> point_args(const Plan& plan, const std::vector<double>&
   return args;
 }
 
-Plan read_sweep(const std::string& path) {
+Plan read_sweep(const std::string& path, size_t max_points) {
   SweepFile f(path);
   YAML::Node root;
   try {
@@ -231,6 +232,9 @@ Plan read_sweep(const std::string& path) {
   Sweep& s = plan.sweep;
   s.file = path;
   s.name = root["name"] ? f.text(root["name"], "name") : fs::path(path).stem().string();
+  // The name is a folder under results/sweeps/: a plain name, never a path.
+  if (const std::string why = outside_folder_problem(s.name, true); !why.empty())
+    f.fail(root["name"] ? root["name"] : root, "name '" + s.name + "' " + why);
   if (root["study"] && root["simulate"]) f.fail(root["simulate"], "give either study: or simulate:, not both");
   if (!root["study"] && !root["simulate"]) f.fail(root, "no study: or simulate: (what runs at each point)");
   std::string model_name;
@@ -312,8 +316,12 @@ Plan read_sweep(const std::string& path) {
     }
     // Cartesian product, the first key varying slowest (nested loops in file order).
     size_t total = 1;
-    for (const auto& a : axes) total *= a.size();
-    if (total > 10000000) f.fail(grid, "the grid has " + std::to_string(total) + " points (over ten million)");
+    for (const auto& a : axes) {
+      if (total > max_points / a.size())
+        f.fail(grid, "the grid has over " + std::to_string(max_points) +
+                         " points (the limit; --max-points N raises it)");
+      total *= a.size();
+    }
     for (size_t i = 0; i < total; ++i) {
       std::vector<double> p(axes.size());
       size_t rest = i;
@@ -326,6 +334,9 @@ Plan read_sweep(const std::string& path) {
   } else if (root["points"]) {
     const YAML::Node list = root["points"];
     if (!list.IsSequence() || list.size() == 0) f.fail(list, "points: expected a non-empty list of {NAME: VALUE, ...}");
+    if (list.size() > max_points)
+      f.fail(list, "points: " + std::to_string(list.size()) + " points, over the limit of " +
+                       std::to_string(max_points) + " (--max-points N raises it)");
     for (const auto& kv : list[0]) add_key(kv.first);
     for (const auto& p : list) {
       if (!p.IsMap()) f.fail(p, "points: each point is a mapping {NAME: VALUE, ...}");
@@ -465,35 +476,133 @@ std::string table(const ordered_json& id, const std::vector<std::string>& chosen
   return out;
 }
 
+// A running point: its standard output (the summary) in a temporary file,
+// and its record, points/NNNN.log (when not empty) and points/NNNN.json
+// (last), one output set. Nothing of it is shared with another point.
 struct Running {
   size_t point;
-  std::string out_path, log_path;
+  std::unique_ptr<OutputSet> record;
+  std::unique_ptr<TemporaryFile> out;
+  std::string log_path;  // the temporary of NNNN.log
 };
 
-// Starts `biodyn ARGS... --json` for point i with stdout and stderr in files.
+// Starts `biodyn ARGS... --json` for a point with stdout and stderr in its
+// files. The point dies with the sweep (killed or interrupted: start_process),
+// so a restarted sweep never races an orphan writing the same files.
 pid_t start_point(const std::string& self, const std::vector<std::string>& args, const Running& r) {
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(self.c_str()));
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) throw Error(std::string("cannot start a process: ") + std::strerror(errno));
-  if (pid == 0) {
-    // A point dies with the sweep (killed or interrupted), so a restarted
-    // sweep never races an orphan writing the same files.
-    prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (getppid() != parent) _exit(127);
-    const int out = open(r.out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int err = open(r.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (out < 0 || err < 0) _exit(126);
-    dup2(out, 1);
-    dup2(err, 2);
-    execv(self.c_str(), argv.data());
-    _exit(127);
+  std::vector<std::string> argv = {self};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const int out = open(r.out->path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int err = open(r.log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const auto close_both = [&] {
+    if (out >= 0) close(out);
+    if (err >= 0) close(err);
+  };
+  if (out < 0 || err < 0) {
+    const std::string why = std::strerror(errno);
+    close_both();
+    throw Error((out < 0 ? r.out->path() : r.log_path) + ": cannot write the file: " + why);
   }
-  return pid;
+  try {
+    const pid_t pid = start_process(argv, -1, out, err);
+    close_both();
+    return pid;
+  } catch (...) {
+    close_both();
+    throw;
+  }
 }
+
+// Holds a sweep folder for one shard of a sweep: a second sweep of the same
+// shard, or a sweep split into another number of shards, is refused with
+// the folder and the holder's process id (shards I/N of one N may share a
+// folder, as on a cluster file system, for they run disjoint points). The
+// flock locks go with the process, so a killed sweep holds none.
+// What a sweep or point killed by SIGKILL left of the points about to run
+// (their temporaries in points/ and points/NNNN/). Only this shard runs
+// them, and it holds the folder, so no live process writes these files.
+void remove_stale_temporaries(const std::string& dir, const std::vector<size_t>& todo) {
+  std::vector<bool> mine;
+  for (size_t i : todo) {
+    if (mine.size() <= i) mine.resize(i + 1, false);
+    mine[i] = true;
+  }
+  const auto stale = [](const std::string& name) { return name.find(".tmp") != std::string::npos; };
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(fs::path(dir) / "points", ec)) {
+    const std::string name = entry.path().filename().string();
+    size_t number = 0;
+    const auto [end, err] = std::from_chars(name.data(), name.data() + name.size(), number);
+    if (err != std::errc() || number == 0 || number > mine.size() || !mine[number - 1]) continue;
+    std::error_code ignored;
+    if (*end == '.' && stale(name)) {
+      fs::remove(entry.path(), ignored);
+    } else if (end == name.data() + name.size() && entry.is_directory(ignored)) {
+      for (const auto& inner : fs::directory_iterator(entry.path(), ignored))
+        if (stale(inner.path().filename().string())) fs::remove(inner.path(), ignored);
+    }
+  }
+}
+
+class FolderLock {
+ public:
+  FolderLock(const std::string& dir, int shard, int shards) : dir_(dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw Error(dir + ": cannot create the sweep folder: " + ec.message());
+    const std::string count = ".lock.shards_" + std::to_string(shards);
+    const int count_fd = open_lock(count);
+    while (flock(count_fd, LOCK_SH) != 0 && errno == EINTR) {
+    }
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind(".lock.shards_", 0) != 0 || name == count) continue;
+      const int other = open(entry.path().c_str(), O_RDONLY | O_CLOEXEC);
+      if (other < 0) continue;
+      const bool busy = flock(other, LOCK_EX | LOCK_NB) != 0;
+      close(other);
+      if (busy) refuse(holder(name), name == ".lock.shards_1" ? "" : "split into " + name.substr(13) + " shards");
+    }
+    const int shard_fd =
+        open_lock(".lock.shard_" + std::to_string(shard) + "_of_" + std::to_string(shards));
+    if (flock(shard_fd, LOCK_EX | LOCK_NB) != 0)
+      refuse(holder(".lock.shard_" + std::to_string(shard) + "_of_" + std::to_string(shards)),
+             shards == 1 ? "" : "of shard " + std::to_string(shard) + "/" + std::to_string(shards));
+    for (const int fd : fds_) {
+      const std::string pid = std::to_string(getpid()) + "\n";
+      if (ftruncate(fd, 0) != 0 || pwrite(fd, pid.data(), pid.size(), 0) < 0) {
+      }  // the holder's id is for the message only
+    }
+  }
+  ~FolderLock() {
+    for (const int fd : fds_) close(fd);
+  }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int open_lock(const std::string& name) {
+    const std::string path = (fs::path(dir_) / name).string();
+    const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) throw Error(path + ": cannot create the lock file: " + std::strerror(errno));
+    fds_.push_back(fd);
+    return fd;
+  }
+  std::string holder(const std::string& name) const {
+    std::string pid = read_text((fs::path(dir_) / name).string());
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == '\r')) pid.pop_back();
+    return pid.find_first_not_of("0123456789") == std::string::npos && !pid.empty() ? "process " + pid
+                                                                                     : "another process";
+  }
+  [[noreturn]] void refuse(const std::string& who, const std::string& what) {
+    for (const int fd : fds_) close(fd);
+    fds_.clear();
+    throw Error(dir_ + " is in use by another sweep" + (what.empty() ? "" : " " + what) + " (" + who +
+                "); wait for it to finish or give another --out");
+  }
+  std::string dir_;
+  std::vector<int> fds_;
+};
 
 std::string last_line(const std::string& text) {
   std::string t = text;
@@ -511,7 +620,7 @@ ordered_json finish_point(const Sweep& s, const Running& r, int status) {
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
     try {
       j["status"] = "ok";
-      j["summary"] = ordered_json::parse(read_text(r.out_path));
+      j["summary"] = ordered_json::parse(read_text(r.out->path()));
     } catch (const std::exception& e) {
       j["status"] = "failed";
       j["error"] = std::string("the point's output is not JSON: ") + e.what();
@@ -633,7 +742,13 @@ int command_sweep(const Options& o) {
   if (o.positional.empty()) throw UsageError("no sweep file given (docs/sweeps.md describes them)");
   if (o.positional.size() > 1) throw UsageError("unexpected argument '" + o.positional[1] + "'");
   if (o.json || o.degrees) throw UsageError("--json and --degrees are not sweep options (degrees: goes in the file)");
-  const Plan plan = read_sweep(o.positional[0]);
+  size_t max_points = 100000;
+  if (auto it = o.values.find("--max-points"); it != o.values.end()) {
+    const double n = parse_number(it->second, "--max-points");
+    if (!(n >= 1) || n != std::floor(n) || n > 1e12) throw UsageError("--max-points: expected a whole number >= 1");
+    max_points = static_cast<size_t>(n);
+  }
+  const Plan plan = read_sweep(o.positional[0], max_points);
   const Sweep& s = plan.sweep;
   const std::string dir = o.values.count("--out") ? o.values.at("--out") : "results/sweeps/" + s.name;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -644,7 +759,9 @@ int command_sweep(const Options& o) {
   }
   auto [shard, shards] = o.values.count("--shard") ? parse_shard(o.values.at("--shard")) : std::pair{1, 1};
 
-  // The folder remembers its sweep; refuse to mix results of another one.
+  // The folder is this sweep's while it runs, and it remembers its sweep:
+  // refuse to mix results of another one.
+  const FolderLock lock(dir, shard, shards);
   const ordered_json id = identity(s);
   const std::string meta_path = (fs::path(dir) / "sweep.json").string();
   if (fs::exists(meta_path)) {
@@ -675,6 +792,7 @@ int command_sweep(const Options& o) {
       if (results[i]["status"] != "ok") ++failed;
     }
   }
+  remove_stale_temporaries(dir, todo);
   if (done)
     std::fprintf(stderr, "sweep %s: %zu of %zu points already done in %s, %zu to run\n", s.name.c_str(), done, mine,
                  dir.c_str(), todo.size());
@@ -687,11 +805,13 @@ int command_sweep(const Options& o) {
   while (next < todo.size() || !running.empty()) {
     while (next < todo.size() && static_cast<int>(running.size()) < jobs) {
       const size_t i = todo[next++];
-      Running r{i, point_file(dir, i, ".out"), point_file(dir, i, ".log")};
+      Running r{i, std::make_unique<OutputSet>(), std::make_unique<TemporaryFile>(point_file(dir, i, ".out")), ""};
+      r.log_path = r.record->add(point_file(dir, i, ".log"));
       std::vector<std::string> args = point_args(plan, s.points[i]);
       const std::string out_dir = point_file(dir, i, "");
       args.insert(args.end(), {"--out", s.kind == "study" ? out_dir : out_dir + "/simulate.csv", "--json"});
-      running[start_point(self, args, r)] = r;
+      const pid_t pid = start_point(self, args, r);
+      running.emplace(pid, std::move(r));
     }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
@@ -699,15 +819,16 @@ int command_sweep(const Options& o) {
       if (errno == EINTR) continue;
       throw Error(std::string("waiting for a point: ") + std::strerror(errno));
     }
+    forget_process(pid);
     const auto it = running.find(pid);
     if (it == running.end()) continue;
-    const Running r = it->second;
+    const Running r = std::move(it->second);
     running.erase(it);
     ordered_json result = finish_point(s, r, status);
-    write_file_atomic(point_file(dir, r.point, ".json"), result.dump(2) + "\n");
     std::error_code ignored;
-    fs::remove(r.out_path, ignored);
-    if (fs::file_size(r.log_path, ignored) == 0) fs::remove(r.log_path, ignored);
+    if (fs::file_size(r.log_path, ignored) == 0) fs::remove(r.log_path, ignored);  // an empty log is not kept
+    write_file_atomic(r.record->add_summary(point_file(dir, r.point, ".json")), result.dump(2) + "\n");
+    r.record->commit();
     ++done;
     const bool ok = result["status"] == "ok";
     if (!ok) ++failed;

@@ -49,7 +49,10 @@ int main(int argc, char** argv) {
       columns.push_back(std::string("potential_") + model.info().segments[s].name);
     }
     for (const char* c : {"kinetic", "potential", "total", "slider_power"}) columns.push_back(c);
-    biodyn::CsvWriter csv(dir + "/rowing_sweep.csv", columns);
+    // The table and its plot appear together (one output set), or not at all.
+    biodyn::OutputSet outputs;
+    const std::string csv_path = dir + "/rowing_sweep.csv", png = dir + "/rowing_sweep.png";
+    biodyn::CsvWriter csv(outputs.add(csv_path), columns);
 
     biodyn::assemble(model, data, &catch_q1);
     const int n = 200;
@@ -81,14 +84,13 @@ int main(int argc, char** argv) {
     }
     csv.close();
 
-    const std::string png = dir + "/rowing_sweep.png";
-    biodyn::render_plot(png,
+    biodyn::render_plot(outputs.add(png),
                         "set datafile separator ','\n"
                         "set multiplot layout 3,1 title 'rowing_legs: drive from the catch (q1 = 66.6 deg) to a "
                         "164 deg knee in 1 s'\n"
                         "set grid\nset key outside right\nset lmargin 10\nset rmargin 16\n"
                         "set ylabel 'knee angle [deg]'\n"
-                        "plot '" + dir + "/rowing_sweep.csv' using 1:8 with lines lw 2 title 'knee'\n"
+                        "plot " + biodyn::gnuplot_string(csv.path()) + " using 1:8 with lines lw 2 title 'knee'\n"
                         "set ylabel 'slider q3 [m]'\n"
                         "plot '' using 1:4 with lines lw 2 title 'q3'\n"
                         "set ylabel 'energy [J]'\nset xlabel 'time [s]'\n"
@@ -97,9 +99,10 @@ int main(int argc, char** argv) {
                         "'' using 1:(column('total')) with lines lw 2 title 'total'\n"
                         "unset multiplot\n",
                         1000, 900);
+    outputs.commit();
     std::printf("rowing_legs drive: catch q1 = %.2f deg, finish q1 = %.2f deg (knee 164 deg), %d states\n",
                 catch_q1 * 180 / M_PI, finish_q1 * 180 / M_PI, n + 1);
-    std::printf("wrote %s and %s\n", csv.path().c_str(), png.c_str());
+    std::printf("wrote %s and %s\n", csv_path.c_str(), png.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "rowing_sweep: error: " << e.what() << "\n";

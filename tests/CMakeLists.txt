@@ -46,6 +46,9 @@ if(DEBIAN_PYTHON)
 endif()
 
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:biodyn>)
+# Outputs: hostile paths, names leaving their folder, limits, partial files,
+# kills (no temporaries, no orphans), one sweep per folder.
+add_test(NAME cli_outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_outputs.sh $<TARGET_FILE:biodyn>)
 # Sweeps: kill and resume, shards merged, bad sweep files.
 add_test(NAME cli_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_sweep.sh $<TARGET_FILE:biodyn>
                                  ${PROJECT_SOURCE_DIR}/examples/sweeps)

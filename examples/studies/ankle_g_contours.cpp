@@ -303,7 +303,7 @@ void fixed_foot_profile(const Model& model, double theta3, int steps, StudyOutpu
   gp << "set datafile separator ','\nset datafile columnheaders\nset grid\nset xrange [0:360]\nset xtics 60\n"
      << "set title 'bicycle_3dof: ankle g-functions with both feet fixed at theta3 = " << deg(theta3) << " deg'\n"
      << "set xlabel 'crank angle theta4 [deg]'\nset ylabel 'g [rad/s^2 per N m]'\n"
-     << "plot '" << csv << "' using 1:2 with lines lw 2 title 'g_3al (left foot, u_al)', '' using 1:3 with lines lw 2 "
+     << "plot " << gnuplot_string(csv) << " using 1:2 with lines lw 2 title 'g_3al (left foot, u_al)', '' using 1:3 with lines lw 2 "
      << "title \"g_3'ar (right foot, u_ar)\", 0 with lines lc rgb 'black' notitle\n";
   render_plot(out.path("profile.png"), gp.str(), 1000, 600);
 }
@@ -628,12 +628,12 @@ void run(const StudyArgs& args, StudyOutput& out) {
          << "'\n";
       const std::string zsel = "(($1 == " + std::to_string(si) + " && $2 == " + std::to_string(w) + ") ? $6 : NaN)";
       const std::string rsel = "(($1 == " + std::to_string(si) + " && $3 == " + std::to_string(w);
-      gp << "plot '" << range_csv << "' using " << rsel << " && $2 == 0) ? $4 : NaN):6 with points pt 7 ps 0.3 lc rgb "
+      gp << "plot " << gnuplot_string(range_csv) << " using " << rsel << " && $2 == 0) ? $4 : NaN):6 with points pt 7 ps 0.3 lc rgb "
          << "'#d05030' title 'physiological range', '' using " << rsel
          << " && $2 == 0) ? $4 : NaN):7 with points pt 7 ps 0.3 lc rgb '#d05030' notitle, '' using " << rsel
          << " && $2 == 1) ? $4 : NaN):6 with points pt 7 ps 0.3 lc rgb '#3070d0' title 'seed-compatible range', "
-         << "'' using " << rsel << " && $2 == 1) ? $4 : NaN):7 with points pt 7 ps 0.3 lc rgb '#3070d0' notitle, '"
-         << zeros_csv << "' using " << zsel << ":" << (w ? 5 : 4) << ":3 with points pt 7 ps 0.35 lc palette "
+         << "'' using " << rsel << " && $2 == 1) ? $4 : NaN):7 with points pt 7 ps 0.3 lc rgb '#3070d0' notitle, "
+         << gnuplot_string(zeros_csv) << " using " << zsel << ":" << (w ? 5 : 4) << ":3 with points pt 7 ps 0.35 lc palette "
          << "title 'g = 0'\n";
     }
   gp << "unset multiplot\n";

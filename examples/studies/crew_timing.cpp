@@ -192,16 +192,16 @@ void run(const StudyArgs& args, StudyOutput& out) {
        << "set datafile separator ','\nset key outside right\nset xlabel 'offset d / period'\n"
        << "set ylabel 'RMS fluctuation / synchronised'\nplot ";
   for (int k = 2; k <= max_rowers; ++k)
-    plot << (k > 2 ? ", " : "") << "'" << table_path << "' skip 1 using ($1 == " << k << " ? $3 : NaN):8 with lines lw 2 title 'k = " << k << "'";
+    plot << (k > 2 ? ", " : "") << gnuplot_string(table_path) << " skip 1 using ($1 == " << k << " ? $3 : NaN):8 with lines lw 2 title 'k = " << k << "'";
   plot << "\nset ylabel 'peak summed power [W]'\nplot ";
   for (int k = 2; k <= max_rowers; ++k)
-    plot << (k > 2 ? ", " : "") << "'" << table_path << "' skip 1 using ($1 == " << k << " ? $3 : NaN):5 with lines lw 2 title 'k = " << k << "'";
+    plot << (k > 2 ? ", " : "") << gnuplot_string(table_path) << " skip 1 using ($1 == " << k << " ? $3 : NaN):5 with lines lw 2 title 'k = " << k << "'";
   plot << "\nunset multiplot\n";
   render_plot(out.path("fluctuation.png"), plot.str(), 1100, 900);
   std::ostringstream curves;
   curves << "set title 'slider power: one rower and crews of " << std::min(8, max_rowers) << "'\nset grid\n"
          << "set datafile separator ','\nset key outside right\nset xlabel 'time [s]'\nset ylabel 'power [W]'\n"
-         << "plot '" << one_path << "' skip 1 using 1:2 with lines lw 2 title 'one rower', '' skip 1 using 1:3 with lines "
+         << "plot " << gnuplot_string(one_path) << " skip 1 using 1:2 with lines lw 2 title 'one rower', '' skip 1 using 1:3 with lines "
          << "title 'synchronised', '' skip 1 using 1:4 with lines title 'offset 0.1 s', '' skip 1 using 1:5 with lines "
          << "title 'evenly spread'\n";
   render_plot(out.path("curves.png"), curves.str(), 1100, 650);

@@ -198,7 +198,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
          << "set arrow from 85,0 to 85,360 nohead dt 2 lc rgb 'gray40'\n"
          << "set label 'recumbent' at 20,380 center\nset label 'upright' at 85,380 center\n"
          << "set label 'forward (xi > 90)' at 135,380 center\n"
-         << "plot '" << csv.path() << "' skip 1 using 1:($3 == 1 ? $2 : 1/0) with points pt 7 ps 0.6 lc rgb 'blue' "
+         << "plot " << gnuplot_string(csv.path()) << " skip 1 using 1:($3 == 1 ? $2 : 1/0) with points pt 7 ps 0.6 lc rgb 'blue' "
          << "title 'stable (dFr/dtheta4 < 0)', \\\n"
          << "     '' skip 1 using 1:($3 == 0 ? $2 : 1/0) with points pt 6 ps 0.6 lc rgb 'red' title 'unstable'\n";
   render_plot(out.path("equilibria.png"), script.str(), 1100, 650);
@@ -208,7 +208,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
       << "set title 'bicycle_1dof: reduced forcing at rest, zero input (gravity torque on the crank)'\n"
       << "set xlabel 'crank angle theta4 [deg]'\nset ylabel 'F_r [N m]'\nset grid\nset xrange [0:360]\n"
       << "set xtics 45\nset datafile separator ','\nset key top right\n"
-      << "plot '" << torque.path() << "' skip 1 using 1:2 with lines lw 2 title 'upright, xi = 85 deg', \\\n"
+      << "plot " << gnuplot_string(torque.path()) << " skip 1 using 1:2 with lines lw 2 title 'upright, xi = 85 deg', \\\n"
       << "     '' skip 1 using 1:3 with lines lw 2 title 'recumbent, xi = 20 deg', 0 notitle lc rgb 'black'\n";
   render_plot(out.path("rest_torque.png"), torque_script.str(), 1000, 600);
 }

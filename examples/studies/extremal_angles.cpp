@@ -249,7 +249,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
          << "$ours << EOD\n"
          << ours.str() << "EOD\n$seed << EOD\n"
          << seed.str() << "EOD\n"
-         << "plot '" << csv.path() << "' skip 1 using 1:2 with lines lw 2 title 'theta1 (hip)', \\\n"
+         << "plot " << gnuplot_string(csv.path()) << " skip 1 using 1:2 with lines lw 2 title 'theta1 (hip)', \\\n"
          << "     '' skip 1 using 1:3 with lines lw 2 title 'theta2 (calf)', \\\n"
          << "     '' skip 1 using 1:4 with lines lw 2 title 'knee = theta1 + 180 - theta2', \\\n"
          << "     $ours using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'extrema (this study)', \\\n"

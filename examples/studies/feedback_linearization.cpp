@@ -460,11 +460,11 @@ void run(const StudyArgs& args, StudyOutput& out) {
         const int a = 6 + side, hcol = 8 + side, kcol = 10 + side;
         gp << "set title '" << seats[k].name << ", " << (side ? "right" : "left") << " limb, ankles fixed at "
            << format("%g", deg(profile_foot)) << " deg, K4c = " << format("%g", motion.acceleration) << " rad/s^2'\n"
-           << "plot '" << profiles_csv << "' skip 1 using ($1==" << k << " ? $3 : NaN):" << a
+           << "plot " << gnuplot_string(profiles_csv) << " skip 1 using ($1==" << k << " ? $3 : NaN):" << a
            << " with lines lw 2 title 'ankle', \\\n"
-           << "     '" << profiles_csv << "' skip 1 using ($1==" << k << " ? $3 : NaN):" << hcol
+           << "     " << gnuplot_string(profiles_csv) << " skip 1 using ($1==" << k << " ? $3 : NaN):" << hcol
            << " with lines lw 2 title 'hip', \\\n"
-           << "     '" << profiles_csv << "' skip 1 using ($1==" << k << " ? $3 : NaN):" << kcol
+           << "     " << gnuplot_string(profiles_csv) << " skip 1 using ($1==" << k << " ? $3 : NaN):" << kcol
            << " with lines lw 2 title 'knee'\n";
       }
     }
@@ -495,9 +495,9 @@ void run(const StudyArgs& args, StudyOutput& out) {
     }
     gp << "plot ";
     for (size_t k = 0; k < seats.size(); ++k) {
-      gp << (k ? ", \\\n     " : "") << "'" << effort_csv << "' skip 1 using ($1==" << k
+      gp << (k ? ", \\\n     " : "") << gnuplot_string(effort_csv) << " skip 1 using ($1==" << k
          << " ? wrap($2) : NaN):3 with lines lw 2 lc rgb '" << colours[k] << "' title '" << seats[k].label
-         << "', \\\n     '" << effort_csv << "' skip 1 using ($1==" << k
+         << "', \\\n     " << gnuplot_string(effort_csv) << " skip 1 using ($1==" << k
          << " && $9==1 ? wrap($2) : NaN):3 with points pt 7 ps 0.4 lc rgb '" << colours[k] << "' notitle";
     }
     gp << "\n";

@@ -726,7 +726,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
                     deg(c.model.parameters()[c.model.parameter_index("gamma1")]),
                     deg(c.model.parameters()[c.model.parameter_index("gamma2")]));
       const std::string select = "($1 == " + std::to_string(ci) + " ? $2 : NaN)";
-      gp << (which ? ", " : "") << "'" << boundaries_csv << "' using " << select << ":(($4 + $5) / 2):("
+      gp << (which ? ", " : "") << gnuplot_string(boundaries_csv) << " using " << select << ":(($4 + $5) / 2):("
          << 0.5 * step_deg << "):(($5 - $4) / 2) with boxxyerror lc rgb " << color << " title '" << label << "', "
          << "'' using " << select << ":4 with points pt 7 ps 0.3 lc rgb " << color << " notitle, "
          << "'' using " << select << ":5 with points pt 7 ps 0.3 lc rgb " << color << " notitle";

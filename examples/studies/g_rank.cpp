@@ -512,19 +512,19 @@ void run(const StudyArgs& args, StudyOutput& out) {
      << "set xrange [0:360]\nset yrange [-180:180]\nset xtics 45\nset ytics 45\n";
   for (size_t k = 0; k < seats.size(); ++k) {
     gp << "set title '" << seats[k].name << ": rank(G) < 3 (sigma3 < " << threshold << ")'\n"
-       << "plot '" << curves_csv << "' skip 1 using ($1==" << k
+       << "plot " << gnuplot_string(curves_csv) << " skip 1 using ($1==" << k
        << " && $2==0 && $3==0 ? $4 : NaN):5 with points pt 7 ps 0.15 lc rgb '#1f77b4' title 'left leg straight', \\\n"
-       << "     '" << curves_csv << "' skip 1 using ($1==" << k
+       << "     " << gnuplot_string(curves_csv) << " skip 1 using ($1==" << k
        << " && $2==1 && $3==0 ? $4 : NaN):5 with points pt 7 ps 0.15 lc rgb '#d62728' title 'right leg straight', \\\n"
-       << "     '" << curves_csv << "' skip 1 using ($1==" << k
+       << "     " << gnuplot_string(curves_csv) << " skip 1 using ($1==" << k
        << " && $2==0 && ($3==1 || $3==2) ? $4 : NaN):5 with points pt 7 ps 0.1 lc rgb '#7fb3d5' title 'left phi = "
        << limits << " deg', \\\n"
-       << "     '" << curves_csv << "' skip 1 using ($1==" << k
+       << "     " << gnuplot_string(curves_csv) << " skip 1 using ($1==" << k
        << " && $2==1 && ($3==1 || $3==2) ? $4 : NaN):5 with points pt 7 ps 0.1 lc rgb '#f1948a' title 'right phi = "
        << limits << " deg', \\\n"
-       << "     '" << points_csv << "' skip 1 using ($1==" << k
+       << "     " << gnuplot_string(points_csv) << " skip 1 using ($1==" << k
        << " && $17==1 ? $7 : NaN):5 with points pt 6 ps 0.9 lc rgb '#1f77b4' title 'theta3_l', \\\n"
-       << "     '" << points_csv << "' skip 1 using ($1==" << k
+       << "     " << gnuplot_string(points_csv) << " skip 1 using ($1==" << k
        << " && $17==1 ? $7 : NaN):6 with points pt 2 ps 0.9 lc rgb '#d62728' title 'theta3_r'\n";
   }
   gp << "unset multiplot\n";
@@ -538,8 +538,8 @@ void run(const StudyArgs& args, StudyOutput& out) {
     for (size_t k = 0; k < seats.size(); ++k) {
       mp << "set title '" << seats[k].name << ": log10 sigma3 (white: a loop cannot close; dots: both phi in " << limits
          << " deg)'\n"
-         << "plot '" << map_csv[k] << "' skip 1 using 2:1:4 with image, \\\n"
-         << "     '" << map_csv[k] << "' skip 1 using ($7==1 ? $2 : NaN):1 with dots lc rgb 'black'\n";
+         << "plot " << gnuplot_string(map_csv[k]) << " skip 1 using 2:1:4 with image, \\\n"
+         << "     " << gnuplot_string(map_csv[k]) << " skip 1 using ($7==1 ? $2 : NaN):1 with dots lc rgb 'black'\n";
     }
     mp << "unset multiplot\n";
     render_plot(out.path("map.png"), mp.str(), 1400, 650);

@@ -976,7 +976,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
        << "set xrange [0:360]\nset xtics 30\nset key outside right\nset datafile separator ','\n"
        << "plot ";
   for (size_t c = 0; c < num_cases; ++c)
-    plot << (c ? ", \\\n     " : "") << "'" << times_path << "' skip 1 using 1:" << c + 2 << " with linespoints pt 7 "
+    plot << (c ? ", \\\n     " : "") << gnuplot_string(times_path) << " skip 1 using 1:" << c + 2 << " with linespoints pt 7 "
          << styles[c] << " title '" << results[0][c].name << "'";
   if (out.summary["seed_conditions"].get<bool>())
     plot << ", \\\n     0.44 with lines dt 4 lc rgb 'orange' title 'seed case 1 (0.44)', \\\n"
@@ -991,13 +991,13 @@ void run(const StudyArgs& args, StudyOutput& out) {
          << "set xlabel 'time [s]'\nset ylabel 'crank angle travelled [deg]'\nset ytics 45\n"
          << "plot ";
   for (size_t c = 0; c < num_cases; ++c)
-    motion << (c ? ", \\\n     " : "") << "'" << trajectories_path << "' skip 1 using 2:(strcol(1) eq '"
+    motion << (c ? ", \\\n     " : "") << gnuplot_string(trajectories_path) << " skip 1 using 2:(strcol(1) eq '"
            << results[0][c].name << "' ? $3 - " << deg(results[best_start][0].start) << " : NaN) with lines "
            << styles[c] << " title '" << results[0][c].name << "'";
   motion << "\nset xlabel 'crank angle travelled [deg]'\nset ylabel 'crank rate [rad/s]'\nset xtics 45\nset ytics auto\n"
          << "plot ";
   for (size_t c = 0; c < num_cases; ++c)
-    motion << (c ? ", \\\n     " : "") << "'" << trajectories_path << "' skip 1 using ($3 - "
+    motion << (c ? ", \\\n     " : "") << gnuplot_string(trajectories_path) << " skip 1 using ($3 - "
            << deg(results[best_start][0].start) << "):(strcol(1) eq '" << results[0][c].name
            << "' ? $4 : NaN) with lines " << styles[c] << " title '" << results[0][c].name << "'";
   motion << "\nunset multiplot\n";
@@ -1212,7 +1212,7 @@ void plot_joint_angles(const std::string& csv, const std::string& png, const std
   std::ostringstream plot;
   plot << "set title '" << title << "'\nset xlabel 'time [s]'\nset ylabel 'angle [deg]'\nset grid\n"
        << "set key outside right\nset datafile separator ','\nplot "
-       << "'" << csv << "' skip 1 using 1:2 with lines lw 2 lc rgb 'black' title 'theta4 (crank)', \\\n"
+       << gnuplot_string(csv) << " skip 1 using 1:2 with lines lw 2 lc rgb 'black' title 'theta4 (crank)', \\\n"
        << "     '' skip 1 using 1:4 with lines lw 2 lc rgb 'blue' title 'theta1_l (thigh)', \\\n"
        << "     '' skip 1 using 1:5 with lines lw 2 lc rgb 'red' title 'theta2_l (calf)', \\\n"
        << "     '' skip 1 using 1:6 with lines lw 2 lc rgb 'dark-green' title 'theta3_l (foot)', \\\n"

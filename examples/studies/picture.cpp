@@ -41,8 +41,8 @@ void draw(const Model& model, const Eigen::VectorXd& q_independent, const std::s
   std::ostringstream script;
   script << "set title '" << title << "'\nset grid\nunset key\n"
          << square_view(figure.lo_x, figure.hi_x, figure.lo_y, figure.hi_y) << "set xlabel 'x [m]'\nset ylabel 'y [m]'\n"
-         << "plot for [i=0:" << blocks - 1 << "] '" << data_path << "' index i with linespoints lw 3 pt 7 ps 1.2 lc i+1, \\\n"
-         << "     '" << data_path << "' index " << blocks << " using 1:2:3 with labels offset 1.2,0.8 font 'Sans,10'\n";
+         << "plot for [i=0:" << blocks - 1 << "] " << gnuplot_string(data_path) << " index i with linespoints lw 3 pt 7 ps 1.2 lc i+1, \\\n"
+         << "     " << gnuplot_string(data_path) << " index " << blocks << " using 1:2:3 with labels offset 1.2,0.8 font 'Sans,10'\n";
   render_plot(out.path(suffix + ".png"), script.str(), 800, 800);
 }
 

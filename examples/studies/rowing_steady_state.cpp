@@ -178,16 +178,16 @@ void run(const StudyArgs& args, StudyOutput& out) {
   plot << "set multiplot layout 3,1 title 'rowing_legs: steady stroke, T = " << number(torque.a0) << " + "
        << number(torque.a1) << " sin(2 pi t/3) + " << number(torque.b1) << " cos(2 pi t/3) N m, " << periods
        << " periods'\nset grid\nset datafile separator ','\nset xlabel 'time [s]'\n"
-       << "set ylabel 'knee angle [deg]'\nplot '" << path << "' skip 1 using 1:6 with lines lw 2 title 'knee', "
+       << "set ylabel 'knee angle [deg]'\nplot " << gnuplot_string(path) << " skip 1 using 1:6 with lines lw 2 title 'knee', "
        << deg(knee_max) << " with lines dt 2 lc rgb 'red' title 'target max'\n"
-       << "set ylabel 'T_knee [N m]'\nplot '" << path << "' skip 1 using 1:7 with lines lw 2 title 'torque'\n"
-       << "set ylabel 'energy [J]'\nplot '" << path << "' skip 1 using 1:10 with lines title 'kinetic', '' skip 1 using 1:11 "
+       << "set ylabel 'T_knee [N m]'\nplot " << gnuplot_string(path) << " skip 1 using 1:7 with lines lw 2 title 'torque'\n"
+       << "set ylabel 'energy [J]'\nplot " << gnuplot_string(path) << " skip 1 using 1:10 with lines title 'kinetic', '' skip 1 using 1:11 "
        << "with lines title 'potential', '' skip 1 using 1:12 with lines lw 2 title 'total'\nunset multiplot\n";
   render_plot(out.path("orbit.png"), plot.str(), 1100, 1000);
   std::ostringstream phase;
   phase << "set title 'phase portrait over " << periods << " periods from the fixed point'\nset grid\n"
         << "set datafile separator ','\nset xlabel 'q1 [deg]'\nset ylabel 'dq1/dt [rad/s]'\n"
-        << "plot '" << path << "' skip 1 using 2:5 with lines lw 2 title 'orbit', '-' with points pt 7 ps 2 title 'fixed point'\n"
+        << "plot " << gnuplot_string(path) << " skip 1 using 2:5 with lines lw 2 title 'orbit', '-' with points pt 7 ps 2 title 'fixed point'\n"
         << deg(fp.newton.x[0]) << " " << fp.newton.x[1] << "\ne\n";
   render_plot(out.path("phase.png"), phase.str(), 900, 700);
   out.summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

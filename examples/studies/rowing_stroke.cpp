@@ -121,30 +121,30 @@ void plots(StudyOutput& out, const std::string& name, const std::string& title, 
   const std::string head = "set grid\nset datafile separator ','\nset xlabel 'time [s]'\nset key outside right\n";
   std::ostringstream knee;
   knee << "set multiplot layout 2,1 title '" << title << "'\n" << head
-       << "set ylabel 'knee angle [deg]'\nplot '" << csv << "' skip 1 using 1:7 with lines lw 2 title 'knee', "
+       << "set ylabel 'knee angle [deg]'\nplot " << gnuplot_string(csv) << " skip 1 using 1:7 with lines lw 2 title 'knee', "
        << rowing::kFinishKneeDeg << " with lines dt 2 lc rgb 'red' title '164 deg'\n"
-       << "set ylabel 'T_knee [N m]'\nplot '" << csv << "' skip 1 using 1:8 with lines lw 2 title 'knee torque'\n"
+       << "set ylabel 'T_knee [N m]'\nplot " << gnuplot_string(csv) << " skip 1 using 1:8 with lines lw 2 title 'knee torque'\n"
        << "unset multiplot\n";
   render_plot(out.path(name + "_knee.png"), knee.str(), 1100, 800);
   std::ostringstream coords;
   coords << "set multiplot layout 2,1 title '" << title << "'\n" << head
-         << "set ylabel 'angle [deg]'\nplot '" << csv << "' skip 1 using 1:2 with lines lw 2 title 'q1 (shank)', '' "
-         << "skip 1 using 1:3 with lines lw 2 title 'q2 (thigh)'\nset ylabel 'q3 [m]'\nplot '" << csv
-         << "' skip 1 using 1:4 with lines lw 2 title 'q3 (slider)'\nunset multiplot\n";
+         << "set ylabel 'angle [deg]'\nplot " << gnuplot_string(csv) << " skip 1 using 1:2 with lines lw 2 title 'q1 (shank)', '' "
+         << "skip 1 using 1:3 with lines lw 2 title 'q2 (thigh)'\nset ylabel 'q3 [m]'\nplot " << gnuplot_string(csv)
+         << " skip 1 using 1:4 with lines lw 2 title 'q3 (slider)'\nunset multiplot\n";
   render_plot(out.path(name + "_coordinates.png"), coords.str(), 1100, 800);
   std::ostringstream energy;
-  energy << "set multiplot layout 2,1 title '" << title << ": energies'\n" << head << "set ylabel 'kinetic [J]'\nplot '"
-         << csv << "' skip 1 using 1:9 with lines title 'shank', '' skip 1 using 1:10 with lines title 'thigh', "
+  energy << "set multiplot layout 2,1 title '" << title << ": energies'\n" << head << "set ylabel 'kinetic [J]'\nplot "
+         << gnuplot_string(csv) << " skip 1 using 1:9 with lines title 'shank', '' skip 1 using 1:10 with lines title 'thigh', "
          << "'' skip 1 using 1:11 with lines title 'torso', '' skip 1 using 1:15 with lines lw 2 title 'system'\n"
-         << "set ylabel 'potential, total [J]'\nplot '" << csv
-         << "' skip 1 using 1:12 with lines title 'V shank', '' skip 1 using 1:13 with lines title 'V thigh', "
+         << "set ylabel 'potential, total [J]'\nplot " << gnuplot_string(csv)
+         << " skip 1 using 1:12 with lines title 'V shank', '' skip 1 using 1:13 with lines title 'V thigh', "
          << "'' skip 1 using 1:14 with lines title 'V torso', '' skip 1 using 1:16 with lines lw 2 title 'V system', "
          << "'' skip 1 using 1:17 with lines lw 3 title 'total', '' skip 1 using 1:($17-$18) with lines dt 2 lw 2 "
          << "title 'total - work'\nunset multiplot\n";
   render_plot(out.path(name + "_energy.png"), energy.str(), 1100, 900);
   std::ostringstream power;
-  power << "set title '" << title << ": power at the slider'\n" << head << "set ylabel 'power [W]'\nplot '" << csv
-        << "' skip 1 using 1:20 with lines lw 2 title 'slider m3 q3\"\" q3\"', '' skip 1 using 1:21 with lines "
+  power << "set title '" << title << ": power at the slider'\n" << head << "set ylabel 'power [W]'\nplot " << gnuplot_string(csv)
+        << " skip 1 using 1:20 with lines lw 2 title 'slider m3 q3\"\" q3\"', '' skip 1 using 1:21 with lines "
         << "title 'knee torque'\n";
   render_plot(out.path(name + "_power.png"), power.str(), 1100, 600);
 }

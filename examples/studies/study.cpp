@@ -18,15 +18,18 @@ StudyOutput::StudyOutput(std::string study, const StudyArgs& args)
 }
 
 std::string StudyOutput::path(const std::string& suffix) {
+  if (const std::string why = outside_folder_problem(suffix, true); !why.empty())
+    throw Error("study " + study_ + ": internal error: the file name '" + suffix + "' " + why);
   const std::string p = (std::filesystem::path(dir_) / (study_ + "_" + suffix)).string();
-  files_.push_back(p);
-  return p;
+  if (std::find(files_.begin(), files_.end(), p) == files_.end()) files_.push_back(p);
+  return set_.add(p);
 }
 
 std::string StudyOutput::finish() {
   const std::string p = (std::filesystem::path(dir_) / (study_ + ".json")).string();
   summary["files"] = files_;
-  write_file_atomic(p, summary.dump(2) + "\n");
+  write_file_atomic(set_.add_summary(p), summary.dump(2) + "\n");
+  set_.commit();
   return p;
 }
 

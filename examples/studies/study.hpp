@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "biodyn/io.hpp"
 #include "biodyn/model.hpp"
 
 namespace biodyn::studies {
@@ -30,11 +31,14 @@ struct StudyArgs {
   bool quiet = false;
 };
 
-/// Collects what a study writes; `finish` writes the JSON summary.
+/// Collects what a study writes, as one OutputSet: the files appear in the
+/// results folder together, when `finish` writes the JSON summary (last); a
+/// study that fails leaves the results of an earlier run as they were.
 class StudyOutput {
  public:
   StudyOutput(std::string study, const StudyArgs& args);
-  /// results_dir/<study>_<suffix> (suffix such as "table.csv").
+  /// Where to write results_dir/<study>_<suffix> (suffix such as
+  /// "table.csv", a plain name): a temporary name until `finish`.
   std::string path(const std::string& suffix);
   const std::vector<std::string>& files() const { return files_; }
   nlohmann::ordered_json summary;
@@ -44,6 +48,7 @@ class StudyOutput {
  private:
   std::string study_, dir_;
   std::vector<std::string> files_;
+  OutputSet set_;
 };
 
 struct Study {

@@ -220,11 +220,14 @@ assert b["converged"] and abs(b["final_time"] - a["final_time"]) < 1e-6, (a["fin
 assert b["iterations"] < a["iterations"], (a["iterations"], b["iterations"])
 PY
 then passed=$((passed + 1)); else fail "optimize warm start from an earlier solution"; fi
-# Ipopt stopped early: plain message, exit 1, the last iterate written and marked.
+# Ipopt stopped early: plain message, exit 1, the last iterate written (as
+# PREFIX.partial.*, not replacing a complete result) and marked.
 di "$tmp/stop.yaml" "solver: {max_iterations: 2}"
 "$biodyn" optimize "$tmp/stop.yaml" --out "$tmp/stop" --progress no >"$tmp/out" 2>"$tmp/err"
-if [ $? -eq 1 ] && grep -q "Ipopt did not converge (Maximum_Iterations_Exceeded" "$tmp/err" && [ -s "$tmp/stop.csv" ] &&
-   grep -q '"converged": false' "$tmp/stop.json" && grep -q '^converged=no' "$tmp/stop.sto"; then
+if [ $? -eq 1 ] && grep -q "Ipopt did not converge (Maximum_Iterations_Exceeded" "$tmp/err" &&
+   grep -q "the last iterate is in $tmp/stop.partial.csv" "$tmp/err" && [ -s "$tmp/stop.partial.csv" ] &&
+   [ ! -e "$tmp/stop.csv" ] && grep -q '"converged": false' "$tmp/stop.partial.json" &&
+   grep -q '^converged=no' "$tmp/stop.partial.sto"; then
   passed=$((passed + 1))
 else
   fail "optimize not converged: $(cat "$tmp/err")"
