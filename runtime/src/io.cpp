@@ -282,7 +282,6 @@ std::string outside_folder_problem(const std::string& path, bool single_name) {
   for (unsigned char c : path)
     if (c < 0x20 || c == 0x7f) return "contains a control character";
   if (path.front() == '/') return "is an absolute path";
-  if (single_name && path.find('/') != std::string::npos) return "contains '/' (expected a plain name)";
   size_t start = 0;
   while (start <= path.size()) {
     const size_t slash = path.find('/', start);
@@ -292,6 +291,7 @@ std::string outside_folder_problem(const std::string& path, bool single_name) {
     if (slash == std::string::npos) break;
     start = slash + 1;
   }
+  if (single_name && path.find('/') != std::string::npos) return "contains '/' (expected a plain name)";
   return "";
 }
 

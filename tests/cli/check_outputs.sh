@@ -167,11 +167,12 @@ fi
 # --- 5. Kills. -----------------------------------------------------------
 # A long simulate (a row per step), killed once it has written: SIGTERM
 # leaves no temporary, and neither signal touches the earlier result.
+writing() { [ -n "$(find "$keep" -name 'run.csv.tmp*' -size +100k)" ]; }
 for sig in TERM KILL; do
-  "$biodyn" simulate four_bar --t-end 1e5 --interval 0 --max-rows 1e12 --out "$keep/run.csv" >/dev/null 2>&1 &
+  "$biodyn" simulate four_bar --t-end 1e8 --interval 0 --max-rows 1e12 --out "$keep/run.csv" >/dev/null 2>&1 &
   pid=$!
   background+=("$pid")
-  if ! wait_for 20 test -n "$(find "$keep" -name 'run.csv.tmp*' -size +100k)"; then
+  if ! wait_for 20 writing; then
     fail "kill simulate ($sig): it wrote no temporary"
   fi
   kill -$sig $pid
@@ -195,9 +196,9 @@ done
 cat >"$tmp/slow.yaml" <<'EOF'
 name: slow
 simulate: bicycle_1dof
-fixed: {t_end: 3}
+fixed: {t_end: 60}
 grid:
-  d: [0.6, 0.605, 0.61, 0.615, 0.62, 0.625]
+  d: [0.6, 0.605, 0.61, 0.615]
 EOF
 running_points() { [ "$(descendants "$1" | wc -l)" -ge 2 ]; }
 for sig in TERM KILL; do
@@ -227,7 +228,7 @@ for sig in TERM KILL; do
   fi
   # The restart finishes, and clears what the killed sweep left.
   if "$biodyn" sweep "$tmp/slow.yaml" --out "$dir" --jobs 2 >/dev/null 2>"$tmp/err" &&
-    [ "$(grep -c ',ok,' "$dir/table.csv")" -eq 6 ] && [ -z "$(temporaries "$dir")" ]; then
+    [ "$(grep -c ',ok,' "$dir/table.csv")" -eq 4 ] && [ -z "$(temporaries "$dir")" ]; then
     pass
   else
     fail "restart after kill ($sig): $(tail -1 "$tmp/err") $(temporaries "$dir")"
@@ -254,7 +255,7 @@ background+=("$pid")
 wait_for 30 running_points $pid
 if "$biodyn" sweep "$tmp/slow.yaml" --out "$dir" --shard 2/2 --jobs 1 >/dev/null 2>"$tmp/shard2.err" &&
   wait $pid && "$biodyn" sweep --merge "$dir" --out "$tmp/merged.csv" 2>/dev/null &&
-  [ "$(grep -c ',ok,' "$tmp/merged.csv")" -eq 6 ]; then
+  [ "$(grep -c ',ok,' "$tmp/merged.csv")" -eq 4 ]; then
   pass
 else
   fail "two shards in one folder: $(tail -1 "$tmp/shard1.err") $(tail -1 "$tmp/shard2.err")"
