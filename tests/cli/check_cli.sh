@@ -146,10 +146,10 @@ then passed=$((passed + 1)); else fail "simulate schedule csv contents"; fi
 if [ "$(head -c 6 "$tmp/bang.gif" 2>/dev/null)" = "GIF89a" ] && [ -s "$tmp/bang.png" ]; then passed=$((passed + 1)); else fail "simulate: no GIF animation or PNG plot"; fi
 
 # A run that fails midway (the four-bar reaches a toggle): one line naming the
-# time and state, and the CSV up to then is complete.
+# time and state, and the CSV up to then is complete (in NAME.partial.csv).
 bad simulate_midway 1 "the integration failed at t = " -- simulate four_bar --param l1=0.55 --u tau=-20 --t-end 2 \
   --out "$tmp/mid.csv"
-if "$py" - "$tmp/mid.csv" <<'PY'
+if "$py" - "$tmp/mid.partial.csv" <<'PY'
 import csv, sys
 rows = list(csv.reader(open(sys.argv[1])))
 assert len(rows) > 2 and all(len(r) == len(rows[0]) for r in rows), "incomplete rows"
@@ -186,18 +186,7 @@ bad schedule_missing 1 "nothere.yaml: cannot read the input-schedule file" -- si
 
 # biodyn optimize: a double integrator (pendulum_chain_1 without gravity,
 # pin inertia 1) in minimum time, then bad problem files.
-di() {  # di FILE EXTRA-YAML...: the double-integrator problem plus changes
-  local f=$1; shift
-  { echo "model: pendulum_chain_1"
-    echo "parameters: {g: 0, m1: 1, L1: 1.7320508075688772}"
-    echo "duration: {free: true, guess: 1, lower: 0.1, upper: 10}"
-    echo "mesh: {intervals: 20}"
-    echo "bounds: {u1: [-1, 1]}"
-    echo "initial: {q1: 0, q1': 0}"
-    echo "final: {q1: 1, q1': 0}"
-    echo "objective: {final_time: 1}"
-    for line in "$@"; do echo "$line"; done; } > "$f"
-}
+source "$(dirname "$0")/double_integrator.sh"  # di FILE EXTRA-YAML...
 di "$tmp/di.yaml"
 if "$biodyn" optimize "$tmp/di.yaml" --out "$tmp/di" --json >"$tmp/di.json" 2>"$tmp/di.err" &&
    grep -q '^iter    0  objective' "$tmp/di.err" && [ -s "$tmp/di.csv" ] && [ -s "$tmp/di.sto" ] &&

@@ -72,18 +72,7 @@ if (cd "$work" && "$biodyn" study picture --out "st'udy \$(touch PWNED)" >/dev/n
 else
   fail "study --out with a hostile folder: $(cat "$tmp/err")"
 fi
-di() {  # the double integrator of check_cli.sh, plus extra lines
-  local f=$1; shift
-  { echo "model: pendulum_chain_1"
-    echo "parameters: {g: 0, m1: 1, L1: 1.7320508075688772}"
-    echo "duration: {free: true, guess: 1, lower: 0.1, upper: 10}"
-    echo "mesh: {intervals: 20}"
-    echo "bounds: {u1: [-1, 1]}"
-    echo "initial: {q1: 0, q1': 0}"
-    echo "final: {q1: 1, q1': 0}"
-    echo "objective: {final_time: 1}"
-    for line in "$@"; do echo "$line"; done; } >"$f"
-}
+source "$(dirname "$0")/double_integrator.sh"  # di FILE EXTRA-YAML...
 di "$work/quote.yaml" "output: \"out/it's \`touch PWNED\`\""
 if (cd "$work" && "$biodyn" optimize quote.yaml --progress no >/dev/null 2>"$tmp/err") &&
   [ -s "$work/out/it's \`touch PWNED\`.png" ] && [ -s "$work/out/it's \`touch PWNED\`.json" ]; then
@@ -189,6 +178,33 @@ for sig in TERM KILL; do
     pass
   fi
   rm -f "$keep"/run.csv.tmp*
+done
+
+# Killed while gnuplot draws a long animation: gnuplot goes too (SIGTERM:
+# stopped by the handler; SIGKILL: it dies with its parent), and SIGTERM
+# leaves no temporary.
+has_child() { [ -n "$(descendants "$1")" ]; }
+for sig in TERM KILL; do
+  "$biodyn" simulate bicycle_1dof --t-end 10 --out "$keep/anim.csv" --animation "$keep/anim.gif" >/dev/null 2>&1 &
+  pid=$!
+  background+=("$pid")
+  wait_for 60 has_child $pid || fail "kill during the animation ($sig): gnuplot never started"
+  children=$(descendants $pid)
+  kill -$sig $pid
+  wait $pid 2>/dev/null
+  left=""
+  for c in $children; do wait_for 10 eval "! alive $c" || left="$left $c"; done
+  if [ -n "$left" ]; then
+    fail "kill during the animation ($sig): gnuplot left running:$left"
+    kill -KILL $left 2>/dev/null
+  elif [ $sig = TERM ] && [ -n "$(temporaries "$keep")" ]; then
+    fail "kill during the animation (SIGTERM): temporaries left: $(temporaries "$keep")"
+  elif [ -e "$keep/anim.csv" ] || [ -e "$keep/anim.gif" ]; then
+    fail "kill during the animation ($sig): a result of the killed run appeared"
+  else
+    pass
+  fi
+  rm -f "$keep"/anim.*
 done
 
 # A sweep of slow points (a simulation with its gnuplot each), two at a
