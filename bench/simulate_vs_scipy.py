@@ -5,7 +5,9 @@ biodyn (bench/simulate_bench, CVODE on the generated kernels) and by SciPy's
 solve_ivp on a SymPy-lambdified right-hand side of the same model (the
 independent derivation in tests/independent/spec_models.py: Newton on the
 loops from the previous solution, then the reduced equations with NumPy).
-Prints both times, the ratio and the revolution times (which must agree).
+Prints both times, the ratio and the revolution times, and exits non-zero
+when the revolution times differ by more than 1e-7 s (docs/performance.md
+states the difference the default run gives).
 
     /usr/bin/python3 bench/simulate_vs_scipy.py [BUILD_DIR]
 """
@@ -68,3 +70,6 @@ print(f"  biodyn (CVODE, generated kernels): {biodyn_seconds * 1e6:10.1f} us   r
 print(f"  SciPy solve_ivp on SymPy lambdify: {best * 1e6:10.1f} us   revolution {scipy_t:.9f} s "
       f"({sol.nfev} evaluations)")
 print(f"  ratio: {best / biodyn_seconds:.0f} times faster; revolution times differ by {abs(scipy_t - biodyn_t):.2e} s")
+diff = abs(scipy_t - biodyn_t)
+if not diff <= 1e-7:
+    sys.exit(f"simulate_vs_scipy: error: the revolution times differ by {diff:.3g} s (more than 1e-7 s)")

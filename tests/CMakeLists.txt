@@ -11,6 +11,7 @@ function(biodyn_add_test name)
 endfunction()
 
 biodyn_add_test(dynamics_test biodyn::models)
+biodyn_add_test(allocation_test biodyn::models)
 biodyn_add_test(io_test biodyn::runtime)
 biodyn_add_test(simulate_test biodyn::models)
 biodyn_add_test(derivative_kernels_test biodyn::models)
@@ -29,26 +30,30 @@ if(TARGET biodyn_gen_core)
 endif()
 
 # Independent check: a SymPy derivation of the spec against `biodyn eval`.
-find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(DEBIAN_PYTHON)
-  foreach(model rowing_legs four_bar pendulum_chain_1 pendulum_chain_2 pendulum_chain_10 bicycle_1dof bicycle_3dof)
-    add_test(NAME independent_sympy_${model}
-             COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/independent/check_eval.py
-                     --biodyn $<TARGET_FILE:biodyn> --model ${model} --states 40)
-  endforeach()
-  foreach(case "bicycle_1dof;recumbent" "bicycle_3dof;recumbent" "bicycle_3dof;raised")
-    list(GET case 0 model)
-    list(GET case 1 preset)
-    add_test(NAME independent_sympy_${model}_${preset}
-             COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/independent/check_eval.py
-                     --biodyn $<TARGET_FILE:biodyn> --model ${model} --preset ${preset} --states 30)
-  endforeach()
-endif()
+# Always registered: without /usr/bin/python3 (or without numpy, scipy,
+# sympy, which scripts/install_deps.sh installs) these tests fail, they do
+# not vanish.
+set(DEBIAN_PYTHON /usr/bin/python3)
+foreach(model rowing_legs four_bar pendulum_chain_1 pendulum_chain_2 pendulum_chain_10 bicycle_1dof bicycle_3dof)
+  add_test(NAME independent_sympy_${model}
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/independent/check_eval.py
+                   --biodyn $<TARGET_FILE:biodyn> --model ${model} --states 40)
+endforeach()
+foreach(case "bicycle_1dof;recumbent" "bicycle_3dof;recumbent" "bicycle_3dof;raised")
+  list(GET case 0 model)
+  list(GET case 1 preset)
+  add_test(NAME independent_sympy_${model}_${preset}
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/independent/check_eval.py
+                   --biodyn $<TARGET_FILE:biodyn> --model ${model} --preset ${preset} --states 30)
+endforeach()
 
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:biodyn>)
 # Sweeps: kill and resume, shards merged, bad sweep files.
 add_test(NAME cli_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_sweep.sh $<TARGET_FILE:biodyn>
                                  ${PROJECT_SOURCE_DIR}/examples/sweeps)
+# Every problem file of models/problems/ solved, against independent references.
+add_test(NAME cli_flagships COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_flagships.sh $<TARGET_FILE:biodyn>
+                                    ${PROJECT_SOURCE_DIR})
 
 # The committed kernels in generated/ must be what the generator emits now
 # (the build regenerates them into the build tree from the model files).
@@ -78,4 +83,8 @@ if(TARGET biodyn-gen)
   endforeach()
   biodyn_model_registry(biodyn_scale_models)
   biodyn_add_test(sparse_test biodyn_scale_models)
+  # The allocation test again, over these models (the ladders have no reduced kernels).
+  add_executable(allocation_scale_test allocation_test.cpp)
+  target_link_libraries(allocation_scale_test PRIVATE biodyn_scale_models GTest::gtest_main)
+  gtest_discover_tests(allocation_scale_test DISCOVERY_TIMEOUT 60 TEST_PREFIX scale.)
 endif()

@@ -1,15 +1,13 @@
 // Runtime dynamics against independent computations: the reduced
 // (projected) accelerations against the augmented multiplier system, the
 // velocity map against finite differences of the position solve, energy
-// balance along the motion, branch continuity, and the hot path's freedom
-// from allocation.
+// balance along the motion and branch continuity (the hot path's freedom
+// from allocation: allocation_test.cpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
-#include <new>
 #include <random>
 #include <string>
 
@@ -17,24 +15,6 @@
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
 #include "energy_rate.hpp"
-
-// ----- allocation counter ---------------------------------------------------
-// GCC warns on free() of memory from this operator new once both are inlined;
-// they are a matched pair here.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -198,28 +178,6 @@ TEST_P(EveryModel, EnergyKernelIsConsistentWithMassMatrix) {
     EXPECT_NEAR(data.energy.head(ns).sum(), data.energy[2 * ns], 1e-12 * std::max(1.0, kinetic));
     EXPECT_NEAR(data.energy[2 * ns + 2], data.energy[2 * ns] + data.energy[2 * ns + 1], 1e-12);
   }
-}
-
-// The hot path never allocates: position solve from the previous solution,
-// velocities, reduced dynamics, g-matrix, energies, outputs, full dynamics.
-TEST_P(EveryModel, HotPathDoesNotAllocate) {
-  Data data(model);
-  std::mt19937 rng(13);
-  random_state(model, data, rng);
-  const auto& info = model.info();
-  for (int k = 0; k < model.num_independent(); ++k) data.q[info.independent_index[k]] += 1e-3;
-  const long before = g_allocations.load();
-  biodyn::solve_positions(model, data);
-  biodyn::solve_velocities(model, data);
-  biodyn::forward_dynamics(model, data);
-  biodyn::compute_g_matrix(model, data);
-  biodyn::compute_energy(model, data);
-  biodyn::compute_outputs(model, data);
-  biodyn::compute_full_dynamics(model, data);
-  const double residual = biodyn::constraint_residual(model, data);
-  const long after = g_allocations.load();
-  EXPECT_EQ(after - before, 0) << "allocations on the hot path";
-  EXPECT_LT(residual, 1e-12);
 }
 
 // G = M_r^-1 B_r and f = M_r^-1 F_r reproduce the accelerations.

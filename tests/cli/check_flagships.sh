@@ -1,0 +1,132 @@
+#!/usr/bin/env bash
+# Every problem file in models/problems/ solved by `biodyn optimize` at its
+# default mesh and guess, with the figures of docs/results.md ("Optimal
+# control") checked against independent references where one exists:
+#   (a) minimum-time revolution: no slower than the analytic switch rule of
+#       seed 001 (examples/inputs/cyclist_bang_bang.yaml) simulated by
+#       `biodyn simulate` from the optimum's start, and close to it; the
+#       re-simulation error falls as the trapezoidal rule's order says (about
+#       4 times when the intervals double: 50, 100, 200);
+#   (b) rowing stroke: periodic, the knee within its bound;
+#   (c), (d) least effort with free ankles: below the effort of the best fixed
+#       ankle of feedback_linearization (b), a feasible point of the same
+#       problem; trapezoidal and Hermite-Simpson agree.
+#   check_flagships.sh BIODYN SOURCE_DIR
+set -uo pipefail
+biodyn=$1
+src=$2
+py=/usr/bin/python3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failed=0
+fail() { echo "FAIL: $*"; failed=$((failed + 1)); }
+
+# optimize NAME FILE [ARGS...]: solves into $tmp/NAME.{json,csv}; must exit 0.
+optimize() {
+  local name=$1 file=$2; shift 2
+  if ! "$biodyn" optimize "$file" --out "$tmp/$name" --progress no --json "$@" >"$tmp/$name.out" 2>"$tmp/$name.err"; then
+    fail "$name: biodyn optimize $file $* exited non-zero: $(tail -c 300 "$tmp/$name.err")"
+    return 1
+  fi
+}
+
+# check NAME PYTHON: runs PYTHON with j = the JSON summary of NAME, tmp = $tmp.
+check() {
+  local name=$1 code=$2
+  if "$py" - "$tmp" "$name" <<PY
+import csv, json, math, sys
+tmp, name = sys.argv[1], sys.argv[2]
+j = json.load(open(f"{tmp}/{name}.json"))
+rows = list(csv.DictReader(open(f"{tmp}/{name}.csv")))
+def near(value, expected, tolerance, what):
+    assert abs(value - expected) <= tolerance, f"{what}: {value!r}, expected {expected} +- {tolerance}"
+assert j["converged"] is True, j["status"]
+$code
+PY
+  then echo "ok: $name"; else fail "$name"; fi
+}
+
+p=$src/models/problems
+
+# (a) bicycle_1dof minimum time: 100 intervals (the file's mesh), 50 and 200.
+for n in 50 100 200; do optimize min_time_$n "$p/bicycle_1dof_min_time.yaml" --intervals $n; done
+check min_time_100 '
+near(j["final_time"], 0.25761559, 5e-9, "T at 100 intervals")
+assert j["iterations"] == 38, j["iterations"]
+near(math.degrees(float(rows[0]["theta4"])) % 360, 145.7, 0.05, "start angle")
+near(j["max_state_error"], 0.24, 0.005, "re-simulation error at 100 intervals")
+sat = sum(abs(abs(float(r[u])) - 20) < 0.05 for r in rows for u in ("u_hl", "u_hr", "u_kl", "u_kr"))
+assert sat >= 4 * 99, sat'
+check min_time_50 'near(j["final_time"], 0.25759105, 5e-9, "T at 50 intervals")'
+check min_time_200 'near(j["final_time"], 0.25761618, 5e-9, "T at 200 intervals")'
+# Second order: the error at 50, 100, 200 intervals falls by 3 to 5.5 at each doubling.
+if "$py" - "$tmp" <<'PY'
+import json, sys
+e = [json.load(open(f"{sys.argv[1]}/min_time_{n}.json"))["max_state_error"] for n in (50, 100, 200)]
+print("re-simulation errors at 50, 100, 200 intervals:", e, "ratios", e[0] / e[1], e[1] / e[2])
+assert all(3 < a / b < 5.5 for a, b in zip(e, e[1:])), e
+PY
+then echo "ok: min_time order"; else fail "min_time: re-simulation error against the trapezoidal rule's order"; fi
+
+# The analytic switch rule from the optimum's start (rest), one revolution.
+start=$("$py" -c "import csv, math; r = next(csv.DictReader(open('$tmp/min_time_100.csv'))); print(repr(math.degrees(float(r['theta4']))))")
+end=$("$py" -c "print(repr($start + 360))")
+if "$biodyn" simulate bicycle_1dof --inputs "$src/examples/inputs/cyclist_bang_bang.yaml" --degrees \
+    --q theta4="$start" --until theta4="$end" --rtol 1e-10 --atol 1e-12 --out "$tmp/rule.csv" --plot "$tmp/rule.png" \
+    --json >"$tmp/rule.json" 2>"$tmp/rule.err"; then
+  if "$py" - "$tmp" <<'PY'
+import json, sys
+rule = json.load(open(f"{sys.argv[1]}/rule.json"))["t_end"]
+opt = [json.load(open(f"{sys.argv[1]}/min_time_{n}.json"))["final_time"] for n in (100, 200)]
+print(f"analytic switch rule from the optimum's start: {rule:.9f} s; collocation (100, 200 intervals): {opt}")
+assert all(t <= rule for t in opt), (opt, rule)
+assert rule - opt[1] < 1e-3 * rule, (opt, rule)
+PY
+  then echo "ok: min_time against the switch rule"; else fail "min_time against the analytic switch rule"; fi
+else
+  fail "simulate the switch rule: $(tail -c 300 "$tmp/rule.err")"
+fi
+
+# (b) rowing_legs periodic stroke, Hermite-Simpson, 100 intervals.
+optimize rowing "$p/rowing_legs_stroke.yaml"
+check rowing '
+near(j["objective"], 0.0966483, 5e-8, "objective")
+assert j["iterations"] == 10, j["iterations"]
+near(j["max_coordinate_error"], 0.02, 0.005, "re-simulated coordinate error")
+near(j["max_rate_error"], 0.076, 0.005, "re-simulated rate error")
+knee = [math.degrees(float(r["knee_angle"])) for r in rows]
+assert max(knee) <= 164 + 1e-6, max(knee)
+near(min(knee), 51.7, 0.05, "smallest knee angle"); near(max(knee), 163.6, 0.05, "largest knee angle")
+near(float(rows[-1]["q1"]), float(rows[0]["q1"]), 1e-8, "q1 periodic")
+near(float(rows[-1]["q1_d"]), float(rows[0]["q1_d"]), 1e-8, "q1 rate periodic")'
+
+# (c) bicycle_3dof least effort, upright: trapezoidal (the file) and Hermite-Simpson.
+optimize effort "$p/bicycle_3dof_min_effort.yaml"
+check effort '
+near(j["objective"], 23.460, 5e-4, "objective")
+assert j["iterations"] == 44, j["iterations"]
+assert j["objective"] < 161.73, "not below the best fixed ankle in 70..140 deg"
+for side in ("l", "r"):
+    phi = [math.degrees(float(r["phi_" + side])) for r in rows]
+    assert 70 - 1e-6 <= min(phi) and max(phi) <= 140 + 1e-6, (side, min(phi), max(phi))'
+sed 's/transcription: trapezoidal/transcription: hermite-simpson/' "$p/bicycle_3dof_min_effort.yaml" >"$tmp/effort_hs.yaml"
+optimize effort_hs "$tmp/effort_hs.yaml"
+check effort_hs '
+near(j["objective"], 23.510, 5e-4, "objective")
+trap = json.load(open(f"{tmp}/effort.json"))["objective"]
+assert abs(j["objective"] - trap) < 0.003 * trap, (j["objective"], trap)'
+
+# (d) recumbent and raised seats.
+optimize recumbent "$p/bicycle_3dof_min_effort_recumbent.yaml"
+check recumbent '
+near(j["objective"], 43.50, 5e-3, "objective")
+assert j["iterations"] == 38, j["iterations"]
+assert j["objective"] < 255.28, "not below the best fixed ankle in 70..140 deg"'
+optimize raised "$p/bicycle_3dof_min_effort_raised.yaml"
+check raised '
+near(j["objective"], 33.20, 5e-3, "objective")
+assert j["iterations"] == 464, j["iterations"]
+assert j["objective"] < 112.92, "not below the best fixed ankle in 70..140 deg"'
+
+[ "$failed" -eq 0 ] || { echo "$failed flagship checks failed"; exit 1; }
+echo "all flagship checks passed"
