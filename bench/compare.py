@@ -105,6 +105,31 @@ def main():
         print(f"{n:>3} {b:10.0f} {s:10.0f} {s / b:14.2f}")
     print("(both agree to 1e-10 relative before timing; Simbody: set Q, U, realize(Acceleration))")
 
+    # The tables of docs/performance.md, for bench/update_docs.py.
+    from update_docs import load_average, machine_line
+    machine = machine_line(os.environ.get("BIODYN_BENCH_LOAD_START", "?"), load_average())
+    fmt = lambda x: f"{x:.3g}"
+    rows = [machine, "", "| N | biodyn [s] | SymPy Kane [s] | SymPy Lagrange [s] | Kane / biodyn | Lagrange / biodyn |",
+            "|---|---|---|---|---|---|"]
+    for n in a.derive_n:
+        o = ours.get(n)
+        if not o:
+            continue
+        cells = []
+        for method in ("kane", "lagrange"):
+            r = sympy.get((method, n))
+            cells.append((fmt(r["total_s"]), f"{r['total_s'] / o['cpu']:.0f}") if r else
+                         (f"> {a.cap} (capped)", f"> {a.cap / o['cpu']:.0f}"))
+        rows.append(f"| {n} | {o['cpu']:.3g} | {cells[0][0]} | {cells[1][0]} | {cells[0][1]} | {cells[1][1]} |")
+    tables = os.path.join(here, "..", "results", "bench", "tables")
+    os.makedirs(tables, exist_ok=True)
+    open(os.path.join(tables, "compare_sympy.md"), "w").write("\n".join(rows) + "\n")
+    rows = [machine, "", "| N | biodyn [ns] | Simbody [ns] | Simbody / biodyn |", "|---|---|---|---|"]
+    for n in sorted({n for _, n in med}):
+        b, s = med.get(("biodyn", n)), med.get(("simbody", n))
+        rows.append(f"| {n} | {b:.0f} | {s:.0f} | {s / b:.2f} |")
+    open(os.path.join(tables, "compare_simbody.md"), "w").write("\n".join(rows) + "\n")
+
 
 if __name__ == "__main__":
     main()

@@ -24,7 +24,9 @@
 #   BIODYN_BENCH_RHS_N       chain sizes of (ii) (default "5 10 20 40 60")
 #
 # Writes results/bench/compare/: derive.json, simbody.json, sympy.jsonl,
-# gen_process.json, table.txt. Benchmarks measure; only a failed
+# gen_process.json, table.txt, and the tables of docs/performance.md in
+# results/bench/tables/compare_{sympy,simbody}.md (bench/update_docs.py).
+# Benchmarks measure; only a failed
 # cross-check (SymPy or Simbody against biodyn) makes this exit non-zero.
 set -euo pipefail
 
@@ -46,6 +48,7 @@ start=$(date +%s)
 cmake --build "$build" --target biodyn-gen derive_bench simbody_bench biodyn
 echo "   build: $(($(date +%s) - start)) s wall"
 echo "== machine: $(nproc) cores, $(uname -m), load average $(cut -d' ' -f1-3 /proc/loadavg)"
+export BIODYN_BENCH_LOAD_START=$(cut -d' ' -f1 /proc/loadavg)
 
 max_derive=$(echo "$derive_ns" | tr ' ' '\n' | sort -n | tail -1)
 echo "== (i) derive_bench, Jacobian derivation, N <= $max_derive"

@@ -1,22 +1,43 @@
 #!/usr/bin/env bash
 # Solve time and Ipopt iterations of the flagship optimal-control problems
 # (issue 5 (a) to (c)) at 50, 100 and 200 intervals. Not part of ctest.
+# Prints a table and writes it, with the machine and its load, to
+# results/bench/tables/optimize.md (bench/update_docs.py puts it into
+# docs/performance.md).
 #   bash bench/optimize_bench.sh [build/cli/biodyn]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 biodyn=${1:-build/cli/biodyn}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-printf '%-32s %9s %10s %10s %10s %14s %12s\n' problem intervals iterations wall_s cpu_s objective state_error
+load_start=$(cut -d' ' -f1 /proc/loadavg)
 for problem in bicycle_1dof_min_time rowing_legs_stroke bicycle_3dof_min_effort; do
   for n in 50 100 200; do
     "$biodyn" optimize "models/problems/$problem.yaml" --intervals "$n" --out "$out/$problem" --progress no --json \
-      > "$out/summary.json" || true
-    /usr/bin/python3 - "$problem" "$n" "$out/summary.json" <<'PY'
-import json, sys
-d = json.load(open(sys.argv[3]))
-print(f"{sys.argv[1]:<32} {sys.argv[2]:>9} {d['iterations']:>10} {d['solve_seconds']:>10.3f} {d['solve_cpu_seconds']:>10.3f} {d['objective']:>14.8g}"
-      f" {d['max_state_error']:>12.3g}" + ("" if d["converged"] else "  NOT CONVERGED " + d["status"]))
-PY
+      > "$out/${problem}_$n.json" || true
   done
 done
+mkdir -p results/bench/tables
+/usr/bin/python3 - "$out" "$load_start" <<'PY'
+import json, sys
+sys.path.insert(0, "bench")
+from update_docs import load_average, machine_line
+out, load_start = sys.argv[1], sys.argv[2]
+labels = {"bicycle_1dof_min_time": "(a) bicycle_1dof minimum time, trapezoidal",
+          "rowing_legs_stroke": "(b) rowing_legs periodic stroke, Hermite-Simpson",
+          "bicycle_3dof_min_effort": "(c) bicycle_3dof minimum effort, trapezoidal"}
+units = {"bicycle_1dof_min_time": " s"}
+lines = [machine_line(load_start, load_average()), "",
+         "| problem | intervals | iterations | wall (s) | CPU (s) | objective | re-simulated state error |",
+         "|---|---|---|---|---|---|---|"]
+for problem, label in labels.items():
+    for i, n in enumerate((50, 100, 200)):
+        d = json.load(open(f"{out}/{problem}_{n}.json"))
+        note = "" if d["converged"] else f" (NOT CONVERGED: {d['status']})"
+        lines.append(f"| {label if i == 0 else ''} | {n} | {d['iterations']} | {d['solve_seconds']:.3f} | "
+                     f"{d['solve_cpu_seconds']:.3f} | {d['objective']:.9g}{units.get(problem, '')}{note} | "
+                     f"{d['max_state_error']:.2g} |")
+table = "\n".join(lines) + "\n"
+print(table)
+open("results/bench/tables/optimize.md", "w").write(table)
+PY

@@ -28,13 +28,15 @@ import spec_models  # noqa: E402
 build = sys.argv[1] if len(sys.argv) > 1 else os.path.join(HERE, "..", "build")
 
 # --- biodyn -------------------------------------------------------------------
-out = subprocess.run([os.path.join(build, "bench", "simulate_bench"), "--benchmark_filter=bicycle",
+load_start = open("/proc/loadavg").read().split()[0]
+out = subprocess.run([os.path.join(build, "bench", "simulate_bench"),
                       "--benchmark_format=json", "--benchmark_repetitions=5",
                       "--benchmark_report_aggregates_only=true"], check=True, capture_output=True, text=True).stdout
 runs = {b["name"]: b for b in json.loads(out)["benchmarks"]}
 median = runs["bm_bicycle_revolution_median"]
 biodyn_seconds = median["cpu_time"] * 1e-6
 biodyn_t = median["t_revolution_s"]
+drive = runs["bm_rowing_drive_median"]
 
 # --- SciPy on the SymPy model -------------------------------------------------
 model = spec_models.get_model("bicycle_1dof")
@@ -71,5 +73,19 @@ print(f"  SciPy solve_ivp on SymPy lambdify: {best * 1e6:10.1f} us   revolution 
       f"({sol.nfev} evaluations)")
 print(f"  ratio: {best / biodyn_seconds:.0f} times faster; revolution times differ by {abs(scipy_t - biodyn_t):.2e} s")
 diff = abs(scipy_t - biodyn_t)
+print(f"  revolution times: biodyn {biodyn_t!r} s, SciPy {scipy_t!r} s")
+
+# The table of docs/performance.md ("Simulation"), for bench/update_docs.py.
+sys.path.insert(0, HERE)
+from update_docs import load_average, machine_line  # noqa: E402
+table = [machine_line(load_start, load_average()), "",
+         "| problem | biodyn | SciPy + SymPy | ratio |", "|---|---|---|---|",
+         f"| bicycle_1dof, one revolution coasting on a flywheel ({median['steps']:.0f} steps, {median['rhs']:.0f} "
+         f"right-hand sides) | {biodyn_seconds * 1e3:.2f} ms | {best * 1e3:.0f} ms | {best / biodyn_seconds:.0f} |",
+         f"| rowing_legs, one drive at 100 N m to a 164 deg knee ({drive['steps']:.0f} steps, {drive['rhs']:.0f} "
+         f"right-hand sides) | {drive['cpu_time'] * 1e-3:.2f} ms | - | - |", "",
+         f"The revolution times differ by {diff:.1e} s (the script fails above 1e-7 s)."]
+os.makedirs(os.path.join(HERE, "..", "results", "bench", "tables"), exist_ok=True)
+open(os.path.join(HERE, "..", "results", "bench", "tables", "simulate.md"), "w").write("\n".join(table) + "\n")
 if not diff <= 1e-7:
     sys.exit(f"simulate_vs_scipy: error: the revolution times differ by {diff:.3g} s (more than 1e-7 s)")

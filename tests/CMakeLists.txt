@@ -22,6 +22,8 @@ foreach(source IN LISTS study_tests)
   get_filename_component(name ${source} NAME_WE)
   biodyn_add_test(${name} biodyn::studies)
 endforeach()
+# The published figures of README.md, docs/results.md and docs/studies/ at the stated strength.
+biodyn_add_test(figures_test biodyn::studies)
 if(TARGET biodyn_gen_core)
   biodyn_add_test(generator_test biodyn_gen_core)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bad_models/CMakeLists.txt)

@@ -82,8 +82,9 @@ constexpr double kWindowsReference = 0.290016832917;       // s
 constexpr double kSingleSwitchReference = 0.273434800618;  // s
 
 // The study integrates with CVODE restarted at every switch; SciPy's DOP853
-// at 1e-12 stops at each switch too. They agree to 4e-10 s. The bound,
-// 1e-6 s, is far below what a mistake in a schedule would cost: the switch
+// at 1e-12 stops at each switch too. At the study's default rtol 1e-10 they
+// agree to 1.0e-9 and 2.0e-9 s (4e-10 s at rtol 1e-11); the bound, 3e-9 s,
+// is what docs/results.md states, far below what a mistake in a schedule would cost: the switch
 // angles lie away from the joints' turning points, where moving one by 1 deg
 // changes the time by about 1e-4 s, and the windows are not half a turn
 // wide, so the right leg "opposite" instead of "shifted" changes it by
@@ -91,14 +92,14 @@ constexpr double kSingleSwitchReference = 0.273434800618;  // s
 TEST(Learning, RevolutionTimesMatchAnIndependentIntegrationOfTheSpec) {
   // Windows of extension torque, the right leg half a turn later.
   EXPECT_NEAR(schedule_time({{"start", 30}, {"hip_on", 110}, {"hip_off", 280}, {"knee_on", 70}, {"knee_off", 260}}),
-              kWindowsReference, 1e-6);
+              kWindowsReference, 3e-9);
   // One switch each, the right leg opposite.
   EXPECT_NEAR(schedule_time({{"start", 0},
                              {"hip_switch", 140},
                              {"hip_before", -1},
                              {"knee_switch", 100},
                              {"knee_before", -1}}),
-              kSingleSwitchReference, 1e-6);
+              kSingleSwitchReference, 3e-9);
 }
 
 // The legs are the same: from theta4_0 + 180 deg the right leg is where the

@@ -72,17 +72,18 @@ TEST(RowingStroke, CalibratedRampMatchesAnIndependentIntegration) {
   const nlohmann::json j = study_test::run("rowing_stroke", "calibrated", {})["ramp"];
   ASSERT_TRUE(j["calibrated"].get<bool>());
   EXPECT_TRUE(j["calibration"]["converged"].get<bool>());
-  // The two solutions agree to about 1e-9 relative (both integrations at
-  // 1e-10 to 1e-13); 1e-7 is far below any modelling difference (a 1% change
+  // At the study's default rtol 1e-10 the two solutions agree to 2.6e-10
+  // (T0) and 1.0e-10 (t_zero) relative, the finish to 2e-10 s and the rate
+  // at the catch to 2.5e-9 rad/s (docs/results.md states these; a 1% change
   // in any mass moves T0 by more than 1e-3 relative).
-  EXPECT_NEAR(j["T0_N_m"].get<double>(), 4.397664399266, 1e-7 * 4.4);
-  EXPECT_NEAR(j["t_zero_s"].get<double>(), 0.282181853514, 1e-7 * 0.28);
+  EXPECT_NEAR(j["T0_N_m"].get<double>(), 4.397664399266, 3e-10 * 4.4);
+  EXPECT_NEAR(j["t_zero_s"].get<double>(), 0.282181853514, 2e-10 * 0.28);
   const auto& s = j["stroke"];
   EXPECT_EQ(s["end"], "catch");
   EXPECT_NEAR(s["end_time_s"].get<double>(), 3.0, 1e-8);
-  EXPECT_NEAR(s["finish"]["t_s"].get<double>(), 2.133975892055, 1e-7);
+  EXPECT_NEAR(s["finish"]["t_s"].get<double>(), 2.133975892055, 3e-10);
   EXPECT_NEAR(s["finish"]["knee_deg"].get<double>(), 164.0, 1e-6);
-  EXPECT_NEAR(s["end_state"]["q1_rate_rad_per_s"].get<double>(), 1.568663379288, 1e-7);
+  EXPECT_NEAR(s["end_state"]["q1_rate_rad_per_s"].get<double>(), 1.568663379288, 3e-9);
   EXPECT_NEAR(s["end_state"]["knee_deg"].get<double>(), 49.970344154832, 1e-8);
   EXPECT_LT(s["max_constraint_residual"].get<double>(), 1e-12);
 }

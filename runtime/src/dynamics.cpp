@@ -503,27 +503,44 @@ void reduce_numerically(const Model& model, Data& data) {
   const ModelInfo& info = model.info();
   const int nq = info.num_coordinates, ni = info.num_independent, nd = info.num_dependent;
   compute_full_dynamics(model, data);
-  // N = [I; A] in coordinate order, A = -J_dep^-1 J_ind, b = J_dep^-1 gamma.
-  Eigen::MatrixXd basis = Eigen::MatrixXd::Zero(nq, ni);
-  Eigen::VectorXd b_full = Eigen::VectorXd::Zero(nq);
-  for (int k = 0; k < ni; ++k) basis(info.independent_index[k], k) = 1.0;
-  if (nd > 0) {
-    const double rcond = factor_dependent_jacobian(model, data);
-    if (!(rcond > 1e-13)) throw_singular_dependent(model, data, rcond);
-    for (int k = 0; k < ni; ++k) {
-      data.dependent_rhs = -data.constraint_jacobian.col(info.independent_index[k]);
-      solve_dependent(model, data, data.dependent_rhs, data.newton_step);
-      data.velocity_map.col(k) = data.newton_step;
+  // N = [I; A] in coordinate order (A = -J_dep^-1 J_ind), M N and F - M b (b =
+  // J_dep^-1 gamma in full coordinates).
+  auto reduce = [&](auto& basis, auto& mass_basis, auto& forcing) {
+    basis.setZero();
+    forcing = data.forcing;
+    for (int k = 0; k < ni; ++k) basis(info.independent_index[k], k) = 1.0;
+    if (nd > 0) {
+      const double rcond = factor_dependent_jacobian(model, data);
+      if (!(rcond > 1e-13)) throw_singular_dependent(model, data, rcond);
+      for (int k = 0; k < ni; ++k) {
+        data.dependent_rhs = -data.constraint_jacobian.col(info.independent_index[k]);
+        solve_dependent(model, data, data.dependent_rhs, data.newton_step);
+        data.velocity_map.col(k) = data.newton_step;
+      }
+      solve_dependent(model, data, data.constraint_bias, data.acceleration_bias);
+      for (int r = 0; r < nd; ++r) {
+        basis.row(info.dependent_index[r]) = data.velocity_map.row(r);
+        forcing.noalias() -= data.mass_matrix.col(info.dependent_index[r]) * data.acceleration_bias[r];
+      }
     }
-    solve_dependent(model, data, data.constraint_bias, data.acceleration_bias);
-    for (int r = 0; r < nd; ++r) {
-      basis.row(info.dependent_index[r]) = data.velocity_map.row(r);
-      b_full[info.dependent_index[r]] = data.acceleration_bias[r];
-    }
+    mass_basis.noalias() = data.mass_matrix * basis;
+    data.reduced_mass_matrix.noalias() = basis.transpose() * mass_basis;
+    data.reduced_forcing.noalias() = basis.transpose() * forcing;
+    data.reduced_input_matrix.noalias() = basis.transpose() * data.input_matrix;
+  };
+  // Without allocating where the augmented system's workspaces, (nq + nd)^2
+  // and nq + nd (sized for models without reduced kernels; they hold nothing
+  // between calls, augmented_lu keeps its own copy), are large enough: every
+  // shipped or made model without reduced kernels (nq <= 4.2 nd).
+  if (data.augmented.size() >= 2 * nq * ni && data.augmented_rhs.size() >= nq) {
+    Eigen::Map<Eigen::MatrixXd> basis(data.augmented.data(), nq, ni), mass_basis(data.augmented.data() + nq * ni, nq, ni);
+    Eigen::Map<Eigen::VectorXd> forcing(data.augmented_rhs.data(), nq);
+    reduce(basis, mass_basis, forcing);
+  } else {
+    Eigen::MatrixXd basis(nq, ni), mass_basis(nq, ni);
+    Eigen::VectorXd forcing(nq);
+    reduce(basis, mass_basis, forcing);
   }
-  data.reduced_mass_matrix.noalias() = basis.transpose() * data.mass_matrix * basis;
-  data.reduced_forcing.noalias() = basis.transpose() * (data.forcing - data.mass_matrix * b_full);
-  data.reduced_input_matrix.noalias() = basis.transpose() * data.input_matrix;
 }
 
 int constraint_rank(const Model& model, Data& data) {

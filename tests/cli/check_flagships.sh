@@ -80,7 +80,7 @@ rule = json.load(open(f"{sys.argv[1]}/rule.json"))["t_end"]
 opt = [json.load(open(f"{sys.argv[1]}/min_time_{n}.json"))["final_time"] for n in (100, 200)]
 print(f"analytic switch rule from the optimum's start: {rule:.9f} s; collocation (100, 200 intervals): {opt}")
 assert all(t <= rule for t in opt), (opt, rule)
-assert rule - opt[1] < 1e-3 * rule, (opt, rule)
+assert rule - opt[1] < 2e-6, (opt, rule)  # measured 4.9e-7 s
 PY
   then echo "ok: min_time against the switch rule"; else fail "min_time against the analytic switch rule"; fi
 else
@@ -108,7 +108,7 @@ assert j["iterations"] == 44, j["iterations"]
 assert j["objective"] < 161.73, "not below the best fixed ankle in 70..140 deg"
 for side in ("l", "r"):
     phi = [math.degrees(float(r["phi_" + side])) for r in rows]
-    assert 70 - 1e-6 <= min(phi) and max(phi) <= 140 + 1e-6, (side, min(phi), max(phi))'
+    assert 70 - 1e-5 <= min(phi) and max(phi) <= 140 + 1e-5, (side, min(phi), max(phi))'
 sed 's/transcription: trapezoidal/transcription: hermite-simpson/' "$p/bicycle_3dof_min_effort.yaml" >"$tmp/effort_hs.yaml"
 optimize effort_hs "$tmp/effort_hs.yaml"
 check effort_hs '

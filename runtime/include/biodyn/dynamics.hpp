@@ -1,6 +1,9 @@
 // Kinematics and dynamics on a Model: closing the loops, reduced forward
 // dynamics, the g-matrix, energies and outputs. None of these allocate on
-// success (a test asserts it); failures throw biodyn::Error.
+// success (tests/allocation_test.cpp counts malloc over every model, dense
+// and sparse); except: the sparse path's first call analyses its patterns
+// (sparse.hpp), reduce_numerically in the case its comment names, assemble
+// and constraint_rank (SPQR); failures throw biodyn::Error.
 #pragma once
 
 #include <string>
@@ -56,6 +59,10 @@ void compute_g_matrix(const Model& model, Data& data);
 /// The reduced quantities A, b, M_r, F_r, B_r computed numerically from the
 /// full kernels (M, F, B, J, gamma, which it evaluates): what the reduced
 /// kernels give, for models that have none. Needs a consistent (q, qd).
+/// Uses the augmented system's workspaces of Data (overwriting
+/// data.augmented) and does not allocate when they are large enough (nq <=
+/// 4.2 nd, every model without reduced kernels shipped or made by
+/// biodyn-gen); otherwise, and for models with reduced kernels, it allocates.
 void reduce_numerically(const Model& model, Data& data);
 
 /// Numerical rank of the constraint Jacobian J at data.q by SPQR (less than

@@ -1,0 +1,184 @@
+// Published figures held at the strength the text states: each test runs the
+// command written beside the figure (a study's default run, or the
+// configuration named here where the default is slow) and checks the
+// figures to the digits printed in README.md, docs/results.md and
+// docs/studies/*.md. The table at the end of docs/results.md maps every
+// figure to the test that holds it; the studies' own tests
+// (study_<name>_test.cpp) check them against independent computations.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "study_test_helpers.hpp"
+
+namespace {
+
+using study_test::Options;
+
+double num(const nlohmann::json& j) { return j.get<double>(); }
+
+// `biodyn study feedback_linearization` (default: sweep of the fixed ankle
+// angle, 1 deg grid refined, 800 Simpson steps): docs/results.md "Sections
+// 3.7, 3.8, 4.4" and docs/studies/feedback_linearization.md (b).
+TEST(Figures, FeedbackLinearizationOptimalFixedAnkles) {
+  const nlohmann::json j = study_test::run("feedback_linearization", "default", {});
+  const struct {
+    const char* seat;
+    double angle, effort;
+  } optima[] = {{"upright", 118.72, 103.99}, {"raised", 105.56, 75.04}, {"recumbent", 85.02, 110.59}};
+  for (const auto& o : optima) {
+    const auto& optimum = j["effort"][o.seat]["optimum"];
+    EXPECT_NEAR(num(optimum["theta3_deg"]), o.angle, 0.005) << o.seat;
+    EXPECT_NEAR(num(optimum["effort"]), o.effort, 0.005) << o.seat;
+  }
+  // The profile effort at 30 deg against SciPy's quad of the SymPy reference
+  // (study_feedback_linearization_test.cpp has the script): relative
+  // agreement 1.6e-10 upright and 3.4e-8 recumbent at the default 800 steps.
+  EXPECT_LT(std::abs(num(j["profile"]["upright"]["effort"]) / 187.06746353395 - 1), 2e-10);
+  EXPECT_LT(std::abs(num(j["profile"]["recumbent"]["effort"]) / 206.401113065157 - 1), 4e-8);
+}
+
+// `biodyn study rowing_steady_state` and the other guesses of its page's
+// table (periods=1: the returns re-simulated after convergence, which do not
+// change the search, are cut from 5 periods to 1). 3 of the 8 converge, all
+// to the same orbit; the others end in a one-line error.
+TEST(Figures, RowingSteadyStateNewtonAndGuesses) {
+  const struct {
+    Options guess;
+    bool converges;
+    int first_iterations, adjustment_iterations;
+  } cases[] = {
+      {{}, true, 5, 23},
+      {{{"a0", -15}, {"a1", -3}, {"q1", 45}}, true, 11, 26},
+      {{{"a0", -10}, {"a1", -10}}, true, 6, 24},
+      {{{"a0", -10}, {"a1", -22}, {"q1", 48}, {"q1_rate", -0.8}}, false, 0, 0},
+      {{{"a0", -14}, {"q1", 45}}, false, 0, 0},
+      {{{"a0", -10}, {"a1", -20}}, false, 0, 0},
+      {{{"q1", 40}}, false, 0, 0},
+      {{{"q1", 60}}, false, 0, 0},
+  };
+  int converged = 0;
+  for (const auto& c : cases) {
+    Options options = c.guess;
+    options["periods"] = 1;
+    std::string label;
+    for (const auto& [key, value] : c.guess) label += key + "=" + std::to_string(value) + " ";
+    if (!c.converges) {
+      try {
+        study_test::run("rowing_steady_state", "guesses", options);
+        ADD_FAILURE() << label << "converged";
+      } catch (const biodyn::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("no fixed point of the stroke map"), std::string::npos) << e.what();
+      }
+      continue;
+    }
+    const nlohmann::json j = study_test::run("rowing_steady_state", "guesses", options);
+    ASSERT_TRUE(j["converged"].get<bool>()) << label;
+    ++converged;
+    EXPECT_EQ(j["first_fixed_point"]["newton"]["iterations"].get<int>(), c.first_iterations) << label;
+    EXPECT_EQ(j["adjustment"]["newton_iterations"].get<int>(), c.adjustment_iterations) << label;
+    EXPECT_EQ(j["adjustment"]["continuation_steps"].get<int>(), 3) << label;
+    // All to the same orbit: T = -9.771722 - 22.101000 sin(2 pi t / 3) N m.
+    EXPECT_NEAR(num(j["torque_N_m"]["a0"]), -9.771722, 5e-7) << label;
+    EXPECT_NEAR(num(j["torque_N_m"]["a1"]), -22.101000, 5e-7) << label;
+    EXPECT_NEAR(num(j["fixed_point"]["q1_deg"]), 48.498362, 5e-7) << label;
+    if (c.guess.empty()) {
+      EXPECT_LT(num(j["adjustment"]["last_step"]["residual_norms"].back()), 1e-10);
+      EXPECT_NEAR(num(j["fixed_point"]["q1_rate_rad_per_s"]), -0.79147, 5e-6);
+      EXPECT_NEAR(num(j["monodromy"]["multipliers_abs"][0]), 0.02357, 5e-6);
+      EXPECT_NEAR(num(j["monodromy"]["multipliers_abs"][1]), 42.456, 5e-4);
+    }
+  }
+  EXPECT_EQ(converged, 3);
+}
+
+// `biodyn study g_rank` (default): docs/results.md "Sections 3.7.1 and
+// 4.4.1" and docs/studies/g_rank.md.
+TEST(Figures, GRankDefaultCounts) {
+  const nlohmann::json j = study_test::run("g_rank", "default", {});
+  const auto& up = j["seats"]["upright"];
+  const auto& rec = j["seats"]["recumbent"];
+  EXPECT_EQ(up["local_searches"].get<int>(), 528);
+  EXPECT_EQ(rec["local_searches"].get<int>(), 528);
+  EXPECT_EQ(up["rank_deficient_points"].get<int>(), 528);
+  EXPECT_EQ(rec["rank_deficient_points"].get<int>(), 527);
+  EXPECT_EQ(up["searches_ending_at_an_interior_local_minimum"].get<int>(), 0);
+  EXPECT_EQ(rec["searches_ending_at_an_interior_local_minimum"].get<int>(), 0);
+  EXPECT_EQ(up["rank_deficient_inside_range"]["physiological"].get<int>(), 0);
+  EXPECT_EQ(rec["rank_deficient_inside_range"]["physiological"].get<int>(), 0);
+  EXPECT_EQ(up["rank_deficient_inside_range"]["seed_compatible"].get<int>(), 150);
+  EXPECT_EQ(rec["rank_deficient_inside_range"]["seed_compatible"].get<int>(), 154);
+}
+
+// `biodyn study crew_timing` (curve=0, the single stroke) and `--set
+// curve=1` (the steady stroke): docs/studies/crew_timing.md's table and
+// docs/results.md's "cancel the steady stroke's to 1.8-3.7 % (the single
+// stroke's to 13-19 %)" for evenly spread crews of 6 to 8.
+TEST(Figures, CrewTimingTable) {
+  const double table[7][8] = {
+      // k, single: sync peak, sync RMS, best offset, best RMS; steady: sync RMS, best offset, best RMS
+      {2, 161.2, 42.4, 0.97, 24.9, 19.5, 0.71, 5.82}, {3, 241.8, 63.6, 1.00, 22.7, 29.3, 0.50, 4.48},
+      {4, 322.4, 84.8, 0.75, 20.4, 39.1, 0.38, 4.79}, {5, 402.9, 106.0, 0.60, 23.2, 48.8, 0.60, 4.15},
+      {6, 483.5, 127.2, 0.50, 23.9, 58.6, 0.50, 2.15}, {7, 564.1, 148.4, 0.42, 24.1, 68.4, 0.42, 1.87},
+      {8, 644.7, 169.6, 0.37, 22.7, 78.1, 0.37, 1.44}};
+  const nlohmann::json single = study_test::run("crew_timing", "single", {});
+  const nlohmann::json steady = study_test::run("crew_timing", "steady", {{"curve", 1}});
+  for (int r = 0; r < 7; ++r) {
+    const auto& row = table[r];
+    const auto& s = single["crews"][r];
+    const auto& p = steady["crews"][r];
+    ASSERT_EQ(s["rowers"].get<int>(), row[0]);
+    EXPECT_NEAR(num(s["synchronised"]["peak_W"]), row[1], 0.05) << row[0];
+    EXPECT_NEAR(num(s["synchronised"]["rms_W"]), row[2], 0.05) << row[0];
+    EXPECT_NEAR(num(s["smallest_rms"]["offset_s"]), row[3], 0.005) << row[0];
+    EXPECT_NEAR(num(s["smallest_rms"]["rms_W"]), row[4], 0.05) << row[0];
+    EXPECT_NEAR(num(p["synchronised"]["rms_W"]), row[5], 0.05) << row[0];
+    EXPECT_NEAR(num(p["smallest_rms"]["offset_s"]), row[6], 0.005) << row[0];
+    EXPECT_NEAR(num(p["smallest_rms"]["rms_W"]), row[7], 0.005) << row[0];
+    if (row[0] >= 6) {
+      const double single_ratio = num(s["smallest_rms"]["rms_W"]) / num(s["synchronised"]["rms_W"]);
+      const double steady_ratio = num(p["smallest_rms"]["rms_W"]) / num(p["synchronised"]["rms_W"]);
+      EXPECT_GE(single_ratio, 0.13) << row[0];
+      EXPECT_LE(single_ratio, 0.19) << row[0];
+      EXPECT_GE(steady_ratio, 0.018) << row[0];
+      EXPECT_LE(steady_ratio, 0.037) << row[0];
+    }
+  }
+  EXPECT_NEAR(num(single["one_rower"]["power_mean_W"]), 10.99, 0.005);
+  EXPECT_NEAR(num(single["one_rower"]["power_peak_W"]), 80.6, 0.05);
+  EXPECT_NEAR(num(single["one_rower"]["power_rms_W"]), 21.2, 0.05);
+  EXPECT_NEAR(num(steady["one_rower"]["power_rms_W"]), 9.77, 0.005);
+}
+
+// `biodyn study ankle_g_contours --param d=0.8` (the raised seat, 10 deg
+// grid): docs/results.md "Sections 3.4 and 4.3" and
+// docs/studies/ankle_g_contours.md: zeros inside the physiological range at
+// theta3 in [31.1, 41.6] deg, g down to -0.35; seed-compatible [30.0, 41.6].
+TEST(Figures, AnkleGContoursRaisedSeatZeros) {
+  const auto dir = study_test::results_dir("ankle_g_contours", "raised");
+  std::filesystem::remove_all(dir);
+  biodyn::studies::StudyArgs args;
+  args.results_dir = dir.string();
+  args.quiet = true;
+  args.parameters = {{"d", 0.8}};
+  std::ifstream in(biodyn::studies::run_study(biodyn::studies::find_study("ankle_g_contours"), args));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const auto& upright = j["seats"][0];
+  ASSERT_EQ(upright["seat"], "upright");
+  for (const char* f : {"g_3al", "g_3ar"}) {
+    const auto& inside = upright["physiological"][f];
+    EXPECT_GT(inside["zero_points_inside"].get<int>(), 0) << f;
+    EXPECT_NEAR(num(inside["avoid_theta3_hull_deg"][0]), 31.1, 0.05) << f;
+    EXPECT_NEAR(num(inside["avoid_theta3_hull_deg"][1]), 41.6, 0.05) << f;
+    EXPECT_NEAR(num(inside["g_range_inside"][0]), -0.35, 0.005) << f;
+    const auto& wide = upright["seed_compatible"][f];
+    EXPECT_NEAR(num(wide["avoid_theta3_hull_deg"][0]), 30.0, 0.05) << f;
+    EXPECT_NEAR(num(wide["avoid_theta3_hull_deg"][1]), 41.6, 0.05) << f;
+  }
+}
+
+}  // namespace
