@@ -42,7 +42,12 @@ mkdir -p "$out"
 # Every chain size needed by (ii), plus 10 for the SymPy cross-check.
 chains="$(echo "$rhs_ns 10" | tr ' ' '\n' | sort -n -u | paste -sd ';')"
 echo "== configure and build $build (chains $chains)"
-cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DBIODYN_BUILD_TESTS=OFF \
+launcher=()
+if command -v ccache >/dev/null; then  # as scripts/build.sh: shared with the other builds
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(cd "$src/.." && pwd)}" CCACHE_NOHASHDIR=true
+fi
+cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DBIODYN_BUILD_TESTS=OFF "${launcher[@]}" \
   "-DBIODYN_BENCH_CHAINS=$chains" >/dev/null
 start=$(date +%s)
 cmake --build "$build" --target biodyn-gen derive_bench simbody_bench biodyn

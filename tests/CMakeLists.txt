@@ -56,6 +56,9 @@ add_test(NAME cli_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_sweep
 # Every problem file of models/problems/ solved, against independent references.
 add_test(NAME cli_flagships COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_flagships.sh $<TARGET_FILE:biodyn>
                                     ${PROJECT_SOURCE_DIR})
+# The figures of docs/results.md from `biodyn eval` and the demo (examples/rowing_sweep).
+add_test(NAME cli_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_figures.sh $<TARGET_FILE:biodyn>
+                                  $<TARGET_FILE:rowing_sweep>)
 
 # The committed kernels in generated/ must be what the generator emits now
 # (the build regenerates them into the build tree from the model files).

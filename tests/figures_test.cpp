@@ -181,4 +181,52 @@ TEST(Figures, AnkleGContoursRaisedSeatZeros) {
   }
 }
 
+// `biodyn study extremal_angles`: Table 2.1 in docs/results.md (values and
+// crank angles to the two decimals printed).
+TEST(Figures, ExtremalAnglesTable) {
+  const nlohmann::json j = study_test::run("extremal_angles", "default", {});
+  const struct {
+    const char* key;
+    double value, crank;
+  } table[] = {{"theta1_l_min", 11.41, 123.23}, {"theta1_l_max", 61.93, 299.05}, {"theta2_l_min", 104.32, 224.67},
+               {"theta2_l_max", 148.90, 39.85},  {"knee_l_min", 60.44, 85.00},    {"knee_l_max", 129.79, 265.00}};
+  for (const auto& row : table) {
+    EXPECT_NEAR(num(j["extrema"][row.key]["value_deg"]), row.value, 0.005) << row.key;
+    EXPECT_NEAR(num(j["extrema"][row.key]["crank_deg"]), row.crank, 0.005) << row.key;
+  }
+}
+
+// `biodyn study equilibria`: docs/results.md "Figure 2.2".
+TEST(Figures, EquilibriaUprightAndRecumbent) {
+  const nlohmann::json j = study_test::run("equilibria", "default", {});
+  const struct {
+    const char* seat;
+    double stable[2], unstable[2];
+  } seats[] = {{"upright", {39.17, 219.17}, {124.51, 304.51}}, {"recumbent", {162.00, 342.00}, {73.64, 253.64}}};
+  for (const auto& s : seats)
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_NEAR(num(j[s.seat]["stable_theta4_deg"][k]), s.stable[k], 0.005) << s.seat;
+      EXPECT_NEAR(num(j[s.seat]["unstable_theta4_deg"][k]), s.unstable[k], 0.005) << s.seat;
+    }
+  EXPECT_EQ(j["equilibria_per_seat"]["fewest"].get<int>(), 4);
+  EXPECT_EQ(j["equilibria_per_seat"]["most"].get<int>(), 4);
+}
+
+// `biodyn study foot_range`: docs/results.md "Figures 3.2 and 4.1".
+TEST(Figures, FootRangeUpright) {
+  const nlohmann::json j = study_test::run("foot_range", "default", {});
+  const auto& physiological = j["cases"][0];
+  const auto& seed = j["cases"][1];
+  ASSERT_EQ(physiological["case"], "upright_physiological");
+  ASSERT_EQ(seed["case"], "upright_seed_compatible");
+  EXPECT_NEAR(num(seed["theta3_span_deg"][0]), -85.6, 0.05);
+  EXPECT_NEAR(num(seed["theta3_span_deg"][1]), 184.4, 0.05);
+  EXPECT_NEAR(num(physiological["theta3_span_deg"][0]), 19.7, 0.05);
+  EXPECT_NEAR(num(physiological["theta3_span_deg"][1]), 112.8, 0.05);
+  EXPECT_NEAR(num(physiological["lower_bound_deg"]["max"]), 67.5, 0.05);
+  EXPECT_FALSE(physiological["fixed_theta3_check"]["feasible_whole_revolution"].get<bool>());
+  EXPECT_TRUE(seed["fixed_theta3_check"]["feasible_whole_revolution"].get<bool>());
+  EXPECT_EQ(num(j["fixed_theta3_deg"]), 10.0);
+}
+
 }  // namespace

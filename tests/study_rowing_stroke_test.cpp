@@ -86,12 +86,15 @@ TEST(RowingStroke, CalibratedRampMatchesAnIndependentIntegration) {
   EXPECT_NEAR(s["end_state"]["q1_rate_rad_per_s"].get<double>(), 1.568663379288, 3e-9);
   EXPECT_NEAR(s["end_state"]["knee_deg"].get<double>(), 49.970344154832, 1e-8);
   EXPECT_LT(s["max_constraint_residual"].get<double>(), 1e-12);
+  // Work of the torque = change of the energy: 3.5e-9 at the default rtol 1e-10.
+  EXPECT_LT(s["energy_balance"]["max_relative_error"].get<double>(), 4e-9);
 }
 
-// Work of the torque = change of the total energy, along the whole stroke.
+// Work of the torque = change of the total energy, along the whole stroke:
+// 7.7e-11 relative at rtol 1e-12 (`--set rtol=1e-12`, docs/results.md).
 TEST(RowingStroke, EnergyBalanceClosesAtTightTolerance) {
-  const nlohmann::json s = study_test::run("rowing_stroke", "balance", {{"ramp_torque", 4.4}, {"ramp_zero", 0.2822}, {"rtol", 1e-12}})["ramp"]["stroke"];
-  EXPECT_LT(s["energy_balance"]["max_relative_error"].get<double>(), 1e-8);
+  const nlohmann::json s = study_test::run("rowing_stroke", "balance", {{"rtol", 1e-12}})["ramp"]["stroke"];
+  EXPECT_LT(s["energy_balance"]["max_relative_error"].get<double>(), 1e-10);
   EXPECT_NEAR(s["work_J"].get<double>(), s["energy_change_J"].get<double>(), 1e-8 * std::abs(s["work_J"].get<double>()));
   EXPECT_GT(std::abs(s["work_J"].get<double>()), 1.0);  // the check is not vacuous
 }

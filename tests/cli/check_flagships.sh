@@ -55,8 +55,17 @@ near(j["final_time"], 0.25761559, 5e-9, "T at 100 intervals")
 assert j["iterations"] == 38, j["iterations"]
 near(math.degrees(float(rows[0]["theta4"])) % 360, 145.7, 0.05, "start angle")
 near(j["max_state_error"], 0.24, 0.005, "re-simulation error at 100 intervals")
-sat = sum(abs(abs(float(r[u])) - 20) < 0.05 for r in rows for u in ("u_hl", "u_hr", "u_kl", "u_kr"))
-assert sat >= 4 * 99, sat'
+theta = [math.degrees(float(r["theta4"])) for r in rows]
+switches = {"u_hl": (124.45, 300.38), "u_hr": (115.69, 300.38), "u_kl": (85.83, 264.71), "u_kr": (85.83, 264.71)}
+for u, expected in switches.items():
+    v = [float(r[u]) for r in rows]
+    within = sum(abs(abs(x) - 20) < 0.05 for x in v)
+    tight = sum(abs(abs(x) - 20) < 1e-3 for x in v)
+    assert 99 <= within <= 101 and 86 <= tight <= 89, (u, within, tight)
+    # the switches: zero crossings, linear between the points, crank angle mod 360
+    cross = sorted((theta[i] + v[i] / (v[i] - v[i + 1]) * (theta[i + 1] - theta[i])) % 360
+                   for i in range(len(v) - 1) if v[i] * v[i + 1] < 0)
+    assert len(cross) == 2 and all(abs(c - e) < 0.05 for c, e in zip(cross, expected)), (u, cross)'
 check min_time_50 'near(j["final_time"], 0.25759105, 5e-9, "T at 50 intervals")'
 check min_time_200 'near(j["final_time"], 0.25761618, 5e-9, "T at 200 intervals")'
 # Second order: the error at 50, 100, 200 intervals falls by 3 to 5.5 at each doubling.
@@ -106,6 +115,11 @@ check effort '
 near(j["objective"], 23.460, 5e-4, "objective")
 assert j["iterations"] == 44, j["iterations"]
 assert j["objective"] < 161.73, "not below the best fixed ankle in 70..140 deg"
+near(j["max_coordinate_error"], 1.8, 0.05, "re-simulated coordinate error"); near(j["max_rate_error"], 16, 0.5, "rate error")
+peaks = {u: max(abs(float(r[u])) for r in rows) for u in ("u_al", "u_ar", "u_hl", "u_hr", "u_kl", "u_kr")}
+assert all(2 <= p <= 4 for p in peaks.values()), peaks
+near(peaks["u_hl"], 3.9, 0.05, "largest torque (left hip)")
+assert max(peaks.values()) == peaks["u_hl"], peaks
 for side in ("l", "r"):
     phi = [math.degrees(float(r["phi_" + side])) for r in rows]
     assert 70 - 1e-5 <= min(phi) and max(phi) <= 140 + 1e-5, (side, min(phi), max(phi))'
@@ -114,14 +128,17 @@ optimize effort_hs "$tmp/effort_hs.yaml"
 check effort_hs '
 near(j["objective"], 23.510, 5e-4, "objective")
 trap = json.load(open(f"{tmp}/effort.json"))["objective"]
-assert abs(j["objective"] - trap) < 0.003 * trap, (j["objective"], trap)'
+assert abs(j["objective"] - trap) < 0.0025 * trap, (j["objective"], trap)
+near(j["max_coordinate_error"], 0.11, 0.005, "re-simulated coordinate error"); near(j["max_rate_error"], 0.67, 0.005, "rate error")'
 
 # (d) recumbent and raised seats.
 optimize recumbent "$p/bicycle_3dof_min_effort_recumbent.yaml"
 check recumbent '
 near(j["objective"], 43.50, 5e-3, "objective")
 assert j["iterations"] == 38, j["iterations"]
-assert j["objective"] < 255.28, "not below the best fixed ankle in 70..140 deg"'
+assert j["objective"] < 255.28, "not below the best fixed ankle in 70..140 deg"
+peaks = {u: max(abs(float(r[u])) for r in rows) for u in ("u_al", "u_ar", "u_hl", "u_hr", "u_kl", "u_kr")}
+near(peaks["u_al"], 9.6, 0.05, "largest torque (left ankle)"); assert max(peaks.values()) == peaks["u_al"], peaks'
 optimize raised "$p/bicycle_3dof_min_effort_raised.yaml"
 check raised '
 near(j["objective"], 33.20, 5e-3, "objective")
