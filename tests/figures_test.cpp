@@ -229,4 +229,34 @@ TEST(Figures, FootRangeUpright) {
   EXPECT_EQ(num(j["fixed_theta3_deg"]), 10.0);
 }
 
+// `biodyn study ankle_g_contours` (10 deg grid) and `--set step=2`: the
+// counts of docs/studies/ankle_g_contours.md and its table "Beside the seed"
+// (from the 2 deg grid).
+TEST(Figures, AnkleGContoursGrids) {
+  const nlohmann::json coarse = study_test::run("ankle_g_contours", "default", {});
+  EXPECT_EQ(coarse["configurations"].get<int>(), 19998);
+  EXPECT_EQ(coarse["zero_points"].get<int>(), 1012);
+  EXPECT_LT(num(coarse["max_abs_g_at_zero_points"]), 2.7e-10);
+  const nlohmann::json j = study_test::run("ankle_g_contours", "fine", {{"step", 2}});
+  EXPECT_EQ(j["configurations"].get<int>(), 499554);
+  EXPECT_EQ(j["zero_points"].get<int>(), 5012);
+  const auto& upright = j["seats"][0];
+  const auto& recumbent = j["seats"][1];
+  ASSERT_EQ(recumbent["seat"], "recumbent");
+  for (const char* f : {"g_3al", "g_3ar"}) {
+    EXPECT_EQ(upright["physiological"][f]["zero_points_inside"].get<int>(), 0) << f;
+    EXPECT_EQ(recumbent["physiological"][f]["zero_points_inside"].get<int>(), 0) << f;
+    EXPECT_NEAR(num(recumbent["physiological"][f]["g_range_inside"][0]), 3.97, 0.005) << f;
+    const auto& sliver = upright["seed_compatible"][f];
+    EXPECT_NEAR(num(sliver["avoid_theta3_hull_deg"][0]), -36.6, 0.05) << f;
+    EXPECT_NEAR(num(sliver["avoid_theta3_hull_deg"][1]), -10.1, 0.05) << f;
+    EXPECT_NEAR(num(sliver["at_theta4_intervals_deg"][0][0]), 227, 0.5) << f;
+    EXPECT_NEAR(num(sliver["at_theta4_intervals_deg"][0][1]), 310, 0.5) << f;
+    const auto& wide = recumbent["seed_compatible"][f];
+    EXPECT_NEAR(num(wide["avoid_theta3_hull_deg"][0]), -102.2, 0.05) << f;
+    EXPECT_NEAR(num(wide["avoid_theta3_hull_deg"][1]), -75.1, 0.05) << f;
+    EXPECT_NEAR(num(wide["g_range_inside"][0]), -1.04, 0.005) << f;
+  }
+}
+
 }  // namespace

@@ -11,6 +11,9 @@
 #   (c), (d) least effort with free ankles: below the effort of the best fixed
 #       ankle of feedback_linearization (b), a feasible point of the same
 #       problem; trapezoidal and Hermite-Simpson agree.
+# Every figure of that section is checked to the digits printed there
+# (objectives, iterations, re-simulation errors, switch angles, peak torques).
+# About 20 s CPU.
 #   check_flagships.sh BIODYN SOURCE_DIR
 set -uo pipefail
 biodyn=$1
@@ -106,6 +109,7 @@ near(j["max_rate_error"], 0.076, 0.005, "re-simulated rate error")
 knee = [math.degrees(float(r["knee_angle"])) for r in rows]
 assert max(knee) <= 164 + 1e-6, max(knee)
 near(min(knee), 51.7, 0.05, "smallest knee angle"); near(max(knee), 163.6, 0.05, "largest knee angle")
+near(max(float(r["T_knee"]) for r in rows), 318, 0.5, "the extension impulse at the catch")
 near(float(rows[-1]["q1"]), float(rows[0]["q1"]), 1e-8, "q1 periodic")
 near(float(rows[-1]["q1_d"]), float(rows[0]["q1_d"]), 1e-8, "q1 rate periodic")'
 
@@ -143,7 +147,15 @@ optimize raised "$p/bicycle_3dof_min_effort_raised.yaml"
 check raised '
 near(j["objective"], 33.20, 5e-3, "objective")
 assert j["iterations"] == 464, j["iterations"]
-assert j["objective"] < 112.92, "not below the best fixed ankle in 70..140 deg"'
+assert j["objective"] < 112.92, "not below the best fixed ankle in 70..140 deg"
+peaks = {u: max(abs(float(r[u])) for r in rows) for u in ("u_al", "u_ar", "u_hl", "u_hr", "u_kl", "u_kr")}
+near(peaks["u_al"], 7.4, 0.05, "largest torque (left ankle)"); assert max(peaks.values()) == peaks["u_al"], peaks'
+# With the adaptive barrier update the raised problem ends in another local minimum.
+{ cat "$p/bicycle_3dof_min_effort_raised.yaml"; echo "solver: {mu_strategy: adaptive}"; } >"$tmp/raised_adaptive.yaml"
+optimize raised_adaptive "$tmp/raised_adaptive.yaml"
+check raised_adaptive '
+near(j["objective"], 33.87, 5e-3, "objective")
+assert j["iterations"] == 315, j["iterations"]'
 
 [ "$failed" -eq 0 ] || { echo "$failed flagship checks failed"; exit 1; }
 echo "all flagship checks passed"
