@@ -29,8 +29,11 @@ void eigen_refused(const char* what);
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <iterator>
 #include <new>
 #include <random>
 #include <string>
@@ -52,6 +55,8 @@ void eigen_refused(const char* what) {
     std::abort();
   }
 }
+// Keeps the compiler from removing an allocation whose memory is not read.
+void keep(const void* p) { asm volatile("" : : "r"(p) : "memory"); }
 void seen() {
   if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
 }
@@ -81,27 +86,27 @@ void* __libc_calloc(std::size_t, std::size_t);
 void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 
-void* malloc(std::size_t n) {
+void* malloc(std::size_t n) noexcept {
   alloc_test::seen();
   return __libc_malloc(n);
 }
-void* calloc(std::size_t n, std::size_t size) {
+void* calloc(std::size_t n, std::size_t size) noexcept {
   alloc_test::seen();
   return __libc_calloc(n, size);
 }
-void* realloc(void* p, std::size_t n) {
+void* realloc(void* p, std::size_t n) noexcept {
   alloc_test::seen();
   return __libc_realloc(p, n);
 }
-void* memalign(std::size_t alignment, std::size_t n) {
+void* memalign(std::size_t alignment, std::size_t n) noexcept {
   alloc_test::seen();
   return __libc_memalign(alignment, n);
 }
-void* aligned_alloc(std::size_t alignment, std::size_t n) {
+void* aligned_alloc(std::size_t alignment, std::size_t n) noexcept {
   alloc_test::seen();
   return __libc_memalign(alignment, n);
 }
-int posix_memalign(void** p, std::size_t alignment, std::size_t n) {
+int posix_memalign(void** p, std::size_t alignment, std::size_t n) noexcept {
   alloc_test::seen();
   *p = __libc_memalign(alignment, n);
   return *p ? 0 : ENOMEM;
@@ -152,16 +157,26 @@ void random_state(const Model& model, Data& data, std::mt19937& rng) {
 }
 
 // One step of the hot path: the independent coordinates moved by 1e-3.
-void hot_path(const Model& model, Data& data) {
+// counts[k] (if given): the allocations seen during call k (kCalls[k]).
+constexpr const char* kCalls[] = {"solve_positions", "solve_velocities", "forward_dynamics", "compute_g_matrix",
+                                  "compute_energy",  "compute_outputs",  "compute_full_dynamics"};
+void hot_path(const Model& model, Data& data, long* counts = nullptr) {
   const auto& info = model.info();
   for (int k = 0; k < model.num_independent(); ++k) data.q[info.independent_index[k]] += 1e-3;
-  biodyn::solve_positions(model, data);
-  biodyn::solve_velocities(model, data);
-  biodyn::forward_dynamics(model, data);
-  biodyn::compute_g_matrix(model, data);
-  biodyn::compute_energy(model, data);
-  biodyn::compute_outputs(model, data);
-  biodyn::compute_full_dynamics(model, data);
+  int call = 0;
+  auto step = [&](auto&& f) {
+    const long before = alloc_test::allocations;
+    f();
+    if (counts) counts[call] = alloc_test::allocations - before;
+    ++call;
+  };
+  step([&] { biodyn::solve_positions(model, data); });
+  step([&] { biodyn::solve_velocities(model, data); });
+  step([&] { biodyn::forward_dynamics(model, data); });
+  step([&] { biodyn::compute_g_matrix(model, data); });
+  step([&] { biodyn::compute_energy(model, data); });
+  step([&] { biodyn::compute_outputs(model, data); });
+  step([&] { biodyn::compute_full_dynamics(model, data); });
 }
 
 struct Case {
@@ -180,7 +195,8 @@ class EveryModelAndSolver : public ::testing::TestWithParam<Case> {};
 
 // The dense path never allocates, not even at the first call; the sparse
 // path analyses its patterns at the first call (SparseLu::analyze etc.
-// allocate, sparse.hpp) and never allocates after.
+// allocate, sparse.hpp) and never allocates after, except CHOLMOD's
+// factorisation of the reduced mass matrix (below).
 TEST_P(EveryModelAndSolver, HotPathDoesNotAllocate) {
   const Model model(*GetParam().info);
   Data data(model);
@@ -190,10 +206,25 @@ TEST_P(EveryModelAndSolver, HotPathDoesNotAllocate) {
   if (data.solver == Solver::kSparse) hot_path(model, data);
   for (int step = 0; step < 3; ++step) {
     Watch watch;
-    hot_path(model, data);
+    long counts[std::size(kCalls)] = {};
+    hot_path(model, data, counts);
     const double residual = biodyn::constraint_residual(model, data);
     watch.stop();
-    EXPECT_EQ(watch.allocations(), 0) << "heap allocations on the hot path, step " << step;
+    std::string culprits;
+    for (size_t k = 0; k < std::size(kCalls); ++k)
+      if (counts[k]) culprits += std::string(kCalls[k]) + " (" + std::to_string(counts[k]) + ") ";
+    // The one documented exception (sparse.hpp, SparseLlt): with Solver::kSparse
+    // the reduced mass matrix is factorised by CHOLMOD, whose
+    // cholmod_factorize allocates (the permuted copy of the matrix) at every
+    // call; Solver::kAuto never chooses it (kSparseMassFrom). Everything else
+    // on that path must not allocate.
+    const bool cholmod = data.solver == Solver::kSparse && model.info().reduced_mass_matrix;
+    long excused = 0;
+    if (cholmod) {
+      EXPECT_GT(counts[2], 0) << "CHOLMOD no longer allocates: remove the exception";
+      excused = counts[2];
+    }
+    EXPECT_EQ(watch.allocations() - excused, 0) << "heap allocations on the hot path, step " << step << ": " << culprits;
     EXPECT_EQ(watch.eigen_refusals(), 0) << "Eigen allocations on the hot path: " << alloc_test::last_refusal;
     EXPECT_LT(residual, 1e-12);
   }
@@ -212,6 +243,7 @@ TEST_P(EveryModelAndSolver, PlantedEigenTemporaryIsSeen) {
   Watch watch;
   biodyn::forward_dynamics(model, data);
   const Eigen::VectorXd planted = data.mass_matrix * data.qdd;  // the temporary
+  alloc_test::keep(planted.data());
   biodyn::compute_energy(model, data);
   watch.stop();
   EXPECT_GE(watch.allocations(), 1);
@@ -219,6 +251,7 @@ TEST_P(EveryModelAndSolver, PlantedEigenTemporaryIsSeen) {
   EXPECT_EQ(planted.size(), model.num_coordinates());
   Watch watch_new;
   auto* p = new std::string(100, 'x');
+  alloc_test::keep(p);
   watch_new.stop();
   EXPECT_GE(watch_new.allocations(), 1);
   delete p;
@@ -232,12 +265,16 @@ INSTANTIATE_TEST_SUITE_P(Models, EveryModelAndSolver, ::testing::ValuesIn(cases(
 // operator new) is counted while it is on (where this build interposes it).
 TEST(AllocationCounter, CountsMallocAndOnlyWhileOn) {
   void* before = std::malloc(64);
+  alloc_test::keep(before);
   std::free(before);
   Watch watch;
 #if BIODYN_COUNTS_MALLOC
   void* p = std::malloc(64);
+  alloc_test::keep(p);
   void* q = std::calloc(8, 8);
+  alloc_test::keep(q);
   p = std::realloc(p, 4096);
+  alloc_test::keep(p);
   watch.stop();
   EXPECT_EQ(watch.allocations(), 3);
   std::free(p);

@@ -2,8 +2,11 @@
 // dynamics, the g-matrix, energies and outputs. None of these allocate on
 // success (tests/allocation_test.cpp counts malloc over every model, dense
 // and sparse); except: the sparse path's first call analyses its patterns
-// (sparse.hpp), reduce_numerically in the case its comment names, assemble
-// and constraint_rank (SPQR); failures throw biodyn::Error.
+// (sparse.hpp); with Solver::kSparse, forward_dynamics of a model with
+// reduced kernels factorises M_r by CHOLMOD, whose cholmod_factorize
+// allocates at every call (Solver::kAuto never chooses it); reduce_numerically
+// in the case its comment names; assemble and constraint_rank (SPQR).
+// Failures throw biodyn::Error.
 #pragma once
 
 #include <string>
