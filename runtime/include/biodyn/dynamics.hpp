@@ -1,12 +1,9 @@
 // Kinematics and dynamics on a Model: closing the loops, reduced forward
-// dynamics, the g-matrix, energies and outputs. None of these allocate on
-// success (tests/allocation_test.cpp counts malloc over every model, dense
-// and sparse); except: the sparse path's first call analyses its patterns
-// (sparse.hpp); with Solver::kSparse, forward_dynamics of a model with
-// reduced kernels factorises M_r by CHOLMOD, whose cholmod_factorize
-// allocates at every call (Solver::kAuto never chooses it); reduce_numerically
-// in the case its comment names; assemble and constraint_rank (SPQR).
-// Failures throw biodyn::Error.
+// dynamics, the g-matrix, energies and outputs. None allocate on success
+// (tests/allocation_test.cpp counts malloc, every model, dense and sparse)
+// except the sparse path's first call (analysis, sparse.hpp), CHOLMOD's M_r
+// factorisation (Solver::kSparse only), reduce_numerically where its comment
+// says, assemble and constraint_rank (SPQR); failures throw biodyn::Error.
 #pragma once
 
 #include <string>
