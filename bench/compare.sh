@@ -24,7 +24,9 @@
 #   BIODYN_BENCH_RHS_N       chain sizes of (ii) (default "5 10 20 40 60")
 #
 # Writes results/bench/compare/: derive.json, simbody.json, sympy.jsonl,
-# gen_process.json, table.txt. Benchmarks measure; only a failed
+# gen_process.json, table.txt, and the tables of docs/performance.md in
+# results/bench/tables/compare_{sympy,simbody}.md (bench/update_docs.py).
+# Benchmarks measure; only a failed
 # cross-check (SymPy or Simbody against biodyn) makes this exit non-zero.
 set -euo pipefail
 
@@ -40,12 +42,18 @@ mkdir -p "$out"
 # Every chain size needed by (ii), plus 10 for the SymPy cross-check.
 chains="$(echo "$rhs_ns 10" | tr ' ' '\n' | sort -n -u | paste -sd ';')"
 echo "== configure and build $build (chains $chains)"
-cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DBIODYN_BUILD_TESTS=OFF \
+launcher=()
+if command -v ccache >/dev/null; then  # as scripts/build.sh: shared with the other builds
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(cd "$src/.." && pwd)}" CCACHE_NOHASHDIR=true
+fi
+cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DBIODYN_BUILD_TESTS=OFF "${launcher[@]}" \
   "-DBIODYN_BENCH_CHAINS=$chains" >/dev/null
 start=$(date +%s)
 cmake --build "$build" --target biodyn-gen derive_bench simbody_bench biodyn
 echo "   build: $(($(date +%s) - start)) s wall"
 echo "== machine: $(nproc) cores, $(uname -m), load average $(cut -d' ' -f1-3 /proc/loadavg)"
+export BIODYN_BENCH_LOAD_START=$(cut -d' ' -f1 /proc/loadavg)
 
 max_derive=$(echo "$derive_ns" | tr ' ' '\n' | sort -n | tail -1)
 echo "== (i) derive_bench, Jacobian derivation, N <= $max_derive"
