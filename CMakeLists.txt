@@ -4,14 +4,22 @@ project(biodyn VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# The build type is the parent's business when biodyn is a subproject.
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 
+# As a subproject (add_subdirectory) biodyn builds its libraries, the
+# generator and its models only, unless asked for more.
 option(BIODYN_BUILD_GENERATOR "Build biodyn-gen and regenerate kernels from the model files (needs GiNaC, yaml-cpp)" ON)
-option(BIODYN_BUILD_TESTS "Build the tests" ON)
-option(BIODYN_BUILD_BENCHMARKS "Build the benchmarks" ON)
+set(BIODYN_GENERATOR "" CACHE FILEPATH "An existing biodyn-gen to use instead of building one")
+option(BIODYN_BUILD_MODELS "Build the shipped models (models/*.yaml) into biodyn::models" ${PROJECT_IS_TOP_LEVEL})
+option(BIODYN_BUILD_CLI "Build the biodyn command (needs the studies)" ${PROJECT_IS_TOP_LEVEL})
+option(BIODYN_BUILD_EXAMPLES "Build the studies and examples" ${PROJECT_IS_TOP_LEVEL})
+option(BIODYN_BUILD_TESTS "Build the tests (needs the CLI and the studies)" ${PROJECT_IS_TOP_LEVEL})
+option(BIODYN_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(BIODYN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra)
@@ -20,31 +28,70 @@ if(BIODYN_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+include(biodynDependencies)
+biodyn_find_dependencies(find_package REQUIRED)
 
 # The data path: model file -> generator -> generated kernels -> runtime -> CLI/examples.
-if(BIODYN_BUILD_GENERATOR)
+if(BIODYN_GENERATOR)
+  add_executable(biodyn::biodyn-gen IMPORTED GLOBAL)
+  set_target_properties(biodyn::biodyn-gen PROPERTIES IMPORTED_LOCATION ${BIODYN_GENERATOR})
+elseif(BIODYN_BUILD_GENERATOR)
   add_subdirectory(generator)
+  add_executable(biodyn::biodyn-gen ALIAS biodyn-gen)
 endif()
 include(BiodynModels)
 add_subdirectory(runtime)
 add_subdirectory(optimize)
 
 # Every models/<name>.yaml is a model: dropping a file there adds it.
-file(GLOB model_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/models/*.yaml)
-foreach(file IN LISTS model_files)
-  get_filename_component(name ${file} NAME_WE)
-  biodyn_add_model(${name} ${file})
-endforeach()
-biodyn_model_registry(biodyn_models)
+if(BIODYN_BUILD_MODELS OR BIODYN_BUILD_CLI OR BIODYN_BUILD_EXAMPLES OR BIODYN_BUILD_TESTS OR BIODYN_BUILD_BENCHMARKS)
+  file(GLOB model_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/models/*.yaml)
+  foreach(file IN LISTS model_files)
+    get_filename_component(name ${file} NAME_WE)
+    biodyn_add_model(${name} ${file})
+  endforeach()
+  biodyn_model_registry(biodyn_models)
+endif()
 
-add_subdirectory(cli)
-add_subdirectory(examples)
+if(BIODYN_BUILD_EXAMPLES OR BIODYN_BUILD_CLI)
+  add_subdirectory(examples)  # the studies, which the CLI runs
+endif()
+if(BIODYN_BUILD_CLI)
+  add_subdirectory(cli)
+endif()
 
 if(BIODYN_BUILD_TESTS)
+  if(NOT BIODYN_BUILD_CLI)
+    message(FATAL_ERROR "BIODYN_BUILD_TESTS needs BIODYN_BUILD_CLI")
+  endif()
   enable_testing()
   add_subdirectory(tests)
 endif()
 if(BIODYN_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The package: cmake --install puts the libraries, headers, biodyn-gen, the CLI
+# and lib/cmake/biodyn (biodynConfig.cmake, its version file, the imported
+# targets, BiodynModels.cmake) into the prefix (docs/architecture.md).
+set(install_targets biodyn_runtime biodyn_optimize)
+if(TARGET biodyn-gen)
+  list(APPEND install_targets biodyn-gen)
+endif()
+install(TARGETS ${install_targets} EXPORT biodynTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET biodyn)
+  install(TARGETS biodyn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(DIRECTORY runtime/include/ optimize/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(package_dir ${CMAKE_INSTALL_LIBDIR}/cmake/biodyn)
+install(EXPORT biodynTargets NAMESPACE biodyn:: DESTINATION ${package_dir})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/biodynConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/biodynConfig.cmake
+                              INSTALL_DESTINATION ${package_dir})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/biodynConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/biodynConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/biodynConfigVersion.cmake
+              cmake/BiodynModels.cmake cmake/biodynDependencies.cmake runtime/src/registry.cpp
+        DESTINATION ${package_dir})

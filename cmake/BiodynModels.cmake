@@ -1,9 +1,15 @@
 # biodyn_add_model(NAME FILE)
 #   Generates the kernels of the model file FILE into the build tree (or
 #   the folder given as a third argument) whenever
-#   the file or the generator changes, and adds them to the model registry.
+#   the file or the generator changes, compiles them into the static library
+#   biodyn_model_NAME and adds them to the next model registry. The kernels'
+#   folder is an include directory of biodyn_model_NAME only (code that
+#   includes NAME.hpp links that target; a registry links it privately), so
+#   adding or changing one model rebuilds its kernels, the registry and the
+#   links, nothing else.
 #   Without the generator (BIODYN_BUILD_GENERATOR=OFF, no GiNaC) the committed
-#   copies in generated/NAME are compiled instead.
+#   copies in generated/NAME are compiled instead. The generator is the target
+#   biodyn::biodyn-gen: built here, or the installed one (find_package(biodyn)).
 #
 # biodyn_add_made_model(NAME)
 #   A model whose file biodyn-gen writes (pendulum_chain_N, loop_ladder_N,
@@ -18,40 +24,55 @@
 #   A model may be added to several registries; it is generated once.
 include_guard(GLOBAL)
 
-get_filename_component(BIODYN_ROOT ${CMAKE_CURRENT_LIST_DIR}/.. ABSOLUTE)
-set(BIODYN_ROOT ${BIODYN_ROOT} CACHE INTERNAL "biodyn's source tree")
-set(BIODYN_GENERATED_DIR ${BIODYN_ROOT}/generated CACHE INTERNAL "committed kernels")
+# In the source tree this file is cmake/BiodynModels.cmake; installed, it sits
+# in lib/cmake/biodyn beside a copy of the registry's lookup source.
+if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/registry.cpp)
+  set(BIODYN_REGISTRY_SOURCE ${CMAKE_CURRENT_LIST_DIR}/registry.cpp CACHE INTERNAL "the registry's lookup")
+else()
+  get_filename_component(BIODYN_ROOT ${CMAKE_CURRENT_LIST_DIR}/.. ABSOLUTE)
+  set(BIODYN_ROOT ${BIODYN_ROOT} CACHE INTERNAL "biodyn's source tree")
+  set(BIODYN_GENERATED_DIR ${BIODYN_ROOT}/generated CACHE INTERNAL "committed kernels")
+  set(BIODYN_REGISTRY_SOURCE ${BIODYN_ROOT}/runtime/src/registry.cpp CACHE INTERNAL "the registry's lookup")
+endif()
 
 function(biodyn_add_model name file)
   get_property(generated GLOBAL PROPERTY BIODYN_GENERATED_NAMES)
-  if(TARGET biodyn-gen)
+  if(TARGET biodyn::biodyn-gen)
     set(dir ${CMAKE_BINARY_DIR}/generated/${name})
     if(ARGC GREATER 2)  # another folder for the kernels (made models)
       set(dir ${ARGV2}/${name})
     endif()
-  endif()
-  if(TARGET biodyn-gen AND NOT name IN_LIST generated)
-    set_property(GLOBAL APPEND PROPERTY BIODYN_GENERATED_NAMES ${name})
-    add_custom_command(
-      OUTPUT ${dir}/${name}.hpp ${dir}/${name}.cpp
-      COMMAND biodyn-gen ${file} --out ${dir} --expect-name ${name} --quiet
-      DEPENDS ${file} biodyn-gen
-      COMMENT "biodyn-gen: ${name}"
-      VERBATIM)
-  elseif(NOT TARGET biodyn-gen)
+  else()
     set(dir ${BIODYN_GENERATED_DIR}/${name})
     if(NOT EXISTS ${dir}/${name}.cpp)
       message(FATAL_ERROR "biodyn_add_model(${name}): no generator (GiNaC, yaml-cpp) and no committed kernels in ${dir}")
     endif()
   endif()
+  if(NOT name IN_LIST generated)
+    set_property(GLOBAL APPEND PROPERTY BIODYN_GENERATED_NAMES ${name})
+    if(TARGET biodyn::biodyn-gen)
+      add_custom_command(
+        OUTPUT ${dir}/${name}.hpp ${dir}/${name}.cpp
+        COMMAND biodyn::biodyn-gen ${file} --out ${dir} --expect-name ${name} --quiet
+        DEPENDS ${file} $<TARGET_FILE:biodyn::biodyn-gen>
+        COMMENT "biodyn-gen: ${name}"
+        VERBATIM)
+    endif()
+    add_library(biodyn_model_${name} STATIC ${dir}/${name}.cpp)
+    target_include_directories(biodyn_model_${name} INTERFACE ${dir})
+    target_link_libraries(biodyn_model_${name} PUBLIC biodyn::runtime)
+    # Kernels never read errno: without it the compiler may treat sin and cos as
+    # pure, share them between expressions and pair them into sincos
+    # (bench/simulate_bench: see docs/performance.md).
+    if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+      target_compile_options(biodyn_model_${name} PRIVATE -fno-math-errno)
+    endif()
+  endif()
   set_property(GLOBAL APPEND PROPERTY BIODYN_MODELS ${name})
-  set_property(GLOBAL APPEND PROPERTY BIODYN_MODEL_SOURCES ${dir}/${name}.cpp)
-  set_property(GLOBAL APPEND PROPERTY BIODYN_MODEL_DIRS ${dir})
-  set_property(GLOBAL APPEND PROPERTY BIODYN_MODEL_FILES ${file})
 endfunction()
 
 function(biodyn_add_made_model name)
-  if(NOT TARGET biodyn-gen)
+  if(NOT TARGET biodyn::biodyn-gen)
     return()
   endif()
   if(name MATCHES "^pendulum_chain_([0-9]+)$")
@@ -72,8 +93,8 @@ function(biodyn_add_made_model name)
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/models)
   add_custom_command(
     OUTPUT ${file}
-    COMMAND biodyn-gen ${args} --out ${file}
-    DEPENDS biodyn-gen
+    COMMAND biodyn::biodyn-gen ${args} --out ${file}
+    DEPENDS $<TARGET_FILE:biodyn::biodyn-gen>
     COMMENT "biodyn-gen ${args}"
     VERBATIM)
   biodyn_add_model(${name} ${file} ${CMAKE_CURRENT_BINARY_DIR}/generated)
@@ -81,21 +102,24 @@ endfunction()
 
 function(biodyn_model_registry target)
   get_property(names GLOBAL PROPERTY BIODYN_MODELS)
-  get_property(sources GLOBAL PROPERTY BIODYN_MODEL_SOURCES)
-  get_property(dirs GLOBAL PROPERTY BIODYN_MODEL_DIRS)
-  set(includes "")
+  # The table declares each model's info() itself: it includes no generated
+  # header, so it needs no model's include folder.
+  set(declarations "")
   set(entries "")
+  set(libraries "")
   foreach(name IN LISTS names)
-    string(APPEND includes "#include \"${name}.hpp\"\n")
-    string(APPEND entries "      &biodyn::generated::${name}::info(),\n")
+    string(APPEND declarations "namespace generated::${name} { const ModelInfo& info(); }\n")
+    string(APPEND entries "      &generated::${name}::info(),\n")
+    list(APPEND libraries biodyn_model_${name})
   endforeach()
   set(registry ${CMAKE_BINARY_DIR}/${target}_registry.cpp)
   file(CONFIGURE OUTPUT ${registry} CONTENT
 "// Made by biodyn_model_registry(): the models this build links.
 #include \"biodyn/registry.hpp\"
-${includes}
+
 namespace biodyn {
 
+${declarations}
 std::span<const ModelInfo* const> registered_models() {
   static const ModelInfo* const kModels[] = {
 ${entries}  };
@@ -104,20 +128,11 @@ ${entries}  };
 
 }  // namespace biodyn
 " @ONLY)
-  add_library(${target} STATIC ${sources} ${registry} ${BIODYN_ROOT}/runtime/src/registry.cpp)
-  target_include_directories(${target} PUBLIC ${dirs})
-  target_link_libraries(${target} PUBLIC biodyn::runtime)
-  # Kernels never read errno: without it the compiler may treat sin and cos as
-  # pure, share them between expressions and pair them into sincos
-  # (bench/simulate_bench: see docs/performance.md).
-  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-    set_source_files_properties(${sources} PROPERTIES COMPILE_OPTIONS -fno-math-errno)
-  endif()
+  add_library(${target} STATIC ${registry} ${BIODYN_REGISTRY_SOURCE})
+  target_link_libraries(${target} PUBLIC biodyn::runtime PRIVATE ${libraries})
   if(NOT TARGET biodyn::models)
     add_library(biodyn::models ALIAS ${target})
   endif()
   set_property(GLOBAL PROPERTY BIODYN_REGISTERED_MODELS ${names})
-  foreach(list BIODYN_MODELS BIODYN_MODEL_SOURCES BIODYN_MODEL_DIRS BIODYN_MODEL_FILES)
-    set_property(GLOBAL PROPERTY ${list} "")
-  endforeach()
+  set_property(GLOBAL PROPERTY BIODYN_MODELS "")
 endfunction()

@@ -17,6 +17,8 @@ add_library(biodyn_gen_core STATIC
   src/sparsity.cpp
   src/split.cpp)
 target_include_directories(biodyn_gen_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# emit.cpp writes the kernel ABI version of biodyn/model_info.hpp.
+set_source_files_properties(src/emit.cpp PROPERTIES INCLUDE_DIRECTORIES ${PROJECT_SOURCE_DIR}/runtime/include)
 target_link_libraries(biodyn_gen_core PUBLIC PkgConfig::GINAC yaml-cpp)
 
 add_executable(biodyn-gen src/main.cpp)

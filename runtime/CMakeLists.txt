@@ -1,24 +1,43 @@
-# libbiodyn: everything downstream of the generated kernels. Needs Eigen only.
+# libbiodyn: everything downstream of the generated kernels. Needs Eigen,
+# SUNDIALS and SuiteSparse (cmake/biodynDependencies.cmake).
 add_library(biodyn_runtime STATIC
   src/model.cpp
   src/dynamics.cpp
   src/drawing.cpp
   src/io.cpp
   src/simulate.cpp
-  src/sparse.cpp)
+  src/sparse.cpp
+  src/load_model.cpp)
 add_library(biodyn::runtime ALIAS biodyn_runtime)
+set_target_properties(biodyn_runtime PROPERTIES EXPORT_NAME runtime)
 target_include_directories(biodyn_runtime PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-find_package(SUNDIALS 6 REQUIRED)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(biodyn_runtime PUBLIC Eigen3::Eigen
-  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunnonlinsolfixedpoint_shared
+          biodyn::suitesparse ${CMAKE_DL_LIBS})
 target_compile_features(biodyn_runtime PUBLIC cxx_std_20)
 
-# SuiteSparse (libsuitesparse-dev): KLU, CHOLMOD, SPQR for the sparse path.
-find_path(SUITESPARSE_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
-foreach(lib klu cholmod spqr suitesparseconfig)
-  find_library(SUITESPARSE_${lib} ${lib} REQUIRED)
-  list(APPEND suitesparse_libraries ${SUITESPARSE_${lib}})
-endforeach()
-target_include_directories(biodyn_runtime PRIVATE ${SUITESPARSE_INCLUDE_DIR})
-target_link_libraries(biodyn_runtime PRIVATE ${suitesparse_libraries})
+# Models at run time (src/load_model.cpp) compile kernels with this build's
+# compiler and flags, and run this build's generator (or the installed one).
+string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type)
+set(kernel_flags "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type}} -std=c++20 -fPIC -shared -fno-math-errno -fvisibility=hidden -Wl,-Bsymbolic")
+string(REGEX REPLACE "[\\\"]" "" kernel_flags "${kernel_flags}")
+if(TARGET biodyn::biodyn-gen)
+  set(built_generator "$<TARGET_FILE:biodyn::biodyn-gen>")
+endif()
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/config/load_model_config.hpp CONTENT
+"// Made by runtime/CMakeLists.txt: how this build compiles a model file's kernels.
+#pragma once
+namespace biodyn::config {
+inline constexpr const char* kVersion = \"${PROJECT_VERSION}\";
+inline constexpr const char* kBuiltGenerator = \"${built_generator}\";
+inline constexpr const char* kBuiltIncludeDir = \"${CMAKE_CURRENT_SOURCE_DIR}/include\";
+inline constexpr const char* kInstalledGenerator = \"${CMAKE_INSTALL_FULL_BINDIR}/biodyn-gen\";
+inline constexpr const char* kInstalledIncludeDir = \"${CMAKE_INSTALL_FULL_INCLUDEDIR}\";
+inline constexpr const char* kCompiler = \"${CMAKE_CXX_COMPILER}\";
+inline constexpr const char* kCompilerVersion = \"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";
+inline constexpr const char* kFlags = \"${kernel_flags}\";
+}  // namespace biodyn::config
+")
+target_include_directories(biodyn_runtime PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/config)

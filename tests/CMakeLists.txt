@@ -15,6 +15,21 @@ biodyn_add_test(io_test biodyn::runtime)
 biodyn_add_test(simulate_test biodyn::models)
 biodyn_add_test(derivative_kernels_test biodyn::models)
 biodyn_add_test(optimize_test biodyn::models biodyn::optimize)
+# Models at run time (needs the generator): compiles kernels, seconds per test.
+if(TARGET biodyn::biodyn-gen)
+  biodyn_add_test(load_model_test biodyn::models)
+  add_test(NAME cli_load_model COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_load_model.sh
+                                       $<TARGET_FILE:biodyn> ${CMAKE_CXX_COMPILER})
+endif()
+# biodyn as a package: tests/consumer (its own model) built against biodyn
+# installed into a temporary prefix (find_package), and as a subproject.
+if(TARGET biodyn-gen)
+  foreach(route install subdirectory)
+    add_test(NAME consumer_${route}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_consumer.sh ${route} ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_BINARY_DIR} ${CMAKE_COMMAND} $<TARGET_FILE:biodyn-gen>)
+  endforeach()
+endif()
 # The studies' tests: tests/study_<name>_test.cpp for examples/studies/<name>.cpp.
 file(GLOB study_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study_*_test.cpp)
 foreach(source IN LISTS study_tests)

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "biodyn/model_info.hpp"  // kKernelAbiVersion: the contract the kernels are emitted for
 #include "cse.hpp"
 #include "split.hpp"
 
@@ -221,30 +222,51 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   }
   s << "\n}  // namespace\n\n";
 
+  // The registry entry, by field name (the contract of biodyn/model_info.hpp;
+  // fields in declaration order, the absent kernels left null).
+  const std::map<std::string, std::string> field_of = {{"outputs", "output_values"},
+                                                       {"branch", "branch_values"},
+                                                       {"points", "point_positions"},
+                                                       {"parameter_checks", "parameter_check_values"}};
   s << "const biodyn::ModelInfo& info() {\n"
-    << "  static const biodyn::ModelInfo kInfo = [] {\n"
-    << "    biodyn::ModelInfo m = {\n"
-    << "      " << quoted(model.name) << ",\n"
-    << "      " << quoted(model.description) << ",\n"
-    << "      " << quoted(kGeneratorVersion) << ",\n"
-    << "      " << quoted(fnv1a64(model.source_text)) << ",\n"
-    << "      " << model.coordinates.size() << ", " << ind.size() << ", " << dep.size() << ", "
-    << model.inputs.size() << ", " << model.parameters.size() << ", " << model.segments.size() << ", "
-    << model.outputs.size() << ", " << model.branch.size() << ", " << model.presets.size() << ", "
-    << kernels.size() << ", " << model.points.size() << ", " << model.checks.size() << ", " << drawing_size << ",\n"
-    << "      kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,\n"
-    << "      kPresets, kStats, kPoints, kChecks, kDrawing,\n     ";
-  for (const auto& k : kernels) s << " " << (k.absent ? "nullptr" : k.name) << ",";
-  bool optimal_control = false;
-  for (const auto& k : kernels) optimal_control = optimal_control || k.name == "implicit_residual";
-  if (!optimal_control) s << "\n      // no optimal-control kernels (biodyn-gen --optimal-control yes adds them)\n     "
-                          << " nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,"
-                          << " 0, nullptr, nullptr, 0, nullptr, nullptr, 0, nullptr, nullptr, 0, nullptr, nullptr,";
+    << "  static const biodyn::ModelInfo kInfo = {\n";
+  auto field = [&](const std::string& name, const auto& value) { s << "      ." << name << " = " << value << ",\n"; };
+  field("abi_version", biodyn::kKernelAbiVersion);
+  field("name", quoted(model.name));
+  field("description", quoted(model.description));
+  field("generator_version", quoted(kGeneratorVersion));
+  field("source_hash", quoted(fnv1a64(model.source_text)));
+  field("num_coordinates", model.coordinates.size());
+  field("num_independent", ind.size());
+  field("num_dependent", dep.size());
+  field("num_inputs", model.inputs.size());
+  field("num_parameters", model.parameters.size());
+  field("num_segments", model.segments.size());
+  field("num_outputs", model.outputs.size());
+  field("num_branch_conditions", model.branch.size());
+  field("num_presets", model.presets.size());
+  field("num_kernels", kernels.size());
+  field("num_points", model.points.size());
+  field("num_parameter_checks", model.checks.size());
+  field("num_drawing_indices", drawing_size);
+  using Table = std::pair<const char*, const char*>;
+  for (const auto& [name, table] :
+       {Table{"coordinates", "kCoordinates"}, Table{"independent_index", "kIndependent"},
+        Table{"dependent_index", "kDependent"}, Table{"parameters", "kParameters"}, Table{"inputs", "kInputs"},
+        Table{"segments", "kSegments"}, Table{"outputs", "kOutputs"}, Table{"branch_conditions", "kBranch"},
+        Table{"presets", "kPresets"}, Table{"kernel_stats", "kStats"}, Table{"points", "kPoints"},
+        Table{"parameter_checks", "kChecks"}, Table{"drawing", "kDrawing"}})
+    field(name, table);
   for (const auto& k : kernels)
-    if (!k.pattern_name.empty())
-      s << "\n      " << k.pattern.size() << ", k_" << k.pattern_name << "_rows, k_" << k.pattern_name << "_cols,";
-  s << "\n    };\n    m.sparsity = &kSparsity;\n    return m;\n  }();\n  return kInfo;\n}\n\n}  // namespace "
-    << ns << "\n";
+    if (!k.absent) field(field_of.count(k.name) ? field_of.at(k.name) : k.name, k.name);
+  for (const auto& k : kernels) {
+    if (k.pattern_name.empty()) continue;
+    field(k.pattern_name + "_nnz", k.pattern.size());
+    field(k.pattern_name + "_rows", "k_" + k.pattern_name + "_rows");
+    field(k.pattern_name + "_cols", "k_" + k.pattern_name + "_cols");
+  }
+  field("sparsity", "&kSparsity");
+  s << "  };\n  return kInfo;\n}\n\n}  // namespace " << ns << "\n";
   out.source = s.str();
   return out;
 }

@@ -2,9 +2,19 @@
 // units, defaults and a table of kernel function pointers. This header is the
 // only contract between generated code and the runtime, so it depends on
 // nothing but the standard library.
+//
+// The contract is versioned: biodyn-gen fills ModelInfo by field name
+// (designated initialisers) and writes kKernelAbiVersion into abi_version;
+// the runtime refuses a model whose abi_version differs from its own (when it
+// looks a model up in the registry and when it loads a model file). Any
+// change to these structs or to a kernel's arguments or layout bumps
+// kKernelAbiVersion. abi_version and name stay the first two fields, so any
+// version can read them.
 #pragma once
 
 namespace biodyn {
+
+inline constexpr int kKernelAbiVersion = 1;
 
 /// Arguments of every generated kernel. Pointers a kernel does not use may be
 /// null. Sizes: q, qd, qdd have model.num_coordinates entries (rad or m, per
@@ -89,6 +99,7 @@ struct SparsityInfo {
 };
 
 struct ModelInfo {
+  int abi_version;  ///< kKernelAbiVersion of the generator that made it
   const char* name;
   const char* description;
   const char* generator_version;
@@ -184,8 +195,6 @@ struct ModelInfo {
   const int* output_hessian_rows;
   const int* output_hessian_cols;
 
-  /// Set by name after the positional initialiser of the generated info(),
-  /// so new kernels may be added before it.
   const SparsityInfo* sparsity = nullptr;
 };
 

@@ -1,0 +1,38 @@
+// Models at run time: a model file is generated (biodyn-gen), compiled into a
+// shared library with the compiler and flags of biodyn's own build, cached
+// and loaded. The result is the same Model as a built-in one.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "biodyn/model.hpp"
+#include "biodyn/model_info.hpp"
+
+namespace biodyn {
+
+/// The model of the model file `path` (YAML). The first call on a file's
+/// content generates and compiles its kernels into the cache; later calls
+/// (in any process) load the cached library and compile nothing. The cache
+/// is $BIODYN_CACHE_DIR, else $XDG_CACHE_HOME/biodyn, else ~/.cache/biodyn;
+/// entries are keyed by the file's content, the generator, the kernel ABI
+/// version and the compiler with its flags. $BIODYN_GEN and $BIODYN_CXX
+/// replace the generator and the compiler. Concurrent loads of one new file
+/// compile it once (a lock file, then an atomic rename). Throws biodyn::Error
+/// with one line: a missing file, a folder, a model file with errors (the
+/// generator's FILE:LINE:COL line), a missing generator or compiler.
+Model load_model(const std::string& path);
+
+/// The registry entry of the model file `path` (load_model without the
+/// Model); it lives until the program ends.
+const ModelInfo& load_model_info(const std::string& path);
+
+/// True when `name` names a model file rather than a built-in model: it
+/// ends in .yaml or .yml or contains a '/'.
+bool is_model_file(std::string_view name);
+
+/// Throws biodyn::Error unless `info` was generated for this runtime's
+/// kernel ABI (kKernelAbiVersion), naming the model and both versions.
+void check_kernel_abi(const ModelInfo& info);
+
+}  // namespace biodyn
