@@ -58,6 +58,10 @@ ordered_json names_json(const Item* items, int count) {
 // --param NAME=VALUE,... applied (angle parameters in degrees with --degrees).
 Model configured_model(const Options& o);
 
+// A model name written in the file `file` (a problem or sweep file): a
+// relative path to a model file is taken relative to that file's folder.
+std::string model_near(const std::string& name, const std::string& file);
+
 // The state a command starts from: --q and --qd give the independent
 // coordinates and rates (omitted: the reference configuration, at rest),
 // --u the inputs (omitted: zero). Angles in degrees with --degrees.

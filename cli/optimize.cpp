@@ -198,8 +198,8 @@ std::vector<double> repeat_cycles(const Model& model, const OptimalControlProble
 int command_optimize(const Options& o) {
   if (o.positional.empty()) throw UsageError("no problem file given (biodyn optimize PROBLEM.yaml)");
   if (o.positional.size() > 1) throw UsageError("unexpected argument '" + o.positional[1] + "'");
-  ProblemFile file = read_problem_file(o.positional[0], [](std::string_view n) -> const ModelInfo& {
-    return find_model(n);
+  ProblemFile file = read_problem_file(o.positional[0], [&](std::string_view n) -> const ModelInfo& {
+    return find_model(model_near(std::string(n), o.positional[0]));
   });
   OptimalControlProblem& problem = file.problem;
   if (o.values.count("--intervals")) {

@@ -2,7 +2,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 
+#include "biodyn/load_model.hpp"
 #include "biodyn/registry.hpp"
 #include "cli.hpp"
 
@@ -84,6 +86,12 @@ ordered_json vector_json(const Eigen::VectorXd& v) {
   return out;
 }
 
+
+std::string model_near(const std::string& name, const std::string& file) {
+  const std::filesystem::path path(name);
+  if (!is_model_file(name) || path.is_absolute()) return name;
+  return (std::filesystem::path(file).parent_path() / path).lexically_normal().string();
+}
 
 Model configured_model(const Options& o) {
   if (o.positional.empty()) throw UsageError("no model given (biodyn models lists them)");

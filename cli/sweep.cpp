@@ -244,12 +244,12 @@ Plan read_sweep(const std::string& path) {
       f.fail(n, e.what());
     }
     if (root["model"]) {
-      model_name = f.text(root["model"], "model");
+      model_name = model_near(f.text(root["model"], "model"), path);
       s.fixed_args.insert(s.fixed_args.end(), {"--model", model_name});
     }
   } else {
     s.kind = "simulate";
-    s.target = model_name = f.text(root["simulate"], "simulate");
+    s.target = model_name = model_near(f.text(root["simulate"], "simulate"), path);
     if (root["model"]) f.fail(root["model"], "'model:' is for studies; simulate: names the model");
   }
   const YAML::Node model_node = root["model"] ? root["model"] : root[s.kind];

@@ -277,7 +277,7 @@ const ModelInfo& load_model_info(const std::string& path) {
     if (!entry.usable()) {
       entry.close();
       fs::remove(so, ec);  // corrupt or stale: rebuilt
-      build_entry(fs::absolute(path), so, t, key);
+      build_entry(path, so, t, key);
       entry = open_entry(so);
       if (!entry.info) throw Error("the compiled kernels of '" + path + "' do not load: " + entry.why);
     }
