@@ -20,6 +20,7 @@ option(BIODYN_BUILD_CLI "Build the biodyn command (needs the studies)" ${PROJECT
 option(BIODYN_BUILD_EXAMPLES "Build the studies and examples" ${PROJECT_IS_TOP_LEVEL})
 option(BIODYN_BUILD_TESTS "Build the tests (needs the CLI and the studies)" ${PROJECT_IS_TOP_LEVEL})
 option(BIODYN_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(BIODYN_INSTALL "Add biodyn's install rules (cmake --install)" ${PROJECT_IS_TOP_LEVEL})
 option(BIODYN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra)
@@ -71,27 +72,29 @@ if(BIODYN_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
-# The package: cmake --install puts the libraries, headers, biodyn-gen, the CLI
-# and lib/cmake/biodyn (biodynConfig.cmake, its version file, the imported
-# targets, BiodynModels.cmake) into the prefix (docs/architecture.md).
-set(install_targets biodyn_runtime biodyn_optimize)
-if(TARGET biodyn-gen)
-  list(APPEND install_targets biodyn-gen)
+if(BIODYN_INSTALL)
+  # The package: cmake --install puts the libraries, headers, biodyn-gen, the CLI
+  # and lib/cmake/biodyn (biodynConfig.cmake, its version file, the imported
+  # targets, BiodynModels.cmake) into the prefix (docs/architecture.md).
+  set(install_targets biodyn_runtime biodyn_optimize)
+  if(TARGET biodyn-gen)
+    list(APPEND install_targets biodyn-gen)
+  endif()
+  install(TARGETS ${install_targets} EXPORT biodynTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  if(TARGET biodyn)
+    install(TARGETS biodyn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+  install(DIRECTORY runtime/include/ optimize/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  set(package_dir ${CMAKE_INSTALL_LIBDIR}/cmake/biodyn)
+  install(EXPORT biodynTargets NAMESPACE biodyn:: DESTINATION ${package_dir})
+  include(CMakePackageConfigHelpers)
+  configure_package_config_file(cmake/biodynConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/biodynConfig.cmake
+                                INSTALL_DESTINATION ${package_dir})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/biodynConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/biodynConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/biodynConfigVersion.cmake
+                cmake/BiodynModels.cmake cmake/biodynDependencies.cmake runtime/src/registry.cpp
+          DESTINATION ${package_dir})
 endif()
-install(TARGETS ${install_targets} EXPORT biodynTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-if(TARGET biodyn)
-  install(TARGETS biodyn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-endif()
-install(DIRECTORY runtime/include/ optimize/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-set(package_dir ${CMAKE_INSTALL_LIBDIR}/cmake/biodyn)
-install(EXPORT biodynTargets NAMESPACE biodyn:: DESTINATION ${package_dir})
-include(CMakePackageConfigHelpers)
-configure_package_config_file(cmake/biodynConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/biodynConfig.cmake
-                              INSTALL_DESTINATION ${package_dir})
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/biodynConfigVersion.cmake
-                                 COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/biodynConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/biodynConfigVersion.cmake
-              cmake/BiodynModels.cmake cmake/biodynDependencies.cmake runtime/src/registry.cpp
-        DESTINATION ${package_dir})

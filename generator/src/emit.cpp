@@ -257,8 +257,20 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
         Table{"presets", "kPresets"}, Table{"kernel_stats", "kStats"}, Table{"points", "kPoints"},
         Table{"parameter_checks", "kChecks"}, Table{"drawing", "kDrawing"}})
     field(name, table);
-  for (const auto& k : kernels)
-    if (!k.absent) field(field_of.count(k.name) ? field_of.at(k.name) : k.name, k.name);
+  // Every field is named, null ones too (GCC's -Wmissing-field-initializers).
+  for (const auto& k : kernels) field(field_of.count(k.name) ? field_of.at(k.name) : k.name, k.absent ? "nullptr" : k.name);
+  bool optimal_control = false;
+  for (const auto& k : kernels) optimal_control = optimal_control || k.name == "implicit_residual";
+  if (!optimal_control) {  // biodyn-gen --optimal-control yes adds them
+    for (const char* k : {"implicit_residual", "residual_jacobian", "lagrangian_hessian", "reduced_outputs",
+                          "output_jacobian", "output_hessian"})
+      field(k, "nullptr");
+    for (const std::string p : {"residual_jacobian", "lagrangian_hessian", "output_jacobian", "output_hessian"}) {
+      field(p + "_nnz", 0);
+      field(p + "_rows", "nullptr");
+      field(p + "_cols", "nullptr");
+    }
+  }
   for (const auto& k : kernels) {
     if (k.pattern_name.empty()) continue;
     field(k.pattern_name + "_nnz", k.pattern.size());

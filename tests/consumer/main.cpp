@@ -1,10 +1,9 @@
 // The consumer's program: its own model through its own registry, simulated
 // with biodyn::runtime and checked against the closed-form solution
-// x(t) = x0 cos(sqrt(k/m) t); biodyn::optimize linked and called.
+// x(t) = x0 cos(sqrt(k/m) t), and a small problem solved with biodyn::optimize.
 #include <cmath>
 #include <cstdio>
 
-#include "biodyn/error.hpp"
 #include "biodyn/optimal_control.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/simulate.hpp"
@@ -22,12 +21,12 @@ int main() {
   const double x = sim.data().q[0], expected = x0 * std::cos(omega * t_end);
   std::printf("spring_mass: x(%.1f) = %.12f, closed form %.12f\n", t_end, x, expected);
   if (std::abs(x - expected) > 1e-7) return 1;
-  try {
-    biodyn::solve(model, biodyn::OptimalControlProblem{});
-    std::printf("biodyn::solve accepted an empty problem\n");
-    return 1;
-  } catch (const biodyn::Error& e) {
-    std::printf("biodyn::solve refuses an empty problem: %s\n", e.what());
-  }
+  // A feasibility problem through Ipopt: the optimize library and its
+  // dependencies link and run.
+  biodyn::OptimalControlProblem problem;
+  problem.intervals = 10;
+  const biodyn::OptimalControlSolution solution = biodyn::solve(model, problem);
+  std::printf("biodyn::solve: %s after %d iterations\n", solution.status.c_str(), solution.iterations);
+  if (!solution.converged) return 1;
   return 0;
 }

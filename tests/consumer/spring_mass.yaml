@@ -16,7 +16,7 @@ points:
   p: [x, 0]
 
 segments:
-  body: {mass: m, inertia: 0, angle: 0, com: [p.x, p.y]}
+  body: {mass: m, com: [p.x, p.y]}
 
 inputs:
   f: {unit: N, conjugate: x, doc: force on the mass}
