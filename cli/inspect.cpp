@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "biodyn/finite_json.hpp"
 #include "biodyn/registry.hpp"
 #include "cli.hpp"
 
@@ -137,6 +138,7 @@ int command_eval(const Options& o) {
     ordered_json params = ordered_json::object();
     for (int i = 0; i < info.num_parameters; ++i) params[info.parameters[i].name] = model.parameters()[i];
     out["parameters"] = params;
+    check_finite_json(out, "eval");
     std::cout << out.dump(2) << "\n";
     return 0;
   }

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "biodyn/finite_json.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/problem_file.hpp"
 #include "biodyn/registry.hpp"
@@ -44,7 +45,12 @@ std::string storage_text(const std::string& name, const ModelInfo& info, const O
   os << "\n";
   for (size_t p = 0; p < s.times.size(); ++p) {
     const auto row = solution_row(s, static_cast<int>(p));
-    for (size_t c = 0; c < row.size(); ++c) os << (c ? "\t" : "") << row[c];
+    for (size_t c = 0; c < row.size(); ++c) {
+      if (!std::isfinite(row[c]))
+        throw Error(name + ".sto: refusing to write the non-finite value " + std::to_string(row[c]) + " of " +
+                    (c ? columns[c] : std::string("time")) + " in row " + std::to_string(p + 1));
+      os << (c ? "\t" : "") << row[c];
+    }
     os << "\n";
   }
   return os.str();
@@ -277,6 +283,7 @@ int command_optimize(const Options& o) {
   } catch (const Error& e) {
     out["plot_failure"] = e.what();
   }
+  check_finite_json(out, prefix + ".json");
   write_file_atomic(prefix + ".json", out.dump(2) + "\n");
   if (o.json) std::cout << out.dump(2) << "\n";
   if (!s.converged)

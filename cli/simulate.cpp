@@ -217,6 +217,7 @@ int command_simulate(const Options& o) {
   out["plot"] = plot_path;
   if (!animation_path.empty()) out["animation"] = animation_path;
   if (o.json) {
+    check_finite_json(out, "simulate");
     std::cout << out.dump(2) << "\n";
   } else {
     std::printf("%s: simulated to t = %.9g s (%ld steps), %zu event(s); energy %.9g -> %.9g J, work %.9g J, "

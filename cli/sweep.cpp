@@ -48,7 +48,8 @@ std::string number_text(double x) {
 double round15(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.15g", x);
-  return std::strtod(buf, nullptr);
+  const double rounded = std::strtod(buf, nullptr);
+  return std::isfinite(rounded) ? rounded : x;  // near the largest double, rounding up overflows
 }
 
 // What a sweep file says, checked, with every point expanded.
@@ -110,15 +111,22 @@ class SweepFile {
         if (!(step > 0)) fail(node["step"], "grid '" + key + "': step must be positive");
         if (to < from) fail(node["to"], "grid '" + key + "': to < from");
         // from + k step, not a running sum: no drift; the end point is kept within 1e-9 steps.
-        const long n = static_cast<long>(std::floor((to - from) / step + 1e-9));
-        if (n > 1000000) fail(node, "grid '" + key + "': over a million values");
+        // (to - from) overflows for a grid over the whole double range.
+        const double steps = std::isfinite(to - from) ? (to - from) / step : to / step - from / step;
+        if (!(steps <= 1000000)) fail(node, "grid '" + key + "': over a million values");
+        const long n = static_cast<long>(std::floor(steps + 1e-9));
         for (long k = 0; k <= n; ++k) out.push_back(round15(from + static_cast<double>(k) * step));
       } else {
         const double count = number(node["count"], key + ".count");
         if (!(count >= 1) || count != std::floor(count) || count > 1e6)
           fail(node["count"], "grid '" + key + "': count must be a whole number >= 1");
         const int n = static_cast<int>(count);
-        for (int k = 0; k < n; ++k) out.push_back(n == 1 ? from : round15(from + (to - from) * k / (n - 1)));
+        // from + (to - from) f, or from (1 - f) + to f when to - from overflows.
+        const auto at = [&](int k) {
+          return std::isfinite(to - from) ? from + (to - from) * k / (n - 1)
+                                          : from * (1 - static_cast<double>(k) / (n - 1)) + to * k / (n - 1);
+        };
+        for (int k = 0; k < n; ++k) out.push_back(n == 1 ? from : round15(at(k)));
       }
     } else {
       fail(node, "grid '" + key + "': expected a list of values or {from, to, step}");

@@ -20,6 +20,12 @@ parameters:
   I1:  {value: 0.1045, unit: kg m^2, doc: both shanks about their centre of mass}
   I2:  {value: 0.2928, unit: kg m^2, doc: both thighs about their centre of mass}
 
+# Lengths: the generator checks these (and the masses and inertias) at the
+# defaults, the runtime at every override.
+checks:
+  - {positive: L1, doc: "the shank length L1 must be positive"}
+  - {positive: L2, doc: "the thigh length L2 must be positive"}
+
 coordinates:
   q1: {unit: rad, independent: true, guess: 66.6 deg, doc: shank angle from +x (catch 66.6 deg)}
   q2: {unit: rad, guess: 26.57 deg, doc: "thigh angle, hip = knee + L2 (sin q2, -cos q2)"}

@@ -393,6 +393,16 @@ Revolution revolve(const Model& model, const Schedule& schedule, double start, c
   return revolve_from(model, schedule, Eigen::VectorXd::Constant(1, start), {}, options, trajectory);
 }
 
+// A table's status cell: "completed", or why not and how far the crank got
+// from `start` (rad); the time cell beside it is then empty.
+std::string status_text(const Revolution& r, double start) {
+  if (r.completed) return "completed";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s after %.1f deg", r.failed ? "integration failed" : r.stalled ? "stalled" : "time limit",
+                (r.reached - start) * 180 / kPi);
+  return buf;
+}
+
 // The objective: the revolution time, or, for a run that does not finish in
 // the time limit, the limit plus 1 s per radian still to go, so a search
 // is led toward schedules that get further.
@@ -878,25 +888,26 @@ void run(const StudyArgs& args, StudyOutput& out) {
   // The optima, one row per start and case.
   std::ostringstream table;
   table << "case,theta4_0_deg,hip_switch1_deg,hip_switch2_deg,hip_after_switch1,knee_switch1_deg,knee_switch2_deg,"
-           "knee_after_switch1,right_leg,time_s\n";
+           "knee_after_switch1,right_leg,time_s,status\n";
   for (const auto& row : results)
     for (const auto& r : row)
       table << r.name << "," << fixed(deg(r.start), 4) << "," << joint_cells(r.schedule.hip) << ","
             << joint_cells(r.schedule.knee) << ","
             << (r.schedule.right == RightLeg::kShifted ? "shifted" : "opposite") << ","
-            << (r.final.completed ? fixed(r.final.time, 9) : "NaN") << "\n";
+            << (r.final.completed ? fixed(r.final.time, 9) : "") << "," << status_text(r.final, r.start) << "\n";
   const std::string optima_path = out.path("optima.csv");
   write_file_atomic(optima_path, table.str());
 
-  // Revolution time against the starting angle, one column per case (NaN
-  // where the revolution does not complete, which also breaks the plotted line).
+  // Revolution time against the starting angle, one column per case (empty
+  // where the revolution does not complete: gnuplot skips the point; the
+  // optima table says why).
   std::ostringstream times;
   times << "theta4_0_deg";
   for (const auto& r : results[0]) times << "," << r.name << "_s";
   times << "\n";
   for (const auto& row : results) {
     times << fixed(deg(row[0].start), 4);
-    for (const auto& r : row) times << "," << (r.final.completed ? fixed(r.final.time, 9) : "NaN");
+    for (const auto& r : row) times << "," << (r.final.completed ? fixed(r.final.time, 9) : "");
     times << "\n";
   }
   const std::string times_path = out.path("times.csv");
@@ -942,7 +953,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
       if (!std::isnan(r.perturbation)) worst_perturbation = std::min(worst_perturbation, r.perturbation);
     }
     entry["best"] = to_json(results[best_k][c]);
-    entry["time_range_s"] = {best, worst};
+    if (incomplete < static_cast<int>(results.size())) entry["time_range_s"] = {best, worst};
     entry["starts_not_completing"] = incomplete;
     if (std::isfinite(worst_perturbation)) entry["smallest_perturbation_change_s"] = worst_perturbation;
     entry["per_start"] = list;
@@ -1098,8 +1109,10 @@ struct AnkleResult {
   double perturbation = NAN;  // s, as Result::perturbation
 };
 
+// `others`: the optima found from the row's other starts, searched from too
+// (the switch angles are crank angles, the same for every start).
 AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, const RunOptions& search,
-                         const RunOptions& final) {
+                         const RunOptions& final, const std::vector<std::vector<double>>& others) {
   AnkleResult r;
   r.seed = row;
   r.start = start;
@@ -1132,6 +1145,7 @@ AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, c
     if (v < best_sync) best_sync = v, sync_on = on;
   }
   guesses.push_back({sync_on, sync_on + kPi, sync_on, sync_on + kPi});
+  guesses.insert(guesses.end(), others.begin(), others.end());
   for (const auto& guess : guesses) {
     std::vector<double> lower, upper;
     for (double x : guess) lower.push_back(x - kPi / 2), upper.push_back(x + kPi / 2);
@@ -1285,14 +1299,25 @@ void run_ankle(const StudyArgs& args, StudyOutput& out) {
   std::vector<std::vector<AnkleResult>> results;  // [row][start]
   for (int row : rows) {
     std::vector<AnkleResult> list;
-    for (int k = 0; k < starts; ++k) list.push_back(ankle_search(model, kTable31[row], kTwoPi * k / starts, search, final));
+    std::vector<std::vector<double>> found;  // the completed optima so far, guesses for the next starts
+    for (int k = 0; k < starts; ++k) {
+      list.push_back(ankle_search(model, kTable31[row], kTwoPi * k / starts, search, final, found));
+      const AnkleResult& r = list.back();
+      const auto same = [&](const std::vector<double>& x) {
+        for (size_t i = 0; i < x.size(); ++i)
+          if (std::abs(std::remainder(x[i] - r.x[i], kTwoPi)) > rad(1)) return false;
+        return true;
+      };
+      if (r.failure.empty() && r.final.revolution.completed && std::none_of(found.begin(), found.end(), same))
+        found.push_back(r.x);
+    }
     results.push_back(std::move(list));
   }
 
   std::ostringstream table;
   table << "row,kp,kv,theta3_hat_deg,theta4_0_deg,time_s,knee_on_deg,knee_off_deg,hip_on_deg,hip_off_deg,"
            "ankle_max_deviation_deg,phi_min_deg,phi_max_deg,seed_time_s,seed_knee_on_deg,seed_knee_off_deg,"
-           "seed_hip_on_deg,seed_hip_off_deg\n";
+           "seed_hip_on_deg,seed_hip_off_deg,status\n";
   nlohmann::ordered_json rows_json = nlohmann::ordered_json::array();
   const AnkleResult* plotted = nullptr;
   for (size_t i = 0; i < results.size(); ++i) {
@@ -1305,15 +1330,20 @@ void run_ankle(const StudyArgs& args, StudyOutput& out) {
       if (!r.failure.empty()) {
         j["failure"] = r.failure;
         per_start.push_back(j);
+        std::string quoted = "\"failed: ";
+        for (char c : r.failure) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+        table << rows[i] + 1 << "," << s.kp << "," << s.kv << "," << s.target_deg << "," << fixed(deg(r.start), 4)
+              << ",,,,,,,,," << s.time << "," << s.knee_on << "," << s.knee_off << "," << s.hip_on << "," << s.hip_off
+              << "," << quoted << "\"\n";
         continue;
       }
       const bool done = r.final.revolution.completed;
       table << rows[i] + 1 << "," << s.kp << "," << s.kv << "," << s.target_deg << "," << fixed(deg(r.start), 4) << ","
-            << (done ? fixed(r.final.revolution.time, 9) : "NaN") << "," << fixed(deg(wrap(r.x[2])), 4) << ","
+            << (done ? fixed(r.final.revolution.time, 9) : "") << "," << fixed(deg(wrap(r.x[2])), 4) << ","
             << fixed(deg(wrap(r.x[3])), 4) << "," << fixed(deg(wrap(r.x[0])), 4) << "," << fixed(deg(wrap(r.x[1])), 4)
             << "," << fixed(deg(r.final.ankle_deviation), 4) << "," << fixed(deg(r.final.phi_min), 3) << ","
             << fixed(deg(r.final.phi_max), 3) << "," << s.time << "," << s.knee_on << "," << s.knee_off << ","
-            << s.hip_on << "," << s.hip_off << "\n";
+            << s.hip_on << "," << s.hip_off << "," << status_text(r.final.revolution, r.start) << "\n";
       j["hip"] = joint_json(window(r.x[0], r.x[1]));
       j["knee"] = joint_json(window(r.x[2], r.x[3]));
       const nlohmann::ordered_json measured = ankle_run_json(r.final, rad(s.target_deg));

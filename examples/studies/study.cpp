@@ -26,6 +26,7 @@ std::string StudyOutput::path(const std::string& suffix) {
 std::string StudyOutput::finish() {
   const std::string p = (std::filesystem::path(dir_) / (study_ + ".json")).string();
   summary["files"] = files_;
+  check_finite_json(summary, p);
   write_file_atomic(p, summary.dump(2) + "\n");
   return p;
 }

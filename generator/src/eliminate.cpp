@@ -562,9 +562,10 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d, 
     out.push_back(std::move(k));
   }
   {
+    const std::vector<Condition> checks = model.parameter_checks();
     KernelProgram k = kernel("parameter_checks", "parameter checks, each > 0 for valid parameters",
-                             static_cast<int>(model.checks.size()), 1, "");
-    for (const auto& c : model.checks) k.program.outputs.push_back(c.expr);
+                             static_cast<int>(checks.size()), 1, "");
+    for (const auto& c : checks) k.program.outputs.push_back(c.expr);
     out.push_back(std::move(k));
   }
   // Large coupled loops have no symbolic reduction, so neither the fused

@@ -182,7 +182,8 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   named("kSegments", model.segments);
   named("kOutputs", model.outputs);
   named("kBranch", model.branch);
-  named("kChecks", model.checks);
+  const std::vector<Condition> checks = model.parameter_checks();
+  named("kChecks", checks);
   s << "const biodyn::NamedInfo kPoints[] = {\n";
   for (const auto& p : model.points) s << "    {" << quoted(p.name) << ", \"m\", \"\"},\n";
   if (model.points.empty()) s << "    {\"\", \"\", \"\"},\n";
@@ -231,7 +232,7 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     << "      " << model.coordinates.size() << ", " << ind.size() << ", " << dep.size() << ", "
     << model.inputs.size() << ", " << model.parameters.size() << ", " << model.segments.size() << ", "
     << model.outputs.size() << ", " << model.branch.size() << ", " << model.presets.size() << ", "
-    << kernels.size() << ", " << model.points.size() << ", " << model.checks.size() << ", " << drawing_size << ",\n"
+    << kernels.size() << ", " << model.points.size() << ", " << checks.size() << ", " << drawing_size << ",\n"
     << "      kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,\n"
     << "      kPresets, kStats, kPoints, kChecks, kDrawing,\n     ";
   for (const auto& k : kernels) s << " " << (k.absent ? "nullptr" : k.name) << ",";

@@ -109,6 +109,11 @@ struct Model {
   std::vector<int> dependent() const;
   /// Substitutions of every parameter by its default value.
   GiNaC::exmap parameter_defaults() const;
+  /// What the parameters must satisfy, each > 0: the positive masses and
+  /// inertias of the segments that depend on parameters (checked by the
+  /// reader at the defaults), then the model's own checks. The runtime
+  /// applies them to every parameter override.
+  std::vector<Condition> parameter_checks() const;
 };
 
 }  // namespace biodyn::gen

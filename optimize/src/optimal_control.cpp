@@ -249,6 +249,8 @@ std::string status_name(Ipopt::ApplicationReturnStatus s) {
 OptimalControlSolution solve(const Model& model, const OptimalControlProblem& problem) {
   detail::Transcription transcription(model, problem);
   Ipopt::SmartPtr<Nlp> nlp = new Nlp(transcription, problem);
+  if (const double f0 = transcription.objective(nlp->x().data()); !std::isfinite(f0))
+    throw Error("the objective is not finite (" + std::to_string(f0) + ") at the initial guess");
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->RethrowNonIpoptException(true);
   auto& o = *app->Options();
@@ -281,6 +283,9 @@ OptimalControlSolution solve(const Model& model, const OptimalControlProblem& pr
   s.converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
   s.objective = transcription.objective(nlp->x().data());
   s.iterations = nlp->iterations();
+  if (!std::isfinite(s.objective))
+    throw Error("Ipopt stopped (" + s.status + " after " + std::to_string(s.iterations) +
+                " iterations) at a point where the objective is not finite (" + std::to_string(s.objective) + ")");
   s.solve_seconds = seconds;
   s.solve_cpu_seconds = cpu_seconds;
   {

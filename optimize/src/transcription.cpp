@@ -491,6 +491,19 @@ std::vector<double> Transcription::initial_guess() const {
         x[z_index(p, nq_ + 2 * ni_ + k)] = v;
       }
     }
+    // A guess Ipopt cannot start from (a huge rate makes the inputs overflow):
+    // z = [q (nq), qd_ind (ni), a = qdd_ind (ni), u (nu)].
+    for (int k = 0; k < nz_; ++k) {
+      const double v = x[z_index(p, k)];
+      if (std::isfinite(v)) continue;
+      const std::string name =
+          k < nq_ ? std::string(info_.coordinates[k].name)
+          : k < nq_ + ni_ ? std::string(info_.coordinates[info_.independent_index[k - nq_]].name) + "'"
+          : k < nq_ + 2 * ni_ ? std::string(info_.coordinates[info_.independent_index[k - nq_ - ni_]].name) + "''"
+                              : std::string(info_.inputs[k - nq_ - 2 * ni_].name);
+      throw Error("initial guess at t = " + std::to_string(phase(p) * problem_.duration) + " s: " + name +
+                  " is not finite (" + std::to_string(v) + ")");
+    }
   }
   if (problem_.free_duration) x[num_variables_ - 1] = problem_.duration;
   return x;

@@ -231,6 +231,70 @@ std::string describe_configuration(const Model& model, const Eigen::VectorXd& q)
   return s;
 }
 
+std::string describe_state(const Model& model, const Data& data) {
+  const ModelInfo& info = model.info();
+  std::string s = describe_configuration(model, data.q) + "; rates ";
+  for (int i = 0; i < info.num_coordinates; ++i)
+    s += (i ? ", " : "") + std::string(info.coordinates[i].name) + "' = " + format_number(data.qd[i]);
+  if (info.num_inputs > 0) {
+    s += "; inputs ";
+    for (int j = 0; j < info.num_inputs; ++j)
+      s += (j ? ", " : "") + std::string(info.inputs[j].name) + " = " + format_number(data.u[j]);
+  }
+  return s;
+}
+
+namespace {
+
+// The first entry of `values` that is not finite, or -1.
+int first_non_finite(const Eigen::VectorXd& values) {
+  for (int i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i])) return i;
+  return -1;
+}
+
+[[noreturn]] void throw_non_finite(const Model& model, const Data& data, const std::string& quantity, double value,
+                                   double t) {
+  throw Error(std::string(model.name()) + ": " + quantity + " is not finite (" + format_number(value) + ")" +
+              (std::isfinite(t) ? " at t = " + format_number(t) + " s" : std::string()) + " in the state " +
+              describe_state(model, data));
+}
+
+}  // namespace
+
+void check_finite_dynamics(const Model& model, const Data& data, double t) {
+  const ModelInfo& info = model.info();
+  struct Entry {
+    const Eigen::VectorXd* values;
+    const char* quantity;
+    const char* suffix;
+  };
+  for (const Entry& e : {Entry{&data.u, "the input ", ""}, Entry{&data.q, "the coordinate ", ""},
+                         Entry{&data.qd, "the rate ", "'"}, Entry{&data.qdd, "the acceleration ", "''"}}) {
+    const int i = first_non_finite(*e.values);
+    if (i < 0) continue;
+    const char* name = e.values == &data.u ? info.inputs[i].name : info.coordinates[i].name;
+    throw_non_finite(model, data, e.quantity + std::string(name) + e.suffix, (*e.values)[i], t);
+  }
+}
+
+void check_finite_energy(const Model& model, const Data& data, double t) {
+  const int i = first_non_finite(data.energy);
+  if (i < 0) return;
+  const int ns = model.num_segments();
+  const std::string what = i < ns       ? "the kinetic energy of segment " + std::string(model.info().segments[i].name)
+                           : i < 2 * ns ? "the potential energy of segment " + std::string(model.info().segments[i - ns].name)
+                           : i == 2 * ns ? std::string("the kinetic energy")
+                           : i == 2 * ns + 1 ? std::string("the potential energy")
+                                             : std::string("the total energy");
+  throw_non_finite(model, data, what, data.energy[i], t);
+}
+
+void check_finite_outputs(const Model& model, const Data& data, double t) {
+  const int i = first_non_finite(data.outputs);
+  if (i >= 0) throw_non_finite(model, data, "the output " + std::string(model.info().outputs[i].name), data.outputs[i], t);
+}
+
 void solve_positions(const Model& model, Data& data, const NewtonOptions& options) {
   const ModelInfo& info = model.info();
   const int nd = info.num_dependent;
@@ -415,9 +479,13 @@ void solve_velocities(const Model& model, Data& data) {
 }
 
 void forward_dynamics(const Model& model, Data& data) {
-  if (!model.info().reduced_dynamics) return augmented_forward_dynamics(model, data);
-  evaluate_reduced_dynamics(model, data);
-  solve_accelerations(model, data);
+  if (!model.info().reduced_dynamics) {
+    augmented_forward_dynamics(model, data);
+  } else {
+    evaluate_reduced_dynamics(model, data);
+    solve_accelerations(model, data);
+  }
+  check_finite_dynamics(model, data);
 }
 
 void evaluate_reduced_dynamics(const Model& model, Data& data) {
@@ -492,11 +560,13 @@ void compute_full_dynamics(const Model& model, Data& data) {
 
 void compute_energy(const Model& model, Data& data) {
   model.info().energy(model.args(data.q.data(), data.qd.data()), data.energy.data());
+  check_finite_energy(model, data);
 }
 
 void compute_outputs(const Model& model, Data& data) {
   model.info().output_values(model.args(data.q.data(), data.qd.data(), data.qdd.data(), data.u.data()),
                        data.outputs.data());
+  check_finite_outputs(model, data);
 }
 
 void reduce_numerically(const Model& model, Data& data) {

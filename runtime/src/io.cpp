@@ -58,6 +58,10 @@ CsvWriter::~CsvWriter() {
 
 void CsvWriter::row(const std::vector<double>& values) {
   if (values.size() != columns_) throw Error(path_ + ": internal error: row has the wrong number of columns");
+  for (size_t i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i]))
+      throw Error(path_ + ": refusing to write the non-finite value " + std::to_string(values[i]) + " in column " +
+                  std::to_string(i + 1) + " of a row");
   char buf[32];
   for (size_t i = 0; i < values.size(); ++i) {
     std::snprintf(buf, sizeof buf, "%.17g", values[i]);

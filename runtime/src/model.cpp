@@ -51,8 +51,10 @@ void Model::check_parameters() const {
   for (int k = 0; k < n; ++k) {
     if (values[k] > 0) continue;
     const std::string changed = changed_parameters();
+    char value[64];
+    std::snprintf(value, sizeof value, "%.6g", values[k]);
     throw Error(std::string(info_->name) + ": invalid parameters" + (changed.empty() ? "" : " (" + changed + ")") +
-                ": " + info_->parameter_checks[k].doc);
+                ": " + info_->parameter_checks[k].doc + " (check value " + value + ", expected > 0)");
   }
 }
 

@@ -296,16 +296,27 @@ void Simulator::evaluate(double t, const double* y) {
     info.passive_forces(args, data_.passive_forces.data());
     data_.passive_forces.noalias() += data_.input_matrix * data_.u;
     power_ = data_.qd.dot(data_.passive_forces);
+    check_finite_power(t);
     return;
   }
   evaluate_reduced_dynamics(model_, data_);  // also the dependent rates, for feedback inputs
   predictor_ready_ = true;
   inputs_.evaluate(t, model_, data_, data_.u.data());
   solve_accelerations(model_, data_);
+  check_finite_dynamics(model_, data_, t);
   // Power of the inputs and the passive loads: qd . (B u + Q_p), with
   // qd . B u = qd_ind . B_r u.
   power_ = data_.passive_power;
   for (int k = 0; k < ni; ++k) power_ += y[ni + k] * data_.reduced_input_matrix.row(k).dot(data_.u);
+  check_finite_power(t);
+}
+
+void Simulator::check_finite_power(double t) const {
+  if (std::isfinite(power_)) return;
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s: the power of the inputs and loads is not finite (%g) at t = %.9g s", model_.name(),
+                power_, t);
+  throw Error(std::string(buf) + " in the state " + describe_state(model_, data_));
 }
 
 void Simulator::reset(double t0, const double* q_independent, const double* qd_independent) {
