@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "biodyn/finite_json.hpp"
+#include "biodyn/finite.hpp"
 #include "biodyn/registry.hpp"
 #include "cli.hpp"
 

@@ -6,7 +6,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "biodyn/finite_json.hpp"
+#include "biodyn/finite.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/problem_file.hpp"
 #include "biodyn/registry.hpp"

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "biodyn/drawing.hpp"
+#include "biodyn/finite.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/simulate.hpp"
 #include "cli.hpp"

@@ -15,6 +15,7 @@ biodyn_add_test(io_test biodyn::runtime)
 biodyn_add_test(simulate_test biodyn::models)
 biodyn_add_test(derivative_kernels_test biodyn::models)
 biodyn_add_test(optimize_test biodyn::models biodyn::optimize)
+biodyn_add_test(finite_test biodyn::studies)  # nlohmann::json comes with the studies
 # The studies' tests: tests/study_<name>_test.cpp for examples/studies/<name>.cpp.
 file(GLOB study_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study_*_test.cpp)
 foreach(source IN LISTS study_tests)
@@ -49,6 +50,8 @@ add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_
 # Sweeps: kill and resume, shards merged, bad sweep files.
 add_test(NAME cli_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_sweep.sh $<TARGET_FILE:biodyn>
                                  ${PROJECT_SOURCE_DIR}/examples/sweeps)
+# Finite in, finite out: parameter overrides checked, non-finite results refused.
+add_test(NAME cli_finite COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_finite.sh $<TARGET_FILE:biodyn>)
 
 # The committed kernels in generated/ must be what the generator emits now
 # (the build regenerates them into the build tree from the model files).

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "biodyn/error.hpp"
+#include "biodyn/finite.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/registry.hpp"
 #include <algorithm>

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "biodyn/error.hpp"
+#include "biodyn/finite.hpp"
 
 namespace biodyn {
 namespace {

@@ -12,6 +12,7 @@
 
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
+#include "biodyn/finite.hpp"
 
 namespace biodyn {
 
@@ -149,6 +150,18 @@ void FeedbackLinearization::evaluate(double t, const Model& model, const Data& d
 }
 
 // ----- simulator -------------------------------------------------------------
+
+namespace {
+
+void check_finite_power(const Model& model, const Data& data, double power, double t) {
+  if (std::isfinite(power)) return;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%s: the power of the inputs and loads is not finite (%g) at t = %.9g s", model.name(),
+                power, t);
+  throw Error(std::string(buf) + " in the state " + describe_state(model, data));
+}
+
+}  // namespace
 
 struct Simulator::Impl {
   SUNContext context = nullptr;
@@ -296,7 +309,7 @@ void Simulator::evaluate(double t, const double* y) {
     info.passive_forces(args, data_.passive_forces.data());
     data_.passive_forces.noalias() += data_.input_matrix * data_.u;
     power_ = data_.qd.dot(data_.passive_forces);
-    check_finite_power(t);
+    check_finite_power(model_, data_, power_, t);
     return;
   }
   evaluate_reduced_dynamics(model_, data_);  // also the dependent rates, for feedback inputs
@@ -308,15 +321,7 @@ void Simulator::evaluate(double t, const double* y) {
   // qd . B u = qd_ind . B_r u.
   power_ = data_.passive_power;
   for (int k = 0; k < ni; ++k) power_ += y[ni + k] * data_.reduced_input_matrix.row(k).dot(data_.u);
-  check_finite_power(t);
-}
-
-void Simulator::check_finite_power(double t) const {
-  if (std::isfinite(power_)) return;
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%s: the power of the inputs and loads is not finite (%g) at t = %.9g s", model_.name(),
-                power_, t);
-  throw Error(std::string(buf) + " in the state " + describe_state(model_, data_));
+  check_finite_power(model_, data_, power_, t);
 }
 
 void Simulator::reset(double t0, const double* q_independent, const double* qd_independent) {

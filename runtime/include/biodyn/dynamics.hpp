@@ -3,7 +3,6 @@
 // success (a test asserts it); failures throw biodyn::Error.
 #pragma once
 
-#include <cmath>
 #include <string>
 
 #include "biodyn/model.hpp"
@@ -74,19 +73,5 @@ double constraint_residual(const Model& model, Data& data);
 
 /// "q1 = 1.2, q2 = 0.4" for messages.
 std::string describe_configuration(const Model& model, const Eigen::VectorXd& q);
-
-/// "q1 = 1.2, ...; rates q1' = 0.3, ...; inputs u1 = 2, ...": the whole state, for messages.
-std::string describe_state(const Model& model, const Data& data);
-
-/// Throws Error when an input, coordinate, rate or acceleration in `data`
-/// (after forward_dynamics or solve_accelerations) is not finite, naming the
-/// first such quantity, the state and, when `t` is finite, the time (s).
-/// forward_dynamics calls it; the simulator calls it with the time.
-void check_finite_dynamics(const Model& model, const Data& data, double t = NAN);
-
-/// The same for the energies and outputs (after compute_energy and
-/// compute_outputs, which call it).
-void check_finite_energy(const Model& model, const Data& data, double t = NAN);
-void check_finite_outputs(const Model& model, const Data& data, double t = NAN);
 
 }  // namespace biodyn

@@ -180,7 +180,6 @@ class Simulator {
   // Sets data_ from the integrator state y (closing the loops), evaluates
   // the inputs and the dynamics; the power of inputs and loads into power_.
   void evaluate(double t, const double* y);
-  void check_finite_power(double t) const;  // throws Error naming the time and state
   double power_ = 0;
   bool predictor_ready_ = false;  ///< data_.velocity_map belongs to data_.q
 
