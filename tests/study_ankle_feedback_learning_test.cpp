@@ -26,6 +26,9 @@ namespace fs = std::filesystem;
 namespace studies = biodyn::studies;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180;
+// s: how close the starts' optima must be (the revolution time is flat near
+// its minimum: a switch moved by 1 deg costs about 4e-6 s).
+constexpr double kStartTolerance = 1e-3;
 
 using Options = std::map<std::string, double>;
 
@@ -141,6 +144,27 @@ TEST(AnkleFeedbackLearning, SearchedOptimumIsALocalMinimum) {
       ASSERT_TRUE(m["completed"].get<bool>()) << key << shift;
       EXPECT_GT(m["time_s"].get<double>(), time - 1e-9) << key << " " << shift;
     }
+}
+
+// Issue 10: from 270 deg the search wrote NaN (no revolution found) and from
+// 90 deg it settled on a 0.887 s schedule where 0 and 180 deg found 0.640 s.
+// Each start now also searches from the optima of the starts before it (the
+// switch angles are crank angles, the same whatever the start), so all four
+// reach one optimum; the table says "completed" for each, never NaN.
+TEST(AnkleFeedbackLearning, EveryStartFindsTheSameOptimum) {
+  const nlohmann::json s = run_study({{"rows", 4}, {"starts", 4}});
+  const nlohmann::json& starts = s["rows"][0]["per_start"];
+  ASSERT_EQ(starts.size(), 4u);
+  const double best = s["rows"][0]["best_time_s"].get<double>();
+  for (const auto& r : starts) {
+    ASSERT_FALSE(r.contains("failure")) << r.dump();
+    ASSERT_TRUE(r["completed"].get<bool>()) << r["theta4_0_deg"];
+    EXPECT_NEAR(r["time_s"].get<double>(), best, kStartTolerance) << r["theta4_0_deg"];
+  }
+  std::ifstream in(fs::path(s["files"][0].get<std::string>()));
+  const std::string table((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(table.find("NaN"), std::string::npos) << table;
+  EXPECT_NE(table.find(",status\n"), std::string::npos) << table;
 }
 
 TEST(AnkleFeedbackLearning, BadInputIsAnError) {

@@ -571,13 +571,26 @@ void passive_forces(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // parameter checks, each > 0 for valid parameters.
-// Operations: 8 as trees, 8 after CSE.
+// Operations: 44 as trees, 31 after CSE.
 void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict p = args.p;
-  out[0] = p[10];
-  out[1] = -(p[10] - p[1] + p[3] - p[2]);
-  const double w0 = p[1] - p[2];
-  out[2] = p[10] - p[3] - std::sqrt(w0 * w0);
+  out[0] = 2.0 * p[6];
+  const double w0 = p[3] * p[3];
+  out[1] = 0.5 * w0 * p[6] + 0.16666666666666666 * (w0 + 3.0 * p[9] * p[9]) * p[6] + p[15];
+  out[2] = p[5];
+  const double w1 = 0.08333333333333333 * p[5] * (3.0 * p[8] * p[8] + p[2] * p[2]);
+  out[3] = w1;
+  out[4] = p[4];
+  const double w2 = 0.08333333333333333 * p[4] * (3.0 * p[7] * p[7] + p[1] * p[1]);
+  out[5] = w2;
+  out[6] = p[5];
+  out[7] = w1;
+  out[8] = p[4];
+  out[9] = w2;
+  out[10] = p[10];
+  out[11] = -(p[10] - p[1] + p[3] - p[2]);
+  const double w3 = p[1] - p[2];
+  out[12] = p[10] - p[3] - std::sqrt(w3 * w3);
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
@@ -2542,6 +2555,16 @@ const biodyn::NamedInfo kBranch[] = {
     {"branch 2", "", "right knee in front"},
 };
 const biodyn::NamedInfo kChecks[] = {
+    {"segment 'crank' mass", "", "segment 'crank' mass (2*m5) must be positive"},
+    {"segment 'crank' inertia", "", "segment 'crank' inertia (J_f+1/2*m5*l5^2+1/6*m5*(3*r5^2+l5^2)) must be positive"},
+    {"segment 'calf_l' mass", "", "segment 'calf_l' mass (m2) must be positive"},
+    {"segment 'calf_l' inertia", "", "segment 'calf_l' inertia (1/12*(3*r2^2+l2^2)*m2) must be positive"},
+    {"segment 'thigh_l' mass", "", "segment 'thigh_l' mass (m1) must be positive"},
+    {"segment 'thigh_l' inertia", "", "segment 'thigh_l' inertia (1/12*m1*(3*r1^2+l1^2)) must be positive"},
+    {"segment 'calf_r' mass", "", "segment 'calf_r' mass (m2) must be positive"},
+    {"segment 'calf_r' inertia", "", "segment 'calf_r' inertia (1/12*(3*r2^2+l2^2)*m2) must be positive"},
+    {"segment 'thigh_r' mass", "", "segment 'thigh_r' mass (m1) must be positive"},
+    {"segment 'thigh_r' inertia", "", "segment 'thigh_r' inertia (1/12*m1*(3*r1^2+l1^2)) must be positive"},
     {"check 1", "", "the seat distance d must be positive"},
     {"check 2", "", "the legs cannot reach the pedals: the hip is farther than l1 + l2 from the farthest pedal position (d + l5); lower the seat (d)"},
     {"check 3", "", "the legs cannot fold enough: the hip is closer than |l1 - l2| to the nearest pedal position (d - l5); raise the seat (d)"},
@@ -2580,7 +2603,7 @@ const biodyn::KernelStats kStats[] = {
     {"branch", 4.0, 4.0},
     {"points", 64.0, 38.0},
     {"passive_forces", 5.0, 5.0},
-    {"parameter_checks", 8.0, 8.0},
+    {"parameter_checks", 44.0, 31.0},
     {"reduced_dynamics", 6926.0, 435.0},
     {"implicit_residual", 5180.0, 422.0},
     {"residual_jacobian", 59549.0, 1628.0},
@@ -2622,7 +2645,7 @@ const biodyn::ModelInfo& info() {
       "Two-legged cyclist with the feet fixed to the pedals: one degree of freedom, the crank angle; hip and knee torques of both legs.",
       "0.1.0",
       "f67178de8a0572d1",
-      5, 1, 4, 4, 16, 5, 4, 2, 2, 24, 8, 3, 14,
+      5, 1, 4, 4, 16, 5, 4, 2, 2, 24, 8, 13, 14,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics, implicit_residual, residual_jacobian, lagrangian_hessian, reduced_outputs, output_jacobian, output_hessian,

@@ -859,13 +859,36 @@ void passive_forces(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // parameter checks, each > 0 for valid parameters.
-// Operations: 2 as trees, 2 after CSE.
+// Operations: 62 as trees, 37 after CSE.
 void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict p = args.p;
-  out[0] = p[16];
-  out[1] = p[19] - p[18];
-  out[2] = p[18];
-  out[3] = -(p[19] - 6.283185307179586);
+  out[0] = 2.0 * p[10];
+  const double w0 = p[5] * p[5];
+  out[1] = 0.16666666666666666 * p[10] * (w0 + 3.0 * p[15] * p[15]) + p[23] + 0.5 * w0 * p[10];
+  out[2] = p[8];
+  const double w1 = 0.08333333333333333 * p[8] * (p[3] * p[3] + 3.0 * p[13] * p[13]);
+  out[3] = w1;
+  out[4] = p[9];
+  const double w2 = 0.08333333333333333 * (p[4] * p[4] + 3.0 * p[14] * p[14]) * p[9];
+  out[5] = w2;
+  out[6] = p[7];
+  const double w3 = 0.08333333333333333 * (3.0 * p[12] * p[12] + p[2] * p[2]) * p[7];
+  out[7] = w3;
+  out[8] = p[6];
+  const double w4 = 0.08333333333333333 * p[6] * (3.0 * p[11] * p[11] + p[1] * p[1]);
+  out[9] = w4;
+  out[10] = p[8];
+  out[11] = w1;
+  out[12] = p[9];
+  out[13] = w2;
+  out[14] = p[7];
+  out[15] = w3;
+  out[16] = p[6];
+  out[17] = w4;
+  out[18] = p[16];
+  out[19] = p[19] - p[18];
+  out[20] = p[18];
+  out[21] = -(p[19] - 6.283185307179586);
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
@@ -4267,6 +4290,24 @@ const biodyn::NamedInfo kBranch[] = {
     {"branch 2", "", "right knee in front"},
 };
 const biodyn::NamedInfo kChecks[] = {
+    {"segment 'crank' mass", "", "segment 'crank' mass (2*m5) must be positive"},
+    {"segment 'crank' inertia", "", "segment 'crank' inertia (J_f+1/6*(3*r5^2+l5^2)*m5+1/2*l5^2*m5) must be positive"},
+    {"segment 'heel_l' mass", "", "segment 'heel_l' mass (m3) must be positive"},
+    {"segment 'heel_l' inertia", "", "segment 'heel_l' inertia (1/12*(l3^2+3*r3^2)*m3) must be positive"},
+    {"segment 'toe_l' mass", "", "segment 'toe_l' mass (m4) must be positive"},
+    {"segment 'toe_l' inertia", "", "segment 'toe_l' inertia (1/12*m4*(3*r4^2+l4^2)) must be positive"},
+    {"segment 'calf_l' mass", "", "segment 'calf_l' mass (m2) must be positive"},
+    {"segment 'calf_l' inertia", "", "segment 'calf_l' inertia (1/12*(l2^2+3*r2^2)*m2) must be positive"},
+    {"segment 'thigh_l' mass", "", "segment 'thigh_l' mass (m1) must be positive"},
+    {"segment 'thigh_l' inertia", "", "segment 'thigh_l' inertia (1/12*(3*r1^2+l1^2)*m1) must be positive"},
+    {"segment 'heel_r' mass", "", "segment 'heel_r' mass (m3) must be positive"},
+    {"segment 'heel_r' inertia", "", "segment 'heel_r' inertia (1/12*(l3^2+3*r3^2)*m3) must be positive"},
+    {"segment 'toe_r' mass", "", "segment 'toe_r' mass (m4) must be positive"},
+    {"segment 'toe_r' inertia", "", "segment 'toe_r' inertia (1/12*m4*(3*r4^2+l4^2)) must be positive"},
+    {"segment 'calf_r' mass", "", "segment 'calf_r' mass (m2) must be positive"},
+    {"segment 'calf_r' inertia", "", "segment 'calf_r' inertia (1/12*(l2^2+3*r2^2)*m2) must be positive"},
+    {"segment 'thigh_r' mass", "", "segment 'thigh_r' mass (m1) must be positive"},
+    {"segment 'thigh_r' inertia", "", "segment 'thigh_r' inertia (1/12*(3*r1^2+l1^2)*m1) must be positive"},
     {"check 1", "", "the seat distance d must be positive"},
     {"check 2", "", "the ankle range needs gamma1 < gamma2"},
     {"check 3", "", "the ankle range needs gamma1 > 0"},
@@ -4316,7 +4357,7 @@ const biodyn::KernelStats kStats[] = {
     {"branch", 4.0, 4.0},
     {"points", 128.0, 66.0},
     {"passive_forces", 5.0, 5.0},
-    {"parameter_checks", 2.0, 2.0},
+    {"parameter_checks", 62.0, 37.0},
     {"reduced_dynamics", 22980.0, 883.0},
     {"implicit_residual", 18800.0, 834.0},
     {"residual_jacobian", 242925.0, 3218.0},
@@ -4358,7 +4399,7 @@ const biodyn::ModelInfo& info() {
       "Two-legged cyclist with rigid feet on the pedals: three degrees of freedom (both foot angles and the crank angle); ankle, hip and knee torques.",
       "0.1.0",
       "0650ab76d6bd0b0a",
-      7, 3, 4, 6, 24, 9, 6, 2, 5, 24, 12, 4, 18,
+      7, 3, 4, 6, 24, 9, 6, 2, 5, 24, 12, 22, 18,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics, implicit_residual, residual_jacobian, lagrangian_hessian, reduced_outputs, output_jacobian, output_hessian,

@@ -302,8 +302,15 @@ void passive_forces(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // parameter checks, each > 0 for valid parameters.
-// Operations: 0 as trees, 0 after CSE.
-void parameter_checks(const biodyn::KernelArgs&, double*) {
+// Operations: 9 as trees, 9 after CSE.
+void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict p = args.p;
+  out[0] = p[5];
+  out[1] = 0.08333333333333333 * p[5] * p[2] * p[2];
+  out[2] = p[6];
+  out[3] = 0.08333333333333333 * p[3] * p[3] * p[6];
+  out[4] = p[7];
+  out[5] = 0.08333333333333333 * p[7] * p[4] * p[4];
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
@@ -1015,7 +1022,12 @@ const biodyn::NamedInfo kBranch[] = {
     {"branch 1", "", "C above the line B-D"},
 };
 const biodyn::NamedInfo kChecks[] = {
-    {"", "", ""},
+    {"segment 'crank' mass", "", "segment 'crank' mass (m1) must be positive"},
+    {"segment 'crank' inertia", "", "segment 'crank' inertia (1/12*m1*l1^2) must be positive"},
+    {"segment 'coupler' mass", "", "segment 'coupler' mass (m2) must be positive"},
+    {"segment 'coupler' inertia", "", "segment 'coupler' inertia (1/12*m2*l2^2) must be positive"},
+    {"segment 'rocker' mass", "", "segment 'rocker' mass (m3) must be positive"},
+    {"segment 'rocker' inertia", "", "segment 'rocker' inertia (1/12*m3*l3^2) must be positive"},
 };
 const biodyn::NamedInfo kPoints[] = {
     {"O", "m", ""},
@@ -1045,7 +1057,7 @@ const biodyn::KernelStats kStats[] = {
     {"branch", 12.0, 12.0},
     {"points", 19.0, 15.0},
     {"passive_forces", 1.0, 1.0},
-    {"parameter_checks", 0.0, 0.0},
+    {"parameter_checks", 9.0, 9.0},
     {"reduced_dynamics", 1817.0, 158.0},
     {"implicit_residual", 1161.0, 157.0},
     {"residual_jacobian", 12986.0, 531.0},
@@ -1087,7 +1099,7 @@ const biodyn::ModelInfo& info() {
       "Planar four-bar linkage (crank-rocker) driven by a torque at the crank, with viscous damping at the crank pivot.",
       "0.1.0",
       "143d39610a4ba9cc",
-      3, 1, 2, 1, 9, 3, 2, 1, 0, 24, 5, 0, 6,
+      3, 1, 2, 1, 9, 3, 2, 1, 0, 24, 5, 6, 6,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics, implicit_residual, residual_jacobian, lagrangian_hessian, reduced_outputs, output_jacobian, output_hessian,

@@ -115,8 +115,11 @@ void passive_forces(const biodyn::KernelArgs&, double* __restrict out) {
 }
 
 // parameter checks, each > 0 for valid parameters.
-// Operations: 0 as trees, 0 after CSE.
-void parameter_checks(const biodyn::KernelArgs&, double*) {
+// Operations: 3 as trees, 3 after CSE.
+void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict p = args.p;
+  out[0] = p[1];
+  out[1] = 0.08333333333333333 * p[1] * p[2] * p[2];
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
@@ -229,7 +232,8 @@ const biodyn::NamedInfo kBranch[] = {
     {"", "", ""},
 };
 const biodyn::NamedInfo kChecks[] = {
-    {"", "", ""},
+    {"segment 'link1' mass", "", "segment 'link1' mass (m1) must be positive"},
+    {"segment 'link1' inertia", "", "segment 'link1' inertia (1/12*m1*L1^2) must be positive"},
 };
 const biodyn::NamedInfo kPoints[] = {
     {"j1", "m", ""},
@@ -256,7 +260,7 @@ const biodyn::KernelStats kStats[] = {
     {"branch", 0.0, 0.0},
     {"points", 4.0, 4.0},
     {"passive_forces", 0.0, 0.0},
-    {"parameter_checks", 0.0, 0.0},
+    {"parameter_checks", 3.0, 3.0},
     {"reduced_dynamics", 20.0, 17.0},
     {"implicit_residual", 23.0, 20.0},
     {"residual_jacobian", 20.0, 17.0},
@@ -298,7 +302,7 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 1 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "6ec66b5fb1290519",
-      1, 1, 0, 1, 3, 1, 2, 0, 0, 24, 2, 0, 0,
+      1, 1, 0, 1, 3, 1, 2, 0, 0, 24, 2, 2, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics, implicit_residual, residual_jacobian, lagrangian_hessian, reduced_outputs, output_jacobian, output_hessian,

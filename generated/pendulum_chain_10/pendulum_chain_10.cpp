@@ -565,8 +565,29 @@ void passive_forces(const biodyn::KernelArgs&, double* __restrict out) {
 }
 
 // parameter checks, each > 0 for valid parameters.
-// Operations: 0 as trees, 0 after CSE.
-void parameter_checks(const biodyn::KernelArgs&, double*) {
+// Operations: 30 as trees, 30 after CSE.
+void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict p = args.p;
+  out[0] = p[1];
+  out[1] = 0.08333333333333333 * p[1] * p[2] * p[2];
+  out[2] = p[3];
+  out[3] = 0.08333333333333333 * p[3] * p[4] * p[4];
+  out[4] = p[5];
+  out[5] = 0.08333333333333333 * p[5] * p[6] * p[6];
+  out[6] = p[7];
+  out[7] = 0.08333333333333333 * p[8] * p[8] * p[7];
+  out[8] = p[9];
+  out[9] = 0.08333333333333333 * p[10] * p[10] * p[9];
+  out[10] = p[11];
+  out[11] = 0.08333333333333333 * p[12] * p[12] * p[11];
+  out[12] = p[13];
+  out[13] = 0.08333333333333333 * p[13] * p[14] * p[14];
+  out[14] = p[15];
+  out[15] = 0.08333333333333333 * p[16] * p[16] * p[15];
+  out[16] = p[17];
+  out[17] = 0.08333333333333333 * p[18] * p[18] * p[17];
+  out[18] = p[19];
+  out[19] = 0.08333333333333333 * p[20] * p[20] * p[19];
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
@@ -4752,7 +4773,26 @@ const biodyn::NamedInfo kBranch[] = {
     {"", "", ""},
 };
 const biodyn::NamedInfo kChecks[] = {
-    {"", "", ""},
+    {"segment 'link1' mass", "", "segment 'link1' mass (m1) must be positive"},
+    {"segment 'link1' inertia", "", "segment 'link1' inertia (1/12*L1^2*m1) must be positive"},
+    {"segment 'link2' mass", "", "segment 'link2' mass (m2) must be positive"},
+    {"segment 'link2' inertia", "", "segment 'link2' inertia (1/12*L2^2*m2) must be positive"},
+    {"segment 'link3' mass", "", "segment 'link3' mass (m3) must be positive"},
+    {"segment 'link3' inertia", "", "segment 'link3' inertia (1/12*L3^2*m3) must be positive"},
+    {"segment 'link4' mass", "", "segment 'link4' mass (m4) must be positive"},
+    {"segment 'link4' inertia", "", "segment 'link4' inertia (1/12*m4*L4^2) must be positive"},
+    {"segment 'link5' mass", "", "segment 'link5' mass (m5) must be positive"},
+    {"segment 'link5' inertia", "", "segment 'link5' inertia (1/12*L5^2*m5) must be positive"},
+    {"segment 'link6' mass", "", "segment 'link6' mass (m6) must be positive"},
+    {"segment 'link6' inertia", "", "segment 'link6' inertia (1/12*L6^2*m6) must be positive"},
+    {"segment 'link7' mass", "", "segment 'link7' mass (m7) must be positive"},
+    {"segment 'link7' inertia", "", "segment 'link7' inertia (1/12*L7^2*m7) must be positive"},
+    {"segment 'link8' mass", "", "segment 'link8' mass (m8) must be positive"},
+    {"segment 'link8' inertia", "", "segment 'link8' inertia (1/12*m8*L8^2) must be positive"},
+    {"segment 'link9' mass", "", "segment 'link9' mass (m9) must be positive"},
+    {"segment 'link9' inertia", "", "segment 'link9' inertia (1/12*L9^2*m9) must be positive"},
+    {"segment 'link10' mass", "", "segment 'link10' mass (m10) must be positive"},
+    {"segment 'link10' inertia", "", "segment 'link10' inertia (1/12*L10^2*m10) must be positive"},
 };
 const biodyn::NamedInfo kPoints[] = {
     {"j1", "m", ""},
@@ -4788,7 +4828,7 @@ const biodyn::KernelStats kStats[] = {
     {"branch", 0.0, 0.0},
     {"points", 310.0, 131.0},
     {"passive_forces", 0.0, 0.0},
-    {"parameter_checks", 0.0, 0.0},
+    {"parameter_checks", 30.0, 30.0},
     {"reduced_dynamics", 10142.0, 1747.0},
     {"implicit_residual", 10361.0, 1966.0},
     {"residual_jacobian", 30638.0, 6098.0},
@@ -4830,7 +4870,7 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 10 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "9b47f600d6b38091",
-      10, 10, 0, 10, 21, 10, 2, 0, 0, 24, 11, 0, 0,
+      10, 10, 0, 10, 21, 10, 2, 0, 0, 24, 11, 20, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics, implicit_residual, residual_jacobian, lagrangian_hessian, reduced_outputs, output_jacobian, output_hessian,

@@ -151,8 +151,13 @@ void passive_forces(const biodyn::KernelArgs&, double* __restrict out) {
 }
 
 // parameter checks, each > 0 for valid parameters.
-// Operations: 0 as trees, 0 after CSE.
-void parameter_checks(const biodyn::KernelArgs&, double*) {
+// Operations: 6 as trees, 6 after CSE.
+void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict p = args.p;
+  out[0] = p[1];
+  out[1] = 0.08333333333333333 * p[1] * p[2] * p[2];
+  out[2] = p[3];
+  out[3] = 0.08333333333333333 * p[3] * p[4] * p[4];
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
@@ -409,7 +414,10 @@ const biodyn::NamedInfo kBranch[] = {
     {"", "", ""},
 };
 const biodyn::NamedInfo kChecks[] = {
-    {"", "", ""},
+    {"segment 'link1' mass", "", "segment 'link1' mass (m1) must be positive"},
+    {"segment 'link1' inertia", "", "segment 'link1' inertia (1/12*L1^2*m1) must be positive"},
+    {"segment 'link2' mass", "", "segment 'link2' mass (m2) must be positive"},
+    {"segment 'link2' inertia", "", "segment 'link2' inertia (1/12*L2^2*m2) must be positive"},
 };
 const biodyn::NamedInfo kPoints[] = {
     {"j1", "m", ""},
@@ -437,7 +445,7 @@ const biodyn::KernelStats kStats[] = {
     {"branch", 0.0, 0.0},
     {"points", 14.0, 11.0},
     {"passive_forces", 0.0, 0.0},
-    {"parameter_checks", 0.0, 0.0},
+    {"parameter_checks", 6.0, 6.0},
     {"reduced_dynamics", 142.0, 79.0},
     {"implicit_residual", 153.0, 90.0},
     {"residual_jacobian", 294.0, 154.0},
@@ -479,7 +487,7 @@ const biodyn::ModelInfo& info() {
       "Planar chain of 2 uniform links hanging from a pin, absolute link angles.",
       "0.1.0",
       "8947eb3411b24d19",
-      2, 2, 0, 2, 5, 2, 2, 0, 0, 24, 3, 0, 0,
+      2, 2, 0, 2, 5, 2, 2, 0, 0, 24, 3, 4, 0,
       kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
       kPresets, kStats, kPoints, kChecks, kDrawing,
       mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics, implicit_residual, residual_jacobian, lagrangian_hessian, reduced_outputs, output_jacobian, output_hessian,

@@ -29,20 +29,20 @@ GiNaC::exmap Model::parameter_defaults() const {
 
 std::vector<Condition> Model::parameter_checks() const {
   std::vector<Condition> out;
-  auto add = [&](const Segment& s, const GiNaC::ex& e, const char* what, const char* point_mass) {
+  auto add = [&](const Segment& s, const GiNaC::ex& e, const char* what) {
     if (GiNaC::is_a<GiNaC::numeric>(e)) return;  // a constant, checked by the reader
     std::ostringstream expr;
     expr << e;
     Condition c;
     c.name = "segment '" + s.name + "' " + what;
-    c.doc = "segment '" + s.name + "' " + what + " (" + expr.str() + ") must be positive" + point_mass;
+    c.doc = "segment '" + s.name + "' " + what + " (" + expr.str() + ") must be positive";
     c.expr = e;
     c.where = s.where;
     out.push_back(c);
   };
   for (const auto& s : segments) {
-    add(s, s.mass, "mass", "");
-    if (!s.inertia.is_zero()) add(s, s.inertia, "inertia", " (the segment has an inertia; a point mass has none)");
+    add(s, s.mass, "mass");
+    if (!s.inertia.is_zero()) add(s, s.inertia, "inertia");
   }
   out.insert(out.end(), checks.begin(), checks.end());
   return out;

@@ -367,7 +367,19 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
   if (!(t_end > t_)) throw Error(std::string(model_.name()) + ": the end time must be after the start time");
   CVodeSetStopTime(impl_->cvode, t_end);
   double* y = N_VGetArrayPointer(impl_->y);
-  if (observe) observe(t_, data_);
+  // An observer's error (a non-finite energy or output, a refused row) says when.
+  const auto notify = [&] {
+    try {
+      observe(t_, data_);
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      if (what.find("at t = ") != std::string::npos) throw;
+      char at[64];
+      std::snprintf(at, sizeof at, " at t = %.9g s", t_);
+      throw Error(what + at);
+    }
+  };
+  if (observe) notify();
   double next = interval > 0 ? t_ + interval : t_end;
   std::vector<int> found(events_.size());
   while (t_ < t_end) {
@@ -408,7 +420,7 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
       }
     }
     if (observe && (flag != CV_SUCCESS || interval <= 0 || t_ >= next - 1e-12 * std::max(1.0, std::abs(next)) || t_ >= t_end))
-      observe(t_, data_);
+      notify();
     if (interval > 0 && t_ >= next - 1e-12 * std::max(1.0, std::abs(next))) next += interval;
     if (stop) break;
   }
