@@ -31,6 +31,7 @@ if(TARGET biodyn-gen)
                      ${CMAKE_BINARY_DIR} ${CMAKE_COMMAND} $<TARGET_FILE:biodyn-gen>)
   endforeach()
 endif()
+biodyn_add_test(finite_test biodyn::studies)  # nlohmann::json comes with the studies
 # The studies' tests: tests/study_<name>_test.cpp for examples/studies/<name>.cpp.
 file(GLOB study_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study_*_test.cpp)
 foreach(source IN LISTS study_tests)
@@ -77,6 +78,8 @@ add_test(NAME cli_flagships COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_f
 # The figures of docs/results.md from `biodyn eval` and the demo (examples/rowing_sweep).
 add_test(NAME cli_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_figures.sh $<TARGET_FILE:biodyn>
                                   $<TARGET_FILE:rowing_sweep>)
+# Finite in, finite out: parameter overrides checked, non-finite results refused.
+add_test(NAME cli_finite COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_finite.sh $<TARGET_FILE:biodyn>)
 
 # The committed kernels in generated/ must be what the generator emits now
 # (the build regenerates them into the build tree from the model files).

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "biodyn/error.hpp"
+#include "biodyn/finite.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/registry.hpp"
 #include <algorithm>
@@ -28,6 +29,7 @@ std::string StudyOutput::path(const std::string& suffix) {
 std::string StudyOutput::finish() {
   const std::string p = (std::filesystem::path(dir_) / (study_ + ".json")).string();
   summary["files"] = files_;
+  check_finite_json(summary, p);
   write_file_atomic(set_.add_summary(p), summary.dump(2) + "\n");
   set_.commit();
   return p;

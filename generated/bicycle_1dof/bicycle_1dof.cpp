@@ -571,13 +571,26 @@ void passive_forces(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // parameter checks, each > 0 for valid parameters.
-// Operations: 8 as trees, 8 after CSE.
+// Operations: 44 as trees, 31 after CSE.
 void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict p = args.p;
-  out[0] = p[10];
-  out[1] = -(p[10] - p[1] + p[3] - p[2]);
-  const double w0 = p[1] - p[2];
-  out[2] = p[10] - p[3] - std::sqrt(w0 * w0);
+  out[0] = 2.0 * p[6];
+  const double w0 = p[3] * p[3];
+  out[1] = 0.5 * w0 * p[6] + 0.16666666666666666 * (w0 + 3.0 * p[9] * p[9]) * p[6] + p[15];
+  out[2] = p[5];
+  const double w1 = 0.08333333333333333 * p[5] * (3.0 * p[8] * p[8] + p[2] * p[2]);
+  out[3] = w1;
+  out[4] = p[4];
+  const double w2 = 0.08333333333333333 * p[4] * (3.0 * p[7] * p[7] + p[1] * p[1]);
+  out[5] = w2;
+  out[6] = p[5];
+  out[7] = w1;
+  out[8] = p[4];
+  out[9] = w2;
+  out[10] = p[10];
+  out[11] = -(p[10] - p[1] + p[3] - p[2]);
+  const double w3 = p[1] - p[2];
+  out[12] = p[10] - p[3] - std::sqrt(w3 * w3);
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
@@ -2542,6 +2555,16 @@ const biodyn::NamedInfo kBranch[] = {
     {"branch 2", "", "right knee in front"},
 };
 const biodyn::NamedInfo kChecks[] = {
+    {"segment 'crank' mass", "", "segment 'crank' mass (2*m5) must be positive"},
+    {"segment 'crank' inertia", "", "segment 'crank' inertia (J_f+1/2*m5*l5^2+1/6*m5*(3*r5^2+l5^2)) must be positive"},
+    {"segment 'calf_l' mass", "", "segment 'calf_l' mass (m2) must be positive"},
+    {"segment 'calf_l' inertia", "", "segment 'calf_l' inertia (1/12*(3*r2^2+l2^2)*m2) must be positive"},
+    {"segment 'thigh_l' mass", "", "segment 'thigh_l' mass (m1) must be positive"},
+    {"segment 'thigh_l' inertia", "", "segment 'thigh_l' inertia (1/12*m1*(3*r1^2+l1^2)) must be positive"},
+    {"segment 'calf_r' mass", "", "segment 'calf_r' mass (m2) must be positive"},
+    {"segment 'calf_r' inertia", "", "segment 'calf_r' inertia (1/12*(3*r2^2+l2^2)*m2) must be positive"},
+    {"segment 'thigh_r' mass", "", "segment 'thigh_r' mass (m1) must be positive"},
+    {"segment 'thigh_r' inertia", "", "segment 'thigh_r' inertia (1/12*m1*(3*r1^2+l1^2)) must be positive"},
     {"check 1", "", "the seat distance d must be positive"},
     {"check 2", "", "the legs cannot reach the pedals: the hip is farther than l1 + l2 from the farthest pedal position (d + l5); lower the seat (d)"},
     {"check 3", "", "the legs cannot fold enough: the hip is closer than |l1 - l2| to the nearest pedal position (d - l5); raise the seat (d)"},
@@ -2580,7 +2603,7 @@ const biodyn::KernelStats kStats[] = {
     {"branch", 4.0, 4.0},
     {"points", 64.0, 38.0},
     {"passive_forces", 5.0, 5.0},
-    {"parameter_checks", 8.0, 8.0},
+    {"parameter_checks", 44.0, 31.0},
     {"reduced_dynamics", 6926.0, 435.0},
     {"implicit_residual", 5180.0, 422.0},
     {"residual_jacobian", 59549.0, 1628.0},
@@ -2616,76 +2639,24 @@ const int k_output_hessian_cols[] = {0, 0, 1, 0, 1, 2, 0, 3, 0, 3, 4, 0, 1, 2, 3
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
-      .abi_version = 1,
-      .name = "bicycle_1dof",
-      .description = "Two-legged cyclist with the feet fixed to the pedals: one degree of freedom, the crank angle; hip and knee torques of both legs.",
-      .generator_version = "0.1.0",
-      .source_hash = "f67178de8a0572d1",
-      .num_coordinates = 5,
-      .num_independent = 1,
-      .num_dependent = 4,
-      .num_inputs = 4,
-      .num_parameters = 16,
-      .num_segments = 5,
-      .num_outputs = 4,
-      .num_branch_conditions = 2,
-      .num_presets = 2,
-      .num_kernels = 24,
-      .num_points = 8,
-      .num_parameter_checks = 3,
-      .num_drawing_indices = 14,
-      .coordinates = kCoordinates,
-      .independent_index = kIndependent,
-      .dependent_index = kDependent,
-      .parameters = kParameters,
-      .inputs = kInputs,
-      .segments = kSegments,
-      .outputs = kOutputs,
-      .branch_conditions = kBranch,
-      .presets = kPresets,
-      .kernel_stats = kStats,
-      .points = kPoints,
-      .parameter_checks = kChecks,
-      .drawing = kDrawing,
-      .mass_matrix = mass_matrix,
-      .forcing = forcing,
-      .input_matrix = input_matrix,
-      .constraints = constraints,
-      .constraint_jacobian = constraint_jacobian,
-      .constraint_bias = constraint_bias,
-      .velocity_map = velocity_map,
-      .acceleration_bias = acceleration_bias,
-      .reduced_mass_matrix = reduced_mass_matrix,
-      .reduced_forcing = reduced_forcing,
-      .reduced_input_matrix = reduced_input_matrix,
-      .energy = energy,
-      .output_values = outputs,
-      .branch_values = branch,
-      .point_positions = points,
-      .passive_forces = passive_forces,
-      .parameter_check_values = parameter_checks,
-      .reduced_dynamics = reduced_dynamics,
-      .implicit_residual = implicit_residual,
-      .residual_jacobian = residual_jacobian,
-      .lagrangian_hessian = lagrangian_hessian,
-      .reduced_outputs = reduced_outputs,
-      .output_jacobian = output_jacobian,
-      .output_hessian = output_hessian,
-      .residual_jacobian_nnz = 11,
-      .residual_jacobian_rows = k_residual_jacobian_rows,
-      .residual_jacobian_cols = k_residual_jacobian_cols,
-      .lagrangian_hessian_nnz = 34,
-      .lagrangian_hessian_rows = k_lagrangian_hessian_rows,
-      .lagrangian_hessian_cols = k_lagrangian_hessian_cols,
-      .output_jacobian_nnz = 15,
-      .output_jacobian_rows = k_output_jacobian_rows,
-      .output_jacobian_cols = k_output_jacobian_cols,
-      .output_hessian_nnz = 33,
-      .output_hessian_rows = k_output_hessian_rows,
-      .output_hessian_cols = k_output_hessian_cols,
-      .sparsity = &kSparsity,
-  };
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
+      "bicycle_1dof",
+      "Two-legged cyclist with the feet fixed to the pedals: one degree of freedom, the crank angle; hip and knee torques of both legs.",
+      "0.1.0",
+      "f67178de8a0572d1",
+      5, 1, 4, 4, 16, 5, 4, 2, 2, 24, 8, 13, 14,
+      kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
+      kPresets, kStats, kPoints, kChecks, kDrawing,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics, implicit_residual, residual_jacobian, lagrangian_hessian, reduced_outputs, output_jacobian, output_hessian,
+      11, k_residual_jacobian_rows, k_residual_jacobian_cols,
+      34, k_lagrangian_hessian_rows, k_lagrangian_hessian_cols,
+      15, k_output_jacobian_rows, k_output_jacobian_cols,
+      33, k_output_hessian_rows, k_output_hessian_cols,
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

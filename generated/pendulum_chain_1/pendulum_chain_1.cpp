@@ -115,8 +115,11 @@ void passive_forces(const biodyn::KernelArgs&, double* __restrict out) {
 }
 
 // parameter checks, each > 0 for valid parameters.
-// Operations: 0 as trees, 0 after CSE.
-void parameter_checks(const biodyn::KernelArgs&, double*) {
+// Operations: 3 as trees, 3 after CSE.
+void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict p = args.p;
+  out[0] = p[1];
+  out[1] = 0.08333333333333333 * p[1] * p[2] * p[2];
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
@@ -229,7 +232,8 @@ const biodyn::NamedInfo kBranch[] = {
     {"", "", ""},
 };
 const biodyn::NamedInfo kChecks[] = {
-    {"", "", ""},
+    {"segment 'link1' mass", "", "segment 'link1' mass (m1) must be positive"},
+    {"segment 'link1' inertia", "", "segment 'link1' inertia (1/12*m1*L1^2) must be positive"},
 };
 const biodyn::NamedInfo kPoints[] = {
     {"j1", "m", ""},
@@ -256,7 +260,7 @@ const biodyn::KernelStats kStats[] = {
     {"branch", 0.0, 0.0},
     {"points", 4.0, 4.0},
     {"passive_forces", 0.0, 0.0},
-    {"parameter_checks", 0.0, 0.0},
+    {"parameter_checks", 3.0, 3.0},
     {"reduced_dynamics", 20.0, 17.0},
     {"implicit_residual", 23.0, 20.0},
     {"residual_jacobian", 20.0, 17.0},
@@ -292,76 +296,24 @@ const int k_output_hessian_cols[] = {0, };
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
-      .abi_version = 1,
-      .name = "pendulum_chain_1",
-      .description = "Planar chain of 1 uniform links hanging from a pin, absolute link angles.",
-      .generator_version = "0.1.0",
-      .source_hash = "6ec66b5fb1290519",
-      .num_coordinates = 1,
-      .num_independent = 1,
-      .num_dependent = 0,
-      .num_inputs = 1,
-      .num_parameters = 3,
-      .num_segments = 1,
-      .num_outputs = 2,
-      .num_branch_conditions = 0,
-      .num_presets = 0,
-      .num_kernels = 24,
-      .num_points = 2,
-      .num_parameter_checks = 0,
-      .num_drawing_indices = 0,
-      .coordinates = kCoordinates,
-      .independent_index = kIndependent,
-      .dependent_index = kDependent,
-      .parameters = kParameters,
-      .inputs = kInputs,
-      .segments = kSegments,
-      .outputs = kOutputs,
-      .branch_conditions = kBranch,
-      .presets = kPresets,
-      .kernel_stats = kStats,
-      .points = kPoints,
-      .parameter_checks = kChecks,
-      .drawing = kDrawing,
-      .mass_matrix = mass_matrix,
-      .forcing = forcing,
-      .input_matrix = input_matrix,
-      .constraints = constraints,
-      .constraint_jacobian = constraint_jacobian,
-      .constraint_bias = constraint_bias,
-      .velocity_map = velocity_map,
-      .acceleration_bias = acceleration_bias,
-      .reduced_mass_matrix = reduced_mass_matrix,
-      .reduced_forcing = reduced_forcing,
-      .reduced_input_matrix = reduced_input_matrix,
-      .energy = energy,
-      .output_values = outputs,
-      .branch_values = branch,
-      .point_positions = points,
-      .passive_forces = passive_forces,
-      .parameter_check_values = parameter_checks,
-      .reduced_dynamics = reduced_dynamics,
-      .implicit_residual = implicit_residual,
-      .residual_jacobian = residual_jacobian,
-      .lagrangian_hessian = lagrangian_hessian,
-      .reduced_outputs = reduced_outputs,
-      .output_jacobian = output_jacobian,
-      .output_hessian = output_hessian,
-      .residual_jacobian_nnz = 3,
-      .residual_jacobian_rows = k_residual_jacobian_rows,
-      .residual_jacobian_cols = k_residual_jacobian_cols,
-      .lagrangian_hessian_nnz = 1,
-      .lagrangian_hessian_rows = k_lagrangian_hessian_rows,
-      .lagrangian_hessian_cols = k_lagrangian_hessian_cols,
-      .output_jacobian_nnz = 2,
-      .output_jacobian_rows = k_output_jacobian_rows,
-      .output_jacobian_cols = k_output_jacobian_cols,
-      .output_hessian_nnz = 1,
-      .output_hessian_rows = k_output_hessian_rows,
-      .output_hessian_cols = k_output_hessian_cols,
-      .sparsity = &kSparsity,
-  };
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
+      "pendulum_chain_1",
+      "Planar chain of 1 uniform links hanging from a pin, absolute link angles.",
+      "0.1.0",
+      "6ec66b5fb1290519",
+      1, 1, 0, 1, 3, 1, 2, 0, 0, 24, 2, 2, 0,
+      kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
+      kPresets, kStats, kPoints, kChecks, kDrawing,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics, implicit_residual, residual_jacobian, lagrangian_hessian, reduced_outputs, output_jacobian, output_hessian,
+      3, k_residual_jacobian_rows, k_residual_jacobian_cols,
+      1, k_lagrangian_hessian_rows, k_lagrangian_hessian_cols,
+      2, k_output_jacobian_rows, k_output_jacobian_cols,
+      1, k_output_hessian_rows, k_output_hessian_cols,
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

@@ -151,8 +151,13 @@ void passive_forces(const biodyn::KernelArgs&, double* __restrict out) {
 }
 
 // parameter checks, each > 0 for valid parameters.
-// Operations: 0 as trees, 0 after CSE.
-void parameter_checks(const biodyn::KernelArgs&, double*) {
+// Operations: 6 as trees, 6 after CSE.
+void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
+  const double* __restrict p = args.p;
+  out[0] = p[1];
+  out[1] = 0.08333333333333333 * p[1] * p[2] * p[2];
+  out[2] = p[3];
+  out[3] = 0.08333333333333333 * p[3] * p[4] * p[4];
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
@@ -409,7 +414,10 @@ const biodyn::NamedInfo kBranch[] = {
     {"", "", ""},
 };
 const biodyn::NamedInfo kChecks[] = {
-    {"", "", ""},
+    {"segment 'link1' mass", "", "segment 'link1' mass (m1) must be positive"},
+    {"segment 'link1' inertia", "", "segment 'link1' inertia (1/12*L1^2*m1) must be positive"},
+    {"segment 'link2' mass", "", "segment 'link2' mass (m2) must be positive"},
+    {"segment 'link2' inertia", "", "segment 'link2' inertia (1/12*L2^2*m2) must be positive"},
 };
 const biodyn::NamedInfo kPoints[] = {
     {"j1", "m", ""},
@@ -437,7 +445,7 @@ const biodyn::KernelStats kStats[] = {
     {"branch", 0.0, 0.0},
     {"points", 14.0, 11.0},
     {"passive_forces", 0.0, 0.0},
-    {"parameter_checks", 0.0, 0.0},
+    {"parameter_checks", 6.0, 6.0},
     {"reduced_dynamics", 142.0, 79.0},
     {"implicit_residual", 153.0, 90.0},
     {"residual_jacobian", 294.0, 154.0},
@@ -473,76 +481,24 @@ const int k_output_hessian_cols[] = {0, 1, };
 }  // namespace
 
 const biodyn::ModelInfo& info() {
-  static const biodyn::ModelInfo kInfo = {
-      .abi_version = 1,
-      .name = "pendulum_chain_2",
-      .description = "Planar chain of 2 uniform links hanging from a pin, absolute link angles.",
-      .generator_version = "0.1.0",
-      .source_hash = "8947eb3411b24d19",
-      .num_coordinates = 2,
-      .num_independent = 2,
-      .num_dependent = 0,
-      .num_inputs = 2,
-      .num_parameters = 5,
-      .num_segments = 2,
-      .num_outputs = 2,
-      .num_branch_conditions = 0,
-      .num_presets = 0,
-      .num_kernels = 24,
-      .num_points = 3,
-      .num_parameter_checks = 0,
-      .num_drawing_indices = 0,
-      .coordinates = kCoordinates,
-      .independent_index = kIndependent,
-      .dependent_index = kDependent,
-      .parameters = kParameters,
-      .inputs = kInputs,
-      .segments = kSegments,
-      .outputs = kOutputs,
-      .branch_conditions = kBranch,
-      .presets = kPresets,
-      .kernel_stats = kStats,
-      .points = kPoints,
-      .parameter_checks = kChecks,
-      .drawing = kDrawing,
-      .mass_matrix = mass_matrix,
-      .forcing = forcing,
-      .input_matrix = input_matrix,
-      .constraints = constraints,
-      .constraint_jacobian = constraint_jacobian,
-      .constraint_bias = constraint_bias,
-      .velocity_map = velocity_map,
-      .acceleration_bias = acceleration_bias,
-      .reduced_mass_matrix = reduced_mass_matrix,
-      .reduced_forcing = reduced_forcing,
-      .reduced_input_matrix = reduced_input_matrix,
-      .energy = energy,
-      .output_values = outputs,
-      .branch_values = branch,
-      .point_positions = points,
-      .passive_forces = passive_forces,
-      .parameter_check_values = parameter_checks,
-      .reduced_dynamics = reduced_dynamics,
-      .implicit_residual = implicit_residual,
-      .residual_jacobian = residual_jacobian,
-      .lagrangian_hessian = lagrangian_hessian,
-      .reduced_outputs = reduced_outputs,
-      .output_jacobian = output_jacobian,
-      .output_hessian = output_hessian,
-      .residual_jacobian_nnz = 13,
-      .residual_jacobian_rows = k_residual_jacobian_rows,
-      .residual_jacobian_cols = k_residual_jacobian_cols,
-      .lagrangian_hessian_nnz = 13,
-      .lagrangian_hessian_rows = k_lagrangian_hessian_rows,
-      .lagrangian_hessian_cols = k_lagrangian_hessian_cols,
-      .output_jacobian_nnz = 4,
-      .output_jacobian_rows = k_output_jacobian_rows,
-      .output_jacobian_cols = k_output_jacobian_cols,
-      .output_hessian_nnz = 2,
-      .output_hessian_rows = k_output_hessian_rows,
-      .output_hessian_cols = k_output_hessian_cols,
-      .sparsity = &kSparsity,
-  };
+  static const biodyn::ModelInfo kInfo = [] {
+    biodyn::ModelInfo m = {
+      "pendulum_chain_2",
+      "Planar chain of 2 uniform links hanging from a pin, absolute link angles.",
+      "0.1.0",
+      "8947eb3411b24d19",
+      2, 2, 0, 2, 5, 2, 2, 0, 0, 24, 3, 4, 0,
+      kCoordinates, kIndependent, kDependent, kParameters, kInputs, kSegments, kOutputs, kBranch,
+      kPresets, kStats, kPoints, kChecks, kDrawing,
+      mass_matrix, forcing, input_matrix, constraints, constraint_jacobian, constraint_bias, velocity_map, acceleration_bias, reduced_mass_matrix, reduced_forcing, reduced_input_matrix, energy, outputs, branch, points, passive_forces, parameter_checks, reduced_dynamics, implicit_residual, residual_jacobian, lagrangian_hessian, reduced_outputs, output_jacobian, output_hessian,
+      13, k_residual_jacobian_rows, k_residual_jacobian_cols,
+      13, k_lagrangian_hessian_rows, k_lagrangian_hessian_cols,
+      4, k_output_jacobian_rows, k_output_jacobian_cols,
+      2, k_output_hessian_rows, k_output_hessian_cols,
+    };
+    m.sparsity = &kSparsity;
+    return m;
+  }();
   return kInfo;
 }
 

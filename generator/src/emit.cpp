@@ -185,7 +185,8 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   named("kSegments", model.segments);
   named("kOutputs", model.outputs);
   named("kBranch", model.branch);
-  named("kChecks", model.checks);
+  const std::vector<Condition> checks = model.parameter_checks();
+  named("kChecks", checks);
   s << "const biodyn::NamedInfo kPoints[] = {\n";
   for (const auto& p : model.points) s << "    {" << quoted(p.name) << ", \"m\", \"\"},\n";
   if (model.points.empty()) s << "    {\"\", \"\", \"\"},\n";
@@ -249,7 +250,7 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   field("num_presets", model.presets.size());
   field("num_kernels", kernels.size());
   field("num_points", model.points.size());
-  field("num_parameter_checks", model.checks.size());
+  field("num_parameter_checks", checks.size());
   field("num_drawing_indices", drawing_size);
   using Table = std::pair<const char*, const char*>;
   for (const auto& [name, table] :

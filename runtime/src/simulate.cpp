@@ -12,6 +12,7 @@
 
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
+#include "biodyn/finite.hpp"
 
 namespace biodyn {
 
@@ -149,6 +150,18 @@ void FeedbackLinearization::evaluate(double t, const Model& model, const Data& d
 }
 
 // ----- simulator -------------------------------------------------------------
+
+namespace {
+
+void check_finite_power(const Model& model, const Data& data, double power, double t) {
+  if (std::isfinite(power)) return;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%s: the power of the inputs and loads is not finite (%g) at t = %.9g s", model.name(),
+                power, t);
+  throw Error(std::string(buf) + " in the state " + describe_state(model, data));
+}
+
+}  // namespace
 
 struct Simulator::Impl {
   SUNContext context = nullptr;
@@ -296,16 +309,19 @@ void Simulator::evaluate(double t, const double* y) {
     info.passive_forces(args, data_.passive_forces.data());
     data_.passive_forces.noalias() += data_.input_matrix * data_.u;
     power_ = data_.qd.dot(data_.passive_forces);
+    check_finite_power(model_, data_, power_, t);
     return;
   }
   evaluate_reduced_dynamics(model_, data_);  // also the dependent rates, for feedback inputs
   predictor_ready_ = true;
   inputs_.evaluate(t, model_, data_, data_.u.data());
   solve_accelerations(model_, data_);
+  check_finite_dynamics(model_, data_, t);
   // Power of the inputs and the passive loads: qd . (B u + Q_p), with
   // qd . B u = qd_ind . B_r u.
   power_ = data_.passive_power;
   for (int k = 0; k < ni; ++k) power_ += y[ni + k] * data_.reduced_input_matrix.row(k).dot(data_.u);
+  check_finite_power(model_, data_, power_, t);
 }
 
 void Simulator::reset(double t0, const double* q_independent, const double* qd_independent) {
@@ -351,7 +367,19 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
   if (!(t_end > t_)) throw Error(std::string(model_.name()) + ": the end time must be after the start time");
   CVodeSetStopTime(impl_->cvode, t_end);
   double* y = N_VGetArrayPointer(impl_->y);
-  if (observe) observe(t_, data_);
+  // An observer's error (a non-finite energy or output, a refused row) says when.
+  const auto notify = [&] {
+    try {
+      observe(t_, data_);
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      if (what.find("at t = ") != std::string::npos) throw;
+      char at[64];
+      std::snprintf(at, sizeof at, " at t = %.9g s", t_);
+      throw Error(what + at);
+    }
+  };
+  if (observe) notify();
   double next = interval > 0 ? t_ + interval : t_end;
   std::vector<int> found(events_.size());
   while (t_ < t_end) {
@@ -392,7 +420,7 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
       }
     }
     if (observe && (flag != CV_SUCCESS || interval <= 0 || t_ >= next - 1e-12 * std::max(1.0, std::abs(next)) || t_ >= t_end))
-      observe(t_, data_);
+      notify();
     if (interval > 0 && t_ >= next - 1e-12 * std::max(1.0, std::abs(next))) next += interval;
     if (stop) break;
   }
