@@ -1,9 +1,12 @@
 // biodyn: the command-line front end of the runtime. Each command is a
 // function in a file of its own (cli.hpp lists them); this file dispatches.
 //
-// Bad input gives one line "biodyn: error: ..." on stderr and exit status 1
-// (2 for a malformed command line).
+// Bad input gives one line on stderr, "FILE:LINE:COL: error: ..." for a
+// place in an input file and "biodyn: error: ..." otherwise, and exit status
+// 1 (2 for a malformed command line). Control characters in a message are
+// escaped, so it stays one line whatever an input held.
 #include <iostream>
+#include <new>
 #include <string>
 
 #include "cli.hpp"
@@ -11,6 +14,8 @@
 namespace {
 
 using namespace biodyn::cli;
+using biodyn::escape_control;
+using biodyn::quote;
 
 constexpr const char* kUsage =
     "usage: biodyn models [--json]\n"
@@ -54,12 +59,22 @@ int main(int argc, char** argv) {
       return command_study(parse_options(argc, argv, 2, {"--out", "--preset", "--param", "--set", "--model"}));
     if (command == "sweep")
       return command_sweep(parse_options(argc, argv, 2, {"--out", "--jobs", "--shard", "--merge"}));
-    throw UsageError("unknown command '" + command + "'");
+    throw UsageError("unknown command " + quote(command));
   } catch (const UsageError& e) {
-    std::cerr << "biodyn: error: " << e.what() << " (biodyn --help shows the usage)\n";
+    std::cerr << "biodyn: error: " << escape_control(e.what()) << " (biodyn --help shows the usage)\n";
     return 2;
+  } catch (const biodyn::FileError& e) {
+    std::cerr << escape_control(e.what()) << "\n";
+    return 1;
+  } catch (const biodyn::Error& e) {
+    std::cerr << "biodyn: error: " << escape_control(e.what()) << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "biodyn: error: out of memory\n";
+    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "biodyn: error: " << e.what() << "\n";
+    // Not one of biodyn's own messages: a defect, reported as one.
+    std::cerr << "biodyn: error: internal error (please report it): " << escape_control(e.what()) << "\n";
     return 1;
   }
 }

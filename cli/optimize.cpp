@@ -56,20 +56,30 @@ struct Replay {
 };
 
 // The optimal inputs as channels, linear in time between the collocation
-// points (repeating with `period` > 0), and integrator options that step on
-// the points.
+// points, and integrator options that step on the points. With `period` > 0
+// (the duration) the table repeats: its breaks are the points but the last,
+// which is the first one a period later, so the last interval runs to the
+// value at the start (the same as at the end when the inputs are periodic;
+// `input_jump` gives the largest difference).
 std::vector<InputChannel> optimal_inputs(const ModelInfo& info, const OptimalControlSolution& s, double period) {
   std::vector<InputChannel> channels;
+  const size_t points = period > 0 ? s.times.size() - 1 : s.times.size();
   for (int j = 0; j < info.num_inputs; ++j) {
     InputChannel c;
     c.input = j;
     c.shape = InputChannel::Shape::kLinear;
     c.period = period;
-    c.breaks = s.times;
-    for (size_t p = 0; p < s.times.size(); ++p) c.values.push_back(s.u(p, j));
+    c.breaks.assign(s.times.begin(), s.times.begin() + static_cast<long>(points));
+    for (size_t p = 0; p < points; ++p) c.values.push_back(s.u(p, j));
     channels.push_back(std::move(c));
   }
   return channels;
+}
+
+// max_j |u_j(T) - u_j(0)|: what repeating the inputs changes at the period's end.
+double input_jump(const OptimalControlSolution& s) {
+  const long last = s.u.rows() - 1;
+  return s.u.cols() == 0 ? 0.0 : (s.u.row(last) - s.u.row(0)).cwiseAbs().maxCoeff();
 }
 
 SimulationOptions replay_options(const OptimalControlSolution& s) {
@@ -139,10 +149,17 @@ void plot(const std::string& prefix, const ModelInfo& info, const std::string& c
 // With `feedback`, a PD correction towards the optimal cycle (5 Hz, critically
 // damped, as generalised accelerations mapped to the inputs by the
 // pseudo-inverse of B_r) stabilises the open-loop-unstable repetition;
-// `largest_feedback` then returns the largest |correction| over the inputs.
-std::vector<double> repeat_cycles(const Model& model, const OptimalControlProblem& problem,
-                                  const OptimalControlSolution& s, int cycles, bool feedback,
-                                  double* largest_feedback) {
+// `largest_correction` is then the largest |correction| over the inputs.
+// A cycle the simulator cannot finish ends the repetition: `failure` says
+// why, `drift` holds the cycles before it.
+struct Repeat {
+  std::vector<double> drift;
+  double largest_correction = 0;
+  std::string failure;
+};
+
+Repeat repeat_cycles(const Model& model, const OptimalControlProblem& problem, const OptimalControlSolution& s,
+                     int cycles, bool feedback) {
   const ModelInfo& info = model.info();
   const int ni = info.num_independent;
   ScheduledInputs open_loop(model, optimal_inputs(info, s, s.duration));
@@ -178,36 +195,64 @@ std::vector<double> repeat_cycles(const Model& model, const OptimalControlProble
   Simulator sim(model, feedback ? static_cast<const InputSchedule&>(closed_loop) : open_loop, replay_options(s));
   Eigen::VectorXd q0(ni), qd0(ni);
   for (int i = 0; i < ni; ++i) q0[i] = s.q(0, info.independent_index[i]), qd0[i] = s.qd(0, info.independent_index[i]);
-  sim.reset(0.0, q0.data(), qd0.data());
-  std::vector<double> drift;
-  for (int k = 1; k <= cycles; ++k) {
-    sim.run(k * s.duration, 0.0, [](double, Data&) {});
-    double d = 0;
-    for (int i = 0; i < ni; ++i) {
-      const int c = info.independent_index[i];
-      d = std::max({d, std::abs(sim.data().q[c] - q0[i] - k * offset[i]), std::abs(sim.data().qd[c] - qd0[i])});
+  Repeat out;
+  try {
+    sim.reset(0.0, q0.data(), qd0.data());
+    for (int k = 1; k <= cycles; ++k) {
+      sim.run(k * s.duration, 0.0, [](double, Data&) {});
+      double d = 0;
+      for (int i = 0; i < ni; ++i) {
+        const int c = info.independent_index[i];
+        d = std::max({d, std::abs(sim.data().q[c] - q0[i] - k * offset[i]), std::abs(sim.data().qd[c] - qd0[i])});
+      }
+      out.drift.push_back(d);
     }
-    drift.push_back(d);
+  } catch (const Error& e) {
+    out.failure = "cycle " + std::to_string(out.drift.size() + 1) + " of " + std::to_string(cycles) + ": " + e.what();
   }
-  if (largest_feedback) *largest_feedback = worst;
-  return drift;
+  out.largest_correction = worst;
+  return out;
+}
+
+// What stopped Ipopt short of convergence, for the one-line error.
+std::string not_converged(const OptimalControlProblem& problem, const OptimalControlSolution& s) {
+  std::string why;
+  if (s.status == "Solved_To_Acceptable_Level") {
+    char tol[32];
+    std::snprintf(tol, sizeof tol, "%g", problem.tolerance);
+    why = ": stopped at its acceptable level, not at the tolerance " + std::string(tol);
+  } else if (s.status == "Maximum_Iterations_Exceeded") {
+    why = ": stopped at its iteration limit, max_iterations " + std::to_string(problem.max_iterations);
+  }
+  return "Ipopt did not converge (" + s.status + " after " + std::to_string(s.iterations) + " iterations" + why + ")";
 }
 
 }  // namespace
 
 int command_optimize(const Options& o) {
   if (o.positional.empty()) throw UsageError("no problem file given (biodyn optimize PROBLEM.yaml)");
-  if (o.positional.size() > 1) throw UsageError("unexpected argument '" + o.positional[1] + "'");
+  if (o.positional.size() > 1) throw UsageError("unexpected argument " + quote(o.positional[1]));
   ProblemFile file = read_problem_file(o.positional[0], [](std::string_view n) -> const ModelInfo& {
     return find_model(n);
   });
   OptimalControlProblem& problem = file.problem;
   if (o.values.count("--intervals")) {
     const double n = parse_number(o.values.at("--intervals"), "--intervals");
-    if (n < 2 || n != std::floor(n)) throw Error("--intervals must be an integer >= 2, got " + o.values.at("--intervals"));
+    if (n < 2 || n != std::floor(n) || n > 100000)
+      throw Error("--intervals must be a whole number from 2 to 100000, got " + quote(o.values.at("--intervals")));
     problem.intervals = static_cast<int>(n);
   }
   if (o.values.count("--guess")) problem.guess = read_guess_csv(file.model, o.values.at("--guess"));
+  int cycles = 0;  // --repeat
+  if (o.values.count("--repeat")) {
+    const double n = parse_number(o.values.at("--repeat"), "--repeat");
+    if (n < 1 || n != std::floor(n) || n > 10000)
+      throw Error("--repeat must be a whole number of cycles from 1 to 10000, got " + quote(o.values.at("--repeat")));
+    if (problem.periodic.empty()) throw Error("--repeat needs a periodic problem (periodic: in " + file.path + ")");
+    cycles = static_cast<int>(n);
+  }
+  if (o.values.count("--progress") && o.values.at("--progress") != "no" && o.values.at("--progress") != "yes")
+    throw UsageError("--progress: expected yes or no, got " + quote(o.values.at("--progress")));
   const bool quiet = o.values.count("--progress") && o.values.at("--progress") == "no";
   std::ostream& log = o.json ? std::cerr : std::cout;
   if (!quiet) {
@@ -246,27 +291,34 @@ int command_optimize(const Options& o) {
   out["transcription"] = problem.transcription == OptimalControlProblem::Transcription::kTrapezoidal
                              ? "trapezoidal" : "hermite-simpson";
   out["max_constraint_violation"] = s.max_constraint_violation;
-  out["max_state_error"] = std::max(r.coordinate_error, r.rate_error);
-  out["max_coordinate_error"] = r.coordinate_error;
-  out["max_rate_error"] = r.rate_error;
-  if (!r.failure.empty()) out["resimulation_failure"] = r.failure;
-  if (o.values.count("--repeat")) {
-    const double n = parse_number(o.values.at("--repeat"), "--repeat");
-    if (n < 1 || n != std::floor(n)) throw Error("--repeat must be a whole number of cycles >= 1");
-    if (problem.periodic.empty()) throw Error("--repeat needs a periodic problem (periodic: in " + file.path + ")");
-    out["repeat_cycles"] = static_cast<int>(n);
-    try {
-      out["repeat_open_loop_drift"] = repeat_cycles(file.model, problem, s, static_cast<int>(n), false, nullptr);
-    } catch (const Error& e) {
-      out["repeat_open_loop_failure"] = e.what();
+  // The figures of a requested result that failed are not given (a partial
+  // error would read as a result); the failure is, and the command fails.
+  std::vector<std::string> failures;
+  if (r.failure.empty()) {
+    out["max_state_error"] = std::max(r.coordinate_error, r.rate_error);
+    out["max_coordinate_error"] = r.coordinate_error;
+    out["max_rate_error"] = r.rate_error;
+  } else {
+    out["resimulation_failure"] = r.failure;
+    failures.push_back("the re-simulation of the optimal inputs failed: " + r.failure);
+  }
+  Repeat open_loop, feedback;
+  if (cycles > 0) {
+    out["repeat_cycles"] = cycles;
+    out["repeat_input_jump"] = input_jump(s);
+    open_loop = repeat_cycles(file.model, problem, s, cycles, false);
+    out["repeat_open_loop_drift"] = open_loop.drift;
+    if (!open_loop.failure.empty()) {
+      out["repeat_open_loop_failure"] = open_loop.failure;
+      failures.push_back("the open-loop repetition failed at " + open_loop.failure);
     }
-    try {
-      double largest = 0;
-      out["repeat_feedback_drift"] = repeat_cycles(file.model, problem, s, static_cast<int>(n), true, &largest);
-      out["repeat_feedback_largest_correction"] = largest;
-      out["largest_optimal_input"] = s.u.cwiseAbs().maxCoeff();
-    } catch (const Error& e) {
-      out["repeat_feedback_failure"] = e.what();
+    feedback = repeat_cycles(file.model, problem, s, cycles, true);
+    out["repeat_feedback_drift"] = feedback.drift;
+    out["repeat_feedback_largest_correction"] = feedback.largest_correction;
+    out["largest_optimal_input"] = s.u.cwiseAbs().maxCoeff();
+    if (!feedback.failure.empty()) {
+      out["repeat_feedback_failure"] = feedback.failure;
+      failures.push_back("the repetition with feedback failed at " + feedback.failure);
     }
   }
   out["csv"] = prefix + ".csv";
@@ -276,17 +328,36 @@ int command_optimize(const Options& o) {
     out["plot"] = prefix + ".png";
   } catch (const Error& e) {
     out["plot_failure"] = e.what();
+    failures.push_back("the plot failed: " + std::string(e.what()));
   }
   write_file_atomic(prefix + ".json", out.dump(2) + "\n");
   if (o.json) std::cout << out.dump(2) << "\n";
   if (!s.converged)
-    throw Error("Ipopt did not converge (" + s.status + " after " + std::to_string(s.iterations) +
-                " iterations); the last iterate is in " + prefix + ".csv, marked not converged in " + prefix + ".json");
-  if (!o.json)
-    std::printf("%s: %s, objective %.9g, final time %.9g s, %d iterations, %.3f s; re-simulated state error %.3g; "
-                "wrote %s.{csv,sto,json,png}\n",
-                file.path.c_str(), s.status.c_str(), s.objective, s.duration, s.iterations, s.solve_seconds,
-                std::max(r.coordinate_error, r.rate_error), prefix.c_str());
+    throw Error(not_converged(problem, s) + "; the last iterate is in " + prefix + ".csv, marked not converged in " +
+                prefix + ".json");
+  if (!o.json) {
+    // The figures of the JSON summary, as printed there (%.3g of the same values).
+    std::printf("%s: %s, objective %.9g, final time %.9g s, %d iterations, %.3f s; ", file.path.c_str(),
+                s.status.c_str(), s.objective, s.duration, s.iterations, s.solve_seconds);
+    if (r.failure.empty()) std::printf("re-simulated state error %.3g", std::max(r.coordinate_error, r.rate_error));
+    else std::printf("re-simulation failed");
+    if (cycles > 0) {
+      const auto last = [](const Repeat& rep) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.3g after cycle %zu", rep.drift.empty() ? 0.0 : rep.drift.back(),
+                      rep.drift.size());
+        return rep.drift.empty() ? std::string("failed in cycle 1") : std::string(buf) + (rep.failure.empty() ? "" : ", then failed");
+      };
+      std::printf("; %d cycles: open-loop drift %s, with feedback %s (largest correction %.3g)", cycles,
+                  last(open_loop).c_str(), last(feedback).c_str(), feedback.largest_correction);
+    }
+    std::printf("; wrote %s.{csv,sto,json%s}\n", prefix.c_str(), out.contains("plot") ? ",png" : "");
+  }
+  if (!failures.empty()) {
+    std::string all;
+    for (const auto& f : failures) all += (all.empty() ? "" : "; ") + f;
+    throw Error(all + " (the rest is in " + prefix + ".json)");
+  }
   return 0;
 }
 

@@ -14,7 +14,7 @@ double parse_number(const std::string& text, const std::string& what) {
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(begin, end, value);
   if (ec != std::errc() || ptr != end || text.empty() || !std::isfinite(value))
-    throw Error(what + ": '" + text + "' is not a finite number");
+    throw Error(what + ": " + quote(text) + " is not a finite number");
   return value;
 }
 
@@ -26,10 +26,10 @@ std::vector<std::pair<std::string, double>> parse_assignments(const std::string&
     const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     const size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw Error(flag + ": expected NAME=VALUE, got '" + item + "'");
+      throw Error(flag + ": expected NAME=VALUE, got " + quote(item));
     const std::string name = item.substr(0, eq);
     for (const auto& [n, v] : out)
-      if (n == name) throw Error(flag + ": '" + name + "' is given twice");
+      if (n == name) throw Error(flag + ": " + quote(name) + " is given twice");
     out.emplace_back(name, parse_number(item.substr(eq + 1), flag + " " + name));
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -54,7 +54,7 @@ Options parse_options(int argc, char** argv, int first, const std::vector<std::s
         value = a.substr(eq + 1);
       }
       if (std::find(valued.begin(), valued.end(), key) == valued.end())
-        throw UsageError("unknown option '" + key + "'");
+        throw UsageError("unknown option " + quote(key));
       if (eq == std::string::npos) {
         if (i + 1 >= argc) throw UsageError(key + " needs a value");
         value = argv[++i];
@@ -87,7 +87,7 @@ ordered_json vector_json(const Eigen::VectorXd& v) {
 
 Model configured_model(const Options& o) {
   if (o.positional.empty()) throw UsageError("no model given (biodyn models lists them)");
-  if (o.positional.size() > 1) throw UsageError("unexpected argument '" + o.positional[1] + "'");
+  if (o.positional.size() > 1) throw UsageError("unexpected argument " + quote(o.positional[1]));
   Model model(find_model(o.positional[0]));
   if (auto it = o.values.find("--preset"); it != o.values.end()) {
     // Several presets apply in order: --preset recumbent,seed_compatible.

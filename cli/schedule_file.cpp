@@ -7,6 +7,7 @@
 #include <cmath>
 #include <set>
 
+#include "biodyn/yaml_input.hpp"
 #include "cli.hpp"
 
 namespace biodyn::cli {
@@ -16,19 +17,16 @@ class ScheduleReader {
  public:
   ScheduleReader(std::string path, const Model& model) : path_(std::move(path)), model_(model) {}
 
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const {
-    const YAML::Mark m = node.Mark();
-    throw Error(path_ + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": error: " + message);
-  }
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { fail_at(path_, node, message); }
 
   double number(const YAML::Node& node, const std::string& what) const {
     if (!node.IsScalar()) fail(node, what + ": expected a number");
     try {
       const double v = node.as<double>();
-      if (!std::isfinite(v)) fail(node, what + ": expected a finite number, got '" + node.Scalar() + "'");
+      if (!std::isfinite(v)) fail(node, what + ": expected a finite number, got " + quote(node.Scalar()));
       return v;
     } catch (const YAML::Exception&) {
-      fail(node, what + ": expected a number, got '" + node.Scalar() + "'");
+      fail(node, what + ": expected a number, got " + quote(node.Scalar()));
     }
   }
 
@@ -40,17 +38,11 @@ class ScheduleReader {
   }
 
   void allow_keys(const YAML::Node& node, const std::set<std::string>& keys, const std::string& what) const {
-    for (const auto& kv : node) {
-      const std::string key = kv.first.Scalar();
-      if (keys.count(key)) continue;
-      std::string list;
-      for (const auto& k : keys) list += (list.empty() ? "" : ", ") + k;
-      fail(kv.first, what + ": unknown key '" + key + "' (expected " + list + ")");
-    }
+    check_keys(path_, node, what, keys);
   }
 
   YAML::Node required(const YAML::Node& node, const char* key, const std::string& what) const {
-    if (!node[key]) fail(node, what + ": missing '" + key + "'");
+    if (!node[key]) fail(node, what + ": missing " + quote(key));
     return node[key];
   }
 
@@ -61,7 +53,7 @@ class ScheduleReader {
       if (name == info.coordinates[i].name) return i;
     std::string list;
     for (int i = 0; i < info.num_coordinates; ++i) list += (i ? ", " : "") + std::string(info.coordinates[i].name);
-    fail(node, what + ": " + model_.name() + " has no coordinate '" + name + "' (coordinates: " + list + ")");
+    fail(node, what + ": " + model_.name() + " has no coordinate " + quote(name) + " (coordinates: " + list + ")");
   }
 
   bool is_angle(int coordinate) const { return std::string_view(model_.info().coordinates[coordinate].unit) == "rad"; }
@@ -91,7 +83,7 @@ class ScheduleReader {
     if (s == "steps") c.shape = InputChannel::Shape::kPiecewiseConstant;
     else if (s == "linear") c.shape = InputChannel::Shape::kLinear;
     else if (s == "spline") c.shape = InputChannel::Shape::kCubicSpline;
-    else fail(shape, what + ": table must be steps, linear or spline, not '" + s + "'");
+    else fail(shape, what + ": table must be steps, linear or spline, not " + quote(s));
     double scale = 1.0;
     if (node["variable"] && node["variable"].Scalar() != "time") {
       c.variable = InputChannel::Variable::kCoordinate;
@@ -118,15 +110,7 @@ class ScheduleReader {
   }
 
   ScheduledInputs read() {
-    YAML::Node root;
-    try {
-      root = YAML::LoadFile(path_);
-    } catch (const YAML::BadFile&) {
-      throw Error(path_ + ": cannot read the input-schedule file");
-    } catch (const YAML::ParserException& e) {
-      throw Error(path_ + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                  ": error: " + e.msg);
-    }
+    const YAML::Node root = load_yaml_file(path_, "input-schedule file");
     if (!root.IsMap()) fail(root, "expected a map with 'inputs' (and optionally 'degrees')");
     allow_keys(root, {"degrees", "inputs"}, "input schedule");
     if (root["degrees"]) {
@@ -147,9 +131,9 @@ class ScheduleReader {
       if (input < 0) {
         std::string list;
         for (int j = 0; j < model_.num_inputs(); ++j) list += (j ? ", " : "") + std::string(model_.info().inputs[j].name);
-        fail(kv.first, std::string(model_.name()) + " has no input '" + name + "' (inputs: " + list + ")");
+        fail(kv.first, std::string(model_.name()) + " has no input " + quote(name) + " (inputs: " + list + ")");
       }
-      if (!seen.insert(name).second) fail(kv.first, "input '" + name + "' is given twice");
+      if (!seen.insert(name).second) fail(kv.first, "input " + quote(name) + " is given twice");
       if (kv.second.IsSequence()) {
         for (const auto& item : kv.second) term(item, input, name);
       } else {

@@ -30,6 +30,7 @@
 
 #include "biodyn/io.hpp"
 #include "biodyn/registry.hpp"
+#include "biodyn/yaml_input.hpp"
 #include "cli.hpp"
 #include "study.hpp"
 
@@ -68,11 +69,7 @@ class SweepFile {
  public:
   explicit SweepFile(std::string path) : path_(std::move(path)) {}
 
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const {
-    const YAML::Mark m = node.Mark();
-    if (m.is_null()) throw Error(path_ + ": " + message);
-    throw Error(path_ + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": " + message);
-  }
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { fail_at(path_, node, message); }
 
   double number(const YAML::Node& node, const std::string& what) const {
     if (!node.IsScalar()) fail(node, what + ": expected a number");
@@ -80,7 +77,7 @@ class SweepFile {
     double value = 0;
     const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
     if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(value))
-      fail(node, what + ": '" + text + "' is not a finite number");
+      fail(node, what + ": " + quote(text) + " is not a finite number");
     return value;
   }
 
@@ -95,35 +92,35 @@ class SweepFile {
   std::vector<double> values(const YAML::Node& node, const std::string& key) const {
     std::vector<double> out;
     if (node.IsSequence()) {
-      for (const auto& v : node) out.push_back(number(v, "grid '" + key + "'"));
+      for (const auto& v : node) out.push_back(number(v, "grid " + quote(key)));
     } else if (node.IsMap()) {
       for (const auto& kv : node) {
         const std::string k = kv.first.Scalar();
         if (k != "from" && k != "to" && k != "step" && k != "count")
-          fail(kv.first, "grid '" + key + "': unknown key '" + k + "' (expected from, to and step or count)");
+          fail(kv.first, "grid " + quote(key) + ": unknown key " + quote(k) + " (expected from, to and step or count)");
       }
       if (!node["from"] || !node["to"] || (!node["step"] == !node["count"]))
-        fail(node, "grid '" + key + "': expected {from: A, to: B, step: S} or {from: A, to: B, count: K}");
+        fail(node, "grid " + quote(key) + ": expected {from: A, to: B, step: S} or {from: A, to: B, count: K}");
       const double from = number(node["from"], key + ".from"), to = number(node["to"], key + ".to");
       if (node["step"]) {
         const double step = number(node["step"], key + ".step");
-        if (!(step > 0)) fail(node["step"], "grid '" + key + "': step must be positive");
-        if (to < from) fail(node["to"], "grid '" + key + "': to < from");
+        if (!(step > 0)) fail(node["step"], "grid " + quote(key) + ": step must be positive");
+        if (to < from) fail(node["to"], "grid " + quote(key) + ": to < from");
         // from + k step, not a running sum: no drift; the end point is kept within 1e-9 steps.
         const long n = static_cast<long>(std::floor((to - from) / step + 1e-9));
-        if (n > 1000000) fail(node, "grid '" + key + "': over a million values");
+        if (n > 1000000) fail(node, "grid " + quote(key) + ": over a million values");
         for (long k = 0; k <= n; ++k) out.push_back(round15(from + static_cast<double>(k) * step));
       } else {
         const double count = number(node["count"], key + ".count");
         if (!(count >= 1) || count != std::floor(count) || count > 1e6)
-          fail(node["count"], "grid '" + key + "': count must be a whole number >= 1");
+          fail(node["count"], "grid " + quote(key) + ": count must be a whole number >= 1");
         const int n = static_cast<int>(count);
         for (int k = 0; k < n; ++k) out.push_back(n == 1 ? from : round15(from + (to - from) * k / (n - 1)));
       }
     } else {
-      fail(node, "grid '" + key + "': expected a list of values or {from, to, step}");
+      fail(node, "grid " + quote(key) + ": expected a list of values or {from, to, step}");
     }
-    if (out.empty()) fail(node, "grid '" + key + "' has no values");
+    if (out.empty()) fail(node, "grid " + quote(key) + " has no values");
     return out;
   }
 
@@ -150,21 +147,21 @@ std::pair<std::string, std::string> classify(const SweepFile& f, const YAML::Nod
     }
   };
   if (head == "set") {
-    if (s.kind != "study") f.fail(key_node, "'" + key + "': study options (set.KEY) need 'study:'");
+    if (s.kind != "study") f.fail(key_node, quote(key) + ": study options (set.KEY) need 'study:'");
     return {"--set", name};
   }
   if (head == "q" || head == "qd") {
-    if (s.kind != "simulate") f.fail(key_node, "'" + key + "': initial states need 'simulate:'");
+    if (s.kind != "simulate") f.fail(key_node, quote(key) + ": initial states need 'simulate:'");
     check([&] { model.independent_position(name); });
     return {"--" + head, name};
   }
   if (head == "u") {
-    if (s.kind != "simulate") f.fail(key_node, "'" + key + "': inputs need 'simulate:'");
+    if (s.kind != "simulate") f.fail(key_node, quote(key) + ": inputs need 'simulate:'");
     check([&] { model.input_index(name); });
     return {"--u", name};
   }
   if (head == "until") {
-    if (s.kind != "simulate") f.fail(key_node, "'" + key + "': events need 'simulate:'");
+    if (s.kind != "simulate") f.fail(key_node, quote(key) + ": events need 'simulate:'");
     check([&] {
       for (int i = 0; i < model.num_coordinates(); ++i)
         if (name == model.info().coordinates[i].name) return;
@@ -177,7 +174,7 @@ std::pair<std::string, std::string> classify(const SweepFile& f, const YAML::Nod
     return {"--t-end", ""};
   }
   if (!head.empty())
-    f.fail(key_node, "'" + key + "': unknown prefix '" + head + ".' (expected a parameter of " + model.name() +
+    f.fail(key_node, quote(key) + ": unknown prefix '" + head + ".' (expected a parameter of " + model.name() +
                          ", set.KEY, q.NAME, qd.NAME, u.NAME, until.NAME or t_end)");
   check([&] { model.parameter_index(name); });
   return {"--param", name};
@@ -209,24 +206,10 @@ std::vector<std::string> point_args(const Plan& plan, const std::vector<double>&
 
 Plan read_sweep(const std::string& path) {
   SweepFile f(path);
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw Error(path + ": cannot read the sweep file");
-  } catch (const YAML::ParserException& e) {
-    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) + ": " +
-                e.msg);
-  }
+  const YAML::Node root = load_yaml_file(path, "sweep file");
   if (!root.IsMap()) f.fail(root, "expected a mapping with study: or simulate:, and grid: or points:");
-  static const std::vector<std::string> known = {"name",   "study", "simulate", "model", "preset", "degrees",
-                                                 "fixed",  "grid",  "points",   "columns"};
-  for (const auto& kv : root) {
-    const std::string k = kv.first.Scalar();
-    if (std::find(known.begin(), known.end(), k) == known.end())
-      f.fail(kv.first, "unknown key '" + k +
-                           "' (expected name, study, simulate, model, preset, degrees, fixed, grid, points, columns)");
-  }
+  check_keys(path, root, "the sweep file",
+             {"name", "study", "simulate", "model", "preset", "degrees", "fixed", "grid", "points", "columns"});
   Plan plan;
   Sweep& s = plan.sweep;
   s.file = path;
@@ -286,9 +269,9 @@ Plan read_sweep(const std::string& path) {
     for (const auto& kv : n) {
       const std::string key = kv.first.Scalar();
       if (std::find(s.fixed_keys.begin(), s.fixed_keys.end(), key) != s.fixed_keys.end())
-        f.fail(kv.first, "'" + key + "' is given twice");
+        f.fail(kv.first, quote(key) + " is given twice");
       plan.fixed_where.push_back(classify(f, kv.first, s, model));
-      s.fixed_values.push_back(f.number(kv.second, "fixed '" + key + "'"));
+      s.fixed_values.push_back(f.number(kv.second, "fixed " + quote(key)));
       s.fixed_keys.push_back(key);
     }
   }
@@ -297,8 +280,8 @@ Plan read_sweep(const std::string& path) {
   auto add_key = [&](const YAML::Node& key_node) {
     const std::string key = key_node.Scalar();
     if (std::find(s.fixed_keys.begin(), s.fixed_keys.end(), key) != s.fixed_keys.end())
-      f.fail(key_node, "'" + key + "' is both fixed and varied");
-    if (std::find(s.keys.begin(), s.keys.end(), key) != s.keys.end()) f.fail(key_node, "'" + key + "' is given twice");
+      f.fail(key_node, quote(key) + " is both fixed and varied");
+    if (std::find(s.keys.begin(), s.keys.end(), key) != s.keys.end()) f.fail(key_node, quote(key) + " is given twice");
     plan.where.push_back(classify(f, key_node, s, model));
     s.keys.push_back(key);
   };
@@ -326,6 +309,7 @@ Plan read_sweep(const std::string& path) {
   } else if (root["points"]) {
     const YAML::Node list = root["points"];
     if (!list.IsSequence() || list.size() == 0) f.fail(list, "points: expected a non-empty list of {NAME: VALUE, ...}");
+    if (!list[0].IsMap()) f.fail(list[0], "points: each point is a mapping {NAME: VALUE, ...}");
     for (const auto& kv : list[0]) add_key(kv.first);
     for (const auto& p : list) {
       if (!p.IsMap()) f.fail(p, "points: each point is a mapping {NAME: VALUE, ...}");
@@ -334,14 +318,14 @@ Plan read_sweep(const std::string& path) {
       for (const auto& kv : p) {
         const auto it = std::find(s.keys.begin(), s.keys.end(), kv.first.Scalar());
         if (it == s.keys.end())
-          f.fail(kv.first, "'" + kv.first.Scalar() + "' is not in the first point (every point sets the same names)");
+          f.fail(kv.first, quote(kv.first.Scalar()) + " is not in the first point (every point sets the same names)");
         const size_t k = static_cast<size_t>(it - s.keys.begin());
-        if (seen[k]) f.fail(kv.first, "'" + kv.first.Scalar() + "' is given twice");
+        if (seen[k]) f.fail(kv.first, quote(kv.first.Scalar()) + " is given twice");
         seen[k] = true;
-        values[k] = f.number(kv.second, "'" + kv.first.Scalar() + "'");
+        values[k] = f.number(kv.second, quote(kv.first.Scalar()));
       }
       for (size_t k = 0; k < seen.size(); ++k)
-        if (!seen[k]) f.fail(p, "this point does not set '" + s.keys[k] + "' (every point sets the same names)");
+        if (!seen[k]) f.fail(p, "this point does not set " + quote(s.keys[k]) + " (every point sets the same names)");
       s.points.push_back(values);
     }
   } else {
@@ -379,6 +363,33 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
+// DIR/sweep.json, checked to have the shape this file writes (identity()).
+ordered_json read_meta(const std::string& path) {
+  const auto refuse = [&](const std::string& why) -> ordered_json {
+    throw Error(path + " is not a sweep.json written by biodyn sweep (" + why + "); remove the folder or give another");
+  };
+  ordered_json meta;
+  try {
+    meta = ordered_json::parse(read_text(path));
+  } catch (const ordered_json::parse_error&) {
+    return refuse("not JSON");
+  }
+  if (!meta.is_object() || !meta.contains("identity") || !meta["identity"].is_object()) return refuse("no identity");
+  const ordered_json& id = meta["identity"];
+  const auto all = [](const ordered_json& a, auto test) {
+    return a.is_array() && std::all_of(a.begin(), a.end(), test);
+  };
+  const auto is_string = [](const ordered_json& v) { return v.is_string(); };
+  if (!id.contains("keys") || !all(id["keys"], is_string)) return refuse("no list of keys");
+  const size_t n = id["keys"].size();
+  if (!id.contains("points") || !all(id["points"], [&](const ordered_json& p) {
+        return p.is_array() && p.size() == n && std::all_of(p.begin(), p.end(), [](const auto& v) { return v.is_number(); });
+      }))
+    return refuse("no list of points");
+  if (!meta.contains("columns") || !all(meta["columns"], is_string)) return refuse("no list of columns");
+  return meta;
+}
+
 // The saved result of point i, or null when it has not finished (or the file
 // belongs to another sweep).
 ordered_json load_point(const std::string& dir, size_t i, const std::vector<double>& values) {
@@ -387,6 +398,11 @@ ordered_json load_point(const std::string& dir, size_t i, const std::vector<doub
   try {
     ordered_json j = ordered_json::parse(read_text(path));
     if (j.at("values").get<std::vector<double>>() != values) return nullptr;
+    // The shape table() reads; anything else is not a point file of ours.
+    const ordered_json& status = j.at("status");
+    if (!status.is_string() || (status != "ok" && status != "failed")) return nullptr;
+    if (status == "ok" && !j.at("summary").is_object()) return nullptr;
+    if (status == "failed" && !j.value("error", ordered_json("")).is_string()) return nullptr;
     return j;
   } catch (const std::exception&) {
     return nullptr;  // not ours or unreadable: run the point again
@@ -568,7 +584,7 @@ std::pair<int, int> parse_shard(const std::string& text) {
   };
   if (slash == std::string::npos || !ok(text.substr(0, slash), i) || !ok(text.substr(slash + 1), n) || n < 1 ||
       i < 1 || i > n)
-    throw UsageError("--shard: expected I/N with 1 <= I <= N, got '" + text + "'");
+    throw UsageError("--shard: expected I/N with 1 <= I <= N, got " + quote(text));
   return {i, n};
 }
 
@@ -588,12 +604,7 @@ int merge(const Options& o) {
   for (const auto& dir : dirs) {
     const std::string path = (fs::path(dir) / "sweep.json").string();
     if (!fs::exists(path)) throw Error(dir + ": not a sweep folder (no sweep.json)");
-    ordered_json meta;
-    try {
-      meta = ordered_json::parse(read_text(path));
-    } catch (const std::exception& e) {
-      throw Error(path + ": unreadable: " + e.what());
-    }
+    const ordered_json meta = read_meta(path);
     if (id.is_null()) {
       id = meta["identity"];
       columns = meta["columns"].get<std::vector<std::string>>();
@@ -631,7 +642,7 @@ int command_sweep(const Options& o) {
     return merge(o);
   }
   if (o.positional.empty()) throw UsageError("no sweep file given (docs/sweeps.md describes them)");
-  if (o.positional.size() > 1) throw UsageError("unexpected argument '" + o.positional[1] + "'");
+  if (o.positional.size() > 1) throw UsageError("unexpected argument " + quote(o.positional[1]));
   if (o.json || o.degrees) throw UsageError("--json and --degrees are not sweep options (degrees: goes in the file)");
   const Plan plan = read_sweep(o.positional[0]);
   const Sweep& s = plan.sweep;
@@ -653,7 +664,7 @@ int command_sweep(const Options& o) {
       meta = ordered_json::parse(read_text(meta_path));
     } catch (const std::exception&) {
     }
-    if (meta.is_null() || meta["identity"] != id)
+    if (!meta.is_object() || !meta.contains("identity") || meta["identity"] != id)
       throw Error(dir + " holds the results of another sweep (its file, points or options differ from " + s.file +
                   "); give another --out or remove the folder");
   }
@@ -728,8 +739,9 @@ int command_sweep(const Options& o) {
   // A sweep whose every point failed is misconfigured rather than a result.
   if (mine > 0 && failed == mine) {
     const auto first = std::find_if(results.begin(), results.end(), [](const auto& r) { return !r.is_null(); });
-    throw Error("every point of the sweep failed; the first: " + first->value("error", std::string()) + " (logs in " +
-                dir + "/points/)");
+    std::string error = first->value("error", std::string());
+    if (error.rfind("biodyn: error: ", 0) == 0) error.erase(0, 15);  // the point's own one-line message
+    throw Error("every point of the sweep failed; the first: " + error + " (logs in " + dir + "/points/)");
   }
   return 0;
 }

@@ -6,8 +6,9 @@ find_package(yaml-cpp REQUIRED)
 add_library(biodyn_optimize STATIC
   src/transcription.cpp
   src/optimal_control.cpp
-  src/problem_file.cpp)
+  src/problem_file.cpp
+  src/yaml_input.cpp)
 add_library(biodyn::optimize ALIAS biodyn_optimize)
 target_include_directories(biodyn_optimize PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(biodyn_optimize PUBLIC biodyn::runtime PRIVATE PkgConfig::IPOPT yaml-cpp)
+target_link_libraries(biodyn_optimize PUBLIC biodyn::runtime PUBLIC yaml-cpp PRIVATE PkgConfig::IPOPT)

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -28,6 +29,7 @@
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
 #include "common/cycling.hpp"
+#include "common/nlopt_status.hpp"
 #include "study.hpp"
 
 namespace biodyn::studies {
@@ -98,6 +100,7 @@ struct Search {
   double best = std::numeric_limits<double>::infinity();
   std::array<double, 3> best_x{};
   int evaluations = 0;
+  std::map<std::string, int> statuses;  // how the local searches stopped (run_nlopt), counted
 };
 
 double search_objective(unsigned, const double* x, double*, void* context) {
@@ -136,11 +139,7 @@ std::array<double, 3> local_search(Search& search, const std::array<double, 3>& 
   std::vector<double> x(start.begin(), start.end());
   double value;
   search.best = std::numeric_limits<double>::infinity();
-  try {
-    opt.optimize(x, value);
-  } catch (const nlopt::roundoff_limited&) {
-    // The best point so far is kept by the objective.
-  }
+  ++search.statuses[run_nlopt(opt, x, value)];  // the best point so far is kept by the objective
   return search.best_x;
 #else
   (void)search, (void)start, (void)options;
@@ -292,6 +291,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
     std::vector<double> cranks[2], feet[2];  // deg, of the rank-deficient points by straight leg
     double interior_min = std::numeric_limits<double>::infinity(), max_deficient_margin = 0;
     std::array<double, 3> interior_x{};
+    search.statuses.clear();
     for (int c = 0; c < theta4_starts; ++c) {
       for (int i = 0; i < theta3_starts; ++i) {
         for (int j = 0; j < theta3_starts; ++j) {
@@ -356,6 +356,8 @@ void run(const StudyArgs& args, StudyOutput& out) {
     }
     js["local_searches"] = runs;
     js["evaluations"] = evaluations;
+    // NLopt's stops, counted: MAXEVAL_REACHED means a search ran out of max_evals.
+    js["search_status"] = search.statuses;
     js["rank_deficient_points"] = deficient;
     js["rank_deficient_theta4_histogram_30deg_bins"] = crank_histogram;
     js["rank_deficient_with_the_other_foot_turned_30deg"] = {{"closed", other_turned},
@@ -401,6 +403,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
       search.range = &range;
       double best = std::numeric_limits<double>::infinity();
       std::array<double, 3> best_x{};
+      search.statuses.clear();
       for (int n = 0; n < std::min<int>(range_starts, candidates.size()); ++n) {
         const std::array<double, 3> x = local_search(search, candidates[n].second, search_options);
         const RankSample r = evaluate(model, legs, data, x.data());
@@ -408,6 +411,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
       }
       if (!std::isfinite(best)) best = candidates[0].first, best_x = candidates[0].second;
       search.range = nullptr;
+      jr["search_status"] = search.statuses;
       jr["minimum"] = configuration_json(best_x, evaluate(model, legs, data, best_x.data()));
       jr["rank_deficient"] = best < threshold;
     }

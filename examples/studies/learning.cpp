@@ -61,6 +61,7 @@
 #include "biodyn/io.hpp"
 #include "biodyn/simulate.hpp"
 #include "common/cycling.hpp"
+#include "common/nlopt_status.hpp"
 #include "study.hpp"
 
 namespace biodyn::studies {
@@ -406,6 +407,7 @@ struct Minimum {
   std::vector<double> x;
   double value = INFINITY;
   int evaluations = 0;
+  std::string status;  // NLopt's (run_nlopt)
 };
 
 using Objective = std::function<double(const std::vector<double>&)>;
@@ -453,11 +455,9 @@ Minimum minimize(const Objective& f, const std::vector<double>& x0, const std::v
   for (size_t k = 0; k < x.size(); ++k) x[k] = std::clamp(x[k], lower[k], upper[k]);
   double value;
   try {
-    opt.optimize(x, value);
+    best.status = run_nlopt(opt, x, value);  // the best point so far is kept, whatever stopped the search
   } catch (const nlopt::forced_stop&) {
     throw Error("learning: " + context.failure);
-  } catch (const nlopt::roundoff_limited&) {
-    // The best point so far is kept.
   }
   return best;
 #else
@@ -487,6 +487,7 @@ struct Result {
   Revolution final;         // at the final tolerance
   int evaluations = 0;         // at the search tolerance
   int polish_evaluations = 0;  // at the final tolerance
+  std::string search_status = "none", polish_status = "none";  // NLopt's, of the searches that gave x
   // s: the smallest change of the revolution time when one switch angle
   // moves by +-1 deg (final tolerance); >= 0 at a local minimum.
   double perturbation = NAN;
@@ -531,6 +532,7 @@ Result finish(const Problem& p, Result r, bool polish = true) {
                                r.x, lower, upper, rad(1), 100 * static_cast<int>(r.x.size()));
     r.x = m.x;
     r.polish_evaluations = m.evaluations;
+    r.polish_status = m.status;
   }
   r.schedule = r.make(r.x);
   r.final = revolve(p.model, r.schedule, r.start, p.final);
@@ -572,7 +574,7 @@ Result case1a(const Problem& p, double start) {
     const Minimum m = search_one([&](double x) { return evaluate(p, make({x}), start, p.search); }, start,
                                  start + kTwoPi, kScanSpacing);
     best.evaluations += m.evaluations;
-    if (m.value < best.search_value) best.search_value = m.value, best.x = m.x, best.make = make;
+    if (m.value < best.search_value) best.search_value = m.value, best.x = m.x, best.make = make, best.search_status = m.status;
   }
   best.lower = {start};
   best.upper = {start + kTwoPi};
@@ -594,6 +596,7 @@ Result case1b(const Problem& p, double start) {
   r.x = {wrap(m.x[0])};
   r.search_value = m.value;
   r.evaluations = m.evaluations;
+  r.search_status = m.status;
   return finish(p, r);
 }
 
@@ -622,7 +625,8 @@ Result case2(const Problem& p, double start, const Result& synchronised) {
             minimize([&](const std::vector<double>& x) { return evaluate(p, make(x), start, p.search); }, guess,
                      {start, start}, {start + kTwoPi, start + kTwoPi}, kScanSpacing, 300);
         best.evaluations += m.evaluations;
-        if (m.value < best.search_value) best.search_value = m.value, best.x = m.x, best.make = make;
+        if (m.value < best.search_value)
+          best.search_value = m.value, best.x = m.x, best.make = make, best.search_status = m.status;
       }
     }
   }
@@ -652,6 +656,7 @@ Result case3(const Problem& p, double start, const Result& synchronised, RightLe
   r.x = m.x;
   r.search_value = m.value;
   r.evaluations = m.evaluations;
+  r.search_status = m.status;
   return finish(p, r);
 }
 
@@ -695,6 +700,8 @@ nlohmann::ordered_json to_json(const Result& r) {
   j["search_time_s"] = r.search_value;
   j["evaluations"] = r.evaluations;
   j["polish_evaluations"] = r.polish_evaluations;
+  j["search_status"] = r.search_status;
+  j["polish_status"] = r.polish_status;
   j["work_J"] = r.final.work;
   j["energy_residual_J"] = r.final.energy_residual;
   if (!std::isnan(r.perturbation)) j["perturbation_1deg_min_change_s"] = r.perturbation;
@@ -928,11 +935,13 @@ void run(const StudyArgs& args, StudyOutput& out) {
     nlohmann::ordered_json entry, list = nlohmann::ordered_json::array();
     entry["doc"] = kCaseDocs[c][1];
     double best = INFINITY, worst = -INFINITY, worst_perturbation = INFINITY;
-    int incomplete = 0;
+    int incomplete = 0, not_converged = 0;
     size_t best_k = 0;
     for (size_t k = 0; k < results.size(); ++k) {
       const Result& r = results[k][c];
       list.push_back(to_json(r));
+      for (const std::string& st : {r.search_status, r.polish_status})
+        if (st != "none" && !nlopt_converged(st)) ++not_converged;
       if (!r.final.completed) {
         ++incomplete;
         continue;
@@ -944,6 +953,8 @@ void run(const StudyArgs& args, StudyOutput& out) {
     entry["best"] = to_json(results[best_k][c]);
     entry["time_range_s"] = {best, worst};
     entry["starts_not_completing"] = incomplete;
+    // Searches (and polishes) stopped by their evaluation limit or by roundoff.
+    entry["searches_not_converged"] = not_converged;
     if (std::isfinite(worst_perturbation)) entry["smallest_perturbation_change_s"] = worst_perturbation;
     entry["per_start"] = list;
     cases[results[0][c].name] = entry;
@@ -1092,6 +1103,7 @@ struct AnkleResult {
   std::vector<double> x;     // rad
   double search_value = INFINITY;
   int evaluations = 0;
+  std::string search_status = "none", polish_status = "none";  // NLopt's (as Result's)
   std::string failure;       // the start cannot be used (the loop does not close there)
   AnkleRun final;
   Revolution seed_schedule;   // the seed's switch angles, run here (final tolerance)
@@ -1138,7 +1150,7 @@ AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, c
     const Minimum m = minimize([&](const std::vector<double>& x) { return f(x, search); }, guess, lower, upper,
                                kScanSpacing, 500);
     r.evaluations += m.evaluations;
-    if (m.value < r.search_value) r.search_value = m.value, r.x = m.x;
+    if (m.value < r.search_value) r.search_value = m.value, r.x = m.x, r.search_status = m.status;
   }
   // Polished at the final tolerance within 5 deg (see finish()).
   std::vector<double> lower, upper;
@@ -1148,6 +1160,7 @@ AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, c
   const Minimum m = minimize([&](const std::vector<double>& x) { return f(x, polish); }, r.x, lower, upper, rad(1), 200);
   r.evaluations += m.evaluations;
   r.x = m.x;
+  r.polish_status = m.status;
   r.final = ankle_revolution(model, r.x, start, a, final);
   r.perturbation = INFINITY;
   const double base = cost(r.final.revolution, start, final);
@@ -1321,6 +1334,8 @@ void run_ankle(const StudyArgs& args, StudyOutput& out) {
       j["ankle_range_kept"] = range_check(r.final);
       j["search_time_s"] = r.search_value;
       j["evaluations"] = r.evaluations;
+      j["search_status"] = r.search_status;
+      j["polish_status"] = r.polish_status;
       j["perturbation_1deg_min_change_s"] = r.perturbation;
       j["seed_schedule"] = {{"completed", r.seed_schedule.completed},
                             {"time_s", r.seed_schedule.time},

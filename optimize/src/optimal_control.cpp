@@ -119,10 +119,22 @@ void validate(const Model& model, const OptimalControlProblem& p) {
     for (const auto& row : g.rows)
       if (row.size() != g.columns.size()) throw Error("guess: a row has the wrong number of values");
   }
+  validate_solver_options(p);
+}
+
+void validate_solver_options(const OptimalControlProblem& p) {
+  if (!(p.tolerance > 0) || !std::isfinite(p.tolerance))
+    throw Error("tolerance must be a finite number > 0, got " + number(p.tolerance));
+  if (p.max_iterations < 1 || p.max_iterations > OptimalControlProblem::kMaxIterations)
+    throw Error("max_iterations must be from 1 to " + std::to_string(OptimalControlProblem::kMaxIterations) +
+                ", got " + std::to_string(p.max_iterations));
+  if (p.print_level < 0 || p.print_level > OptimalControlProblem::kMaxPrintLevel)
+    throw Error("print_level must be from 0 to " + std::to_string(OptimalControlProblem::kMaxPrintLevel) + ", got " +
+                std::to_string(p.print_level));
   if (p.mu_strategy != "monotone" && p.mu_strategy != "adaptive")
-    throw Error("mu_strategy must be monotone or adaptive, got '" + p.mu_strategy + "'");
+    throw Error("mu_strategy must be monotone or adaptive, got " + quote(p.mu_strategy));
   if (!p.derivative_test.empty() && p.derivative_test != "first-order" && p.derivative_test != "second-order")
-    throw Error("derivative_test must be first-order or second-order, got '" + p.derivative_test + "'");
+    throw Error("derivative_test must be first-order or second-order, got " + quote(p.derivative_test));
 }
 
 namespace {
@@ -251,25 +263,33 @@ OptimalControlSolution solve(const Model& model, const OptimalControlProblem& pr
   Ipopt::SmartPtr<Nlp> nlp = new Nlp(transcription, problem);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->RethrowNonIpoptException(true);
+  validate_solver_options(problem);  // before Ipopt sees them: it would only complain and go on
   auto& o = *app->Options();
-  o.SetIntegerValue("print_level", problem.print_level);
-  o.SetStringValue("sb", "yes");
-  o.SetNumericValue("tol", problem.tolerance);
-  o.SetIntegerValue("max_iter", problem.max_iterations);
-  o.SetStringValue("mu_strategy", problem.mu_strategy);
-  o.SetStringValue("hessian_approximation", problem.exact_hessian ? "exact" : "limited-memory");
-  o.SetStringValue("nlp_scaling_method", problem.scaling ? "user-scaling" : "none");
+  // Every option is checked above; a refusal here is a bug, reported as such.
+  const auto set = [](bool accepted, const char* name) {
+    if (!accepted) throw Error(std::string("Ipopt refused its option ") + name);
+  };
+  set(o.SetIntegerValue("print_level", problem.print_level), "print_level");
+  set(o.SetStringValue("sb", "yes"), "sb");
+  set(o.SetNumericValue("tol", problem.tolerance), "tol");
+  set(o.SetIntegerValue("max_iter", problem.max_iterations), "max_iter");
+  set(o.SetStringValue("mu_strategy", problem.mu_strategy), "mu_strategy");
+  set(o.SetStringValue("hessian_approximation", problem.exact_hessian ? "exact" : "limited-memory"),
+      "hessian_approximation");
+  set(o.SetStringValue("nlp_scaling_method", problem.scaling ? "user-scaling" : "none"), "nlp_scaling_method");
   std::string report_file;
   if (!problem.derivative_test.empty()) {
-    o.SetStringValue("derivative_test", problem.derivative_test);
-    o.SetNumericValue("derivative_test_tol", 1e-5);
-    o.SetNumericValue("point_perturbation_radius", 0.0);  // at the guess, where the loops close
+    set(o.SetStringValue("derivative_test", problem.derivative_test), "derivative_test");
+    set(o.SetNumericValue("derivative_test_tol", 1e-5), "derivative_test_tol");
+    // At the guess, where the loops close.
+    set(o.SetNumericValue("point_perturbation_radius", 0.0), "point_perturbation_radius");
     report_file = (std::filesystem::temp_directory_path() /
                    ("biodyn_derivative_test_" + std::to_string(::getpid()) + ".txt")).string();
-    o.SetStringValue("output_file", report_file);
-    o.SetIntegerValue("file_print_level", 5);
+    set(o.SetStringValue("output_file", report_file), "output_file");
+    set(o.SetIntegerValue("file_print_level", 5), "file_print_level");
   }
-  if (app->Initialize() != Ipopt::Solve_Succeeded) throw Error("Ipopt could not be initialised");
+  if (const auto status = app->Initialize(); status != Ipopt::Solve_Succeeded)
+    throw Error("Ipopt could not be initialised (" + status_name(status) + ")");
   const auto start = std::chrono::steady_clock::now();
   const std::clock_t cpu_start = std::clock();
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
@@ -278,7 +298,7 @@ OptimalControlSolution solve(const Model& model, const OptimalControlProblem& pr
 
   OptimalControlSolution s = transcription.unpack(nlp->x().data());
   s.status = status_name(status);
-  s.converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+  s.converged = status == Ipopt::Solve_Succeeded;
   s.objective = transcription.objective(nlp->x().data());
   s.iterations = nlp->iterations();
   s.solve_seconds = seconds;

@@ -3,12 +3,14 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include "biodyn/error.hpp"
+#include "biodyn/yaml_input.hpp"
 
 namespace biodyn {
 namespace {
@@ -22,10 +24,7 @@ class Reader {
  public:
   explicit Reader(std::string path) : path_(std::move(path)) {}
 
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const {
-    const YAML::Mark m = node.Mark();
-    throw Error(path_ + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": error: " + message);
-  }
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { fail_at(path_, node, message); }
 
   std::string text(const YAML::Node& n, const std::string& what) const {
     if (!n.IsScalar()) fail(n, what + " must be a single value");
@@ -48,8 +47,26 @@ class Reader {
     char* end = nullptr;
     const double v = std::strtod(s.c_str(), &end);
     if (s.empty() || *end != '\0' || !std::isfinite(v))
-      fail(n, what + ": '" + n.Scalar() + "' is not a number (a number, optionally with 'deg' or 'pi')");
+      fail(n, what + ": " + quote(n.Scalar()) + " is not a finite number (a number, optionally with 'deg' or 'pi')");
     return v * scale;
+  }
+
+  // A number >= 0 (weights).
+  double weight(const YAML::Node& n, const std::string& what) const {
+    const double v = number(n, what);
+    if (!(v >= 0)) fail(n, what + " must be >= 0, got " + quote(n.Scalar()));
+    return v;
+  }
+
+  // A whole number in [lower, upper].
+  int integer(const YAML::Node& n, const std::string& what, int lower, int upper) const {
+    const std::string s = text(n, what);
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || *end != '\0' || !(v >= lower && v <= upper) || v != std::floor(v))
+      fail(n, what + " must be a whole number from " + std::to_string(lower) + " to " + std::to_string(upper) +
+                  ", got " + quote(s));
+    return static_cast<int>(v);
   }
 
   // [lower, upper], either may be null (unbounded).
@@ -65,15 +82,7 @@ class Reader {
   }
 
   void keys(const YAML::Node& map, const std::string& what, const std::set<std::string>& allowed) const {
-    if (!map.IsMap()) fail(map, what + " must be a mapping");
-    for (const auto& kv : map) {
-      const std::string key = kv.first.Scalar();
-      if (!allowed.count(key)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(kv.first, "unknown key '" + key + "' in " + what + " (expected one of: " + list + ")");
-      }
-    }
+    check_keys(path_, map, what, allowed);
   }
 
   // "theta4" (coordinate), "theta4'" (rate), or an input name.
@@ -85,7 +94,7 @@ class Reader {
     for (int k = 0; k < info.num_coordinates; ++k)
       if (name == info.coordinates[k].name) {
         if (rate && !info.coordinates[k].independent)
-          fail(n, "'" + n.Scalar() + "' is the rate of a dependent coordinate; conditions and bounds apply to the "
+          fail(n, quote(n.Scalar()) + " is the rate of a dependent coordinate; conditions and bounds apply to the "
                   "rates of independent coordinates");
         return {rate ? PointVariable::Kind::kRate : PointVariable::Kind::kCoordinate, k};
       }
@@ -96,8 +105,8 @@ class Reader {
     for (int k = 0; k < info.num_coordinates; ++k) list += (list.empty() ? "" : ", ") + std::string(info.coordinates[k].name);
     if (inputs_allowed)
       for (int k = 0; k < info.num_inputs; ++k) list += ", " + std::string(info.inputs[k].name);
-    fail(n, "unknown " + std::string(inputs_allowed ? "coordinate or input" : "coordinate") + " '" + n.Scalar() +
-                "' of model " + info.name + " (known: " + list + "; rates as NAME')");
+    fail(n, "unknown " + std::string(inputs_allowed ? "coordinate or input" : "coordinate") + " " + quote(n.Scalar()) +
+                " of model " + info.name + " (known: " + list + "; rates as NAME')");
   }
 
   int output(const Model& model, const YAML::Node& n) const {
@@ -106,7 +115,7 @@ class Reader {
       if (n.Scalar() == info.outputs[k].name) return k;
     std::string list;
     for (int k = 0; k < info.num_outputs; ++k) list += (list.empty() ? "" : ", ") + std::string(info.outputs[k].name);
-    fail(n, "unknown output '" + n.Scalar() + "' of model " + info.name + " (known: " + (list.empty() ? "none" : list) +
+    fail(n, "unknown output " + quote(n.Scalar()) + " of model " + info.name + " (known: " + (list.empty() ? "none" : list) +
                 ")");
   }
 
@@ -114,7 +123,7 @@ class Reader {
     const std::string v = text(n, what);
     if (v == "true" || v == "yes") return true;
     if (v == "false" || v == "no") return false;
-    fail(n, what + ": expected true or false, got '" + v + "'");
+    fail(n, what + ": expected true or false, got " + quote(v));
   }
 
   std::vector<double> numbers(const YAML::Node& n, const std::string& what) const {
@@ -139,10 +148,14 @@ void register_user_term(const std::string& name, OptimalControlProblem::UserTerm
 
 OptimalControlProblem::Guess read_guess_csv(const Model& model, const std::string& path) {
   const ModelInfo& info = model.info();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw FileError(path, 1, 1, std::string("cannot read the guess file: ") +
+                                    (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
   std::ifstream in(path);
-  if (!in) throw Error(path + ": error: cannot read the guess file");
+  if (!in) throw FileError(path, 1, 1, "cannot read the guess file");
   std::string line;
-  if (!std::getline(in, line)) throw Error(path + ":1: error: the guess file is empty");
+  if (!std::getline(in, line)) throw FileError(path, 1, 1, "the guess file is empty");
   std::vector<std::string> header;
   {
     std::stringstream ss(line);
@@ -167,9 +180,9 @@ OptimalControlProblem::Guess read_guess_csv(const Model& model, const std::strin
     for (int k = 0; k < info.num_inputs; ++k)
       if (h == info.inputs[k].name) g.columns.push_back({PointVariable::Kind::kInput, k}), used.push_back(c);
   }
-  if (time_column < 0) throw Error(path + ":1: error: the guess file has no column 't' (s) or 'phase'");
+  if (time_column < 0) throw FileError(path, 1, 1, "the guess file has no column 't' (s) or 'phase'");
   if (g.columns.empty())
-    throw Error(path + ":1: error: no column of the guess file names a coordinate (NAME), an independent rate "
+    throw FileError(path, 1, 1, "no column of the guess file names a coordinate (NAME), an independent rate "
                        "(NAME_d) or an input of model " + std::string(info.name));
   int line_number = 1;
   while (std::getline(in, line)) {
@@ -181,37 +194,28 @@ OptimalControlProblem::Guess read_guess_csv(const Model& model, const std::strin
     while (std::getline(ss, cell, ',')) {
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
-      if (cell.empty() || *end != '\0')
-        throw Error(path + ":" + std::to_string(line_number) + ": error: '" + cell + "' is not a number");
+      if (cell.empty() || *end != '\0' || !std::isfinite(v))
+        throw FileError(path, line_number, 1, quote(cell) + " is not a finite number");
       cells.push_back(v);
     }
     if (cells.size() != header.size())
-      throw Error(path + ":" + std::to_string(line_number) + ": error: " + std::to_string(cells.size()) +
-                  " values, expected " + std::to_string(header.size()) + " (one per column)");
+      throw FileError(path, line_number, 1, std::to_string(cells.size()) + " values, expected " + std::to_string(header.size()) + " (one per column)");
     if (!g.times.empty() && cells[time_column] <= g.times.back())
-      throw Error(path + ":" + std::to_string(line_number) + ": error: times must increase");
+      throw FileError(path, line_number, 1, "times must increase");
     g.times.push_back(cells[time_column]);
     std::vector<double> row;
     for (int c : used) row.push_back(cells[c]);
     g.rows.push_back(std::move(row));
   }
-  if (g.times.size() < 2) throw Error(path + ": error: the guess file needs at least 2 rows");
+  if (g.times.size() < 2) throw FileError(path, line_number, 1, "the guess file needs at least 2 rows");
   return g;
 }
 
 ProblemFile read_problem_file(const std::string& path,
                               const std::function<const ModelInfo&(std::string_view)>& find_model) {
   Reader r(path);
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw Error(path + ": error: cannot read the problem file");
-  } catch (const YAML::Exception& e) {
-    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                ": error: " + e.msg);
-  }
-  if (!root.IsMap()) throw Error(path + ":1:1: error: a problem file is a mapping (model:, duration:, ...)");
+  const YAML::Node root = load_yaml_file(path, "problem file");
+  if (!root.IsMap()) r.fail(root, "a problem file is a mapping (model:, duration:, ...)");
   r.keys(root, "the problem",
          {"model", "preset", "parameters", "duration", "mesh", "bounds", "initial", "final", "periodic", "path",
           "objective", "guess", "solver", "output", "description"});
@@ -264,6 +268,8 @@ ProblemFile read_problem_file(const std::string& path,
       if (p.duration_bounds.lower > p.duration_bounds.upper)
         r.fail(n, "duration: the lower bound is above the upper bound");
       if (!(p.duration_bounds.lower > 0)) r.fail(n, "duration: the lower bound must be > 0 s");
+      if (n["guess"] && !(p.duration >= p.duration_bounds.lower && p.duration <= p.duration_bounds.upper))
+        r.fail(n["guess"], "duration: the guess " + quote(n["guess"].Scalar()) + " is outside [lower, upper]");
       if (!n["guess"]) p.duration = std::isfinite(p.duration_bounds.upper)
                                         ? 0.5 * (p.duration_bounds.lower + p.duration_bounds.upper)
                                         : 2 * p.duration_bounds.lower;
@@ -276,16 +282,12 @@ ProblemFile read_problem_file(const std::string& path,
   }
   if (const auto n = root["mesh"]) {
     r.keys(n, "mesh", {"intervals", "transcription"});
-    if (n["intervals"]) {
-      const double v = r.number(n["intervals"], "intervals");
-      if (v < 2 || v != std::floor(v) || v > 100000) r.fail(n["intervals"], "intervals must be an integer >= 2");
-      p.intervals = static_cast<int>(v);
-    }
+    if (n["intervals"]) p.intervals = r.integer(n["intervals"], "intervals", 2, 100000);
     if (n["transcription"]) {
       const std::string t = r.text(n["transcription"], "transcription");
       if (t == "trapezoidal") p.transcription = OptimalControlProblem::Transcription::kTrapezoidal;
       else if (t == "hermite-simpson") p.transcription = OptimalControlProblem::Transcription::kHermiteSimpson;
-      else r.fail(n["transcription"], "transcription must be trapezoidal or hermite-simpson, got '" + t + "'");
+      else r.fail(n["transcription"], "transcription must be trapezoidal or hermite-simpson, got " + quote(t));
     }
   }
   if (const auto n = root["bounds"]) {
@@ -336,18 +338,18 @@ ProblemFile read_problem_file(const std::string& path,
   }
   if (const auto n = root["objective"]) {
     r.keys(n, "objective", {"final_time", "effort", "tracking", "user"});
-    if (n["final_time"]) p.final_time_weight = r.number(n["final_time"], "final_time weight");
+    if (n["final_time"]) p.final_time_weight = r.weight(n["final_time"], "final_time weight");
     if (const auto e = n["effort"]) {
       p.effort_weights = Eigen::VectorXd::Zero(nu);
       if (e.IsMap()) {
         for (const auto& kv : e) {
           const PointVariable v = r.variable(model, kv.first, true);
-          if (v.kind != PointVariable::Kind::kInput) r.fail(kv.first, "effort weights are per input; '" +
-                                                                          kv.first.Scalar() + "' is a coordinate");
-          p.effort_weights[v.index] = r.number(kv.second, "effort weight");
+          if (v.kind != PointVariable::Kind::kInput) r.fail(kv.first, "effort weights are per input; " +
+                                                                          quote(kv.first.Scalar()) + " is not one");
+          p.effort_weights[v.index] = r.weight(kv.second, "effort weight");
         }
       } else {
-        p.effort_weights.setConstant(r.number(e, "effort weight"));
+        p.effort_weights.setConstant(r.weight(e, "effort weight"));
       }
     }
     if (const auto t = n["tracking"]) {
@@ -357,7 +359,7 @@ ProblemFile read_problem_file(const std::string& path,
         if (!item["output"]) r.fail(item, "tracking: no 'output' given");
         OptimalControlProblem::Tracking tr;
         tr.output = r.output(model, item["output"]);
-        if (item["weight"]) tr.weight = r.number(item["weight"], "tracking weight");
+        if (item["weight"]) tr.weight = r.weight(item["weight"], "tracking weight");
         if (!!item["time"] == !!item["phase"]) r.fail(item, "tracking: give either 'time' (s) or 'phase' (0..1)");
         tr.reference.phase = !!item["phase"];
         tr.reference.times = r.numbers(tr.reference.phase ? item["phase"] : item["time"], "tracking times");
@@ -367,6 +369,8 @@ ProblemFile read_problem_file(const std::string& path,
           r.fail(item["values"], "tracking: 'values' must have one entry per time, at least 2");
         for (size_t k = 1; k < tr.reference.times.size(); ++k)
           if (tr.reference.times[k] <= tr.reference.times[k - 1]) r.fail(item, "tracking: times must increase");
+        if (tr.reference.phase && (tr.reference.times.front() < 0 || tr.reference.times.back() > 1))
+          r.fail(item["phase"], "tracking: a phase runs from 0 to 1");
         if (p.free_duration && !tr.reference.phase)
           r.fail(item, "tracking over time needs a fixed duration; give the reference over 'phase' (0..1)");
         p.tracking.push_back(std::move(tr));
@@ -377,10 +381,10 @@ ProblemFile read_problem_file(const std::string& path,
       for (const auto& kv : u) {
         auto it = user_terms().find(kv.first.Scalar());
         if (it == user_terms().end())
-          r.fail(kv.first, "unknown user objective term '" + kv.first.Scalar() +
-                               "' (register it in C++ with biodyn::register_user_term)");
+          r.fail(kv.first, "unknown user objective term " + quote(kv.first.Scalar()) +
+                               " (register it in C++ with biodyn::register_user_term)");
         auto term = it->second;
-        term.weight = r.number(kv.second, "user term weight");
+        term.weight = r.weight(kv.second, "user term weight");
         p.user_terms.push_back(std::move(term));
       }
     }
@@ -399,11 +403,7 @@ ProblemFile read_problem_file(const std::string& path,
         const size_t slash = path.rfind('/');
         if (slash != std::string::npos) file = path.substr(0, slash + 1) + file;
       }
-      try {
-        p.guess = read_guess_csv(model, file);
-      } catch (const Error& e) {
-        r.fail(g["file"], e.what());
-      }
+      p.guess = read_guess_csv(model, file);  // its errors point into the guess file
     }
     // Constant values, over the file's times or the whole duration.
     if (const auto v = g["values"]) {
@@ -417,7 +417,7 @@ ProblemFile read_problem_file(const std::string& path,
         const PointVariable var = r.variable(model, kv.first, true);
         for (const auto& c : p.guess.columns)
           if (c.kind == var.kind && c.index == var.index)
-            r.fail(kv.first, "the guess file already gives '" + kv.first.Scalar() + "'");
+            r.fail(kv.first, "the guess file already gives " + quote(kv.first.Scalar()));
         const double value = r.number(kv.second, kv.first.Scalar());
         p.guess.columns.push_back(var);
         for (auto& row : p.guess.rows) row.push_back(value);
@@ -426,17 +426,31 @@ ProblemFile read_problem_file(const std::string& path,
   }
   if (const auto s = root["solver"]) {
     r.keys(s, "solver", {"hessian", "tolerance", "max_iterations", "scaling", "print_level", "derivative_test", "mu_strategy"});
-    if (s["mu_strategy"]) p.mu_strategy = r.text(s["mu_strategy"], "mu_strategy");
-    if (s["print_level"]) p.print_level = static_cast<int>(r.number(s["print_level"], "print_level"));
-    if (s["derivative_test"]) p.derivative_test = r.text(s["derivative_test"], "derivative_test");
-    if (s["hessian"]) {
-      const std::string h = r.text(s["hessian"], "hessian");
-      if (h != "exact" && h != "limited-memory") r.fail(s["hessian"], "hessian must be exact or limited-memory");
+    // Each option as it is read, so that an invalid one is reported at its value.
+    const auto option = [&](const char* key, const std::function<void(const YAML::Node&)>& read) {
+      if (!s[key]) return;
+      read(s[key]);
+      try {
+        validate_solver_options(p);
+      } catch (const Error& e) {
+        r.fail(s[key], e.what());
+      }
+    };
+    option("mu_strategy", [&](const YAML::Node& n) { p.mu_strategy = r.text(n, "mu_strategy"); });
+    option("print_level", [&](const YAML::Node& n) {
+      p.print_level = r.integer(n, "print_level", 0, OptimalControlProblem::kMaxPrintLevel);
+    });
+    option("derivative_test", [&](const YAML::Node& n) { p.derivative_test = r.text(n, "derivative_test"); });
+    option("hessian", [&](const YAML::Node& n) {
+      const std::string h = r.text(n, "hessian");
+      if (h != "exact" && h != "limited-memory") r.fail(n, "hessian must be exact or limited-memory, got " + quote(h));
       p.exact_hessian = h == "exact";
-    }
-    if (s["tolerance"]) p.tolerance = r.number(s["tolerance"], "tolerance");
-    if (s["max_iterations"]) p.max_iterations = static_cast<int>(r.number(s["max_iterations"], "max_iterations"));
-    if (s["scaling"]) p.scaling = r.boolean(s["scaling"], "scaling");
+    });
+    option("tolerance", [&](const YAML::Node& n) { p.tolerance = r.number(n, "tolerance"); });
+    option("max_iterations", [&](const YAML::Node& n) {
+      p.max_iterations = r.integer(n, "max_iterations", 1, OptimalControlProblem::kMaxIterations);
+    });
+    option("scaling", [&](const YAML::Node& n) { p.scaling = r.boolean(n, "scaling"); });
   }
   if (root["output"]) out.output = r.text(root["output"], "output");
   try {

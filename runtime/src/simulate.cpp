@@ -208,6 +208,20 @@ struct SimulatorAccess {
   }
 };
 
+namespace {
+
+// A CVODE or SUNDIALS setup call's flag: anything but success is a defect or
+// an invalid option, never ignored.
+void check_cvode(int flag, const char* call) {
+  if (flag >= 0) return;
+  char* name = CVodeGetReturnFlagName(flag);  // allocated by SUNDIALS
+  const std::string text = name ? name : std::to_string(flag);
+  std::free(name);
+  throw Error(std::string("SUNDIALS: ") + call + " failed (" + text + ")");
+}
+
+}  // namespace
+
 Simulator::Simulator(const Model& model, const InputSchedule& inputs, SimulationOptions options)
     : model_(model), inputs_(inputs), options_(options), data_(model), impl_(std::make_unique<Impl>()) {
   if (!(options_.rtol > 0) || !(options_.atol > 0))
@@ -219,17 +233,20 @@ Simulator::Simulator(const Model& model, const InputSchedule& inputs, Simulation
   impl_->cvode = CVodeCreate(CV_ADAMS, impl_->context);
   if (!impl_->y || !impl_->cvode) throw Error("SUNDIALS: cannot create the integrator");
   N_VConst(0.0, impl_->y);
-  CVodeInit(impl_->cvode, SimulatorAccess::rhs, 0.0, impl_->y);
-  CVodeSetUserData(impl_->cvode, this);
-  CVodeSStolerances(impl_->cvode, options_.rtol, options_.atol);
+  // Silenced first, so that a failed call below is reported once, by check_cvode.
+  check_cvode(CVodeSetErrHandlerFn(
+                  impl_->cvode, [](int, const char*, const char*, char*, void*) {}, nullptr),  // run() reports errors
+              "CVodeSetErrHandlerFn");
+  check_cvode(CVodeInit(impl_->cvode, SimulatorAccess::rhs, 0.0, impl_->y), "CVodeInit");
+  check_cvode(CVodeSetUserData(impl_->cvode, this), "CVodeSetUserData");
+  check_cvode(CVodeSStolerances(impl_->cvode, options_.rtol, options_.atol), "CVodeSStolerances");
   // Mechanical systems at these tolerances are not stiff: Adams with
   // fixed-point iteration needs no Jacobian.
   impl_->solver = SUNNonlinSol_FixedPoint(impl_->y, 0, impl_->context);
-  CVodeSetNonlinearSolver(impl_->cvode, impl_->solver);
-  CVodeSetMaxNumSteps(impl_->cvode, options_.max_steps);
-  if (options_.max_step > 0) CVodeSetMaxStep(impl_->cvode, options_.max_step);
-  CVodeSetErrHandlerFn(
-      impl_->cvode, [](int, const char*, const char*, char*, void*) {}, nullptr);  // run() reports errors
+  if (!impl_->solver) throw Error("SUNDIALS: cannot create the fixed-point solver");
+  check_cvode(CVodeSetNonlinearSolver(impl_->cvode, impl_->solver), "CVodeSetNonlinearSolver");
+  check_cvode(CVodeSetMaxNumSteps(impl_->cvode, options_.max_steps), "CVodeSetMaxNumSteps");
+  if (options_.max_step > 0) check_cvode(CVodeSetMaxStep(impl_->cvode, options_.max_step), "CVodeSetMaxStep");
 }
 
 Simulator::~Simulator() = default;
@@ -249,11 +266,13 @@ void Simulator::set_events(std::vector<Event> events) {
       event_state_index_.push_back(static_cast<int>(found - ind));
   }
   events_on_state_ = !events_.empty() && event_state_index_.size() == events_.size();
-  CVodeRootInit(impl_->cvode, static_cast<int>(events_.size()), events_.empty() ? nullptr : SimulatorAccess::roots);
+  check_cvode(CVodeRootInit(impl_->cvode, static_cast<int>(events_.size()),
+                            events_.empty() ? nullptr : SimulatorAccess::roots),
+              "CVodeRootInit");
   if (!events_.empty()) {
     std::vector<int> directions;
     for (const auto& e : events_) directions.push_back(e.direction);
-    CVodeSetRootDirection(impl_->cvode, directions.data());
+    check_cvode(CVodeSetRootDirection(impl_->cvode, directions.data()), "CVodeSetRootDirection");
   }
 }
 
@@ -328,7 +347,7 @@ void Simulator::reset_from_data(double t0) {
   t_ = t0;
   fired_.clear();
   failure_.clear();
-  CVodeReInit(impl_->cvode, t0, impl_->y);
+  check_cvode(CVodeReInit(impl_->cvode, t0, impl_->y), "CVodeReInit");
   evaluate(t0, y);
   accepted_q_ = data_.q;
 }
@@ -337,19 +356,19 @@ double Simulator::work() const { return N_VGetArrayPointer(impl_->y)[2 * model_.
 
 long Simulator::steps() const {
   long n = 0;
-  CVodeGetNumSteps(impl_->cvode, &n);
+  check_cvode(CVodeGetNumSteps(impl_->cvode, &n), "CVodeGetNumSteps");
   return n;
 }
 
 long Simulator::rhs_evaluations() const {
   long n = 0;
-  CVodeGetNumRhsEvals(impl_->cvode, &n);
+  check_cvode(CVodeGetNumRhsEvals(impl_->cvode, &n), "CVodeGetNumRhsEvals");
   return n;
 }
 
 double Simulator::run(double t_end, double interval, const Observer& observe) {
   if (!(t_end > t_)) throw Error(std::string(model_.name()) + ": the end time must be after the start time");
-  CVodeSetStopTime(impl_->cvode, t_end);
+  check_cvode(CVodeSetStopTime(impl_->cvode, t_end), "CVodeSetStopTime");
   double* y = N_VGetArrayPointer(impl_->y);
   if (observe) observe(t_, data_);
   double next = interval > 0 ? t_ + interval : t_end;
@@ -384,7 +403,7 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
     accepted_q_ = data_.q;
     bool stop = false;
     if (flag == CV_ROOT_RETURN) {
-      CVodeGetRootInfo(impl_->cvode, found.data());
+      check_cvode(CVodeGetRootInfo(impl_->cvode, found.data()), "CVodeGetRootInfo");
       for (size_t k = 0; k < events_.size(); ++k) {
         if (found[k] == 0) continue;
         fired_.push_back({static_cast<int>(k), t_});

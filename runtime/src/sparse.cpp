@@ -58,14 +58,21 @@ bool SparseLu::factorize(const double* values) {
   // First factorisation, or the old pivot order went bad: pivot afresh.
   if (m.numeric) klu_free_numeric(&m.numeric, &m.common);
   m.numeric = klu_factor(p, i, m.values.data(), m.symbolic, &m.common);
-  if (!m.numeric) return false;
-  klu_rcond(m.symbolic, m.numeric, &m.common);
+  if (!m.numeric) {
+    // A singular matrix is an answer (false); anything else (out of memory, an invalid pattern) is not.
+    if (m.common.status == KLU_SINGULAR) return false;
+    throw Error("KLU: the factorisation failed (status " + std::to_string(m.common.status) + ")");
+  }
+  if (!klu_rcond(m.symbolic, m.numeric, &m.common))
+    throw Error("KLU: the condition estimate failed (status " + std::to_string(m.common.status) + ")");
   return m.common.status == KLU_OK && m.common.rcond > 0;
 }
 
 void SparseLu::solve(double* b) const {
   Impl& m = *impl_;
-  klu_solve(m.symbolic, m.numeric, m.pattern.cols, 1, b, &m.common);
+  if (!m.numeric) throw Error("KLU: solve before a successful factorisation");
+  if (!klu_solve(m.symbolic, m.numeric, m.pattern.cols, 1, b, &m.common))
+    throw Error("KLU: the solve failed (status " + std::to_string(m.common.status) + ")");
 }
 
 double SparseLu::rcond() const { return impl_->common.rcond; }
@@ -114,6 +121,7 @@ void SparseLlt::analyze(const Pattern& pattern) {
     for (int k = pattern.column_start[j]; k < pattern.column_start[j + 1]; ++k)
       if (pattern.row_index[k] <= j) m.upper.push_back(k);
   m.a = cholmod_allocate_sparse(m.n, m.n, m.upper.size(), 1, 1, 1, CHOLMOD_REAL, &m.common);
+  if (!m.a) throw Error("CHOLMOD: cannot allocate the matrix (status " + std::to_string(m.common.status) + ")");
   int* p = static_cast<int*>(m.a->p);
   int* i = static_cast<int*>(m.a->i);
   size_t at = 0;
@@ -135,7 +143,10 @@ bool SparseLlt::factorize(const double* values) {
   Impl& m = *impl_;
   double* x = static_cast<double*>(m.a->x);
   for (size_t k = 0; k < m.upper.size(); ++k) x[k] = values[m.upper[k]];
-  cholmod_factorize(m.a, m.factor, &m.common);
+  // Not positive definite is an answer (false, status CHOLMOD_NOT_POSDEF); a failed call is not.
+  if (!cholmod_factorize(m.a, m.factor, &m.common) ||
+      (m.common.status != CHOLMOD_OK && m.common.status != CHOLMOD_NOT_POSDEF))
+    throw Error("CHOLMOD: the factorisation failed (status " + std::to_string(m.common.status) + ")");
   return m.common.status == CHOLMOD_OK && m.factor->minor == static_cast<size_t>(m.n);
 }
 
@@ -143,7 +154,8 @@ void SparseLlt::solve(const double* b, double* x) {
   Impl& m = *impl_;
   std::memcpy(m.b->x, b, sizeof(double) * m.n);
   // cholmod_solve2 reuses x, y and e once allocated: no allocation after the first call.
-  cholmod_solve2(CHOLMOD_A, m.factor, m.b, nullptr, &m.x, nullptr, &m.y, &m.e, &m.common);
+  if (!cholmod_solve2(CHOLMOD_A, m.factor, m.b, nullptr, &m.x, nullptr, &m.y, &m.e, &m.common) || !m.x)
+    throw Error("CHOLMOD: the solve failed (status " + std::to_string(m.common.status) + ")");
   std::memcpy(x, m.x->x, sizeof(double) * m.n);
 }
 

@@ -181,7 +181,7 @@ schedule "inputs:" "  u_hl: [1, 2"
 bad schedule_yaml 1 "s.yaml:3:1: error:" -- simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
 bad schedule_and_u 2 "give either --u or --inputs" -- simulate bicycle_1dof --inputs "$tmp/s.yaml" --u u_hl=1 \
   --t-end 0.1 --out "$tmp/x.csv"
-bad schedule_missing 1 "nothere.yaml: cannot read the input-schedule file" -- simulate bicycle_1dof \
+bad schedule_missing 1 "nothere.yaml:1:1: error: cannot read the input-schedule file: no such file" -- simulate bicycle_1dof \
   --inputs "$tmp/nothere.yaml" --t-end 0.1 --out "$tmp/x.csv"
 
 # biodyn optimize: a double integrator (pendulum_chain_1 without gravity,
@@ -241,13 +241,13 @@ di "$tmp/b5.yaml" "periodic: {q1: 0.5}"
 bad optimize_periodic 1 "b5.yaml:9:12: error: periodic q1 is infeasible: initial 0.000000 and final 1.000000 differ by 1.000000, not by the offset 0.500000" -- optimize "$tmp/b5.yaml" --out "$tmp/o"
 printf 't,x,y\n0,1,2\n1,3,4\n' > "$tmp/guess.csv"
 di "$tmp/b6.yaml" "guess: {file: $tmp/guess.csv}"
-bad optimize_guess_columns 1 "guess.csv:1: error: no column of the guess file names a coordinate (NAME), an independent rate (NAME_d) or an input of model pendulum_chain_1" -- optimize "$tmp/b6.yaml" --out "$tmp/o"
+bad optimize_guess_columns 1 "guess.csv:1:1: error: no column of the guess file names a coordinate (NAME), an independent rate (NAME_d) or an input of model pendulum_chain_1" -- optimize "$tmp/b6.yaml" --out "$tmp/o"
 printf 't,q1,q1_d\n0,0,0\n1,0.5\n' > "$tmp/guess2.csv"
 di "$tmp/b7.yaml" "guess: {file: $tmp/guess2.csv}"
-bad optimize_guess_row 1 "guess2.csv:3: error: 2 values, expected 3 (one per column)" -- optimize "$tmp/b7.yaml" --out "$tmp/o"
+bad optimize_guess_row 1 "guess2.csv:3:1: error: 2 values, expected 3 (one per column)" -- optimize "$tmp/b7.yaml" --out "$tmp/o"
 di "$tmp/b8.yaml" "colour: red"
 bad optimize_key 1 "b8.yaml:9:1: error: unknown key 'colour' in the problem" -- optimize "$tmp/b8.yaml" --out "$tmp/o"
-bad optimize_no_file 1 "nothing.yaml: error: cannot read the problem file" -- optimize "$tmp/nothing.yaml"
+bad optimize_no_file 1 "nothing.yaml:1:1: error: cannot read the problem file: no such file" -- optimize "$tmp/nothing.yaml"
 bad optimize_usage 2 "no problem file given" -- optimize
 
 # A study writes its summary, and the picture a PNG.

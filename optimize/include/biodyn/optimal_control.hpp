@@ -115,12 +115,14 @@ struct OptimalControlProblem {
   };
   Guess guess;
 
-  // Solver.
+  // Solver (validate_solver_options checks these).
+  static constexpr int kMaxIterations = 1000000;
+  static constexpr int kMaxPrintLevel = 12;  ///< Ipopt's largest print_level
   bool exact_hessian = true;  ///< false: Ipopt's limited-memory quasi-Newton
   bool scaling = true;        ///< scale variables and constraints by their typical size
-  double tolerance = 1e-8;
-  int max_iterations = 500;
-  int print_level = 0;         ///< Ipopt's own output (0: none)
+  double tolerance = 1e-8;  ///< > 0
+  int max_iterations = 500;  ///< 1 to kMaxIterations
+  int print_level = 0;         ///< Ipopt's own output (0: none .. kMaxPrintLevel)
   /// Ipopt's barrier update: "monotone" (Fiacco-McCormick; fewer iterations
   /// on the flagship problems) or "adaptive".
   std::string mu_strategy = "monotone";
@@ -130,8 +132,11 @@ struct OptimalControlProblem {
 };
 
 struct OptimalControlSolution {
+  /// Solve_Succeeded only: a stop at Ipopt's acceptable level
+  /// (Solved_To_Acceptable_Level), at an iteration or time limit, or by a
+  /// failure is not convergence; `status` says which.
   bool converged = false;
-  std::string status;  ///< Ipopt's status, e.g. "Solve_Succeeded"
+  std::string status;  ///< Ipopt's status, e.g. "Solve_Succeeded", "Maximum_Iterations_Exceeded"
   double objective = 0;
   double duration = 0;
   int iterations = 0;
@@ -153,6 +158,11 @@ struct OptimalControlSolution {
 /// Checks the problem against the model (sizes, indices, lower <= upper,
 /// periodic conditions that contradict fixed values); throws Error.
 void validate(const Model& model, const OptimalControlProblem& problem);
+
+/// Checks the solver options alone (validate calls it): tolerance finite and
+/// > 0, max_iterations 1..kMaxIterations, print_level 0..kMaxPrintLevel,
+/// mu_strategy and derivative_test among their values; throws Error.
+void validate_solver_options(const OptimalControlProblem& problem);
 
 /// Solves the problem; throws Error for invalid problems. A failure of Ipopt
 /// is not thrown: the last iterate is returned with converged = false.

@@ -1,0 +1,3 @@
+# inputs as a list
+degrees: true
+inputs: [1, 2]

@@ -1,0 +1,5 @@
+# a gain that is not a number
+degrees: true
+inputs:
+  u_hl: {table: steps, variable: theta4, period: 360, breaks: [0, 180], values: [20, -20]}
+  u_kl: {pd: theta4, kp: stiff, kd: 0.1, target: 0}

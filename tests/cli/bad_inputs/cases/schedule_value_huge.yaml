@@ -1,0 +1,5 @@
+# a value that overflows
+degrees: true
+inputs:
+  u_hl: {table: steps, variable: theta4, period: 360, breaks: [0, 180], values: [20, -1e400]}
+  u_kl: {pd: theta4, kp: 1, kd: 0.1, target: 0}

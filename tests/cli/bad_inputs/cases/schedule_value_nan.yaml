@@ -1,0 +1,5 @@
+# a NaN value
+degrees: true
+inputs:
+  u_hl: {table: steps, variable: theta4, period: 360, breaks: [0, 180], values: [20, .nan]}
+  u_kl: {pd: theta4, kp: 1, kd: 0.1, target: 0}

@@ -1,0 +1,7 @@
+# step not > 0
+name: bad_inputs_sweep
+simulate: pendulum_chain_1
+fixed: {t_end: 0.1}
+grid:
+  m1: {from: 1, to: 2, step: 0}
+  L1: [0.5, 1.0]

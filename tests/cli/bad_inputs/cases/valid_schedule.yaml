@@ -1,0 +1,6 @@
+# The base of the schedule cases (bicycle_1dof): every schedule_*.yaml is
+# this file with one thing wrong.
+degrees: true
+inputs:
+  u_hl: {table: steps, variable: theta4, period: 360, breaks: [0, 180], values: [20, -20]}
+  u_kl: {pd: theta4, kp: 1, kd: 0.1, target: 0}
