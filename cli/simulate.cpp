@@ -81,9 +81,9 @@ void plot_run(const Model& model, const std::string& csv_path, const std::string
 
 // biodyn simulate: constant inputs (--u) or schedules (--inputs FILE), an
 // end time and/or terminal events (--until NAME=VALUE,... on coordinates or
-// outputs), CSV through a temporary file (complete up to a failure), JSON
-// summary with the energy balance, a PNG plot and optionally a GIF
-// animation of the stick figure.
+// outputs), a CSV, a PNG plot and optionally a GIF animation of the stick
+// figure as one output set (a failed run: NAME.partial.csv), a JSON summary
+// with the energy balance on stdout.
 int command_simulate(const Options& o) {
   const Model model = configured_model(o);
   const ModelInfo& info = model.info();
@@ -218,7 +218,7 @@ int command_simulate(const Options& o) {
     if (!animation_path.empty()) animation.render(outputs.add(animation_path), info.name, frame_step);
   } catch (const Error& e) {
     outputs.commit_partial();
-    throw Error(std::string(e.what()) + " (rows up to then in " + partial_path(csv_path) + "; " + csv_path +
+    throw Error(std::string(e.what()) + " (this run's rows are in " + partial_path(csv_path) + "; " + csv_path +
                 " is left as it was)");
   }
   outputs.commit();

@@ -131,7 +131,7 @@ mkdir -p "$keep"
 "$biodyn" simulate four_bar --t-end 0.5 --out "$keep/run.csv" >/dev/null
 cp "$keep/run.csv" "$keep/ref.csv"
 cp "$keep/run.png" "$keep/ref.png"
-bad failed_simulate 1 "(rows up to then in $keep/run.partial.csv; $keep/run.csv is left as it was)" -- \
+bad failed_simulate 1 "(this run's rows are in $keep/run.partial.csv; $keep/run.csv is left as it was)" -- \
   simulate four_bar --t-end 0.5 --interval 0 --max-rows 20 --out "$keep/run.csv"
 if cmp -s "$keep/run.csv" "$keep/ref.csv" && cmp -s "$keep/run.png" "$keep/ref.png" &&
   [ "$(wc -l <"$keep/run.partial.csv")" -eq 21 ] && [ -z "$(temporaries "$keep")" ]; then
