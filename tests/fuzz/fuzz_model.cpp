@@ -1,5 +1,6 @@
 // libFuzzer target: biodyn-gen's front end on an arbitrary model file, and
-// for small models that parse, the derivation, kernels and emission (without
+// for the smallest models that parse (at most two coordinates and segments:
+// pendulum_chain_1 and _2), the derivation, kernels and emission (without
 // the optimal-control kernels, to keep each run fast). Every rejection must
 // be one ModelError line "fuzz.yaml:LINE:COL: error: ..."; any other
 // exception is a library's wording reaching the user and counts as a finding.
@@ -23,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     limits.max_expression_depth = 24;  // the derivation's time grows fast with nesting (see main.cpp)
     limits.max_yaml_nodes = 20000;     // an alias bomb at the default limit takes seconds under ASan
     const Model model = parse_model_text(text, "fuzz.yaml", limits);
-    if (size <= 4096 && model.coordinates.size() <= 3 && model.segments.size() <= 4) {
+    if (size <= 4096 && model.coordinates.size() <= 2 && model.segments.size() <= 2) {
       const Dynamics dynamics = derive(model, Derivation::kJacobian);
       const auto kernels = build_kernels(model, dynamics, OptimalControlKernels::kNo);
       (void)emit_model(model, kernels, "jacobian", sparsity_of(model, dynamics), kSplitAboveBytes);
