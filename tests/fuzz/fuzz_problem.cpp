@@ -5,6 +5,7 @@
 #include <exception>
 #include <string>
 
+#include "biodyn/error.hpp"
 #include "biodyn/problem_file.hpp"
 #include "biodyn/registry.hpp"
 #include "fuzz_common.hpp"

@@ -4,6 +4,7 @@
 #include <exception>
 #include <string>
 
+#include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
 #include "cli.hpp"
 #include "fuzz_common.hpp"

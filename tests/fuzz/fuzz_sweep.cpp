@@ -4,6 +4,7 @@
 #include <exception>
 #include <string>
 
+#include "biodyn/error.hpp"
 #include "cli.hpp"
 #include "fuzz_common.hpp"
 
