@@ -53,19 +53,23 @@ trim() {  # prints $1 without leading/trailing blanks
   printf '%s' "$s"
 }
 
+expect_accepted() {  # expect_accepted LABEL DIR MODEL [OPTIONS...]: exit 0 and a .cpp written
+  local label=$1 dir=$2 model=$3
+  shift 3
+  mkdir -p "$dir"
+  local rc=0
+  "${timeout_cmd[@]}" "$gen" "$model" --out "$dir/out" --quiet "$@" >"$dir/stdout" 2>"$dir/stderr" || rc=$?
+  if [[ $rc -ne 0 ]]; then
+    fail "$label" "rejected (exit $rc); expected it accepted" "$dir/stderr"
+  elif [[ -z $(find "$dir/out" -name '*.cpp' 2>/dev/null) ]]; then
+    fail "$label" "accepted but wrote no .cpp file"
+  else
+    passed=$((passed + 1))
+  fi
+}
+
 # ----- the base model must be accepted, or every case proves nothing --------
-base_out=$work/base/out
-mkdir -p "$work/base"
-rc=0
-"${timeout_cmd[@]}" "$gen" "$here/valid/base.yaml" --out "$base_out" --quiet \
-  >"$work/base/stdout" 2>"$work/base/stderr" || rc=$?
-if [[ $rc -ne 0 ]]; then
-  fail "valid/base.yaml" "the valid base model is rejected (exit $rc)" "$work/base/stderr"
-elif [[ -z $(find "$base_out" -name '*.cpp' 2>/dev/null) ]]; then
-  fail "valid/base.yaml" "the valid base model wrote no .cpp file"
-else
-  passed=$((passed + 1))
-fi
+expect_accepted "valid/base.yaml (the base of every case)" "$work/base" "$here/valid/base.yaml"
 
 # ----- an output folder that cannot take the outputs: one line, nothing written -
 for kind in folder-in-the-way not-a-folder; do
@@ -169,17 +173,8 @@ while IFS= read -r raw || [[ -n $raw ]]; do
   read -r -a options <<<"${f_options:-}"
   listed[$name]=1
   n=$((n + 1))
-  dir=$work/case$n
-  mkdir -p "$dir"
-  rc=0
-  "${timeout_cmd[@]}" "$gen" "$cases/$name" --out "$dir/out" --quiet "${options[@]}" >"$dir/stdout" 2>"$dir/stderr" || rc=$?
-  if [[ $rc -ne 0 ]]; then
-    fail "$name ${options[*]}" "rejected (exit $rc) although the option raises the limit it exceeds" "$dir/stderr"
-  elif [[ -z $(find "$dir/out" -name '*.cpp' 2>/dev/null) ]]; then
-    fail "$name ${options[*]}" "accepted but wrote no .cpp file"
-  else
-    passed=$((passed + 1))
-  fi
+  expect_accepted "$name ${options[*]} (the option raises the limit it exceeds)" "$work/case$n" "$cases/$name" \
+    "${options[@]}"
 done <"$here/raised.txt"
 
 # ----- every case file must be listed -----------------------------------------
