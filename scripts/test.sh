@@ -5,8 +5,11 @@
 #   2. the suite again under AddressSanitizer and UndefinedBehaviorSanitizer,
 #      halting on the first report (build-asan/, clang, with the fuzz
 #      targets), with the planted defects of tests/sanitizer that must stop;
-#      the tests labelled `long` (the slowest studies, already run in step 1)
-#      are left out there to stay within CI's time;
+#      tests labelled `long` (ctest LABELS, set in tests/CMakeLists.txt) are
+#      left out there to stay within CI's time. None is labelled yet: label
+#      only the slowest study tests, and only once a measured sanitizer pass
+#      on CI's 2 cores is too slow (in the Release pass the slowest studies
+#      are AnkleFeedbackLearning, 53 s, and Learning, 33 s);
 #   3. each libFuzzer target for FUZZ_SECONDS (default 60) seconds
 #      (scripts/fuzz.sh); a finding fails the run.
 #
