@@ -47,7 +47,7 @@ std::string storage_text(const std::string& name, const ModelInfo& info, const O
     const auto row = solution_row(s, static_cast<int>(p));
     for (size_t c = 0; c < row.size(); ++c) {
       if (!std::isfinite(row[c]))
-        throw Error(name + ".sto: refusing to write the non-finite value " + std::to_string(row[c]) + " of " +
+        throw Error(name + ".sto: refusing to write a non-finite value (" + non_finite_text(row[c]) + ") as " +
                     (c ? columns[c] : std::string("time")) + " in row " + std::to_string(p + 1));
       os << (c ? "\t" : "") << row[c];
     }

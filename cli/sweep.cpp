@@ -123,8 +123,8 @@ class SweepFile {
         const int n = static_cast<int>(count);
         // from + (to - from) f, or from (1 - f) + to f when to - from overflows.
         const auto at = [&](int k) {
-          return std::isfinite(to - from) ? from + (to - from) * k / (n - 1)
-                                          : from * (1 - static_cast<double>(k) / (n - 1)) + to * k / (n - 1);
+          const double f = static_cast<double>(k) / (n - 1);
+          return std::isfinite(to - from) ? from + (to - from) * k / (n - 1) : from * (1 - f) + to * f;
         };
         for (int k = 0; k < n; ++k) out.push_back(n == 1 ? from : round15(at(k)));
       }

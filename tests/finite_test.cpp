@@ -88,7 +88,7 @@ TEST(NonFinite, ForwardDynamicsNamesTheQuantityAndState) {
   Data ok(model);
   biodyn::assemble(model, ok, &q0);
   ok.u[model.input_index("u_hl")] = INFINITY;
-  EXPECT_TRUE(contains(error_of([&] { biodyn::forward_dynamics(model, ok); }), "the input u_hl is not finite (inf)"));
+  EXPECT_TRUE(contains(error_of([&] { biodyn::forward_dynamics(model, ok); }), "the input u_hl is not finite (+infinite)"));
 
   const Model heavy = model.with_parameter("g", 1e308);
   Data h(heavy);
@@ -142,7 +142,7 @@ TEST(NonFinite, JsonGuardNamesTheKey) {
   EXPECT_TRUE(contains(error_of([&] { biodyn::check_finite_json(j, "out.json"); }), "'b.c[1]'"));
   j["b"]["c"][1] = 2.0;
   j["d"] = -INFINITY;
-  EXPECT_TRUE(contains(error_of([&] { biodyn::check_finite_json(j, "out.json"); }), "-inf of 'd'"));
+  EXPECT_TRUE(contains(error_of([&] { biodyn::check_finite_json(j, "out.json"); }), "(-infinite) as 'd'"));
 }
 
 }  // namespace

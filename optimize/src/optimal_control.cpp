@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "biodyn/error.hpp"
+#include "biodyn/finite.hpp"
 #include "transcription.hpp"
 
 namespace biodyn {
@@ -250,7 +251,7 @@ OptimalControlSolution solve(const Model& model, const OptimalControlProblem& pr
   detail::Transcription transcription(model, problem);
   Ipopt::SmartPtr<Nlp> nlp = new Nlp(transcription, problem);
   if (const double f0 = transcription.objective(nlp->x().data()); !std::isfinite(f0))
-    throw Error("the objective is not finite (" + std::to_string(f0) + ") at the initial guess");
+    throw Error("the objective is not finite (" + non_finite_text(f0) + ") at the initial guess");
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->RethrowNonIpoptException(true);
   auto& o = *app->Options();
@@ -285,7 +286,7 @@ OptimalControlSolution solve(const Model& model, const OptimalControlProblem& pr
   s.iterations = nlp->iterations();
   if (!std::isfinite(s.objective))
     throw Error("Ipopt stopped (" + s.status + " after " + std::to_string(s.iterations) +
-                " iterations) at a point where the objective is not finite (" + std::to_string(s.objective) + ")");
+                " iterations) at a point where the objective is not finite (" + non_finite_text(s.objective) + ")");
   s.solve_seconds = seconds;
   s.solve_cpu_seconds = cpu_seconds;
   {

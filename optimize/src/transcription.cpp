@@ -7,6 +7,7 @@
 
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
+#include "biodyn/finite.hpp"
 
 namespace biodyn::detail {
 
@@ -502,7 +503,7 @@ std::vector<double> Transcription::initial_guess() const {
           : k < nq_ + 2 * ni_ ? std::string(info_.coordinates[info_.independent_index[k - nq_ - ni_]].name) + "''"
                               : std::string(info_.inputs[k - nq_ - 2 * ni_].name);
       throw Error("initial guess at t = " + std::to_string(phase(p) * problem_.duration) + " s: " + name +
-                  " is not finite (" + std::to_string(v) + ")");
+                  " is not finite (" + non_finite_text(v) + ")");
     }
   }
   if (problem_.free_duration) x[num_variables_ - 1] = problem_.duration;

@@ -256,7 +256,7 @@ int first_non_finite(const Eigen::VectorXd& values) {
 
 [[noreturn]] void throw_non_finite(const Model& model, const Data& data, const std::string& quantity, double value,
                                    double t) {
-  throw Error(std::string(model.name()) + ": " + quantity + " is not finite (" + format_number(value) + ")" +
+  throw Error(std::string(model.name()) + ": " + quantity + " is not finite (" + non_finite_text(value) + ")" +
               (std::isfinite(t) ? " at t = " + format_number(t) + " s" : std::string()) + " in the state " +
               describe_state(model, data));
 }

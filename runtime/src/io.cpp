@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "biodyn/error.hpp"
+#include "biodyn/finite.hpp"
 
 namespace biodyn {
 namespace fs = std::filesystem;
@@ -60,7 +61,7 @@ void CsvWriter::row(const std::vector<double>& values) {
   if (values.size() != columns_) throw Error(path_ + ": internal error: row has the wrong number of columns");
   for (size_t i = 0; i < values.size(); ++i)
     if (!std::isfinite(values[i]))
-      throw Error(path_ + ": refusing to write the non-finite value " + std::to_string(values[i]) + " in column " +
+      throw Error(path_ + ": refusing to write a non-finite value (" + non_finite_text(values[i]) + ") in column " +
                   std::to_string(i + 1) + " of a row");
   char buf[32];
   for (size_t i = 0; i < values.size(); ++i) {

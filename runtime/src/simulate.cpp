@@ -156,8 +156,8 @@ namespace {
 void check_finite_power(const Model& model, const Data& data, double power, double t) {
   if (std::isfinite(power)) return;
   char buf[160];
-  std::snprintf(buf, sizeof buf, "%s: the power of the inputs and loads is not finite (%g) at t = %.9g s", model.name(),
-                power, t);
+  std::snprintf(buf, sizeof buf, "%s: the power of the inputs and loads is not finite (%s) at t = %.9g s", model.name(),
+                non_finite_text(power).c_str(), t);
   throw Error(std::string(buf) + " in the state " + describe_state(model, data));
 }
 

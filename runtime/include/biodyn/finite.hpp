@@ -6,13 +6,19 @@
 #pragma once
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "biodyn/error.hpp"
 #include "biodyn/model.hpp"
 
 namespace biodyn {
+
+/// "not a number", "+infinite" or "-infinite": a non-finite value in a
+/// message, in words, so that the message itself (in a table's error cell,
+/// say) carries no nan or inf.
+inline std::string non_finite_text(double v) {
+  return std::isnan(v) ? "not a number" : v > 0 ? "+infinite" : "-infinite";
+}
 
 /// "q1 = 1.2, ...; rates q1' = 0.3, ...; inputs u1 = 2, ...": the whole state, for messages.
 std::string describe_state(const Model& model, const Data& data);
@@ -35,10 +41,8 @@ void check_finite_json(const Json& j, const std::string& what, const std::string
   if (j.is_number_float()) {
     const double v = j.template get<double>();
     if (std::isfinite(v)) return;
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    throw Error(what + ": refusing to write the non-finite value " + buf + " of '" + (path.empty() ? "." : path) +
-                "'");
+    throw Error(what + ": refusing to write a non-finite value (" + non_finite_text(v) + ") as '" +
+                (path.empty() ? "." : path) + "'");
   }
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it)
