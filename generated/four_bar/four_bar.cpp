@@ -1023,11 +1023,11 @@ const biodyn::NamedInfo kBranch[] = {
 };
 const biodyn::NamedInfo kChecks[] = {
     {"segment 'crank' mass", "", "segment 'crank' mass (m1) must be positive"},
-    {"segment 'crank' inertia", "", "segment 'crank' inertia (1/12*m1*l1^2) must be positive"},
+    {"segment 'crank' inertia", "", "segment 'crank' inertia must be positive"},
     {"segment 'coupler' mass", "", "segment 'coupler' mass (m2) must be positive"},
-    {"segment 'coupler' inertia", "", "segment 'coupler' inertia (1/12*m2*l2^2) must be positive"},
+    {"segment 'coupler' inertia", "", "segment 'coupler' inertia must be positive"},
     {"segment 'rocker' mass", "", "segment 'rocker' mass (m3) must be positive"},
-    {"segment 'rocker' inertia", "", "segment 'rocker' inertia (1/12*m3*l3^2) must be positive"},
+    {"segment 'rocker' inertia", "", "segment 'rocker' inertia must be positive"},
 };
 const biodyn::NamedInfo kPoints[] = {
     {"O", "m", ""},

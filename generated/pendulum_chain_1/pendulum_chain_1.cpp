@@ -233,7 +233,7 @@ const biodyn::NamedInfo kBranch[] = {
 };
 const biodyn::NamedInfo kChecks[] = {
     {"segment 'link1' mass", "", "segment 'link1' mass (m1) must be positive"},
-    {"segment 'link1' inertia", "", "segment 'link1' inertia (1/12*m1*L1^2) must be positive"},
+    {"segment 'link1' inertia", "", "segment 'link1' inertia must be positive"},
 };
 const biodyn::NamedInfo kPoints[] = {
     {"j1", "m", ""},

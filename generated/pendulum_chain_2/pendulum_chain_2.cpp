@@ -415,9 +415,9 @@ const biodyn::NamedInfo kBranch[] = {
 };
 const biodyn::NamedInfo kChecks[] = {
     {"segment 'link1' mass", "", "segment 'link1' mass (m1) must be positive"},
-    {"segment 'link1' inertia", "", "segment 'link1' inertia (1/12*L1^2*m1) must be positive"},
+    {"segment 'link1' inertia", "", "segment 'link1' inertia must be positive"},
     {"segment 'link2' mass", "", "segment 'link2' mass (m2) must be positive"},
-    {"segment 'link2' inertia", "", "segment 'link2' inertia (1/12*L2^2*m2) must be positive"},
+    {"segment 'link2' inertia", "", "segment 'link2' inertia must be positive"},
 };
 const biodyn::NamedInfo kPoints[] = {
     {"j1", "m", ""},

@@ -31,11 +31,12 @@ std::vector<Condition> Model::parameter_checks() const {
   std::vector<Condition> out;
   auto add = [&](const Segment& s, const GiNaC::ex& e, const char* what) {
     if (GiNaC::is_a<GiNaC::numeric>(e)) return;  // a constant, checked by the reader
-    std::ostringstream expr;
-    expr << e;
+    // The parameter's name when it is one (GiNaC's printed order of a sum or
+    // product varies from run to run, and the emitted code must not).
+    const std::string name = GiNaC::is_a<GiNaC::symbol>(e) ? " (" + GiNaC::ex_to<GiNaC::symbol>(e).get_name() + ")" : "";
     Condition c;
     c.name = "segment '" + s.name + "' " + what;
-    c.doc = "segment '" + s.name + "' " + what + " (" + expr.str() + ") must be positive";
+    c.doc = "segment '" + s.name + "' " + what + name + " must be positive";
     c.expr = e;
     c.where = s.where;
     out.push_back(c);
