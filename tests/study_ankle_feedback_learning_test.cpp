@@ -9,12 +9,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "biodyn/error.hpp"
 #include "biodyn/simulate.hpp"
@@ -26,9 +28,13 @@ namespace fs = std::filesystem;
 namespace studies = biodyn::studies;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180;
-// s: how close the starts' optima must be (the revolution time is flat near
-// its minimum: a switch moved by 1 deg costs about 4e-6 s).
-constexpr double kStartTolerance = 1e-3;
+// The starts' optima (deg): the revolution time is flat near its minimum (a
+// switch moved by 1 deg costs 1e-6 to 4e-6 s), so the searched angles agree
+// to a few degrees across starts, and to about 0.01 deg between mirrored
+// starts, whose times agree to the search's tolerance.
+constexpr double kStartAngleTolerance = 5;
+constexpr double kMirrorAngleTolerance = 0.05;
+constexpr double kMirrorTimeTolerance = 1e-6;
 
 using Options = std::map<std::string, double>;
 
@@ -147,24 +153,45 @@ TEST(AnkleFeedbackLearning, SearchedOptimumIsALocalMinimum) {
 }
 
 // Issue 10: from 270 deg the search wrote NaN (no revolution found) and from
-// 90 deg it settled on a 0.887 s schedule where 0 and 180 deg found 0.640 s.
-// Each start now also searches from the optima of the starts before it (the
-// switch angles are crank angles, the same whatever the start), so all four
-// reach one optimum; the table says "completed" for each, never NaN.
+// 90 deg it settled on a 0.887 s schedule. Each start now also searches from
+// the optima of the starts before it (the switch angles are crank angles),
+// so every start completes and all find one schedule: within a few degrees
+// of the start at 0 deg's. The times differ between starts (from rest at
+// 90 deg the crank starts near a dead centre), but the model's mirror
+// symmetry (left and right legs swapped, right leg opposite) makes a start
+// and the start half a turn later give the same time, with the switch
+// angles mirrored (on' = off - 180 deg): an independent check of each
+// search. The table says "completed" in its status column, never NaN.
 TEST(AnkleFeedbackLearning, EveryStartFindsTheSameOptimum) {
   const nlohmann::json s = run_study({{"rows", 4}, {"starts", 4}});
   const nlohmann::json& starts = s["rows"][0]["per_start"];
   ASSERT_EQ(starts.size(), 4u);
-  const double best = s["rows"][0]["best_time_s"].get<double>();
+  std::vector<std::array<double, 4>> x;  // hip on, off, knee on, off (deg)
   for (const auto& r : starts) {
     ASSERT_FALSE(r.contains("failure")) << r.dump();
     ASSERT_TRUE(r["completed"].get<bool>()) << r["theta4_0_deg"];
-    EXPECT_NEAR(r["time_s"].get<double>(), best, kStartTolerance) << r["theta4_0_deg"];
+    EXPECT_GT(r["perturbation_1deg_min_change_s"].get<double>(), 0) << r["theta4_0_deg"];
+    x.push_back({r["hip"]["extension_from_deg"].get<double>(), r["hip"]["extension_to_deg"].get<double>(),
+                 r["knee"]["extension_from_deg"].get<double>(), r["knee"]["extension_to_deg"].get<double>()});
+  }
+  const auto angle = [](double a, double b) { return std::abs(std::remainder(a - b, 360.0)); };
+  for (int k = 1; k < 4; ++k)
+    for (int i = 0; i < 4; ++i) EXPECT_LT(angle(x[k][i], x[0][i]), kStartAngleTolerance) << "start " << k << " " << i;
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(starts[k]["time_s"].get<double>(), starts[k + 2]["time_s"].get<double>(), kMirrorTimeTolerance) << k;
+    for (int j = 0; j < 2; ++j) {  // hip, knee: on' = off - 180, off' = on + 180
+      EXPECT_LT(angle(x[k + 2][2 * j], x[k][2 * j + 1] - 180), kMirrorAngleTolerance) << k << " " << j;
+      EXPECT_LT(angle(x[k + 2][2 * j + 1], x[k][2 * j] + 180), kMirrorAngleTolerance) << k << " " << j;
+    }
   }
   std::ifstream in(fs::path(s["files"][0].get<std::string>()));
   const std::string table((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(table.find("NaN"), std::string::npos) << table;
   EXPECT_NE(table.find(",status\n"), std::string::npos) << table;
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 5) << table;
+  size_t completed = 0;
+  for (size_t at = table.find(",completed\n"); at != std::string::npos; at = table.find(",completed\n", at + 1)) ++completed;
+  EXPECT_EQ(completed, 4u) << table;
 }
 
 TEST(AnkleFeedbackLearning, BadInputIsAnError) {
