@@ -511,8 +511,8 @@ void run(const StudyArgs& args, StudyOutput& out) {
     }
   }
 
-  // The wide table: per crank angle, up to max_arcs arcs per case (NaN where
-  // a case has fewer), in each case's window.
+  // The wide table: per crank angle, up to max_arcs arcs per case (empty
+  // cells where a case has fewer: gnuplot skips them), in each case's window.
   std::vector<std::string> columns{"theta4_deg"};
   for (const Case& c : cases)
     for (size_t i = 1; i <= max_arcs; ++i) {
@@ -521,24 +521,25 @@ void run(const StudyArgs& args, StudyOutput& out) {
     }
   const std::string range_csv = out.path("range.csv");
   {
-    CsvWriter table(range_csv, columns);
+    std::ostringstream table;
+    table.precision(17);
+    for (size_t i = 0; i < columns.size(); ++i) table << (i ? "," : "") << columns[i];
+    table << "\n";
     for (int k = 0; k < crank_steps; ++k) {
-      std::vector<double> row{k * step_deg};
+      table << k * step_deg;
       for (const Case& c : cases)
         for (size_t i = 0; i < max_arcs; ++i) {
           if (i < c.arcs[k].size()) {
             const FootArc& a = c.arcs[k][i];
             const double lo = c.window + wrap_2pi(a.min - c.window);
-            row.push_back(deg(lo));
-            row.push_back(deg(lo + a.max - a.min));
+            table << "," << deg(lo) << "," << deg(lo + a.max - a.min);
           } else {
-            row.push_back(kNan);
-            row.push_back(kNan);
+            table << ",,";
           }
         }
-      table.row(row);
+      table << "\n";
     }
-    table.close();
+    write_file_atomic(range_csv, table.str());
   }
   // The long table: every arc with what ends it.
   const std::string boundaries_csv = out.path("boundaries.csv");
@@ -640,8 +641,9 @@ void run(const StudyArgs& args, StudyOutput& out) {
     j["fixed_above_horizontal_feasible"] = above > 0;
     j["fixed_theta3_check"] = {{"theta3_deg", fixed_deg},
                                {"feasible_whole_revolution", fixed_ok == crank_steps},
-                               {"feasible_crank_fraction", static_cast<double>(fixed_ok) / crank_steps},
-                               {"first_infeasible_theta4_deg", first_fixed_fail}};
+                               {"feasible_crank_fraction", static_cast<double>(fixed_ok) / crank_steps}};
+    if (!std::isnan(first_fixed_fail))  // absent when feasible all round (no NaN, no null)
+      j["fixed_theta3_check"]["first_infeasible_theta4_deg"] = first_fixed_fail;
     jcases.push_back(j);
   }
   s["cases"] = jcases;

@@ -143,7 +143,8 @@ void run(const StudyArgs& args, StudyOutput& out) {
   out.summary["period_s"] = kPeriod;
   out.summary["torque_curve"] = "T(t) = a0 + a1 sin(2 pi t / P) + b1 cos(2 pi t / P)";
   out.summary["adjusted"] = adjust == 2 ? "a0, a1" : adjust == 1 ? "a1" : "none";
-  out.summary["targets_deg"] = {{"knee_max", deg(knee_max)}, {"knee_min", adjust == 2 ? deg(knee_min) : NAN}};
+  out.summary["targets_deg"] = {{"knee_max", deg(knee_max)}};
+  if (adjust == 2) out.summary["targets_deg"]["knee_min"] = deg(knee_min);  // no NaN (null) when not a target
   out.summary["guess"] = {{"a0_N_m", option(args, "a0", -12)},
                           {"a1_N_m", option(args, "a1", -6)},
                           {"b1_N_m", option(args, "b1", 0)},
