@@ -26,7 +26,7 @@ class ScheduleReader {
       if (!std::isfinite(v)) fail(node, what + ": expected a finite number, got " + quote(node.Scalar()));
       return v;
     } catch (const YAML::Exception&) {
-      fail(node, what + ": expected a number, got " + quote(node.Scalar()));
+      fail(node, what + ": expected a finite number, got " + quote(node.Scalar()));
     }
   }
 

@@ -46,6 +46,11 @@ if(DEBIAN_PYTHON)
 endif()
 
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:biodyn>)
+# Bad problem, schedule and sweep files and command lines: one line each, in
+# the format (bad_inputs/expected.txt).
+add_test(NAME cli_bad_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_bad_inputs.sh $<TARGET_FILE:biodyn>)
+# Honest results: --repeat, statuses of Ipopt and NLopt, failed results exit 1.
+add_test(NAME cli_results COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_results.sh $<TARGET_FILE:biodyn>)
 # Sweeps: kill and resume, shards merged, bad sweep files.
 add_test(NAME cli_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_sweep.sh $<TARGET_FILE:biodyn>
                                  ${PROJECT_SOURCE_DIR}/examples/sweeps)

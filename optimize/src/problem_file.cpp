@@ -222,21 +222,27 @@ ProblemFile read_problem_file(const std::string& path,
   if (!root["model"]) r.fail(root, "no 'model' given");
   const YAML::Node model_node = root["model"];
   const ModelInfo* info = nullptr;
+  const std::string model_name = r.text(model_node, "model");
   try {
-    info = &find_model(r.text(model_node, "model"));
+    info = &find_model(model_name);
   } catch (const Error& e) {
     r.fail(model_node, e.what());
   }
   Model model(*info);
-  try {
-    if (const auto n = root["preset"]) {
-      if (n.IsSequence())
-        for (const auto& p : n) model = model.with_preset(r.text(p, "preset"));
-      else
-        model = model.with_preset(r.text(n, "preset"));
+  if (const auto n = root["preset"]) {
+    std::vector<YAML::Node> presets;
+    if (n.IsSequence())
+      for (const auto& p : n) presets.push_back(p);
+    else
+      presets.push_back(n);
+    for (const auto& p : presets) {
+      const std::string name = r.text(p, "preset");
+      try {
+        model = model.with_preset(name);
+      } catch (const Error& e) {
+        r.fail(p, e.what());
+      }
     }
-  } catch (const Error& e) {
-    r.fail(root["preset"], e.what());
   }
   if (const auto n = root["parameters"]) {
     if (!n.IsMap()) r.fail(n, "parameters must be a mapping NAME: value");

@@ -72,7 +72,11 @@ while IFS= read -r raw || [[ -n $raw ]]; do
     prefix="biodyn: error: "
   else
     file=$first pos=$where
-    if [[ $where == @* ]]; then file=$cases/${where%%:*}; file=${file/@/}; pos=${where#*:}; fi
+    if [[ $where == @* ]]; then
+      file=${where%%:*} pos=${where#*:}
+      file=$cases/${file#@}
+      used[$(basename "$file")]=1
+    fi
     prefix="$file:$pos: error: "
   fi
   if [[ $msg != "$prefix"* ]]; then fail "$name" "does not start with '$prefix'" "$dir/stderr"; continue; fi
