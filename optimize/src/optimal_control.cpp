@@ -125,8 +125,8 @@ void validate(const Model& model, const OptimalControlProblem& p) {
 void validate_solver_options(const OptimalControlProblem& p) {
   if (!(p.tolerance > 0) || !std::isfinite(p.tolerance))
     throw Error("tolerance must be a finite number > 0, got " + number(p.tolerance));
-  if (p.max_iterations < 1 || p.max_iterations > OptimalControlProblem::kMaxIterations)
-    throw Error("max_iterations must be from 1 to " + std::to_string(OptimalControlProblem::kMaxIterations) +
+  if (p.max_iterations < 0 || p.max_iterations > OptimalControlProblem::kMaxIterations)
+    throw Error("max_iterations must be from 0 to " + std::to_string(OptimalControlProblem::kMaxIterations) +
                 ", got " + std::to_string(p.max_iterations));
   if (p.print_level < 0 || p.print_level > OptimalControlProblem::kMaxPrintLevel)
     throw Error("print_level must be from 0 to " + std::to_string(OptimalControlProblem::kMaxPrintLevel) + ", got " +

@@ -454,11 +454,12 @@ ProblemFile read_problem_file(const std::string& path,
     });
     option("tolerance", [&](const YAML::Node& n) { p.tolerance = r.number(n, "tolerance"); });
     option("max_iterations", [&](const YAML::Node& n) {
-      p.max_iterations = r.integer(n, "max_iterations", 1, OptimalControlProblem::kMaxIterations);
+      p.max_iterations = r.integer(n, "max_iterations", 0, OptimalControlProblem::kMaxIterations);
     });
     option("scaling", [&](const YAML::Node& n) { p.scaling = r.boolean(n, "scaling"); });
   }
   if (root["output"]) out.output = r.text(root["output"], "output");
+  if (root["description"]) r.text(root["description"], "description");  // free text, but text
   try {
     validate(model, p);
   } catch (const Error& e) {

@@ -121,7 +121,7 @@ struct OptimalControlProblem {
   bool exact_hessian = true;  ///< false: Ipopt's limited-memory quasi-Newton
   bool scaling = true;        ///< scale variables and constraints by their typical size
   double tolerance = 1e-8;  ///< > 0
-  int max_iterations = 500;  ///< 1 to kMaxIterations
+  int max_iterations = 500;  ///< 0 (the guess evaluated only, as for derivative_test) to kMaxIterations
   int print_level = 0;         ///< Ipopt's own output (0: none .. kMaxPrintLevel)
   /// Ipopt's barrier update: "monotone" (Fiacco-McCormick; fewer iterations
   /// on the flagship problems) or "adaptive".
@@ -160,7 +160,7 @@ struct OptimalControlSolution {
 void validate(const Model& model, const OptimalControlProblem& problem);
 
 /// Checks the solver options alone (validate calls it): tolerance finite and
-/// > 0, max_iterations 1..kMaxIterations, print_level 0..kMaxPrintLevel,
+/// > 0, max_iterations 0..kMaxIterations, print_level 0..kMaxPrintLevel,
 /// mu_strategy and derivative_test among their values; throws Error.
 void validate_solver_options(const OptimalControlProblem& problem);
 
