@@ -175,7 +175,7 @@ schedule "inputs:" "  u_hl: {table: linear, breaks: [0, 1], values: [1]}"
 bad schedule_values 1 "u_hl: needs as many values as breakpoints (2 breakpoints, 1 values)" -- \
   simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
 schedule "inputs:" "  u_hl: {table: linear, breaks: [0, 1], value: [1, 2]}"
-bad schedule_key 1 "s.yaml:2:41: error: u_hl: unknown key 'value'" -- \
+bad schedule_key 1 "s.yaml:2:41: error: unknown key 'value' in u_hl" -- \
   simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
 schedule "inputs:" "  u_hl: [1, 2"
 bad schedule_yaml 1 "s.yaml:3:1: error:" -- simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
