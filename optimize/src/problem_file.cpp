@@ -222,21 +222,27 @@ ProblemFile read_problem_file(const std::string& path,
   if (!root["model"]) r.fail(root, "no 'model' given");
   const YAML::Node model_node = root["model"];
   const ModelInfo* info = nullptr;
+  const std::string model_name = r.text(model_node, "model");
   try {
-    info = &find_model(r.text(model_node, "model"));
+    info = &find_model(model_name);
   } catch (const Error& e) {
     r.fail(model_node, e.what());
   }
   Model model(*info);
-  try {
-    if (const auto n = root["preset"]) {
-      if (n.IsSequence())
-        for (const auto& p : n) model = model.with_preset(r.text(p, "preset"));
-      else
-        model = model.with_preset(r.text(n, "preset"));
+  if (const auto n = root["preset"]) {
+    std::vector<YAML::Node> presets;
+    if (n.IsSequence())
+      for (const auto& p : n) presets.push_back(p);
+    else
+      presets.push_back(n);
+    for (const auto& p : presets) {
+      const std::string name = r.text(p, "preset");
+      try {
+        model = model.with_preset(name);
+      } catch (const Error& e) {
+        r.fail(p, e.what());
+      }
     }
-  } catch (const Error& e) {
-    r.fail(root["preset"], e.what());
   }
   if (const auto n = root["parameters"]) {
     if (!n.IsMap()) r.fail(n, "parameters must be a mapping NAME: value");
@@ -448,11 +454,12 @@ ProblemFile read_problem_file(const std::string& path,
     });
     option("tolerance", [&](const YAML::Node& n) { p.tolerance = r.number(n, "tolerance"); });
     option("max_iterations", [&](const YAML::Node& n) {
-      p.max_iterations = r.integer(n, "max_iterations", 1, OptimalControlProblem::kMaxIterations);
+      p.max_iterations = r.integer(n, "max_iterations", 0, OptimalControlProblem::kMaxIterations);
     });
     option("scaling", [&](const YAML::Node& n) { p.scaling = r.boolean(n, "scaling"); });
   }
   if (root["output"]) out.output = r.text(root["output"], "output");
+  if (root["description"]) r.text(root["description"], "description");  // free text, but text
   try {
     validate(model, p);
   } catch (const Error& e) {
