@@ -184,6 +184,15 @@ struct Case {
   Solver solver;
 };
 
+// The case's model and solver at a random consistent state (seed 13).
+Data at_random_state(const Model& model, Solver solver) {
+  Data data(model);
+  data.solver = solver;
+  std::mt19937 rng(13);
+  random_state(model, data, rng);
+  return data;
+}
+
 std::vector<Case> cases() {
   std::vector<Case> all;
   for (const biodyn::ModelInfo* info : biodyn::registered_models())
@@ -199,10 +208,7 @@ class EveryModelAndSolver : public ::testing::TestWithParam<Case> {};
 // factorisation of the reduced mass matrix (below).
 TEST_P(EveryModelAndSolver, HotPathDoesNotAllocate) {
   const Model model(*GetParam().info);
-  Data data(model);
-  data.solver = GetParam().solver;
-  std::mt19937 rng(13);
-  random_state(model, data, rng);
+  Data data = at_random_state(model, GetParam().solver);
   if (data.solver == Solver::kSparse) hot_path(model, data);
   for (int step = 0; step < 3; ++step) {
     Watch watch;
@@ -235,10 +241,7 @@ TEST_P(EveryModelAndSolver, HotPathDoesNotAllocate) {
 // makes) is seen by both counters, and so is an operator new.
 TEST_P(EveryModelAndSolver, PlantedEigenTemporaryIsSeen) {
   const Model model(*GetParam().info);
-  Data data(model);
-  data.solver = GetParam().solver;
-  std::mt19937 rng(13);
-  random_state(model, data, rng);
+  Data data = at_random_state(model, GetParam().solver);
   hot_path(model, data);
   Watch watch;
   biodyn::forward_dynamics(model, data);
@@ -246,7 +249,9 @@ TEST_P(EveryModelAndSolver, PlantedEigenTemporaryIsSeen) {
   alloc_test::keep(planted.data());
   biodyn::compute_energy(model, data);
   watch.stop();
+#if BIODYN_COUNTS_MALLOC  // (under AddressSanitizer Eigen's malloc is not counted, only its switch)
   EXPECT_GE(watch.allocations(), 1);
+#endif
   EXPECT_GE(watch.eigen_refusals(), 1);
   EXPECT_EQ(planted.size(), model.num_coordinates());
   Watch watch_new;

@@ -43,6 +43,12 @@ j = json.load(open(f"{tmp}/{name}.json"))
 rows = list(csv.DictReader(open(f"{tmp}/{name}.csv")))
 def near(value, expected, tolerance, what):
     assert abs(value - expected) <= tolerance, f"{what}: {value!r}, expected {expected} +- {tolerance}"
+def peaks():  # the largest |u| of each input
+    return {u: max(abs(float(r[u])) for r in rows) for u in rows[0] if u.startswith("u_")}
+def largest(u, value):  # u has the largest torque of all, value to 0.05 N m
+    p = peaks()
+    near(p[u], value, 0.05, f"largest torque ({u})")
+    assert max(p.values()) == p[u], p
 assert j["converged"] is True, j["status"]
 $code
 PY
@@ -120,10 +126,8 @@ near(j["objective"], 23.460, 5e-4, "objective")
 assert j["iterations"] == 44, j["iterations"]
 assert j["objective"] < 161.73, "not below the best fixed ankle in 70..140 deg"
 near(j["max_coordinate_error"], 1.8, 0.05, "re-simulated coordinate error"); near(j["max_rate_error"], 16, 0.5, "rate error")
-peaks = {u: max(abs(float(r[u])) for r in rows) for u in ("u_al", "u_ar", "u_hl", "u_hr", "u_kl", "u_kr")}
-assert all(2 <= p <= 4 for p in peaks.values()), peaks
-near(peaks["u_hl"], 3.9, 0.05, "largest torque (left hip)")
-assert max(peaks.values()) == peaks["u_hl"], peaks
+assert all(2 <= p <= 4 for p in peaks().values()), peaks()
+largest("u_hl", 3.9)
 for side in ("l", "r"):
     phi = [math.degrees(float(r["phi_" + side])) for r in rows]
     assert 70 - 1e-5 <= min(phi) and max(phi) <= 140 + 1e-5, (side, min(phi), max(phi))'
@@ -141,15 +145,13 @@ check recumbent '
 near(j["objective"], 43.50, 5e-3, "objective")
 assert j["iterations"] == 38, j["iterations"]
 assert j["objective"] < 255.28, "not below the best fixed ankle in 70..140 deg"
-peaks = {u: max(abs(float(r[u])) for r in rows) for u in ("u_al", "u_ar", "u_hl", "u_hr", "u_kl", "u_kr")}
-near(peaks["u_al"], 9.6, 0.05, "largest torque (left ankle)"); assert max(peaks.values()) == peaks["u_al"], peaks'
+largest("u_al", 9.6)'
 optimize raised "$p/bicycle_3dof_min_effort_raised.yaml"
 check raised '
 near(j["objective"], 33.20, 5e-3, "objective")
 assert j["iterations"] == 464, j["iterations"]
 assert j["objective"] < 112.92, "not below the best fixed ankle in 70..140 deg"
-peaks = {u: max(abs(float(r[u])) for r in rows) for u in ("u_al", "u_ar", "u_hl", "u_hr", "u_kl", "u_kr")}
-near(peaks["u_al"], 7.4, 0.05, "largest torque (left ankle)"); assert max(peaks.values()) == peaks["u_al"], peaks'
+largest("u_al", 7.4)'
 # With the adaptive barrier update the raised problem ends in another local minimum.
 { cat "$p/bicycle_3dof_min_effort_raised.yaml"; echo "solver: {mu_strategy: adaptive}"; } >"$tmp/raised_adaptive.yaml"
 optimize raised_adaptive "$tmp/raised_adaptive.yaml"
