@@ -35,6 +35,7 @@ void eigen_refused(const char* what);
 #include <cstdlib>
 #include <iterator>
 #include <new>
+#include <ostream>
 #include <random>
 #include <string>
 #include <string_view>
@@ -183,6 +184,9 @@ struct Case {
   const biodyn::ModelInfo* info;
   Solver solver;
 };
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.info->name << (c.solver == Solver::kDense ? ", dense" : ", sparse");
+}
 
 // The case's model and solver at a random consistent state (seed 13).
 Data at_random_state(const Model& model, Solver solver) {
