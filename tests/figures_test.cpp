@@ -250,8 +250,10 @@ TEST(Figures, AnkleGContoursGrids) {
     const auto& sliver = upright["seed_compatible"][f];
     EXPECT_NEAR(num(sliver["avoid_theta3_hull_deg"][0]), -36.6, 0.05) << f;
     EXPECT_NEAR(num(sliver["avoid_theta3_hull_deg"][1]), -10.1, 0.05) << f;
-    EXPECT_NEAR(num(sliver["at_theta4_intervals_deg"][0][0]), 227, 0.5) << f;
-    EXPECT_NEAR(num(sliver["at_theta4_intervals_deg"][0][1]), 310, 0.5) << f;
+    // the left foot's sliver at theta4 in [227, 310] deg, the right foot's half a turn away
+    const double shift = std::string(f) == "g_3al" ? 0 : -180;
+    EXPECT_NEAR(num(sliver["at_theta4_intervals_deg"][0][0]), 227 + shift, 0.5) << f;
+    EXPECT_NEAR(num(sliver["at_theta4_intervals_deg"][0][1]), 310 + shift, 0.5) << f;
     const auto& wide = recumbent["seed_compatible"][f];
     EXPECT_NEAR(num(wide["avoid_theta3_hull_deg"][0]), -102.2, 0.05) << f;
     EXPECT_NEAR(num(wide["avoid_theta3_hull_deg"][1]), -75.1, 0.05) << f;
