@@ -33,6 +33,19 @@ optimize() {
   fi
 }
 
+# optimize_resimulation_fails NAME FILE [ARGS...]: as optimize, but the solve
+# converges and the open-loop re-simulation of its inputs fails, so the
+# command must exit 1, say so in one line and name the failure in the JSON.
+optimize_resimulation_fails() {
+  local name=$1 file=$2; shift 2
+  "$biodyn" optimize "$file" --out "$tmp/$name" --progress no --json "$@" >"$tmp/$name.out" 2>"$tmp/$name.err"
+  local rc=$?
+  if [ $rc -ne 1 ] || ! grep -q "re-simulation" "$tmp/$name.err" || [ "$(wc -l <"$tmp/$name.err")" -ne 1 ]; then
+    fail "$name: expected exit 1 and one line naming the failed re-simulation, got $rc: $(tail -c 300 "$tmp/$name.err")"
+    return 1
+  fi
+}
+
 # check NAME PYTHON: runs PYTHON with j = the JSON summary of NAME, tmp = $tmp.
 check() {
   local name=$1 code=$2
@@ -146,8 +159,11 @@ near(j["objective"], 43.50, 5e-3, "objective")
 assert j["iterations"] == 38, j["iterations"]
 assert j["objective"] < 255.28, "not below the best fixed ankle in 70..140 deg"
 largest("u_al", 9.6)'
-optimize raised "$p/bicycle_3dof_min_effort_raised.yaml"
+# The raised seat's optimum is found, but its torques re-simulated open loop
+# do not close the left loop beyond t = 1.03 s (docs/results.md (d)).
+optimize_resimulation_fails raised "$p/bicycle_3dof_min_effort_raised.yaml"
 check raised '
+assert "resimulation_failure" in j and "max_state_error" not in j, j.get("resimulation_failure")
 near(j["objective"], 33.20, 5e-3, "objective")
 assert j["iterations"] == 464, j["iterations"]
 assert j["objective"] < 112.92, "not below the best fixed ankle in 70..140 deg"
