@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A user's own model, timed (issue 12). In a built tree (BUILD_DIR, default
 # build/ in the source tree):
-#   (a) drop a new 3-coordinate model file into models/, rebuild, first
+#   (a) drop a new 3-coordinate model file into models/, rebuild (all
+#       targets, as scripts/build.sh does), first
 #       `biodyn eval` of it: wall time and the build steps ninja ran; then
 #       touch one model file and rebuild (steps, wall time). The new file is
 #       removed and the tree rebuilt at the end.
@@ -24,7 +25,7 @@ cleanup() {
   rm -rf "$tmp"
   if [ -n "$dropped" ]; then
     rm -f "$new_model"
-    ninja -C "$build" biodyn >/dev/null
+    ninja -C "$build" >/dev/null
   fi
 }
 trap cleanup EXIT
@@ -33,12 +34,12 @@ elapsed() { python3 -c "print(f'{$2 - $1:.2f}')"; }
 
 if [ -z "${BIODYN_BENCH_SKIP_DROP:-}" ]; then
   [ -e "$new_model" ] && { echo "model_file_bench: $new_model exists already"; exit 1; }
-  ninja -C "$build" biodyn >/dev/null
+  ninja -C "$build" >/dev/null
   "$gen" chain 3 --out "$tmp/pendulum_chain_3.yaml"
   t0=$(now)
   cp "$tmp/pendulum_chain_3.yaml" "$new_model"
   dropped=1
-  ninja -C "$build" biodyn >"$tmp/drop.log"
+  ninja -C "$build" >"$tmp/drop.log"
   "$biodyn" eval pendulum_chain_3 --q q1=0.1 >/dev/null
   t1=$(now)
   drop_steps=$(grep -c '^\[' "$tmp/drop.log" || true)
@@ -46,7 +47,7 @@ if [ -z "${BIODYN_BENCH_SKIP_DROP:-}" ]; then
   sed -n 's/^\[[0-9]*\/[0-9]*\] /      /p' "$tmp/drop.log"
   t0=$(now)
   touch "$src/models/four_bar.yaml"
-  ninja -C "$build" biodyn >"$tmp/touch.log"
+  ninja -C "$build" >"$tmp/touch.log"
   t1=$(now)
   echo "    touch models/four_bar.yaml -> rebuilt biodyn: $(elapsed "$t0" "$t1") s, $(grep -c '^\[' "$tmp/touch.log" || true) steps"
 fi

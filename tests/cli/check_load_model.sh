@@ -58,9 +58,10 @@ mv "$tmp/models/edited.yaml" "$tmp/models/my_linkage.yaml"
 cmp -s "$tmp/edited.json" "$tmp/builtin.json" && fail "the edited file gives the old figures" || pass
 
 # An unwritable cache: a temporary folder instead, said in one note.
-BIODYN_CACHE_DIR=/proc/biodyn-cache "$biodyn" eval "$tmp/models/my_linkage.yaml" "${state[@]}" >/dev/null 2>"$tmp/note" &&
-  grep -q "^biodyn: note: the model cache '/proc/biodyn-cache' is not writable; using '" "$tmp/note" && pass ||
-  fail "unwritable cache: $(cat "$tmp/note")"
+mkdir "$tmp/tmpdir"
+TMPDIR=$tmp/tmpdir BIODYN_CACHE_DIR=/proc/biodyn-cache "$biodyn" eval "$src/models/pendulum_chain_1.yaml" >/dev/null 2>"$tmp/note" &&
+  [ "$(cat "$tmp/note")" = "biodyn: note: the model cache '/proc/biodyn-cache' is not writable; using '$tmp/tmpdir/biodyn-cache-$(id -u)'" ] &&
+  pass || fail "unwritable cache: $(cat "$tmp/note")"
 
 # bad NAME SUBSTRING -- ARGS...: exit 1 and one stderr line containing SUBSTRING.
 bad() {
