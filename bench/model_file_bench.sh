@@ -4,8 +4,8 @@
 #   (a) drop a new 3-coordinate model file into models/, rebuild (all
 #       targets, as scripts/build.sh does), first
 #       `biodyn eval` of it: wall time and the build steps ninja ran; then
-#       touch one model file and rebuild (steps, wall time). The new file is
-#       removed and the tree rebuilt at the end.
+#       change one model file and rebuild (steps, wall time). The new file
+#       is removed, the changed one restored and the tree rebuilt at the end.
 #   (b) `biodyn eval FILE.yaml` the first time (empty cache: generate,
 #       compile, load) and cached, against `biodyn eval` of the same model
 #       built in (medians of N runs, default 20).
@@ -20,13 +20,12 @@ biodyn="$build/cli/biodyn"
 gen="$build/generator/biodyn-gen"
 tmp=$(mktemp -d)
 new_model="$src/models/pendulum_chain_3.yaml"
-dropped=
+dropped= changed=
 cleanup() {
+  [ -n "$changed" ] && cp "$tmp/four_bar.yaml.orig" "$src/models/four_bar.yaml"
+  [ -n "$dropped" ] && rm -f "$new_model"
+  [ -n "$dropped$changed" ] && ninja -C "$build" >/dev/null
   rm -rf "$tmp"
-  if [ -n "$dropped" ]; then
-    rm -f "$new_model"
-    ninja -C "$build" >/dev/null
-  fi
 }
 trap cleanup EXIT
 now() { date +%s.%N; }
@@ -45,11 +44,15 @@ if [ -z "${BIODYN_BENCH_SKIP_DROP:-}" ]; then
   drop_steps=$(grep -c '^\[' "$tmp/drop.log" || true)
   echo "(a) new 3-coordinate model file -> first biodyn eval: $(elapsed "$t0" "$t1") s, $drop_steps build steps:"
   sed -n 's/^\[[0-9]*\/[0-9]*\] /      /p' "$tmp/drop.log"
+  # A changed model file (a comment: new source hash, new kernels' text).
+  cp "$src/models/four_bar.yaml" "$tmp/four_bar.yaml.orig"
+  changed=1
   t0=$(now)
-  touch "$src/models/four_bar.yaml"
-  ninja -C "$build" >"$tmp/touch.log"
+  echo "# changed by bench/model_file_bench.sh" >>"$src/models/four_bar.yaml"
+  ninja -C "$build" >"$tmp/change.log"
   t1=$(now)
-  echo "    touch models/four_bar.yaml -> rebuilt biodyn: $(elapsed "$t0" "$t1") s, $(grep -c '^\[' "$tmp/touch.log" || true) steps"
+  echo "    change models/four_bar.yaml -> rebuilt: $(elapsed "$t0" "$t1") s, $(grep -c '^\[' "$tmp/change.log" || true) steps:"
+  sed -n 's/^\[[0-9]*\/[0-9]*\] /      /p' "$tmp/change.log"
 fi
 
 # (b) A model file at run time, against the same model built in.
