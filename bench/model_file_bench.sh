@@ -59,20 +59,26 @@ fi
 cp "$src/models/four_bar.yaml" "$tmp/my_model.yaml"
 export BIODYN_CACHE_DIR="$tmp/cache"
 state=(--q theta1=0.3 --qd theta1=1.5)
-t0=$(now)
-"$biodyn" eval "$tmp/my_model.yaml" "${state[@]}" >/dev/null
-t1=$(now)
-echo "(b) biodyn eval my_model.yaml, first time (generate + compile + load): $(elapsed "$t0" "$t1") s"
-median() {  # median wall time (ms) of $runs runs of the command
-  for _ in $(seq "$runs"); do
-    local a b
-    a=$(now)
-    "$@" >/dev/null
-    b=$(now)
-    python3 -c "print(($b - $a) * 1000)"
-  done | sort -g | awk '{v[NR] = $1} END {print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2)}'
+# median RUNS COMMAND...: medians over RUNS runs of the wall time and of the
+# CPU time (user + system of the child: less disturbed by a loaded machine), ms.
+median() {
+  python3 - "$@" <<'PY'
+import resource, statistics, subprocess, sys, time
+runs, cmd = int(sys.argv[1]), sys.argv[2:]
+wall, cpu = [], []
+for _ in range(runs):
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    wall.append((time.perf_counter() - t0) * 1000)
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu.append((r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime) * 1000)
+print(f"{statistics.median(wall):.1f} {statistics.median(cpu):.1f}")
+PY
 }
-cached=$(median "$biodyn" eval "$tmp/my_model.yaml" "${state[@]}")
-builtin=$(median "$biodyn" eval four_bar "${state[@]}")
-printf '    cached: %.1f ms, the built-in four_bar: %.1f ms, difference %.1f ms (medians of %d runs)\n' \
-  "$cached" "$builtin" "$(python3 -c "print($cached - $builtin)")" "$runs"
+read -r first_wall first_cpu <<<"$(median 1 "$biodyn" eval "$tmp/my_model.yaml" "${state[@]}")"
+echo "(b) biodyn eval my_model.yaml (four_bar), first time (generate + compile + load): wall $first_wall ms, CPU $first_cpu ms"
+read -r cached_wall cached_cpu <<<"$(median "$runs" "$biodyn" eval "$tmp/my_model.yaml" "${state[@]}")"
+read -r builtin_wall builtin_cpu <<<"$(median "$runs" "$biodyn" eval four_bar "${state[@]}")"
+echo "    cached: wall $cached_wall ms, CPU $cached_cpu ms; the built-in four_bar: wall $builtin_wall ms, CPU $builtin_cpu ms"
+echo "    difference: wall $(python3 -c "print(f'{$cached_wall - $builtin_wall:.1f}')") ms, CPU $(python3 -c "print(f'{$cached_cpu - $builtin_cpu:.1f}')") ms (medians of $runs runs; load average $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores)"
