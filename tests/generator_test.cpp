@@ -214,8 +214,9 @@ TEST(Ladder, ModelFilesParseWithOneCoupledBlock) {
     EXPECT_EQ(absent, 6);
     const EmittedModel e = emit_model(m, kernels, "jacobian", sp);
     EXPECT_EQ(e.source.find("void reduced_mass_matrix("), std::string::npos);
-    EXPECT_NE(e.source.find("nullptr, nullptr, nullptr, nullptr, nullptr,"), std::string::npos);
-    EXPECT_NE(e.source.find("m.sparsity = &kSparsity;"), std::string::npos);
+    for (const char* field : {".velocity_map = nullptr,", ".reduced_mass_matrix = nullptr,",
+                              ".reduced_dynamics = nullptr,", ".sparsity = &kSparsity,"})
+      EXPECT_NE(e.source.find(field), std::string::npos) << field;
     // Body coordinates: M is diagonal (m, m, I per body).
     if (bodies) {
       for (int i = 0; i < sp.mass_matrix.rows; ++i)
