@@ -191,7 +191,12 @@ void build_entry(const fs::path& source, const fs::path& so, const Toolchain& t,
                 "' (set BIODYN_GEN to its path)");
   const int gen = run({t.generator, source.string(), "--out", work.string(), "--quiet"}, log, error);
   if (gen < 0) throw Error("cannot run the generator '" + t.generator + "': " + error);
-  if (gen != 0) throw Error(first_line(log, ": error:"));
+  if (gen != 0) {
+    const std::string line = first_line(log, ": error:");
+    // biodyn-gen's "FILE:LINE:COL: error: ..." is the user's message as it is.
+    if (line.find(": error: ") != std::string::npos && line.rfind("biodyn-gen:", 0) != 0) throw FileError(line);
+    throw Error(line);
+  }
   std::string name;
   for (const auto& e : fs::directory_iterator(work))
     if (e.path().extension() == ".hpp") name = e.path().stem().string();

@@ -76,7 +76,7 @@ bad() {
 printf 'name: broken\nplanar: true\ncoordinates:\n  q: {unit: rad, independent: yes please}\n' >"$tmp/models/broken.yaml"
 bad missing_file "biodyn: error: model file '$tmp/none.yaml' not found" -- eval "$tmp/none.yaml"
 bad folder "is a folder, not a model file" -- eval "$tmp/models/"
-bad file_with_errors "biodyn: error: $tmp/models/broken.yaml:4:" -- describe "$tmp/models/broken.yaml"
+bad file_with_errors "$tmp/models/broken.yaml:4:" -- describe "$tmp/models/broken.yaml"
 BIODYN_CXX=$tmp/no-compiler bad missing_compiler "cannot run the C++ compiler '$tmp/no-compiler'" -- eval "$src/models/pendulum_chain_1.yaml"
 BIODYN_GEN=$tmp/no-generator bad missing_generator "cannot run the generator '$tmp/no-generator'" -- eval "$src/models/pendulum_chain_2.yaml"
 

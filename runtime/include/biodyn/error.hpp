@@ -61,6 +61,8 @@ class FileError : public Error {
   FileError(const std::string& path, long line, long column, const std::string& message)
       : Error(escape_control(path) + ":" + std::to_string(line) + ":" + std::to_string(column) + ": error: " +
               message) {}
+  /// A line already in that form, such as biodyn-gen's (passed on as it is).
+  explicit FileError(const std::string& formatted_line) : Error(formatted_line) {}
 };
 
 }  // namespace biodyn
