@@ -213,6 +213,9 @@ std::vector<std::string> point_args(const Plan& plan, const std::vector<double>&
   return args;
 }
 
+// The most points a sweep may have unless --max-points raises it.
+constexpr size_t kDefaultMaxPoints = 100000;
+
 Plan read_sweep(const std::string& path, size_t max_points) {
   SweepFile f(path);
   const YAML::Node root = load_yaml_file(path, "sweep file");
@@ -752,7 +755,8 @@ int merge(const Options& o) {
 
 }  // namespace
 
-void check_sweep_file(const std::string& path) { (void)read_sweep(path); }
+// With the default point limit of `biodyn sweep` (the fuzz target of the reader).
+void check_sweep_file(const std::string& path) { (void)read_sweep(path, kDefaultMaxPoints); }
 
 int command_sweep(const Options& o) {
   if (o.values.count("--merge")) {
@@ -763,7 +767,7 @@ int command_sweep(const Options& o) {
   if (o.positional.empty()) throw UsageError("no sweep file given (docs/sweeps.md describes them)");
   if (o.positional.size() > 1) throw UsageError("unexpected argument " + quote(o.positional[1]));
   if (o.json || o.degrees) throw UsageError("--json and --degrees are not sweep options (degrees: goes in the file)");
-  size_t max_points = 100000;
+  size_t max_points = kDefaultMaxPoints;
   if (auto it = o.values.find("--max-points"); it != o.values.end()) {
     const double n = parse_number(it->second, "--max-points");
     if (!(n >= 1) || n != std::floor(n) || n > 1e12) throw UsageError("--max-points: expected a whole number >= 1");

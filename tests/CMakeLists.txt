@@ -3,12 +3,25 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # biodyn_add_test(NAME LIBRARIES...): builds NAME.cpp and registers its tests.
+# Tests of a NAME listed in BIODYN_LONG_TESTS get the label `long`.
 function(biodyn_add_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE BIODYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  set(labels "")
+  if(name IN_LIST BIODYN_LONG_TESTS)
+    set(labels long)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
 endfunction()
+
+# The label `long`: tests of a minute or more of CPU in the Release build, or
+# that build and install whole projects. scripts/test.sh runs them in the
+# Release suite and leaves them out of the sanitizer suite (CI's time); the
+# code they reach is run under the sanitizers by the shorter tests.
+set(BIODYN_LONG_TESTS
+  study_ankle_feedback_learning_test study_learning_test figures_test load_model_test
+  cli_load_model consumer_install consumer_subdirectory cli_flagships cli_outputs)
 
 biodyn_add_test(dynamics_test biodyn::models)
 biodyn_add_test(allocation_test biodyn::models)
@@ -119,3 +132,11 @@ if(TARGET biodyn-gen)
   target_link_libraries(allocation_scale_test PRIVATE biodyn_scale_models GTest::gtest_main)
   gtest_discover_tests(allocation_scale_test DISCOVERY_TIMEOUT 60 TEST_PREFIX scale.)
 endif()
+
+# The label `long` on the tests registered by add_test (see BIODYN_LONG_TESTS).
+get_property(registered DIRECTORY PROPERTY TESTS)
+foreach(test IN LISTS registered)
+  if(test IN_LIST BIODYN_LONG_TESTS OR test MATCHES "^independent_sympy_")
+    set_tests_properties(${test} PROPERTIES LABELS long)
+  endif()
+endforeach()
