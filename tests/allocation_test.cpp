@@ -63,7 +63,13 @@ void seen() {
 }
 }  // namespace alloc_test
 
-#if defined(__SANITIZE_ADDRESS__)
+// GCC says __SANITIZE_ADDRESS__, clang __has_feature(address_sanitizer).
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BIODYN_UNDER_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(BIODYN_UNDER_ASAN)
 #define BIODYN_COUNTS_MALLOC 0
 // GCC warns on free() of memory from this operator new once both are inlined;
 // they are a matched pair here.
