@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -46,7 +47,10 @@ Table read_csv(const fs::path& path) {
   for (std::stringstream s(line); std::getline(s, cell, ',');) t.columns.push_back(cell);
   while (std::getline(in, line)) {
     t.rows.emplace_back();
-    for (std::stringstream s(line); std::getline(s, cell, ',');) t.rows.back().push_back(std::stod(cell));
+    // An empty cell is a gap (CsvWriter::row_with_gaps): NaN here.
+    for (std::stringstream s(line); std::getline(s, cell, ',');)
+      t.rows.back().push_back(cell.empty() ? std::numeric_limits<double>::quiet_NaN() : std::stod(cell));
+    if (!line.empty() && line.back() == ',') t.rows.back().push_back(std::numeric_limits<double>::quiet_NaN());
   }
   return t;
 }

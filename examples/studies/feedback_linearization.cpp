@@ -258,8 +258,8 @@ void sweep_seat(const Seat& seat, const MotionOptions& motion, double step, cons
   for (int i = 0; i < n; ++i) {
     const double foot = rad(-180 + i * 360.0 / n);
     if (!closes(foot)) {
-      // A row of NaN breaks the plotted line where the loops cannot close.
-      if (csv) csv->row({seat_index, deg(foot), kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN});
+      // A row of empty cells breaks the plotted line where the loops cannot close.
+      if (csv) csv->row_with_gaps({seat_index, deg(foot), kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN});
       continue;
     }
     double lowest_sigma = 1e9, largest_u = 0;

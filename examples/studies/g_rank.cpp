@@ -492,7 +492,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
           const std::array<double, 3> x = {rad(foot), rad(foot), rad(crank)};
           const RankSample r = evaluate(seats[k].model, legs, data, x.data());
           if (r.closed && r.sigma[2] < lowest) lowest = r.sigma[2], lowest_x = x;
-          map.row({foot, crank, r.sigma[2], std::log10(r.sigma[2]), deg(r.phi[0]), deg(r.phi[1]),
+          map.row_with_gaps({foot, crank, r.sigma[2], std::log10(r.sigma[2]), deg(r.phi[0]), deg(r.phi[1]),
                    r.closed ? static_cast<double>(ranges[0].violation(r.phi[0], r.phi[1]) == 0) : kNaN,
                    r.closed ? static_cast<double>(ranges[1].violation(r.phi[0], r.phi[1]) == 0) : kNaN});
         }
@@ -540,9 +540,11 @@ void run(const StudyArgs& args, StudyOutput& out) {
        << "set xlabel 'crank angle theta4 [deg]'\nset ylabel 'theta3_l = theta3_r [deg]'\nset cblabel 'log10 sigma3'\n"
        << "set xrange [0:360]\nset yrange [-180:180]\nset xtics 45\nset ytics 45\nset cbrange [-1:1]\nunset key\n";
     for (size_t k = 0; k < seats.size(); ++k) {
+      // An empty cell (a loop cannot close) is a white pixel: read as text, since
+      // gnuplot drops a point with a missing number, which breaks the image grid.
       mp << "set title '" << seats[k].name << ": log10 sigma3 (white: a loop cannot close; dots: both phi in " << limits
          << " deg)'\n"
-         << "plot " << gnuplot_string(map_csv[k]) << " skip 1 using 2:1:4 with image, \\\n"
+         << "plot " << gnuplot_string(map_csv[k]) << " skip 1 using 2:1:(strcol(4) eq '' ? NaN : real(strcol(4))) with image, \\\n"
          << "     " << gnuplot_string(map_csv[k]) << " skip 1 using ($7==1 ? $2 : NaN):1 with dots lc rgb 'black'\n";
     }
     mp << "unset multiplot\n";

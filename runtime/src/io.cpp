@@ -207,16 +207,22 @@ CsvWriter::~CsvWriter() {
   }
 }
 
-void CsvWriter::row(const std::vector<double>& values) {
+void CsvWriter::row(const std::vector<double>& values) { write(values, false); }
+
+void CsvWriter::row_with_gaps(const std::vector<double>& values) { write(values, true); }
+
+void CsvWriter::write(const std::vector<double>& values, bool gaps) {
   if (values.size() != columns_) throw Error(path_ + ": internal error: row has the wrong number of columns");
   for (size_t i = 0; i < values.size(); ++i)
-    if (!std::isfinite(values[i]))
+    if (!std::isfinite(values[i]) && !(gaps && std::isnan(values[i])))
       throw Error(path_ + ": refusing to write a non-finite value (" + non_finite_text(values[i]) + ") in column " +
                   std::to_string(i + 1) + " of a row");
   char buf[32];
   for (size_t i = 0; i < values.size(); ++i) {
+    if (i) out_ << ",";
+    if (std::isnan(values[i])) continue;  // a gap: an empty cell
     std::snprintf(buf, sizeof buf, "%.17g", values[i]);
-    out_ << (i ? "," : "") << buf;
+    out_ << buf;
   }
   out_ << "\n";
 }

@@ -86,7 +86,7 @@ if [ -n "$(find "$tmp" -name PWNED)" ]; then fail "a file name ran a command: $(
 # --- 2. Names from input files stay in their folder. ---------------------
 sweep_named() { printf 'name: %s\nsimulate: bicycle_1dof\ngrid:\n  d: [0.6]\n' "$2" >"$work/$1.yaml"; }
 sweep_named up "../../x"
-(cd "$work" && bad sweep_name_up 1 "up.yaml:1:7: name '../../x' has a '..' component" -- sweep up.yaml)
+(cd "$work" && bad sweep_name_up 1 "up.yaml:1:7: error: name '../../x' has a '..' component" -- sweep up.yaml)
 sweep_named abs "/tmp/biodyn_x"
 (cd "$work" && bad sweep_name_absolute 1 "name '/tmp/biodyn_x' is an absolute path" -- sweep abs.yaml)
 sweep_named slash "a/b"
@@ -112,7 +112,7 @@ if "$biodyn" simulate four_bar --t-end 1 --max-rows 101 --out "$lim/ok.csv" >/de
 # 110 bytes, 10^7 points: refused before the folder exists.
 printf 'simulate: bicycle_1dof\ngrid:\n  d: {from: 0.5, to: 0.6, count: 1000}\n  xi: {from: 0, to: 1, count: 10000}\n' \
   >"$lim/huge.yaml"
-bad sweep_points 1 "huge.yaml:3:3: the grid has over 100000 points (the limit; --max-points N raises it)" -- \
+bad sweep_points 1 "huge.yaml:3:3: error: the grid has over 100000 points (the limit; --max-points N raises it)" -- \
   sweep "$lim/huge.yaml" --out "$lim/huge"
 [ -e "$lim/huge" ] && fail "the refused sweep created its folder" || pass
 printf 'simulate: bicycle_1dof\nfixed: {t_end: 0.02}\ngrid:\n  d: [0.6, 0.61, 0.62]\n' >"$lim/three.yaml"

@@ -65,7 +65,7 @@ sed 's/max_iterations: 200/max_iterations: 1/' "$src/tests/cli/bad_inputs/cases/
 rc=$?
 if [ $rc -eq 1 ] && [ "$(wc -l <"$tmp/limit.err")" -eq 1 ] && [ ! -s "$tmp/limit.txt" ] &&
    grep -q "^biodyn: error: Ipopt did not converge (Maximum_Iterations_Exceeded after 1 iterations: stopped at its iteration limit, max_iterations 1)" "$tmp/limit.err" &&
-   "$py" - "$tmp/limit.json" <<'PY'
+   [ ! -e "$tmp/limit.json" ] && "$py" - "$tmp/limit.partial.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 assert d["status"] == "Maximum_Iterations_Exceeded" and d["converged"] is False and d["iterations"] == 1, d

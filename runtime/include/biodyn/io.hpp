@@ -57,7 +57,12 @@ class CsvWriter {
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
 
+  /// One row; a non-finite value is refused (Error naming the column).
   void row(const std::vector<double>& values);
+  /// One row of a table with gaps: a NaN is a quantity that does not exist
+  /// there (the ankle angles of a configuration whose loops cannot close) and
+  /// is written as an empty cell, never as "nan"; infinities are refused.
+  void row_with_gaps(const std::vector<double>& values);
   void close();
   const std::string& path() const { return path_; }
 
@@ -68,6 +73,7 @@ class CsvWriter {
   size_t columns_;
   int uncaught_;
   bool open_ = false;
+  void write(const std::vector<double>& values, bool gaps);
 };
 
 /// "results/run.csv" -> "results/run.partial.csv" (before the last
