@@ -38,8 +38,9 @@ done
 clang=$(command -v clang++-14 || command -v clang++ || true)
 [ -n "$clang" ] || { echo "fuzz.sh: error: no clang++ (scripts/install_deps.sh installs clang-14)" >&2; exit 1; }
 if [ $build -eq 1 ]; then
+  # The flags of scripts/test.sh's sanitizer build, so both share one build folder.
   BUILD_DIR=$build_dir bash scripts/build.sh -DCMAKE_CXX_COMPILER="$clang" -DBIODYN_FUZZ=ON \
-    -DBIODYN_BUILD_BENCHMARKS=OFF
+    -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DBIODYN_BUILD_BENCHMARKS=OFF
 fi
 
 # The sanitizers stop at the first report; leaks of GiNaC's and CLN's
