@@ -159,8 +159,9 @@ near(j["objective"], 43.50, 5e-3, "objective")
 assert j["iterations"] == 38, j["iterations"]
 assert j["objective"] < 255.28, "not below the best fixed ankle in 70..140 deg"
 largest("u_al", 9.6)'
-# The raised seat's optimum is found, but its torques re-simulated open loop
-# do not close the left loop beyond t = 1.03 s (docs/results.md (d)).
+# The raised seat's optima are found, but their torques re-simulated open
+# loop do not close the left loop (at t = 1.03 s from the default optimum;
+# docs/results.md (d)).
 optimize_resimulation_fails raised "$p/bicycle_3dof_min_effort_raised.yaml"
 check raised '
 assert "resimulation_failure" in j and "max_state_error" not in j, j.get("resimulation_failure")
@@ -170,7 +171,7 @@ assert j["objective"] < 112.92, "not below the best fixed ankle in 70..140 deg"
 largest("u_al", 7.4)'
 # With the adaptive barrier update the raised problem ends in another local minimum.
 { cat "$p/bicycle_3dof_min_effort_raised.yaml"; echo "solver: {mu_strategy: adaptive}"; } >"$tmp/raised_adaptive.yaml"
-optimize raised_adaptive "$tmp/raised_adaptive.yaml"
+optimize_resimulation_fails raised_adaptive "$tmp/raised_adaptive.yaml"
 check raised_adaptive '
 near(j["objective"], 33.87, 5e-3, "objective")
 assert j["iterations"] == 315, j["iterations"]'
