@@ -181,9 +181,9 @@ class Reader {
       if (!allowed.count(key)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(it->first, "unknown key '" + key + "' in " + what + "; expected one of: " + list);
+        fail(it->first, "unknown key '" + echo(key) + "' in " + what + "; expected one of: " + list);
       }
-      if (!seen.insert(key).second) fail(it->first, "key '" + key + "' given twice in " + what);
+      if (!seen.insert(key).second) fail(it->first, "key '" + echo(key) + "' given twice in " + what);
     }
   }
   std::string scalar(const YAML::Node& node, const std::string& what) const {
@@ -200,7 +200,7 @@ class Reader {
     const std::string s = scalar(node, what);
     if (s == "true" || s == "yes") return true;
     if (s == "false" || s == "no") return false;
-    fail(node, what + " must be true or false, got '" + s + "'");
+    fail(node, what + " must be true or false, got '" + echo(s) + "'");
   }
   std::string declare(const YAML::Node& key, const std::string& kind) {
     const std::string name = scalar(key, kind + " name");
@@ -465,7 +465,7 @@ void Reader::check_finite(const YAML::Node& node, const std::string& what, const
 double Reader::constant(const YAML::Node& node, const std::string& what) {
   const ex e = expression(node, what, 0);
   const auto value = numeric_value(e, {});
-  if (!value) fail(node, what + " must be a real number, got '" + node.Scalar() + "'");
+  if (!value) fail(node, what + " must be a real number, got '" + echo(node.Scalar()) + "'");
   return *value;
 }
 
@@ -479,7 +479,7 @@ std::pair<ex, ex> Reader::point_or_vector(const YAML::Node& node, const std::str
   if (node.IsScalar()) {
     const std::string name = node.Scalar();
     auto it = points_.find(name);
-    if (it == points_.end()) fail(node, what + ": '" + name + "' is not a declared point");
+    if (it == points_.end()) fail(node, what + ": '" + echo(name) + "' is not a declared point");
     return it->second;
   }
   return vector2(node, what, kParameters | kCoordinates);
@@ -515,7 +515,7 @@ void Reader::read_presets(const YAML::Node& node) {
   for (auto it = node.begin(); it != node.end(); ++it) {
     Preset preset;
     preset.name = scalar(it->first, "preset name");
-    if (!is_identifier(preset.name)) fail(it->first, "preset name '" + preset.name + "' is not an identifier");
+    if (!is_identifier(preset.name)) fail(it->first, "preset name '" + echo(preset.name) + "' is not an identifier");
     if (!names.insert(preset.name).second) fail(it->first, "preset '" + preset.name + "' is declared twice");
     YAML::Node values = it->second;
     expect_map(values, "preset '" + preset.name + "'");
@@ -530,7 +530,7 @@ void Reader::read_presets(const YAML::Node& node) {
       auto found = std::find_if(model_.parameters.begin(), model_.parameters.end(),
                                 [&](const Parameter& p) { return p.name == pname; });
       if (found == model_.parameters.end())
-        fail(v->first, "preset '" + preset.name + "': '" + pname + "' is not a declared parameter");
+        fail(v->first, "preset '" + preset.name + "': '" + echo(pname) + "' is not a declared parameter");
       preset.values.emplace_back(static_cast<int>(found - model_.parameters.begin()),
                                  constant(v->second, "preset '" + preset.name + "' value of " + pname));
     }
@@ -684,7 +684,7 @@ void Reader::read_drawing(const YAML::Node& node) {
     for (size_t j = 0; j < line.size(); ++j) {
       const std::string name = scalar(line[j], "drawing point");
       auto it = std::find_if(model_.points.begin(), model_.points.end(), [&](const Point& p) { return p.name == name; });
-      if (it == model_.points.end()) fail(line[j], "drawing: '" + name + "' is not a declared point");
+      if (it == model_.points.end()) fail(line[j], "drawing: '" + echo(name) + "' is not a declared point");
       indices.push_back(static_cast<int>(it - model_.points.begin()));
     }
     model_.drawing.push_back(indices);
