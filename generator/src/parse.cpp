@@ -936,9 +936,9 @@ Model Reader::read() {
         }
       }
       if (!open.empty())
-        fail_at(open.back().first, open.back().second, "malformed YAML: this bracket is never closed (" + e.msg + ")");
+        fail_at(open.back().first, open.back().second, "malformed YAML: this bracket is never closed (" + echo(e.msg) + ")");
     }
-    fail_at(e.mark.line + 1, e.mark.column + 1, "malformed YAML: " + e.msg);
+    fail_at(e.mark.line + 1, e.mark.column + 1, "malformed YAML: " + echo(e.msg));
   }
   if (!root.IsMap()) fail_at(1, 1, "a model file must be a YAML mapping with keys such as name, coordinates, segments");
   check_structure(root);
