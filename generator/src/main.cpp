@@ -233,6 +233,9 @@ int main(int argc, char** argv) {
   } catch (const NonFiniteConstant& e) {  // no finer location than the file
     std::cerr << model_path << ":1:1: error: " << e.what() << "\n";
     return 1;
+  } catch (const std::domain_error&) {  // GiNaC's pole_error: 0^x, x/0, log(0) met in the derivation
+    std::cerr << model_path << ":1:1: error: " << kSymbolicPole << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "biodyn-gen: error: " << e.what() << "\n";
     return 1;

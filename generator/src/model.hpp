@@ -18,6 +18,12 @@ class ModelError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// What biodyn-gen says (at FILE:1:1) when GiNaC meets a pole while deriving
+/// (its pole_error, a std::domain_error): no finer location is known.
+inline constexpr const char* kSymbolicPole =
+    "the derivation meets a division by zero (an expression such as 0^x, x/0 or log(0) in the model, "
+    "in its symbolic form); rewrite that expression";
+
 /// A constant of the derived equations that does not fit a double (numbers
 /// in the model file whose products overflow): thrown while emitting, the
 /// last guard that no inf or nan reaches generated code.

@@ -35,6 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       std::abort();
     }
   } catch (const NonFiniteConstant&) {  // reported by main.cpp as FILE:1:1
+  } catch (const std::domain_error&) {  // GiNaC's pole_error, reported by main.cpp as FILE:1:1 (kSymbolicPole)
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fuzz_model: a library's exception reached the user: %s\n", e.what());
     std::abort();
