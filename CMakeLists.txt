@@ -16,9 +16,9 @@ include(GNUInstallDirs)
 option(BIODYN_BUILD_GENERATOR "Build biodyn-gen and regenerate kernels from the model files (needs GiNaC, yaml-cpp)" ON)
 set(BIODYN_GENERATOR "" CACHE FILEPATH "An existing biodyn-gen to use instead of building one")
 option(BIODYN_BUILD_MODELS "Build the shipped models (models/*.yaml) into biodyn::models" ${PROJECT_IS_TOP_LEVEL})
-option(BIODYN_BUILD_CLI "Build the biodyn command (needs the studies)" ${PROJECT_IS_TOP_LEVEL})
-option(BIODYN_BUILD_EXAMPLES "Build the studies and examples" ${PROJECT_IS_TOP_LEVEL})
-option(BIODYN_BUILD_TESTS "Build the tests (needs the CLI and the studies)" ${PROJECT_IS_TOP_LEVEL})
+option(BIODYN_BUILD_CLI "Build the biodyn command (with the analysis library)" ${PROJECT_IS_TOP_LEVEL})
+option(BIODYN_BUILD_EXAMPLES "Build the example programs (the demo, one program per study)" ${PROJECT_IS_TOP_LEVEL})
+option(BIODYN_BUILD_TESTS "Build the tests (needs the CLI)" ${PROJECT_IS_TOP_LEVEL})
 option(BIODYN_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(BIODYN_INSTALL "Add biodyn's install rules (cmake --install)" ${PROJECT_IS_TOP_LEVEL})
 option(BIODYN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer, halting on the first report" OFF)
@@ -44,7 +44,7 @@ endif()
 include(biodynDependencies)
 biodyn_find_dependencies(find_package REQUIRED)
 
-# The data path: model file -> generator -> generated kernels -> runtime -> CLI/examples.
+# The data path: model file -> generator -> generated kernels -> runtime / analysis / optimize -> CLI, examples.
 if(BIODYN_GENERATOR)
   add_executable(biodyn::biodyn-gen IMPORTED GLOBAL)
   set_target_properties(biodyn::biodyn-gen PROPERTIES IMPORTED_LOCATION ${BIODYN_GENERATOR})
@@ -66,11 +66,14 @@ if(BIODYN_BUILD_MODELS OR BIODYN_BUILD_CLI OR BIODYN_BUILD_EXAMPLES OR BIODYN_BU
   biodyn_model_registry(biodyn_models)
 endif()
 
-if(BIODYN_BUILD_EXAMPLES OR BIODYN_BUILD_CLI)
-  add_subdirectory(examples)  # the studies, which the CLI runs
+if(BIODYN_BUILD_EXAMPLES OR BIODYN_BUILD_CLI OR BIODYN_BUILD_TESTS)
+  add_subdirectory(analysis)  # the studies and their helpers, which the CLI runs
 endif()
 if(BIODYN_BUILD_CLI)
   add_subdirectory(cli)
+endif()
+if(BIODYN_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
 
 if(BIODYN_BUILD_TESTS)

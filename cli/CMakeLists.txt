@@ -4,6 +4,6 @@ find_package(yaml-cpp REQUIRED)  # input schedules, problem and sweep files
 # the schedule and sweep readers. OBJECT: its objects go into each program.
 add_library(biodyn_cli OBJECT options.cpp inspect.cpp schedule_file.cpp simulate.cpp study.cpp optimize.cpp sweep.cpp)
 target_include_directories(biodyn_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(biodyn_cli PUBLIC biodyn::models biodyn::studies biodyn::optimize nlohmann_json::nlohmann_json yaml-cpp)
+target_link_libraries(biodyn_cli PUBLIC biodyn::models biodyn::analysis biodyn::optimize nlohmann_json::nlohmann_json yaml-cpp)
 add_executable(biodyn main.cpp)
-target_link_libraries(biodyn PRIVATE biodyn_cli biodyn::studies)
+target_link_libraries(biodyn PRIVATE biodyn_cli biodyn::analysis)

@@ -27,7 +27,7 @@ constexpr const char* kUsage =
     "                         [--out CSV] [--plot PNG] [--animation GIF] [--max-rows N] [--param ...]\n"
     "                         [--preset ...] [--degrees] [--json]\n"
     "       biodyn studies\n"
-    "       biodyn study NAME [--out DIR] [--preset NAME,...] [--param NAME=VALUE,...] [--degrees]\n"
+    "       biodyn study NAME [--out DIR] [--name NAME] [--preset NAME,...] [--param NAME=VALUE,...] [--degrees]\n"
     "                         [--set KEY=VALUE,...] [--model MODEL] [--json]\n"
     "       biodyn optimize PROBLEM.yaml [--out PREFIX] [--intervals N] [--guess CSV] [--repeat N]\n"
     "                         [--progress no] [--json]\n"
@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
     if (command == "optimize")
       return command_optimize(parse_options(argc, argv, 2, {"--out", "--intervals", "--guess", "--progress", "--repeat"}));
     if (command == "study")
-      return command_study(parse_options(argc, argv, 2, {"--out", "--preset", "--param", "--set", "--model"}));
+      return command_study(parse_options(argc, argv, 2, {"--out", "--name", "--preset", "--param", "--set", "--model"}));
     if (command == "sweep")
       return command_sweep(parse_options(argc, argv, 2, {"--out", "--jobs", "--shard", "--merge", "--max-points"}));
     throw UsageError("unknown command " + quote(command));

@@ -1,4 +1,4 @@
-// biodyn studies | study: the registered studies (examples/studies).
+// biodyn studies | study: the registered studies (analysis/studies).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -6,7 +6,7 @@
 
 #include "biodyn/registry.hpp"
 #include "cli.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace biodyn::cli {
 
@@ -22,6 +22,7 @@ int command_study(const Options& o) {
   const auto& study = biodyn::studies::find_study(o.positional[0]);
   biodyn::studies::StudyArgs args;
   if (auto it = o.values.find("--out"); it != o.values.end()) args.results_dir = it->second;
+  if (auto it = o.values.find("--name"); it != o.values.end()) args.name = it->second;
   if (auto it = o.values.find("--preset"); it != o.values.end()) args.preset = it->second;
   if (auto it = o.values.find("--model"); it != o.values.end()) args.model = it->second;
   const Model model(find_model(args.model.empty() ? study.model : args.model));
@@ -33,13 +34,15 @@ int command_study(const Options& o) {
   }
   if (auto it = o.values.find("--set"); it != o.values.end())
     for (const auto& [key, value] : parse_assignments(it->second, "--set")) args.options[key] = value;
-  args.quiet = o.json;
-  const std::string summary = biodyn::studies::run_study(study, args);
+  biodyn::studies::StudyReport report;
+  const std::string summary = biodyn::studies::run_study(study, args, &report);
+  // The text summary: on stdout, or on stderr when stdout carries the JSON.
+  std::FILE* text = o.json ? stderr : stdout;
+  for (const auto& line : report.lines) std::fprintf(text, "%s: %s\n", study.name, line.c_str());
+  for (const auto& file : report.files) std::fprintf(text, "%s: wrote %s\n", study.name, file.c_str());
   if (o.json) {
     std::ifstream in(summary);
     std::cout << in.rdbuf();
-  } else {
-    std::printf("study %s: wrote %s\n", study.name, summary.c_str());
   }
   return 0;
 }

@@ -33,7 +33,7 @@
 #include "biodyn/registry.hpp"
 #include "biodyn/yaml_input.hpp"
 #include "cli.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace biodyn::cli {
 namespace {

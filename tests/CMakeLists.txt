@@ -44,15 +44,15 @@ if(TARGET biodyn-gen)
                      ${CMAKE_BINARY_DIR} ${CMAKE_COMMAND} $<TARGET_FILE:biodyn-gen>)
   endforeach()
 endif()
-biodyn_add_test(finite_test biodyn::studies)  # nlohmann::json comes with the studies
-# The studies' tests: tests/study_<name>_test.cpp for examples/studies/<name>.cpp.
+biodyn_add_test(finite_test biodyn::analysis)  # nlohmann::json comes with the analysis library
+# The studies' tests: tests/study_<name>_test.cpp for analysis/studies/<name>.cpp.
 file(GLOB study_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study_*_test.cpp)
 foreach(source IN LISTS study_tests)
   get_filename_component(name ${source} NAME_WE)
-  biodyn_add_test(${name} biodyn::studies)
+  biodyn_add_test(${name} biodyn::analysis)
 endforeach()
 # The published figures of README.md, docs/results.md and docs/studies/ at the stated strength.
-biodyn_add_test(figures_test biodyn::studies)
+biodyn_add_test(figures_test biodyn::analysis)
 if(TARGET biodyn_gen_core)
   biodyn_add_test(generator_test biodyn_gen_core)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bad_models/CMakeLists.txt)

@@ -20,7 +20,7 @@
 
 #include "biodyn/error.hpp"
 #include "biodyn/simulate.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace {
 

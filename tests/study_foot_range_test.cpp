@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "biodyn/error.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace {
 

@@ -21,7 +21,7 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace {
 

@@ -16,7 +16,7 @@
 #include <string>
 
 #include "biodyn/error.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "common/nlopt_status.hpp"
+#include "biodyn/analysis/nlopt_status.hpp"
 
 #if BIODYN_HAVE_NLOPT
 namespace {

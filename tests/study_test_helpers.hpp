@@ -13,7 +13,7 @@
 #include <utility>
 
 #include "biodyn/error.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace study_test {
 

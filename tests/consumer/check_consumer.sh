@@ -40,7 +40,7 @@ subdirectory)
     -DBIODYN_GENERATOR="$gen" "${launcher[@]}" >"$tmp/configure.log" || { cat "$tmp/configure.log"; fail "configure"; }
   grep -q '^CMAKE_BUILD_TYPE:STRING=$' "$tmp/consumer/CMakeCache.txt" ||
     fail "biodyn set the parent's $(grep '^CMAKE_BUILD_TYPE' "$tmp/consumer/CMakeCache.txt")"
-  for target in biodyn study_picture biodyn_studies dynamics_test kernel_bench biodyn_models; do
+  for target in biodyn study_picture biodyn_analysis dynamics_test kernel_bench biodyn_models; do
     if ninja -C "$tmp/consumer" -t query "$target" >/dev/null 2>&1; then fail "the subproject defines $target"; fi
   done
   "$cmake" -S "$src/tests/consumer" -B "$tmp/consumer" -DCMAKE_BUILD_TYPE=Release >/dev/null

@@ -1,4 +1,4 @@
-#include "cycling.hpp"
+#include "biodyn/analysis/cycling.hpp"
 
 #include <boost/math/tools/toms748_solve.hpp>
 

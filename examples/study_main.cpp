@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "study.hpp"
+#include "biodyn/analysis/study.hpp"
 
 #ifndef BIODYN_STUDY
 #error "BIODYN_STUDY must name the study"
@@ -13,8 +13,10 @@ int main(int argc, char** argv) {
   try {
     biodyn::studies::StudyArgs args;
     if (argc > 1) args.results_dir = argv[1];
-    const std::string summary = biodyn::studies::run_study(biodyn::studies::find_study(BIODYN_STUDY), args);
-    std::printf("wrote %s\n", summary.c_str());
+    biodyn::studies::StudyReport report;
+    biodyn::studies::run_study(biodyn::studies::find_study(BIODYN_STUDY), args, &report);
+    for (const auto& line : report.lines) std::printf("%s\n", line.c_str());
+    for (const auto& file : report.files) std::printf("wrote %s\n", file.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "study " << BIODYN_STUDY << ": error: " << e.what() << "\n";

@@ -28,9 +28,9 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
-#include "common/cycling.hpp"
-#include "common/nlopt_status.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/cycling.hpp"
+#include "biodyn/analysis/nlopt_status.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace biodyn::studies {
 namespace {

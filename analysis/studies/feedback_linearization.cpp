@@ -26,8 +26,8 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
-#include "common/cycling.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/cycling.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace biodyn::studies {
 namespace {

@@ -8,7 +8,7 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace biodyn::studies {
 namespace {

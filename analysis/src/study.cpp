@@ -1,33 +1,84 @@
-#include "study.hpp"
+#include "biodyn/analysis/study.hpp"
 
 #include <filesystem>
+#include <fstream>
 
 #include "biodyn/error.hpp"
 #include "biodyn/finite.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/registry.hpp"
 #include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <sstream>
 
 namespace biodyn::studies {
 
+void Progress::operator()(const std::string& what, bool force) {
+  if (quiet_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && last_ != std::chrono::steady_clock::time_point{} && now - last_ < std::chrono::seconds(1)) return;
+  last_ = now;
+  std::fprintf(stderr, "%s: %s\n", study_.c_str(), what.c_str());
+}
+
+namespace {
+// The settings that make a run differ from the study's defaults, in a
+// canonical order; empty for a default run.
+std::string settings_key(const StudyArgs& args) {
+  std::ostringstream key;
+  key.precision(17);
+  if (!args.model.empty()) key << "model=" << args.model << ";";
+  if (!args.preset.empty()) key << "preset=" << args.preset << ";";
+  for (const auto& [name, value] : args.parameters) key << "param:" << name << "=" << value << ";";
+  for (const auto& [name, value] : args.options) key << "set:" << name << "=" << value << ";";
+  return key.str();
+}
+
+std::string name_for(const std::string& study, const StudyArgs& args) {
+  if (args.name.empty()) return study;
+  if (const std::string why = outside_folder_problem(args.name, true); !why.empty())
+    throw Error("study " + study + ": the output name '" + args.name + "' " + why);
+  return args.name;
+}
+}  // namespace
+
+std::string output_name(const Study& study, const StudyArgs& args) { return name_for(study.name, args); }
+
 StudyOutput::StudyOutput(std::string study, const StudyArgs& args)
-    : study_(std::move(study)), dir_(args.results_dir) {
+    : progress(study, args.quiet),
+      study_(std::move(study)),
+      name_(name_for(study_, args)),
+      dir_(args.results_dir),
+      settings_(settings_key(args)),
+      quiet_(args.quiet) {
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw Error(dir_ + ": cannot create the results folder: " + ec.message());
   summary["study"] = study_;
+  if (name_ != study_) summary["name"] = name_;
+  summary["settings"] = settings_;
 }
 
 std::string StudyOutput::path(const std::string& suffix) {
   if (const std::string why = outside_folder_problem(suffix, true); !why.empty())
     throw Error("study " + study_ + ": internal error: the file name '" + suffix + "' " + why);
-  const std::string p = (std::filesystem::path(dir_) / (study_ + "_" + suffix)).string();
+  const std::string p = (std::filesystem::path(dir_) / (name_ + "_" + suffix)).string();
   if (std::find(files_.begin(), files_.end(), p) == files_.end()) files_.push_back(p);
   return set_.add(p);
 }
 
 std::string StudyOutput::finish() {
-  const std::string p = (std::filesystem::path(dir_) / (study_ + ".json")).string();
+  const std::string p = (std::filesystem::path(dir_) / (name_ + ".json")).string();
+  // Replacing the results of a run with other settings is said, not silent.
+  if (std::ifstream old(p); old && !quiet_) {
+    const auto before = nlohmann::json::parse(old, nullptr, false);
+    if (before.is_object() && before.value("settings", std::string()) != settings_)
+      std::fprintf(stderr, "%s: replacing %s of a run with other settings ('%s'); --name NAME keeps both\n",
+                   study_.c_str(), p.c_str(), before.value("settings", std::string()).c_str());
+  }
+  if (!lines_.empty()) summary["summary"] = lines_;
+  files_.push_back(p);
   summary["files"] = files_;
   check_finite_json(summary, p);
   write_file_atomic(set_.add_summary(p), summary.dump(2) + "\n");
@@ -60,10 +111,12 @@ const Study& find_study(std::string_view name) {
   throw Error("unknown study '" + std::string(name) + "'; known studies: " + known);
 }
 
-std::string run_study(const Study& study, const StudyArgs& args) {
+std::string run_study(const Study& study, const StudyArgs& args, StudyReport* report) {
   StudyOutput out(study.name, args);
   study.run(args, out);
-  return out.finish();
+  const std::string path = out.finish();
+  if (report) *report = {out.name(), path, out.files(), out.lines()};
+  return path;
 }
 
 Model configured_model(const char* name, const StudyArgs& args) {

@@ -28,9 +28,9 @@
 
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
-#include "common/cycling.hpp"
-#include "common/rowing.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/cycling.hpp"
+#include "biodyn/analysis/rowing.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace biodyn::studies {
 namespace {

@@ -25,9 +25,9 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
-#include "common/cycling.hpp"
-#include "common/foot_range.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/cycling.hpp"
+#include "biodyn/analysis/foot_range.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace biodyn::studies {
 

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <map>
 #include <span>
 #include <string>
@@ -24,11 +25,36 @@ namespace biodyn::studies {
 /// converts degrees.
 struct StudyArgs {
   std::string results_dir = "results";
+  /// Base name of the output files (<name>.json, <name>_<suffix>); empty:
+  /// the study's name. Replacing the results of a run with other settings
+  /// is said on stderr (docs/outputs.md).
+  std::string name;
   std::string preset;  ///< comma-separated preset names, applied in order
   std::vector<std::pair<std::string, double>> parameters;
   std::map<std::string, double> options;
   std::string model;  ///< another model, for studies that take one (picture)
-  bool quiet = false;
+  bool quiet = false;  ///< no progress lines on stderr
+};
+
+/// Progress of long work on stderr ("learning: start 3/12, row 2/4"), at
+/// most one line a second unless forced; silent when the run is quiet.
+class Progress {
+ public:
+  Progress(std::string study, bool quiet) : study_(std::move(study)), quiet_(quiet) {}
+  void operator()(const std::string& what, bool force = false);
+
+ private:
+  std::string study_;
+  bool quiet_;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+/// What a finished run produced, for the caller to tell the user.
+struct StudyReport {
+  std::string name;                ///< the base name used for the files
+  std::string summary_path;        ///< <results_dir>/<name>.json
+  std::vector<std::string> files;  ///< every file written, the summary last
+  std::vector<std::string> lines;  ///< the text summary: the main result in a few lines
 };
 
 /// Collects what a study writes, as one OutputSet: the files appear in the
@@ -37,17 +63,26 @@ struct StudyArgs {
 class StudyOutput {
  public:
   StudyOutput(std::string study, const StudyArgs& args);
-  /// Where to write results_dir/<study>_<suffix> (suffix such as
+  /// Where to write results_dir/<name>_<suffix> (suffix such as
   /// "table.csv", a plain name): a temporary name until `finish`.
   std::string path(const std::string& suffix);
   const std::vector<std::string>& files() const { return files_; }
+  const std::string& name() const { return name_; }
   nlohmann::ordered_json summary;
-  /// Writes results_dir/<study>.json (the summary plus the list of files).
+  /// One line of the text summary the user sees at the end (the main
+  /// result: "fastest revolution 0.3163 s at ..."); also kept in the JSON.
+  void say(std::string line) { lines_.push_back(std::move(line)); }
+  const std::vector<std::string>& lines() const { return lines_; }
+  /// Progress of the study's long work (stderr, rate-limited).
+  Progress progress;
+  /// Writes results_dir/<name>.json (the summary plus the list of files)
+  /// and renames every file into place, as a set.
   std::string finish();
 
  private:
-  std::string study_, dir_;
-  std::vector<std::string> files_;
+  std::string study_, name_, dir_, settings_;
+  bool quiet_;
+  std::vector<std::string> files_, lines_;
   OutputSet set_;
 };
 
@@ -70,8 +105,11 @@ bool register_study(const Study& study);
   static const bool var = ::biodyn::studies::register_study(::biodyn::studies::Study{__VA_ARGS__})
 /// The study called `name`; throws biodyn::Error listing the known ones.
 const Study& find_study(std::string_view name);
-/// Runs a study and returns the path of its JSON summary.
-std::string run_study(const Study& study, const StudyArgs& args);
+/// Runs a study and returns the path of its JSON summary; `report`, when
+/// given, receives the name used, the files and the text summary.
+std::string run_study(const Study& study, const StudyArgs& args, StudyReport* report = nullptr);
+/// The base name of a run's output files (see StudyArgs::name).
+std::string output_name(const Study& study, const StudyArgs& args);
 
 /// The study's model with the user's preset and parameters applied (checked).
 Model configured_model(const char* name, const StudyArgs& args);

@@ -1,11 +1,11 @@
-#include "common/rowing.hpp"
+#include "biodyn/analysis/rowing.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
-#include "common/cycling.hpp"
+#include "biodyn/analysis/cycling.hpp"
 
 namespace biodyn::studies::rowing {
 

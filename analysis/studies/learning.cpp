@@ -60,9 +60,9 @@
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/simulate.hpp"
-#include "common/cycling.hpp"
-#include "common/nlopt_status.hpp"
-#include "study.hpp"
+#include "biodyn/analysis/cycling.hpp"
+#include "biodyn/analysis/nlopt_status.hpp"
+#include "biodyn/analysis/study.hpp"
 
 namespace biodyn::studies {
 namespace {

@@ -1,0 +1,18 @@
+# biodyn::analysis: the study framework and registry, continuation and
+# shooting, the cycling and rowing helpers, and the studies themselves
+# (analysis/studies/<name>.cpp registers the study <name>). The CLI's
+# `biodyn study`, the programs examples/study_<name> and the tests link it.
+# OBJECT: every study's registration is linked into each program.
+find_package(nlohmann_json 3 REQUIRED)
+file(GLOB study_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studies/*.cpp)
+add_library(biodyn_analysis OBJECT src/study.cpp src/cycling.cpp src/rowing.cpp ${study_sources})
+target_include_directories(biodyn_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(biodyn_analysis PUBLIC biodyn::models nlohmann_json::nlohmann_json)
+find_package(NLopt QUIET)
+if(NLopt_FOUND)
+  target_link_libraries(biodyn_analysis PUBLIC NLopt::nlopt)
+  target_compile_definitions(biodyn_analysis PUBLIC BIODYN_HAVE_NLOPT=1)
+endif()
+add_library(biodyn::analysis ALIAS biodyn_analysis)
+# The study names, for one program per study in examples/.
+set(BIODYN_STUDY_SOURCES ${study_sources} PARENT_SCOPE)
