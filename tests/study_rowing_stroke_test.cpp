@@ -15,13 +15,17 @@
 #include <string>
 #include <vector>
 
+#include "biodyn/analysis/studies/rowing_stroke.hpp"
 #include "biodyn/error.hpp"
+#include "biodyn/registry.hpp"
 #include "study_test_helpers.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using study_test::Options;
+
+double deg(double rad) { return rad * 180 / M_PI; }
 
 // Columns of a CSV by header name.
 std::map<std::string, std::vector<double>> read_csv(const fs::path& path) {
@@ -30,7 +34,8 @@ std::map<std::string, std::vector<double>> read_csv(const fs::path& path) {
   std::getline(in, line);
   std::vector<std::string> names;
   std::stringstream header(line);
-  for (std::string cell; std::getline(header, cell, ',');) names.push_back(cell);
+  // "t [s]": columns by their bare name.
+  for (std::string cell; std::getline(header, cell, ',');) names.push_back(cell.substr(0, cell.find(" [")));
   std::map<std::string, std::vector<double>> columns;
   while (std::getline(in, line)) {
     std::stringstream row(line);
@@ -76,15 +81,15 @@ TEST(RowingStroke, CalibratedRampMatchesAnIndependentIntegration) {
   // (T0) and 1.0e-10 (t_zero) relative, the finish to 2e-10 s and the rate
   // at the catch to 2.5e-9 rad/s (docs/results.md states these; a 1% change
   // in any mass moves T0 by more than 1e-3 relative).
-  EXPECT_NEAR(j["T0_N_m"].get<double>(), 4.397664399266, 3e-10 * 4.4);
-  EXPECT_NEAR(j["t_zero_s"].get<double>(), 0.282181853514, 2e-10 * 0.28);
+  EXPECT_NEAR(j["T0"].get<double>(), 4.397664399266, 3e-10 * 4.4);
+  EXPECT_NEAR(j["t_zero"].get<double>(), 0.282181853514, 2e-10 * 0.28);
   const auto& s = j["stroke"];
   EXPECT_EQ(s["end"], "catch");
-  EXPECT_NEAR(s["end_time_s"].get<double>(), 3.0, 1e-8);
-  EXPECT_NEAR(s["finish"]["t_s"].get<double>(), 2.133975892055, 3e-10);
-  EXPECT_NEAR(s["finish"]["knee_deg"].get<double>(), 164.0, 1e-6);
-  EXPECT_NEAR(s["end_state"]["q1_rate_rad_per_s"].get<double>(), 1.568663379288, 3e-9);
-  EXPECT_NEAR(s["end_state"]["knee_deg"].get<double>(), 49.970344154832, 1e-8);
+  EXPECT_NEAR(s["end_time"].get<double>(), 3.0, 1e-8);
+  EXPECT_NEAR(s["finish"]["time"].get<double>(), 2.133975892055, 3e-10);
+  EXPECT_NEAR(deg(s["finish"]["knee"].get<double>()), 164.0, 1e-6);
+  EXPECT_NEAR(s["end_state"]["q1_rate"].get<double>(), 1.568663379288, 3e-9);
+  EXPECT_NEAR(deg(s["end_state"]["knee"].get<double>()), 49.970344154832, 1e-8);
   EXPECT_LT(s["max_constraint_residual"].get<double>(), 1e-12);
   // Work of the torque = change of the energy: 3.5e-9 at the default rtol 1e-10.
   EXPECT_LT(s["energy_balance"]["max_relative_error"].get<double>(), 4e-9);
@@ -95,8 +100,8 @@ TEST(RowingStroke, CalibratedRampMatchesAnIndependentIntegration) {
 TEST(RowingStroke, EnergyBalanceClosesAtTightTolerance) {
   const nlohmann::json s = study_test::run("rowing_stroke", "balance", {{"rtol", 1e-12}})["ramp"]["stroke"];
   EXPECT_LT(s["energy_balance"]["max_relative_error"].get<double>(), 1e-10);
-  EXPECT_NEAR(s["work_J"].get<double>(), s["energy_change_J"].get<double>(), 1e-8 * std::abs(s["work_J"].get<double>()));
-  EXPECT_GT(std::abs(s["work_J"].get<double>()), 1.0);  // the check is not vacuous
+  EXPECT_NEAR(s["work"].get<double>(), s["energy_change"].get<double>(), 1e-8 * std::abs(s["work"].get<double>()));
+  EXPECT_GT(std::abs(s["work"].get<double>()), 1.0);  // the check is not vacuous
 }
 
 // The CSV: the slider power m3 q3'' q3' against the slider's kinetic energy
@@ -107,8 +112,8 @@ TEST(RowingStroke, EnergyBalanceClosesAtTightTolerance) {
 TEST(RowingStroke, CsvPowerAndEnergiesAgree) {
   study_test::run("rowing_stroke", "csv", {{"ramp_torque", 4.4}, {"ramp_zero", 0.2822}, {"interval", 0.0005}});
   auto c = read_csv(study_test::results_dir("rowing_stroke", "csv") / "rowing_stroke_ramp.csv");
-  const auto &t = c["t_s"], &v = c["slider_velocity_m_per_s"], &power = c["slider_power_W"];
-  const auto& torso = c["kinetic_torso_J"];
+  const auto &t = c["t"], &v = c["slider_velocity"], &power = c["slider_power"];
+  const auto& torso = c["kinetic_torso"];
   ASSERT_GT(t.size(), 1000u);
   const double m3 = 51.6;
   double scale = 0, worst = 0, integral = 0;
@@ -119,10 +124,10 @@ TEST(RowingStroke, CsvPowerAndEnergiesAgree) {
     if (i == 0 || i + 2 >= t.size() || t[i + 1] - t[i] < 1e-4 || t[i] - t[i - 1] < 1e-4) continue;
     const double derivative = (torso[i + 1] - torso[i - 1]) / (t[i + 1] - t[i - 1]);
     worst = std::max(worst, std::abs(derivative - power[i]));
-    const double total = c["kinetic_J"][i] + c["potential_J"][i];
-    EXPECT_NEAR(c["total_J"][i], total, 1e-9 * std::abs(total));
-    EXPECT_NEAR(c["kinetic_J"][i], c["kinetic_shank_J"][i] + c["kinetic_thigh_J"][i] + torso[i], 1e-9 * (1 + torso[i]));
-    EXPECT_NEAR(c["total_J"][i] - c["work_J"][i], c["total_J"][0], 1e-6);
+    const double total = c["kinetic"][i] + c["potential"][i];
+    EXPECT_NEAR(c["total"][i], total, 1e-9 * std::abs(total));
+    EXPECT_NEAR(c["kinetic"][i], c["kinetic_shank"][i] + c["kinetic_thigh"][i] + torso[i], 1e-9 * (1 + torso[i]));
+    EXPECT_NEAR(c["total"][i] - c["work"][i], c["total"][0], 1e-6);
   }
   // Central differences at 0.5 ms: error about h^2/6 |P''|, under 1e-4 of the peak here.
   EXPECT_LT(worst, 1e-4 * scale);
@@ -135,16 +140,16 @@ TEST(RowingStroke, CsvPowerAndEnergiesAgree) {
 TEST(RowingStroke, TerminalEvents) {
   const nlohmann::json over = study_test::run("rowing_stroke", "over", {{"ramp_torque", 50}, {"ramp_zero", 1}})["ramp"]["stroke"];
   EXPECT_EQ(over["end"], "full_extension");
-  EXPECT_NEAR(over["end_state"]["knee_deg"].get<double>(), 180.0, 1e-8);
-  EXPECT_LT(over["end_time_s"].get<double>(), 1.0);
+  EXPECT_NEAR(deg(over["end_state"]["knee"].get<double>()), 180.0, 1e-8);
+  EXPECT_LT(over["end_time"].get<double>(), 1.0);
   // Gravity alone extends the legs: a holding torque below -8.94 N m (the
   // static torque at the catch) flexes them, so they never leave the catch
   // and only the time limit ends the run (the catch event fires falling only
   // and the knee angle starts there).
   const nlohmann::json held = study_test::run("rowing_stroke", "flex", {{"ramp_torque", -20}, {"ramp_zero", 100}, {"duration", 0.5}})["ramp"]["stroke"];
   EXPECT_EQ(held["end"], "time");
-  EXPECT_NEAR(held["end_time_s"].get<double>(), 0.5, 1e-12);
-  EXPECT_LT(held["end_state"]["knee_deg"].get<double>(), 49.97);
+  EXPECT_NEAR(held["end_time"].get<double>(), 0.5, 1e-12);
+  EXPECT_LT(deg(held["end_state"]["knee"].get<double>()), 49.97);
 }
 
 // A user curve of two knots is a linear ramp: the same stroke as the ramp.
@@ -154,9 +159,9 @@ TEST(RowingStroke, UserCurveThroughTheRampsKnotsIsTheRamp) {
       "user", {{"ramp_torque", T0}, {"ramp_zero", zero}, {"t1", 0}, {"u1", T0}, {"t2", 6}, {"u2", T0 * (1 - 6 / zero)}});
   const auto &ramp = j["ramp"]["stroke"], &user = j["user"]["stroke"];
   EXPECT_EQ(user["end"], "catch");
-  EXPECT_NEAR(user["end_time_s"].get<double>(), ramp["end_time_s"].get<double>(), 1e-9);
-  EXPECT_NEAR(user["finish"]["knee_deg"].get<double>(), ramp["finish"]["knee_deg"].get<double>(), 1e-7);
-  EXPECT_NEAR(user["work_J"].get<double>(), ramp["work_J"].get<double>(), 1e-7);
+  EXPECT_NEAR(user["end_time"].get<double>(), ramp["end_time"].get<double>(), 1e-9);
+  EXPECT_NEAR(deg(user["finish"]["knee"].get<double>()), deg(ramp["finish"]["knee"].get<double>()), 1e-7);
+  EXPECT_NEAR(user["work"].get<double>(), ramp["work"].get<double>(), 1e-7);
 }
 
 TEST(RowingStroke, BadInputGivesOneLineErrors) {
@@ -170,6 +175,23 @@ TEST(RowingStroke, BadInputGivesOneLineErrors) {
       {{{"knee", 1}}, "unknown option 'knee'"},
   };
   study_test::expect_one_line_errors("rowing_stroke", cases);
+}
+
+// The compute half alone, without files: the SciPy ramp of the first test
+// gives the same stroke (the catch at 3 s, the finish at 2.133975892055 s).
+TEST(RowingStroke, ComputeHalfWithoutFiles) {
+  const biodyn::Model model(biodyn::find_model("rowing_legs"));
+  const biodyn::studies::rowing::Rower rower(model);
+  biodyn::studies::RowingStrokeOptions options;
+  options.ramp = biodyn::studies::rowing::Ramp{4.397664399266, 0.282181853514};
+  const auto r = biodyn::studies::compute_rowing_stroke(rower, options);
+  EXPECT_FALSE(r.calibrated);
+  EXPECT_FALSE(r.user_stroke.has_value());
+  EXPECT_EQ(r.ramp_stroke.end, "catch");
+  EXPECT_NEAR(r.ramp_stroke.end_time, 3.0, 1e-8);
+  ASSERT_TRUE(r.ramp_stroke.finish_found);
+  EXPECT_NEAR(r.ramp_stroke.finish_time, 2.133975892055, 1e-9);
+  EXPECT_NEAR(deg(r.ramp_stroke.finish_knee), 164.0, 1e-7);
 }
 
 }  // namespace

@@ -217,6 +217,13 @@ NewtonResult newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>
   }
 }
 
+double Knots::operator()(double x) const {
+  if (x <= t.front()) return u.front();
+  for (size_t k = 1; k < t.size(); ++k)
+    if (x <= t[k]) return u[k - 1] + (u[k] - u[k - 1]) * (x - t[k - 1]) / (t[k] - t[k - 1]);
+  return u.back();
+}
+
 double PeriodicTorque::operator()(double t) const {
   const double w = 2 * kPi / kPeriod;
   return a0 + a1 * std::sin(w * t) + b1 * std::cos(w * t);

@@ -119,6 +119,13 @@ struct NewtonResult {
 NewtonResult newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& guess,
                     const Eigen::VectorXd& h, const NewtonOptions& options);
 
+/// A knee torque curve through knots (t in s, u in N m): linear between
+/// them, held beyond the first and the last.
+struct Knots {
+  std::vector<double> t, u;
+  double operator()(double x) const;
+};
+
 /// The seed's linear ramp (its Figure 5): T(t) = torque (1 - t / zero).
 struct Ramp {
   double torque, zero;  // N m at t = 0; s where it crosses zero
