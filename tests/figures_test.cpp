@@ -83,12 +83,12 @@ TEST(Figures, RowingSteadyStateNewtonAndGuesses) {
     EXPECT_EQ(j["adjustment"]["newton_iterations"].get<int>(), c.adjustment_iterations) << label;
     EXPECT_EQ(j["adjustment"]["continuation_steps"].get<int>(), 3) << label;
     // All to the same orbit: T = -9.771722 - 22.101000 sin(2 pi t / 3) N m.
-    EXPECT_NEAR(num(j["torque_N_m"]["a0"]), -9.771722, 5e-7) << label;
-    EXPECT_NEAR(num(j["torque_N_m"]["a1"]), -22.101000, 5e-7) << label;
-    EXPECT_NEAR(num(j["fixed_point"]["q1_deg"]), 48.498362, 5e-7) << label;
+    EXPECT_NEAR(num(j["torque"]["a0"]), -9.771722, 5e-7) << label;
+    EXPECT_NEAR(num(j["torque"]["a1"]), -22.101000, 5e-7) << label;
+    EXPECT_NEAR(num(j["fixed_point"]["q1"]) * 180 / M_PI, 48.498362, 5e-7) << label;
     if (c.guess.empty()) {
       EXPECT_LT(num(j["adjustment"]["last_step"]["residual_norms"].back()), 1e-10);
-      EXPECT_NEAR(num(j["fixed_point"]["q1_rate_rad_per_s"]), -0.79147, 5e-6);
+      EXPECT_NEAR(num(j["fixed_point"]["q1_rate"]), -0.79147, 5e-6);
       EXPECT_NEAR(num(j["monodromy"]["multipliers_abs"][0]), 0.02357, 5e-6);
       EXPECT_NEAR(num(j["monodromy"]["multipliers_abs"][1]), 42.456, 5e-4);
     }

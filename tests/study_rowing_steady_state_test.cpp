@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "biodyn/analysis/studies/rowing_steady_state.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/simulate.hpp"
@@ -69,7 +70,7 @@ double refined_max(const std::vector<double>& v) {
 TEST(RowingSteadyState, OrbitIsPeriodicAndSpansTheTargets) {
   const nlohmann::json j = study_test::run("rowing_steady_state", "default", {{"periods", 2}});
   ASSERT_TRUE(j["converged"].get<bool>());
-  const double q1 = j["fixed_point"]["q1_rad"], q1d = j["fixed_point"]["q1_rate_rad_per_s"];
+  const double q1 = j["fixed_point"]["q1"], q1d = j["fixed_point"]["q1_rate"];
   EXPECT_LT(j["fixed_point"]["newton"]["residual_norms"].back().get<double>(), 1e-9);
   // The orbit is a saddle (multipliers about 0.02 and 42), so an error e
   // in the fixed point grows to about 42 e per period. The study's fixed
@@ -77,7 +78,7 @@ TEST(RowingSteadyState, OrbitIsPeriodicAndSpansTheTargets) {
   // the map is integrated at 1e-12, so the difference of the two maps
   // (about 1e-9) returns amplified: observed 1.5e-8 after one period. One
   // period is held to 1e-7, two to 5e-6 (a wrong orbit misses by degrees).
-  const Orbit o = simulate(j["torque_N_m"], q1, q1d, 2, 1e-3);
+  const Orbit o = simulate(j["torque"], q1, q1d, 2, 1e-3);
   const size_t per = o.t.size() / 2;
   ASSERT_NEAR(o.t[per], kPeriod, 1e-9);
   EXPECT_NEAR(o.q1[per], q1, 1e-7);
@@ -91,17 +92,17 @@ TEST(RowingSteadyState, OrbitIsPeriodicAndSpansTheTargets) {
   for (double k : first) negated.push_back(-k);
   EXPECT_NEAR(refined_max(first) / kDeg, 164.0, 1e-5);
   EXPECT_NEAR(-refined_max(negated) / kDeg, 49.970344154832, 1e-5);
-  EXPECT_NEAR(j["stroke"]["knee_max_deg"].get<double>(), 164.0, 1e-7);
+  EXPECT_NEAR(j["stroke"]["knee_max"].get<double>() * 180 / M_PI, 164.0, 1e-7);
   // The energy balance over the period.
-  EXPECT_LT(j["stroke"]["max_energy_balance_error_J"].get<double>(), 1e-6);
+  EXPECT_LT(j["stroke"]["max_energy_balance_error"].get<double>(), 1e-6);
   EXPECT_EQ(j["returns"].size(), 2u);
 }
 
 // A fixed torque: the fixed point found is one (returns after a period).
 TEST(RowingSteadyState, FixedTorqueFixedPoint) {
   const nlohmann::json j = study_test::run("rowing_steady_state", "fixed", {{"adjust", 0}, {"a0", -12}, {"a1", -6}, {"periods", 1}});
-  const double q1 = j["fixed_point"]["q1_rad"], q1d = j["fixed_point"]["q1_rate_rad_per_s"];
-  const Orbit o = simulate(j["torque_N_m"], q1, q1d, 1, 1e-2);
+  const double q1 = j["fixed_point"]["q1"], q1d = j["fixed_point"]["q1_rate"];
+  const Orbit o = simulate(j["torque"], q1, q1d, 1, 1e-2);
   EXPECT_NEAR(o.q1.back(), q1, 1e-8);
   EXPECT_NEAR(o.q1d.back(), q1d, 1e-8);
   // Not the trivial answer: the orbit moves.
@@ -119,6 +120,26 @@ TEST(RowingSteadyState, BadInputGivesOneLineErrors) {
       {{{"torque", 1}}, "unknown option 'torque'"},
   };
   study_test::expect_one_line_errors("rowing_steady_state", cases);
+}
+
+// The compute half alone, without files: at the adjusted torque of the
+// default run (T = -9.771722 - 22.101 sin(2 pi t/3) N m, docs/results.md)
+// and no adjustment, Newton finds the same fixed point, q1 = 48.498362 deg.
+TEST(RowingSteadyState, ComputeHalfWithoutFiles) {
+  const biodyn::Model model(biodyn::find_model("rowing_legs"));
+  const biodyn::studies::rowing::Rower rower(model);
+  biodyn::studies::RowingSteadyOptions options;
+  options.search.torque = {-9.771722, -22.101000, 0};
+  options.search.adjust = 0;
+  options.search.state_guess = {48.5 * M_PI / 180, -0.79};  // near the orbit: the saddle repels others
+  options.periods = 1;
+  const auto r = biodyn::studies::compute_rowing_steady_state(rower, options);
+  ASSERT_TRUE(r.steady.converged);
+  EXPECT_NEAR(r.steady.fixed_point.newton.x[0] * 180 / M_PI, 48.498362, 1e-4);
+  EXPECT_NEAR(r.steady.fixed_point.stroke.knee_max * 180 / M_PI, 164.0, 1e-3);
+  ASSERT_EQ(r.returns.size(), 1u);
+  EXPECT_LT(std::abs(r.returns[0].q1_error), 1e-6);
+  EXPECT_GT(std::abs(r.multipliers[1]), 1.0);  // a saddle, as the study reports
 }
 
 }  // namespace

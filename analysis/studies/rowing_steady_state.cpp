@@ -19,25 +19,62 @@
 // (the seed's SteadyStateIC.m) diverges from them, Newton does not. The
 // study reports the monodromy matrix (the map's Jacobian at the fixed point)
 // and how far several re-simulated periods come back.
+#include "biodyn/analysis/studies/rowing_steady_state.hpp"
+
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "biodyn/analysis/cycling.hpp"
+#include "biodyn/analysis/report.hpp"
+#include "biodyn/analysis/study.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
-#include "biodyn/analysis/cycling.hpp"
-#include "biodyn/analysis/rowing.hpp"
-#include "biodyn/analysis/study.hpp"
 
 namespace biodyn::studies {
-namespace {
 
 using rowing::kPeriod;
 using rowing::number;
 using rowing::Rower;
+
+RowingSteadyResult compute_rowing_steady_state(const Rower& rower, const RowingSteadyOptions& options) {
+  RowingSteadyResult r;
+  r.steady = rowing::find_steady_stroke(rower, options.search);
+  if (!r.steady.converged) throw Error("rowing_steady_state: " + r.steady.failure);
+  const Eigen::Vector2d x = r.steady.fixed_point.newton.x;
+  const double rtol = options.search.rtol;
+  // Several periods from the fixed point: how far the state comes back, and
+  // the samples for the CSV and plots.
+  rowing::StrokeOptions many = rowing::period_options(rtol);
+  many.duration = options.periods * kPeriod;
+  many.keep_samples = true;
+  many.interval = 0.005;
+  const CallbackInputs inputs = rowing::torque_inputs(rower, r.steady.torque);
+  r.long_run = rowing::simulate_stroke(rower, inputs, x[0], x[1], many);
+  // The state at each multiple of P (the samples fall on them: P / interval is whole).
+  const int per_period = static_cast<int>(std::lround(kPeriod / many.interval));
+  for (int k = 1; k <= options.periods && k * per_period < static_cast<int>(r.long_run.samples.size()); ++k) {
+    const auto& s = r.long_run.samples[k * per_period];
+    r.returns.push_back({s.t, s.q[0] - x[0], s.qd[0] - x[1]});
+  }
+  // Monodromy matrix (the stroke map's Jacobian at the fixed point) and its
+  // eigenvalues: the stability of the steady stroke.
+  const auto period = rowing::period_options(rtol);
+  for (int j = 0; j < 2; ++j) {
+    Eigen::Vector2d plus = x, minus = x;
+    plus[j] += 1e-6;
+    minus[j] -= 1e-6;
+    const auto sp = rowing::one_period(rower, r.steady.torque, plus, period);
+    const auto sm = rowing::one_period(rower, r.steady.torque, minus, period);
+    r.monodromy.col(j) = Eigen::Vector2d(sp.q1_end - sm.q1_end, sp.q1d_end - sm.q1d_end) / 2e-6;
+  }
+  r.multipliers = r.monodromy.eigenvalues();
+  return r;
+}
+
+namespace {
 
 nlohmann::ordered_json newton_json(const rowing::NewtonResult& r) {
   nlohmann::ordered_json j;
@@ -48,150 +85,143 @@ nlohmann::ordered_json newton_json(const rowing::NewtonResult& r) {
   return j;
 }
 
-void run(const StudyArgs& args, StudyOutput& out) {
+RowingSteadyOptions read_options(const StudyArgs& args, const Rower& rower) {
   allow_options(args, "rowing_steady_state",
                 {"a0", "a1", "b1", "q1", "q1_rate", "adjust", "knee_max", "knee_min", "rtol", "periods"});
-  const auto wall_start = std::chrono::steady_clock::now();
-  const Model model = configured_model("rowing_legs", args);
-  const Rower rower(model);
-  rowing::PeriodicTorque torque{option(args, "a0", -12), option(args, "a1", -6), option(args, "b1", 0)};
-  const Eigen::Vector2d state_guess(rad(option(args, "q1", 50)), option(args, "q1_rate", 0));
+  RowingSteadyOptions o;
+  rowing::SteadySearch& search = o.search;
+  search.torque = {option(args, "a0", -12), option(args, "a1", -6), option(args, "b1", 0)};
+  search.state_guess = Eigen::Vector2d(rad(option(args, "q1", 50)), option(args, "q1_rate", 0));
   const double adjust = option(args, "adjust", 2);  // 0: none, 1: a1, 2: a0 and a1
-  const double knee_max = rad(option(args, "knee_max", rowing::kFinishKneeDeg));
-  const double knee_min = args.options.count("knee_min") ? rad(option(args, "knee_min", 0)) : rower.catch_knee;
-  const double rtol = option(args, "rtol", 1e-10);
-  const double periods_option = option(args, "periods", 5);
+  search.knee_max = rad(option(args, "knee_max", rowing::kFinishKneeDeg));
+  search.knee_min = args.options.count("knee_min") ? rad(option(args, "knee_min", 0)) : rower.catch_knee;
+  search.rtol = option(args, "rtol", 1e-10);
+  const double periods = option(args, "periods", 5);
   if (adjust != 0 && adjust != 1 && adjust != 2)
     throw Error("rowing_steady_state: adjust must be 0 (fixed torque), 1 (a1 for knee_max) or 2 (a0 and a1 for "
                 "knee_max and knee_min); got " + number(adjust));
-  if (!(rtol >= 1e-13 && rtol <= 1e-6)) throw Error("rowing_steady_state: rtol must be from 1e-13 to 1e-6 (got " + number(rtol) + ")");
-  if (!(periods_option >= 1 && periods_option <= 100) || periods_option != std::floor(periods_option))
-    throw Error("rowing_steady_state: periods must be a whole number from 1 to 100 (got " + number(periods_option) + ")");
-  if (!(knee_max > knee_min)) throw Error("rowing_steady_state: knee_max must exceed knee_min");
-  for (double v : {torque.a0, torque.a1, torque.b1, state_guess[0], state_guess[1]})
+  if (!(search.rtol >= 1e-13 && search.rtol <= 1e-6))
+    throw Error("rowing_steady_state: rtol must be from 1e-13 to 1e-6 (got " + number(search.rtol) + ")");
+  if (!(periods >= 1 && periods <= 100) || periods != std::floor(periods))
+    throw Error("rowing_steady_state: periods must be a whole number from 1 to 100 (got " + number(periods) + ")");
+  if (!(search.knee_max > search.knee_min)) throw Error("rowing_steady_state: knee_max must exceed knee_min");
+  for (double v : {search.torque.a0, search.torque.a1, search.torque.b1, search.state_guess[0], search.state_guess[1]})
     if (!std::isfinite(v)) throw Error("rowing_steady_state: the torque parameters and the guess must be finite");
-
-  rowing::SteadySearch search;
-  search.torque = torque;
-  search.state_guess = state_guess;
   search.adjust = static_cast<int>(adjust);
-  search.knee_max = knee_max;
-  search.knee_min = knee_min;
-  search.rtol = rtol;
-  const rowing::SteadyStroke steady = rowing::find_steady_stroke(rower, search);
-  const rowing::FixedPoint& first = steady.first;
-  if (!steady.converged) {
-    out.summary["converged"] = false;
-    throw Error("rowing_steady_state: " + steady.failure);
-  }
-  torque = steady.torque;
-  const rowing::FixedPoint& fp = steady.fixed_point;
-  nlohmann::ordered_json adjust_json;
-  if (adjust > 0) {
-    adjust_json["continuation_steps"] = steady.continuation_steps;
-    adjust_json["halved_steps"] = steady.halved_steps;
-    adjust_json["newton_iterations"] = steady.newton_iterations;
-    adjust_json["last_step"] = newton_json(steady.last_step);
-    adjust_json["first_orbit_knee_deg"] = {deg(first.stroke.knee_min), deg(first.stroke.knee_max)};
-  }
+  o.periods = static_cast<int>(periods);
+  return o;
+}
 
-  // Several periods from the fixed point: how far the state comes back, and
-  // the samples for the CSV and plots.
-  const int periods = static_cast<int>(periods_option);
-  rowing::StrokeOptions many = rowing::period_options(rtol);
-  many.duration = periods * kPeriod;
-  many.keep_samples = true;
-  many.interval = 0.005;
-  const CallbackInputs inputs = rowing::torque_inputs(rower, torque);
-  const rowing::Stroke long_run = rowing::simulate_stroke(rower, inputs, fp.newton.x[0], fp.newton.x[1], many);
-  // The state at each multiple of P (the samples fall on them: P / interval is whole).
-  nlohmann::ordered_json returns = nlohmann::ordered_json::array();
-  const int per_period = static_cast<int>(std::lround(kPeriod / many.interval));
-  for (int k = 1; k <= periods && k * per_period < static_cast<int>(long_run.samples.size()); ++k) {
-    const auto& s = long_run.samples[k * per_period];
-    returns.push_back({{"t_s", s.t},
-                       {"q1_error_rad", s.q[0] - fp.newton.x[0]},
-                       {"q1_rate_error_rad_per_s", s.qd[0] - fp.newton.x[1]}});
-  }
-  // Monodromy matrix (the stroke map's Jacobian at the fixed point) and its
-  // eigenvalues: the stability of the steady stroke.
-  Eigen::Matrix2d monodromy;
-  {
-    const auto options = rowing::period_options(rtol);
-    for (int j = 0; j < 2; ++j) {
-      Eigen::Vector2d plus = fp.newton.x, minus = fp.newton.x;
-      plus[j] += 1e-6;
-      minus[j] -= 1e-6;
-      const auto sp = rowing::one_period(rower, torque, plus, options);
-      const auto sm = rowing::one_period(rower, torque, minus, options);
-      monodromy.col(j) = Eigen::Vector2d(sp.q1_end - sm.q1_end, sp.q1d_end - sm.q1d_end) / 2e-6;
-    }
-  }
-  const Eigen::Vector2cd multipliers = monodromy.eigenvalues();
-
-  CsvWriter csv(out.path("orbit.csv"),
-                {"t_s", "q1_deg", "q2_deg", "q3_m", "q1_rate_rad_per_s", "knee_deg", "T_knee_N_m", "slider_power_W",
-                 "knee_power_W", "kinetic_J", "potential_J", "total_J", "work_J"});
+void write_orbit_csv(const Rower& rower, const rowing::Stroke& run, const std::string& path) {
+  CsvWriter csv(path, {header("t", "s"), header("q1", "rad"), header("q2", "rad"), header("q3", "m"),
+                       header("q1_rate", "rad/s"), header("knee", "rad"), header("T_knee", "N m"),
+                       header("slider_power", "W"), header("knee_power", "W"), header("kinetic", "J"),
+                       header("potential", "J"), header("total", "J"), header("work", "J")});
   const int ns = rower.num_segments;
-  for (const auto& s : long_run.samples)
-    csv.row({s.t, deg(s.q[0]), deg(s.q[1]), s.q[2], s.qd[0], deg(s.knee), s.torque, s.slider_power, s.knee_power,
+  for (const auto& s : run.samples)
+    csv.row({s.t, s.q[0], s.q[1], s.q[2], s.qd[0], s.knee, s.torque, s.slider_power, s.knee_power,
              s.energy[2 * ns], s.energy[2 * ns + 1], s.energy[2 * ns + 2], s.work});
   csv.close();
+}
 
-  out.summary["model"] = model.name();
-  out.summary["parameters"] = model.changed_parameters().empty() ? "defaults (Table III)" : model.changed_parameters();
-  out.summary["period_s"] = kPeriod;
-  out.summary["torque_curve"] = "T(t) = a0 + a1 sin(2 pi t / P) + b1 cos(2 pi t / P)";
-  out.summary["adjusted"] = adjust == 2 ? "a0, a1" : adjust == 1 ? "a1" : "none";
-  out.summary["targets_deg"] = {{"knee_max", deg(knee_max)}};
-  if (adjust == 2) out.summary["targets_deg"]["knee_min"] = deg(knee_min);  // no NaN (null) when not a target
-  out.summary["guess"] = {{"a0_N_m", option(args, "a0", -12)},
-                          {"a1_N_m", option(args, "a1", -6)},
-                          {"b1_N_m", option(args, "b1", 0)},
-                          {"q1_deg", deg(state_guess[0])},
-                          {"q1_rate_rad_per_s", state_guess[1]}};
-  out.summary["converged"] = true;
-  out.summary["torque_N_m"] = {{"a0", torque.a0}, {"a1", torque.a1}, {"b1", torque.b1}};
-  out.summary["first_fixed_point"] = {{"q1_deg", deg(first.newton.x[0])},
-                                      {"q1_rate_rad_per_s", first.newton.x[1]},
-                                      {"newton", newton_json(first.newton)}};
-  if (adjust > 0) out.summary["adjustment"] = adjust_json;
-  out.summary["fixed_point"] = {{"q1_deg", deg(fp.newton.x[0])},
-                                {"q1_rad", fp.newton.x[0]},
-                                {"q1_rate_rad_per_s", fp.newton.x[1]},
-                                {"newton", newton_json(fp.newton)}};
-  out.summary["stroke"] = {{"knee_max_deg", deg(fp.stroke.knee_max)},
-                           {"knee_max_time_s", fp.stroke.knee_max_time},
-                           {"knee_min_deg", deg(fp.stroke.knee_min)},
-                           {"knee_min_time_s", fp.stroke.knee_min_time},
-                           {"work_per_period_J", fp.stroke.work},
-                           {"energy_change_per_period_J", fp.stroke.energy_change},
-                           {"max_energy_balance_error_J", fp.stroke.max_balance_error},
-                           {"max_constraint_residual", fp.stroke.max_constraint_residual}};
-  out.summary["monodromy"] = {{"matrix", {{monodromy(0, 0), monodromy(0, 1)}, {monodromy(1, 0), monodromy(1, 1)}}},
-                              {"multipliers_abs", {std::abs(multipliers[0]), std::abs(multipliers[1])}},
-                              {"stable", std::abs(multipliers[0]) < 1 && std::abs(multipliers[1]) < 1}};
-  out.summary["returns"] = returns;
-  out.summary["seed"] = "Figure 6 flow; the seed's search never converged (its q.m did not divide by M)";
-
-  const std::string path = csv.path();
+void plots(const RowingSteadyOptions& o, const RowingSteadyResult& r, const std::string& csv, StudyOutput& out) {
+  const rowing::PeriodicTorque& torque = r.steady.torque;
+  const std::string data = gnuplot_string(csv) + " skip 1 using ";
   std::ostringstream plot;
   plot << "set multiplot layout 3,1 title 'rowing_legs: steady stroke, T = " << number(torque.a0) << " + "
-       << number(torque.a1) << " sin(2 pi t/3) + " << number(torque.b1) << " cos(2 pi t/3) N m, " << periods
-       << " periods'\nset grid\nset datafile separator ','\nset xlabel 'time [s]'\n"
-       << "set ylabel 'knee angle [deg]'\nplot " << gnuplot_string(path) << " skip 1 using 1:6 with lines lw 2 title 'knee', "
-       << deg(knee_max) << " with lines dt 2 lc rgb 'red' title 'target max'\n"
-       << "set ylabel 'T_knee [N m]'\nplot " << gnuplot_string(path) << " skip 1 using 1:7 with lines lw 2 title 'torque'\n"
-       << "set ylabel 'energy [J]'\nplot " << gnuplot_string(path) << " skip 1 using 1:10 with lines title 'kinetic', '' skip 1 using 1:11 "
+       << number(torque.a1) << " sin(2 pi t/3) + " << number(torque.b1) << " cos(2 pi t/3) N m, " << o.periods
+       << " periods'\nset grid\nset datafile separator ','\nset xlabel 'time [s]'\nset key outside right\n"
+       << "set ylabel 'knee angle [deg]'\nplot " << data << "1:($6*180/pi) with lines lw 2 title 'knee', "
+       << deg(o.search.knee_max) << " with lines dt 2 lc rgb 'red' title 'target max'\n"
+       << "set ylabel 'T_knee [N m]'\nplot " << data << "1:7 with lines lw 2 title 'torque'\n"
+       << "set ylabel 'energy [J]'\nplot " << data << "1:10 with lines title 'kinetic', '' skip 1 using 1:11 "
        << "with lines title 'potential', '' skip 1 using 1:12 with lines lw 2 title 'total'\nunset multiplot\n";
   render_plot(out.path("orbit.png"), plot.str(), 1100, 1000);
+  const Eigen::Vector2d x = r.steady.fixed_point.newton.x;
   std::ostringstream phase;
-  phase << "set title 'phase portrait over " << periods << " periods from the fixed point'\nset grid\n"
-        << "set datafile separator ','\nset xlabel 'q1 [deg]'\nset ylabel 'dq1/dt [rad/s]'\n"
-        << "plot " << gnuplot_string(path) << " skip 1 using 2:5 with lines lw 2 title 'orbit', '-' with points pt 7 ps 2 title 'fixed point'\n"
-        << deg(fp.newton.x[0]) << " " << fp.newton.x[1] << "\ne\n";
+  phase << "set title 'phase portrait over " << o.periods << " periods from the fixed point'\nset grid\n"
+        << "set datafile separator ','\nset xlabel 'q1 [deg]'\nset ylabel 'dq1/dt [rad/s]'\nset key outside right\n"
+        << "plot " << data << "($2*180/pi):5 with lines lw 2 title 'orbit', '-' with points pt 7 ps 2 title 'fixed point'\n"
+        << deg(x[0]) << " " << x[1] << "\ne\n";
   render_plot(out.path("phase.png"), phase.str(), 900, 700);
-  out.summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+}
+
+nlohmann::ordered_json adjustment_json(const rowing::SteadyStroke& steady) {
+  return {{"continuation_steps", steady.continuation_steps},
+          {"halved_steps", steady.halved_steps},
+          {"newton_iterations", steady.newton_iterations},
+          {"last_step", newton_json(steady.last_step)},
+          {"first_orbit_knee", {steady.first.stroke.knee_min, steady.first.stroke.knee_max}}};
+}
+
+void report(const Model& model, const RowingSteadyOptions& o, const RowingSteadyResult& r, StudyOutput& out) {
+  const std::string csv = out.path("orbit.csv");
+  write_orbit_csv(Rower(model), r.long_run, csv);
+  const rowing::FixedPoint &first = r.steady.first, &fp = r.steady.fixed_point;
+  const rowing::PeriodicTorque& torque = r.steady.torque;
+  const int adjust = o.search.adjust;
+  out.summary["model"] = model.name();
+  out.summary["parameters"] = model.changed_parameters().empty() ? "defaults (Table III)" : model.changed_parameters();
+  out.summary["period"] = kPeriod;
+  out.summary["torque_curve"] = "T(t) = a0 + a1 sin(2 pi t / P) + b1 cos(2 pi t / P)";
+  out.summary["adjusted"] = adjust == 2 ? "a0, a1" : adjust == 1 ? "a1" : "none";
+  out.summary["targets"] = {{"knee_max", o.search.knee_max}};
+  if (adjust == 2) out.summary["targets"]["knee_min"] = o.search.knee_min;  // no NaN (null) when not a target
+  out.summary["guess"] = {{"a0", o.search.torque.a0}, {"a1", o.search.torque.a1}, {"b1", o.search.torque.b1},
+                          {"q1", o.search.state_guess[0]}, {"q1_rate", o.search.state_guess[1]}};
+  out.summary["options"] = {{"rtol", o.search.rtol}, {"periods", o.periods}, {"adjust", adjust}};
+  out.summary["converged"] = true;
+  out.summary["torque"] = {{"a0", torque.a0}, {"a1", torque.a1}, {"b1", torque.b1}};
+  out.summary["first_fixed_point"] = {
+      {"q1", first.newton.x[0]}, {"q1_rate", first.newton.x[1]}, {"newton", newton_json(first.newton)}};
+  if (adjust > 0) out.summary["adjustment"] = adjustment_json(r.steady);
+  out.summary["fixed_point"] = {{"q1", fp.newton.x[0]}, {"q1_rate", fp.newton.x[1]}, {"newton", newton_json(fp.newton)}};
+  out.summary["stroke"] = {{"knee_max", fp.stroke.knee_max},
+                           {"knee_max_time", fp.stroke.knee_max_time},
+                           {"knee_min", fp.stroke.knee_min},
+                           {"knee_min_time", fp.stroke.knee_min_time},
+                           {"work_per_period", fp.stroke.work},
+                           {"energy_change_per_period", fp.stroke.energy_change},
+                           {"max_energy_balance_error", fp.stroke.max_balance_error},
+                           {"max_constraint_residual", fp.stroke.max_constraint_residual}};
+  const Eigen::Matrix2d& m = r.monodromy;
+  out.summary["monodromy"] = {{"matrix", {{m(0, 0), m(0, 1)}, {m(1, 0), m(1, 1)}}},
+                              {"multipliers_abs", {std::abs(r.multipliers[0]), std::abs(r.multipliers[1])}},
+                              {"stable", std::abs(r.multipliers[0]) < 1 && std::abs(r.multipliers[1]) < 1}};
+  nlohmann::ordered_json returns = nlohmann::ordered_json::array();
+  for (const auto& ret : r.returns)
+    returns.push_back({{"time", ret.t}, {"q1_error", ret.q1_error}, {"q1_rate_error", ret.q1_rate_error}});
+  out.summary["returns"] = returns;
+  out.summary["seed"] = "Figure 6 flow; the seed's search never converged (its q.m did not divide by M)";
+  plots(o, r, csv, out);
+  out.say("steady stroke: T = " + number(torque.a0) + " + " + number(torque.a1) + " sin(2 pi t/3) + " +
+          number(torque.b1) + " cos(2 pi t/3) N m, q1(0) = " + number(deg(fp.newton.x[0])) + " deg, knee " +
+          number(deg(fp.stroke.knee_min)) + " to " + number(deg(fp.stroke.knee_max)) + " deg");
+  out.say(std::string("Floquet multipliers |") + number(std::abs(r.multipliers[0])) + "|, |" +
+          number(std::abs(r.multipliers[1])) + "|: " +
+          (std::abs(r.multipliers[0]) < 1 && std::abs(r.multipliers[1]) < 1 ? "stable" : "unstable (a saddle)"));
+}
+
+const std::map<std::string, std::string>& summary_units() {
+  static const std::map<std::string, std::string> u = {
+      {"period", "s"}, {"knee_max", "rad"}, {"knee_min", "rad"}, {"a0", "N m"}, {"a1", "N m"}, {"b1", "N m"},
+      {"q1", "rad"}, {"q1_rate", "rad/s"}, {"rtol", "1"}, {"residual_norms", "1"}, {"first_orbit_knee", "rad"},
+      {"knee_max_time", "s"}, {"knee_min_time", "s"}, {"work_per_period", "J"}, {"energy_change_per_period", "J"},
+      {"max_energy_balance_error", "J"}, {"max_constraint_residual", "m"}, {"matrix", "1"},
+      {"multipliers_abs", "1"}, {"time", "s"}, {"q1_error", "rad"}, {"q1_rate_error", "rad/s"}, {"wall_time", "s"}};
+  return u;
+}
+
+void run(const StudyArgs& args, StudyOutput& out) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const Model model = configured_model("rowing_legs", args);
+  const Rower rower(model);
+  const RowingSteadyOptions options = read_options(args, rower);
+  out.progress("Newton shooting on the stroke map, then the torque adjusted by continuation", true);
+  const RowingSteadyResult result = compute_rowing_steady_state(rower, options);
+  report(model, options, result, out);
+  out.summary["wall_time"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  add_units(out.summary, summary_units());
 }
 
 }  // namespace
