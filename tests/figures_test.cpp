@@ -132,26 +132,26 @@ TEST(Figures, CrewTimingTable) {
     const auto& s = single["crews"][r];
     const auto& p = steady["crews"][r];
     ASSERT_EQ(s["rowers"].get<int>(), row[0]);
-    EXPECT_NEAR(num(s["synchronised"]["peak_W"]), row[1], 0.05) << row[0];
-    EXPECT_NEAR(num(s["synchronised"]["rms_W"]), row[2], 0.05) << row[0];
-    EXPECT_NEAR(num(s["smallest_rms"]["offset_s"]), row[3], 0.005) << row[0];
-    EXPECT_NEAR(num(s["smallest_rms"]["rms_W"]), row[4], 0.05) << row[0];
-    EXPECT_NEAR(num(p["synchronised"]["rms_W"]), row[5], 0.05) << row[0];
-    EXPECT_NEAR(num(p["smallest_rms"]["offset_s"]), row[6], 0.005) << row[0];
-    EXPECT_NEAR(num(p["smallest_rms"]["rms_W"]), row[7], 0.005) << row[0];
+    EXPECT_NEAR(num(s["synchronised"]["peak"]), row[1], 0.05) << row[0];
+    EXPECT_NEAR(num(s["synchronised"]["rms"]), row[2], 0.05) << row[0];
+    EXPECT_NEAR(num(s["smallest_rms"]["offset"]), row[3], 0.005) << row[0];
+    EXPECT_NEAR(num(s["smallest_rms"]["rms"]), row[4], 0.05) << row[0];
+    EXPECT_NEAR(num(p["synchronised"]["rms"]), row[5], 0.05) << row[0];
+    EXPECT_NEAR(num(p["smallest_rms"]["offset"]), row[6], 0.005) << row[0];
+    EXPECT_NEAR(num(p["smallest_rms"]["rms"]), row[7], 0.005) << row[0];
     if (row[0] >= 6) {
-      const double single_ratio = num(s["smallest_rms"]["rms_W"]) / num(s["synchronised"]["rms_W"]);
-      const double steady_ratio = num(p["smallest_rms"]["rms_W"]) / num(p["synchronised"]["rms_W"]);
+      const double single_ratio = num(s["smallest_rms"]["rms"]) / num(s["synchronised"]["rms"]);
+      const double steady_ratio = num(p["smallest_rms"]["rms"]) / num(p["synchronised"]["rms"]);
       EXPECT_GE(single_ratio, 0.13) << row[0];
       EXPECT_LE(single_ratio, 0.19) << row[0];
       EXPECT_GE(steady_ratio, 0.018) << row[0];
       EXPECT_LE(steady_ratio, 0.037) << row[0];
     }
   }
-  EXPECT_NEAR(num(single["one_rower"]["power_mean_W"]), 10.99, 0.005);
-  EXPECT_NEAR(num(single["one_rower"]["power_peak_W"]), 80.6, 0.05);
-  EXPECT_NEAR(num(single["one_rower"]["power_rms_W"]), 21.2, 0.05);
-  EXPECT_NEAR(num(steady["one_rower"]["power_rms_W"]), 9.77, 0.005);
+  EXPECT_NEAR(num(single["one_rower"]["power_mean"]), 10.99, 0.005);
+  EXPECT_NEAR(num(single["one_rower"]["power_peak"]), 80.6, 0.05);
+  EXPECT_NEAR(num(single["one_rower"]["power_rms"]), 21.2, 0.05);
+  EXPECT_NEAR(num(steady["one_rower"]["power_rms"]), 9.77, 0.005);
 }
 
 // `biodyn study ankle_g_contours --param d=0.8` (the raised seat, 10 deg

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "biodyn/analysis/studies/crew_timing.hpp"
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
@@ -59,20 +60,20 @@ TEST(CrewTiming, SynchronisedIsKTimesOneAndTheMeanDoesNotMove) {
   const auto& one = j["one_rower"];
   for (const auto& crew : j["crews"]) {
     const int k = crew["rowers"];
-    EXPECT_NEAR(crew["synchronised"]["peak_W"].get<double>(), k * one["power_peak_W"].get<double>(), 1e-9);
-    EXPECT_NEAR(crew["synchronised"]["rms_W"].get<double>(), k * one["power_rms_W"].get<double>(), 1e-9);
+    EXPECT_NEAR(crew["synchronised"]["peak"].get<double>(), k * one["power_peak"].get<double>(), 1e-9);
+    EXPECT_NEAR(crew["synchronised"]["rms"].get<double>(), k * one["power_rms"].get<double>(), 1e-9);
     // Spreading the crew lowers the fluctuation.
-    EXPECT_LT(crew["smallest_rms"]["rms_W"].get<double>(), 0.7 * crew["synchronised"]["rms_W"].get<double>());
+    EXPECT_LT(crew["smallest_rms"]["rms"].get<double>(), 0.7 * crew["synchronised"]["rms"].get<double>());
   }
   for (const auto& row : read_rows(study_test::results_dir("crew_timing", "default") / "crew_timing_fluctuation.csv"))
-    EXPECT_NEAR(row[3], row[0] * one["power_mean_W"].get<double>(), 1e-9) << "k = " << row[0] << ", d = " << row[1];
+    EXPECT_NEAR(row[3], row[0] * one["power_mean"].get<double>(), 1e-9) << "k = " << row[0] << ", d = " << row[1];
   for (const auto& row : read_rows(study_test::results_dir("crew_timing", "default") / "crew_timing_one_rower.csv"))
     EXPECT_NEAR(row[2], 8 * row[1], 1e-9 * (1 + std::abs(row[2])));
 }
 
 TEST(CrewTiming, FluctuationMatchesAnIndependentIntegration) {
   const nlohmann::json j = study_test::run("crew_timing", "two", {{"max_rowers", 2}, {"offset_step", 0.5}});
-  const double T0 = j["one_rower"]["T0_N_m"], zero = j["one_rower"]["t_zero_s"];
+  const double T0 = j["one_rower"]["T0"], zero = j["one_rower"]["t_zero"];
   // One stroke from rest at the catch, P(t) = m3 q3'' q3' every h.
   const biodyn::Model model(biodyn::find_model("rowing_legs"));
   const int input = model.input_index("T_knee"), q3 = model.coordinate_index("q3");
@@ -120,14 +121,14 @@ TEST(CrewTiming, FluctuationMatchesAnIndependentIntegration) {
 TEST(CrewTiming, SteadyStrokeHasZeroMeanPower) {
   const nlohmann::json j = study_test::run("crew_timing", "steady", {{"curve", 1}});
   const auto& one = j["one_rower"];
-  EXPECT_NEAR(one["power_mean_W"].get<double>(), 0.0, 1e-6);
-  EXPECT_NEAR(one["stroke_work_J"].get<double>(), 0.0, 1e-6);
-  EXPECT_GT(one["power_rms_W"].get<double>(), 1.0);
+  EXPECT_NEAR(one["power_mean"].get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(one["stroke_work"].get<double>(), 0.0, 1e-6);
+  EXPECT_GT(one["power_rms"].get<double>(), 1.0);
   for (const auto& crew : j["crews"]) {
     const int k = crew["rowers"];
-    EXPECT_NEAR(crew["synchronised"]["rms_W"].get<double>(), k * one["power_rms_W"].get<double>(), 1e-9);
+    EXPECT_NEAR(crew["synchronised"]["rms"].get<double>(), k * one["power_rms"].get<double>(), 1e-9);
     if (k >= 6) {
-      EXPECT_LT(crew["smallest_rms"]["rms_W"].get<double>(), 0.05 * crew["synchronised"]["rms_W"].get<double>());
+      EXPECT_LT(crew["smallest_rms"]["rms"].get<double>(), 0.05 * crew["synchronised"]["rms"].get<double>());
     }
   }
 }
@@ -142,6 +143,25 @@ TEST(CrewTiming, BadInputGivesOneLineErrors) {
       {{{"curve", 1}, {"ramp_zero", 1}}, "ramp_torque and ramp_zero are for curve=0"},
   };
   study_test::expect_one_line_errors("crew_timing", cases);
+}
+
+// The compute half alone, without files: two rowers in step have twice one
+// rower's power (peak and RMS), and half a period apart the RMS falls.
+TEST(CrewTiming, ComputeHalfWithoutFiles) {
+  const biodyn::Model model(biodyn::find_model("rowing_legs"));
+  const biodyn::studies::rowing::Rower rower(model);
+  biodyn::studies::CrewTimingOptions options;
+  options.samples = 300;
+  options.max_rowers = 2;
+  options.offset_step = 0.5;
+  options.ramp = biodyn::studies::rowing::Ramp{4.4, 0.2822};
+  const auto r = biodyn::studies::compute_crew_timing(rower, options);
+  ASSERT_EQ(r.crews.size(), 1u);
+  EXPECT_NEAR(r.crews[0].synchronised.rms, 2 * r.single.rms, 1e-9 * r.single.rms);
+  EXPECT_NEAR(r.crews[0].synchronised.peak, 2 * r.single.peak, 1e-9 * r.single.peak);
+  EXPECT_LT(r.crews[0].smallest_rms.rms, r.crews[0].synchronised.rms);
+  EXPECT_EQ(r.table.size(), 4u);  // offsets 0, 0.5, 1, 1.5 s
+  EXPECT_EQ(biodyn::studies::summed_power({1, 2, 3}, 2, 1), (std::vector<double>{4, 3, 5}));
 }
 
 }  // namespace
