@@ -133,7 +133,7 @@ Stroke stroke_from_catch(const Rower& rower, const TorqueCurve& curve, const Str
   return simulate_stroke(rower, inputs, rower.catch_q1, 0.0, options);
 }
 
-NewtonResult calibrate_ramp(const Rower& rower, const Ramp& guess, const StrokeOptions& options) {
+ShootingResult calibrate_ramp(const Rower& rower, const Ramp& guess, const StrokeOptions& options) {
   StrokeOptions o = options;
   o.keep_samples = false;
   o.interval = 0.01;
@@ -147,14 +147,14 @@ NewtonResult calibrate_ramp(const Rower& rower, const Ramp& guess, const StrokeO
     // Both parts weighted alike: a radian and a second.
     return Eigen::Vector2d(s.finish_knee - rad(kFinishKneeDeg), s.end_time - kPeriod);
   };
-  NewtonOptions newton_options;
+  ShootingOptions newton_options;
   newton_options.tolerance = 1e-11;
-  return newton(residual, Eigen::Vector2d(guess.torque, guess.zero), Eigen::Vector2d(1e-5, 1e-7), newton_options);
+  return shooting_newton(residual, Eigen::Vector2d(guess.torque, guess.zero), Eigen::Vector2d(1e-5, 1e-7), newton_options);
 }
 
-NewtonResult newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& guess,
-                    const Eigen::VectorXd& h, const NewtonOptions& options) {
-  NewtonResult result;
+ShootingResult shooting_newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& guess,
+                    const Eigen::VectorXd& h, const ShootingOptions& options) {
+  ShootingResult result;
   result.x = guess;
   const Eigen::Index n = guess.size();
   Eigen::VectorXd r;
@@ -256,9 +256,9 @@ FixedPoint fixed_point(const Rower& rower, const PeriodicTorque& torque, const E
     return Eigen::Vector2d(s.q1_end - x[0], s.q1d_end - x[1]);
   };
   FixedPoint fp;
-  NewtonOptions newton_options;
+  ShootingOptions newton_options;
   newton_options.tolerance = 1e-10;
-  fp.newton = newton(residual, guess, Eigen::Vector2d(1e-6, 1e-6), newton_options);
+  fp.newton = shooting_newton(residual, guess, Eigen::Vector2d(1e-6, 1e-6), newton_options);
   if (fp.newton.converged) fp.stroke = one_period(rower, torque, fp.newton.x, options);
   return fp;
 }
@@ -307,12 +307,12 @@ SteadyStroke find_steady_stroke(const Rower& rower, const SteadySearch& search) 
       if (n == 4) r[3] = st.knee_min - target[1];
       return r;
     };
-    NewtonOptions o;
+    ShootingOptions o;
     o.tolerance = 1e-10;
     o.max_iterations = 12;
     Eigen::VectorXd h = Eigen::VectorXd::Constant(n, 1e-6);
     for (int k = 2; k < n; ++k) h[k] = 1e-5;  // N m
-    const NewtonResult r = newton(residual, x, h, o);
+    const ShootingResult r = shooting_newton(residual, x, h, o);
     result.newton_iterations += r.iterations;
     if (r.converged) {
       x = r.x, s = next, ++result.continuation_steps, result.last_step = r;

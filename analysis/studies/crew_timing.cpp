@@ -65,7 +65,7 @@ void one_rower(const rowing::Rower& rower, const CrewTimingOptions& o, CrewTimin
   if (o.curve == 0) {
     r.ramp = o.ramp.value_or(o.ramp_guess);
     if (!o.ramp) {
-      const rowing::NewtonResult c = rowing::calibrate_ramp(rower, o.ramp_guess, options);
+      const rowing::ShootingResult c = rowing::calibrate_ramp(rower, o.ramp_guess, options);
       if (!c.converged) throw Error("crew_timing: the ramp calibration did not converge: " + c.failure);
       r.ramp = {c.x[0], c.x[1]};
     }

@@ -76,7 +76,7 @@ RowingSteadyResult compute_rowing_steady_state(const Rower& rower, const RowingS
 
 namespace {
 
-nlohmann::ordered_json newton_json(const rowing::NewtonResult& r) {
+nlohmann::ordered_json newton_json(const rowing::ShootingResult& r) {
   nlohmann::ordered_json j;
   j["converged"] = r.converged;
   j["iterations"] = r.iterations;

@@ -101,13 +101,19 @@ Stroke simulate_stroke(const Rower& rower, const InputSchedule& inputs, double q
 Stroke stroke_from_catch(const Rower& rower, const TorqueCurve& curve, const StrokeOptions& options);
 
 /// Damped Newton on f(x) = 0 with a central-difference Jacobian (steps h) and
-/// Eigen's column-pivoting QR; the caller weighs the residuals so that their
-/// Euclidean norm is meaningful.
-struct NewtonOptions {
+/// Eigen's column-pivoting QR, for the shooting and calibration problems; the
+/// caller weighs the residuals so that their Euclidean norm is meaningful.
+/// (Not the runtime's loop-closure Newton, biodyn::NewtonOptions. Hand-written
+/// rather than KINSOL because its globalisation is part of the studies'
+/// documented results: a trial step is halved, up to 10 times, until the
+/// residual falls, and a trajectory that fails counts as no decrease; which of
+/// the seed's guesses converge, and in how many iterations, follows from it,
+/// docs/studies/rowing_steady_state.md.)
+struct ShootingOptions {
   double tolerance = 1e-10;  // on the residual norm
   int max_iterations = 30;
 };
-struct NewtonResult {
+struct ShootingResult {
   Eigen::VectorXd x;
   bool converged = false;
   int iterations = 0;
@@ -116,8 +122,8 @@ struct NewtonResult {
 };
 /// f may throw biodyn::Error (the trajectory failed); a trial step is then
 /// halved, and a failure at the guess ends the iteration.
-NewtonResult newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& guess,
-                    const Eigen::VectorXd& h, const NewtonOptions& options);
+ShootingResult shooting_newton(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& guess,
+                    const Eigen::VectorXd& h, const ShootingOptions& options);
 
 /// A knee torque curve through knots (t in s, u in N m): linear between
 /// them, held beyond the first and the last.
@@ -135,7 +141,7 @@ struct Ramp {
 /// The ramp's two numbers from two conditions of the seed: from rest at the
 /// catch, the knee turns (the finish) at 164 deg and is back at the catch
 /// angle at t = kPeriod. Newton from `guess`; result.x = (torque, zero).
-NewtonResult calibrate_ramp(const Rower& rower, const Ramp& guess, const StrokeOptions& options);
+ShootingResult calibrate_ramp(const Rower& rower, const Ramp& guess, const StrokeOptions& options);
 
 /// A knee torque periodic with the stroke period:
 /// T(t) = a0 + a1 sin(2 pi t / P) + b1 cos(2 pi t / P) (N m). With b1 = 0 the
@@ -156,7 +162,7 @@ Stroke one_period(const Rower& rower, const PeriodicTorque& torque, const Eigen:
                   const StrokeOptions& options);
 
 struct FixedPoint {
-  NewtonResult newton;
+  ShootingResult newton;
   Stroke stroke;  // the period from the fixed point (when converged)
 };
 /// Newton on S(x) - x, S the stroke map (Jacobian by central differences of
@@ -181,7 +187,7 @@ struct SteadyStroke {
   PeriodicTorque torque{0, 0, 0};
   FixedPoint first, fixed_point;  // at the guessed torque; at the final one
   int continuation_steps = 0, halved_steps = 0, newton_iterations = 0;
-  NewtonResult last_step;
+  ShootingResult last_step;
 };
 SteadyStroke find_steady_stroke(const Rower& rower, const SteadySearch& search);
 

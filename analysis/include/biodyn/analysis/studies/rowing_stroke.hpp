@@ -23,7 +23,7 @@ struct RowingStrokeOptions {
 struct RowingStrokeResult {
   rowing::Ramp ramp{0, 0};
   bool calibrated = false;
-  rowing::NewtonResult calibration;     ///< when calibrated
+  rowing::ShootingResult calibration;     ///< when calibrated
   rowing::Stroke ramp_stroke;
   std::optional<rowing::Stroke> user_stroke;
 };
