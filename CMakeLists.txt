@@ -103,6 +103,8 @@ if(BIODYN_INSTALL)
     install(TARGETS biodyn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
   install(DIRECTORY runtime/include/ optimize/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  # The shipped model files, for biodyn check's second derivation of a built-in model.
+  install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/biodyn/models FILES_MATCHING PATTERN "*.yaml")
   set(package_dir ${CMAKE_INSTALL_LIBDIR}/cmake/biodyn)
   install(EXPORT biodynTargets NAMESPACE biodyn:: DESTINATION ${package_dir})
   include(CMakePackageConfigHelpers)

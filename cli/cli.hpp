@@ -89,5 +89,9 @@ int command_studies();
 int command_study(const Options& o);
 int command_optimize(const Options& o);
 int command_sweep(const Options& o);
+int command_check(const Options& o);
+
+// Help text of a command (for `biodyn COMMAND --help`).
+extern const char* const kCheckHelp;
 
 }  // namespace biodyn::cli

@@ -32,7 +32,8 @@ constexpr const char* kUsage =
     "       biodyn optimize PROBLEM.yaml [--out PREFIX] [--intervals N] [--guess CSV] [--repeat N]\n"
     "                         [--progress no] [--json]\n"
     "       biodyn sweep SWEEP.yaml [--out DIR] [--jobs N] [--shard I/N] [--max-points N]\n"
-    "       biodyn sweep --merge DIR... [--out CSV]\n";
+    "       biodyn sweep --merge DIR... [--out CSV]\n"
+    "       biodyn check MODEL [--seed N] [--samples N] [--preset ...] [--param ...] [--json]\n";
 
 }  // namespace
 
@@ -59,6 +60,8 @@ int main(int argc, char** argv) {
       return command_study(parse_options(argc, argv, 2, {"--out", "--preset", "--param", "--set", "--model"}));
     if (command == "sweep")
       return command_sweep(parse_options(argc, argv, 2, {"--out", "--jobs", "--shard", "--merge", "--max-points"}));
+    if (command == "check")
+      return command_check(parse_options(argc, argv, 2, {"--seed", "--samples", "--motions", "--motion-time", "--preset", "--param"}));
     throw UsageError("unknown command " + quote(command));
   } catch (const UsageError& e) {
     std::cerr << "biodyn: error: " << escape_control(e.what()) << " (biodyn --help shows the usage)\n";

@@ -7,7 +7,8 @@ add_library(biodyn_runtime STATIC
   src/io.cpp
   src/simulate.cpp
   src/sparse.cpp
-  src/load_model.cpp)
+  src/load_model.cpp
+  src/check.cpp)
 add_library(biodyn::runtime ALIAS biodyn_runtime)
 set_target_properties(biodyn_runtime PROPERTIES EXPORT_NAME runtime)
 target_include_directories(biodyn_runtime PUBLIC
@@ -35,6 +36,8 @@ inline constexpr const char* kBuiltGenerator = \"${built_generator}\";
 inline constexpr const char* kBuiltIncludeDir = \"${CMAKE_CURRENT_SOURCE_DIR}/include\";
 inline constexpr const char* kInstalledGenerator = \"${CMAKE_INSTALL_FULL_BINDIR}/biodyn-gen\";
 inline constexpr const char* kInstalledIncludeDir = \"${CMAKE_INSTALL_FULL_INCLUDEDIR}\";
+inline constexpr const char* kBuiltModelsDir = \"${PROJECT_SOURCE_DIR}/models\";
+inline constexpr const char* kInstalledModelsDir = \"${CMAKE_INSTALL_FULL_DATADIR}/biodyn/models\";
 inline constexpr const char* kCompiler = \"${CMAKE_CXX_COMPILER}\";
 inline constexpr const char* kCompilerVersion = \"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";
 inline constexpr const char* kFlags = \"${kernel_flags}\";

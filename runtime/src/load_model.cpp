@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -172,7 +173,8 @@ Entry open_entry(const fs::path& so) {
 }
 
 /// Generates and compiles `source` into `so` (renamed into place last).
-void build_entry(const fs::path& source, const fs::path& so, const Toolchain& t, const std::string& key) {
+void build_entry(const fs::path& source, const fs::path& so, const Toolchain& t, const std::string& key,
+                 Derivation derivation) {
   const fs::path work = so.parent_path() / ("build-" + key + "-" + std::to_string(getpid()));
   std::error_code ec;
   fs::remove_all(work, ec);
@@ -189,7 +191,11 @@ void build_entry(const fs::path& source, const fs::path& so, const Toolchain& t,
   if (t.generator.empty())
     throw Error("cannot find biodyn-gen to generate the kernels of '" + source.string() +
                 "' (set BIODYN_GEN to its path)");
-  const int gen = run({t.generator, source.string(), "--out", work.string(), "--quiet"}, log, error);
+  std::vector<std::string> gen_argv = {t.generator, source.string(), "--out", work.string(), "--quiet"};
+  // The second derivation serves biodyn check only: M and F, no optimal control kernels.
+  if (derivation == Derivation::kLagrange)
+    gen_argv.insert(gen_argv.end(), {"--derivation", "lagrange", "--optimal-control", "no"});
+  const int gen = run(gen_argv, log, error);
   if (gen < 0) throw Error("cannot run the generator '" + t.generator + "': " + error);
   if (gen != 0) {
     const std::string line = first_line(log, ": error:");
@@ -221,6 +227,28 @@ void build_entry(const fs::path& source, const fs::path& so, const Toolchain& t,
   fs::rename(tmp_so, so);  // atomic: a reader sees no library or a whole one
 }
 
+// The generator's hash of a model file (ModelInfo::source_hash).
+std::string fnv1a64(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  std::ostringstream s;
+  s << std::hex;
+  s.width(16);
+  s.fill('0');
+  s << h;
+  return s.str();
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 struct Loaded {
   std::mutex mutex;
   std::map<std::string, const ModelInfo*> by_key;
@@ -240,7 +268,7 @@ void check_kernel_abi(const ModelInfo& info) {
                 std::to_string(kKernelAbiVersion) + " (regenerate them with this biodyn-gen)");
 }
 
-const ModelInfo& load_model_info(const std::string& path) {
+const ModelInfo& load_model_info(const std::string& path, Derivation derivation) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (!fs::exists(status)) throw Error("model file '" + path + "' not found");
@@ -257,6 +285,8 @@ const ModelInfo& load_model_info(const std::string& path) {
   identity += '\0' + std::string(config::kVersion) + '\0' + std::to_string(kKernelAbiVersion) + '\0' + t.generator +
               '\0' + std::to_string(gen.st_size) + '\0' + std::to_string(gen.st_mtime) + '\0' + t.compiler + '\0' +
               config::kCompilerVersion + '\0' + config::kFlags + '\0' + t.include_dir;
+  const bool lagrange = derivation == Derivation::kLagrange;
+  if (lagrange) identity += "\0lagrange";
   const std::string key = hex(std::hash<std::string>{}(identity));
 
   static Loaded loaded;
@@ -264,7 +294,7 @@ const ModelInfo& load_model_info(const std::string& path) {
   if (auto it = loaded.by_key.find(key); it != loaded.by_key.end()) return *it->second;
 
   const fs::path dir = cache_dir();
-  const fs::path so = dir / (fs::path(path).stem().string() + "-" + key + ".so");
+  const fs::path so = dir / (fs::path(path).stem().string() + (lagrange ? "-lagrange-" : "-") + key + ".so");
   Entry entry = open_entry(so);
   if (!entry.usable()) {
     entry.close();
@@ -282,7 +312,7 @@ const ModelInfo& load_model_info(const std::string& path) {
     if (!entry.usable()) {
       entry.close();
       fs::remove(so, ec);  // corrupt or stale: rebuilt
-      build_entry(path, so, t, key);
+      build_entry(path, so, t, key, derivation);
       entry = open_entry(so);
       if (!entry.info) throw Error("the compiled kernels of '" + path + "' do not load: " + entry.why);
     }
@@ -290,6 +320,20 @@ const ModelInfo& load_model_info(const std::string& path) {
   check_kernel_abi(*entry.info);
   loaded.by_key[key] = entry.info;
   return *entry.info;
+}
+
+std::string built_in_model_file(const ModelInfo& info) {
+  std::string tried;
+  for (const char* dir : {config::kBuiltModelsDir, config::kInstalledModelsDir}) {
+    const fs::path file = fs::path(dir) / (std::string(info.name) + ".yaml");
+    if (!is_file(file)) continue;
+    if (fnv1a64(read_text(file)) == info.source_hash) return file.string();
+    tried += (tried.empty() ? "" : ", ") + ("'" + file.string() + "' (changed since the build)");
+  }
+  throw Error("cannot find the model file of the built-in model '" + std::string(info.name) + "' with fnv1a64 " +
+              info.source_hash + (tried.empty() ? " (looked in '" + std::string(config::kBuiltModelsDir) + "' and '" +
+                                                      config::kInstalledModelsDir + "')"
+                                                : ": " + tried));
 }
 
 Model load_model(const std::string& path) { return Model(load_model_info(path)); }

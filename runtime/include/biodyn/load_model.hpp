@@ -11,6 +11,11 @@
 
 namespace biodyn {
 
+/// How biodyn-gen derives the equations: the Jacobian form (every model's
+/// kernels) or literal Lagrange (differentiating T twice), the second
+/// derivation that biodyn check compares with the first.
+enum class Derivation { kJacobian, kLagrange };
+
 /// The model of the model file `path` (YAML). The first call on a file's
 /// content generates and compiles its kernels into the cache; later calls
 /// (in any process) load the cached library and compile nothing. The cache
@@ -24,8 +29,16 @@ namespace biodyn {
 Model load_model(const std::string& path);
 
 /// The registry entry of the model file `path` (load_model without the
-/// Model); it lives until the program ends.
-const ModelInfo& load_model_info(const std::string& path);
+/// Model); it lives until the program ends. With Derivation::kLagrange the
+/// kernels come from the second derivation (cached apart; the optimal-control
+/// kernels are then null).
+const ModelInfo& load_model_info(const std::string& path, Derivation derivation = Derivation::kJacobian);
+
+/// The model file a built-in model was generated from: models/NAME.yaml of
+/// the source tree that built this library, or of the installed
+/// share/biodyn/models, whichever has the same content (source_hash). Throws
+/// Error when neither exists or matches.
+std::string built_in_model_file(const ModelInfo& info);
 
 /// True when `name` names a model file rather than a built-in model: it
 /// ends in .yaml or .yml or contains a '/'.
