@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -306,10 +307,49 @@ struct RandomInputs {
   }
 };
 
+/// A random reference for the independent coordinates, from the start:
+/// q0 + a (sin(w t + p) - sin p) (angles 0.3 rad in open chains and 0.15
+/// rad in loops, lengths 0.05 and 0.02 m, w from 3 to 10 rad/s).
+struct RandomReference {
+  Eigen::VectorXd start, amplitude, frequency, phase;
+  void evaluate(double t, FeedbackLinearization::Reference& r) const {
+    for (int k = 0; k < start.size(); ++k) {
+      const double x = frequency[k] * t + phase[k], a = amplitude[k], w = frequency[k];
+      r.q[k] = start[k] + a * (std::sin(x) - std::sin(phase[k]));
+      r.qd[k] = a * w * std::cos(x);
+      r.qdd[k] = -a * w * w * std::sin(x);
+    }
+  }
+};
+
+/// True when the inputs can give the independent coordinates any
+/// accelerations at `state` (B_r of full rank ni), so that a motion can
+/// track a reference.
+bool fully_actuated(const Model& model, const State& state) {
+  const ModelInfo& info = model.info();
+  if (!info.reduced_dynamics || info.num_inputs < info.num_independent) return false;
+  Data data(model);
+  data.q = state.q;
+  data.qd = state.qd;
+  data.u.setZero();
+  try {
+    forward_dynamics(model, data);
+  } catch (const Error&) {
+    return false;
+  }
+  return Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(data.reduced_input_matrix).rank() ==
+         info.num_independent;
+}
+
+/// The loops along short motions from random valid states: where the inputs
+/// can set every independent acceleration, the motion tracks a random
+/// reference by feedback linearisation (so it stays near its start, where
+/// the loops close); otherwise the inputs are random sinusoids.
 void check_motions(const Model& model, const State& reference, const std::vector<State>& starts,
                    const CheckOptions& options, std::mt19937& rng, CheckFigure& loops, CheckFigure& branch) {
   const ModelInfo& info = model.info();
   const int nu = info.num_inputs, ni = info.num_independent;
+  const bool closed = info.num_dependent > 0;
   Data scratch(model);
   scratch.q = reference.q;
   const Eigen::VectorXd scale = input_scale(model, scratch);
@@ -318,9 +358,10 @@ void check_motions(const Model& model, const State& reference, const std::vector
   Worst lowest;  // the smallest branch condition, negated so that Worst keeps it
   lowest.value = -std::numeric_limits<double>::infinity();
   std::string failure;
-  int runs = 0;
+  int runs = 0, tracked = 0;
   Eigen::VectorXd branch_values(std::max(1, info.num_branch_conditions));
-  for (int m = 0; m < options.motions && m < static_cast<int>(starts.size()); ++m) {
+  for (int m = 0; m < options.motions; ++m) {
+    const State& start = starts[m % starts.size()];
     RandomInputs inputs{Eigen::MatrixXd(nu, 2), Eigen::MatrixXd(nu, 2), Eigen::MatrixXd(nu, 2)};
     for (int j = 0; j < nu; ++j)
       for (int i = 0; i < 2; ++i) {
@@ -328,17 +369,32 @@ void check_motions(const Model& model, const State& reference, const std::vector
         inputs.frequency(j, i) = 2.0 + 8.0 * positive(rng);
         inputs.phase(j, i) = M_PI * unit(rng);
       }
-    CallbackInputs schedule([&inputs](double t, const Model&, const Data&, double* u) { inputs.evaluate(t, u); });
-    Simulator sim(model, schedule);
-    Eigen::VectorXd qi(ni), qdi(ni);
+    RandomReference path{Eigen::VectorXd(ni), Eigen::VectorXd(ni), Eigen::VectorXd(ni), Eigen::VectorXd(ni)};
     for (int k = 0; k < ni; ++k) {
-      qi[k] = starts[m].q[info.independent_index[k]];
-      qdi[k] = 0.1 * starts[m].qd[info.independent_index[k]];
+      const int c = info.independent_index[k];
+      path.start[k] = start.q[c];
+      path.amplitude[k] = (is_angle(info, c) ? (closed ? 0.15 : 0.3) : (closed ? 0.02 : 0.05)) * unit(rng);
+      path.frequency[k] = 3.0 + 7.0 * positive(rng);
+      path.phase[k] = M_PI * unit(rng);
     }
+    const bool track = fully_actuated(model, start);
+    std::unique_ptr<InputSchedule> schedule;
+    if (track)
+      schedule = std::make_unique<FeedbackLinearization>(
+          model, [&path](double t, FeedbackLinearization::Reference& r) { path.evaluate(t, r); },
+          Eigen::VectorXd::Constant(ni, 100.0), Eigen::VectorXd::Constant(ni, 20.0));
+    else
+      schedule = std::make_unique<CallbackInputs>(
+          [&inputs](double t, const Model&, const Data&, double* u) { inputs.evaluate(t, u); });
+    Simulator sim(model, *schedule);
+    FeedbackLinearization::Reference r0{Eigen::VectorXd(ni), Eigen::VectorXd(ni), Eigen::VectorXd(ni)};
+    path.evaluate(0.0, r0);
+    if (!track) r0.qd.setZero();
     ++runs;
-    const std::string motion = "motion " + std::to_string(m + 1);
+    tracked += track;
+    const std::string motion = "motion " + std::to_string(m + 1) + (track ? " (tracking a random reference)" : " (random inputs)");
     try {
-      sim.reset(0.0, qi.data(), qdi.data());
+      sim.reset(0.0, r0.q.data(), r0.qd.data());
       sim.run(options.motion_time, 0.0, [&](double t, Data& data) {
         const std::string at = motion + ", t = " + number(t) + " s (" + describe_configuration(model, data.q) + ")";
         worst_residual.offer(constraint_residual(model, data), at);
@@ -366,11 +422,14 @@ void check_motions(const Model& model, const State& reference, const std::vector
     Worst smallest{-lowest.value, lowest.where};
     finish(branch, smallest, runs);
   }
-  if (!failure.empty()) {
-    for (CheckFigure* f : {&loops, &branch}) {
+  const std::string kind = std::to_string(tracked) + " of " + std::to_string(runs) + " motions tracking a random reference";
+  for (CheckFigure* f : {&loops, &branch}) {
+    if (!failure.empty()) {
       f->passed = false;
       f->status = "failed";
       f->detail = f == &loops ? failure : "the motion failed (loops_along_motion says where)";
+    } else if (f->status == "ok") {
+      f->detail = kind + "; " + f->detail;
     }
   }
 }
