@@ -24,6 +24,7 @@ set(BIODYN_LONG_TESTS
   cli_load_model consumer_install consumer_subdirectory cli_flagships cli_outputs)
 
 biodyn_add_test(dynamics_test biodyn::models)
+biodyn_add_test(check_test biodyn::models)
 biodyn_add_test(allocation_test biodyn::models)
 biodyn_add_test(io_test biodyn::runtime)
 biodyn_add_test(simulate_test biodyn::models)
@@ -34,6 +35,8 @@ if(TARGET biodyn::biodyn-gen)
   biodyn_add_test(load_model_test biodyn::models)
   add_test(NAME cli_load_model COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_load_model.sh
                                        $<TARGET_FILE:biodyn> ${CMAKE_CXX_COMPILER})
+  # biodyn check on every shipped and test model (compiles each second derivation).
+  add_test(NAME cli_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_check.sh $<TARGET_FILE:biodyn>)
 endif()
 # biodyn as a package: tests/consumer (its own model) built against biodyn
 # installed into a temporary prefix (find_package), and as a subproject.

@@ -199,6 +199,8 @@ void build_entry(const fs::path& source, const fs::path& so, const Toolchain& t,
   if (gen < 0) throw Error("cannot run the generator '" + t.generator + "': " + error);
   if (gen != 0) {
     const std::string line = first_line(log, ": error:");
+    if (line == "(no message)")
+      throw Error("the generator '" + t.generator + "' failed (exit status " + std::to_string(gen) + ") with no message");
     // biodyn-gen's "FILE:LINE:COL: error: ..." is the user's message as it is.
     if (line.find(": error: ") != std::string::npos && line.rfind("biodyn-gen:", 0) != 0) throw FileError(line);
     throw Error(line);
