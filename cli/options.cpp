@@ -97,17 +97,8 @@ Model configured_model(const Options& o) {
   if (o.positional.empty()) throw UsageError("no model given (biodyn models lists them)");
   if (o.positional.size() > 1) throw UsageError("unexpected argument " + quote(o.positional[1]));
   Model model(find_model(o.positional[0]));
-  if (auto it = o.values.find("--preset"); it != o.values.end()) {
-    // Several presets apply in order: --preset recumbent,seed_compatible.
-    size_t start = 0;
-    const std::string& list = it->second;
-    while (start <= list.size()) {
-      const size_t comma = list.find(',', start);
-      model = model.with_preset(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-  }
+  // Several presets apply in order: --preset recumbent,seed_compatible.
+  if (auto it = o.values.find("--preset"); it != o.values.end()) model = model.with_presets(std::string_view(it->second));
   if (auto it = o.values.find("--param"); it != o.values.end()) {
     auto values = parse_assignments(it->second, "--param");
     // --degrees: parameters in rad (seat angle xi, ankle limits) are given in degrees.

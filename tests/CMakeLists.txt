@@ -21,10 +21,11 @@ endfunction()
 # code they reach is run under the sanitizers by the shorter tests.
 set(BIODYN_LONG_TESTS
   study_ankle_feedback_learning_test study_learning_test figures_test load_model_test
-  cli_load_model consumer_install consumer_subdirectory cli_flagships cli_outputs)
+  cli_load_model cli_check consumer_install consumer_subdirectory cli_flagships cli_outputs)
 
 biodyn_add_test(dynamics_test biodyn::models)
 biodyn_add_test(check_test biodyn::models)
+biodyn_add_test(api_test biodyn::models)
 biodyn_add_test(allocation_test biodyn::models)
 biodyn_add_test(io_test biodyn::runtime)
 biodyn_add_test(simulate_test biodyn::models)

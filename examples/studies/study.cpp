@@ -68,13 +68,7 @@ std::string run_study(const Study& study, const StudyArgs& args) {
 
 Model configured_model(const char* name, const StudyArgs& args) {
   Model model(find_model(name));
-  size_t start = 0;
-  while (!args.preset.empty() && start <= args.preset.size()) {
-    const size_t comma = args.preset.find(',', start);
-    model = model.with_preset(args.preset.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
+  if (!args.preset.empty()) model = model.with_presets(std::string_view(args.preset));  // "a,b": in order
   if (!args.parameters.empty()) model = model.with_parameters(args.parameters);
   return model;
 }

@@ -297,6 +297,7 @@ void check_finite_outputs(const Model& model, const Data& data, double t) {
 }
 
 void solve_positions(const Model& model, Data& data, const NewtonOptions& options) {
+  check_data(model, data);
   const ModelInfo& info = model.info();
   const int nd = info.num_dependent;
   data.newton_iterations = 0;
@@ -369,6 +370,7 @@ void continue_coordinates(const Model& model, Data& data, const std::vector<int>
 }  // namespace
 
 void assemble(const Model& model, Data& data, const double* q_independent, const NewtonOptions& options) {
+  check_data(model, data);
   const ModelInfo& info = model.info();
   const int ni = info.num_independent;
   if (ni > 64) throw Error(std::string(info.name) + ": assemble supports at most 64 independent coordinates");
@@ -456,7 +458,15 @@ void assemble(const Model& model, Data& data, const double* q_independent, const
   throw Error(first_error);
 }
 
+void assemble(const Model& model, Data& data, std::span<const double> q_independent, const NewtonOptions& options) {
+  if (q_independent.size() != static_cast<size_t>(model.num_independent()))
+    throw Error(std::string(model.name()) + ": assemble needs " + std::to_string(model.num_independent()) +
+                " independent coordinates, got " + std::to_string(q_independent.size()));
+  assemble(model, data, q_independent.data(), options);
+}
+
 void solve_velocities(const Model& model, Data& data) {
+  check_data(model, data);
   const ModelInfo& info = model.info();
   if (info.num_dependent == 0) return;
   if (!info.velocity_map) {
@@ -480,6 +490,7 @@ void solve_velocities(const Model& model, Data& data) {
 }
 
 void forward_dynamics(const Model& model, Data& data) {
+  check_data(model, data);
   if (!model.info().reduced_dynamics) {
     augmented_forward_dynamics(model, data);
   } else {
@@ -490,6 +501,7 @@ void forward_dynamics(const Model& model, Data& data) {
 }
 
 void evaluate_reduced_dynamics(const Model& model, Data& data) {
+  check_data(model, data);
   const ModelInfo& info = model.info();
   const int nd = info.num_dependent, nu = info.num_inputs;
   if (!info.reduced_dynamics)
@@ -512,6 +524,7 @@ void evaluate_reduced_dynamics(const Model& model, Data& data) {
 }
 
 void solve_accelerations(const Model& model, Data& data) {
+  check_data(model, data);
   const ModelInfo& info = model.info();
   data.rhs = data.reduced_forcing;
   data.rhs.noalias() += data.reduced_input_matrix * data.u;
@@ -537,6 +550,7 @@ void solve_accelerations(const Model& model, Data& data) {
 }
 
 void compute_g_matrix(const Model& model, Data& data) {
+  check_data(model, data);
   const ModelInfo& info = model.info();
   if (!info.reduced_mass_matrix) reduce_numerically(model, data);
   if (!info.reduced_mass_matrix || use_sparse(data, info.num_independent, kSparseMassFrom)) {
@@ -549,6 +563,7 @@ void compute_g_matrix(const Model& model, Data& data) {
 }
 
 void compute_full_dynamics(const Model& model, Data& data) {
+  check_data(model, data);
   const ModelInfo& info = model.info();
   const KernelArgs args = model.args(data.q.data(), data.qd.data());
   info.mass_matrix(args, data.mass_matrix.data());
@@ -560,17 +575,20 @@ void compute_full_dynamics(const Model& model, Data& data) {
 }
 
 void compute_energy(const Model& model, Data& data) {
+  check_data(model, data);
   model.info().energy(model.args(data.q.data(), data.qd.data()), data.energy.data());
   check_finite_energy(model, data);
 }
 
 void compute_outputs(const Model& model, Data& data) {
+  check_data(model, data);
   model.info().output_values(model.args(data.q.data(), data.qd.data(), data.qdd.data(), data.u.data()),
                        data.outputs.data());
   check_finite_outputs(model, data);
 }
 
 void reduce_numerically(const Model& model, Data& data) {
+  check_data(model, data);
   const ModelInfo& info = model.info();
   const int nq = info.num_coordinates, ni = info.num_independent, nd = info.num_dependent;
   compute_full_dynamics(model, data);
@@ -615,11 +633,15 @@ void reduce_numerically(const Model& model, Data& data) {
 }
 
 int constraint_rank(const Model& model, Data& data) {
+  check_data(model, data);
   if (model.num_dependent() == 0) return 0;
   model.info().constraint_jacobian(model.args(data.q.data()), data.constraint_jacobian.data());
   return sparse_rank(data.constraint_jacobian);
 }
 
-double constraint_residual(const Model& model, Data& data) { return evaluate_constraints(model, data); }
+double constraint_residual(const Model& model, Data& data) {
+  check_data(model, data);
+  return evaluate_constraints(model, data);
+}
 
 }  // namespace biodyn

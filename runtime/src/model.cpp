@@ -71,14 +71,50 @@ std::string Model::changed_parameters() const {
   return s;
 }
 
-Model Model::with_preset(std::string_view preset) const {
-  const int k = index_of(
-      preset, info_->presets, info_->num_presets, [](const PresetInfo& p) { return p.name; }, "preset", info_->name);
+Model Model::with_preset(std::string_view preset) const { return with_presets(std::vector<std::string>{std::string(preset)}); }
+
+Model Model::with_presets(const std::vector<std::string>& presets) const {
   Model copy = *this;
-  const PresetInfo& p = info_->presets[k];
-  for (int i = 0; i < p.num_values; ++i) copy.parameters_[p.values[i].parameter] = p.values[i].value;
+  for (const std::string& preset : presets) {
+    const int k = index_of(
+        preset, info_->presets, info_->num_presets, [](const PresetInfo& p) { return p.name; }, "preset", info_->name);
+    const PresetInfo& p = info_->presets[k];
+    for (int i = 0; i < p.num_values; ++i) copy.parameters_[p.values[i].parameter] = p.values[i].value;
+  }
   copy.check_parameters();
   return copy;
+}
+
+Model Model::with_presets(std::string_view list) const {
+  std::vector<std::string> presets;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = list.find(',', start);
+    presets.emplace_back(list.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return with_presets(presets);
+}
+
+KernelArgs Model::args(std::span<const double> q, std::span<const double> qd, std::span<const double> qdd,
+                       std::span<const double> u) const {
+  auto check = [&](std::span<const double> values, int expected, const char* what) {
+    if (!values.empty() && values.size() != static_cast<size_t>(expected))
+      throw Error(std::string(info_->name) + ": kernel argument " + what + " has " + std::to_string(values.size()) +
+                  " values, expected " + std::to_string(expected));
+    return values.empty() ? nullptr : values.data();
+  };
+  return {check(q, info_->num_coordinates, "q"), check(qd, info_->num_coordinates, "qd"),
+          check(qdd, info_->num_coordinates, "qdd"), check(u, info_->num_inputs, "u"), parameters_.data()};
+}
+
+void throw_data_mismatch(const Model& model, const Data& data) {
+  const std::string made_for = data.model_info ? "'" + std::string(data.model_info->name) + "'" : "no model";
+  throw Error("a Data made for model " + made_for + " was given with model '" + model.name() + "'" +
+              (data.model_info && std::string_view(data.model_info->name) == model.name()
+                   ? " (another build of it: make a Data for each Model)"
+                   : " (make a Data for each Model: Data data(model))"));
 }
 
 int Model::coordinate_index(std::string_view name) const {
@@ -117,7 +153,8 @@ int Model::output_index(std::string_view name) const {
 // The factorisations are sized here, in the initialiser list: assigning a
 // default-constructed one later copies its unset status (UBSan reports it).
 Data::Data(const Model& model)
-    : dependent_lu(model.num_dependent()),
+    : model_info(&model.info()),
+      dependent_lu(model.num_dependent()),
       reduced_llt(model.num_independent()),
       augmented_lu(model.info().reduced_mass_matrix ? 0 : model.num_coordinates() + model.num_dependent()) {
   const int nq = model.num_coordinates(), ni = model.num_independent(), nd = model.num_dependent();

@@ -18,6 +18,13 @@ namespace biodyn {
 
 // ----- schedules -------------------------------------------------------------
 
+void InputSchedule::evaluate(double t, const Model& model, const Data& data, std::span<double> u) const {
+  if (u.size() != static_cast<size_t>(model.num_inputs()))
+    throw Error(std::string(model.name()) + ": the inputs need " + std::to_string(model.num_inputs()) +
+                " values, got room for " + std::to_string(u.size()));
+  evaluate(t, model, data, u.data());
+}
+
 void ConstantInputs::evaluate(double, const Model& model, const Data&, double* u) const {
   for (int j = 0; j < model.num_inputs(); ++j) u[j] = u_[j];
 }
@@ -348,6 +355,15 @@ void Simulator::reset(double t0, const double* q_independent, const double* qd_i
   const ModelInfo& info = model_.info();
   for (int k = 0; k < info.num_independent; ++k) data_.qd[info.independent_index[k]] = qd_independent[k];
   reset_from_data(t0);
+}
+
+void Simulator::reset(double t0, std::span<const double> q_independent, std::span<const double> qd_independent) {
+  const size_t ni = static_cast<size_t>(model_.num_independent());
+  if (q_independent.size() != ni || qd_independent.size() != ni)
+    throw Error(std::string(model_.name()) + ": the simulator starts from " + std::to_string(ni) +
+                " independent coordinates and rates, got " + std::to_string(q_independent.size()) + " and " +
+                std::to_string(qd_independent.size()));
+  reset(t0, q_independent.data(), qd_independent.data());
 }
 
 void Simulator::reset_from_data(double t0) {

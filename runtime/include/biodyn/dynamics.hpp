@@ -6,6 +6,7 @@
 // says, assemble and constraint_rank (SPQR); failures throw biodyn::Error.
 #pragma once
 
+#include <span>
 #include <string>
 
 #include "biodyn/model.hpp"
@@ -28,6 +29,8 @@ void solve_positions(const Model& model, Data& data, const NewtonOptions& option
 /// the loops by continuation from the model's reference configuration, so the
 /// result lies on the branch the model file intends whatever data.q held.
 void assemble(const Model& model, Data& data, const double* q_independent, const NewtonOptions& options = {});
+/// The same with the size checked (ni values; Error otherwise).
+void assemble(const Model& model, Data& data, std::span<const double> q_independent, const NewtonOptions& options = {});
 
 /// Dependent rates from the independent ones: qd_dep = A qd_ind (data.q must
 /// satisfy the constraints).

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -39,6 +40,11 @@ class Model {
   Model with_parameter(std::string_view name, double value) const;
   /// A copy with a named parameter set applied (such as "recumbent").
   Model with_preset(std::string_view preset) const;
+  /// A copy with named parameter sets applied in order (a later one's values
+  /// win), checked once at the end; throws Error for an unknown name.
+  Model with_presets(const std::vector<std::string>& presets) const;
+  /// The same from a comma-separated list: "recumbent,seed_compatible".
+  Model with_presets(std::string_view list) const;
 
   /// A copy with all parameter values replaced and not checked: for
   /// continuation between valid parameter sets. Prefer with_parameters.
@@ -60,21 +66,34 @@ class Model {
   int input_index(std::string_view name) const;
   int output_index(std::string_view name) const;
 
-  /// Kernel arguments pointing at `q`, `qd`, `qdd`, `u` and the parameters.
+  /// Kernel arguments pointing at `q`, `qd`, `qdd`, `u` and the parameters
+  /// (nq, nq, nq and nu values; unchecked, for the hot paths).
   KernelArgs args(const double* q, const double* qd = nullptr, const double* qdd = nullptr,
                   const double* u = nullptr) const {
     return {q, qd, qdd, u, parameters_.data()};
   }
+  /// The same with the sizes checked: q, qd, qdd of nq values and u of nu,
+  /// each either given or empty (a null pointer); throws Error naming the
+  /// argument, its size and the expected one.
+  KernelArgs args(std::span<const double> q, std::span<const double> qd = {}, std::span<const double> qdd = {},
+                  std::span<const double> u = {}) const;
 
  private:
   const ModelInfo* info_;
   Eigen::VectorXd parameters_;
 };
 
+struct Data;
+[[noreturn]] void throw_data_mismatch(const Model& model, const Data& data);
+
 /// Workspace and results for one Model. Sizes: nq coordinates, ni
 /// independent, nd dependent (= constraints), nu inputs.
 struct Data {
   explicit Data(const Model& model);
+
+  /// The model this Data was made for (any parameter values): the
+  /// algorithms throw Error when given another (check_data).
+  const ModelInfo* model_info = nullptr;
 
   // State, in full coordinates (rad or m, and their rates).
   Eigen::VectorXd q, qd, qdd;  // nq
@@ -129,5 +148,12 @@ struct Data {
   Eigen::VectorXd lambda;         // nd, constraint multipliers (augmented path)
   SparseWorkspace sparse;
 };
+
+/// Throws Error naming both models unless `data` was made for `model` (a
+/// pointer compare; every algorithm f(const Model&, Data&) calls it).
+inline void check_data(const Model& model, const Data& data) {
+  if (data.model_info != &model.info()) [[unlikely]]
+    throw_data_mismatch(model, data);
+}
 
 }  // namespace biodyn

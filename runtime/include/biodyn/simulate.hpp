@@ -8,6 +8,7 @@
 
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -22,12 +23,16 @@ class InputSchedule {
   /// Writes model.num_inputs() values (N m) into `u`. data.q and data.qd are
   /// consistent (loops closed) when this is called.
   virtual void evaluate(double t, const Model& model, const Data& data, double* u) const = 0;
+  /// The same into `u`, whose size is checked (model.num_inputs(); Error
+  /// otherwise). Subclasses override the pointer form.
+  void evaluate(double t, const Model& model, const Data& data, std::span<double> u) const;
 };
 
 /// u = constant.
 class ConstantInputs : public InputSchedule {
  public:
   explicit ConstantInputs(Eigen::VectorXd u) : u_(std::move(u)) {}
+  using InputSchedule::evaluate;
   void evaluate(double, const Model&, const Data&, double* u) const override;
 
  private:
@@ -67,6 +72,7 @@ class ScheduledInputs : public InputSchedule {
   /// Throws Error naming the input for breakpoints that do not increase,
   /// tables that do not match them or span more than their period.
   ScheduledInputs(const Model& model, std::vector<InputChannel> channels, std::vector<Feedback> feedback = {});
+  using InputSchedule::evaluate;
   void evaluate(double t, const Model& model, const Data& data, double* u) const override;
   /// The value of channel k at x (time or coordinate).
   double channel_value(size_t k, double x) const;
@@ -93,6 +99,7 @@ class FeedbackLinearization : public InputSchedule {
   using ReferenceFunction = std::function<void(double t, Reference& reference)>;
   /// kp, kd: ni gains (1/s^2, 1/s) on the tracking errors.
   FeedbackLinearization(const Model& model, ReferenceFunction reference, Eigen::VectorXd kp, Eigen::VectorXd kd);
+  using InputSchedule::evaluate;
   void evaluate(double t, const Model& model, const Data& data, double* u) const override;
 
  private:
@@ -108,6 +115,7 @@ class CallbackInputs : public InputSchedule {
  public:
   using Function = std::function<void(double t, const Model&, const Data&, double* u)>;
   explicit CallbackInputs(Function f) : f_(std::move(f)) {}
+  using InputSchedule::evaluate;
   void evaluate(double t, const Model& model, const Data& data, double* u) const override { f_(t, model, data, u); }
 
  private:
@@ -139,7 +147,9 @@ struct EventRecord {
 
 class Simulator {
  public:
-  /// Throws Error for tolerances <= 0.
+  /// Throws Error for tolerances <= 0. The simulator keeps a copy of
+  /// `model` (a pointer and the parameter values), so a temporary such as
+  /// model.with_parameter(...) is safe; `inputs` must outlive it.
   Simulator(const Model& model, const InputSchedule& inputs, SimulationOptions options = {});
   ~Simulator();
   Simulator(const Simulator&) = delete;
@@ -151,6 +161,8 @@ class Simulator {
   /// Starts at time t0 from the independent coordinates and rates (ni each);
   /// the loops are closed by assemble() and the dependent rates follow.
   void reset(double t0, const double* q_independent, const double* qd_independent);
+  /// The same with the sizes checked (ni each; Error otherwise).
+  void reset(double t0, std::span<const double> q_independent, std::span<const double> qd_independent);
   /// The same from a full, consistent state already in data(): keeps its
   /// branch (for a second run continuing the first).
   void reset_from_data(double t0);
@@ -167,6 +179,7 @@ class Simulator {
   double run(double t_end, double interval, const Observer& observe);
 
   double time() const { return t_; }
+  const Model& model() const { return model_; }
   Data& data() { return data_; }
   /// Work done by the inputs and passive loads since reset (J).
   double work() const;
@@ -183,7 +196,7 @@ class Simulator {
   double power_ = 0;
   bool predictor_ready_ = false;  ///< data_.velocity_map belongs to data_.q
 
-  const Model& model_;
+  const Model model_;  ///< a copy: the caller's may be a temporary
   const InputSchedule& inputs_;
   SimulationOptions options_;
   Data data_;
