@@ -1,5 +1,8 @@
-# libbiodyn: everything downstream of the generated kernels. Needs Eigen,
-# SUNDIALS and SuiteSparse (cmake/biodynDependencies.cmake).
+# libbiodyn: everything downstream of the generated kernels (models,
+# dynamics, simulation, output files and their units). Needs Eigen (public),
+# SUNDIALS' CVODE and SuiteSparse (CHOLMOD), and libdl for models compiled at
+# run time (cmake/biodynDependencies.cmake); it starts gnuplot for plots and
+# a compiler and biodyn-gen for model files loaded at run time.
 add_library(biodyn_runtime STATIC
   src/model.cpp
   src/dynamics.cpp
@@ -7,7 +10,8 @@ add_library(biodyn_runtime STATIC
   src/io.cpp
   src/simulate.cpp
   src/sparse.cpp
-  src/load_model.cpp)
+  src/load_model.cpp
+  src/units.cpp)
 add_library(biodyn::runtime ALIAS biodyn_runtime)
 set_target_properties(biodyn_runtime PROPERTIES EXPORT_NAME runtime)
 target_include_directories(biodyn_runtime PUBLIC

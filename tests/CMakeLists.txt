@@ -26,6 +26,8 @@ set(BIODYN_LONG_TESTS
 biodyn_add_test(dynamics_test biodyn::models)
 biodyn_add_test(allocation_test biodyn::models)
 biodyn_add_test(io_test biodyn::runtime)
+find_package(nlohmann_json 3 REQUIRED)
+biodyn_add_test(units_test biodyn::models nlohmann_json::nlohmann_json)
 biodyn_add_test(simulate_test biodyn::models)
 biodyn_add_test(derivative_kernels_test biodyn::models)
 biodyn_add_test(optimize_test biodyn::models biodyn::optimize)

@@ -1,0 +1,163 @@
+// Units of outputs (see biodyn/units.hpp and docs/outputs.md).
+#include "biodyn/units.hpp"
+
+#include <stdexcept>
+
+namespace biodyn {
+
+namespace {
+
+const char* raw_unit(const ModelInfo& info, Quantity kind, int index) {
+  switch (kind) {
+    case Quantity::kCoordinate: return info.coordinates[index].unit;
+    case Quantity::kInput: return info.inputs[index].unit;
+    case Quantity::kParameter: return info.parameters[index].unit;
+    case Quantity::kOutput: return info.outputs[index].unit;
+  }
+  return "";
+}
+
+void check_index(const Model& model, Quantity kind, int index) {
+  if (index < 0 || index >= count_of(model, kind)) throw std::out_of_range("biodyn: quantity index out of range");
+}
+
+}  // namespace
+
+int count_of(const Model& model, Quantity kind) {
+  const ModelInfo& info = model.info();
+  switch (kind) {
+    case Quantity::kCoordinate: return info.num_coordinates;
+    case Quantity::kInput: return info.num_inputs;
+    case Quantity::kParameter: return info.num_parameters;
+    case Quantity::kOutput: return info.num_outputs;
+  }
+  return 0;
+}
+
+std::string name_of(const Model& model, Quantity kind, int index) {
+  check_index(model, kind, index);
+  const ModelInfo& info = model.info();
+  switch (kind) {
+    case Quantity::kCoordinate: return info.coordinates[index].name;
+    case Quantity::kInput: return info.inputs[index].name;
+    case Quantity::kParameter: return info.parameters[index].name;
+    case Quantity::kOutput: return info.outputs[index].name;
+  }
+  return "";
+}
+
+std::string unit_of(const Model& model, Quantity kind, int index) {
+  check_index(model, kind, index);
+  const char* unit = raw_unit(model.info(), kind, index);
+  if (unit && *unit) return unit;
+  switch (kind) {
+    case Quantity::kCoordinate: return "rad";
+    case Quantity::kInput: return "N m";
+    default: return "1";
+  }
+}
+
+std::vector<std::string> units_of(const Model& model, Quantity kind) {
+  std::vector<std::string> out;
+  for (int i = 0; i < count_of(model, kind); ++i) out.push_back(unit_of(model, kind, i));
+  return out;
+}
+
+std::string coordinate_unit(const Model& model, int i) { return unit_of(model, Quantity::kCoordinate, i); }
+std::string rate_unit(const Model& model, int i) { return time_derivative_unit(coordinate_unit(model, i), 1); }
+std::string acceleration_unit(const Model& model, int i) { return time_derivative_unit(coordinate_unit(model, i), 2); }
+std::string input_unit(const Model& model, int j) { return unit_of(model, Quantity::kInput, j); }
+std::string parameter_unit(const Model& model, int k) { return unit_of(model, Quantity::kParameter, k); }
+std::string output_unit(const Model& model, int k) { return unit_of(model, Quantity::kOutput, k); }
+
+std::string time_derivative_unit(std::string_view unit, int order) {
+  if (order <= 0) return std::string(unit);
+  const std::string per = order == 1 ? "s" : "s^" + std::to_string(order);
+  return ratio_unit(unit, per);
+}
+
+std::string generalized_force_unit(std::string_view unit) {
+  if (unit == "rad" || unit.empty()) return "N m";
+  if (unit == "m") return "N";
+  return ratio_unit("J", unit);
+}
+
+std::string ratio_unit(std::string_view numerator, std::string_view denominator) {
+  if (numerator == denominator) return "1";
+  if (denominator == "1" || denominator.empty()) return std::string(numerator);
+  const bool compound = denominator.find_first_of(" /") != std::string_view::npos;
+  std::string out(numerator);
+  out += '/';
+  if (compound) out += '(';
+  out += denominator;
+  if (compound) out += ')';
+  return out;
+}
+
+std::string header_cell(std::string_view name, std::string_view unit) {
+  std::string out(name);
+  out += " [";
+  out += unit.empty() ? std::string_view("1") : unit;
+  out += ']';
+  return out;
+}
+
+std::vector<std::string> header_cells(const Model& model, Quantity kind, std::string_view suffix,
+                                      int derivative_order) {
+  std::vector<std::string> out;
+  for (int i = 0; i < count_of(model, kind); ++i)
+    out.push_back(header_cell(name_of(model, kind, i) + std::string(suffix),
+                              time_derivative_unit(unit_of(model, kind, i), derivative_order)));
+  return out;
+}
+
+Units& Units::set(const std::string& key, const std::string& unit) {
+  for (auto& [k, e] : entries_)
+    if (k == key) return e = unit, *this;
+  entries_.emplace_back(key, unit);
+  return *this;
+}
+
+Units& Units::set(const std::string& key, std::vector<std::string> units) {
+  for (auto& [k, e] : entries_)
+    if (k == key) return e = std::move(units), *this;
+  entries_.emplace_back(key, std::move(units));
+  return *this;
+}
+
+Units& Units::set(const std::string& key, std::vector<std::vector<std::string>> units) {
+  for (auto& [k, e] : entries_)
+    if (k == key) return e = std::move(units), *this;
+  entries_.emplace_back(key, std::move(units));
+  return *this;
+}
+
+Units& Units::state(const Model& model, const std::string& prefix, std::string_view which) {
+  auto wanted = [&](std::string_view key) {
+    size_t start = 0;
+    while (start <= which.size()) {
+      size_t end = which.find(',', start);
+      if (end == std::string_view::npos) end = which.size();
+      if (which.substr(start, end - start) == key) return true;
+      start = end + 1;
+    }
+    return false;
+  };
+  const std::vector<std::string> q = units_of(model, Quantity::kCoordinate);
+  for (int order = 0; order < 3; ++order) {
+    const char* key = order == 0 ? "q" : order == 1 ? "qd" : "qdd";
+    if (!wanted(key)) continue;
+    std::vector<std::string> units;
+    for (const auto& u : q) units.push_back(time_derivative_unit(u, order));
+    set(prefix + key, std::move(units));
+  }
+  if (wanted("u")) set(prefix + "u", units_of(model, Quantity::kInput));
+  return *this;
+}
+
+Units& Units::merge(const Units& other, const std::string& prefix) {
+  for (const auto& [key, entry] : other.entries_) std::visit([&](const auto& e) { set(prefix + key, e); }, entry);
+  return *this;
+}
+
+}  // namespace biodyn
