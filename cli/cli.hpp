@@ -85,7 +85,7 @@ int command_models(const Options& o);
 int command_describe(const Options& o);
 int command_eval(const Options& o);
 int command_simulate(const Options& o);
-int command_studies();
+int command_studies(const Options& o);
 int command_study(const Options& o);
 int command_optimize(const Options& o);
 int command_sweep(const Options& o);

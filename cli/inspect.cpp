@@ -5,6 +5,7 @@
 
 #include "biodyn/finite.hpp"
 #include "biodyn/registry.hpp"
+#include "biodyn/units.hpp"
 #include "cli.hpp"
 
 namespace biodyn::cli {
@@ -13,7 +14,7 @@ int command_models(const Options& o) {
   if (o.json) {
     ordered_json out = ordered_json::array();
     for (const auto* m : registered_models())
-      out.push_back({{"name", m->name}, {"description", m->description}});
+      out.push_back({{"model", m->name}, {"description", m->description}});
     std::cout << out.dump(2) << "\n";
     return 0;
   }
@@ -30,34 +31,44 @@ int command_describe(const Options& o) {
     out["description"] = info.description;
     out["generator_version"] = info.generator_version;
     out["source_hash"] = info.source_hash;
-    ordered_json coords = ordered_json::array();
+    // Every list is quantities_json's {name, unit} objects with more fields;
+    // a number in such an object is in the object's unit.
+    ordered_json coords = quantities_json<ordered_json>(model, Quantity::kCoordinate);
     for (int i = 0; i < info.num_coordinates; ++i) {
       const auto& c = info.coordinates[i];
-      coords.push_back({{"name", c.name}, {"unit", c.unit}, {"independent", c.independent}, {"reference", c.guess},
-                        {"doc", c.doc}});
+      coords[i]["independent"] = c.independent;
+      coords[i]["reference"] = c.guess;
+      coords[i]["doc"] = c.doc;
     }
     out["coordinates"] = coords;
-    ordered_json params = ordered_json::array();
+    ordered_json params = quantities_json<ordered_json>(model, Quantity::kParameter);
     for (int i = 0; i < info.num_parameters; ++i) {
-      const auto& p = info.parameters[i];
-      params.push_back({{"name", p.name}, {"value", model.parameters()[i]}, {"default", p.default_value},
-                        {"unit", p.unit}, {"doc", p.doc}});
+      params[i]["value"] = model.parameters()[i];
+      params[i]["default"] = info.parameters[i].default_value;
+      params[i]["doc"] = info.parameters[i].doc;
     }
     out["parameters"] = params;
-    auto named = [](const NamedInfo* items, int n) {
-      ordered_json a = ordered_json::array();
-      for (int i = 0; i < n; ++i) a.push_back({{"name", items[i].name}, {"unit", items[i].unit}, {"doc", items[i].doc}});
+    auto named = [&](Quantity kind, const NamedInfo* items) {
+      ordered_json a = quantities_json<ordered_json>(model, kind);
+      for (size_t i = 0; i < a.size(); ++i) a[i]["doc"] = items[i].doc;
       return a;
     };
-    out["inputs"] = named(info.inputs, info.num_inputs);
-    out["outputs"] = named(info.outputs, info.num_outputs);
-    out["segments"] = named(info.segments, info.num_segments);
+    out["inputs"] = named(Quantity::kInput, info.inputs);
+    out["outputs"] = named(Quantity::kOutput, info.outputs);
+    ordered_json segments = ordered_json::array();
+    for (int i = 0; i < info.num_segments; ++i)
+      segments.push_back({{"name", info.segments[i].name}, {"doc", info.segments[i].doc}});
+    out["segments"] = segments;
     out["presets"] = names_json(info.presets, info.num_presets);
     ordered_json ops = ordered_json::object();
     for (int k = 0; k < info.num_kernels; ++k)
       ops[info.kernel_stats[k].name] = {{"before_cse", info.kernel_stats[k].ops_before_cse},
                                         {"after_cse", info.kernel_stats[k].ops_after_cse}};
     out["operation_counts"] = ops;
+    Units units;
+    units.set("operation_counts.*.before_cse", "1").set("operation_counts.*.after_cse", "1");
+    out["units"] = units.json<ordered_json>();
+    check_finite_json(out, "describe");
     std::cout << out.dump(2) << "\n";
     return 0;
   }
@@ -108,15 +119,17 @@ int command_eval(const Options& o) {
   if (o.json) {
     ordered_json out;
     out["model"] = info.name;
-    out["coordinates"] = names_json(info.coordinates, info.num_coordinates);
+    ordered_json coords = quantities_json<ordered_json>(model, Quantity::kCoordinate);
+    for (int i = 0; i < info.num_coordinates; ++i) coords[i]["independent"] = info.coordinates[i].independent;
+    out["coordinates"] = coords;
     out["q"] = vector_json(data.q);
     out["qd"] = vector_json(data.qd);
     out["qdd"] = vector_json(data.qdd);
-    ordered_json independent = ordered_json::array();
-    for (int k = 0; k < ni; ++k) independent.push_back(info.coordinates[info.independent_index[k]].name);
-    out["independent"] = independent;
-    out["inputs"] = names_json(info.inputs, info.num_inputs);
+    out["inputs"] = quantities_json<ordered_json>(model, Quantity::kInput);
     out["u"] = vector_json(data.u);
+    // Matrices: rows of the independent coordinates (in model order), or of
+    // the dependent ones (velocity_map); columns of the independent
+    // coordinates or the inputs.
     out["reduced_mass_matrix"] = matrix_json(data.reduced_mass_matrix);
     out["reduced_forcing"] = vector_json(data.reduced_forcing);
     out["reduced_input_matrix"] = matrix_json(data.reduced_input_matrix);
@@ -131,13 +144,39 @@ int command_eval(const Options& o) {
       per_segment[info.segments[s].name] = {{"kinetic", data.energy[s]}, {"potential", data.energy[ns + s]}};
     energy["segments"] = per_segment;
     out["energy"] = energy;
-    ordered_json outputs = ordered_json::object();
-    for (int k = 0; k < model.num_outputs(); ++k) outputs[info.outputs[k].name] = data.outputs[k];
+    ordered_json outputs = quantities_json<ordered_json>(model, Quantity::kOutput);
+    for (int k = 0; k < model.num_outputs(); ++k) outputs[k]["value"] = data.outputs[k];
     out["outputs"] = outputs;
     out["constraint_residual"] = residual;
-    ordered_json params = ordered_json::object();
-    for (int i = 0; i < info.num_parameters; ++i) params[info.parameters[i].name] = model.parameters()[i];
+    ordered_json params = quantities_json<ordered_json>(model, Quantity::kParameter);
+    for (int i = 0; i < info.num_parameters; ++i) params[i]["value"] = model.parameters()[i];
     out["parameters"] = params;
+    Units units;
+    units.state(model);
+    std::vector<std::string> ind, dep, force, inputs = units_of(model, Quantity::kInput);
+    for (int k = 0; k < ni; ++k) ind.push_back(coordinate_unit(model, info.independent_index[k]));
+    for (int k = 0; k < model.num_dependent(); ++k) dep.push_back(coordinate_unit(model, info.dependent_index[k]));
+    for (const auto& u : ind) force.push_back(generalized_force_unit(u));
+    using Table = std::vector<std::vector<std::string>>;
+    auto table = [](const std::vector<std::string>& rows, const std::vector<std::string>& cols, auto cell) {
+      Table t;
+      for (const auto& r : rows) {
+        t.emplace_back();
+        for (const auto& c : cols) t.back().push_back(cell(r, c));
+      }
+      return t;
+    };
+    std::vector<std::string> accel;
+    for (const auto& u : ind) accel.push_back(time_derivative_unit(u, 2));
+    units.set("reduced_mass_matrix", table(force, accel, [](auto& r, auto& c) { return ratio_unit(r, c); }));
+    units.set("reduced_forcing", force);
+    units.set("reduced_input_matrix", table(force, inputs, [](auto& r, auto& c) { return ratio_unit(r, c); }));
+    units.set("g_matrix", table(accel, inputs, [](auto& r, auto& c) { return ratio_unit(r, c); }));
+    units.set("velocity_map", table(dep, ind, [](auto& r, auto& c) { return ratio_unit(r, c); }));
+    units.set("energy.kinetic", "J").set("energy.potential", "J").set("energy.total", "J");
+    units.set("energy.segments.*.kinetic", "J").set("energy.segments.*.potential", "J");
+    units.set("constraint_residual", "m");
+    out["units"] = units.json<ordered_json>();
     check_finite_json(out, "eval");
     std::cout << out.dump(2) << "\n";
     return 0;

@@ -26,7 +26,7 @@ constexpr const char* kUsage =
     "                         [--t-end T] [--until NAME=VALUE,...] [--rtol R] [--atol A] [--interval DT]\n"
     "                         [--out CSV] [--plot PNG] [--animation GIF] [--max-rows N] [--param ...]\n"
     "                         [--preset ...] [--degrees] [--json]\n"
-    "       biodyn studies\n"
+    "       biodyn studies [--json]\n"
     "       biodyn study NAME [--out DIR] [--preset NAME,...] [--param NAME=VALUE,...] [--degrees]\n"
     "                         [--set KEY=VALUE,...] [--model MODEL] [--json]\n"
     "       biodyn optimize PROBLEM.yaml [--out PREFIX] [--intervals N] [--guess CSV] [--repeat N]\n"
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     if (command == "describe") return command_describe(parse_options(argc, argv, 2, {"--preset", "--param"}));
     if (command == "eval")
       return command_eval(parse_options(argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset"}));
-    if (command == "studies") return command_studies();
+    if (command == "studies") return command_studies(parse_options(argc, argv, 2, {}));
     if (command == "simulate")
       return command_simulate(parse_options(
           argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset", "--t-end", "--until", "--rtol", "--atol",

@@ -1,28 +1,38 @@
 // biodyn optimize PROBLEM.yaml: direct-collocation optimal control.
 #include <algorithm>
 #include <cmath>
+#include <cctype>
+#include <cctype>
 #include <cstdio>
+#include <cstring>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <variant>
 
 #include "biodyn/finite.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/problem_file.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/simulate.hpp"
+#include "biodyn/units.hpp"
 #include "cli.hpp"
 
 namespace biodyn::cli {
 namespace {
 
-std::vector<std::string> solution_columns(const ModelInfo& info) {
-  std::vector<std::string> columns = {"t"};
-  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(info.coordinates[i].name);
-  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(std::string(info.coordinates[i].name) + "_d");
-  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(std::string(info.coordinates[i].name) + "_dd");
-  for (int j = 0; j < info.num_inputs; ++j) columns.push_back(info.inputs[j].name);
-  for (int k = 0; k < info.num_outputs; ++k) columns.push_back(info.outputs[k].name);
+// The solution's columns, "name [unit]" (the CSV) or bare names (the .sto,
+// OpenSim's format, whose header has no units).
+std::vector<std::string> solution_columns(const Model& model, bool units) {
+  std::vector<std::string> columns = {header_cell("t", "s")};
+  for (int order = 0; order < 3; ++order)
+    for (const auto& c : header_cells(model, Quantity::kCoordinate, order == 0 ? "" : order == 1 ? "_d" : "_dd", order))
+      columns.push_back(c);
+  for (Quantity kind : {Quantity::kInput, Quantity::kOutput})
+    for (const auto& c : header_cells(model, kind)) columns.push_back(c);
+  if (!units)
+    for (auto& c : columns) c = c.substr(0, c.rfind(" ["));
   return columns;
 }
 
@@ -34,8 +44,8 @@ std::vector<double> solution_row(const OptimalControlSolution& s, int p) {
 }
 
 // OpenSim Storage (.sto): a header, then tab-separated columns.
-std::string storage_text(const std::string& name, const ModelInfo& info, const OptimalControlSolution& s) {
-  const auto columns = solution_columns(info);
+std::string storage_text(const std::string& name, const Model& model, const OptimalControlSolution& s) {
+  const auto columns = solution_columns(model, false);
   std::ostringstream os;
   os.precision(12);
   os << name << "\nversion=1\nnRows=" << s.times.size() << "\nnColumns=" << columns.size()
@@ -125,27 +135,33 @@ Replay replay(const Model& model, const OptimalControlSolution& s) {
   return out;
 }
 
-void plot(const std::string& png, const ModelInfo& info, const std::string& csv) {
+// Three panels (independent coordinates, their rates, the inputs) from the
+// CSV; legend entries are its header cells (with units), axis labels carry
+// the unit the curves share.
+void plot(const std::string& png, const Model& model, const std::string& title, const std::string& csv) {
+  const ModelInfo& info = model.info();
   const int nq = info.num_coordinates, nu = info.num_inputs;
+  const auto columns = solution_columns(model, true);
+  auto panel = [&](const std::string& quantity, const std::vector<int>& cols) {
+    std::vector<std::string> units;
+    for (int c : cols) units.push_back(columns[c].substr(columns[c].rfind(" [") + 2, columns[c].size() - columns[c].rfind(" [") - 3));
+    const std::string unit = common_unit(units);
+    std::string out = "set ylabel '" + (unit.empty() ? quantity : header_cell(quantity, unit)) + "'\nplot ";
+    for (size_t i = 0; i < cols.size(); ++i)
+      out += (i ? ", " : "") + gnuplot_string(csv) + " skip 1 using 1:" + std::to_string(cols[i] + 1) +
+             " with linespoints pt 7 ps 0.4 title '" + columns[cols[i]] + "'";
+    return (cols.empty() ? out + "0 notitle" : out) + "\n";
+  };
+  std::vector<int> coordinates, rates, inputs;
+  for (int i = 0; i < info.num_independent; ++i)
+    coordinates.push_back(1 + info.independent_index[i]), rates.push_back(1 + nq + info.independent_index[i]);
+  for (int j = 0; j < nu; ++j) inputs.push_back(1 + 3 * nq + j);
   std::ostringstream script;
-  script << "set datafile separator ','\nset grid\nset key outside right\nset multiplot layout 3,1\n"
-         << "set xlabel 'time [s]'\nset ylabel 'coordinates'\nplot ";
-  for (int i = 0; i < info.num_independent; ++i) {
-    const int k = info.independent_index[i];
-    script << (i ? ", " : "") << gnuplot_string(csv) << " skip 1 using 1:" << 2 + k << " with linespoints pt 7 ps 0.4 title '"
-           << info.coordinates[k].name << " [" << info.coordinates[k].unit << "]'";
-  }
-  script << "\nset ylabel 'rates'\nplot ";
-  for (int i = 0; i < info.num_independent; ++i) {
-    const int k = info.independent_index[i];
-    script << (i ? ", " : "") << gnuplot_string(csv) << " skip 1 using 1:" << 2 + nq + k
-           << " with linespoints pt 7 ps 0.4 title '" << info.coordinates[k].name << "_d'";
-  }
-  script << "\nset ylabel 'inputs'\nplot ";
-  for (int j = 0; j < nu; ++j)
-    script << (j ? ", " : "") << gnuplot_string(csv) << " skip 1 using 1:" << 2 + 3 * nq + j
-           << " with linespoints pt 7 ps 0.4 title '" << info.inputs[j].name << " [" << info.inputs[j].unit << "]'";
-  script << "\nunset multiplot\n";
+  std::string safe;  // the title in single quotes: letters, digits and "_.-:, " only
+  for (char c : title) safe += std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_.-:, ", c) ? c : '_';
+  script << "set datafile separator ','\nset grid\nset key outside right\nset multiplot layout 3,1 title '" << safe
+         << "'\nset xlabel 't [s]'\n"
+         << panel("coordinate", coordinates) << panel("rate", rates) << panel("input", inputs) << "unset multiplot\n";
   render_plot(png, script.str(), 1100, 1000);
 }
 
@@ -286,11 +302,11 @@ int command_optimize(const Options& o) {
   OutputSet outputs;
   const std::string csv_tmp = outputs.add(prefix + ".csv");
   {
-    CsvWriter csv(csv_tmp, solution_columns(info));
+    CsvWriter csv(csv_tmp, solution_columns(file.model, true));
     for (size_t p = 0; p < s.times.size(); ++p) csv.row(solution_row(s, static_cast<int>(p)));
   }
   write_file_atomic(outputs.add(prefix + ".sto"),
-                    storage_text(std::filesystem::path(file.path).stem().string(), info, s));
+                    storage_text(std::filesystem::path(file.path).stem().string(), file.model, s));
   const bool complete = s.converged;
   const auto final_name = [&](const std::string& extension) {
     return complete ? prefix + extension : partial_path(prefix + extension);
@@ -305,8 +321,8 @@ int command_optimize(const Options& o) {
   out["objective"] = s.objective;
   out["final_time"] = s.duration;
   out["iterations"] = s.iterations;
-  out["solve_seconds"] = s.solve_seconds;
-  out["solve_cpu_seconds"] = s.solve_cpu_seconds;
+  out["solve_time"] = s.solve_seconds;
+  out["solve_cpu_time"] = s.solve_cpu_seconds;
   out["intervals"] = problem.intervals;
   out["transcription"] = problem.transcription == OptimalControlProblem::Transcription::kTrapezoidal
                              ? "trapezoidal" : "hermite-simpson";
@@ -341,15 +357,36 @@ int command_optimize(const Options& o) {
       failures.push_back("the repetition with feedback failed at " + feedback.failure);
     }
   }
-  out["csv"] = final_name(".csv");
-  out["sto"] = final_name(".sto");
+  ordered_json files = {final_name(".csv"), final_name(".sto")};
   try {
-    plot(outputs.add(prefix + ".png"), info, csv_tmp);
-    out["plot"] = final_name(".png");
+    plot(outputs.add(prefix + ".png"), file.model,
+         std::string(info.name) + ": optimal control, " + std::filesystem::path(file.path).stem().string(), csv_tmp);
+    files.push_back(final_name(".png"));
   } catch (const Error& e) {
     out["plot_failure"] = e.what();
     failures.push_back("the plot failed: " + std::string(e.what()));
   }
+  files.push_back(final_name(".json"));
+  out["files"] = files;
+  // Maxima over quantities of different units (coordinates and rates) are
+  // numbers in SI units, "1"; the objective is in its weights' units, "1".
+  std::vector<std::string> ind, rates;
+  for (int k = 0; k < info.num_independent; ++k) {
+    ind.push_back(coordinate_unit(file.model, info.independent_index[k]));
+    rates.push_back(rate_unit(file.model, info.independent_index[k]));
+  }
+  const auto unit_or_one = [](const std::string& u) { return u.empty() ? std::string("1") : u; };
+  Units units;
+  units.set("objective", "1").set("final_time", "s").set("solve_time", "s").set("solve_cpu_time", "s");
+  units.set("max_constraint_violation", "1").set("max_state_error", "1");
+  units.set("max_coordinate_error", unit_or_one(common_unit(ind))).set("max_rate_error", unit_or_one(common_unit(rates)));
+  const std::string input_units = unit_or_one(common_unit(units_of(file.model, Quantity::kInput)));
+  units.set("repeat_input_jump", input_units).set("repeat_open_loop_drift", "1").set("repeat_feedback_drift", "1");
+  units.set("repeat_feedback_largest_correction", input_units).set("largest_optimal_input", input_units);
+  Units present;  // the keys this run wrote
+  for (const auto& [key, entry] : units.entries())
+    if (out.contains(key)) std::visit([&](const auto& e) { present.set(key, e); }, entry);
+  out["units"] = present.json<ordered_json>();
   check_finite_json(out, prefix + ".json");
   write_file_atomic(outputs.add_summary(prefix + ".json"), out.dump(2) + "\n");
   if (complete)
@@ -376,7 +413,7 @@ int command_optimize(const Options& o) {
       std::printf("; %d cycles: open-loop drift %s, with feedback %s (largest correction %.3g)", cycles,
                   last(open_loop).c_str(), last(feedback).c_str(), feedback.largest_correction);
     }
-    std::printf("; wrote %s.{csv,sto,json%s}\n", prefix.c_str(), out.contains("plot") ? ",png" : "");
+    std::printf("; wrote %s.{csv,sto,json%s}\n", prefix.c_str(), out.contains("plot_failure") ? "" : ",png");
   }
   if (!failures.empty()) {
     std::string all;

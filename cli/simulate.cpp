@@ -11,6 +11,7 @@
 #include "biodyn/finite.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/simulate.hpp"
+#include "biodyn/units.hpp"
 #include "cli.hpp"
 
 namespace biodyn::cli {
@@ -56,17 +57,24 @@ void plot_run(const Model& model, const std::string& csv_path, const std::string
   std::ostringstream s;
   s << "set datafile separator ','\nset grid\nset key outside right\nset lmargin at screen 0.09\nset rmargin at screen 0.84\nset multiplot layout 3,1\n"
     << "set xlabel 't [s]'\n";
-  s << "set ylabel 'coordinates [deg or m]'\nplot ";
+  // Angles are plotted in degrees; every legend entry and axis label says its unit.
+  bool angles = false, lengths = false;
+  for (int k = 0; k < info.num_independent; ++k)
+    (coordinate_unit(model, info.independent_index[k]) == "rad" ? angles : lengths) = true;
+  s << "set title '" << info.name << ": simulation'\nset ylabel '"
+    << (angles && lengths ? "angle [deg], length" : angles ? "angle [deg]" : "coordinate") << "'\nplot ";
   for (int k = 0; k < info.num_independent; ++k) {
     const int i = info.independent_index[k];
-    const bool angle = std::string_view(info.coordinates[i].unit) == "rad";
+    const std::string unit = coordinate_unit(model, i);
+    const bool angle = unit == "rad";
     s << (k ? ", " : "") << gnuplot_string(csv_path) << " every ::1 using 1:($" << 2 + i << (angle ? "*180/pi" : "")
-      << ") with lines lw 2 title '" << info.coordinates[i].name << "'";
+      << ") with lines lw 2 title '" << header_cell(info.coordinates[i].name, angle ? "deg" : unit) << "'";
   }
-  s << "\nset ylabel 'inputs'\nplot ";
+  const std::string inputs_unit = common_unit(units_of(model, Quantity::kInput));
+  s << "\nset title\nset ylabel '" << (inputs_unit.empty() ? "input" : header_cell("input", inputs_unit)) << "'\nplot ";
   for (int j = 0; j < nu; ++j)
     s << (j ? ", " : "") << gnuplot_string(csv_path) << " every ::1 using 1:" << 2 + 3 * nq + j << " with lines lw 2 title '"
-      << info.inputs[j].name << "'";
+      << header_cell(info.inputs[j].name, input_unit(model, j)) << "'";
   if (nu == 0) s << "0 notitle";
   const int energy = 2 + 3 * nq + nu;
   s << "\nset ylabel 'energy [J]'\nplot ";
@@ -163,13 +171,14 @@ int command_simulate(const Options& o) {
   // shown in real time.
   const double frame_step = std::max(0.02, horizon / 500);
   Animation animation;
-  std::vector<std::string> columns = {"t"};
-  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(info.coordinates[i].name);
-  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(std::string(info.coordinates[i].name) + "_d");
-  for (int i = 0; i < info.num_coordinates; ++i) columns.push_back(std::string(info.coordinates[i].name) + "_dd");
-  for (int j = 0; j < info.num_inputs; ++j) columns.push_back(info.inputs[j].name);
-  for (const char* c : {"kinetic", "potential", "total", "work", "constraint_residual"}) columns.push_back(c);
-  for (int k = 0; k < info.num_outputs; ++k) columns.push_back(info.outputs[k].name);
+  std::vector<std::string> columns = {header_cell("t", "s")};
+  for (int order = 0; order < 3; ++order)
+    for (const auto& c : header_cells(model, Quantity::kCoordinate, order == 0 ? "" : order == 1 ? "_d" : "_dd", order))
+      columns.push_back(c);
+  for (const auto& c : header_cells(model, Quantity::kInput)) columns.push_back(c);
+  for (const char* c : {"kinetic", "potential", "total", "work"}) columns.push_back(header_cell(c, "J"));
+  columns.push_back(header_cell("constraint_residual", "m"));
+  for (const auto& c : header_cells(model, Quantity::kOutput)) columns.push_back(c);
   const int ns = model.num_segments();
   double energy0 = 0, energy = 0, worst_balance = 0, worst_residual = 0;
   bool first = true;
@@ -226,11 +235,12 @@ int command_simulate(const Options& o) {
 
   ordered_json out;
   out["model"] = info.name;
+  out["status"] = "ok";
   out["t_end"] = sim.time();
   ordered_json fired = ordered_json::array();
-  for (const auto& f : sim.fired()) fired.push_back({{"event", sim.events()[f.event].name}, {"t", f.t}});
+  for (const auto& f : sim.fired()) fired.push_back({{"event", sim.events()[f.event].name}, {"time", f.t}});
   out["events"] = fired;
-  out["coordinates"] = names_json(info.coordinates, info.num_coordinates);
+  out["coordinates"] = quantities_json<ordered_json>(model, Quantity::kCoordinate);
   out["q"] = vector_json(sim.data().q);
   out["qd"] = vector_json(sim.data().qd);
   out["energy_initial"] = energy0;
@@ -240,9 +250,14 @@ int command_simulate(const Options& o) {
   out["constraint_residual_max"] = worst_residual;
   out["steps"] = sim.steps();
   out["rhs_evaluations"] = sim.rhs_evaluations();
-  out["csv"] = csv_path;
-  out["plot"] = plot_path;
-  if (!animation_path.empty()) out["animation"] = animation_path;
+  ordered_json files = {csv_path, plot_path};
+  if (!animation_path.empty()) files.push_back(animation_path);
+  out["files"] = files;
+  Units units;
+  units.set("t_end", "s").set("events.time", "s").state(model, "", "q,qd");
+  for (const char* key : {"energy_initial", "energy_final", "work", "energy_balance_error"}) units.set(key, "J");
+  units.set("constraint_residual_max", "m");
+  out["units"] = units.json<ordered_json>();
   if (o.json) {
     check_finite_json(out, "simulate");
     std::cout << out.dump(2) << "\n";

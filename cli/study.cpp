@@ -10,7 +10,15 @@
 
 namespace biodyn::cli {
 
-int command_studies() {
+int command_studies(const Options& o) {
+  if (o.json) {
+    // The same keys as everywhere (docs/outputs.md): `study`, `model`.
+    ordered_json out = ordered_json::array();
+    for (const auto& s : biodyn::studies::all_studies())
+      out.push_back({{"study", s.name}, {"model", s.model}, {"description", s.doc}, {"options", s.options}});
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
   for (const auto& s : biodyn::studies::all_studies())
     std::printf("%-24s %-14s %s\n    options: %s\n", s.name, s.model, s.doc, s.options);
   return 0;

@@ -31,6 +31,7 @@
 
 #include "biodyn/io.hpp"
 #include "biodyn/registry.hpp"
+#include "biodyn/units.hpp"
 #include "biodyn/yaml_input.hpp"
 #include "cli.hpp"
 #include "study.hpp"
@@ -471,30 +472,132 @@ std::string cell(const ordered_json* v) {
   return csv_cell(v->dump());
 }
 
+// The unit of a summary field (a dotted path as in columns:) from the
+// summary's `units` object (docs/outputs.md): the path itself, the path
+// with its array indices left out (an element of a list of units), a `*`
+// for a name, or the `unit` of the object the field is in; "?" when the
+// summary does not say.
+std::string field_unit(const ordered_json& summary, const std::string& path) {
+  std::vector<std::string> parts;
+  for (size_t start = 0;;) {
+    const size_t dot = path.find('.', start);
+    parts.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  const auto is_index = [](const std::string& p) {
+    return !p.empty() && std::all_of(p.begin(), p.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (summary.contains("units") && summary["units"].is_object()) {
+    for (const auto& [key, unit] : summary["units"].items()) {
+      // key's parts against the path's parts, indices of the path skipped
+      std::vector<std::string> kp;
+      for (size_t start = 0;;) {
+        const size_t dot = key.find('.', start);
+        kp.push_back(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+        if (dot == std::string::npos) break;
+        start = dot + 1;
+      }
+      size_t k = 0;
+      std::vector<size_t> indices;
+      bool match = true;
+      for (const auto& part : parts) {
+        if (k < kp.size() && (kp[k] == part || kp[k] == "*")) ++k;
+        else if (is_index(part)) indices.push_back(std::stoul(part));
+        else match = false;
+      }
+      if (!match || k != kp.size()) continue;
+      const ordered_json* u = &unit;
+      for (size_t i : indices)
+        if (u->is_array() && i < u->size()) u = &(*u)[i];
+      if (u->is_string()) return u->get<std::string>();
+    }
+  }
+  if (parts.size() > 1) {
+    const std::string parent = path.substr(0, path.rfind('.'));
+    if (const ordered_json* p = field(summary, parent); p && p->is_object() && p->contains("unit") &&
+                                                        (*p)["unit"].is_string())
+      return (*p)["unit"].get<std::string>();
+  }
+  return "?";
+}
+
+// The units of the varied keys (SI) and the factors from the file's values
+// to SI (pi/180 for an angle given with degrees: true), stored in sweep.json
+// for --merge. A study option (set.KEY) has the unit of the study's
+// options.KEY (from a point's summary): "" here.
+std::pair<std::vector<std::string>, std::vector<double>> key_units(const Plan& plan) {
+  const Sweep& s = plan.sweep;
+  std::string model_name = s.kind == "simulate" ? s.target : biodyn::studies::find_study(s.target).model;
+  for (size_t i = 0; i + 1 < s.fixed_args.size(); ++i)
+    if (s.fixed_args[i] == "--model") model_name = s.fixed_args[i + 1];
+  const Model model(find_model(model_name));
+  const bool degrees = std::find(s.fixed_args.begin(), s.fixed_args.end(), "--degrees") != s.fixed_args.end();
+  std::vector<std::string> units;
+  std::vector<double> factors;
+  for (const auto& [flag, name] : plan.where) {
+    std::string unit;
+    if (flag == "--param") unit = parameter_unit(model, model.parameter_index(name));
+    else if (flag == "--q" || flag == "--qd") unit = coordinate_unit(model, model.coordinate_index(name));
+    else if (flag == "--u") unit = input_unit(model, model.input_index(name));
+    else if (flag == "--t-end") unit = "s";
+    else if (flag == "--until") {
+      unit = "?";
+      for (int i = 0; i < model.num_coordinates(); ++i)
+        if (name == model.info().coordinates[i].name) unit = coordinate_unit(model, i);
+      if (unit == "?") unit = output_unit(model, model.output_index(name));
+    }
+    factors.push_back(degrees && unit == "rad" && flag != "--u" ? M_PI / 180.0 : 1.0);
+    units.push_back(flag == "--qd" ? time_derivative_unit(unit, 1) : unit);
+  }
+  return {units, factors};
+}
+
 // The table: point, the varied values, status, the chosen fields, error.
 // Default fields: the numeric and boolean top-level fields of the first
 // successful point in grid order (so every run of the same sweep, sharded
-// or not, picks the same ones).
-std::string table(const ordered_json& id, const std::vector<std::string>& chosen,
+// or not, picks the same ones). Header cells of numbers are "name [unit]"
+// (docs/outputs.md): the varied values in SI (`key_units`), the fields in
+// the units their summaries give; text and boolean columns have bare names.
+std::string table(const ordered_json& id, const ordered_json& meta_units, const std::vector<std::string>& chosen,
                   const std::vector<ordered_json>& results) {
+  const ordered_json* first = nullptr;
+  for (const auto& r : results)
+    if (!r.is_null() && r["status"] == "ok") {
+      first = &r["summary"];
+      break;
+    }
   std::vector<std::string> columns = chosen;
-  if (columns.empty())
-    for (const auto& r : results)
-      if (!r.is_null() && r["status"] == "ok") {
-        for (const auto& [k, v] : r["summary"].items())
-          if (v.is_number() || v.is_boolean()) columns.push_back(k);
-        break;
-      }
-  std::string out = "point";
-  for (const auto& k : id["keys"]) out += "," + csv_cell(k.get<std::string>());
+  if (columns.empty() && first)
+    for (const auto& [k, v] : first->items())
+      if (v.is_number() || v.is_boolean()) columns.push_back(k);
+  const size_t nk = id["keys"].size();
+  std::vector<double> factors(nk, 1.0);
+  std::string out = header_cell("point", "1");
+  for (size_t k = 0; k < nk; ++k) {
+    const std::string key = id["keys"][k].get<std::string>();
+    std::string unit = "?";
+    if (meta_units.is_object() && meta_units.contains("units") && meta_units.contains("to_si") &&
+        meta_units["units"].size() == nk && meta_units["to_si"].size() == nk && meta_units["units"][k].is_string() &&
+        meta_units["to_si"][k].is_number()) {
+      unit = meta_units["units"][k].get<std::string>();
+      factors[k] = meta_units["to_si"][k].get<double>();
+    }
+    if (unit.empty()) unit = first ? field_unit(*first, "options." + key.substr(key.find('.') + 1)) : "?";
+    out += "," + csv_cell(header_cell(key, unit));
+  }
   out += ",status";
-  for (const auto& c : columns) out += "," + csv_cell(c);
+  for (const auto& c : columns) {
+    const ordered_json* v = first ? field(*first, c) : nullptr;
+    const bool number = v && v->is_number();
+    out += "," + csv_cell(number ? header_cell(c, v->is_number_integer() ? "1" : field_unit(*first, c)) : c);
+  }
   out += ",error\n";
   for (size_t i = 0; i < results.size(); ++i) {
     const ordered_json& r = results[i];
     if (r.is_null()) continue;  // another shard's point
     out += std::to_string(i + 1);
-    for (const auto& v : r["values"]) out += "," + number_text(v.get<double>());
+    for (size_t k = 0; k < nk; ++k) out += "," + number_text(r["values"][k].get<double>() * factors[k]);
     const bool ok = r["status"] == "ok";
     out += "," + r["status"].get<std::string>();
     for (const auto& c : columns) out += "," + (ok ? cell(field(r["summary"], c)) : "");
@@ -718,7 +821,7 @@ std::string self_executable() {
 int merge(const Options& o) {
   std::vector<std::string> dirs = {o.values.at("--merge")};
   dirs.insert(dirs.end(), o.positional.begin(), o.positional.end());
-  ordered_json id;
+  ordered_json id, units;
   std::vector<std::string> columns;
   std::vector<ordered_json> results;
   for (const auto& dir : dirs) {
@@ -728,6 +831,7 @@ int merge(const Options& o) {
     if (id.is_null()) {
       id = meta["identity"];
       columns = meta["columns"].get<std::vector<std::string>>();
+      units = meta.value("key_units", ordered_json());
       results.assign(id["points"].size(), nullptr);
     } else if (meta["identity"] != id) {
       throw Error(dir + ": holds another sweep than " + dirs[0] + " (different file, points or options)");
@@ -742,7 +846,7 @@ int merge(const Options& o) {
     throw Error("merge: " + std::to_string(missing) + " of " + std::to_string(results.size()) +
                 " points have no result in these folders (first: point " + std::to_string(first_missing + 1) +
                 "); run the missing shards first");
-  const std::string text = table(id, columns, results);
+  const std::string text = table(id, units, columns, results);
   if (auto it = o.values.find("--out"); it != o.values.end()) {
     write_file_atomic(it->second, text);
     std::fprintf(stderr, "merged %zu points from %zu folders into %s\n", results.size(), dirs.size(),
@@ -799,7 +903,9 @@ int command_sweep(const Options& o) {
       throw Error(dir + " holds the results of another sweep (its file, points or options differ from " + s.file +
                   "); give another --out or remove the folder");
   }
-  ordered_json meta = {{"file", s.file}, {"identity", id}, {"columns", s.columns}};
+  const auto [units, to_si] = key_units(plan);
+  const ordered_json key_units_json = {{"units", units}, {"to_si", to_si}};
+  ordered_json meta = {{"file", s.file}, {"identity", id}, {"columns", s.columns}, {"key_units", key_units_json}};
   write_file_atomic(meta_path, meta.dump(2) + "\n");
   fs::create_directories(fs::path(dir) / "points");
 
@@ -869,7 +975,7 @@ int command_sweep(const Options& o) {
                                     : "table_shard_" + std::to_string(shard) + "_of_" + std::to_string(shards) +
                                           ".csv"))
           .string();
-  write_file_atomic(table_path, table(id, s.columns, results));
+  write_file_atomic(table_path, table(id, key_units_json, s.columns, results));
   std::printf("sweep %s: %zu points, %zu failed; wrote %s\n", s.name.c_str(), mine, failed, table_path.c_str());
   // A sweep whose every point failed is misconfigured rather than a result.
   if (mine > 0 && failed == mine) {

@@ -14,6 +14,7 @@
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/registry.hpp"
+#include "biodyn/units.hpp"
 
 int main(int argc, char** argv) {
   try {
@@ -42,13 +43,20 @@ int main(int argc, char** argv) {
     const double drive_time = 1.0;  // s, one third of a 3 s stroke
     const double rate = (finish_q1 - catch_q1) / drive_time;
 
-    std::vector<std::string> columns = {"t", "q1", "q2", "q3", "q1_d", "q2_d", "q3_d", "knee_angle_deg",
-                                        "T_knee_constant_rate"};
+    // Header cells "name [unit]" (docs/outputs.md), SI values.
+    using biodyn::header_cell;
+    std::vector<std::string> columns = {header_cell("t", "s")};
+    for (int i : {q1, q2, q3}) columns.push_back(header_cell(model.info().coordinates[i].name, biodyn::coordinate_unit(model, i)));
+    for (int i : {q1, q2, q3})
+      columns.push_back(header_cell(std::string(model.info().coordinates[i].name) + "_d", biodyn::rate_unit(model, i)));
+    columns.push_back(header_cell("knee_angle", biodyn::output_unit(model, knee)));
+    columns.push_back(header_cell("T_knee_constant_rate", biodyn::input_unit(model, 0)));
     for (int s = 0; s < ns; ++s) {
-      columns.push_back(std::string("kinetic_") + model.info().segments[s].name);
-      columns.push_back(std::string("potential_") + model.info().segments[s].name);
+      columns.push_back(header_cell(std::string("kinetic_") + model.info().segments[s].name, "J"));
+      columns.push_back(header_cell(std::string("potential_") + model.info().segments[s].name, "J"));
     }
-    for (const char* c : {"kinetic", "potential", "total", "slider_power"}) columns.push_back(c);
+    for (const char* c : {"kinetic", "potential", "total"}) columns.push_back(header_cell(c, "J"));
+    columns.push_back(header_cell("slider_power", biodyn::output_unit(model, power)));
     // The table and its plot appear together (one output set), or not at all.
     biodyn::OutputSet outputs;
     const std::string csv_path = dir + "/rowing_sweep.csv", png = dir + "/rowing_sweep.png";
@@ -71,7 +79,7 @@ int main(int argc, char** argv) {
       biodyn::compute_energy(model, data);
       biodyn::compute_outputs(model, data);
       std::vector<double> row = {t, data.q[q1], data.q[q2], data.q[q3], data.qd[q1], data.qd[q2], data.qd[q3],
-                                 data.outputs[knee] * 180.0 / M_PI, data.u[0]};
+                                 data.outputs[knee], data.u[0]};
       for (int s = 0; s < ns; ++s) {
         row.push_back(data.energy[s]);
         row.push_back(data.energy[ns + s]);
@@ -84,19 +92,22 @@ int main(int argc, char** argv) {
     }
     csv.close();
 
+    // Columns by position: 8 knee angle (rad, plotted in deg), 4 q3, then
+    // the energies after the per-segment ones.
+    const std::string energy = std::to_string(10 + 2 * ns);
     biodyn::render_plot(outputs.add(png),
                         "set datafile separator ','\n"
                         "set multiplot layout 3,1 title 'rowing_legs: drive from the catch (q1 = 66.6 deg) to a "
                         "164 deg knee in 1 s'\n"
-                        "set grid\nset key outside right\nset lmargin 10\nset rmargin 16\n"
+                        "set grid\nset key outside right\nset lmargin 10\nset rmargin 16\nset xlabel 't [s]'\n"
                         "set ylabel 'knee angle [deg]'\n"
-                        "plot " + biodyn::gnuplot_string(csv.path()) + " using 1:8 with lines lw 2 title 'knee'\n"
+                        "plot " + biodyn::gnuplot_string(csv.path()) + " skip 1 using 1:($8*180/pi) with lines lw 2 title 'knee'\n"
                         "set ylabel 'slider q3 [m]'\n"
-                        "plot '' using 1:4 with lines lw 2 title 'q3'\n"
-                        "set ylabel 'energy [J]'\nset xlabel 'time [s]'\n"
-                        "plot '' using 1:(column('kinetic')) with lines lw 2 title 'kinetic', "
-                        "'' using 1:(column('potential')) with lines lw 2 title 'potential', "
-                        "'' using 1:(column('total')) with lines lw 2 title 'total'\n"
+                        "plot '' skip 1 using 1:4 with lines lw 2 title 'q3'\n"
+                        "set ylabel 'energy [J]'\n"
+                        "plot '' skip 1 using 1:" + energy + " with lines lw 2 title 'kinetic', "
+                        "'' skip 1 using 1:" + std::to_string(11 + 2 * ns) + " with lines lw 2 title 'potential', "
+                        "'' skip 1 using 1:" + std::to_string(12 + 2 * ns) + " with lines lw 2 title 'total'\n"
                         "unset multiplot\n",
                         1000, 900);
     outputs.commit();

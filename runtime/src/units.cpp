@@ -94,6 +94,12 @@ std::string ratio_unit(std::string_view numerator, std::string_view denominator)
   return out;
 }
 
+std::string common_unit(const std::vector<std::string>& units) {
+  for (const auto& u : units)
+    if (u != units.front()) return "";
+  return units.empty() ? "" : units.front();
+}
+
 std::string header_cell(std::string_view name, std::string_view unit) {
   std::string out(name);
   out += " [";

@@ -73,7 +73,11 @@ std::string generalized_force_unit(std::string_view unit);
 /// ("m/rad", "N m/(rad/s^2)").
 std::string ratio_unit(std::string_view numerator, std::string_view denominator);
 
-/// The CSV header cell "name [unit]".
+/// The unit every entry of `units` has, or "" when they differ or there are
+/// none (for an axis label or a maximum over quantities: "1" when mixed).
+std::string common_unit(const std::vector<std::string>& units);
+
+/// The CSV header cell "name [unit]" (also a plot's axis label or legend entry).
 std::string header_cell(std::string_view name, std::string_view unit);
 /// The header cells of a model's quantities of `kind`, with `suffix` added
 /// to every name (simulate's rates: suffix "_d", derivative order 1).
