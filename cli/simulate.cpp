@@ -55,7 +55,7 @@ void plot_run(const Model& model, const std::string& csv_path, const std::string
   const ModelInfo& info = model.info();
   const int nq = info.num_coordinates, nu = info.num_inputs;
   std::ostringstream s;
-  s << "set datafile separator ','\nset grid\nset key outside right\nset lmargin at screen 0.09\nset rmargin at screen 0.84\nset multiplot layout 3,1\n"
+  s << "set datafile separator ','\nset grid\nset key outside right\nset lmargin at screen 0.09\nset rmargin at screen 0.80\nset multiplot layout 3,1\n"
     << "set xlabel 't [s]'\n";
   // Angles are plotted in degrees; every legend entry and axis label says its unit.
   bool angles = false, lengths = false;

@@ -21,7 +21,7 @@ endfunction()
 # code they reach is run under the sanitizers by the shorter tests.
 set(BIODYN_LONG_TESTS
   study_ankle_feedback_learning_test study_learning_test figures_test load_model_test
-  cli_load_model consumer_install consumer_subdirectory cli_flagships cli_outputs)
+  cli_load_model consumer_install consumer_subdirectory cli_flagships cli_outputs cli_vocabulary_studies)
 
 biodyn_add_test(dynamics_test biodyn::models)
 biodyn_add_test(allocation_test biodyn::models)
@@ -98,6 +98,13 @@ add_test(NAME cli_flagships COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_f
 # The figures of docs/results.md from `biodyn eval` and the demo (examples/rowing_sweep).
 add_test(NAME cli_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_figures.sh $<TARGET_FILE:biodyn>
                                   $<TARGET_FILE:rowing_sweep>)
+# The output vocabulary (docs/outputs.md) over every command's JSON and CSV,
+# and over every study's (cli_vocabulary_studies: minutes, label long).
+add_test(NAME cli_vocabulary COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_vocabulary.py
+                                     --biodyn $<TARGET_FILE:biodyn> --source ${PROJECT_SOURCE_DIR}
+                                     --demo $<TARGET_FILE:rowing_sweep>)
+add_test(NAME cli_vocabulary_studies COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_vocabulary.py
+                                             --biodyn $<TARGET_FILE:biodyn> --source ${PROJECT_SOURCE_DIR} --part studies)
 # Finite in, finite out: parameter overrides checked, non-finite results refused.
 add_test(NAME cli_finite COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_finite.sh $<TARGET_FILE:biodyn>)
 
