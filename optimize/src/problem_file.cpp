@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "biodyn/error.hpp"
+#include "biodyn/units.hpp"
 #include "biodyn/yaml_input.hpp"
 
 namespace biodyn {
@@ -165,20 +166,40 @@ OptimalControlProblem::Guess read_guess_csv(const Model& model, const std::strin
   OptimalControlProblem::Guess g;
   int time_column = -1;
   std::vector<int> used;
-  for (size_t c = 0; c < header.size(); ++c) {
-    const std::string& h = header[c];
+  // A header cell is NAME or "NAME [UNIT]" (biodyn's own CSV files,
+  // docs/outputs.md); a unit given must be the SI unit of that column.
+  int column_start = 1;
+  for (size_t c = 0; c < header.size(); ++c, column_start += static_cast<int>(header[c - 1].size()) + 1) {
+    std::string h = header[c], unit;
+    if (const size_t open = h.rfind(" ["); open != std::string::npos && h.back() == ']') {
+      unit = h.substr(open + 2, h.size() - open - 3);
+      h.resize(open);
+    }
+    const auto expect = [&](const std::string& si) {
+      if (!unit.empty() && unit != si)
+        throw FileError(path, 1, column_start, "column '" + header[c] + "': expected the unit " + si + ", got " + unit);
+    };
     if (h == "t" || h == "time" || h == "phase") {
+      expect(h == "phase" ? "1" : "s");
       time_column = static_cast<int>(c);
       g.phase = h == "phase";
       continue;
     }
     for (int k = 0; k < info.num_coordinates; ++k) {
-      if (h == info.coordinates[k].name) g.columns.push_back({PointVariable::Kind::kCoordinate, k}), used.push_back(c);
-      if (h == std::string(info.coordinates[k].name) + "_d" && info.coordinates[k].independent)
+      if (h == info.coordinates[k].name) {
+        expect(coordinate_unit(model, k));
+        g.columns.push_back({PointVariable::Kind::kCoordinate, k}), used.push_back(c);
+      }
+      if (h == std::string(info.coordinates[k].name) + "_d" && info.coordinates[k].independent) {
+        expect(rate_unit(model, k));
         g.columns.push_back({PointVariable::Kind::kRate, k}), used.push_back(c);
+      }
     }
     for (int k = 0; k < info.num_inputs; ++k)
-      if (h == info.inputs[k].name) g.columns.push_back({PointVariable::Kind::kInput, k}), used.push_back(c);
+      if (h == info.inputs[k].name) {
+        expect(input_unit(model, k));
+        g.columns.push_back({PointVariable::Kind::kInput, k}), used.push_back(c);
+      }
   }
   if (time_column < 0) throw FileError(path, 1, 1, "the guess file has no column 't' (s) or 'phase'");
   if (g.columns.empty())

@@ -34,7 +34,7 @@ bad() {
 }
 
 ok models 'rowing_legs' -- models
-ok models_json '"name": "four_bar"' -- models --json
+ok models_json '"model": "four_bar"' -- models --json
 ok describe 'T_knee' -- describe rowing_legs
 ok describe_ops 'reduced_forcing +[0-9]+ -> +[0-9]+' -- describe rowing_legs
 ok describe_json '"operation_counts"' -- describe four_bar --json
@@ -45,11 +45,14 @@ if "$biodyn" eval rowing_legs --q q1=1.0 --qd q1=-0.5 --u T_knee=100 --json >"$t
   if "$py" - "$tmp/eval.json" <<'PY'
 import json, math, sys
 d = json.load(open(sys.argv[1]))
-keys = ["model", "coordinates", "q", "qd", "qdd", "independent", "inputs", "reduced_mass_matrix", "reduced_forcing",
-        "reduced_input_matrix", "g_matrix", "energy", "outputs", "constraint_residual"]
+keys = ["model", "coordinates", "q", "qd", "qdd", "inputs", "reduced_mass_matrix", "reduced_forcing",
+        "reduced_input_matrix", "g_matrix", "energy", "outputs", "constraint_residual", "units"]
 missing = [k for k in keys if k not in d]
 assert not missing, f"missing keys {missing}"
-assert d["coordinates"] == ["q1", "q2", "q3"] and d["independent"] == ["q1"] and d["inputs"] == ["T_knee"]
+assert d["coordinates"] == [{"name": "q1", "unit": "rad", "independent": True},
+                            {"name": "q2", "unit": "rad", "independent": False},
+                            {"name": "q3", "unit": "m", "independent": False}], d["coordinates"]
+assert d["inputs"] == [{"name": "T_knee", "unit": "N m"}] and d["units"]["q"] == ["rad", "rad", "m"]
 q1, q2, q3 = d["q"]
 L1, L2 = 0.421, 0.432
 assert abs(L1 * math.sin(q1) - L2 * math.cos(q2)) < 1e-12 and abs(q3 - L1 * math.cos(q1) - L2 * math.sin(q2)) < 1e-12
@@ -57,7 +60,8 @@ assert d["constraint_residual"] <= 1e-12
 assert set(d["energy"]) >= {"kinetic", "potential", "total"}
 assert abs(d["energy"]["total"] - d["energy"]["kinetic"] - d["energy"]["potential"]) < 1e-12
 assert len(d["g_matrix"]) == 1 and len(d["g_matrix"][0]) == 1
-assert abs(d["outputs"]["knee_angle"] - (math.pi / 2 + q2 - q1)) < 1e-12
+outputs = {o["name"]: o["value"] for o in d["outputs"]}
+assert abs(outputs["knee_angle"] - (math.pi / 2 + q2 - q1)) < 1e-12
 PY
   then passed=$((passed + 1)); else fail "eval_json: content"; fi
 else fail "eval_json: exit status"; fi
@@ -71,7 +75,11 @@ a=json.load(open('$tmp/rad.json'));b=json.load(open('$tmp/deg.json'))
 assert all(abs(x-y)<1e-12 for x,y in zip(a['q']+a['qdd'],b['q']+b['qdd']))"; then passed=$((passed + 1)); else fail "degrees"; fi
 
 # Parameters and presets change the result.
-ok param '"m3": 60.0' -- eval rowing_legs --q q1=1.0 --param m3=60 --json
+ok param '"m3",' -- eval rowing_legs --q q1=1.0 --param m3=60 --json
+if "$biodyn" eval rowing_legs --q q1=1.0 --param m3=60 --json | "$py" -c "
+import json, sys
+p = {x['name']: x for x in json.load(sys.stdin)['parameters']}
+assert p['m3']['value'] == 60.0 and p['m3']['unit'] == 'kg', p['m3']"; then passed=$((passed + 1)); else fail "param value"; fi
 
 bad no_command 2 "no command" --
 bad unknown_command 2 "unknown command 'evaluate'" -- evaluate rowing_legs
@@ -92,8 +100,16 @@ bad extra_argument 2 "unexpected argument 'four_bar'" -- eval rowing_legs four_b
 
 # The cyclists: presets combine, --degrees applies to angle parameters, and
 # parameters the legs cannot work with are refused naming the parameter.
-ok presets_combine '"gamma2": 4.18879' -- eval bicycle_3dof --preset recumbent,seed_compatible --json
-ok degrees_param '"xi": 0.349065' -- eval bicycle_1dof --param xi=20 --degrees --json
+# param_value NAME PREFIX -- ARGS...: eval's parameter NAME (SI) starts with PREFIX.
+param_value() {
+  local label=$1 name=$2 prefix=$3; shift 4
+  if "$biodyn" "$@" | "$py" -c "
+import json, sys
+p = {x['name']: x['value'] for x in json.load(sys.stdin)['parameters']}
+assert repr(p['$name']).startswith('$prefix'), p['$name']"; then passed=$((passed + 1)); else fail "$label"; fi
+}
+param_value presets_combine gamma2 4.18879 -- eval bicycle_3dof --preset recumbent,seed_compatible --json
+param_value degrees_param xi 0.349065 -- eval bicycle_1dof --param xi=20 --degrees --json
 bad raised_seat_1dof 1 "invalid parameters (d = 0.8 m): the legs cannot reach the pedals" -- eval bicycle_1dof --param d=0.8
 bad seat_negative 1 "the seat distance d must be positive" -- eval bicycle_3dof --param d=-0.1
 bad ankle_range 1 "the ankle range needs gamma1 < gamma2" -- eval bicycle_3dof --param gamma1=2,gamma2=1
@@ -103,7 +119,7 @@ bad unknown_study_option 1 "unknown option 'angle'" -- study picture --out "$tmp
 # Simulation: the crank coasting through a revolution on a flywheel.
 ok simulate_revolution '"event": "theta4"' -- simulate bicycle_1dof --param J_f=0.5 --qd theta4=8 \
   --until theta4=7.853981633974483 --rtol 1e-10 --out "$tmp/sim.csv" --json
-if [ -s "$tmp/sim.csv" ] && head -1 "$tmp/sim.csv" | grep -q '^t,theta4,theta1_l'; then passed=$((passed + 1)); else fail "simulate csv"; fi
+if [ -s "$tmp/sim.csv" ] && head -1 "$tmp/sim.csv" | grep -q '^t \[s\],theta4 \[rad\],theta1_l \[rad\]'; then passed=$((passed + 1)); else fail "simulate csv"; fi
 bad simulate_tolerance 1 "tolerances must be positive" -- simulate four_bar --t-end 1 --rtol 0 --out "$tmp/x.csv"
 bad simulate_input 1 "unknown input 'torque'" -- simulate four_bar --t-end 1 --u torque=1 --out "$tmp/x.csv"
 bad simulate_loop 1 "the loop cannot close" -- simulate four_bar --t-end 1 --param l0=2.5 --out "$tmp/x.csv"
@@ -118,7 +134,8 @@ ok simulate_schedule '"event": "theta4"' -- simulate bicycle_1dof --inputs "$src
   --animation "$tmp/bang.gif" --json
 if "$py" - "$tmp/bang.csv" "$tmp/out" <<'PY'
 import csv, json, math, sys
-rows = list(csv.DictReader(open(sys.argv[1])))
+# Header cells are "name [unit]" (docs/outputs.md); read by name.
+rows = [{k.rsplit(" [", 1)[0]: v for k, v in r.items()} for r in csv.DictReader(open(sys.argv[1]))]
 summary = json.load(open(sys.argv[2]))
 assert len(rows) > 20, len(rows)
 t = [float(r["t"]) for r in rows]
@@ -193,7 +210,7 @@ if "$biodyn" optimize "$tmp/di.yaml" --out "$tmp/di" --json >"$tmp/di.json" 2>"$
    grep -q '^endheader' "$tmp/di.sto" && "$py" - "$tmp/di.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
-for k in ["status", "objective", "final_time", "iterations", "solve_seconds", "max_state_error"]:
+for k in ["status", "objective", "final_time", "iterations", "solve_time", "max_state_error", "files", "units"]:
     assert k in d, k
 assert d["converged"] and d["status"] == "Solve_Succeeded"
 assert abs(d["final_time"] - 2.0) < 1e-2, d["final_time"]  # T = 2 sqrt(d); 20 trapezoidal intervals
@@ -237,6 +254,10 @@ bad optimize_guess_columns 1 "guess.csv:1:1: error: no column of the guess file 
 printf 't,q1,q1_d\n0,0,0\n1,0.5\n' > "$tmp/guess2.csv"
 di "$tmp/b7.yaml" "guess: {file: $tmp/guess2.csv}"
 bad optimize_guess_row 1 "guess2.csv:3:1: error: 2 values, expected 3 (one per column)" -- optimize "$tmp/b7.yaml" --out "$tmp/o"
+# Header cells with units (biodyn's own CSV files): the unit must be the column's SI unit.
+printf 't [s],q1 [deg]\n0,0\n1,30\n' > "$tmp/guess3.csv"
+di "$tmp/b8.yaml" "guess: {file: $tmp/guess3.csv}"
+bad optimize_guess_unit 1 "guess3.csv:1:7: error: column 'q1 [deg]': expected the unit rad, got deg" -- optimize "$tmp/b8.yaml" --out "$tmp/o"
 di "$tmp/b8.yaml" "colour: red"
 bad optimize_key 1 "b8.yaml:9:1: error: unknown key 'colour' in the problem" -- optimize "$tmp/b8.yaml" --out "$tmp/o"
 bad optimize_no_file 1 "nothing.yaml:1:1: error: cannot read the problem file: no such file" -- optimize "$tmp/nothing.yaml"

@@ -50,7 +50,8 @@ bad cyclist_mass "segment 'thigh_l' mass" -- eval bicycle_1dof --param m1=0
 bad cyclist_3dof_mass "segment 'calf_l' mass (m2) must be positive" -- eval bicycle_3dof --param m2=-2
 bad four_bar_mass "must be positive" -- eval four_bar --param m1=0
 # A value that passes is still accepted.
-if "$biodyn" eval rowing_legs --param m1=7,L1=0.45 --json >"$tmp/ok.json" 2>"$tmp/err" && grep -q '"m1": 7.0' "$tmp/ok.json"; then
+if "$biodyn" eval rowing_legs --param m1=7,L1=0.45 --json >"$tmp/ok.json" 2>"$tmp/err" &&
+  /usr/bin/python3 -c "import json, sys; p = {x['name']: x['value'] for x in json.load(open(sys.argv[1]))['parameters']}; assert p['m1'] == 7.0" "$tmp/ok.json"; then
   pass
 else
   fail "valid override: $(head -c 300 "$tmp/err")"

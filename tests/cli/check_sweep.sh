@@ -32,7 +32,7 @@ points() { find "$1/points" -name '*.json' 2>/dev/null | wc -l; }
 # 1. Uninterrupted.
 if "$biodyn" sweep "$tmp/drive.yaml" --out "$tmp/full" --jobs 2 >"$tmp/full.out" 2>"$tmp/full.err"; then
   if [ "$(points "$tmp/full")" -eq 16 ] && [ "$(wc -l <"$tmp/full/table.csv")" -eq 17 ] &&
-    head -1 "$tmp/full/table.csv" | grep -q '^point,u.T_knee,m3,status,' &&
+    head -1 "$tmp/full/table.csv" | grep -q '^point \[1\],u.T_knee \[N m\],m3 \[kg\],status,' &&
     ! grep -q ',failed,' "$tmp/full/table.csv"; then
     pass
   else

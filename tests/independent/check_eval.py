@@ -217,9 +217,11 @@ def compare(model, ref, out, check_outputs):
     """Return {quantity: (error, tolerance, detail)} for one state.  Error of a
     relative quantity is max|cli - ref| / max(1, max|ref|)."""
     results = {}
-    coords = list(out.get("coordinates") or [])
-    indep = list(out.get("independent") or [])
-    inputs = list(out.get("inputs") or [])
+    # docs/outputs.md: lists of {name, unit} objects; the matrices' rows are
+    # the independent coordinates in model order.
+    coords = [c["name"] for c in out.get("coordinates") or []]
+    indep = [c["name"] for c in out.get("coordinates") or [] if c.get("independent")]
+    inputs = [u["name"] for u in out.get("inputs") or []]
     if sorted(coords) != sorted(model.coords):
         raise ValueError("coordinates %s, expected (any order) %s" % (coords, model.coords))
     if sorted(indep) != sorted(model.independent):
@@ -274,7 +276,7 @@ def compare(model, ref, out, check_outputs):
             raise ValueError("energy.%s missing" % key)
         rel("energy." + key, energy[key], ref[key], lambda k: key)
     if check_outputs:
-        for key, val in (out.get("outputs") or {}).items():
+        for key, val in ((o["name"], o.get("value")) for o in out.get("outputs") or []):
             if key in ref["outputs"] and isinstance(val, (int, float)):
                 rel("outputs." + key, val, ref["outputs"][key], lambda k: key)
     return results
