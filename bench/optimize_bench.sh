@@ -34,8 +34,8 @@ for problem, label in labels.items():
     for i, n in enumerate((50, 100, 200)):
         d = json.load(open(f"{out}/{problem}_{n}.json"))
         note = "" if d["converged"] else f" (NOT CONVERGED: {d['status']})"
-        lines.append(f"| {label if i == 0 else ''} | {n} | {d['iterations']} | {d['solve_seconds']:.3f} | "
-                     f"{d['solve_cpu_seconds']:.3f} | {d['objective']:.9g}{units.get(problem, '')}{note} | "
+        lines.append(f"| {label if i == 0 else ''} | {n} | {d['iterations']} | {d['solve_time']:.3f} | "
+                     f"{d['solve_cpu_time']:.3f} | {d['objective']:.9g}{units.get(problem, '')}{note} | "
                      f"{d['max_state_error']:.2g} |")
 table = "\n".join(lines) + "\n"
 print(table)

@@ -39,7 +39,7 @@ with tempfile.TemporaryDirectory() as tmp:
                              check=True, capture_output=True, text=True).stdout
         best = min(best, time.perf_counter() - t0)
     d = json.loads(out)
-biodyn_solve = d["solve_seconds"]
+biodyn_solve = d["solve_time"]
 
 # --- SciPy SLSQP on the SymPy model ------------------------------------------
 model = spec_models.get_model("bicycle_1dof")

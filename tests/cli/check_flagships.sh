@@ -53,7 +53,8 @@ check() {
 import csv, json, math, sys
 tmp, name = sys.argv[1], sys.argv[2]
 j = json.load(open(f"{tmp}/{name}.json"))
-rows = list(csv.DictReader(open(f"{tmp}/{name}.csv")))
+# Header cells "name [unit]" (docs/outputs.md): read by name.
+rows = [{k.rsplit(" [", 1)[0]: v for k, v in r.items()} for r in csv.DictReader(open(f"{tmp}/{name}.csv"))]
 def near(value, expected, tolerance, what):
     assert abs(value - expected) <= tolerance, f"{what}: {value!r}, expected {expected} +- {tolerance}"
 def peaks():  # the largest |u| of each input
@@ -100,7 +101,7 @@ PY
 then echo "ok: min_time order"; else fail "min_time: re-simulation error against the trapezoidal rule's order"; fi
 
 # The analytic switch rule from the optimum's start (rest), one revolution.
-start=$("$py" -c "import csv, math; r = next(csv.DictReader(open('$tmp/min_time_100.csv'))); print(repr(math.degrees(float(r['theta4']))))")
+start=$("$py" -c "import csv, math; r = next(csv.DictReader(open('$tmp/min_time_100.csv'))); print(repr(math.degrees(float(r['theta4 [rad]']))))")
 end=$("$py" -c "print(repr($start + 360))")
 if "$biodyn" simulate bicycle_1dof --inputs "$src/examples/inputs/cyclist_bang_bang.yaml" --degrees \
     --q theta4="$start" --until theta4="$end" --rtol 1e-10 --atol 1e-12 --out "$tmp/rule.csv" --plot "$tmp/rule.png" \

@@ -147,7 +147,8 @@ cp "$keep/di.json" "$keep/di.ref"
 di "$keep/stop.yaml" "solver: {max_iterations: 2}"
 "$biodyn" optimize "$keep/stop.yaml" --out "$keep/di" --progress no >/dev/null 2>&1
 if cmp -s "$keep/di.json" "$keep/di.ref" && grep -q '"converged": false' "$keep/di.partial.json" &&
-  grep -q "\"csv\": \"$keep/di.partial.csv\"" "$keep/di.partial.json" && [ -s "$keep/di.partial.png" ]; then
+  /usr/bin/python3 -c "import json, sys; f = json.load(open(sys.argv[1]))['files']; assert f[0] == sys.argv[2] and f[-1] == sys.argv[1], f" \
+    "$keep/di.partial.json" "$keep/di.partial.csv" && [ -s "$keep/di.partial.png" ]; then
   pass
 else
   fail "a non-converged optimize replaced the earlier result: $(ls "$keep")"
