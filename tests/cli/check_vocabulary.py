@@ -206,8 +206,10 @@ class Checker:
                 self.key_name(m.group(1), where, "column")
                 if not unit_ok(m.group(2)):
                     self.fail(where, f"column '{cell}': '{m.group(2)}' is not an SI unit string")
-            elif numeric:
-                self.fail(where, f"column '{cell}' (numbers) has no [unit] in its header")
+            else:
+                self.key_name(cell, where, "column")
+                if numeric:
+                    self.fail(where, f"column '{cell}' (numbers) has no [unit] in its header")
 
 
 def flatten(unit):
@@ -272,7 +274,7 @@ def commands(args, checker, tmp):
     def step(name, fn):
         before = len(checker.problems)
         fn()
-        results[name] = len(checker.problems) - before
+        results[name] = checker.problems[before:]
 
     seen = set()
 
@@ -364,7 +366,7 @@ def studies(args, checker, tmp):
         before = len(checker.problems)
         run([b, "study", name, "--json", "--out", d] + QUICK.get(name, []), f"study {name}", checker, tmp)
         check_files(d, f"study {name}", checker, seen)
-        results[name] = len(checker.problems) - before
+        results[name] = checker.problems[before:]
     return results
 
 
@@ -428,9 +430,10 @@ def main():
         results = (commands if args.part == "commands" else studies)(args, checker, tmp)
     for where, why in checker.problems:
         print(f"{where}: {why}")
-    print(f"\n{args.part}: {sum(1 for v in results.values() if v == 0)} of {len(results)} follow docs/outputs.md")
-    for name, n in results.items():
-        print(f"  {'ok  ' if n == 0 else 'FAIL'} {name}" + (f" ({n} problems)" if n else ""))
+    print(f"\n{args.part}: {sum(1 for v in results.values() if not v)} of {len(results)} follow docs/outputs.md")
+    for name, found in results.items():
+        first = f" ({len(found)} problems; first: {found[0][0]}: {found[0][1]})" if found else ""
+        print(f"  {'ok  ' if not found else 'FAIL'} {name}{first}")
     return 1 if checker.problems else 0
 
 
