@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
-#include <variant>
 
 #include "biodyn/finite.hpp"
 #include "biodyn/io.hpp"
@@ -143,8 +142,11 @@ void plot(const std::string& png, const Model& model, const std::string& title, 
   const int nq = info.num_coordinates, nu = info.num_inputs;
   const auto columns = solution_columns(model, true);
   auto panel = [&](const std::string& quantity, const std::vector<int>& cols) {
-    std::vector<std::string> units;
-    for (int c : cols) units.push_back(columns[c].substr(columns[c].rfind(" [") + 2, columns[c].size() - columns[c].rfind(" [") - 3));
+    std::vector<std::string> units;  // of the header cells "name [unit]"
+    for (int c : cols) {
+      const std::string& cell = columns[c];
+      units.push_back(cell.substr(cell.rfind(" [") + 2, cell.size() - cell.rfind(" [") - 3));
+    }
     const std::string unit = common_unit(units);
     std::string out = "set ylabel '" + (unit.empty() ? quantity : header_cell(quantity, unit)) + "'\nplot ";
     for (size_t i = 0; i < cols.size(); ++i)
@@ -383,10 +385,8 @@ int command_optimize(const Options& o) {
   const std::string input_units = unit_or_one(common_unit(units_of(file.model, Quantity::kInput)));
   units.set("repeat_input_jump", input_units).set("repeat_open_loop_drift", "1").set("repeat_feedback_drift", "1");
   units.set("repeat_feedback_largest_correction", input_units).set("largest_optimal_input", input_units);
-  Units present;  // the keys this run wrote
-  for (const auto& [key, entry] : units.entries())
-    if (out.contains(key)) std::visit([&](const auto& e) { present.set(key, e); }, entry);
-  out["units"] = present.json<ordered_json>();
+  units.retain([&](const std::string& key) { return out.contains(key); });  // the keys this run wrote
+  out["units"] = units.json<ordered_json>();
   check_finite_json(out, prefix + ".json");
   write_file_atomic(outputs.add_summary(prefix + ".json"), out.dump(2) + "\n");
   if (complete)

@@ -477,27 +477,25 @@ std::string cell(const ordered_json* v) {
 // with its array indices left out (an element of a list of units), a `*`
 // for a name, or the `unit` of the object the field is in; "?" when the
 // summary does not say.
-std::string field_unit(const ordered_json& summary, const std::string& path) {
+std::vector<std::string> dotted_parts(const std::string& path) {
   std::vector<std::string> parts;
   for (size_t start = 0;;) {
     const size_t dot = path.find('.', start);
     parts.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-    if (dot == std::string::npos) break;
+    if (dot == std::string::npos) return parts;
     start = dot + 1;
   }
+}
+
+std::string field_unit(const ordered_json& summary, const std::string& path) {
+  const std::vector<std::string> parts = dotted_parts(path);
   const auto is_index = [](const std::string& p) {
     return !p.empty() && std::all_of(p.begin(), p.end(), [](char c) { return c >= '0' && c <= '9'; });
   };
   if (summary.contains("units") && summary["units"].is_object()) {
     for (const auto& [key, unit] : summary["units"].items()) {
       // key's parts against the path's parts, indices of the path skipped
-      std::vector<std::string> kp;
-      for (size_t start = 0;;) {
-        const size_t dot = key.find('.', start);
-        kp.push_back(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-        if (dot == std::string::npos) break;
-        start = dot + 1;
-      }
+      const std::vector<std::string> kp = dotted_parts(key);
       size_t k = 0;
       std::vector<size_t> indices;
       bool match = true;

@@ -59,6 +59,10 @@ TEST(Units, JsonObjectKeepsOrderAndReplacesKeys) {
   EXPECT_EQ(j["work"], "W");
   EXPECT_EQ(j["q"].size(), static_cast<size_t>(model.num_coordinates()));
   EXPECT_EQ(j["optimum.m"][0][1], "m");
+  units.retain([](const std::string& key) { return key.rfind("optimum.", 0) != 0; });
+  EXPECT_EQ(units.json<nlohmann::ordered_json>().size(), 4u);
+  EXPECT_EQ(common_unit({"rad", "rad"}), "rad");
+  EXPECT_EQ(common_unit({"rad", "m"}), "");
   const auto coords = quantities_json<nlohmann::ordered_json>(model, Quantity::kCoordinate);
   ASSERT_EQ(coords.size(), static_cast<size_t>(model.num_coordinates()));
   EXPECT_EQ(coords[0]["unit"], "rad");

@@ -7,14 +7,15 @@ namespace biodyn {
 
 namespace {
 
-const char* raw_unit(const ModelInfo& info, Quantity kind, int index) {
+// The name and the unit as the model file gives them.
+std::pair<const char*, const char*> raw(const ModelInfo& info, Quantity kind, int index) {
   switch (kind) {
-    case Quantity::kCoordinate: return info.coordinates[index].unit;
-    case Quantity::kInput: return info.inputs[index].unit;
-    case Quantity::kParameter: return info.parameters[index].unit;
-    case Quantity::kOutput: return info.outputs[index].unit;
+    case Quantity::kCoordinate: return {info.coordinates[index].name, info.coordinates[index].unit};
+    case Quantity::kInput: return {info.inputs[index].name, info.inputs[index].unit};
+    case Quantity::kParameter: return {info.parameters[index].name, info.parameters[index].unit};
+    case Quantity::kOutput: return {info.outputs[index].name, info.outputs[index].unit};
   }
-  return "";
+  return {"", ""};
 }
 
 void check_index(const Model& model, Quantity kind, int index) {
@@ -36,19 +37,12 @@ int count_of(const Model& model, Quantity kind) {
 
 std::string name_of(const Model& model, Quantity kind, int index) {
   check_index(model, kind, index);
-  const ModelInfo& info = model.info();
-  switch (kind) {
-    case Quantity::kCoordinate: return info.coordinates[index].name;
-    case Quantity::kInput: return info.inputs[index].name;
-    case Quantity::kParameter: return info.parameters[index].name;
-    case Quantity::kOutput: return info.outputs[index].name;
-  }
-  return "";
+  return raw(model.info(), kind, index).first;
 }
 
 std::string unit_of(const Model& model, Quantity kind, int index) {
   check_index(model, kind, index);
-  const char* unit = raw_unit(model.info(), kind, index);
+  const char* unit = raw(model.info(), kind, index).second;
   if (unit && *unit) return unit;
   switch (kind) {
     case Quantity::kCoordinate: return "rad";

@@ -30,6 +30,7 @@
 //     columns.push_back(header_cell(model.info().coordinates[i].name, coordinate_unit(model, i)));
 #pragma once
 
+#include <algorithm>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -101,6 +102,13 @@ class Units {
   Units& state(const Model& model, const std::string& prefix = "", std::string_view which = "q,qd,qdd,u");
   /// Every entry of `other`, its keys prefixed with `prefix` (such as "optimum.").
   Units& merge(const Units& other, const std::string& prefix = "");
+
+  /// Drops the entries whose key `keep(key)` rejects (keys a run did not write).
+  template <typename Keep>
+  Units& retain(Keep keep) {
+    std::erase_if(entries_, [&](const auto& entry) { return !keep(entry.first); });
+    return *this;
+  }
 
   const std::vector<std::pair<std::string, Entry>>& entries() const { return entries_; }
 
