@@ -161,7 +161,7 @@ void plot(const std::string& png, const Model& model, const std::string& title, 
   std::ostringstream script;
   std::string safe;  // the title in single quotes: letters, digits and "_.-:, " only
   for (char c : title) safe += std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_.-:, ", c) ? c : '_';
-  script << "set datafile separator ','\nset grid\nset key outside right\nset multiplot layout 3,1 title '" << safe
+  script << "set datafile separator ','\nset grid\nset key outside right\nset lmargin at screen 0.08\nset rmargin at screen 0.80\nset multiplot layout 3,1 title '" << safe
          << "'\nset xlabel 't [s]'\n"
          << panel("coordinate", coordinates) << panel("rate", rates) << panel("input", inputs) << "unset multiplot\n";
   render_plot(png, script.str(), 1100, 1000);
