@@ -104,14 +104,14 @@ TEST(AnkleFeedbackLearning, RevolutionTimeMatchesAnIndependentIntegration) {
   ASSERT_FALSE(std::isnan(ref.time));
   // The callback run passes each switch inside a step: its error is about
   // max_step times the tolerance on the event, far below 1e-5 s.
-  EXPECT_NEAR(s["time_s"].get<double>(), ref.time, 1e-5);
-  EXPECT_GT(s["time_s"].get<double>(), 0.3);
-  EXPECT_LT(s["time_s"].get<double>(), 1.5);
+  EXPECT_NEAR(s["time"].get<double>(), ref.time, 1e-5);
+  EXPECT_GT(s["time"].get<double>(), 0.3);
+  EXPECT_LT(s["time"].get<double>(), 1.5);
   // The ankles' largest excursion, from the study's samples and from here.
-  EXPECT_NEAR(s["ankle_max_deviation_deg"].get<double>(), ref.ankle_deviation / kDeg, 0.05);
+  EXPECT_NEAR(s["ankle_max_deviation"].get<double>(), ref.ankle_deviation, 0.05 * kDeg);
   // Energy: the work of all six torques (PD ankles included) is the change
   // of T + V.
-  EXPECT_LT(std::abs(s["energy_residual_J"].get<double>()), 1e-8 * std::abs(s["work_J"].get<double>()) + 1e-9);
+  EXPECT_LT(std::abs(s["energy_residual"].get<double>()), 1e-8 * std::abs(s["work"].get<double>()) + 1e-9);
 }
 
 // u_a is conjugate to phi = pi - theta2 + theta3; its force on theta3 is
@@ -123,32 +123,32 @@ TEST(AnkleFeedbackLearning, FeedbackHoldsTheAnkles) {
   free["kp"] = free["kv"] = 0;
   const nlohmann::json a = run_study(held), b = run_study(free);
   EXPECT_GT(a["ankle_gain_range"][0].get<double>(), 0.5);
-  EXPECT_LT(a["ankle_max_deviation_deg"].get<double>(), 5);
-  EXPECT_GT(b["ankle_max_deviation_deg"].get<double>(), 5 * a["ankle_max_deviation_deg"].get<double>());
+  EXPECT_LT(a["ankle_max_deviation"].get<double>(), 5 * kDeg);
+  EXPECT_GT(b["ankle_max_deviation"].get<double>(), 5 * a["ankle_max_deviation"].get<double>());
 }
 
 TEST(AnkleFeedbackLearning, SearchedOptimumIsALocalMinimum) {
   const nlohmann::json s = run_study({{"rows", 4}, {"starts", 1}});
   const nlohmann::json& best = s["rows"][0]["per_start"][0];
   ASSERT_TRUE(best["completed"].get<bool>());
-  const double time = best["time_s"].get<double>();
-  EXPECT_LT(best["ankle_max_deviation_deg"].get<double>(), 5);
+  const double time = best["time"].get<double>();
+  EXPECT_LT(best["ankle_max_deviation"].get<double>(), 5 * kDeg);
   Options o = {{"start", 0}, {"kp", 100}, {"kv", 100}, {"target", 50}};
-  o["hip_on"] = best["hip"]["extension_from_deg"].get<double>();
-  o["hip_off"] = best["hip"]["extension_to_deg"].get<double>();
-  o["knee_on"] = best["knee"]["extension_from_deg"].get<double>();
-  o["knee_off"] = best["knee"]["extension_to_deg"].get<double>();
+  o["hip_on"] = best["hip"]["extension_from"].get<double>() / kDeg;
+  o["hip_off"] = best["hip"]["extension_to"].get<double>() / kDeg;
+  o["knee_on"] = best["knee"]["extension_from"].get<double>() / kDeg;
+  o["knee_off"] = best["knee"]["extension_to"].get<double>() / kDeg;
   // The study reports angles in [0, 360): the window ends after its start.
   if (o["hip_off"] < o["hip_on"]) o["hip_off"] += 360;
   if (o["knee_off"] < o["knee_on"]) o["knee_off"] += 360;
-  EXPECT_NEAR(run_study(o)["time_s"].get<double>(), time, 1e-9);
+  EXPECT_NEAR(run_study(o)["time"].get<double>(), time, 1e-9);
   for (auto* key : {"hip_on", "hip_off", "knee_on", "knee_off"})
     for (double shift : {-1.0, 1.0}) {
       Options moved = o;
       moved[key] += shift;
       const nlohmann::json m = run_study(moved);
       ASSERT_TRUE(m["completed"].get<bool>()) << key << shift;
-      EXPECT_GT(m["time_s"].get<double>(), time - 1e-9) << key << " " << shift;
+      EXPECT_GT(m["time"].get<double>(), time - 1e-9) << key << " " << shift;
     }
 }
 
@@ -169,16 +169,16 @@ TEST(AnkleFeedbackLearning, EveryStartFindsTheSameOptimum) {
   std::vector<std::array<double, 4>> x;  // hip on, off, knee on, off (deg)
   for (const auto& r : starts) {
     ASSERT_FALSE(r.contains("failure")) << r.dump();
-    ASSERT_TRUE(r["completed"].get<bool>()) << r["theta4_0_deg"];
-    EXPECT_GT(r["perturbation_1deg_min_change_s"].get<double>(), 0) << r["theta4_0_deg"];
-    x.push_back({r["hip"]["extension_from_deg"].get<double>(), r["hip"]["extension_to_deg"].get<double>(),
-                 r["knee"]["extension_from_deg"].get<double>(), r["knee"]["extension_to_deg"].get<double>()});
+    ASSERT_TRUE(r["completed"].get<bool>()) << r["theta4_0"];
+    EXPECT_GT(r["perturbation_1deg_min_change"].get<double>(), 0) << r["theta4_0"];
+    x.push_back({r["hip"]["extension_from"].get<double>() / kDeg, r["hip"]["extension_to"].get<double>() / kDeg,
+                 r["knee"]["extension_from"].get<double>() / kDeg, r["knee"]["extension_to"].get<double>() / kDeg});
   }
   const auto angle = [](double a, double b) { return std::abs(std::remainder(a - b, 360.0)); };
   for (int k = 1; k < 4; ++k)
     for (int i = 0; i < 4; ++i) EXPECT_LT(angle(x[k][i], x[0][i]), kStartAngleTolerance) << "start " << k << " " << i;
   for (int k = 0; k < 2; ++k) {
-    EXPECT_NEAR(starts[k]["time_s"].get<double>(), starts[k + 2]["time_s"].get<double>(), kMirrorTimeTolerance) << k;
+    EXPECT_NEAR(starts[k]["time"].get<double>(), starts[k + 2]["time"].get<double>(), kMirrorTimeTolerance) << k;
     for (int j = 0; j < 2; ++j) {  // hip, knee: on' = off - 180, off' = on + 180
       EXPECT_LT(angle(x[k + 2][2 * j], x[k][2 * j + 1] - 180), kMirrorAngleTolerance) << k << " " << j;
       EXPECT_LT(angle(x[k + 2][2 * j + 1], x[k][2 * j] + 180), kMirrorAngleTolerance) << k << " " << j;

@@ -44,7 +44,7 @@ nlohmann::json run_study(const std::string& name, const Options& options) {
 double schedule_time(const Options& options) {
   const nlohmann::json summary = run_study("schedule", options);
   EXPECT_TRUE(summary["completed"].get<bool>());
-  return summary["time_s"].get<double>();
+  return summary["time"].get<double>();
 }
 
 // Reference times from the independent SymPy model of the spec
@@ -133,12 +133,12 @@ Leg closed_form_leg(double theta4) {
 // Options of one joint of a searched optimum, its switch angles moved by
 // `shift` deg.
 void add_joint(Options& o, const std::string& joint, const nlohmann::json& j, double shift_on, double shift_off) {
-  if (j.contains("switch_deg")) {
-    o[joint + "_switch"] = j["switch_deg"].get<double>() + shift_on;
+  if (j.contains("switch")) {
+    o[joint + "_switch"] = j["switch"].get<double>() / kDeg + shift_on;
     o[joint + "_before"] = j["before"].get<std::string>() == "+" ? 1 : -1;
     return;
   }
-  const double on = j["extension_from_deg"].get<double>(), to = j["extension_to_deg"].get<double>();
+  const double on = j["extension_from"].get<double>() / kDeg, to = j["extension_to"].get<double>() / kDeg;
   o[joint + "_on"] = on + shift_on;
   o[joint + "_off"] = (to > on ? to : to + 360) + shift_off;
 }
@@ -163,7 +163,7 @@ TEST(Learning, SearchFindsLocalMinimaAndTheAnalyticRule) {
   const auto optimum = [&](const std::string& name) -> const nlohmann::json& {
     return summary["cases"][name]["per_start"][0];
   };
-  const auto time = [&](const std::string& name) { return optimum(name)["time_s"].get<double>(); };
+  const auto time = [&](const std::string& name) { return optimum(name)["time"].get<double>(); };
 
   struct Move {
     const char* case_name;
@@ -179,19 +179,19 @@ TEST(Learning, SearchFindsLocalMinimaAndTheAnalyticRule) {
     const nlohmann::json& best = optimum(m.case_name);
     ASSERT_TRUE(best["completed"].get<bool>()) << m.case_name;
     for (double sign : {-1.0, 1.0}) {
-      Options o = {{"start", best["theta4_0_deg"].get<double>()}};
+      Options o = {{"start", best["theta4_0"].get<double>() / kDeg}};
       add_joint(o, "hip", best["hip"], sign * m.hip_on, sign * m.hip_off);
       add_joint(o, "knee", best["knee"], sign * m.knee_on, sign * m.knee_off);
       if (best["right_leg"].get<std::string>() == "opposite") o["right_opposite"] = 1;
-      EXPECT_GT(schedule_time(o) - best["time_s"].get<double>(), 0.0)
+      EXPECT_GT(schedule_time(o) - best["time"].get<double>(), 0.0)
           << m.case_name << " moved by " << sign << " deg: " << nlohmann::json(o).dump();
     }
   }
 
-  const nlohmann::json& tp = summary["turning_points_deg"];
-  EXPECT_NEAR(tp["knee_l_min"].get<double>(), 85, 1e-8);
-  EXPECT_NEAR(tp["knee_l_max"].get<double>(), 265, 1e-8);
-  const double hip_min = tp["theta1_l_min"].get<double>() * kDeg, hip_max = tp["theta1_l_max"].get<double>() * kDeg;
+  const nlohmann::json& tp = summary["turning_points"];  // rad
+  EXPECT_NEAR(tp["knee_l_min"].get<double>() / kDeg, 85, 1e-8);
+  EXPECT_NEAR(tp["knee_l_max"].get<double>() / kDeg, 265, 1e-8);
+  const double hip_min = tp["theta1_l_min"].get<double>(), hip_max = tp["theta1_l_max"].get<double>();
   EXPECT_NEAR(std::remainder(closed_form_leg(hip_min).theta2 - hip_min, 2 * kPi), 0, 1e-9);
   EXPECT_NEAR(std::remainder(closed_form_leg(hip_max).theta2 - hip_max - kPi, 2 * kPi), 0, 1e-9);
   for (double side : {-1.0, 1.0}) {
@@ -209,10 +209,10 @@ TEST(Learning, SearchFindsLocalMinimaAndTheAnalyticRule) {
   EXPECT_NEAR(time("case3"), analytic, 1e-8);
   const nlohmann::json& hip = optimum("case3")["hip"];
   const nlohmann::json& knee = optimum("case3")["knee"];
-  EXPECT_NEAR(std::remainder(hip["extension_from_deg"].get<double>() - tp["theta1_l_min"].get<double>(), 360), 0, 0.3);
-  EXPECT_NEAR(std::remainder(hip["extension_to_deg"].get<double>() - tp["theta1_l_max"].get<double>(), 360), 0, 0.3);
-  EXPECT_NEAR(std::remainder(knee["extension_from_deg"].get<double>() - 85, 360), 0, 0.3);
-  EXPECT_NEAR(std::remainder(knee["extension_to_deg"].get<double>() - 265, 360), 0, 0.3);
+  EXPECT_NEAR(std::remainder(hip["extension_from"].get<double>() - hip_min, 2 * kPi) / kDeg, 0, 0.3);
+  EXPECT_NEAR(std::remainder(hip["extension_to"].get<double>() - hip_max, 2 * kPi) / kDeg, 0, 0.3);
+  EXPECT_NEAR(std::remainder(knee["extension_from"].get<double>() / kDeg - 85, 360), 0, 0.3);
+  EXPECT_NEAR(std::remainder(knee["extension_to"].get<double>() / kDeg - 265, 360), 0, 0.3);
   // The learning sequence pays off: each case is at least as fast as the
   // one with fewer freedoms.
   EXPECT_LE(time("case2"), time("case1a"));

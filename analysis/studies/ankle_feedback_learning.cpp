@@ -1,0 +1,496 @@
+// ankle_feedback_learning (seed 001, section 3.6, Table 3.1): minimum
+// revolution time of bicycle_3dof with bang-bang hip and knee torques and
+// PD-controlled ankles (the schedules, the revolution and the searches:
+// biodyn/analysis/revolution.hpp).
+//
+// Section 3.6 repeats Case 3 with the three degree-of-freedom model: a window
+// of +U per joint (hip and knee switched separately, two switches each per
+// revolution), the right leg opposite in polarity at the same crank angles,
+// U = 10 N m, and both ankles by PD feedback to one control point,
+// u_a = Kp (theta3_hat - theta3) - Kv theta3' (ScheduledInputs::Feedback
+// with kp = Kp, kd = Kv, target = theta3_hat). u_a is conjugate to
+// phi = pi - theta2 + theta3, so its generalised force on theta3 is
+// u_a dphi/dtheta3 (theta4 held) = u_a (1 - dtheta2/dtheta3): the feedback
+// stiffens theta3 while that factor is positive, which the study measures
+// along every reported revolution (`ankle_gain_range`).
+
+#include "biodyn/analysis/studies/ankle_feedback_learning.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "biodyn/dynamics.hpp"
+#include "biodyn/error.hpp"
+#include "biodyn/io.hpp"
+#include "biodyn/analysis/cycling.hpp"
+#include "biodyn/analysis/report.hpp"
+
+namespace biodyn::studies {
+namespace {
+
+constexpr double kTwoPi = 2 * kPi;
+
+std::vector<ScheduledInputs::Feedback> ankle_feedback(const Model& model, const AnkleControl& a) {
+  return {{model.input_index("u_al"), model.coordinate_index("theta3_l"), a.kp, a.kv, a.target},
+          {model.input_index("u_ar"), model.coordinate_index("theta3_r"), a.kp, a.kv, a.target}};
+}
+
+// From rest with both feet at the control point.
+Eigen::VectorXd ankle_start(const Model& model, double theta4, double theta3) {
+  Eigen::VectorXd q0(model.num_independent());
+  q0[model.independent_position("theta3_l")] = theta3;
+  q0[model.independent_position("theta3_r")] = theta3;
+  q0[model.independent_position("theta4")] = theta4;
+  return q0;
+}
+
+// x = hip on, hip off, knee on, knee off (rad): +U inside each window.
+Schedule table_schedule(const std::vector<double>& x) {
+  return {window(x[0], x[1]), window(x[2], x[3]), RightLeg::kOpposite};
+}
+
+}  // namespace
+
+AnkleRun ankle_revolution(const Model& model, const std::vector<double>& x, double start, const AnkleControl& a,
+                          const RunOptions& options) {
+  AnkleRun run;
+  run.revolution = revolve_from(model, table_schedule(x), ankle_start(model, start, a.target), ankle_feedback(model, a),
+                                options, &run.samples);
+  run.phi_min = run.gain_min = INFINITY;
+  run.phi_max = run.gain_max = -INFINITY;
+  Data data(model);
+  for (const char* side : {"_l", "_r"}) {
+    const std::string s = side;
+    const int theta3 = model.coordinate_index("theta3" + s), theta2 = model.coordinate_index("theta2" + s);
+    for (const Sample& p : run.samples) {
+      run.ankle_deviation = std::max(run.ankle_deviation, std::abs(p.q[theta3] - a.target));
+      data.q = p.q;
+      data.qd.setZero();
+      data.qd[theta3] = 1.0;
+      solve_velocities(model, data);
+      const double gain = 1.0 - data.qd[theta2];
+      run.gain_min = std::min(run.gain_min, gain);
+      run.gain_max = std::max(run.gain_max, gain);
+      const double phi = kPi - p.q[theta2] + p.q[theta3];  // the model's output phi
+      run.phi_min = std::min(run.phi_min, phi);
+      run.phi_max = std::max(run.phi_max, phi);
+    }
+  }
+  return run;
+}
+
+
+AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, const RunOptions& search,
+                         const RunOptions& final, const std::vector<std::vector<double>>& others) {
+  AnkleResult r;
+  r.seed = row;
+  r.start = start;
+  const AnkleControl a{row.kp, row.kv, rad(row.target_deg)};
+  const Eigen::VectorXd q0 = ankle_start(model, start, a.target);
+  const auto feedback = ankle_feedback(model, a);
+  const auto f = [&](const std::vector<double>& x, const RunOptions& o) {
+    return cost(revolve_from(model, table_schedule(x), q0, feedback, o), start, o);
+  };
+  try {
+    f({0, kPi, 0, kPi}, search);
+  } catch (const Error& e) {
+    r.failure = e.what();
+    return r;
+  }
+  // Guesses: the seed's switch angles, and the best synchronised schedule
+  // (hip and knee +U on [s, s + 180 deg)) on a 30 deg scan, which the
+  // search then has to separate.
+  std::vector<std::vector<double>> guesses = {
+      {rad(row.hip_on), rad(row.hip_off), rad(row.knee_on), rad(row.knee_off)}};
+  {
+    RunOptions o = final;
+    o.tolerate_failures = true;
+    r.seed_schedule = revolve_from(model, table_schedule(guesses[0]), q0, feedback, o);
+  }
+  double best_sync = INFINITY, sync_on = 0;
+  for (int k = 0; k < 12; ++k, ++r.evaluations) {
+    const double on = rad(30.0 * k);
+    const double v = f({on, on + kPi, on, on + kPi}, search);
+    if (v < best_sync) best_sync = v, sync_on = on;
+  }
+  guesses.push_back({sync_on, sync_on + kPi, sync_on, sync_on + kPi});
+  guesses.insert(guesses.end(), others.begin(), others.end());
+  for (const auto& guess : guesses) {
+    std::vector<double> lower, upper;
+    for (double x : guess) lower.push_back(x - kPi / 2), upper.push_back(x + kPi / 2);
+    const Minimum m = minimize([&](const std::vector<double>& x) { return f(x, search); }, guess, lower, upper,
+                               kScanSpacing, 500);
+    r.evaluations += m.evaluations;
+    if (m.value < r.search_value) r.search_value = m.value, r.x = m.x, r.search_status = m.status;
+  }
+  // Polished at the final tolerance within 5 deg (see finish()).
+  std::vector<double> lower, upper;
+  for (double x : r.x) lower.push_back(x - rad(5)), upper.push_back(x + rad(5));
+  RunOptions polish = final;
+  polish.tolerate_failures = true;
+  const Minimum m = minimize([&](const std::vector<double>& x) { return f(x, polish); }, r.x, lower, upper, rad(1), 200);
+  r.evaluations += m.evaluations;
+  r.x = m.x;
+  r.polish_status = m.status;
+  r.final = ankle_revolution(model, r.x, start, a, final);
+  r.perturbation = INFINITY;
+  const double base = cost(r.final.revolution, start, final);
+  for (size_t k = 0; k < r.x.size(); ++k)
+    for (double sign : {-1.0, 1.0}) {
+      std::vector<double> x = r.x;
+      x[k] += sign * rad(1.0);
+      r.perturbation = std::min(r.perturbation, f(x, polish) - base);
+    }
+  return r;
+}
+
+
+AnkleLearningResult compute_ankle_feedback_learning(const Model& model, const AnkleOptions& options,
+                                                    Progress* progress) {
+  AnkleLearningResult result;
+  result.final = options.final;
+  result.search = options.final;
+  result.search.rtol = std::max(options.final.rtol, 1e-8);
+  result.search.tolerate_failures = true;
+  result.starts = options.starts;
+  result.rows = options.rows;
+  for (size_t i = 0; i < options.rows.size(); ++i) {
+    const SeedRow& seed = kTable31[options.rows[i]];
+    std::vector<AnkleResult> list;
+    std::vector<std::vector<double>> found;  // the completed optima so far, guesses for the next starts
+    for (int k = 0; k < options.starts; ++k) {
+      const double start = kTwoPi * k / options.starts;
+      if (progress) {
+        const AnkleResult* best = fastest(list);
+        (*progress)("Table 3.1 row " + std::to_string(options.rows[i] + 1) + " (" + std::to_string(i + 1) + "/" +
+                    std::to_string(options.rows.size()) + " rows: Kp = " + number(seed.kp) + ", Kv = " +
+                    number(seed.kv) + "), start " + std::to_string(k + 1) + "/" + std::to_string(options.starts) +
+                    " (theta4_0 = " + number(deg(start)) + " deg)" +
+                    (best ? ", fastest so far " + fixed(best->final.revolution.time, 4) + " s" : ""));
+      }
+      list.push_back(ankle_search(model, seed, start, result.search, result.final, found));
+      const AnkleResult& r = list.back();
+      const auto same = [&](const std::vector<double>& x) {
+        for (size_t j = 0; j < x.size(); ++j)
+          if (std::abs(std::remainder(x[j] - r.x[j], kTwoPi)) > rad(1)) return false;
+        return true;
+      };
+      if (r.failure.empty() && r.final.revolution.completed && std::none_of(found.begin(), found.end(), same))
+        found.push_back(r.x);
+    }
+    result.results.push_back(std::move(list));
+  }
+  return result;
+}
+
+const AnkleResult* fastest(const std::vector<AnkleResult>& row) {
+  const AnkleResult* best = nullptr;
+  for (const AnkleResult& r : row)
+    if (r.failure.empty() && r.final.revolution.completed &&
+        (!best || r.final.revolution.time < best->final.revolution.time))
+      best = &r;
+  return best;
+}
+
+namespace {
+
+// ----- output -------------------------------------------------------------------
+
+const std::map<std::string, std::string> kUnits = {
+    {"theta4_0", "rad"},       {"extension_from", "rad"},  {"extension_to", "rad"},        {"switch", "rad"},
+    {"time", "s"},             {"search_time", "s"},       {"work", "J"},                  {"energy_residual", "J"},
+    {"perturbation_1deg_min_change", "s"}, {"reached", "rad"}, {"ankle_max_deviation", "rad"}, {"phi_range", "rad"},
+    {"ankle_gain_range", "1"}, {"theta3_hat", "rad"},      {"kp", "N m/rad"},              {"kv", "N m s/rad"},
+    {"knee", "rad"},           {"hip", "rad"},             {"best_theta4_0", "rad"},       {"best_time", "s"},
+    {"best_knee", "rad"},      {"best_hip", "rad"},        {"torque", "N m"},              {"rtol", "1"},
+    {"search_rtol", "1"},      {"final_rtol", "1"},        {"wall_time", "s"}};
+
+nlohmann::ordered_json ankle_run_json(const AnkleRun& run, double target) {
+  const Revolution& rev = run.revolution;
+  nlohmann::ordered_json j;
+  j["completed"] = rev.completed;
+  j["time"] = rev.time;
+  j["reached"] = rev.reached;
+  j["work"] = rev.work;
+  j["energy_residual"] = rev.energy_residual;
+  j["segments"] = rev.segments;
+  j["ankle_max_deviation"] = run.ankle_deviation;
+  j["phi_range"] = {run.phi_min, run.phi_max};
+  j["ankle_gain_range"] = {run.gain_min, run.gain_max};
+  j["theta3_hat"] = target;
+  return j;
+}
+
+// The ankle range of the presets against the motion's phi.
+nlohmann::ordered_json range_check(const AnkleRun& run) {
+  nlohmann::ordered_json j;
+  j["physiological_70_140"] = run.phi_min >= rad(70) && run.phi_max <= rad(140);
+  j["seed_compatible_15_240"] = run.phi_min >= rad(15) && run.phi_max <= rad(240);
+  return j;
+}
+
+const std::vector<std::string> kAnkleScheduleKeys = {"start", "hip_on", "hip_off", "knee_on", "knee_off",
+                                                     "kp",    "kv",     "target"};
+
+void write_joint_angles(const Model& model, const std::vector<Sample>& samples, const std::string& path) {
+  const char* const names[] = {"theta1_l", "theta2_l", "theta3_l", "theta1_r", "theta2_r", "theta3_r"};
+  std::vector<std::string> header = {column("t", "s"), column("theta4", "rad"), column("theta4_rate", "rad/s")};
+  for (const char* n : names) header.push_back(column(n, "rad"));
+  header.push_back(column("knee_l", "rad"));
+  header.push_back(column("knee_r", "rad"));
+  for (int k = 0; k < model.num_inputs(); ++k) header.push_back(column(model.info().inputs[k].name, "N m"));
+  CsvWriter csv(path, header);
+  const int t1l = model.coordinate_index("theta1_l"), t2l = model.coordinate_index("theta2_l");
+  const int t1r = model.coordinate_index("theta1_r"), t2r = model.coordinate_index("theta2_r");
+  for (const Sample& p : samples) {
+    std::vector<double> row = {p.t, p.theta4, p.rate};
+    for (const char* n : names) row.push_back(p.q[model.coordinate_index(n)]);
+    row.push_back(p.q[t1l] + kPi - p.q[t2l]);
+    row.push_back(p.q[t1r] + kPi - p.q[t2r]);
+    row.insert(row.end(), p.u.begin(), p.u.end());
+    csv.row(row);
+  }
+  csv.close();
+}
+
+void plot_joint_angles(const std::string& csv, const std::string& png, const std::string& title) {
+  std::ostringstream plot;
+  plot << "set title '" << title << "'\nset xlabel 'time [s]'\nset ylabel 'angle [deg]'\nset grid\n"
+       << "set key outside right\nset datafile separator ','\nplot "
+       << gnuplot_string(csv) << " skip 1 using 1:($2*180/pi) with lines lw 2 lc rgb 'black' title 'theta4 (crank)', \\\n"
+       << "     '' skip 1 using 1:($4*180/pi) with lines lw 2 lc rgb 'blue' title 'theta1_l (thigh)', \\\n"
+       << "     '' skip 1 using 1:($5*180/pi) with lines lw 2 lc rgb 'red' title 'theta2_l (calf)', \\\n"
+       << "     '' skip 1 using 1:($6*180/pi) with lines lw 2 lc rgb 'dark-green' title 'theta3_l (foot)', \\\n"
+       << "     '' skip 1 using 1:($7*180/pi) with lines lw 2 dt 2 lc rgb 'blue' title 'theta1_r', \\\n"
+       << "     '' skip 1 using 1:($8*180/pi) with lines lw 2 dt 2 lc rgb 'red' title 'theta2_r', \\\n"
+       << "     '' skip 1 using 1:($9*180/pi) with lines lw 2 dt 2 lc rgb 'dark-green' title 'theta3_r', \\\n"
+       << "     '' skip 1 using 1:($10*180/pi) with lines lw 1 lc rgb 'orange' title 'knee_l'\n";
+  render_plot(png, plot.str(), 1200, 650);
+}
+
+std::string parameters_text(const Model& model) {
+  return model.changed_parameters().empty() ? "defaults (upright, d = 0.6 m)" : model.changed_parameters();
+}
+
+// The table's cells of a seed row that come before a start's (row, Kp, Kv,
+// theta3_hat) and after it (the seed's time and switch angles).
+std::string seed_head(int row, const SeedRow& s) {
+  return std::to_string(row + 1) + "," + number(s.kp) + "," + number(s.kv) + "," + fixed(rad(s.target_deg), 8);
+}
+std::string seed_tail(const SeedRow& s) {
+  return number(s.time) + "," + fixed(rad(s.knee_on), 8) + "," + fixed(rad(s.knee_off), 8) + "," +
+         fixed(rad(s.hip_on), 8) + "," + fixed(rad(s.hip_off), 8);
+}
+
+// One line per row and start: the optimum beside the seed's.
+void write_table(const AnkleLearningResult& result, StudyOutput& out) {
+  std::ostringstream table;
+  table << "row," << column("kp", "N m/rad") << "," << column("kv", "N m s/rad") << "," << column("theta3_hat", "rad")
+        << "," << column("theta4_0", "rad") << "," << column("time", "s");
+  for (const char* name : {"knee_on", "knee_off", "hip_on", "hip_off", "ankle_max_deviation", "phi_min", "phi_max"})
+    table << "," << column(name, "rad");
+  table << "," << column("seed_time", "s");
+  for (const char* name : {"seed_knee_on", "seed_knee_off", "seed_hip_on", "seed_hip_off"})
+    table << "," << column(name, "rad");
+  table << ",status\n";
+  for (size_t i = 0; i < result.results.size(); ++i)
+    for (const AnkleResult& r : result.results[i]) {
+      table << seed_head(result.rows[i], r.seed) << "," << fixed(r.start, 8) << ",";
+      if (!r.failure.empty()) {
+        std::string quoted = "\"failed: ";
+        for (char c : r.failure) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+        table << ",,,,,,,," << seed_tail(r.seed) << "," << quoted << "\"\n";
+        continue;
+      }
+      const bool done = r.final.revolution.completed;
+      table << (done ? fixed(r.final.revolution.time, 9) : "") << "," << fixed(wrap_turn(r.x[2]), 8) << ","
+            << fixed(wrap_turn(r.x[3]), 8) << "," << fixed(wrap_turn(r.x[0]), 8) << "," << fixed(wrap_turn(r.x[1]), 8)
+            << "," << fixed(r.final.ankle_deviation, 8) << "," << fixed(r.final.phi_min, 6) << ","
+            << fixed(r.final.phi_max, 6) << "," << seed_tail(r.seed) << "," << status_text(r.final.revolution, r.start)
+            << "\n";
+    }
+  write_file_atomic(out.path("table.csv"), table.str());
+}
+
+nlohmann::ordered_json start_json(const AnkleResult& r) {
+  nlohmann::ordered_json j;
+  j["theta4_0"] = r.start;
+  if (!r.failure.empty()) {
+    j["failure"] = r.failure;
+    return j;
+  }
+  j["hip"] = joint_json(window(r.x[0], r.x[1]));
+  j["knee"] = joint_json(window(r.x[2], r.x[3]));
+  const nlohmann::ordered_json measured = ankle_run_json(r.final, rad(r.seed.target_deg));
+  for (const auto& [k, v] : measured.items()) j[k] = v;
+  j["ankle_range_kept"] = range_check(r.final);
+  j["search_time"] = r.search_value;
+  j["evaluations"] = r.evaluations;
+  j["search_status"] = r.search_status;
+  j["polish_status"] = r.polish_status;
+  j["perturbation_1deg_min_change"] = r.perturbation;
+  j["seed_schedule"] = {{"completed", r.seed_schedule.completed},
+                        {"time", r.seed_schedule.time},
+                        {"reached", r.seed_schedule.reached},
+                        {"failed", r.seed_schedule.failed}};
+  return j;
+}
+
+nlohmann::ordered_json row_json(int row, const std::vector<AnkleResult>& list) {
+  nlohmann::ordered_json entry, per_start = nlohmann::ordered_json::array();
+  for (const AnkleResult& r : list) per_start.push_back(start_json(r));
+  const SeedRow& s = kTable31[row];
+  entry["row"] = row + 1;
+  entry["kp"] = s.kp;
+  entry["kv"] = s.kv;
+  entry["theta3_hat"] = rad(s.target_deg);
+  entry["seed"] = {{"time", s.time}, {"knee", {rad(s.knee_on), rad(s.knee_off)}}, {"hip", {rad(s.hip_on), rad(s.hip_off)}}};
+  if (const AnkleResult* best = fastest(list)) {
+    entry["best_theta4_0"] = best->start;
+    entry["best_time"] = best->final.revolution.time;
+    entry["best_knee"] = {wrap_turn(best->x[2]), wrap_turn(best->x[3])};
+    entry["best_hip"] = {wrap_turn(best->x[0]), wrap_turn(best->x[1])};
+  }
+  entry["per_start"] = per_start;
+  return entry;
+}
+
+// The joint angles of row 4's fastest start (or the fastest of any row).
+void plot_fastest(const Model& model, const AnkleLearningResult& result, StudyOutput& out) {
+  const AnkleResult* plotted = nullptr;
+  for (size_t i = 0; i < result.results.size(); ++i)
+    if (result.rows[i] == 3) plotted = fastest(result.results[i]);
+  if (!plotted)
+    for (const auto& list : result.results) {
+      const AnkleResult* best = fastest(list);
+      if (best && (!plotted || best->final.revolution.time < plotted->final.revolution.time)) plotted = best;
+    }
+  if (!plotted) return;
+  const std::string csv = out.path("joint_angles.csv");
+  write_joint_angles(model, plotted->final.samples, csv);
+  const SeedRow& s = plotted->seed;
+  plot_joint_angles(csv, out.path("joint_angles.png"),
+                    "bicycle_3dof, Kp = " + number(s.kp) + ", Kv = " + number(s.kv) + ", theta3_hat = " +
+                        number(s.target_deg) + " deg, from theta4_0 = " + number(deg(plotted->start)) +
+                        " deg: bang-bang hip and knee " + number(result.final.torque) + " N m");
+  out.summary["plotted"] = {
+      {"kp", s.kp}, {"kv", s.kv}, {"theta3_hat", rad(s.target_deg)}, {"theta4_0", plotted->start}};
+}
+
+}  // namespace
+
+void report_ankle_feedback_learning(const Model& model, const AnkleLearningResult& result, StudyOutput& out) {
+  write_table(result, out);
+  nlohmann::ordered_json rows_json = nlohmann::ordered_json::array();
+  std::string line = "Table 3.1, fastest revolution per row:";
+  for (size_t i = 0; i < result.results.size(); ++i) {
+    rows_json.push_back(row_json(result.rows[i], result.results[i]));
+    const AnkleResult* best = fastest(result.results[i]);
+    line += std::string(i ? "," : "") + " row " + std::to_string(result.rows[i] + 1) + " " +
+            (best ? fixed(best->final.revolution.time, 4) + " s" : "none") + " (seed " +
+            number(kTable31[result.rows[i]].time) + " s)";
+  }
+  plot_fastest(model, result, out);
+  out.summary["model"] = model.name();
+  out.summary["parameters"] = parameters_text(model);
+  out.summary["torque"] = result.final.torque;
+  out.summary["starts"] = result.starts;
+  out.summary["search_rtol"] = result.search.rtol;
+  out.summary["final_rtol"] = result.final.rtol;
+  out.summary["schedule"] =
+      "+U on [on, off) of the crank angle, -U elsewhere, per joint of the left leg; the right leg the opposite torque "
+      "at the same crank angles; ankles u = Kp (theta3_hat - theta3) - Kv theta3', from rest at theta3 = theta3_hat";
+  out.summary["rows"] = rows_json;
+  out.say(line);
+}
+
+namespace {
+
+void run_ankle_schedule(const StudyArgs& args, const Model& model, const RunOptions& options, StudyOutput& out) {
+  for (const char* key : {"start", "hip_on", "hip_off", "knee_on", "knee_off", "target"})
+    if (!args.options.count(key))
+      throw Error(std::string("ankle_feedback_learning: a schedule needs ") + key +
+                  " (start, hip_on, hip_off, knee_on, knee_off, target in deg; kp, kv)");
+  const double start_deg = option(args, "start", 0);
+  const Joint hip = joint_option(args, "hip", start_deg), knee = joint_option(args, "knee", start_deg);
+  const AnkleControl a{option(args, "kp", 0), option(args, "kv", 0), rad(option(args, "target", 0))};
+  if (!(a.kp >= 0) || !(a.kv >= 0) || !std::isfinite(a.kp) || !std::isfinite(a.kv))
+    throw Error("ankle_feedback_learning: kp and kv must be >= 0 (got kp = " + number(a.kp) + ", kv = " + number(a.kv) + ")");
+  const AnkleRun run = ankle_revolution(model, {hip.on, hip.off, knee.on, knee.off}, rad(start_deg), a, options);
+  write_joint_angles(model, run.samples, out.path("schedule.csv"));
+  out.summary["model"] = model.name();
+  out.summary["parameters"] = parameters_text(model);
+  out.summary["torque"] = options.torque;
+  out.summary["rtol"] = options.rtol;
+  out.summary["theta4_0"] = rad(start_deg);
+  out.summary["kp"] = a.kp;
+  out.summary["kv"] = a.kv;
+  out.summary["hip"] = joint_json(hip);
+  out.summary["knee"] = joint_json(knee);
+  out.summary["right_leg"] = "opposite";
+  const nlohmann::ordered_json measured = ankle_run_json(run, a.target);
+  for (const auto& [k, v] : measured.items()) out.summary[k] = v;
+  out.summary["ankle_range_kept"] = range_check(run);
+  const Revolution& r = run.revolution;
+  out.say(r.completed ? "one revolution from theta4_0 = " + number(start_deg) + " deg in " + fixed(r.time, 9) +
+                            " s, ankles within " + fixed(deg(run.ankle_deviation), 2) + " deg of theta3_hat"
+                      : "no revolution from theta4_0 = " + number(start_deg) + " deg: " + status_text(r, rad(start_deg)));
+}
+
+// rows: the digits of Table 3.1's rows to run, such as 4 or 1234.
+std::vector<int> rows_option(const StudyArgs& args) {
+  const double value = option(args, "rows", 1234);
+  std::vector<int> rows;
+  for (char c : std::to_string(static_cast<long long>(value))) {
+    if (c < '1' || c > '4' || value != std::floor(value))
+      throw Error("ankle_feedback_learning: rows must be digits 1 to 4 naming Table 3.1's rows, such as 1234 (got " +
+                  number(value) + ")");
+    rows.push_back(c - '1');
+  }
+  return rows;
+}
+
+void run_ankle(const StudyArgs& args, StudyOutput& out) {
+  std::vector<std::string> keys = {"torque", "starts", "rows", "time_limit", "rtol"};
+  keys.insert(keys.end(), kAnkleScheduleKeys.begin(), kAnkleScheduleKeys.end());
+  allow_options(args, "ankle_feedback_learning", keys);
+  const auto wall_start = std::chrono::steady_clock::now();
+  AnkleOptions options;
+  options.final = final_options(args, "ankle_feedback_learning", 10, 3);
+  const Model model = configured_model("bicycle_3dof", args);
+  bool schedule = false;
+  for (const auto& key : kAnkleScheduleKeys) schedule = schedule || args.options.count(key) > 0;
+  if (schedule) {
+    if (args.options.count("starts") || args.options.count("rows"))
+      throw Error("ankle_feedback_learning: starts and rows are for the search, not for a given schedule");
+    run_ankle_schedule(args, model, options.final, out);
+    out.summary["units"] = units_of(out.summary, kUnits);
+    return;
+  }
+  const double starts_option = option(args, "starts", 1);
+  if (!(starts_option >= 1 && starts_option <= 360) || starts_option != std::floor(starts_option))
+    throw Error("ankle_feedback_learning: starts must be a whole number from 1 to 360 (got " + number(starts_option) + ")");
+  options.starts = static_cast<int>(starts_option);
+  options.rows = rows_option(args);
+  report_ankle_feedback_learning(model, compute_ankle_feedback_learning(model, options, &out.progress), out);
+  out.summary["wall_time"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  out.summary["units"] = units_of(out.summary, kUnits);
+}
+
+}  // namespace
+
+BIODYN_REGISTER_STUDY(kAnkleFeedbackLearning, "ankle_feedback_learning",
+                      "seed 001 section 3.6, Table 3.1: minimum revolution time of bicycle_3dof with bang-bang hip and "
+                      "knee torques and PD-controlled ankles",
+                      "bicycle_3dof",
+                      "torque=10: bound U in N m; starts=1: starting crank angles 360/starts deg apart (from 0); rows=1234: "
+                      "Table 3.1's rows to run; time_limit=3: s per revolution; rtol=1e-10: of the reported times "
+                      "(searches use 1e-8); one schedule instead of the search: start=DEG,hip_on=DEG,hip_off=DEG,"
+                      "knee_on=DEG,knee_off=DEG,target=DEG (theta3_hat),kp=N m/rad,kv=N m s/rad",
+                      run_ankle);
+
+}  // namespace biodyn::studies
