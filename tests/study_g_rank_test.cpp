@@ -100,14 +100,14 @@ biodyn::Model seat_model(int seat) {
 // close), and where turning that leg's foot by 1e-6 rad either opens the
 // loop or raises sigma3 (at least one of the two directions closes).
 TEST_F(GRankStudy, RankDeficientPointsAreConfirmedAndLieWhereALegIsStraight) {
-  const int seat = points_.column("seat"), deficient = points_.column("rank_deficient");
+  const int seat = points_.column("seat [1]"), deficient = points_.column("rank_deficient [1]");
   int confirmed = 0;
   for (const auto& row : points_.rows) {
     if (row[deficient] != 1) continue;
     const biodyn::Model model = seat_model(static_cast<int>(row[seat]));
     biodyn::Data data(model);
-    Eigen::Vector3d q(row[points_.column("theta3_l_deg")] * kDeg, row[points_.column("theta3_r_deg")] * kDeg,
-                      row[points_.column("theta4_deg")] * kDeg);
+    Eigen::Vector3d q(row[points_.column("theta3_l [rad]")], row[points_.column("theta3_r [rad]")],
+                      row[points_.column("theta4 [rad]")]);
     const double sigma3 = singular_values(model, data, q)[2];
     EXPECT_LT(sigma3, 1e-5) << "at " << q.transpose() / kDeg;
     // The straighter leg: its knee angle theta1 + pi - theta2 is pi.
@@ -138,7 +138,7 @@ TEST_F(GRankStudy, RankDeficientPointsAreConfirmedAndLieWhereALegIsStraight) {
   int reported = 0;
   for (const auto& [name, seat_summary] : summary_["seats"].items()) {
     reported += seat_summary["rank_deficient_points"].get<int>();
-    EXPECT_LT(seat_summary["largest_reach_margin_of_rank_deficient_points_m"].get<double>(), 1e-9) << name;
+    EXPECT_LT(seat_summary["largest_reach_margin_of_rank_deficient_points"].get<double>(), 1e-9) << name;
   }
   EXPECT_EQ(reported, confirmed);
 }
@@ -196,7 +196,7 @@ TEST_F(GRankStudy, RecumbentIsTheUprightSeatTurned) {
     const Eigen::VectorXd s = singular_values(model, data, q);
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(s[k], sympy[k], 1e-12 * sympy[0]) << "seat " << seat;
   }
-  EXPECT_NEAR(summary_["recumbent_is_upright_turned"]["turn_deg"].get<double>(), 65, 1e-9);
+  EXPECT_NEAR(summary_["recumbent_is_upright_turned"]["turn"].get<double>(), 65 * kDeg, 1e-9);
   EXPECT_LT(
       summary_["recumbent_is_upright_turned"]["largest_singular_value_difference_relative_to_sigma1"].get<double>(),
       1e-12);
