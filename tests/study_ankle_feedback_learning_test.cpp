@@ -21,6 +21,8 @@
 #include "biodyn/error.hpp"
 #include "biodyn/simulate.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/registry.hpp"
+#include "biodyn/analysis/studies/ankle_feedback_learning.hpp"
 
 namespace {
 
@@ -202,6 +204,34 @@ TEST(AnkleFeedbackLearning, BadInputIsAnError) {
   Options missing = kSchedule;
   missing.erase("target");
   EXPECT_THROW(run_study(missing), biodyn::Error);
+}
+
+}  // namespace
+
+// ----- the compute half, called directly (no files) ---------------------------
+
+namespace {
+
+// Row 4 from theta4_0 = 0 against docs/studies/ankle_feedback_learning.md
+// (0.640338 s; knee 84.48 / 264.01 deg, hip 120.92 / 300.68 deg; the search
+// settles the flat valley's angles to a few hundredths of a degree).
+TEST(AnkleFeedbackLearningCompute, RowFourFromZeroGivesTheDocumentedOptimum) {
+  const biodyn::Model model(biodyn::find_model("bicycle_3dof"));
+  studies::AnkleOptions options;
+  options.rows = {3};
+  const studies::AnkleLearningResult result = studies::compute_ankle_feedback_learning(model, options);
+  ASSERT_EQ(result.results.size(), 1u);
+  ASSERT_EQ(result.results[0].size(), 1u);
+  const studies::AnkleResult& r = result.results[0][0];
+  ASSERT_TRUE(r.failure.empty()) << r.failure;
+  ASSERT_TRUE(r.final.revolution.completed);
+  EXPECT_EQ(studies::fastest(result.results[0]), &r);
+  EXPECT_NEAR(r.final.revolution.time, 0.640338, 2e-6);
+  const double documented[] = {120.92, 300.68, 84.48, 264.01};  // hip on, off, knee on, off
+  for (int k = 0; k < 4; ++k)
+    EXPECT_LT(std::abs(std::remainder(r.x[k] / kDeg - documented[k], 360.0)), 0.1) << k;
+  EXPECT_GT(r.perturbation, 0);
+  EXPECT_FALSE(r.seed_schedule.completed);  // the seed's angles do not turn the crank here
 }
 
 }  // namespace

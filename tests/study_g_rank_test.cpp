@@ -22,6 +22,7 @@
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/analysis/studies/g_rank.hpp"
 
 namespace {
 
@@ -214,6 +215,44 @@ TEST(GRankOptions, UnknownOptionIsAnError) {
     EXPECT_NE(std::string(e.what()).find("unknown option 'theta5_starts'"), std::string::npos) << e.what();
   }
   fs::remove_all(args.results_dir);
+}
+
+}  // namespace
+
+// ----- the compute half, called directly (no files) ---------------------------
+
+namespace {
+
+// sigma3 near a straight left leg against docs/studies/g_rank.md's table
+// (3 digits), each foot angle the last before the reach margin drops below
+// the target (Boost.Math's TOMS 748); a small search's counts add up.
+TEST(GRankCompute, Sigma3NearAStraightLegAndSmallSearch) {
+  biodyn::studies::GRankOptions options;
+  options.theta4_starts = 2;
+  options.theta3_starts = 2;
+  options.range_starts = 1;
+  options.map_step = 0;
+  const biodyn::Model model(biodyn::find_model("bicycle_3dof"));
+  const biodyn::studies::GRankResult r = biodyn::studies::compute_g_rank(model, options);
+  const double margins[] = {1e-3, 1e-5, 1e-7, 1e-9, 1e-11, 1e-13};
+  const double sigma3[] = {0.682, 0.0760, 0.00757, 7.57e-4, 7.57e-5, 7.57e-6};
+  ASSERT_EQ(r.near_straight.size(), 6u);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_GT(r.near_straight[k].margin, margins[k]) << k;
+    EXPECT_LT(r.near_straight[k].margin, margins[k] * (1 + 1e-3) + 1e-15) << k;
+    EXPECT_NEAR(r.near_straight[k].sigma3, sigma3[k], 0.006 * sigma3[k]) << k;
+  }
+  EXPECT_NEAR(r.turn, 65 * kDeg, 1e-12);
+  EXPECT_LT(r.turned_difference, 1e-12);
+  ASSERT_EQ(r.seats.size(), 2u);
+  for (const auto& seat : r.seats) {
+    EXPECT_EQ(seat.runs, static_cast<int>(seat.points.size())) << seat.name;
+    EXPECT_EQ(seat.straight[0] + seat.straight[1], seat.deficient) << seat.name;
+    int deficient = 0;
+    for (const auto& p : seat.points) deficient += p.deficient;
+    EXPECT_EQ(deficient, seat.deficient) << seat.name;
+    EXPECT_GT(seat.runs, 0) << seat.name;
+  }
 }
 
 }  // namespace

@@ -17,6 +17,8 @@
 
 #include "biodyn/error.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/registry.hpp"
+#include "biodyn/analysis/studies/learning.hpp"
 
 namespace {
 
@@ -256,6 +258,36 @@ TEST(Learning, BadInputGivesOneLineErrors) {
   expect_one_line_error({{"starts", 0}}, "starts must be a whole number");
   expect_one_line_error({{"start", 0}, {"hip_on", 123}}, "hip_on and hip_off go together");
   expect_one_line_error({{"tourque", 20}}, "unknown option 'tourque'");
+}
+
+}  // namespace
+
+// ----- the compute half, called directly (no files) ---------------------------
+
+namespace {
+
+// One start, theta4_0 = 150 deg (the fastest), every case against the row of
+// docs/studies/learning.md's table "Our times" (4 decimals), and the turning
+// points against its table of the analytic rule (123.2345, 299.0477, 85,
+// 265 deg).
+TEST(LearningCompute, OneStartGivesTheDocumentedRow) {
+  const biodyn::Model model(biodyn::find_model("bicycle_1dof"));
+  const studies::TurningPoints tp = studies::turning_points(model);
+  EXPECT_NEAR(tp.hip_min / kDeg, 123.2345, 1e-4);
+  EXPECT_NEAR(tp.hip_max / kDeg, 299.0477, 1e-4);
+  EXPECT_NEAR(tp.knee_min / kDeg, 85, 1e-8);
+  EXPECT_NEAR(tp.knee_max / kDeg, 265, 1e-8);
+  const studies::RunOptions final{20, 1e-10, 2, false};
+  const auto row = studies::learning_start(model, tp, studies::learning_search_options(final), final, 150 * kDeg);
+  const double documented[] = {0.2579, 0.2626, 0.2610, 0.2604, 0.2586, 0.2579, 0.2579};
+  ASSERT_EQ(row.size(), std::size(documented));
+  for (size_t c = 0; c < row.size(); ++c) {
+    EXPECT_EQ(row[c].name, studies::kLearningCases[c]);
+    ASSERT_TRUE(row[c].final.completed) << row[c].name;
+    EXPECT_NEAR(row[c].final.time, documented[c], 5e-5) << row[c].name;
+    // The energy balance of the reported run.
+    EXPECT_LT(std::abs(row[c].final.energy_residual), 1e-8 * std::abs(row[c].final.work)) << row[c].name;
+  }
 }
 
 }  // namespace

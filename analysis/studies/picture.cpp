@@ -1,29 +1,27 @@
 // A picture of a model: its drawing (the polylines of its model file) at a
 // chosen configuration, as a PNG, so a user sees that the model is the one
 // they meant. Works for every model with a `drawing`.
+#include "biodyn/analysis/studies/picture.hpp"
+
 #include <cmath>
 #include <sstream>
 
-#include "biodyn/drawing.hpp"
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
-#include "biodyn/analysis/study.hpp"
+#include "biodyn/analysis/report.hpp"
 
 namespace biodyn::studies {
-namespace {
 
-// One picture: model at the independent coordinates `q_independent`.
-void draw(const Model& model, const Eigen::VectorXd& q_independent, const std::string& title, StudyOutput& out,
-          const std::string& suffix) {
+PictureResult compute_picture(const Model& model, const Eigen::VectorXd& q_independent) {
   const ModelInfo& info = model.info();
+  PictureResult result;
+  result.model = info.name;
+  result.q_independent = q_independent;
   Data data(model);
   assemble(model, data, q_independent.data());
-  const StickFigure figure = stick_figure(model, data.q.data());
-  const std::vector<double>& xy = figure.xy;
-  // Labels for the drawn points, one per place (H_l and H coincide when the
-  // loop is closed).
-  std::ostringstream labels;
+  result.figure = stick_figure(model, data.q.data());
+  const std::vector<double>& xy = result.figure.xy;
   std::vector<int> labelled;
   for (int k = 0; k < info.num_drawing_indices; ++k) {
     const int i = info.drawing[k];
@@ -32,19 +30,37 @@ void draw(const Model& model, const Eigen::VectorXd& q_independent, const std::s
     for (int j : labelled) seen |= std::hypot(xy[2 * i] - xy[2 * j], xy[2 * i + 1] - xy[2 * j + 1]) < 1e-9;
     if (seen) continue;
     labelled.push_back(i);
-    labels << xy[2 * i] << " " << xy[2 * i + 1] << " " << info.points[i].name << "\n";
+    result.labels.push_back({xy[2 * i], xy[2 * i + 1], info.points[i].name});
   }
+  std::ostringstream title;
+  title << info.name;
+  for (int k = 0; k < q_independent.size(); ++k)
+    title << (k ? ", " : " at ") << info.coordinates[info.independent_index[k]].name << " = "
+          << q_independent[k] * 180 / M_PI << " deg";
+  result.title = title.str();
+  return result;
+}
+
+void report_picture(const PictureResult& result, StudyOutput& out) {
+  const StickFigure& figure = result.figure;
+  std::ostringstream labels;
+  for (const auto& l : result.labels) labels << l.x << " " << l.y << " " << l.name << "\n";
   // Every polyline is its own index; labels are the last block.
-  const std::string data_path = out.path(suffix + ".dat");
+  const std::string data_path = out.path(result.model + ".dat");
   write_file_atomic(data_path, figure.polylines + labels.str());
   const int blocks = figure.num_polylines;
   std::ostringstream script;
-  script << "set title '" << title << "'\nset grid\nunset key\n"
+  script << "set title '" << result.title << "'\nset grid\nunset key\n"
          << square_view(figure.lo_x, figure.hi_x, figure.lo_y, figure.hi_y) << "set xlabel 'x [m]'\nset ylabel 'y [m]'\n"
          << "plot for [i=0:" << blocks - 1 << "] " << gnuplot_string(data_path) << " index i with linespoints lw 3 pt 7 ps 1.2 lc i+1, \\\n"
          << "     " << gnuplot_string(data_path) << " index " << blocks << " using 1:2:3 with labels offset 1.2,0.8 font 'Sans,10'\n";
-  render_plot(out.path(suffix + ".png"), script.str(), 800, 800);
+  render_plot(out.path(result.model + ".png"), script.str(), 800, 800);
+  out.summary["model"] = result.model;
+  out.say("drew " + result.title + " (" + std::to_string(figure.num_polylines) + " polylines, " +
+          std::to_string(result.labels.size()) + " named points)");
 }
+
+namespace {
 
 void run(const StudyArgs& args, StudyOutput& out) {
   allow_options(args, "picture", {"theta4"});
@@ -59,13 +75,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
     const int k = model.independent_position("theta4");
     q[k] = option(args, "theta4", 0) * M_PI / 180;
   }
-  std::ostringstream title;
-  title << info.name;
-  for (int k = 0; k < q.size(); ++k)
-    title << (k ? ", " : " at ") << info.coordinates[info.independent_index[k]].name << " = " << q[k] * 180 / M_PI
-          << " deg";
-  draw(model, q, title.str(), out, info.name);
-  out.summary["model"] = info.name;
+  report_picture(compute_picture(model, q), out);
 }
 
 }  // namespace
