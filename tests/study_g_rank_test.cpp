@@ -22,6 +22,7 @@
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/analysis/studies/g_rank.hpp"
 
 namespace {
 
@@ -100,14 +101,14 @@ biodyn::Model seat_model(int seat) {
 // close), and where turning that leg's foot by 1e-6 rad either opens the
 // loop or raises sigma3 (at least one of the two directions closes).
 TEST_F(GRankStudy, RankDeficientPointsAreConfirmedAndLieWhereALegIsStraight) {
-  const int seat = points_.column("seat"), deficient = points_.column("rank_deficient");
+  const int seat = points_.column("seat [1]"), deficient = points_.column("rank_deficient [1]");
   int confirmed = 0;
   for (const auto& row : points_.rows) {
     if (row[deficient] != 1) continue;
     const biodyn::Model model = seat_model(static_cast<int>(row[seat]));
     biodyn::Data data(model);
-    Eigen::Vector3d q(row[points_.column("theta3_l_deg")] * kDeg, row[points_.column("theta3_r_deg")] * kDeg,
-                      row[points_.column("theta4_deg")] * kDeg);
+    Eigen::Vector3d q(row[points_.column("theta3_l [rad]")], row[points_.column("theta3_r [rad]")],
+                      row[points_.column("theta4 [rad]")]);
     const double sigma3 = singular_values(model, data, q)[2];
     EXPECT_LT(sigma3, 1e-5) << "at " << q.transpose() / kDeg;
     // The straighter leg: its knee angle theta1 + pi - theta2 is pi.
@@ -138,7 +139,7 @@ TEST_F(GRankStudy, RankDeficientPointsAreConfirmedAndLieWhereALegIsStraight) {
   int reported = 0;
   for (const auto& [name, seat_summary] : summary_["seats"].items()) {
     reported += seat_summary["rank_deficient_points"].get<int>();
-    EXPECT_LT(seat_summary["largest_reach_margin_of_rank_deficient_points_m"].get<double>(), 1e-9) << name;
+    EXPECT_LT(seat_summary["largest_reach_margin_of_rank_deficient_points"].get<double>(), 1e-9) << name;
   }
   EXPECT_EQ(reported, confirmed);
 }
@@ -196,7 +197,7 @@ TEST_F(GRankStudy, RecumbentIsTheUprightSeatTurned) {
     const Eigen::VectorXd s = singular_values(model, data, q);
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(s[k], sympy[k], 1e-12 * sympy[0]) << "seat " << seat;
   }
-  EXPECT_NEAR(summary_["recumbent_is_upright_turned"]["turn_deg"].get<double>(), 65, 1e-9);
+  EXPECT_NEAR(summary_["recumbent_is_upright_turned"]["turn"].get<double>(), 65 * kDeg, 1e-9);
   EXPECT_LT(
       summary_["recumbent_is_upright_turned"]["largest_singular_value_difference_relative_to_sigma1"].get<double>(),
       1e-12);
@@ -214,6 +215,44 @@ TEST(GRankOptions, UnknownOptionIsAnError) {
     EXPECT_NE(std::string(e.what()).find("unknown option 'theta5_starts'"), std::string::npos) << e.what();
   }
   fs::remove_all(args.results_dir);
+}
+
+}  // namespace
+
+// ----- the compute half, called directly (no files) ---------------------------
+
+namespace {
+
+// sigma3 near a straight left leg against docs/studies/g_rank.md's table
+// (3 digits), each foot angle the last before the reach margin drops below
+// the target (Boost.Math's TOMS 748); a small search's counts add up.
+TEST(GRankCompute, Sigma3NearAStraightLegAndSmallSearch) {
+  biodyn::studies::GRankOptions options;
+  options.theta4_starts = 2;
+  options.theta3_starts = 2;
+  options.range_starts = 1;
+  options.map_step = 0;
+  const biodyn::Model model(biodyn::find_model("bicycle_3dof"));
+  const biodyn::studies::GRankResult r = biodyn::studies::compute_g_rank(model, options);
+  const double margins[] = {1e-3, 1e-5, 1e-7, 1e-9, 1e-11, 1e-13};
+  const double sigma3[] = {0.682, 0.0760, 0.00757, 7.57e-4, 7.57e-5, 7.57e-6};
+  ASSERT_EQ(r.near_straight.size(), 6u);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_GT(r.near_straight[k].margin, margins[k]) << k;
+    EXPECT_LT(r.near_straight[k].margin, margins[k] * (1 + 1e-3) + 1e-15) << k;
+    EXPECT_NEAR(r.near_straight[k].sigma3, sigma3[k], 0.006 * sigma3[k]) << k;
+  }
+  EXPECT_NEAR(r.turn, 65 * kDeg, 1e-12);
+  EXPECT_LT(r.turned_difference, 1e-12);
+  ASSERT_EQ(r.seats.size(), 2u);
+  for (const auto& seat : r.seats) {
+    EXPECT_EQ(seat.runs, static_cast<int>(seat.points.size())) << seat.name;
+    EXPECT_EQ(seat.straight[0] + seat.straight[1], seat.deficient) << seat.name;
+    int deficient = 0;
+    for (const auto& p : seat.points) deficient += p.deficient;
+    EXPECT_EQ(deficient, seat.deficient) << seat.name;
+    EXPECT_GT(seat.runs, 0) << seat.name;
+  }
 }
 
 }  // namespace

@@ -17,6 +17,8 @@
 
 #include "biodyn/error.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/registry.hpp"
+#include "biodyn/analysis/studies/learning.hpp"
 
 namespace {
 
@@ -44,7 +46,7 @@ nlohmann::json run_study(const std::string& name, const Options& options) {
 double schedule_time(const Options& options) {
   const nlohmann::json summary = run_study("schedule", options);
   EXPECT_TRUE(summary["completed"].get<bool>());
-  return summary["time_s"].get<double>();
+  return summary["time"].get<double>();
 }
 
 // Reference times from the independent SymPy model of the spec
@@ -133,12 +135,12 @@ Leg closed_form_leg(double theta4) {
 // Options of one joint of a searched optimum, its switch angles moved by
 // `shift` deg.
 void add_joint(Options& o, const std::string& joint, const nlohmann::json& j, double shift_on, double shift_off) {
-  if (j.contains("switch_deg")) {
-    o[joint + "_switch"] = j["switch_deg"].get<double>() + shift_on;
+  if (j.contains("switch")) {
+    o[joint + "_switch"] = j["switch"].get<double>() / kDeg + shift_on;
     o[joint + "_before"] = j["before"].get<std::string>() == "+" ? 1 : -1;
     return;
   }
-  const double on = j["extension_from_deg"].get<double>(), to = j["extension_to_deg"].get<double>();
+  const double on = j["extension_from"].get<double>() / kDeg, to = j["extension_to"].get<double>() / kDeg;
   o[joint + "_on"] = on + shift_on;
   o[joint + "_off"] = (to > on ? to : to + 360) + shift_off;
 }
@@ -163,7 +165,7 @@ TEST(Learning, SearchFindsLocalMinimaAndTheAnalyticRule) {
   const auto optimum = [&](const std::string& name) -> const nlohmann::json& {
     return summary["cases"][name]["per_start"][0];
   };
-  const auto time = [&](const std::string& name) { return optimum(name)["time_s"].get<double>(); };
+  const auto time = [&](const std::string& name) { return optimum(name)["time"].get<double>(); };
 
   struct Move {
     const char* case_name;
@@ -179,19 +181,19 @@ TEST(Learning, SearchFindsLocalMinimaAndTheAnalyticRule) {
     const nlohmann::json& best = optimum(m.case_name);
     ASSERT_TRUE(best["completed"].get<bool>()) << m.case_name;
     for (double sign : {-1.0, 1.0}) {
-      Options o = {{"start", best["theta4_0_deg"].get<double>()}};
+      Options o = {{"start", best["theta4_0"].get<double>() / kDeg}};
       add_joint(o, "hip", best["hip"], sign * m.hip_on, sign * m.hip_off);
       add_joint(o, "knee", best["knee"], sign * m.knee_on, sign * m.knee_off);
       if (best["right_leg"].get<std::string>() == "opposite") o["right_opposite"] = 1;
-      EXPECT_GT(schedule_time(o) - best["time_s"].get<double>(), 0.0)
+      EXPECT_GT(schedule_time(o) - best["time"].get<double>(), 0.0)
           << m.case_name << " moved by " << sign << " deg: " << nlohmann::json(o).dump();
     }
   }
 
-  const nlohmann::json& tp = summary["turning_points_deg"];
-  EXPECT_NEAR(tp["knee_l_min"].get<double>(), 85, 1e-8);
-  EXPECT_NEAR(tp["knee_l_max"].get<double>(), 265, 1e-8);
-  const double hip_min = tp["theta1_l_min"].get<double>() * kDeg, hip_max = tp["theta1_l_max"].get<double>() * kDeg;
+  const nlohmann::json& tp = summary["turning_points"];  // rad
+  EXPECT_NEAR(tp["knee_l_min"].get<double>() / kDeg, 85, 1e-8);
+  EXPECT_NEAR(tp["knee_l_max"].get<double>() / kDeg, 265, 1e-8);
+  const double hip_min = tp["theta1_l_min"].get<double>(), hip_max = tp["theta1_l_max"].get<double>();
   EXPECT_NEAR(std::remainder(closed_form_leg(hip_min).theta2 - hip_min, 2 * kPi), 0, 1e-9);
   EXPECT_NEAR(std::remainder(closed_form_leg(hip_max).theta2 - hip_max - kPi, 2 * kPi), 0, 1e-9);
   for (double side : {-1.0, 1.0}) {
@@ -209,10 +211,10 @@ TEST(Learning, SearchFindsLocalMinimaAndTheAnalyticRule) {
   EXPECT_NEAR(time("case3"), analytic, 1e-8);
   const nlohmann::json& hip = optimum("case3")["hip"];
   const nlohmann::json& knee = optimum("case3")["knee"];
-  EXPECT_NEAR(std::remainder(hip["extension_from_deg"].get<double>() - tp["theta1_l_min"].get<double>(), 360), 0, 0.3);
-  EXPECT_NEAR(std::remainder(hip["extension_to_deg"].get<double>() - tp["theta1_l_max"].get<double>(), 360), 0, 0.3);
-  EXPECT_NEAR(std::remainder(knee["extension_from_deg"].get<double>() - 85, 360), 0, 0.3);
-  EXPECT_NEAR(std::remainder(knee["extension_to_deg"].get<double>() - 265, 360), 0, 0.3);
+  EXPECT_NEAR(std::remainder(hip["extension_from"].get<double>() - hip_min, 2 * kPi) / kDeg, 0, 0.3);
+  EXPECT_NEAR(std::remainder(hip["extension_to"].get<double>() - hip_max, 2 * kPi) / kDeg, 0, 0.3);
+  EXPECT_NEAR(std::remainder(knee["extension_from"].get<double>() / kDeg - 85, 360), 0, 0.3);
+  EXPECT_NEAR(std::remainder(knee["extension_to"].get<double>() / kDeg - 265, 360), 0, 0.3);
   // The learning sequence pays off: each case is at least as fast as the
   // one with fewer freedoms.
   EXPECT_LE(time("case2"), time("case1a"));
@@ -256,6 +258,36 @@ TEST(Learning, BadInputGivesOneLineErrors) {
   expect_one_line_error({{"starts", 0}}, "starts must be a whole number");
   expect_one_line_error({{"start", 0}, {"hip_on", 123}}, "hip_on and hip_off go together");
   expect_one_line_error({{"tourque", 20}}, "unknown option 'tourque'");
+}
+
+}  // namespace
+
+// ----- the compute half, called directly (no files) ---------------------------
+
+namespace {
+
+// One start, theta4_0 = 150 deg (the fastest), every case against the row of
+// docs/studies/learning.md's table "Our times" (4 decimals), and the turning
+// points against its table of the analytic rule (123.2345, 299.0477, 85,
+// 265 deg).
+TEST(LearningCompute, OneStartGivesTheDocumentedRow) {
+  const biodyn::Model model(biodyn::find_model("bicycle_1dof"));
+  const studies::TurningPoints tp = studies::turning_points(model);
+  EXPECT_NEAR(tp.hip_min / kDeg, 123.2345, 1e-4);
+  EXPECT_NEAR(tp.hip_max / kDeg, 299.0477, 1e-4);
+  EXPECT_NEAR(tp.knee_min / kDeg, 85, 1e-8);
+  EXPECT_NEAR(tp.knee_max / kDeg, 265, 1e-8);
+  const studies::RunOptions final{20, 1e-10, 2, false};
+  const auto row = studies::learning_start(model, tp, studies::learning_search_options(final), final, 150 * kDeg);
+  const double documented[] = {0.2579, 0.2626, 0.2610, 0.2604, 0.2586, 0.2579, 0.2579};
+  ASSERT_EQ(row.size(), std::size(documented));
+  for (size_t c = 0; c < row.size(); ++c) {
+    EXPECT_EQ(row[c].name, studies::kLearningCases[c]);
+    ASSERT_TRUE(row[c].final.completed) << row[c].name;
+    EXPECT_NEAR(row[c].final.time, documented[c], 5e-5) << row[c].name;
+    // The energy balance of the reported run.
+    EXPECT_LT(std::abs(row[c].final.energy_residual), 1e-8 * std::abs(row[c].final.work)) << row[c].name;
+  }
 }
 
 }  // namespace

@@ -1,57 +1,59 @@
 #include "biodyn/analysis/report.hpp"
 
-#include <set>
+#include <cstdio>
 
 #include "biodyn/error.hpp"
 
 namespace biodyn::studies {
+
+std::string number(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+std::string fixed(double v, int digits) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string column(const std::string& name, const std::string& unit) { return name + " [" + unit + "]"; }
+
 namespace {
 
-bool numeric(const nlohmann::ordered_json& v) {
-  if (v.is_number()) return true;
-  if (!v.is_array() || v.empty()) return false;
-  for (const auto& e : v)
-    if (!numeric(e)) return false;
-  return true;
+// Whether j holds a number that is not a whole count (integers and booleans
+// need no unit), itself or as the elements of an array.
+bool needs_unit(const nlohmann::ordered_json& j) {
+  if (j.is_number_float()) return true;
+  if (!j.is_array()) return false;
+  for (const auto& e : j)
+    if (e.is_number_float() || (e.is_array() && needs_unit(e))) return true;
+  return false;
 }
 
-bool integer(const nlohmann::ordered_json& v) {
-  if (v.is_number()) return v.is_number_integer();
-  for (const auto& e : v)
-    if (!integer(e)) return false;
-  return true;
-}
-
-void walk(const nlohmann::ordered_json& node, const std::string& prefix, const std::map<std::string, std::string>& units,
-          nlohmann::ordered_json& out, std::set<std::string>& seen) {
-  for (const auto& [key, value] : node.items()) {
-    const std::string path = prefix.empty() ? key : prefix + "." + key;
-    if (value.is_object()) {
-      walk(value, path, units, out, seen);
-    } else if (value.is_array() && !value.empty() && value.front().is_object()) {
-      for (const auto& element : value)
-        if (element.is_object()) walk(element, path + "[]", units, out, seen);
-    } else if (numeric(value)) {
-      if (!seen.insert(path).second) continue;
-      auto it = units.find(path);
-      if (it == units.end()) it = units.find(key);
-      if (it != units.end()) {
-        out[path] = it->second;
-      } else if (!integer(value)) {
-        throw Error("internal error: the summary's '" + path + "' has no unit (docs/outputs.md)");
-      }
-    }
+void walk(const nlohmann::ordered_json& j, const std::string& path, const std::string& key,
+          const std::map<std::string, std::string>& units, nlohmann::ordered_json& out) {
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) walk(v, path.empty() ? k : path + "." + k, k, units, out);
+    return;
   }
+  if (j.is_array() && !j.empty() && j[0].is_object()) {
+    for (const auto& e : j) walk(e, path + "[]", key, units, out);
+    return;
+  }
+  if (!needs_unit(j) || out.contains(path)) return;
+  const auto it = units.find(key);
+  if (it == units.end()) throw Error("study summary: no unit for '" + path + "'");
+  out[path] = it->second;
 }
 
 }  // namespace
 
-void add_units(nlohmann::ordered_json& summary, const std::map<std::string, std::string>& units) {
+nlohmann::ordered_json units_of(const nlohmann::ordered_json& summary, const std::map<std::string, std::string>& units) {
   nlohmann::ordered_json out = nlohmann::ordered_json::object();
-  std::set<std::string> seen;
-  summary.erase("units");
-  walk(summary, "", units, out, seen);
-  summary["units"] = out;
+  walk(summary, "", "", units, out);
+  return out;
 }
 
 }  // namespace biodyn::studies

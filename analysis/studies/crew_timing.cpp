@@ -31,7 +31,6 @@
 namespace biodyn::studies {
 
 using rowing::kPeriod;
-using rowing::number;
 
 std::vector<double> summed_power(const std::vector<double>& one, int k, int shift) {
   const int n = static_cast<int>(one.size());
@@ -82,7 +81,7 @@ void one_rower(const rowing::Rower& rower, const CrewTimingOptions& o, CrewTimin
     r.stroke = rowing::simulate_stroke(rower, inputs, r.fixed_point[0], r.fixed_point[1], options);
   }
   if (r.stroke.end != "time")
-    throw Error("crew_timing: the stroke ended early (" + r.stroke.end + " at " + number(r.stroke.end_time) + " s)");
+    throw Error("crew_timing: the stroke ended early (" + r.stroke.end + " at " + rowing::number(r.stroke.end_time) + " s)");
 }
 
 // The power averaged over each cell [i dt, (i + 1) dt): the trapezoid of its
@@ -138,19 +137,19 @@ CrewTimingOptions read_options(const StudyArgs& args) {
   CrewTimingOptions o;
   o.offset_step = option(args, "offset_step", 0.01);
   if (!(samples >= 100 && samples <= 1e6) || samples != std::floor(samples))
-    throw Error("crew_timing: samples must be a whole number from 100 to 1e6 (got " + number(samples) + ")");
+    throw Error("crew_timing: samples must be a whole number from 100 to 1e6 (got " + rowing::number(samples) + ")");
   if (!(rowers >= 2 && rowers <= 16) || rowers != std::floor(rowers))
-    throw Error("crew_timing: max_rowers must be a whole number from 2 to 16 (got " + number(rowers) + ")");
+    throw Error("crew_timing: max_rowers must be a whole number from 2 to 16 (got " + rowing::number(rowers) + ")");
   o.samples = static_cast<int>(samples), o.max_rowers = static_cast<int>(rowers);
   const double dt = kPeriod / o.samples;
   const int step = static_cast<int>(std::lround(o.offset_step / dt));
   if (!(o.offset_step > 0) || step < 1 || std::abs(step * dt - o.offset_step) > 1e-9 * kPeriod)
-    throw Error("crew_timing: offset_step must be a positive multiple of the sampling step " + number(dt) +
-                " s (got " + number(o.offset_step) + ")");
+    throw Error("crew_timing: offset_step must be a positive multiple of the sampling step " + rowing::number(dt) +
+                " s (got " + rowing::number(o.offset_step) + ")");
   const double curve = option(args, "curve", 0);
   if (curve != 0 && curve != 1)
     throw Error("crew_timing: curve must be 0 (the single stroke of rowing_stroke) or 1 (the steady stroke of "
-                "rowing_steady_state); got " + number(curve));
+                "rowing_steady_state); got " + rowing::number(curve));
   o.curve = static_cast<int>(curve);
   const rowing::Ramp ramp{option(args, "ramp_torque", 10), option(args, "ramp_zero", 0.4)};
   const bool given = args.options.count("ramp_torque") || args.options.count("ramp_zero");
@@ -188,15 +187,15 @@ nlohmann::ordered_json one_rower_json(const CrewTimingOptions& o, const CrewTimi
 
 void write_tables(const CrewTimingOptions& o, const CrewTimingResult& r, const std::string& table_path,
                   const std::string& one_path) {
-  CsvWriter table(table_path, {"rowers", header("offset", "s"), header("offset_fraction_of_period", "1"),
-                               header("mean", "W"), header("peak", "W"), header("min", "W"), header("rms", "W"),
-                               header("rms_relative_to_synchronised", "1")});
+  CsvWriter table(table_path, {"rowers", column("offset", "s"), column("offset_fraction_of_period", "1"),
+                               column("mean", "W"), column("peak", "W"), column("min", "W"), column("rms", "W"),
+                               column("rms_relative_to_synchronised", "1")});
   for (const auto& row : r.table)
     table.row({static_cast<double>(row.rowers), row.offset, row.offset / kPeriod, row.f.mean, row.f.peak,
                row.f.minimum, row.f.rms, row.rms_relative});
   table.close();
-  CsvWriter csv(one_path, {header("cell_start", "s"), header("slider_power", "W"), header("crew8_sync", "W"),
-                           header("crew8_offset_0p1s", "W"), header("crew8_even", "W")});
+  CsvWriter csv(one_path, {column("cell_start", "s"), column("slider_power", "W"), column("crew8_sync", "W"),
+                           column("crew8_offset_0p1s", "W"), column("crew8_even", "W")});
   const int n = o.samples, k = std::min(8, o.max_rowers);
   const auto even = summed_power(r.one, k, n / k), sync = summed_power(r.one, k, 0);
   const auto tenth = summed_power(r.one, k, static_cast<int>(std::lround(0.1 / r.dt)));
@@ -237,16 +236,16 @@ void report(const Model& model, const CrewTimingOptions& o, const CrewTimingResu
   out.summary["model"] = model.name();
   out.summary["options"] = {{"samples", o.samples}, {"max_rowers", o.max_rowers}, {"offset_step", o.offset_step}, {"curve", o.curve}};
   out.summary["one_rower"] = one_rower_json(o, r);
-  out.summary["offsets"] = "rower j starts j * offset later; offsets 0 to P/k in steps of " + number(r.step * r.dt) + " s";
+  out.summary["offsets"] = "rower j starts j * offset later; offsets 0 to P/k in steps of " + rowing::number(r.step * r.dt) + " s";
   out.summary["crews"] = crews;
   out.summary["note"] = o.curve == 0 ? "the single stroke is not periodic (it ends at the catch moving), so its repeated "
                                        "power curve jumps at the period and has a positive mean"
                                      : "the steady stroke is periodic: its power curve is continuous and has zero mean";
   plots(o, table_path, one_path, out);
   const auto& last = r.crews.back();
-  out.say("one rower: slider power peak " + number(r.single.peak) + " W, RMS " + number(r.single.rms) + " W");
-  out.say("crew of " + std::to_string(last.rowers) + ": RMS " + number(last.synchronised.rms) + " W synchronised, " +
-          number(last.smallest_rms.rms) + " W at the best offset " + number(last.smallest_rms_offset) + " s");
+  out.say("one rower: slider power peak " + rowing::number(r.single.peak) + " W, RMS " + rowing::number(r.single.rms) + " W");
+  out.say("crew of " + std::to_string(last.rowers) + ": RMS " + rowing::number(last.synchronised.rms) + " W synchronised, " +
+          rowing::number(last.smallest_rms.rms) + " W at the best offset " + rowing::number(last.smallest_rms_offset) + " s");
 }
 
 const std::map<std::string, std::string>& summary_units() {
@@ -267,7 +266,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
   const CrewTimingResult result = compute_crew_timing(rower, options);
   report(model, options, result, out);
   out.summary["wall_time"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  add_units(out.summary, summary_units());
+  out.summary["units"] = units_of(out.summary, summary_units());
 }
 
 }  // namespace

@@ -36,7 +36,6 @@
 namespace biodyn::studies {
 
 using rowing::kPeriod;
-using rowing::number;
 using rowing::Rower;
 
 RowingSteadyResult compute_rowing_steady_state(const Rower& rower, const RowingSteadyOptions& options) {
@@ -99,11 +98,11 @@ RowingSteadyOptions read_options(const StudyArgs& args, const Rower& rower) {
   const double periods = option(args, "periods", 5);
   if (adjust != 0 && adjust != 1 && adjust != 2)
     throw Error("rowing_steady_state: adjust must be 0 (fixed torque), 1 (a1 for knee_max) or 2 (a0 and a1 for "
-                "knee_max and knee_min); got " + number(adjust));
+                "knee_max and knee_min); got " + rowing::number(adjust));
   if (!(search.rtol >= 1e-13 && search.rtol <= 1e-6))
-    throw Error("rowing_steady_state: rtol must be from 1e-13 to 1e-6 (got " + number(search.rtol) + ")");
+    throw Error("rowing_steady_state: rtol must be from 1e-13 to 1e-6 (got " + rowing::number(search.rtol) + ")");
   if (!(periods >= 1 && periods <= 100) || periods != std::floor(periods))
-    throw Error("rowing_steady_state: periods must be a whole number from 1 to 100 (got " + number(periods) + ")");
+    throw Error("rowing_steady_state: periods must be a whole number from 1 to 100 (got " + rowing::number(periods) + ")");
   if (!(search.knee_max > search.knee_min)) throw Error("rowing_steady_state: knee_max must exceed knee_min");
   for (double v : {search.torque.a0, search.torque.a1, search.torque.b1, search.state_guess[0], search.state_guess[1]})
     if (!std::isfinite(v)) throw Error("rowing_steady_state: the torque parameters and the guess must be finite");
@@ -113,10 +112,10 @@ RowingSteadyOptions read_options(const StudyArgs& args, const Rower& rower) {
 }
 
 void write_orbit_csv(const Rower& rower, const rowing::Stroke& run, const std::string& path) {
-  CsvWriter csv(path, {header("t", "s"), header("q1", "rad"), header("q2", "rad"), header("q3", "m"),
-                       header("q1_rate", "rad/s"), header("knee", "rad"), header("T_knee", "N m"),
-                       header("slider_power", "W"), header("knee_power", "W"), header("kinetic", "J"),
-                       header("potential", "J"), header("total", "J"), header("work", "J")});
+  CsvWriter csv(path, {column("t", "s"), column("q1", "rad"), column("q2", "rad"), column("q3", "m"),
+                       column("q1_rate", "rad/s"), column("knee", "rad"), column("T_knee", "N m"),
+                       column("slider_power", "W"), column("knee_power", "W"), column("kinetic", "J"),
+                       column("potential", "J"), column("total", "J"), column("work", "J")});
   const int ns = rower.num_segments;
   for (const auto& s : run.samples)
     csv.row({s.t, s.q[0], s.q[1], s.q[2], s.qd[0], s.knee, s.torque, s.slider_power, s.knee_power,
@@ -128,8 +127,8 @@ void plots(const RowingSteadyOptions& o, const RowingSteadyResult& r, const std:
   const rowing::PeriodicTorque& torque = r.steady.torque;
   const std::string data = gnuplot_string(csv) + " skip 1 using ";
   std::ostringstream plot;
-  plot << "set multiplot layout 3,1 title 'rowing_legs: steady stroke, T = " << number(torque.a0) << " + "
-       << number(torque.a1) << " sin(2 pi t/3) + " << number(torque.b1) << " cos(2 pi t/3) N m, " << o.periods
+  plot << "set multiplot layout 3,1 title 'rowing_legs: steady stroke, T = " << rowing::number(torque.a0) << " + "
+       << rowing::number(torque.a1) << " sin(2 pi t/3) + " << rowing::number(torque.b1) << " cos(2 pi t/3) N m, " << o.periods
        << " periods'\nset grid\nset datafile separator ','\nset xlabel 'time [s]'\nset key outside right\n"
        << "set ylabel 'knee angle [deg]'\nplot " << data << "1:($6*180/pi) with lines lw 2 title 'knee', "
        << deg(o.search.knee_max) << " with lines dt 2 lc rgb 'red' title 'target max'\n"
@@ -194,11 +193,11 @@ void report(const Model& model, const RowingSteadyOptions& o, const RowingSteady
   out.summary["returns"] = returns;
   out.summary["seed"] = "Figure 6 flow; the seed's search never converged (its q.m did not divide by M)";
   plots(o, r, csv, out);
-  out.say("steady stroke: T = " + number(torque.a0) + " + " + number(torque.a1) + " sin(2 pi t/3) + " +
-          number(torque.b1) + " cos(2 pi t/3) N m, q1(0) = " + number(deg(fp.newton.x[0])) + " deg, knee " +
-          number(deg(fp.stroke.knee_min)) + " to " + number(deg(fp.stroke.knee_max)) + " deg");
-  out.say(std::string("Floquet multipliers |") + number(std::abs(r.multipliers[0])) + "|, |" +
-          number(std::abs(r.multipliers[1])) + "|: " +
+  out.say("steady stroke: T = " + rowing::number(torque.a0) + " + " + rowing::number(torque.a1) + " sin(2 pi t/3) + " +
+          rowing::number(torque.b1) + " cos(2 pi t/3) N m, q1(0) = " + rowing::number(deg(fp.newton.x[0])) + " deg, knee " +
+          rowing::number(deg(fp.stroke.knee_min)) + " to " + rowing::number(deg(fp.stroke.knee_max)) + " deg");
+  out.say(std::string("Floquet multipliers |") + rowing::number(std::abs(r.multipliers[0])) + "|, |" +
+          rowing::number(std::abs(r.multipliers[1])) + "|: " +
           (std::abs(r.multipliers[0]) < 1 && std::abs(r.multipliers[1]) < 1 ? "stable" : "unstable (a saddle)"));
 }
 
@@ -221,7 +220,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
   const RowingSteadyResult result = compute_rowing_steady_state(rower, options);
   report(model, options, result, out);
   out.summary["wall_time"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  add_units(out.summary, summary_units());
+  out.summary["units"] = units_of(out.summary, summary_units());
 }
 
 }  // namespace

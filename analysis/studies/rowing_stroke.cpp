@@ -53,7 +53,6 @@ RowingStrokeResult compute_rowing_stroke(const rowing::Rower& rower, const Rowin
 namespace {
 
 using rowing::kPeriod;
-using rowing::number;
 using rowing::Rower;
 
 constexpr int kMaxKnots = 16;
@@ -111,13 +110,13 @@ nlohmann::ordered_json stroke_json(const Rower& rower, const rowing::Stroke& s) 
 // Columns of the stroke CSV (SI), in order; the plots address them by number.
 const std::vector<std::string>& csv_header() {
   static const std::vector<std::string> h = {
-      header("t", "s"),          header("q1", "rad"),           header("q2", "rad"),
-      header("q3", "m"),         header("q1_rate", "rad/s"),    header("slider_velocity", "m/s"),
-      header("knee", "rad"),     header("T_knee", "N m"),       header("kinetic_shank", "J"),
-      header("kinetic_thigh", "J"), header("kinetic_torso", "J"), header("potential_shank", "J"),
-      header("potential_thigh", "J"), header("potential_torso", "J"), header("kinetic", "J"),
-      header("potential", "J"),  header("total", "J"),          header("work", "J"),
-      header("slider_force", "N"), header("slider_power", "W"), header("knee_power", "W")};
+      column("t", "s"),          column("q1", "rad"),           column("q2", "rad"),
+      column("q3", "m"),         column("q1_rate", "rad/s"),    column("slider_velocity", "m/s"),
+      column("knee", "rad"),     column("T_knee", "N m"),       column("kinetic_shank", "J"),
+      column("kinetic_thigh", "J"), column("kinetic_torso", "J"), column("potential_shank", "J"),
+      column("potential_thigh", "J"), column("potential_torso", "J"), column("kinetic", "J"),
+      column("potential", "J"),  column("total", "J"),          column("work", "J"),
+      column("slider_force", "N"), column("slider_power", "W"), column("knee_power", "W")};
   return h;
 }
 
@@ -191,8 +190,8 @@ rowing::Knots read_knots(const StudyArgs& args) {
     const double t = option(args, tk, 0), u = option(args, uk, 0);
     if (!std::isfinite(t) || !std::isfinite(u)) throw Error("rowing_stroke: knot " + tk + ", " + uk + " must be finite");
     if (!knots.t.empty() && !(t > knots.t.back()))
-      throw Error("rowing_stroke: knot times must increase, but " + tk + " = " + number(t) + " s follows " +
-                  number(knots.t.back()) + " s");
+      throw Error("rowing_stroke: knot times must increase, but " + tk + " = " + rowing::number(t) + " s follows " +
+                  rowing::number(knots.t.back()) + " s");
     knots.t.push_back(t), knots.u.push_back(u);
   }
   return knots;
@@ -207,11 +206,11 @@ RowingStrokeOptions read_options(const StudyArgs& args) {
   o.stroke.rtol = option(args, "rtol", 1e-10);
   o.stroke.interval = option(args, "interval", 0.002);
   if (!(o.stroke.duration > 0) || !std::isfinite(o.stroke.duration))
-    throw Error("rowing_stroke: duration must be positive (got " + number(o.stroke.duration) + " s)");
+    throw Error("rowing_stroke: duration must be positive (got " + rowing::number(o.stroke.duration) + " s)");
   if (!(o.stroke.rtol >= 1e-13 && o.stroke.rtol <= 1e-4))
-    throw Error("rowing_stroke: rtol must be from 1e-13 to 1e-4 (got " + number(o.stroke.rtol) + ")");
+    throw Error("rowing_stroke: rtol must be from 1e-13 to 1e-4 (got " + rowing::number(o.stroke.rtol) + ")");
   if (!(o.stroke.interval > 0 && o.stroke.interval <= 0.1))
-    throw Error("rowing_stroke: interval must be in (0, 0.1] s (got " + number(o.stroke.interval) + ")");
+    throw Error("rowing_stroke: interval must be in (0, 0.1] s (got " + rowing::number(o.stroke.interval) + ")");
   o.knots = read_knots(args);
   const bool given = args.options.count("ramp_torque") || args.options.count("ramp_zero");
   if (given && !(args.options.count("ramp_torque") && args.options.count("ramp_zero")))
@@ -227,7 +226,7 @@ RowingStrokeOptions read_options(const StudyArgs& args) {
 // Units of the summary's figures, by key (docs/outputs.md).
 const std::map<std::string, std::string>& summary_units() {
   static const std::map<std::string, std::string> u = {
-      {"T0", "N m"}, {"t_zero", "s"}, {"ramp.calibration.guess.T0", "N m"}, {"ramp.calibration.guess.t_zero", "s"},
+      {"T0", "N m"}, {"t_zero", "s"},
       {"residual_norms", "1"}, {"rtol", "1"}, {"end_time", "s"}, {"q1", "rad"}, {"q1_rate", "rad/s"},
       {"knee", "rad"}, {"slider_velocity", "m/s"}, {"time", "s"}, {"knee_max", "rad"}, {"knee_max_time", "s"},
       {"max", "W"}, {"max_time", "s"}, {"max_fraction_of_stroke", "1"}, {"min", "W"}, {"min_time", "s"},
@@ -247,7 +246,7 @@ void report(const Rower& rower, const RowingStrokeOptions& options, const Rowing
   out.summary["options"] = {{"rtol", options.stroke.rtol}, {"duration", options.stroke.duration},
                             {"interval", options.stroke.interval}};
   out.summary["events"] = "terminal: knee back at the catch angle (falling); knee at 180 deg (rising); time limit " +
-                          number(options.stroke.duration) + " s";
+                          rowing::number(options.stroke.duration) + " s";
   {
     const std::string csv = out.path("ramp.csv");
     write_csv(rower, r.ramp_stroke, csv);
@@ -263,7 +262,7 @@ void report(const Rower& rower, const RowingStrokeOptions& options, const Rowing
                           {"residual_norms", r.calibration.residual_norms}};
     j["stroke"] = stroke_json(rower, r.ramp_stroke);
     out.summary["ramp"] = j;
-    plots(out, "ramp", "rowing_legs: the seed ramp T = " + number(r.ramp.torque) + " (1 - t/" + number(r.ramp.zero) +
+    plots(out, "ramp", "rowing_legs: the seed ramp T = " + rowing::number(r.ramp.torque) + " (1 - t/" + rowing::number(r.ramp.zero) +
                            ") N m", csv);
   }
   if (r.user_stroke) {
@@ -283,11 +282,11 @@ void report(const Rower& rower, const RowingStrokeOptions& options, const Rowing
                          {"figure_9", "the slider has the most kinetic energy, the thigh the most potential"},
                          {"note", "the seed's figures came from its q.m without the division by M"}};
   const auto& s = r.ramp_stroke;
-  out.say("ramp T = " + number(r.ramp.torque) + " (1 - t/" + number(r.ramp.zero) + ") N m" +
-          (r.calibrated ? " (calibrated)" : "") + ": stroke ends at " + s.end + " after " + number(s.end_time) +
-          " s, finish " + (s.finish_found ? number(s.finish_time) + " s at knee " + number(deg(s.finish_knee)) + " deg"
+  out.say("ramp T = " + rowing::number(r.ramp.torque) + " (1 - t/" + rowing::number(r.ramp.zero) + ") N m" +
+          (r.calibrated ? " (calibrated)" : "") + ": stroke ends at " + s.end + " after " + rowing::number(s.end_time) +
+          " s, finish " + (s.finish_found ? rowing::number(s.finish_time) + " s at knee " + rowing::number(deg(s.finish_knee)) + " deg"
                                           : std::string("not reached")));
-  out.say("energy balance: largest |E(t) - E(0) - W(t)| " + number(s.max_balance_error) + " J");
+  out.say("energy balance: largest |E(t) - E(0) - W(t)| " + rowing::number(s.max_balance_error) + " J");
 }
 
 void run(const StudyArgs& args, StudyOutput& out) {
@@ -299,7 +298,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
   const RowingStrokeResult result = compute_rowing_stroke(rower, options);
   report(rower, options, result, out);
   out.summary["wall_time"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  add_units(out.summary, summary_units());
+  out.summary["units"] = units_of(out.summary, summary_units());
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
-// What the studies' report halves share: the `units` object of a JSON
-// summary and CSV header cells with units, as docs/outputs.md describes.
+// Small helpers of the studies' report halves: number formatting, CSV header
+// cells and the JSON `units` object of the output vocabulary (docs/outputs.md:
+// SI values under bare names, units given once).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -9,15 +10,17 @@
 
 namespace biodyn::studies {
 
-/// "t [s]": a CSV header cell.
-inline std::string header(const std::string& name, const std::string& unit) { return name + " [" + unit + "]"; }
-
-/// Sets summary["units"]: the dotted path of every numeric leaf (a number or
-/// an array of numbers; arrays of objects as "key[].leaf") mapped to its
-/// unit. `units` gives the unit by the leaf's key or by its whole path (the
-/// path wins). Integer leaves without a unit are counts and are left out; a
-/// floating-point leaf without one is a programming error (Error naming it),
-/// so a new figure cannot be written without its unit.
-void add_units(nlohmann::ordered_json& summary, const std::map<std::string, std::string>& units);
+/// "%g" of v.
+std::string number(double v);
+/// v with `digits` decimals.
+std::string fixed(double v, int digits);
+/// A CSV header cell "name [unit]".
+std::string column(const std::string& name, const std::string& unit);
+/// The `units` object of a summary: every non-integer number in `summary`
+/// (or array of numbers) by its dotted path (array elements as `[]`, e.g.
+/// "rows[].per_start[].time"), its unit taken from `units` by the key's
+/// bare name. Throws biodyn::Error for a number whose key has no unit (a
+/// study that forgot one).
+nlohmann::ordered_json units_of(const nlohmann::ordered_json& summary, const std::map<std::string, std::string>& units);
 
 }  // namespace biodyn::studies
