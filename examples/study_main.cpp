@@ -2,6 +2,7 @@
 // as `biodyn study NAME`, which also takes presets, parameters and options.
 #include <cstdio>
 #include <iostream>
+#include <string_view>
 
 #include "biodyn/analysis/study.hpp"
 
@@ -11,6 +12,14 @@
 
 int main(int argc, char** argv) {
   try {
+    const std::string_view first = argc > 1 ? argv[1] : "";
+    if (argc > 2 || (!first.empty() && first[0] == '-')) {
+      const bool help = first == "--help" || first == "-h";
+      std::fprintf(help ? stdout : stderr,
+                   "usage: study_%s [RESULTS_DIR]   (default results/; `biodyn study %s --help` for its options)\n",
+                   BIODYN_STUDY, BIODYN_STUDY);
+      return help ? 0 : 2;
+    }
     biodyn::studies::StudyArgs args;
     if (argc > 1) args.results_dir = argv[1];
     biodyn::studies::StudyReport report;
