@@ -278,7 +278,7 @@ TEST(LearningCompute, OneStartGivesTheDocumentedRow) {
   EXPECT_NEAR(tp.knee_min / kDeg, 85, 1e-8);
   EXPECT_NEAR(tp.knee_max / kDeg, 265, 1e-8);
   const studies::RunOptions final{20, 1e-10, 2, false};
-  const auto row = studies::learning_start(model, tp, studies::learning_search_options(final), final, 150 * kDeg);
+  const auto row = studies::learning_start(model, tp, studies::search_options(final), final, 150 * kDeg);
   const double documented[] = {0.2579, 0.2626, 0.2610, 0.2604, 0.2586, 0.2579, 0.2579};
   ASSERT_EQ(row.size(), std::size(documented));
   for (size_t c = 0; c < row.size(); ++c) {

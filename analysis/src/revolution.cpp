@@ -388,6 +388,31 @@ Joint joint_option(const StudyArgs& args, const std::string& joint, double start
               "_before (deg; biodyn studies lists the options)");
 }
 
+nlohmann::ordered_json revolution_json(const Revolution& r) {
+  nlohmann::ordered_json j;
+  j["completed"] = r.completed;
+  j["time"] = r.time;
+  j["reached"] = r.reached;
+  j["work"] = r.work;
+  j["energy_residual"] = r.energy_residual;
+  j["segments"] = r.segments;
+  return j;
+}
+
+std::map<std::string, std::string> revolution_units() {
+  return {{"theta4_0", "rad"},  {"extension_from", "rad"}, {"extension_to", "rad"},  {"switch", "rad"},
+          {"time", "s"},        {"search_time", "s"},      {"work", "J"},            {"energy_residual", "J"},
+          {"reached", "rad"},   {"perturbation_1deg_min_change", "s"},               {"torque", "N m"},
+          {"rtol", "1"},        {"search_rtol", "1"},      {"final_rtol", "1"},      {"wall_time", "s"}};
+}
+
+RunOptions search_options(const RunOptions& final) {
+  RunOptions search = final;
+  search.rtol = std::max(final.rtol, 1e-8);
+  search.tolerate_failures = true;
+  return search;
+}
+
 RunOptions final_options(const StudyArgs& args, const std::string& study, double torque, double time_limit) {
   RunOptions final;
   final.torque = option(args, "torque", torque);

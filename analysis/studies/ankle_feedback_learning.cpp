@@ -153,9 +153,7 @@ AnkleLearningResult compute_ankle_feedback_learning(const Model& model, const An
                                                     Progress* progress) {
   AnkleLearningResult result;
   result.final = options.final;
-  result.search = options.final;
-  result.search.rtol = std::max(options.final.rtol, 1e-8);
-  result.search.tolerate_failures = true;
+  result.search = search_options(options.final);
   result.starts = options.starts;
   result.rows = options.rows;
   for (size_t i = 0; i < options.rows.size(); ++i) {
@@ -200,24 +198,21 @@ namespace {
 
 // ----- output -------------------------------------------------------------------
 
-const std::map<std::string, std::string> kUnits = {
-    {"theta4_0", "rad"},       {"extension_from", "rad"},  {"extension_to", "rad"},        {"switch", "rad"},
-    {"time", "s"},             {"search_time", "s"},       {"work", "J"},                  {"energy_residual", "J"},
-    {"perturbation_1deg_min_change", "s"}, {"reached", "rad"}, {"ankle_max_deviation", "rad"}, {"phi_range", "rad"},
-    {"ankle_gain_range", "1"}, {"theta3_hat", "rad"},      {"kp", "N m/rad"},              {"kv", "N m s/rad"},
-    {"knee", "rad"},           {"hip", "rad"},             {"best_theta4_0", "rad"},       {"best_time", "s"},
-    {"best_knee", "rad"},      {"best_hip", "rad"},        {"torque", "N m"},              {"rtol", "1"},
-    {"search_rtol", "1"},      {"final_rtol", "1"},        {"wall_time", "s"}};
+// The units of the summary's numbers (units_of).
+std::map<std::string, std::string> units() {
+  std::map<std::string, std::string> u = revolution_units();
+  for (const char* key : {"ankle_max_deviation", "phi_range", "theta3_hat", "knee", "hip", "best_theta4_0", "best_knee",
+                          "best_hip"})
+    u[key] = "rad";
+  u["ankle_gain_range"] = "1";
+  u["kp"] = "N m/rad";
+  u["kv"] = "N m s/rad";
+  u["best_time"] = "s";
+  return u;
+}
 
 nlohmann::ordered_json ankle_run_json(const AnkleRun& run, double target) {
-  const Revolution& rev = run.revolution;
-  nlohmann::ordered_json j;
-  j["completed"] = rev.completed;
-  j["time"] = rev.time;
-  j["reached"] = rev.reached;
-  j["work"] = rev.work;
-  j["energy_residual"] = rev.energy_residual;
-  j["segments"] = rev.segments;
+  nlohmann::ordered_json j = revolution_json(run.revolution);
   j["ankle_max_deviation"] = run.ankle_deviation;
   j["phi_range"] = {run.phi_min, run.phi_max};
   j["ankle_gain_range"] = {run.gain_min, run.gain_max};
@@ -468,7 +463,7 @@ void run_ankle(const StudyArgs& args, StudyOutput& out) {
     if (args.options.count("starts") || args.options.count("rows"))
       throw Error("ankle_feedback_learning: starts and rows are for the search, not for a given schedule");
     run_ankle_schedule(args, model, options.final, out);
-    out.summary["units"] = units_of(out.summary, kUnits);
+    out.summary["units"] = units_of(out.summary, units());
     return;
   }
   const double starts_option = option(args, "starts", 1);
@@ -478,7 +473,7 @@ void run_ankle(const StudyArgs& args, StudyOutput& out) {
   options.rows = rows_option(args);
   report_ankle_feedback_learning(model, compute_ankle_feedback_learning(model, options, &out.progress), out);
   out.summary["wall_time"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  out.summary["units"] = units_of(out.summary, kUnits);
+  out.summary["units"] = units_of(out.summary, units());
 }
 
 }  // namespace

@@ -239,13 +239,6 @@ void check_perturbations(const Problem& p, LearningCase& r) {
 
 }  // namespace
 
-RunOptions learning_search_options(const RunOptions& final) {
-  RunOptions search = final;
-  search.rtol = std::max(final.rtol, 1e-8);
-  search.tolerate_failures = true;
-  return search;
-}
-
 std::vector<LearningCase> learning_start(const Model& model, const TurningPoints& turning, const RunOptions& search,
                                          const RunOptions& final, double start) {
   const Problem problem{model, turning, search, final};
@@ -269,7 +262,7 @@ constexpr size_t kCase1a = 2, kCase2 = 4, kCase3 = 5;
 LearningResult compute_learning(const Model& model, const LearningOptions& options, Progress* progress) {
   LearningResult result;
   result.final = options.final;
-  result.search = learning_search_options(options.final);
+  result.search = search_options(options.final);
   result.starts = options.starts;
   result.turning = turning_points(model);
   double fastest = INFINITY;
@@ -304,14 +297,15 @@ namespace {
 
 // ----- output -------------------------------------------------------------------
 
-const std::map<std::string, std::string> kUnits = {
-    {"theta4_0", "rad"},      {"extension_from", "rad"},  {"extension_to", "rad"},   {"switch", "rad"},
-    {"time", "s"},            {"search_time", "s"},       {"work", "J"},             {"energy_residual", "J"},
-    {"perturbation_1deg_min_change", "s"}, {"time_range", "s"}, {"smallest_perturbation_change", "s"},
-    {"torque", "N m"},        {"rtol", "1"},              {"search_rtol", "1"},      {"final_rtol", "1"},
-    {"theta1_l_min", "rad"},  {"theta1_l_max", "rad"},    {"knee_l_min", "rad"},     {"knee_l_max", "rad"},
-    {"theta_s", "rad"},       {"theta_s_knee", "rad"},    {"theta_s_hip", "rad"},    {"wall_time", "s"},
-    {"reached", "rad"}};
+// The units of the summary's numbers (units_of).
+std::map<std::string, std::string> units() {
+  std::map<std::string, std::string> u = revolution_units();
+  for (const char* key : {"time_range", "smallest_perturbation_change"}) u[key] = "s";
+  for (const char* key : {"theta1_l_min", "theta1_l_max", "knee_l_min", "knee_l_max", "theta_s", "theta_s_knee",
+                          "theta_s_hip"})
+    u[key] = "rad";
+  return u;
+}
 
 std::string right_text(const Schedule& s) { return s.right == RightLeg::kShifted ? "shifted" : "opposite"; }
 
@@ -386,14 +380,10 @@ void report_learning_schedule(const Model& model, const LearningSchedule& s, Stu
   out.summary["hip"] = joint_json(s.schedule.hip);
   out.summary["knee"] = joint_json(s.schedule.knee);
   out.summary["right_leg"] = right_text(s.schedule);
-  out.summary["completed"] = r.completed;
+  const nlohmann::ordered_json revolution = revolution_json(r);
+  for (const auto& [key, value] : revolution.items()) out.summary[key] = value;
   out.summary["stalled"] = r.stalled;
-  out.summary["time"] = r.time;
-  out.summary["reached"] = r.reached;
-  out.summary["segments"] = r.segments;
-  out.summary["work"] = r.work;
-  out.summary["energy_residual"] = r.energy_residual;
-  out.summary["units"] = units_of(out.summary, kUnits);
+  out.summary["units"] = units_of(out.summary, units());
   out.say(r.completed ? "one revolution from theta4_0 = " + number(deg(s.start)) + " deg in " + fixed(r.time, 9) + " s"
                       : "no revolution from theta4_0 = " + number(deg(s.start)) + " deg: " + status_text(r, s.start));
 }
@@ -628,7 +618,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
   options.starts = static_cast<int>(starts_option);
   report_learning(model, compute_learning(model, options, &out.progress), out);
   out.summary["wall_time"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  out.summary["units"] = units_of(out.summary, kUnits);
+  out.summary["units"] = units_of(out.summary, units());
 }
 
 }  // namespace

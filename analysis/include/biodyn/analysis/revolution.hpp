@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -139,13 +140,22 @@ inline constexpr double kScanSpacing = 10 * 3.14159265358979323846 / 180;
 /// A joint in a summary: `extension_from`, `extension_to` (rad, in [0, 2 pi))
 /// or `switch` (rad) and `before` ("+" or "-").
 nlohmann::ordered_json joint_json(const Joint& j);
-/// The units of joint_json's numbers.
-inline const char* const kJointUnits[][2] = {{"extension_from", "rad"}, {"extension_to", "rad"}, {"switch", "rad"}};
+/// A revolution in a summary: completed, time, reached, work,
+/// energy_residual, segments.
+nlohmann::ordered_json revolution_json(const Revolution& r);
+
+/// The units of the summary keys both studies write (joint_json's, a
+/// revolution's, the run options), for units_of; a study adds its own.
+std::map<std::string, std::string> revolution_units();
 
 /// A joint from the options `<joint>_on`, `<joint>_off` (deg: a window of
 /// extension torque) or `<joint>_switch`, `<joint>_before` (deg, +-1: one
 /// switch); errors name the options.
 Joint joint_option(const StudyArgs& args, const std::string& joint, double start_deg);
+
+/// The options of the searches from those of the final runs: rtol 1e-8 or
+/// coarser, failures tolerated (a search can propose anything).
+RunOptions search_options(const RunOptions& final);
 
 /// The options torque, time_limit and rtol of the final runs, checked.
 RunOptions final_options(const StudyArgs& args, const std::string& study, double torque, double time_limit);

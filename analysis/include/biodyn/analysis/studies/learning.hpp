@@ -52,9 +52,6 @@ struct LearningResult {
   std::vector<std::vector<Sample>> motion;       // [case]: the motion from best_start
 };
 
-/// The search options derived from the final ones (rtol 1e-8 or coarser,
-/// failures tolerated).
-RunOptions learning_search_options(const RunOptions& final);
 /// Every case from one start (rad): a function of its inputs only, so that
 /// starts can run in any order or at once.
 std::vector<LearningCase> learning_start(const Model& model, const TurningPoints& turning, const RunOptions& search,
