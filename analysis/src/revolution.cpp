@@ -151,63 +151,89 @@ TurningPoints turning_points(const Model& model) {
   return {found[0][0], found[0][1], found[1][0], found[1][1]};
 }
 
+namespace {
+
+// The four hip and knee channels of a schedule (the right leg shifted or
+// opposite).
+std::vector<InputChannel> schedule_channels(const Model& model, const Schedule& schedule, double torque) {
+  const int crank_q = model.coordinate_index("theta4");
+  const bool shifted = schedule.right == RightLeg::kShifted;
+  if (shifted && !(schedule.hip.periodic && schedule.knee.periodic))
+    throw Error("learning: a single switch cannot be shifted half a turn for the right leg");
+  const double right_shift = shifted ? kPi : 0.0, right_sign = shifted ? 1.0 : -1.0;
+  return {joint_channel(model.input_index("u_hl"), crank_q, schedule.hip, 0.0, 1.0, torque),
+          joint_channel(model.input_index("u_hr"), crank_q, schedule.hip, right_shift, right_sign, torque),
+          joint_channel(model.input_index("u_kl"), crank_q, schedule.knee, 0.0, 1.0, torque),
+          joint_channel(model.input_index("u_kr"), crank_q, schedule.knee, right_shift, right_sign, torque)};
+}
+
+// The switch angles of the channels: periodic (mod 2 pi) and single (absolute).
+struct SwitchAngles {
+  std::vector<double> periodic, single;
+  explicit SwitchAngles(const std::vector<InputChannel>& channels) {
+    for (const auto& c : channels) {
+      if (c.period > 0 && c.breaks.size() > 1)
+        for (double b : c.breaks) periodic.push_back(wrap(b));
+      if (c.period == 0) single.push_back(c.breaks.back());
+    }
+  }
+  // The switch angles beyond x, strictly, one either way (+-infinity if none).
+  double above(double x) const {
+    double best = INFINITY;
+    for (double s : periodic) {
+      const double w = wrap(s - x);
+      best = std::min(best, x + (w > 0 ? w : kTwoPi));
+    }
+    for (double s : single)
+      if (s > x) best = std::min(best, s);
+    return best;
+  }
+  double below(double x) const {
+    double best = -INFINITY;
+    for (double s : periodic) {
+      const double w = wrap(x - s);
+      best = std::max(best, x - (w > 0 ? w : kTwoPi));
+    }
+    for (double s : single)
+      if (s < x) best = std::max(best, s);
+    return best;
+  }
+  // The switch within kOnSwitch of `start`, or NaN.
+  double on(double start) const {
+    double on_switch = NAN;
+    for (double s : periodic)
+      if (std::abs(std::remainder(s - start, kTwoPi)) < kOnSwitch) on_switch = start + std::remainder(s - start, kTwoPi);
+    for (double s : single)
+      if (std::abs(s - start) < kOnSwitch) on_switch = s;
+    return on_switch;
+  }
+};
+
+}  // namespace
+
+// The integration loop keeps its restart state (the switches watched either
+// way, the run of short segments) in one place, so it stays one function.
 Revolution revolve_from(const Model& model, const Schedule& schedule, const Eigen::VectorXd& q0,
                         const std::vector<ScheduledInputs::Feedback>& feedback, const RunOptions& options,
                         std::vector<Sample>* trajectory) {
   const int crank_q = model.coordinate_index("theta4");
   const int crank_position = model.independent_position("theta4");
   const double start = q0[crank_position];
-  const bool shifted = schedule.right == RightLeg::kShifted;
-  if (shifted && !(schedule.hip.periodic && schedule.knee.periodic))
-    throw Error("learning: a single switch cannot be shifted half a turn for the right leg");
-  const double right_shift = shifted ? kPi : 0.0, right_sign = shifted ? 1.0 : -1.0;
-  const std::vector<InputChannel> channels = {
-      joint_channel(model.input_index("u_hl"), crank_q, schedule.hip, 0.0, 1.0, options.torque),
-      joint_channel(model.input_index("u_hr"), crank_q, schedule.hip, right_shift, right_sign, options.torque),
-      joint_channel(model.input_index("u_kl"), crank_q, schedule.knee, 0.0, 1.0, options.torque),
-      joint_channel(model.input_index("u_kr"), crank_q, schedule.knee, right_shift, right_sign, options.torque)};
-  std::vector<double> periodic_switches, switches;  // mod 2 pi; absolute
-  for (const auto& c : channels) {
-    if (c.period > 0 && c.breaks.size() > 1)
-      for (double b : c.breaks) periodic_switches.push_back(wrap(b));
-    if (c.period == 0) switches.push_back(c.breaks.back());
-  }
+  const std::vector<InputChannel> channels = schedule_channels(model, schedule, options.torque);
+  const SwitchAngles switches(channels);
   const ScheduledInputs inputs(model, channels, feedback);
   Simulator sim(model, inputs, {options.rtol, options.rtol * 1e-2});
   const Eigen::VectorXd rest = Eigen::VectorXd::Zero(q0.size());
   sim.reset(0.0, q0.data(), rest.data());
-  // The switch angles beyond x, strictly, one either way (+-infinity if none).
-  auto switch_above = [&](double x) {
-    double best = INFINITY;
-    for (double s : periodic_switches) {
-      const double w = wrap(s - x);
-      best = std::min(best, x + (w > 0 ? w : kTwoPi));
-    }
-    for (double s : switches)
-      if (s > x) best = std::min(best, s);
-    return best;
-  };
-  auto switch_below = [&](double x) {
-    double best = -INFINITY;
-    for (double s : periodic_switches) {
-      const double w = wrap(x - s);
-      best = std::max(best, x - (w > 0 ? w : kTwoPi));
-    }
-    for (double s : switches)
-      if (s < x) best = std::max(best, s);
-    return best;
-  };
+  const auto switch_above = [&](double x) { return switches.above(x); };
+  const auto switch_below = [&](double x) { return switches.below(x); };
   Revolution r;
   r.reached = start;
   // The switches watched in the first segment; afterwards the one just
   // crossed is watched behind the crank (it may come back over it) and the
   // next beyond it ahead. Switches closer together than kOnSwitch count as one.
   double next = switch_above(start), previous = switch_below(start);
-  double on_switch = NAN;
-  for (double s : periodic_switches)
-    if (std::abs(std::remainder(s - start, kTwoPi)) < kOnSwitch) on_switch = start + std::remainder(s - start, kTwoPi);
-  for (double s : switches)
-    if (std::abs(s - start) < kOnSwitch) on_switch = s;
+  const double on_switch = switches.on(start);
   if (!std::isnan(on_switch)) {
     // From rest on a switch whose torques push the crank back onto it from
     // both sides, it stays there (a sliding mode, which an integrator would

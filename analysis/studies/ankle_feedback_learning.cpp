@@ -284,7 +284,7 @@ std::string seed_tail(const SeedRow& s) {
 // One line per row and start: the optimum beside the seed's.
 void write_table(const AnkleLearningResult& result, StudyOutput& out) {
   std::ostringstream table;
-  table << "row," << column("kp", "N m/rad") << "," << column("kv", "N m s/rad") << "," << column("theta3_hat", "rad")
+  table << column("row", "1") << "," << column("kp", "N m/rad") << "," << column("kv", "N m s/rad") << "," << column("theta3_hat", "rad")
         << "," << column("theta4_0", "rad") << "," << column("time", "s");
   for (const char* name : {"knee_on", "knee_off", "hip_on", "hip_off", "ankle_max_deviation", "phi_min", "phi_max"})
     table << "," << column(name, "rad");
