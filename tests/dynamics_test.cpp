@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -214,6 +215,69 @@ TEST(BranchContinuity, FourBarCrankRevolutionStaysOnBranch) {
     for (int i = 1; i < 3; ++i)
       EXPECT_NEAR(std::remainder(data.q[i] - fresh.q[i], 2 * M_PI), 0.0, 1e-10) << "step " << step;
   }
+}
+
+// continue_positions in equal steps of at most 0.1 rad: 30 closed steps for
+// 3 rad of crank, on the branch it started on (assembly at the end agrees);
+// the whole way first with step halving reaches the same configuration.
+TEST(Continuation, StraightPathStaysOnBranchAndCountsSteps) {
+  const Model model(biodyn::find_model("four_bar"));
+  Data data(model), fresh(model);
+  const int crank = model.coordinate_index("theta1");
+  double angle = data.q[crank];
+  biodyn::assemble(model, data, &angle);
+  const Eigen::VectorXd start = data.q;
+  angle += 3.0;
+  const biodyn::ContinuationResult equal = biodyn::continue_positions(model, data, &angle);
+  EXPECT_TRUE(equal.closed) << equal.error;
+  EXPECT_EQ(equal.steps, 30);
+  EXPECT_EQ(equal.failures, 0);
+  EXPECT_TRUE(equal.error.empty());
+  EXPECT_EQ(data.q[crank], angle);
+  EXPECT_LT(biodyn::constraint_residual(model, data), 1e-12);
+  EXPECT_GT(data.branch[0], 0.0);
+  double wrapped = std::remainder(angle - start[crank], 2 * M_PI) + start[crank];
+  biodyn::assemble(model, fresh, &wrapped);
+  for (int i = 1; i < 3; ++i) EXPECT_NEAR(std::remainder(data.q[i] - fresh.q[i], 2 * M_PI), 0.0, 1e-10);
+
+  const Eigen::VectorXd by_steps = data.q;
+  data.q = start;
+  biodyn::ContinuationOptions whole;
+  whole.max_step = std::numeric_limits<double>::infinity();
+  const biodyn::ContinuationResult halving = biodyn::continue_positions(model, data, &angle, whole);
+  EXPECT_TRUE(halving.closed) << halving.error;
+  EXPECT_GE(halving.steps, 1);
+  EXPECT_LE(halving.steps, 30);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(data.q[i], by_steps[i], 1e-10);
+}
+
+// Toward a crank angle where the leg cannot reach its pedal (bicycle_1dof
+// with the seat raised past the legs' reach, the parameter check bypassed):
+// the walk ends after max_failures + 1 failed solves, not closed, data.q at
+// the last closed configuration (between start and target), the last
+// failure's message kept.
+TEST(Continuation, UnreachableTargetStopsAtLastClosedConfiguration) {
+  const Model defaults(biodyn::find_model("bicycle_1dof"));
+  Eigen::VectorXd p = defaults.parameters();
+  p[defaults.parameter_index("d")] = 0.8;
+  const Model raised = defaults.with_parameter_values(p);
+  const double near = 85 * M_PI / 180;  // the pedal toward the hip: 0.63 m from it, the legs 0.85 m
+  Data data(defaults), walked(raised);
+  biodyn::assemble(defaults, data, &near);
+  walked.q = data.q;
+  biodyn::solve_positions(raised, walked);
+  const int crank = raised.coordinate_index("theta4");
+  const double far = near + M_PI;  // 0.97 m from the hip: out of reach
+  biodyn::ContinuationOptions options;
+  options.max_failures = 5;
+  const biodyn::ContinuationResult r = biodyn::continue_positions(raised, walked, &far, options);
+  EXPECT_FALSE(r.closed);
+  EXPECT_EQ(r.failures, 6);
+  EXPECT_GT(r.steps, 0);
+  EXPECT_FALSE(r.error.empty());
+  EXPECT_GT(walked.q[crank], near);
+  EXPECT_LT(walked.q[crank], far);
+  EXPECT_LT(biodyn::constraint_residual(raised, walked), 1e-12);
 }
 
 TEST(Errors, LoopThatCannotCloseNamesCoordinatesAndResidual) {

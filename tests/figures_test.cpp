@@ -32,7 +32,7 @@ TEST(Figures, FeedbackLinearizationOptimalFixedAnkles) {
   } optima[] = {{"upright", 118.72, 103.99}, {"raised", 105.56, 75.04}, {"recumbent", 85.02, 110.59}};
   for (const auto& o : optima) {
     const auto& optimum = j["effort"][o.seat]["optimum"];
-    EXPECT_NEAR(num(optimum["theta3_deg"]), o.angle, 0.005) << o.seat;
+    EXPECT_NEAR(num(optimum["theta3"]) * 180 / M_PI, o.angle, 0.005) << o.seat;
     EXPECT_NEAR(num(optimum["effort"]), o.effort, 0.005) << o.seat;
   }
   // The profile effort at 30 deg against SciPy's quad of the SymPy reference
@@ -172,12 +172,12 @@ TEST(Figures, AnkleGContoursRaisedSeatZeros) {
   for (const char* f : {"g_3al", "g_3ar"}) {
     const auto& inside = upright["physiological"][f];
     EXPECT_GT(inside["zero_points_inside"].get<int>(), 0) << f;
-    EXPECT_NEAR(num(inside["avoid_theta3_hull_deg"][0]), 31.1, 0.05) << f;
-    EXPECT_NEAR(num(inside["avoid_theta3_hull_deg"][1]), 41.6, 0.05) << f;
+    EXPECT_NEAR(num(inside["avoid_theta3_hull"][0]) * 180 / M_PI, 31.1, 0.05) << f;
+    EXPECT_NEAR(num(inside["avoid_theta3_hull"][1]) * 180 / M_PI, 41.6, 0.05) << f;
     EXPECT_NEAR(num(inside["g_range_inside"][0]), -0.35, 0.005) << f;
     const auto& wide = upright["seed_compatible"][f];
-    EXPECT_NEAR(num(wide["avoid_theta3_hull_deg"][0]), 30.0, 0.05) << f;
-    EXPECT_NEAR(num(wide["avoid_theta3_hull_deg"][1]), 41.6, 0.05) << f;
+    EXPECT_NEAR(num(wide["avoid_theta3_hull"][0]) * 180 / M_PI, 30.0, 0.05) << f;
+    EXPECT_NEAR(num(wide["avoid_theta3_hull"][1]) * 180 / M_PI, 41.6, 0.05) << f;
   }
 }
 
@@ -191,8 +191,8 @@ TEST(Figures, ExtremalAnglesTable) {
   } table[] = {{"theta1_l_min", 11.41, 123.23}, {"theta1_l_max", 61.93, 299.05}, {"theta2_l_min", 104.32, 224.67},
                {"theta2_l_max", 148.90, 39.85},  {"knee_l_min", 60.44, 85.00},    {"knee_l_max", 129.79, 265.00}};
   for (const auto& row : table) {
-    EXPECT_NEAR(num(j["extrema"][row.key]["value_deg"]), row.value, 0.005) << row.key;
-    EXPECT_NEAR(num(j["extrema"][row.key]["crank_deg"]), row.crank, 0.005) << row.key;
+    EXPECT_NEAR(num(j["extrema"][row.key]["value"]) * 180 / M_PI, row.value, 0.005) << row.key;
+    EXPECT_NEAR(num(j["extrema"][row.key]["crank"]) * 180 / M_PI, row.crank, 0.005) << row.key;
   }
 }
 
@@ -205,8 +205,8 @@ TEST(Figures, EquilibriaUprightAndRecumbent) {
   } seats[] = {{"upright", {39.17, 219.17}, {124.51, 304.51}}, {"recumbent", {162.00, 342.00}, {73.64, 253.64}}};
   for (const auto& s : seats)
     for (int k = 0; k < 2; ++k) {
-      EXPECT_NEAR(num(j[s.seat]["stable_theta4_deg"][k]), s.stable[k], 0.005) << s.seat;
-      EXPECT_NEAR(num(j[s.seat]["unstable_theta4_deg"][k]), s.unstable[k], 0.005) << s.seat;
+      EXPECT_NEAR(num(j[s.seat]["stable_theta4"][k]) * 180 / M_PI, s.stable[k], 0.005) << s.seat;
+      EXPECT_NEAR(num(j[s.seat]["unstable_theta4"][k]) * 180 / M_PI, s.unstable[k], 0.005) << s.seat;
     }
   EXPECT_EQ(j["equilibria_per_seat"]["fewest"].get<int>(), 4);
   EXPECT_EQ(j["equilibria_per_seat"]["most"].get<int>(), 4);
@@ -219,14 +219,14 @@ TEST(Figures, FootRangeUpright) {
   const auto& seed = j["cases"][1];
   ASSERT_EQ(physiological["case"], "upright_physiological");
   ASSERT_EQ(seed["case"], "upright_seed_compatible");
-  EXPECT_NEAR(num(seed["theta3_span_deg"][0]), -85.6, 0.05);
-  EXPECT_NEAR(num(seed["theta3_span_deg"][1]), 184.4, 0.05);
-  EXPECT_NEAR(num(physiological["theta3_span_deg"][0]), 19.7, 0.05);
-  EXPECT_NEAR(num(physiological["theta3_span_deg"][1]), 112.8, 0.05);
-  EXPECT_NEAR(num(physiological["lower_bound_deg"]["max"]), 67.5, 0.05);
+  EXPECT_NEAR(num(seed["theta3_span"][0]) * 180 / M_PI, -85.6, 0.05);
+  EXPECT_NEAR(num(seed["theta3_span"][1]) * 180 / M_PI, 184.4, 0.05);
+  EXPECT_NEAR(num(physiological["theta3_span"][0]) * 180 / M_PI, 19.7, 0.05);
+  EXPECT_NEAR(num(physiological["theta3_span"][1]) * 180 / M_PI, 112.8, 0.05);
+  EXPECT_NEAR(num(physiological["lower_bound"]["max"]) * 180 / M_PI, 67.5, 0.05);
   EXPECT_FALSE(physiological["fixed_theta3_check"]["feasible_whole_revolution"].get<bool>());
   EXPECT_TRUE(seed["fixed_theta3_check"]["feasible_whole_revolution"].get<bool>());
-  EXPECT_EQ(num(j["fixed_theta3_deg"]), 10.0);
+  EXPECT_DOUBLE_EQ(num(j["fixed_theta3"]), 10.0 * M_PI / 180);
 }
 
 // `biodyn study ankle_g_contours` (10 deg grid) and `--set step=2`: the
@@ -248,15 +248,15 @@ TEST(Figures, AnkleGContoursGrids) {
     EXPECT_EQ(recumbent["physiological"][f]["zero_points_inside"].get<int>(), 0) << f;
     EXPECT_NEAR(num(recumbent["physiological"][f]["g_range_inside"][0]), 3.97, 0.005) << f;
     const auto& sliver = upright["seed_compatible"][f];
-    EXPECT_NEAR(num(sliver["avoid_theta3_hull_deg"][0]), -36.6, 0.05) << f;
-    EXPECT_NEAR(num(sliver["avoid_theta3_hull_deg"][1]), -10.1, 0.05) << f;
+    EXPECT_NEAR(num(sliver["avoid_theta3_hull"][0]) * 180 / M_PI, -36.6, 0.05) << f;
+    EXPECT_NEAR(num(sliver["avoid_theta3_hull"][1]) * 180 / M_PI, -10.1, 0.05) << f;
     // the left foot's sliver at theta4 in [227, 310] deg, the right foot's half a turn away
     const double shift = std::string(f) == "g_3al" ? 0 : -180;
-    EXPECT_NEAR(num(sliver["at_theta4_intervals_deg"][0][0]), 227 + shift, 0.5) << f;
-    EXPECT_NEAR(num(sliver["at_theta4_intervals_deg"][0][1]), 310 + shift, 0.5) << f;
+    EXPECT_NEAR(num(sliver["at_theta4_intervals"][0][0]) * 180 / M_PI, 227 + shift, 0.5) << f;
+    EXPECT_NEAR(num(sliver["at_theta4_intervals"][0][1]) * 180 / M_PI, 310 + shift, 0.5) << f;
     const auto& wide = recumbent["seed_compatible"][f];
-    EXPECT_NEAR(num(wide["avoid_theta3_hull_deg"][0]), -102.2, 0.05) << f;
-    EXPECT_NEAR(num(wide["avoid_theta3_hull_deg"][1]), -75.1, 0.05) << f;
+    EXPECT_NEAR(num(wide["avoid_theta3_hull"][0]) * 180 / M_PI, -102.2, 0.05) << f;
+    EXPECT_NEAR(num(wide["avoid_theta3_hull"][1]) * 180 / M_PI, -75.1, 0.05) << f;
     EXPECT_NEAR(num(wide["g_range_inside"][0]), -1.04, 0.005) << f;
   }
 }

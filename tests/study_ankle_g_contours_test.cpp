@@ -21,6 +21,8 @@
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/analysis/studies/ankle_g_contours.hpp"
+#include "study_test_helpers.hpp"
 
 namespace {
 
@@ -56,21 +58,6 @@ const Reference kReference[] = {
 // xtol 1e-13: g_3al there is 9e-16.
 constexpr double kReferenceRootDeg = -10.347494649809576;
 
-std::vector<std::vector<double>> read_csv(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // header
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream fields(line);
-    std::string field;
-    while (std::getline(fields, field, ',')) row.push_back(std::strtod(field.c_str(), nullptr));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 std::filesystem::path results_dir(const std::string& test) {
   return std::filesystem::temp_directory_path() / ("biodyn_study_ankle_g_contours_test_" + test + "_" + std::to_string(::getpid()));
 }
@@ -99,12 +86,12 @@ const nlohmann::json& coarse_summary() {
 // augmented system in NumPy, the study uses the generated reduced kernels).
 TEST(AnkleGContours, GridValuesMatchSympyReference) {
   coarse_summary();
-  const auto rows = read_csv((results_dir("coarse") / "ankle_g_contours_grid.csv").string());
+  const auto rows = study_test::read_csv(results_dir("coarse") / "ankle_g_contours_grid.csv").rows;
   for (const Reference& r : kReference) {
     bool found = false;
     for (const auto& row : rows) {
-      if (static_cast<int>(row[0]) != r.seat || row[1] != r.delta_deg ||
-          std::abs(std::remainder(row[2] - r.theta3_deg, 360.0)) > 1e-9 || row[4] != r.theta4_deg)
+      if (static_cast<int>(row[0]) != r.seat || std::abs(row[1] / kDeg - r.delta_deg) > 1e-9 ||
+          std::abs(std::remainder(row[2] / kDeg - r.theta3_deg, 360.0)) > 1e-9 || std::abs(row[4] / kDeg - r.theta4_deg) > 1e-9)
         continue;
       found = true;
       EXPECT_NEAR(row[5], r.g_3al, 1e-9 * std::abs(r.g_3al)) << "seat " << r.seat << " theta3 " << r.theta3_deg;
@@ -120,11 +107,11 @@ TEST(AnkleGContours, GridValuesMatchSympyReference) {
 // cannot reach at theta3 = -20 deg) is the reference's root within 1e-6 deg.
 TEST(AnkleGContours, ZeroPointMatchesSympyRoot) {
   coarse_summary();
-  const auto zeros = read_csv((results_dir("coarse") / "ankle_g_contours_zeros.csv").string());
+  const auto zeros = study_test::read_csv(results_dir("coarse") / "ankle_g_contours_zeros.csv").rows;
   double best = 1e9;
   for (const auto& z : zeros)
-    if (z[0] == 0 && z[1] == 0 && z[2] == 0 && z[7] == 0 && std::abs(z[5] - 280) < 1e-9)
-      best = std::min(best, std::abs(z[3] - kReferenceRootDeg));
+    if (z[0] == 0 && z[1] == 0 && z[2] == 0 && z[7] == 0 && std::abs(z[5] / kDeg - 280) < 1e-9)
+      best = std::min(best, std::abs(z[3] / kDeg - kReferenceRootDeg));
   EXPECT_LT(best, 1e-6);
 }
 
@@ -133,7 +120,7 @@ TEST(AnkleGContours, ZeroPointMatchesSympyRoot) {
 // signs 1e-6 rad to either side along the edge it was found on.
 TEST(AnkleGContours, ZeroPointsAreSignChanges) {
   coarse_summary();
-  const auto zeros = read_csv((results_dir("coarse") / "ankle_g_contours_zeros.csv").string());
+  const auto zeros = study_test::read_csv(results_dir("coarse") / "ankle_g_contours_zeros.csv").rows;
   ASSERT_GT(zeros.size(), 20u);
   const biodyn::Model upright = biodyn::Model(biodyn::find_model("bicycle_3dof")).with_preset("upright");
   const biodyn::Model recumbent = upright.with_preset("recumbent");
@@ -147,9 +134,9 @@ TEST(AnkleGContours, ZeroPointsAreSignChanges) {
     const int column = model.input_index(which == 0 ? "u_al" : "u_ar");
     auto g_at = [&](double offset) {
       std::array<double, 3> q{};
-      q[model.independent_position("theta3_l")] = z[3] * kDeg + (direction == 0 ? offset : 0);
-      q[model.independent_position("theta3_r")] = z[4] * kDeg + (direction == 0 ? offset : 0);
-      q[model.independent_position("theta4")] = z[5] * kDeg + (direction == 1 ? offset : 0);
+      q[model.independent_position("theta3_l")] = z[3] + (direction == 0 ? offset : 0);
+      q[model.independent_position("theta3_r")] = z[4] + (direction == 0 ? offset : 0);
+      q[model.independent_position("theta4")] = z[5] + (direction == 1 ? offset : 0);
       // The assembly path from the reference configuration may not reach
       // every configuration; the same one a turn of the feet away may.
       for (double turn : {0.0, -2 * kPi, 2 * kPi}) {
@@ -193,8 +180,8 @@ TEST(AnkleGContours, SummaryAgainstSeedStatements) {
       EXPECT_GT(phys["g_range_inside"][0].get<double>(), 3.0) << seat["seat"] << " " << g;
       const auto& seed = seat["seed_compatible"][g];
       ASSERT_GT(seed["zero_points_inside"].get<int>(), 0) << seat["seat"] << " " << g;
-      const double lo = seed["avoid_theta3_hull_deg"][0].get<double>();
-      const double hi = seed["avoid_theta3_hull_deg"][1].get<double>();
+      const double lo = seed["avoid_theta3_hull"][0].get<double>() / kDeg;
+      const double hi = seed["avoid_theta3_hull"][1].get<double>() / kDeg;
       if (seat["seat"] == "upright") {
         EXPECT_GT(lo, -40) << g;
         EXPECT_LT(hi, -5) << g;
@@ -215,8 +202,48 @@ TEST(AnkleGContours, FixedFootProfile) {
   ASSERT_TRUE(s.contains("fixed_foot_profile"));
   EXPECT_GT(s["fixed_foot_profile"]["g_3al_range"][0].get<double>(), 0);
   EXPECT_GT(s["fixed_foot_profile"]["g_3ar_range"][0].get<double>(), 0);
-  const auto rows = read_csv((results_dir("profile") / "ankle_g_contours_profile.csv").string());
+  const auto rows = study_test::read_csv(results_dir("profile") / "ankle_g_contours_profile.csv").rows;
   EXPECT_EQ(rows.size(), 12u);
+}
+
+// compute_ankle_g_contours without files on the coarse grid (20 deg, deltas
+// -50, 0, 50), upright and recumbent: the reference's g-values at its grid
+// points to 1e-9 relative, every zero point |g| < 1e-8, and the zero the
+// study refines at theta4 = 280 deg (delta 0, upright) the reference's root
+// within 1e-6 deg; none inside the physiological range, as
+// docs/studies/ankle_g_contours.md says.
+TEST(AnkleGContours, ComputeMatchesSympyReference) {
+  studies::AnkleGContoursOptions options;
+  options.step_deg = 20;
+  options.delta_step_deg = 50;
+  const studies::AnkleGContoursResult r =
+      studies::compute_ankle_g_contours(biodyn::Model(biodyn::find_model("bicycle_3dof")), {}, options);
+  ASSERT_EQ(r.seats.size(), 2u);
+  ASSERT_EQ(r.deltas.size(), 3u);
+  for (const Reference& ref : kReference) {
+    bool found = false;
+    for (const studies::AnkleGGridPoint& p : r.grid) {
+      if (p.seat != ref.seat || std::abs(p.delta / kDeg - ref.delta_deg) > 1e-9 ||
+          std::abs(std::remainder(p.theta3_l / kDeg - ref.theta3_deg, 360.0)) > 1e-9 ||
+          std::abs(p.theta4 / kDeg - ref.theta4_deg) > 1e-9)
+        continue;
+      found = true;
+      EXPECT_NEAR(p.g[0], ref.g_3al, 1e-9 * std::abs(ref.g_3al));
+      EXPECT_NEAR(p.g[1], ref.g_3ar, 1e-9 * std::abs(ref.g_3ar));
+    }
+    EXPECT_TRUE(found) << "seat " << ref.seat << " theta3 " << ref.theta3_deg << " theta4 " << ref.theta4_deg;
+  }
+  double best = 1e9;
+  for (const studies::AnkleGZero& z : r.zeros) {
+    EXPECT_LT(std::abs(z.g), 1e-8);
+    EXPECT_FALSE(z.physical[0]);
+    if (z.seat == 0 && z.which == 0 && z.delta == 0 && z.direction == 0 && std::abs(z.theta4 / kDeg - 280) < 1e-9)
+      best = std::min(best, std::abs(z.theta3_l / kDeg - kReferenceRootDeg));
+  }
+  EXPECT_LT(best, 1e-6);
+  EXPECT_EQ(r.poles, 0);
+  EXPECT_EQ(r.unsolved, 0);
+  EXPECT_FALSE(r.profile.has_value());
 }
 
 // A fixed foot angle outside the physical range, gamma1 >= gamma2, unknown

@@ -20,6 +20,8 @@
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/analysis/studies/equilibria.hpp"
+#include "study_test_helpers.hpp"
 
 namespace {
 
@@ -72,20 +74,13 @@ nlohmann::json run_study(const std::string& test, studies::StudyArgs args) {
   return nlohmann::json::parse(in);
 }
 
-// Equilibria per seat angle (deg) from the study's CSV.
+// Equilibria per seat angle (deg) from the study's CSV (rad).
 std::map<double, std::vector<Row>> read_table(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  EXPECT_EQ(line, "xi_deg,theta4_deg,stable,dFr_dtheta4_Nm_per_rad");
+  const study_test::Csv csv = study_test::read_csv(path);
+  EXPECT_EQ(csv.header, (std::vector<std::string>{"xi [rad]", "theta4 [rad]", "stable [1]", "dFr_dtheta4 [N m/rad]"}));
   std::map<double, std::vector<Row>> table;
-  while (std::getline(in, line)) {
-    std::istringstream fields(line);
-    double xi, theta4, stable, slope;
-    char comma;
-    fields >> xi >> comma >> theta4 >> comma >> stable >> comma >> slope;
-    table[xi].push_back({theta4, stable == 1});
-  }
+  for (size_t r = 0; r < csv.rows.size(); ++r)
+    table[csv.at(r, "xi") / kDeg].push_back({csv.at(r, "theta4") / kDeg, csv.at(r, "stable") == 1});
   return table;
 }
 
@@ -131,12 +126,42 @@ TEST(Equilibria, AreSignChangesOfThePotentialEnergySlope) {
   for (const char* position : {"upright", "recumbent"}) {
     const auto& seat = summary[position];
     std::vector<Row> rows;
-    for (const auto& e : seat["equilibria"]) rows.push_back({e["theta4_deg"].get<double>(), e["stable"].get<bool>()});
+    for (const auto& e : seat["equilibria"]) rows.push_back({e["theta4"].get<double>() / kDeg, e["stable"].get<bool>()});
     ASSERT_EQ(rows.size(), 4u) << position;
-    check_seat(seat["xi_deg"].get<double>(), rows);
+    check_seat(seat["xi"].get<double>() / kDeg, rows);
   }
-  EXPECT_DOUBLE_EQ(summary["upright"]["xi_deg"].get<double>(), 85.0);
-  EXPECT_DOUBLE_EQ(summary["recumbent"]["xi_deg"].get<double>(), 20.0);
+  EXPECT_DOUBLE_EQ(summary["upright"]["xi"].get<double>(), 85.0 * kDeg);
+  EXPECT_DOUBLE_EQ(summary["recumbent"]["xi"].get<double>(), 20.0 * kDeg);
+  EXPECT_EQ(summary["units"]["upright.stable_theta4"], "rad");
+}
+
+// compute_equilibria without files, one seat (xi = 85 deg): the seed's
+// upright equilibria of docs/results.md "Figure 2.2" (stable at 39.17 and
+// 219.17 deg, unstable at 124.51 and 304.51 deg), each a sign change of the
+// closed-form potential's slope (check_seat), and the seed's seats filled.
+TEST(Equilibria, ComputeGivesTheDocumentedUprightSeat) {
+  studies::EquilibriaOptions options;
+  options.xi_min_deg = options.xi_max_deg = 85;
+  const studies::EquilibriaResult r =
+      studies::compute_equilibria(biodyn::Model(biodyn::find_model("bicycle_1dof")), options);
+  ASSERT_EQ(r.seats.size(), 1u);
+  EXPECT_EQ(r.fewest, 4u);
+  EXPECT_EQ(r.most, 4u);
+  const double stable[] = {39.17, 219.17}, unstable[] = {124.51, 304.51};
+  int s = 0, u = 0;
+  std::vector<Row> rows;
+  for (const studies::Equilibrium& e : r.seats[0].roots) {
+    EXPECT_NEAR(e.theta4 / kDeg, e.stable ? stable[s++] : unstable[u++], 0.005);
+    EXPECT_EQ(e.stable, e.slope < 0);
+    rows.push_back({e.theta4 / kDeg, e.stable});
+  }
+  EXPECT_EQ(s, 2);
+  EXPECT_EQ(u, 2);
+  check_seat(85, rows);
+  EXPECT_EQ(r.upright.roots.size(), 4u);
+  EXPECT_EQ(r.upright.torque.size(), 721u);
+  EXPECT_EQ(r.recumbent.roots.size(), 4u);
+  EXPECT_LT(r.largest_residual, 1e-8);
 }
 
 // The closed-form V is the model's potential energy (its energy kernel): the

@@ -17,6 +17,7 @@
 #include "biodyn/registry.hpp"
 #include "biodyn/analysis/cycling.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/analysis/studies/extremal_angles.hpp"
 
 namespace {
 
@@ -103,8 +104,8 @@ TEST(ExtremalAngles, MatchClosedFormTwoCircleSolution) {
     const std::vector<Extremum> reference = closed_form_extrema(xi, 36000);
     for (int k = 0; k < 6; ++k) {
       const auto& e = summary["extrema"][kKeys[k]];
-      EXPECT_NEAR(e["value_deg"].get<double>(), reference[k].value_deg, 0.1) << preset << " " << kKeys[k];
-      EXPECT_NEAR(circular_difference_deg(e["crank_deg"].get<double>(), reference[k].crank_deg), 0.0, 0.1)
+      EXPECT_NEAR((e["value"].get<double>() / kDeg), reference[k].value_deg, 0.1) << preset << " " << kKeys[k];
+      EXPECT_NEAR(circular_difference_deg((e["crank"].get<double>() / kDeg), reference[k].crank_deg), 0.0, 0.1)
           << preset << " " << kKeys[k];
     }
     // The knee angle depends only on the hip-pedal distance, extremal when
@@ -112,11 +113,11 @@ TEST(ExtremalAngles, MatchClosedFormTwoCircleSolution) {
     // xi, xi + pi): the law of cosines gives the exact values.
     const double knee_min = std::acos((kL1 * kL1 + kL2 * kL2 - (kD - kL5) * (kD - kL5)) / (2 * kL1 * kL2));
     const double knee_max = std::acos((kL1 * kL1 + kL2 * kL2 - (kD + kL5) * (kD + kL5)) / (2 * kL1 * kL2));
-    EXPECT_NEAR(summary["extrema"]["knee_l_min"]["value_deg"].get<double>(), knee_min / kDeg, 1e-8);
-    EXPECT_NEAR(summary["extrema"]["knee_l_max"]["value_deg"].get<double>(), knee_max / kDeg, 1e-8);
-    EXPECT_NEAR(circular_difference_deg(summary["extrema"]["knee_l_min"]["crank_deg"].get<double>(), xi / kDeg), 0,
+    EXPECT_NEAR((summary["extrema"]["knee_l_min"]["value"].get<double>() / kDeg), knee_min / kDeg, 1e-8);
+    EXPECT_NEAR((summary["extrema"]["knee_l_max"]["value"].get<double>() / kDeg), knee_max / kDeg, 1e-8);
+    EXPECT_NEAR(circular_difference_deg((summary["extrema"]["knee_l_min"]["crank"].get<double>() / kDeg), xi / kDeg), 0,
                 1e-6);
-    EXPECT_NEAR(circular_difference_deg(summary["extrema"]["knee_l_max"]["crank_deg"].get<double>(), xi / kDeg + 180),
+    EXPECT_NEAR(circular_difference_deg((summary["extrema"]["knee_l_max"]["crank"].get<double>() / kDeg), xi / kDeg + 180),
                 0, 1e-6);
     EXPECT_TRUE(summary["knee_in_front"]["holds"].get<bool>());
   }
@@ -131,10 +132,10 @@ TEST(ExtremalAngles, ComparedWithSeedTable) {
   EXPECT_TRUE(summary["seed_conditions"].get<bool>());
   for (const char* key : kKeys) {
     const auto& e = summary["extrema"][key];
-    EXPECT_LT(std::abs(e["value_minus_seed_deg"].get<double>()), 4.0) << key;
+    EXPECT_LT(std::abs((e["value_minus_seed"].get<double>() / kDeg)), 4.0) << key;
     // Near a flat extremum the crank angle is ill-conditioned; at the seed's
     // crank angle our curve is within 2 deg of the seed's value.
-    EXPECT_NEAR(e["value_at_seed_crank_deg"].get<double>(), e["seed_value_deg"].get<double>(), 4.0) << key;
+    EXPECT_NEAR((e["value_at_seed_crank"].get<double>() / kDeg), (e["seed_value"].get<double>() / kDeg), 4.0) << key;
   }
 }
 
@@ -178,6 +179,26 @@ TEST(ExtremalAngles, KneeInFrontOverWholeRevolution) {
       }
     });
   }
+}
+
+// compute_extremal_angles without files, upright: docs/results.md Table 2.1
+// (values and crank angles to the two decimals printed), the knee's range
+// by the law of cosines, and the knee in front.
+TEST(ExtremalAngles, ComputeGivesTheDocumentedTable) {
+  const studies::ExtremalAnglesResult r =
+      studies::compute_extremal_angles(biodyn::Model(biodyn::find_model("bicycle_1dof")), {});
+  const double table[3][2][2] = {{{11.41, 123.23}, {61.93, 299.05}},
+                                 {{104.32, 224.67}, {148.90, 39.85}},
+                                 {{60.44, 85.00}, {129.79, 265.00}}};
+  for (int k = 0; k < 3; ++k)
+    for (int m = 0; m < 2; ++m) {
+      EXPECT_NEAR(r.extrema[k][m].value / kDeg, table[k][m][0], 0.005) << k << " " << m;
+      EXPECT_NEAR(r.extrema[k][m].crank / kDeg, table[k][m][1], 0.005) << k << " " << m;
+    }
+  EXPECT_NEAR(r.knee_lo, std::acos((kL1 * kL1 + kL2 * kL2 - (kD - kL5) * (kD - kL5)) / (2 * kL1 * kL2)), 1e-6);
+  EXPECT_TRUE(r.knee_in_front);
+  EXPECT_EQ(r.theta4.size(), 3601u);
+  EXPECT_EQ(r.angles.size(), 3601u);
 }
 
 // A seat the legs cannot reach is refused by the model's parameter checks in

@@ -23,38 +23,12 @@
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "study_test_helpers.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 constexpr double kDeg = M_PI / 180;
-
-struct Table {
-  std::vector<std::string> columns;
-  std::vector<std::vector<double>> rows;
-  int column(const std::string& name) const {
-    for (size_t i = 0; i < columns.size(); ++i)
-      if (columns[i] == name) return static_cast<int>(i);
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-};
-
-Table read_csv(const fs::path& path) {
-  Table t;
-  std::ifstream in(path);
-  std::string line, cell;
-  std::getline(in, line);
-  for (std::stringstream s(line); std::getline(s, cell, ',');) t.columns.push_back(cell);
-  while (std::getline(in, line)) {
-    t.rows.emplace_back();
-    // An empty cell is a gap (CsvWriter::row_with_gaps): NaN here.
-    for (std::stringstream s(line); std::getline(s, cell, ',');)
-      t.rows.back().push_back(cell.empty() ? std::numeric_limits<double>::quiet_NaN() : std::stod(cell));
-    if (!line.empty() && line.back() == ',') t.rows.back().push_back(std::numeric_limits<double>::quiet_NaN());
-  }
-  return t;
-}
 
 fs::path results_dir(const std::string& name) {
   return fs::temp_directory_path() /
@@ -80,7 +54,7 @@ TEST(FeedbackLinearization, TorquesGiveTheWantedAccelerationsInForwardDynamics) 
   const fs::path dir = results_dir("forward");
   fs::remove_all(dir);
   run(dir, {{"steps", 400}});
-  const Table t = read_csv(dir / "feedback_linearization_profiles.csv");
+  const study_test::Csv t = study_test::read_csv(dir / "feedback_linearization_profiles.csv");
   const char* inputs[] = {"u_al", "u_ar", "u_hl", "u_hr", "u_kl", "u_kr"};
   int checked = 0;
   for (size_t r = 0; r < t.rows.size(); r += 37) {
@@ -90,11 +64,11 @@ TEST(FeedbackLinearization, TorquesGiveTheWantedAccelerationsInForwardDynamics) 
     if (seat == 2) model = model.with_preset("recumbent");
     ASSERT_NE(seat, 1) << "the raised seat has no profile at 30 deg";
     biodyn::Data data(model);
-    const double theta4 = row[t.column("theta4_rad")];
+    const double theta4 = row[t.column("theta4")];
     const Eigen::Vector3d q(30 * kDeg, 30 * kDeg, theta4);
     biodyn::assemble(model, data, q.data());
     data.qd.setZero();
-    data.qd[model.coordinate_index("theta4")] = row[t.column("theta4_rate_rad_per_s")];
+    data.qd[model.coordinate_index("theta4")] = row[t.column("theta4_rate")];
     biodyn::solve_velocities(model, data);
     for (int j = 0; j < 6; ++j) data.u[model.input_index(inputs[j])] = row[t.column(inputs[j])];
     biodyn::forward_dynamics(model, data);
@@ -142,7 +116,7 @@ TEST(FeedbackLinearization, EffortConvergesAndAgreesWithTheSympyReference) {
     EXPECT_LT(std::abs(e800 - e400) / e800, 1e-6) << c.seat;
     EXPECT_NEAR(e800, c.sympy_effort, 1e-6 * c.sympy_effort) << c.seat;
   }
-  EXPECT_NEAR(fine["revolution_time_s"].get<double>(), std::sqrt(4 * M_PI / 10), 1e-15);
+  EXPECT_NEAR(fine["revolution_time"].get<double>(), std::sqrt(4 * M_PI / 10), 1e-15);
   fs::remove_all(dir);
 }
 

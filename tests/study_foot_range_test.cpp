@@ -18,7 +18,10 @@
 #include <vector>
 
 #include "biodyn/error.hpp"
+#include "biodyn/registry.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/analysis/studies/foot_range.hpp"
+#include "study_test_helpers.hpp"
 
 namespace {
 
@@ -130,21 +133,6 @@ std::vector<Boundary> closed_form_boundaries(const Geometry& g, double theta4) {
   return out;
 }
 
-std::vector<std::vector<double>> read_csv(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // header
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream fields(line);
-    std::string field;
-    while (std::getline(fields, field, ',')) row.push_back(std::strtod(field.c_str(), nullptr));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 std::filesystem::path results_dir(const std::string& test) {
   return std::filesystem::temp_directory_path() / ("biodyn_study_foot_range_test_" + test + "_" + std::to_string(::getpid()));
 }
@@ -176,22 +164,22 @@ const nlohmann::json& coarse_summary() {
 // shares no code with them.
 TEST(FootRange, BoundariesMatchClosedForm) {
   const nlohmann::json& summary = coarse_summary();
-  const auto rows = read_csv((results_dir("coarse") / "foot_range_boundaries.csv").string());
+  const auto rows = study_test::read_csv(results_dir("coarse") / "foot_range_boundaries.csv").rows;
   ASSERT_EQ(summary["cases"].size(), 6u);
   int compared = 0;
   for (const auto& c : summary["cases"]) {
-    const Geometry g{c["d_m"].get<double>(), c["xi_deg"].get<double>() * kDeg, c["gamma1_deg"].get<double>() * kDeg,
-                     c["gamma2_deg"].get<double>() * kDeg};
+    const Geometry g{c["d"].get<double>(), c["xi"].get<double>(), c["gamma1"].get<double>(),
+                     c["gamma2"].get<double>()};
     const int index = c["index"].get<int>();
     for (int k = 0; k < 24; ++k) {
       const double theta4_deg = 15.0 * k;
       const std::vector<Boundary> reference = closed_form_boundaries(g, theta4_deg * kDeg);
       size_t ends = 0;
       for (const auto& row : rows) {
-        if (static_cast<int>(row[0]) != index || row[1] != theta4_deg) continue;
+        if (static_cast<int>(row[0]) != index || std::abs(row[1] / kDeg - theta4_deg) > 1e-9) continue;
         for (int end = 0; end < 2; ++end) {
           ++ends;
-          const double theta3_deg = row[3 + end];
+          const double theta3_deg = row[3 + end] / kDeg;
           const int kind = static_cast<int>(row[5 + end]);
           double best = 1e9;
           int best_kind = -1;
@@ -220,14 +208,14 @@ TEST(FootRange, SummaryAgainstSeedStatements) {
   // models.md: upright physiological, the foot pitches down by about 20 to 65
   // deg depending on the crank angle (the smallest physical theta3; 19.73 deg
   // at 232 deg and 67.47 deg at 42 deg on a 2 deg crank grid).
-  EXPECT_NEAR(cases[0]["lower_bound_deg"]["min"].get<double>(), 20, 1.0);
-  EXPECT_NEAR(cases[0]["lower_bound_deg"]["max"].get<double>(), 66, 2.0);
+  EXPECT_NEAR((cases[0]["lower_bound"]["min"].get<double>() / kDeg), 20, 1.0);
+  EXPECT_NEAR((cases[0]["lower_bound"]["max"].get<double>() / kDeg), 66, 2.0);
   // Seed 3.4: the upright physical range is about [-90, 180] deg (ours at the
   // seed-compatible range: [-85.6, 184.4] on a 2 deg crank grid; the lowest
   // point is a cusp at 186 deg, so a 15 deg grid sees less of it).
-  EXPECT_GT(cases[1]["theta3_span_deg"][0].get<double>(), -90);
-  EXPECT_LT(cases[1]["theta3_span_deg"][0].get<double>(), -60);
-  EXPECT_NEAR(cases[1]["theta3_span_deg"][1].get<double>(), 183, 3.0);
+  EXPECT_GT((cases[1]["theta3_span"][0].get<double>() / kDeg), -90);
+  EXPECT_LT((cases[1]["theta3_span"][0].get<double>() / kDeg), -60);
+  EXPECT_NEAR((cases[1]["theta3_span"][1].get<double>() / kDeg), 183, 3.0);
   // Seed 3.2: a fixed upright foot cannot stay above the horizontal; 10 deg
   // (its optimal fixed angle) is feasible at the seed-compatible range and
   // not at the physiological one.
@@ -238,14 +226,58 @@ TEST(FootRange, SummaryAgainstSeedStatements) {
   EXPECT_TRUE(cases[5]["fixed_above_horizontal_feasible"].get<bool>());
   // Seed 3.2: upright, the range is narrowest near TDC (90 deg), widest near
   // BDC (270 deg); seed 4.2: recumbent, narrowest near 0, widest near 180.
-  EXPECT_NEAR(cases[0]["width_deg"]["min_at_theta4_deg"].get<double>(), 90, 20);
-  EXPECT_NEAR(cases[0]["width_deg"]["max_at_theta4_deg"].get<double>(), 270, 20);
-  EXPECT_NEAR(cases[4]["width_deg"]["min_at_theta4_deg"].get<double>(), 20, 25);
-  EXPECT_NEAR(cases[4]["width_deg"]["max_at_theta4_deg"].get<double>(), 200, 25);
+  EXPECT_NEAR((cases[0]["width"]["min_at_theta4"].get<double>() / kDeg), 90, 20);
+  EXPECT_NEAR((cases[0]["width"]["max_at_theta4"].get<double>() / kDeg), 270, 20);
+  EXPECT_NEAR((cases[4]["width"]["min_at_theta4"].get<double>() / kDeg), 20, 25);
+  EXPECT_NEAR((cases[4]["width"]["max_at_theta4"].get<double>() / kDeg), 200, 25);
   // The right foot's range is the left foot's 180 deg of crank later.
-  EXPECT_LT(s["right_leg_symmetry_max_diff_deg"].get<double>(), 1e-9);
+  EXPECT_LT(s["right_leg_symmetry_max_diff"].get<double>() / kDeg, 1e-9);
   // The walk toward a fold got within 1e-9 rad of it.
-  EXPECT_LT(s["fold_unresolved_rad"].get<double>(), 1e-9);
+  EXPECT_LT(s["fold_unresolved"].get<double>(), 1e-9);
+}
+
+// compute_foot_range without files, on a 90 deg crank grid: six cases in the
+// order of docs/studies/foot_range.md, and every arc end of every case at
+// every crank angle a boundary of the closed form within 1e-6 deg, of the
+// same kind (the arcs as compute returns them, before any window or file).
+TEST(FootRange, ComputeArcsMatchClosedForm) {
+  studies::FootRangeOptions options;
+  options.step_deg = 90;
+  const studies::FootRangeResult r =
+      studies::compute_foot_range(biodyn::Model(biodyn::find_model("bicycle_3dof")), {}, options);
+  ASSERT_EQ(r.crank_steps, 4);
+  ASSERT_EQ(r.cases.size(), 6u);
+  EXPECT_EQ(r.cases[0].name, "upright_physiological");
+  EXPECT_EQ(r.cases[5].name, "recumbent_seed_compatible");
+  int compared = 0;
+  for (const studies::FootRangeCase& c : r.cases) {
+    const auto& p = c.model;
+    const Geometry g{p.parameters()[p.parameter_index("d")], p.parameters()[p.parameter_index("xi")],
+                     p.parameters()[p.parameter_index("gamma1")], p.parameters()[p.parameter_index("gamma2")]};
+    ASSERT_EQ(c.arcs.size(), 4u);
+    for (int k = 0; k < 4; ++k) {
+      const std::vector<Boundary> reference = closed_form_boundaries(g, k * 90 * kDeg);
+      size_t ends = 0;
+      for (const studies::FootArc& arc : c.arcs[k])
+        for (const auto& [theta3, kind] : {std::pair{arc.min, arc.min_kind}, std::pair{arc.max, arc.max_kind}}) {
+          if (kind == studies::FootBound::kNone) continue;
+          ++ends;
+          double best = 1e9;
+          int best_kind = -1;
+          for (const Boundary& b : reference) {
+            const double diff = std::abs(std::remainder(theta3 - b.theta3, 2 * kPi)) / kDeg;
+            if (diff < best) best = diff, best_kind = b.kind;
+          }
+          EXPECT_LT(best, 1e-6) << c.name << " theta4 " << k * 90;
+          EXPECT_EQ(static_cast<int>(kind), best_kind) << c.name << " theta4 " << k * 90;
+          ++compared;
+        }
+      EXPECT_EQ(ends, reference.size()) << c.name << " theta4 " << k * 90;
+    }
+  }
+  EXPECT_GT(compared, 20);
+  EXPECT_LT(r.symmetry / kDeg, 1e-9);
+  EXPECT_LT(r.unresolved, 1e-9);
 }
 
 // The user's parameters reach all six cases and win over the case presets;
@@ -259,7 +291,7 @@ TEST(FootRange, UserParametersApplyToEveryCase) {
   const nlohmann::json s = run_study("parameters", args);
   for (const auto& c : s["cases"]) {
     EXPECT_NE(c["changed_parameters"].get<std::string>().find("l3 = 0.19"), std::string::npos) << c["case"];
-    EXPECT_NEAR(c["xi_deg"].get<double>(), c["seat"] == "recumbent" ? 20 : 85, 1e-9) << c["case"];
+    EXPECT_NEAR(c["xi"].get<double>() / kDeg, c["seat"] == "recumbent" ? 20 : 85, 1e-9) << c["case"];
   }
 }
 

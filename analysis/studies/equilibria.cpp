@@ -20,6 +20,7 @@
 #include "biodyn/io.hpp"
 #include "biodyn/analysis/cycling.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/analysis/studies/equilibria.hpp"
 
 namespace biodyn::studies {
 namespace {
@@ -34,22 +35,13 @@ std::string number(double v) {
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
+// "%.<digits>f" of a number, for the summary.
+std::string fixed(double v, int digits) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
 
-
-struct Equilibrium {
-  double theta4;  // rad, in [0, 2 pi)
-  double slope;   // dF_r/dtheta4, N m/rad
-  bool stable;    // slope < 0
-};
-
-// The equilibria of one seat, and the rest torque on the sweep's samples.
-struct SeatEquilibria {
-  double xi;                       // rad
-  std::vector<Equilibrium> roots;  // by crank angle
-  std::vector<double> theta4;      // samples, rad
-  std::vector<double> torque;      // F_r at rest with zero inputs, N m
-  double largest_residual = 0;     // max |F_r| at the refined roots, N m
-};
 
 // F_r(theta4) at rest with zero joint torques over one revolution of
 // `model`, sampled at `samples` steps, and its roots.
@@ -109,85 +101,38 @@ SeatEquilibria find_equilibria(const Model& model, int samples) {
   return result;
 }
 
+// The summary of one of the seed's seats.
 nlohmann::ordered_json describe(const SeatEquilibria& seat, const char* position) {
   nlohmann::ordered_json j, list = nlohmann::ordered_json::array(), stable = nlohmann::ordered_json::array(),
                             unstable = nlohmann::ordered_json::array();
   for (const Equilibrium& e : seat.roots) {
-    list.push_back({{"theta4_deg", deg(e.theta4)}, {"stable", e.stable}, {"dFr_dtheta4_Nm_per_rad", e.slope}});
-    (e.stable ? stable : unstable).push_back(deg(e.theta4));
+    list.push_back({{"theta4", e.theta4}, {"stable", e.stable}, {"dFr_dtheta4", e.slope}});
+    (e.stable ? stable : unstable).push_back(e.theta4);
   }
   j["position"] = position;
-  j["xi_deg"] = deg(seat.xi);
-  j["stable_theta4_deg"] = stable;
-  j["unstable_theta4_deg"] = unstable;
+  j["xi"] = seat.xi;
+  j["stable_theta4"] = stable;
+  j["unstable_theta4"] = unstable;
   j["equilibria"] = list;
   double peak = 0;
   for (double t : seat.torque) peak = std::max(peak, std::abs(t));
-  j["largest_rest_torque_Nm"] = peak;
+  j["largest_rest_torque"] = peak;
   return j;
 }
 
-void run(const StudyArgs& args, StudyOutput& out) {
-  allow_options(args, "equilibria", {"step", "xi_min", "xi_max", "samples"});
-  const double step = option(args, "step", 1), xi_min = option(args, "xi_min", 0), xi_max = option(args, "xi_max", 180);
-  const double samples_option = option(args, "samples", 720);
+void check(const EquilibriaOptions& o) {
   auto fail = [](const std::string& what) { throw Error("equilibria: " + what); };
-  for (const auto& [name, value] : {std::pair{"xi_min", xi_min}, std::pair{"xi_max", xi_max}})
+  for (const auto& [name, value] : {std::pair{"xi_min", o.xi_min_deg}, std::pair{"xi_max", o.xi_max_deg}})
     if (!(value >= 0 && value <= 180))
       fail(std::string(name) + " = " + number(value) + " deg is outside the seat angles [0, 180] deg");
-  if (!(xi_min <= xi_max)) fail("xi_min (" + number(xi_min) + " deg) is above xi_max (" + number(xi_max) + " deg)");
-  if (!(step >= 0.01)) fail("step must be a seat angle step of at least 0.01 deg (got " + number(step) + ")");
-  if (!(samples_option >= 16 && samples_option <= 1e6) || samples_option != std::floor(samples_option))
-    fail("samples must be a whole number from 16 to 1000000 (got " + number(samples_option) + ")");
-  const int samples = static_cast<int>(samples_option);
+  if (!(o.xi_min_deg <= o.xi_max_deg))
+    fail("xi_min (" + number(o.xi_min_deg) + " deg) is above xi_max (" + number(o.xi_max_deg) + " deg)");
+  if (!(o.step_deg >= 0.01)) fail("step must be a seat angle step of at least 0.01 deg (got " + number(o.step_deg) + ")");
+  if (!(o.samples >= 16 && o.samples <= 1000000))
+    fail("samples must be a whole number from 16 to 1000000 (got " + std::to_string(o.samples) + ")");
+}
 
-  // The user's preset and parameters, with xi replaced by the sweep.
-  const Model base = configured_model("bicycle_1dof", args);
-  auto at_seat = [&](double xi_deg) { return find_equilibria(base.with_parameter("xi", rad(xi_deg)), samples); };
-
-  std::vector<double> seats;
-  const int count = static_cast<int>(std::floor((xi_max - xi_min) / step + 1e-9));
-  for (int k = 0; k <= count; ++k) seats.push_back(xi_min + k * step);
-  if (seats.back() < xi_max - 1e-9) seats.push_back(xi_max);
-
-  CsvWriter csv(out.path("equilibria.csv"), {"xi_deg", "theta4_deg", "stable", "dFr_dtheta4_Nm_per_rad"});
-  size_t fewest = SIZE_MAX, most = 0;
-  double largest_residual = 0, pair_mismatch = 0;
-  for (double xi : seats) {
-    const SeatEquilibria seat = at_seat(xi);
-    fewest = std::min(fewest, seat.roots.size()), most = std::max(most, seat.roots.size());
-    largest_residual = std::max(largest_residual, seat.largest_residual);
-    for (const Equilibrium& e : seat.roots) {
-      csv.row({xi, deg(e.theta4), e.stable ? 1.0 : 0.0, e.slope});
-      // The legs are alike and half a turn apart, so F_r has period pi:
-      // every equilibrium has a twin half a turn on, of the same kind.
-      double nearest = INFINITY;
-      for (const Equilibrium& o : seat.roots)
-        if (o.stable == e.stable)
-          nearest = std::min(nearest, std::abs(std::remainder(o.theta4 - e.theta4 - kTwoPi / 2, kTwoPi)));
-      pair_mismatch = std::max(pair_mismatch, nearest);
-    }
-  }
-  csv.close();
-
-  // The seed's two named seats, whatever the grid.
-  const SeatEquilibria upright = at_seat(85), recumbent = at_seat(20);
-  CsvWriter torque(out.path("rest_torque.csv"), {"theta4_deg", "Fr_upright_Nm", "Fr_recumbent_Nm"});
-  for (int i = 0; i <= samples; ++i) torque.row({deg(upright.theta4[i]), upright.torque[i], recumbent.torque[i]});
-  torque.close();
-
-  out.summary["model"] = base.info().name;
-  out.summary["parameters"] = base.changed_parameters().empty() ? "defaults (Table A.1)" : base.changed_parameters();
-  out.summary["note"] = "xi is swept; a preset's or --param value of xi is replaced";
-  out.summary["xi_deg"] = {{"from", xi_min}, {"to", xi_max}, {"step", step}, {"seats", seats.size()}};
-  out.summary["crank_samples"] = samples;
-  out.summary["root_tolerance_rad"] = kRootTolerance;
-  out.summary["equilibria_per_seat"] = {{"fewest", fewest}, {"most", most}};
-  out.summary["largest_rest_torque_at_roots_Nm"] = largest_residual;
-  out.summary["half_turn_twin_mismatch_deg"] = deg(pair_mismatch);
-  out.summary["upright"] = describe(upright, "upright (seed: xi = 85 deg)");
-  out.summary["recumbent"] = describe(recumbent, "recumbent (seed: xi = 20 deg)");
-
+void plot_sweep(const std::string& csv, StudyOutput& out) {
   std::ostringstream script;
   script << "set title 'bicycle_1dof: zero-input equilibria against the seat angle'\n"
          << "set xlabel 'seat angle xi [deg] (direction of the hip from the crank centre)'\n"
@@ -198,22 +143,124 @@ void run(const StudyArgs& args, StudyOutput& out) {
          << "set arrow from 85,0 to 85,360 nohead dt 2 lc rgb 'gray40'\n"
          << "set label 'recumbent' at 20,380 center\nset label 'upright' at 85,380 center\n"
          << "set label 'forward (xi > 90)' at 135,380 center\n"
-         << "plot " << gnuplot_string(csv.path()) << " skip 1 using 1:($3 == 1 ? $2 : 1/0) with points pt 7 ps 0.6 lc rgb 'blue' "
+         << "plot " << gnuplot_string(csv)
+         << " skip 1 using ($1*180/pi):($3 == 1 ? $2*180/pi : 1/0) with points pt 7 ps 0.6 lc rgb 'blue' "
          << "title 'stable (dFr/dtheta4 < 0)', \\\n"
-         << "     '' skip 1 using 1:($3 == 0 ? $2 : 1/0) with points pt 6 ps 0.6 lc rgb 'red' title 'unstable'\n";
+         << "     '' skip 1 using ($1*180/pi):($3 == 0 ? $2*180/pi : 1/0) with points pt 6 ps 0.6 lc rgb 'red' "
+            "title 'unstable'\n";
   render_plot(out.path("equilibria.png"), script.str(), 1100, 650);
+}
 
-  std::ostringstream torque_script;
-  torque_script
-      << "set title 'bicycle_1dof: reduced forcing at rest, zero input (gravity torque on the crank)'\n"
-      << "set xlabel 'crank angle theta4 [deg]'\nset ylabel 'F_r [N m]'\nset grid\nset xrange [0:360]\n"
-      << "set xtics 45\nset datafile separator ','\nset key top right\n"
-      << "plot " << gnuplot_string(torque.path()) << " skip 1 using 1:2 with lines lw 2 title 'upright, xi = 85 deg', \\\n"
-      << "     '' skip 1 using 1:3 with lines lw 2 title 'recumbent, xi = 20 deg', 0 notitle lc rgb 'black'\n";
-  render_plot(out.path("rest_torque.png"), torque_script.str(), 1000, 600);
+void plot_torque(const std::string& csv, StudyOutput& out) {
+  std::ostringstream script;
+  script << "set title 'bicycle_1dof: reduced forcing at rest, zero input (gravity torque on the crank)'\n"
+         << "set xlabel 'crank angle theta4 [deg]'\nset ylabel 'F_r [N m]'\nset grid\nset xrange [0:360]\n"
+         << "set xtics 45\nset datafile separator ','\nset key outside right\n"
+         << "plot " << gnuplot_string(csv) << " skip 1 using ($1*180/pi):2 with lines lw 2 title 'upright, xi = 85 deg', \\\n"
+         << "     '' skip 1 using ($1*180/pi):3 with lines lw 2 title 'recumbent, xi = 20 deg', 0 notitle lc rgb 'black'\n";
+  render_plot(out.path("rest_torque.png"), script.str(), 1000, 600);
+}
+
+void run(const StudyArgs& args, StudyOutput& out) {
+  allow_options(args, "equilibria", {"step", "xi_min", "xi_max", "samples"});
+  EquilibriaOptions o;
+  o.step_deg = option(args, "step", o.step_deg);
+  o.xi_min_deg = option(args, "xi_min", o.xi_min_deg);
+  o.xi_max_deg = option(args, "xi_max", o.xi_max_deg);
+  const double samples = option(args, "samples", o.samples);
+  if (!(samples >= 16 && samples <= 1e6) || samples != std::floor(samples))
+    throw Error("equilibria: samples must be a whole number from 16 to 1000000 (got " + number(samples) + ")");
+  o.samples = static_cast<int>(samples);
+  report_equilibria(compute_equilibria(configured_model("bicycle_1dof", args), o, &out.progress), out);
 }
 
 }  // namespace
+
+EquilibriaResult compute_equilibria(const Model& base, const EquilibriaOptions& options, Progress* progress) {
+  check(options);
+  EquilibriaResult r;
+  r.options = options;
+  r.model = base.info().name;
+  r.parameters = base.changed_parameters();
+  auto at_seat = [&](double xi_deg) { return find_equilibria(base.with_parameter("xi", rad(xi_deg)), options.samples); };
+  std::vector<double> seats;
+  const int count = static_cast<int>(std::floor((options.xi_max_deg - options.xi_min_deg) / options.step_deg + 1e-9));
+  for (int k = 0; k <= count; ++k) seats.push_back(options.xi_min_deg + k * options.step_deg);
+  if (seats.back() < options.xi_max_deg - 1e-9) seats.push_back(options.xi_max_deg);
+  r.fewest = SIZE_MAX;
+  for (size_t k = 0; k < seats.size(); ++k) {
+    if (progress) (*progress)("seat angle xi = " + number(seats[k]) + " deg, seat " + std::to_string(k + 1) + "/" +
+                              std::to_string(seats.size()));
+    SeatEquilibria seat = at_seat(seats[k]);
+    r.fewest = std::min(r.fewest, seat.roots.size()), r.most = std::max(r.most, seat.roots.size());
+    r.largest_residual = std::max(r.largest_residual, seat.largest_residual);
+    // The legs are alike and half a turn apart, so F_r has period pi:
+    // every equilibrium has a twin half a turn on, of the same kind.
+    for (const Equilibrium& e : seat.roots) {
+      double nearest = INFINITY;
+      for (const Equilibrium& o : seat.roots)
+        if (o.stable == e.stable)
+          nearest = std::min(nearest, std::abs(std::remainder(o.theta4 - e.theta4 - kTwoPi / 2, kTwoPi)));
+      r.twin_mismatch = std::max(r.twin_mismatch, nearest);
+    }
+    seat.theta4.clear(), seat.torque.clear();
+    r.seats.push_back(std::move(seat));
+  }
+  // The seed's two named seats, whatever the grid.
+  r.upright = at_seat(85), r.recumbent = at_seat(20);
+  return r;
+}
+
+void report_equilibria(const EquilibriaResult& r, StudyOutput& out) {
+  CsvWriter csv(out.path("equilibria.csv"), {"xi [rad]", "theta4 [rad]", "stable [1]", "dFr_dtheta4 [N m/rad]"});
+  for (const SeatEquilibria& seat : r.seats)
+    for (const Equilibrium& e : seat.roots) csv.row({seat.xi, e.theta4, e.stable ? 1.0 : 0.0, e.slope});
+  csv.close();
+  CsvWriter torque(out.path("rest_torque.csv"), {"theta4 [rad]", "Fr_upright [N m]", "Fr_recumbent [N m]"});
+  for (size_t i = 0; i < r.upright.theta4.size(); ++i)
+    torque.row({r.upright.theta4[i], r.upright.torque[i], r.recumbent.torque[i]});
+  torque.close();
+
+  const EquilibriaOptions& o = r.options;
+  out.summary["model"] = r.model;
+  out.summary["options"] = {{"step", o.step_deg}, {"xi_min", o.xi_min_deg}, {"xi_max", o.xi_max_deg}, {"samples", o.samples}};
+  out.summary["parameters"] = r.parameters.empty() ? "defaults (Table A.1)" : r.parameters;
+  out.summary["note"] = "xi is swept; a preset's or --param value of xi is replaced";
+  out.summary["xi"] = {{"from", rad(o.xi_min_deg)}, {"to", rad(o.xi_max_deg)}, {"step", rad(o.step_deg)},
+                       {"seats", r.seats.size()}};
+  out.summary["crank_samples"] = o.samples;
+  out.summary["root_tolerance"] = kRootTolerance;
+  out.summary["equilibria_per_seat"] = {{"fewest", r.fewest}, {"most", r.most}};
+  out.summary["largest_rest_torque_at_roots"] = r.largest_residual;
+  out.summary["half_turn_twin_mismatch"] = r.twin_mismatch;
+  out.summary["upright"] = describe(r.upright, "upright (seed: xi = 85 deg)");
+  out.summary["recumbent"] = describe(r.recumbent, "recumbent (seed: xi = 20 deg)");
+  out.summary["units"] = {
+      {"options.step", "deg"}, {"options.xi_min", "deg"}, {"options.xi_max", "deg"},
+      {"xi.from", "rad"}, {"xi.to", "rad"}, {"xi.step", "rad"}, {"root_tolerance", "rad"},
+      {"largest_rest_torque_at_roots", "N m"}, {"half_turn_twin_mismatch", "rad"},
+      {"upright.xi", "rad"}, {"upright.stable_theta4", "rad"}, {"upright.unstable_theta4", "rad"},
+      {"upright.equilibria.theta4", "rad"}, {"upright.equilibria.dFr_dtheta4", "N m/rad"},
+      {"upright.largest_rest_torque", "N m"},
+      {"recumbent.xi", "rad"}, {"recumbent.stable_theta4", "rad"}, {"recumbent.unstable_theta4", "rad"},
+      {"recumbent.equilibria.theta4", "rad"}, {"recumbent.equilibria.dFr_dtheta4", "N m/rad"},
+      {"recumbent.largest_rest_torque", "N m"}};
+  plot_sweep(csv.path(), out);
+  plot_torque(torque.path(), out);
+  auto angles = [](const std::vector<Equilibrium>& roots, bool stable) {
+    std::string s;
+    for (const Equilibrium& e : roots)
+      if (e.stable == stable) s += (s.empty() ? "" : ", ") + fixed(deg(e.theta4), 2);
+    return s;
+  };
+  out.say(std::to_string(r.seats.size()) + " seat angles from " + number(o.xi_min_deg) + " to " + number(o.xi_max_deg) +
+          " deg: " + std::to_string(r.fewest) + " to " + std::to_string(r.most) + " equilibria per seat");
+  out.say("upright (xi = 85 deg): stable at theta4 = " + angles(r.upright.roots, true) + " deg, unstable at " +
+          angles(r.upright.roots, false) + " deg");
+  out.say("recumbent (xi = 20 deg): stable at theta4 = " + angles(r.recumbent.roots, true) + " deg, unstable at " +
+          angles(r.recumbent.roots, false) + " deg");
+}
+
 
 BIODYN_REGISTER_STUDY(kEquilibria, "equilibria",
                       "seed 001 Figure 2.2: zero-input equilibrium crank angles against the seat angle xi",

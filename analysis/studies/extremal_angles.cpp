@@ -22,6 +22,7 @@
 #include "biodyn/io.hpp"
 #include "biodyn/analysis/cycling.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/analysis/studies/extremal_angles.hpp"
 
 namespace biodyn::studies {
 namespace {
@@ -122,14 +123,9 @@ class LeftLeg {
   std::vector<Eigen::VectorXd> samples_;
 };
 
-struct Extremum {
-  double value;  // rad
-  double crank;  // rad, in [0, 2 pi)
-};
-
 // Refines the extremum of angle `k` sampled at step `i` (crank angle i *
 // step): the zero of its rate between the neighbouring samples.
-Extremum refine(LeftLeg& leg, int k, int i, const std::vector<LegAngles>& samples, const char* kind) {
+AngleExtremum refine(LeftLeg& leg, int k, int i, const std::vector<LegAngles>& samples, const char* kind) {
   const int n = static_cast<int>(samples.size()) - 1;  // sample n is sample 0 one turn on
   const double a = (i - 1) * leg.step(), b = (i + 1) * leg.step();
   const double ra = samples[(i - 1 + n) % n].rate[k], rb = samples[(i + 1) % n].rate[k];
@@ -141,8 +137,86 @@ Extremum refine(LeftLeg& leg, int k, int i, const std::vector<LegAngles>& sample
   }
   const double crank = refine_root([&](double t) { return leg.at(t).rate[k]; }, a, b, ra, rb, kCrankTolerance);
   const double value = leg.at(crank).value[k];
-  const double wrapped = crank - kTwoPi * std::floor(crank / kTwoPi);
-  return {value, wrapped};
+  AngleExtremum e;
+  e.value = value;
+  e.crank = crank - kTwoPi * std::floor(crank / kTwoPi);
+  return e;
+}
+
+// The sweep: the table, and the branch and continuity checks.
+void sweep(const Model& model, LeftLeg& leg, std::vector<LegAngles>& samples, ExtremalAnglesResult& r) {
+  const ModelInfo& info = model.info();
+  r.branch.assign(info.num_branch_conditions, {});
+  for (int c = 0; c < info.num_branch_conditions; ++c)
+    r.branch[c].condition = info.branch_conditions[c].doc, r.branch[c].min_value = INFINITY;
+  r.knee_lo = INFINITY, r.knee_hi = -INFINITY;
+  Eigen::VectorXd q_start;
+  leg.sweep([&](int step, double theta4, const LegAngles& angles, const Data& data) {
+    samples[step] = angles;
+    r.theta4.push_back(theta4);
+    r.angles.push_back({angles.value[0], angles.value[1], angles.value[2]});
+    Eigen::VectorXd branch(info.num_branch_conditions);
+    info.branch_values(model.args(data.q.data()), branch.data());
+    for (int c = 0; c < branch.size(); ++c)
+      if (branch[c] < r.branch[c].min_value) r.branch[c].min_value = branch[c], r.branch[c].at_crank = theta4;
+    r.knee_lo = std::min(r.knee_lo, angles.value[2]), r.knee_hi = std::max(r.knee_hi, angles.value[2]);
+    if (step > 0)
+      for (int k = 0; k < 2; ++k)
+        r.largest_step_change = std::max(r.largest_step_change, std::abs(angles.value[k] - samples[step - 1].value[k]));
+    if (step == 0) q_start = data.q;
+    // After one turn the legs must be back where they started: the same
+    // branch, and no dependent angle wrapped by 2 pi.
+    if (step == r.steps)
+      for (int i = 0; i < info.num_dependent; ++i)
+        r.closure = std::max(r.closure, std::abs(data.q[info.dependent_index[i]] - q_start[info.dependent_index[i]]));
+  });
+}
+
+nlohmann::ordered_json extrema_json(const ExtremalAnglesResult& r, nlohmann::ordered_json& units) {
+  nlohmann::ordered_json extrema;
+  for (int k = 0; k < 3; ++k)
+    for (int m = 0; m < 2; ++m) {
+      const AngleExtremum& e = r.extrema[k][m];
+      const std::string key = std::string(kAngleNames[k]) + (m == 0 ? "_min" : "_max");
+      nlohmann::ordered_json entry;
+      entry["value"] = e.value;
+      entry["crank"] = e.crank;
+      entry["seed_value"] = e.seed_value;
+      entry["seed_crank"] = e.seed_crank;
+      entry["value_minus_seed"] = e.value - e.seed_value;
+      entry["crank_minus_seed"] = rad(signed_degrees(deg(e.crank - e.seed_crank)));
+      // Near a flat extremum the crank angle is ill-conditioned: the angle at
+      // the seed's crank angle shows how far the seed's point is from our curve.
+      entry["value_at_seed_crank"] = e.value_at_seed_crank;
+      if (k == 0) entry["theta2_minus_theta4"] = e.theta2_minus_theta4;
+      for (const auto& [name, value] : entry.items()) units["extrema." + key + "." + name] = "rad";
+      extrema[key] = entry;
+    }
+  return extrema;
+}
+
+void plot(const ExtremalAnglesResult& r, const std::string& csv, StudyOutput& out) {
+  std::ostringstream ours, seed;
+  for (int k = 0; k < 3; ++k)
+    for (int m = 0; m < 2; ++m) {
+      const AngleExtremum& e = r.extrema[k][m];
+      ours << deg(e.crank) << "," << deg(e.value) << "\n";
+      seed << deg(e.seed_crank) << "," << deg(e.seed_value) << "\n";
+    }
+  std::ostringstream script;
+  script << "set title 'bicycle_1dof, left leg over one revolution" << (r.parameters.empty() ? "" : " (" + r.parameters + ")")
+         << "'\nset xlabel 'crank angle theta4 [deg]'\nset ylabel 'angle [deg]'\nset grid\n"
+         << "set xrange [0:360]\nset xtics 45\nset key outside right\nset datafile separator ','\n"
+         << "$ours << EOD\n"
+         << ours.str() << "EOD\n$seed << EOD\n"
+         << seed.str() << "EOD\n"
+         << "d(x) = x * 180 / pi\n"
+         << "plot " << gnuplot_string(csv) << " skip 1 using (d($1)):(d($2)) with lines lw 2 title 'theta1 (hip)', \\\n"
+         << "     '' skip 1 using (d($1)):(d($3)) with lines lw 2 title 'theta2 (calf)', \\\n"
+         << "     '' skip 1 using (d($1)):(d($4)) with lines lw 2 title 'knee = theta1 + 180 - theta2', \\\n"
+         << "     $ours using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'extrema (this study)', \\\n"
+         << "     $seed using 1:2 with points pt 6 ps 2.5 lw 2 lc rgb 'red' title 'seed Table 2.1'\n";
+  render_plot(out.path("angles.png"), script.str(), 1100, 650);
 }
 
 void run(const StudyArgs& args, StudyOutput& out) {
@@ -150,118 +224,88 @@ void run(const StudyArgs& args, StudyOutput& out) {
   const double steps_option = option(args, "steps", 3600);
   if (!(steps_option >= 36 && steps_option <= 1e6) || steps_option != std::floor(steps_option))
     throw Error("extremal_angles: steps must be a whole number from 36 to 1000000 (got " + number(steps_option) + ")");
-  const int steps = static_cast<int>(steps_option);
-  const Model model = configured_model("bicycle_1dof", args);
-  const ModelInfo& info = model.info();
-  LeftLeg leg(model, steps);
+  const ExtremalAnglesOptions options{static_cast<int>(steps_option)};
+  report_extremal_angles(compute_extremal_angles(configured_model("bicycle_1dof", args), options), out);
+}
 
-  // The sweep: the table, and the branch and continuity checks.
-  std::vector<LegAngles> samples(steps + 1);
-  CsvWriter csv(out.path("angles.csv"), {"theta4_deg", "theta1_l_deg", "theta2_l_deg", "knee_l_deg"});
-  std::vector<double> branch_min(info.num_branch_conditions, INFINITY), branch_min_crank(info.num_branch_conditions);
-  double knee_lo = INFINITY, knee_hi = -INFINITY, largest_jump = 0;
-  Eigen::VectorXd q_start;
-  double closure = 0;  // rad: largest change of a dependent angle over the whole turn
-  leg.sweep([&](int step, double theta4, const LegAngles& angles, const Data& data) {
-    samples[step] = angles;
-    csv.row({deg(theta4), deg(angles.value[0]), deg(angles.value[1]), deg(angles.value[2])});
-    Eigen::VectorXd branch(info.num_branch_conditions);
-    info.branch_values(model.args(data.q.data()), branch.data());
-    for (int c = 0; c < branch.size(); ++c)
-      if (branch[c] < branch_min[c]) branch_min[c] = branch[c], branch_min_crank[c] = theta4;
-    knee_lo = std::min(knee_lo, angles.value[2]), knee_hi = std::max(knee_hi, angles.value[2]);
-    if (step > 0)
-      for (int k = 0; k < 2; ++k)
-        largest_jump = std::max(largest_jump, std::abs(angles.value[k] - samples[step - 1].value[k]));
-    if (step == 0) q_start = data.q;
-    // After one turn the legs must be back where they started: the same
-    // branch, and no dependent angle wrapped by 2 pi.
-    if (step == steps)
-      for (int r = 0; r < info.num_dependent; ++r)
-        closure = std::max(closure, std::abs(data.q[info.dependent_index[r]] - q_start[info.dependent_index[r]]));
-  });
-  csv.close();
+}  // namespace
 
+ExtremalAnglesResult compute_extremal_angles(const Model& model, const ExtremalAnglesOptions& options) {
+  if (!(options.steps >= 36 && options.steps <= 1000000))
+    throw Error("extremal_angles: steps must be a whole number from 36 to 1000000 (got " + std::to_string(options.steps) +
+                ")");
+  ExtremalAnglesResult r;
+  r.steps = options.steps;
+  r.model = model.info().name;
+  r.parameters = model.changed_parameters();
+  r.xi = model.parameters()[model.parameter_index("xi")];
+  LeftLeg leg(model, r.steps);
+  std::vector<LegAngles> samples(r.steps + 1);
+  sweep(model, leg, samples, r);
   // Extrema: sampled, then refined.
-  nlohmann::ordered_json extrema;
-  std::ostringstream ours, seed;
-  const bool seed_conditions = model.changed_parameters().empty();
   for (int k = 0; k < 3; ++k) {
     int lo = 0, hi = 0;
-    for (int i = 1; i < steps; ++i) {
+    for (int i = 1; i < r.steps; ++i) {
       if (samples[i].value[k] < samples[lo].value[k]) lo = i;
       if (samples[i].value[k] > samples[hi].value[k]) hi = i;
     }
     for (int m = 0; m < 2; ++m) {
-      const char* kind = m == 0 ? "min" : "max";
-      const Extremum e = refine(leg, k, m == 0 ? lo : hi, samples, kind);
-      const double seed_value = kSeedTable[k][2 * m], seed_crank = kSeedTable[k][2 * m + 1];
-      nlohmann::ordered_json entry;
-      entry["value_deg"] = deg(e.value);
-      entry["crank_deg"] = deg(e.crank);
-      entry["seed_value_deg"] = seed_value;
-      entry["seed_crank_deg"] = seed_crank;
-      entry["value_minus_seed_deg"] = deg(e.value) - seed_value;
-      entry["crank_minus_seed_deg"] = signed_degrees(deg(e.crank) - seed_crank);
-      // Near a flat extremum the crank angle is ill-conditioned: the angle at
-      // the seed's crank angle shows how far the seed's point is from our curve.
-      entry["value_at_seed_crank_deg"] = deg(leg.at(rad(seed_crank)).value[k]);
-      if (k == 0) {
-        // Appendix C of the seed: the hip angle is extremal where the calf and
-        // the crank are in line (theta2 = theta4 or theta4 - pi).
-        const LegAngles at = leg.at(e.crank);
-        entry["theta2_minus_theta4_deg"] = wrap_degrees(deg(at.value[1] - e.crank));
-      }
-      extrema[std::string(kAngleNames[k]) + "_" + kind] = entry;
-      ours << deg(e.crank) << "," << deg(e.value) << "\n";
-      seed << seed_crank << "," << seed_value << "\n";
+      AngleExtremum& e = r.extrema[k][m];
+      e = refine(leg, k, m == 0 ? lo : hi, samples, m == 0 ? "min" : "max");
+      e.seed_value = rad(kSeedTable[k][2 * m]), e.seed_crank = rad(kSeedTable[k][2 * m + 1]);
+      e.value_at_seed_crank = leg.at(e.seed_crank).value[k];
+      // Appendix C of the seed: the hip angle is extremal where the calf and
+      // the crank are in line (theta2 = theta4 or theta4 - pi).
+      if (k == 0) e.theta2_minus_theta4 = rad(wrap_degrees(deg(leg.at(e.crank).value[1] - e.crank)));
     }
   }
-
   // Knee in front of the line ankle -> hip over the whole revolution.
-  nlohmann::ordered_json branch_json;
-  bool holds = knee_lo > 0 && knee_hi < M_PI && closure < 1e-9;
-  for (int c = 0; c < info.num_branch_conditions; ++c) {
-    holds = holds && branch_min[c] > 0;
-    branch_json.push_back({{"condition", info.branch_conditions[c].doc},
-                           {"min_value", branch_min[c]},
-                           {"at_crank_deg", deg(branch_min_crank[c])}});
-  }
+  r.knee_in_front = r.knee_lo > 0 && r.knee_hi < M_PI && r.closure < 1e-9;
+  for (const BranchMinimum& b : r.branch) r.knee_in_front = r.knee_in_front && b.min_value > 0;
+  return r;
+}
 
-  out.summary["model"] = info.name;
-  out.summary["parameters"] = seed_conditions ? "defaults (upright, Table A.1)" : model.changed_parameters();
-  out.summary["seed_conditions"] = seed_conditions;
-  out.summary["xi_deg"] = deg(model.parameters()[model.parameter_index("xi")]);
-  out.summary["steps"] = steps;
-  out.summary["crank_tolerance_rad"] = kCrankTolerance;
-  out.summary["extrema"] = extrema;
-  out.summary["knee_in_front"] = {{"holds", holds},
-                                  {"knee_l_range_deg", {deg(knee_lo), deg(knee_hi)}},
-                                  {"largest_step_change_deg", deg(largest_jump)},
-                                  {"closure_after_one_turn_deg", deg(closure)},
+void report_extremal_angles(const ExtremalAnglesResult& r, StudyOutput& out) {
+  CsvWriter csv(out.path("angles.csv"), {"theta4 [rad]", "theta1_l [rad]", "theta2_l [rad]", "knee_l [rad]"});
+  for (size_t i = 0; i < r.theta4.size(); ++i) csv.row({r.theta4[i], r.angles[i][0], r.angles[i][1], r.angles[i][2]});
+  csv.close();
+  nlohmann::ordered_json branch_json = nlohmann::ordered_json::array();
+  for (const BranchMinimum& b : r.branch)
+    branch_json.push_back({{"condition", b.condition}, {"min_value", b.min_value}, {"at_crank", b.at_crank}});
+  nlohmann::ordered_json units = {{"options.steps", "1"}, {"xi", "rad"}, {"crank_tolerance", "rad"}};
+  out.summary["model"] = r.model;
+  out.summary["options"] = {{"steps", r.steps}};
+  out.summary["parameters"] = r.parameters.empty() ? "defaults (upright, Table A.1)" : r.parameters;
+  out.summary["seed_conditions"] = r.parameters.empty();
+  out.summary["xi"] = r.xi;
+  out.summary["steps"] = r.steps;
+  out.summary["crank_tolerance"] = kCrankTolerance;
+  out.summary["extrema"] = extrema_json(r, units);
+  out.summary["knee_in_front"] = {{"holds", r.knee_in_front},
+                                  {"knee_l_range", {r.knee_lo, r.knee_hi}},
+                                  {"largest_step_change", r.largest_step_change},
+                                  {"closure_after_one_turn", r.closure},
                                   {"branch_conditions", branch_json}};
-
-  std::ostringstream script;
-  script << "set title 'bicycle_1dof, left leg over one revolution"
-         << (seed_conditions ? "" : " (" + model.changed_parameters() + ")")
-         << "'\nset xlabel 'crank angle theta4 [deg]'\nset ylabel 'angle [deg]'\nset grid\n"
-         << "set xrange [0:360]\nset xtics 45\nset key outside right\nset datafile separator ','\n"
-         << "$ours << EOD\n"
-         << ours.str() << "EOD\n$seed << EOD\n"
-         << seed.str() << "EOD\n"
-         << "plot " << gnuplot_string(csv.path()) << " skip 1 using 1:2 with lines lw 2 title 'theta1 (hip)', \\\n"
-         << "     '' skip 1 using 1:3 with lines lw 2 title 'theta2 (calf)', \\\n"
-         << "     '' skip 1 using 1:4 with lines lw 2 title 'knee = theta1 + 180 - theta2', \\\n"
-         << "     $ours using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'extrema (this study)', \\\n"
-         << "     $seed using 1:2 with points pt 6 ps 2.5 lw 2 lc rgb 'red' title 'seed Table 2.1'\n";
-  render_plot(out.path("angles.png"), script.str(), 1100, 650);
+  for (const char* key : {"knee_l_range", "largest_step_change", "closure_after_one_turn", "branch_conditions.at_crank"})
+    units[std::string("knee_in_front.") + key] = "rad";
+  units["knee_in_front.branch_conditions.min_value"] = "1";
+  out.summary["units"] = units;
+  plot(r, csv.path(), out);
+  char line[160];
+  std::snprintf(line, sizeof line, "knee_l from %.2f deg (crank %.2f deg) to %.2f deg (crank %.2f deg)",
+                deg(r.extrema[2][0].value), deg(r.extrema[2][0].crank), deg(r.extrema[2][1].value),
+                deg(r.extrema[2][1].crank));
+  out.say(line);
+  std::snprintf(line, sizeof line, "theta1_l from %.2f to %.2f deg, theta2_l from %.2f to %.2f deg; knee in front: %s",
+                deg(r.extrema[0][0].value), deg(r.extrema[0][1].value), deg(r.extrema[1][0].value),
+                deg(r.extrema[1][1].value), r.knee_in_front ? "yes" : "no");
+  out.say(line);
   // The position solve checks the branch conditions at every step, so this
   // catches only a knee angle leaving (0, pi) or a leg not returning.
-  if (!holds)
+  if (!r.knee_in_front)
     throw Error("extremal_angles: the knee does not stay in front over the revolution (see " + out.finish() + ")");
 }
 
-}  // namespace
 
 BIODYN_REGISTER_STUDY(kExtremalAngles, "extremal_angles",
                       "seed 001 Table 2.1: extremal hip, calf and knee angles of the left leg over one revolution",

@@ -14,6 +14,8 @@
 // the upright, raised and recumbent seats: Figures 3.8, 3.10, 4.5).
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <boost/math/tools/minima.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -35,7 +37,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 
-double deg_centered(double a) { return deg(std::remainder(a, 2 * kPi)); }  // (-180, 180]
+double centered(double a) { return std::remainder(a, 2 * kPi); }  // (-pi, pi]
 
 std::string format(const char* pattern, double value) {
   char buf[64];
@@ -146,22 +148,6 @@ Effort effort(const Model& model, const CyclistLegs& legs, Data& data, double fo
   return {sum * h / 3, motion.steps % 4 ? kNaN : coarse_sum * 2 * h / 3};
 }
 
-// Golden-section search for the ankle angle of least effort in [a, b] (rad).
-double golden_minimum(const std::function<double(double)>& f, double a, double b, double tolerance) {
-  const double ratio = 0.5 * (std::sqrt(5.0) - 1);
-  double c = b - ratio * (b - a), d = a + ratio * (b - a), fc = f(c), fd = f(d);
-  while (b - a > tolerance) {
-    if (fc < fd) {
-      b = d, d = c, fd = fc;
-      c = b - ratio * (b - a), fc = f(c);
-    } else {
-      a = c, c = d, fc = fd;
-      d = a + ratio * (b - a), fd = f(d);
-    }
-  }
-  return 0.5 * (a + b);
-}
-
 struct FootRange {
   std::string name;
   double gamma1, gamma2;  // rad
@@ -235,31 +221,34 @@ bool contains(const std::pair<double, double>& interval, double foot) {
 
 nlohmann::ordered_json intervals_json(const std::vector<std::pair<double, double>>& list) {
   nlohmann::ordered_json j = nlohmann::ordered_json::array();
-  for (const auto& [a, b] : list) j.push_back({a, b});
+  for (const auto& [a, b] : list) j.push_back({rad(a), rad(b)});  // deg in, rad out
   return j;
 }
 
 // The effort over a grid of ankle angles (deg steps `step`) where the loops
-// close over the whole revolution, its minimum refined by golden section,
+// close over the whole revolution, its minimum refined by Brent's method,
 // and for each foot range the ankle angles that keep both feet inside it and
 // the least effort among them. Rows go to `csv` (if given) with `seat` first.
 void sweep_seat(const Seat& seat, const MotionOptions& motion, double step, const std::vector<FootRange>& ranges,
-                CsvWriter* csv, double seat_index, nlohmann::ordered_json& js) {
+                CsvWriter* csv, double seat_index, nlohmann::ordered_json& js, Progress& progress) {
   const CyclistLegs legs(seat.model);
   Data data(seat.model);
   js["changed_parameters"] = seat.model.changed_parameters();
   const auto closes = [&](double foot) { return legs.closes_whole_revolution(foot); };
   const auto closing = intervals(closes, step);
-  js["ankle_angles_where_the_loops_close_deg"] = intervals_json(closing);
+  js["ankle_angles_where_the_loops_close"] = intervals_json(closing);
   const auto cost = [&](double foot) { return effort(seat.model, legs, data, foot, motion).value; };
   const int n = static_cast<int>(std::round(360 / step));
   double best = std::numeric_limits<double>::infinity(), best_foot = kNaN;
   std::vector<std::pair<double, double>> grid;  // (foot rad, effort)
   for (int i = 0; i < n; ++i) {
     const double foot = rad(-180 + i * 360.0 / n);
+    progress("effort of the " + seat.name + " seat, ankle angle " + format("%g", deg(foot)) + " deg (" +
+             std::to_string(i + 1) + "/" + std::to_string(n) + ")" +
+             (std::isfinite(best) ? ", least so far " + format("%.2f", best) + " at " + format("%.2f", deg(best_foot)) + " deg" : ""));
     if (!closes(foot)) {
       // A row of empty cells breaks the plotted line where the loops cannot close.
-      if (csv) csv->row_with_gaps({seat_index, deg(foot), kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN});
+      if (csv) csv->row_with_gaps({seat_index, foot, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN});
       continue;
     }
     double lowest_sigma = 1e9, largest_u = 0;
@@ -269,7 +258,7 @@ void sweep_seat(const Seat& seat, const MotionOptions& motion, double step, cons
     });
     if (csv) {
       const auto [phi_lo, phi_hi] = phi_extremes(legs, foot);
-      csv->row({seat_index, deg(foot), e.value, e.relative_change(), lowest_sigma, largest_u, deg(phi_lo), deg(phi_hi),
+      csv->row({seat_index, foot, e.value, e.relative_change(), lowest_sigma, largest_u, phi_lo, phi_hi,
                 static_cast<double>(phi_lo >= ranges[0].gamma1 && phi_hi <= ranges[0].gamma2),
                 static_cast<double>(phi_lo >= ranges[1].gamma1 && phi_hi <= ranges[1].gamma2)});
     }
@@ -280,11 +269,16 @@ void sweep_seat(const Seat& seat, const MotionOptions& motion, double step, cons
     js["optimum"] = "the loops do not close over a revolution at any fixed ankle angle";
     return;
   }
-  // Golden section within one grid step of a grid minimum, inside `interval`.
+  // Refined within one grid step of a grid minimum, inside `interval`.
   const auto refine = [&](double foot, const std::pair<double, double>& interval) {
     const double lo = rad(interval.first), hi = rad(interval.second);
     const double f = foot + 2 * kPi * std::ceil((lo - foot) / (2 * kPi));  // the same angle, in [lo, lo + 2 pi)
-    return golden_minimum(cost, std::max(lo + 1e-9, f - rad(step)), std::min(hi - 1e-9, f + rad(step)), 1e-6);
+    // Brent's minimiser (Boost.Math) to 2^-30 relative: far below the 0.01
+    // deg the tables print.
+    std::uintmax_t iterations = 200;
+    return boost::math::tools::brent_find_minima(cost, std::max(lo + 1e-9, f - rad(step)),
+                                                 std::min(hi - 1e-9, f + rad(step)), 30, iterations)
+        .first;
   };
   for (const auto& interval : closing) {
     if (!contains(interval, best_foot)) continue;
@@ -293,11 +287,11 @@ void sweep_seat(const Seat& seat, const MotionOptions& motion, double step, cons
   }
   const auto [phi_lo, phi_hi] = phi_extremes(legs, best_foot);
   auto& jo = js["optimum"];
-  jo["theta3_deg"] = deg_centered(best_foot);
+  jo["theta3"] = centered(best_foot);
   jo["effort"] = best;
-  jo["phi_over_revolution_deg"] = {deg(phi_lo), deg(phi_hi)};
+  jo["phi_over_revolution"] = {phi_lo, phi_hi};
   for (const FootRange& range : ranges) jo["inside"][range.name] = phi_lo >= range.gamma1 && phi_hi <= range.gamma2;
-  js["seed_optimum_theta3_deg"] = seat.seed_optimum_deg;
+  js["seed_optimum_theta3"] = rad(seat.seed_optimum_deg);
   if (closes(rad(seat.seed_optimum_deg)))
     js["effort_at_seed_optimum"] = cost(rad(seat.seed_optimum_deg));
   else
@@ -306,7 +300,7 @@ void sweep_seat(const Seat& seat, const MotionOptions& motion, double step, cons
     auto& jr = js["inside_range"][range.name];
     const auto in_range = [&](double foot) { return inside(legs, foot, range); };
     const auto allowed = intervals(in_range, step);
-    jr["ankle_angles_deg"] = intervals_json(allowed);
+    jr["ankle_angles"] = intervals_json(allowed);
     double range_best = std::numeric_limits<double>::infinity(), range_foot = kNaN;
     std::pair<double, double> where{};
     for (const auto& interval : allowed) {
@@ -324,7 +318,7 @@ void sweep_seat(const Seat& seat, const MotionOptions& motion, double step, cons
     // Keep the refined angle unless a candidate (an end of the interval) is better.
     const double refined = refine(range_foot, where), refined_value = cost(refined);
     if (refined_value < range_best) range_best = refined_value, range_foot = refined;
-    jr["optimum"] = {{"theta3_deg", deg_centered(range_foot)}, {"effort", range_best}};
+    jr["optimum"] = {{"theta3", centered(range_foot)}, {"effort", range_best}};
   }
 }
 
@@ -361,24 +355,27 @@ void run(const StudyArgs& args, StudyOutput& out) {
         {preset, m.parameters()[m.parameter_index("gamma1")], m.parameters()[m.parameter_index("gamma2")]});
   }
   out.summary["model"] = "bicycle_3dof";
-  out.summary["K4c_rad_per_s2"] = motion.acceleration;
-  out.summary["theta4_0_deg"] = deg(motion.start);
-  out.summary["revolution_time_s"] = motion.duration();
+  out.summary["options"] = {{"K4c", motion.acceleration}, {"theta4_0", deg(motion.start)}, {"theta3", deg(profile_foot)},
+                            {"steps", motion.steps}, {"ankle_step", ankle_step}, {"sweep", sweep ? 1 : 0}};
+  out.summary["K4c"] = motion.acceleration;
+  out.summary["theta4_0"] = motion.start;
+  out.summary["revolution_time"] = motion.duration();
   out.summary["simpson_steps"] = motion.steps;
   out.summary["inputs"] = "u = G^+ (v - f), v = (0, 0, K4c), G^+ the Moore-Penrose pseudo-inverse (minimum norm u)";
-  for (const FootRange& r : ranges) out.summary["foot_ranges_deg"][r.name] = {deg(r.gamma1), deg(r.gamma2)};
+  for (const FootRange& r : ranges) out.summary["foot_ranges"][r.name] = {r.gamma1, r.gamma2};
 
   // (a) Torque profiles at the profile ankle angle.
   const std::string profiles_csv = out.path("profiles.csv");
   {
-    CsvWriter csv(profiles_csv, {"seat", "time_s", "theta4_deg", "theta4_rad", "theta4_rate_rad_per_s", "u_al", "u_ar",
-                                 "u_hl", "u_hr", "u_kl", "u_kr", "u_squared", "sigma3", "phi_l_deg", "phi_r_deg"});
+    CsvWriter csv(profiles_csv, {"seat [1]", "t [s]", "theta4 [rad]", "theta4_rate [rad/s]", "u_al [N m]", "u_ar [N m]",
+                                 "u_hl [N m]", "u_hr [N m]", "u_kl [N m]", "u_kr [N m]", "u_squared [N^2 m^2]",
+                                 "sigma3 [rad/(N m s^2)]", "phi_l [rad]", "phi_r [rad]"});
     for (size_t k = 0; k < seats.size(); ++k) {
       const Seat& seat = seats[k];
       const CyclistLegs legs(seat.model);
       Data data(seat.model);
       auto& jp = out.summary["profile"][seat.name];
-      jp["theta3_deg"] = deg(profile_foot);
+      jp["theta3"] = profile_foot;
       if (!seat.profile && !legs.closes_whole_revolution(profile_foot)) {
         try {
           check_reach(legs, profile_foot, motion);
@@ -395,11 +392,11 @@ void run(const StudyArgs& args, StudyOutput& out) {
       Effort value{};
       try {
         value = effort(seat.model, legs, data, profile_foot, motion, [&](const Node& n) {
-          csv.row({static_cast<double>(k), n.time, deg(n.crank), n.crank, n.crank_rate, n.u[0], n.u[1], n.u[2], n.u[3],
-                   n.u[4], n.u[5], n.u.squaredNorm(), n.sigma3, deg(n.phi[0]), deg(n.phi[1])});
+          csv.row({static_cast<double>(k), n.time, n.crank, n.crank_rate, n.u[0], n.u[1], n.u[2], n.u[3], n.u[4], n.u[5],
+                   n.u.squaredNorm(), n.sigma3, n.phi[0], n.phi[1]});
           peak = peak.cwiseMax(n.u.cwiseAbs());
-          if (n.u.squaredNorm() > peak_total) peak_total = n.u.squaredNorm(), peak_crank = deg(n.crank);
-          if (n.sigma3 < lowest_sigma) lowest_sigma = n.sigma3, lowest_sigma_crank = deg(n.crank);
+          if (n.u.squaredNorm() > peak_total) peak_total = n.u.squaredNorm(), peak_crank = n.crank;
+          if (n.sigma3 < lowest_sigma) lowest_sigma = n.sigma3, lowest_sigma_crank = n.crank;
           for (int q = 0; q < 2; ++q) {
             const bool out_of_range =
                 std::min(n.phi[0], n.phi[1]) < ranges[q].gamma1 || std::max(n.phi[0], n.phi[1]) > ranges[q].gamma2;
@@ -415,12 +412,12 @@ void run(const StudyArgs& args, StudyOutput& out) {
       }
       jp["effort"] = value.value;
       jp["effort_relative_change_double_step"] = value.relative_change();
-      for (int j = 0; j < 6; ++j) jp["peak_abs_torque_N_m"][seat.model.info().inputs[j].name] = peak[j];
-      jp["crank_angle_of_largest_u_squared_deg"] = peak_crank;
+      for (int j = 0; j < 6; ++j) jp["peak_abs_torque"][seat.model.info().inputs[j].name] = peak[j];
+      jp["crank_angle_of_largest_u_squared"] = peak_crank;
       jp["smallest_sigma3"] = lowest_sigma;
-      jp["crank_angle_of_smallest_sigma3_deg"] = lowest_sigma_crank;
+      jp["crank_angle_of_smallest_sigma3"] = lowest_sigma_crank;
       for (int q = 0; q < 2; ++q)
-        jp["crank_angles_with_a_foot_outside_range_deg"][ranges[q].name] = intervals_json(outside[q]);
+        jp["crank_angles_with_a_foot_outside_range"][ranges[q].name] = intervals_json(outside[q]);
     }
   }
 
@@ -430,18 +427,19 @@ void run(const StudyArgs& args, StudyOutput& out) {
   const std::string effort_csv = out.path("effort.csv");
   if (sweep) {
     CsvWriter csv(effort_csv,
-                  {"seat", "theta3_deg", "effort", "effort_relative_change_double_step", "smallest_sigma3",
-                   "largest_abs_u", "phi_min_deg", "phi_max_deg", "inside_physiological", "inside_seed_compatible"});
+                  {"seat [1]", "theta3 [rad]", "effort [N^2 m^2 s]", "effort_relative_change_double_step [1]",
+                   "smallest_sigma3 [rad/(N m s^2)]", "largest_abs_u [N m]", "phi_min [rad]", "phi_max [rad]",
+                   "inside_physiological [1]", "inside_seed_compatible [1]"});
     MotionOptions shifted = motion;
     shifted.start += kPi / 2;
     shifted.steps = std::max(4, motion.steps / 2 - (motion.steps / 2) % 2);
     for (size_t k = 0; k < seats.size(); ++k) {
       auto& js = out.summary["effort"][seats[k].name];
-      sweep_seat(seats[k], motion, ankle_step, ranges, &csv, static_cast<double>(k), js);
+      sweep_seat(seats[k], motion, ankle_step, ranges, &csv, static_cast<double>(k), js, out.progress);
       nlohmann::ordered_json other;
-      sweep_seat(seats[k], shifted, 2 * ankle_step, {}, nullptr, 0, other);
-      js["optimum_with_theta4_0_a_quarter_turn_later"] = {{"theta4_0_deg", deg(shifted.start)},
-                                                          {"theta3_deg", other["optimum"]["theta3_deg"]},
+      sweep_seat(seats[k], shifted, 2 * ankle_step, {}, nullptr, 0, other, out.progress);
+      js["optimum_with_theta4_0_a_quarter_turn_later"] = {{"theta4_0", shifted.start},
+                                                          {"theta3", other["optimum"]["theta3"]},
                                                           {"effort", other["optimum"]["effort"]}};
     }
   }
@@ -450,21 +448,21 @@ void run(const StudyArgs& args, StudyOutput& out) {
   // seats the seed shows.
   {
     std::ostringstream gp;
-    gp << "set datafile separator ','\nset multiplot layout 2,2\nset grid\nset key top right\n"
+    gp << "set datafile separator ','\nset multiplot layout 2,2\nset grid\nset key outside right\nd(x) = x * 180 / pi\n"
        << "set xlabel 'crank angle theta4 [deg] (TDC of the left pedal 90, of the right 270)'\nset ylabel 'torque [N "
           "m]'\n"
        << "set xtics 45\nset xrange [" << deg(motion.start) << ":" << deg(motion.start) + 360 << "]\n";
     for (size_t k = 0; k < seats.size(); ++k) {
       if (!seats[k].profile) continue;
       for (int side = 0; side < 2; ++side) {
-        const int a = 6 + side, hcol = 8 + side, kcol = 10 + side;
+        const int a = 5 + side, hcol = 7 + side, kcol = 9 + side;
         gp << "set title '" << seats[k].name << ", " << (side ? "right" : "left") << " limb, ankles fixed at "
            << format("%g", deg(profile_foot)) << " deg, K4c = " << format("%g", motion.acceleration) << " rad/s^2'\n"
-           << "plot " << gnuplot_string(profiles_csv) << " skip 1 using ($1==" << k << " ? $3 : NaN):" << a
+           << "plot " << gnuplot_string(profiles_csv) << " skip 1 using ($1==" << k << " ? d($3) : NaN):" << a
            << " with lines lw 2 title 'ankle', \\\n"
-           << "     " << gnuplot_string(profiles_csv) << " skip 1 using ($1==" << k << " ? $3 : NaN):" << hcol
+           << "     " << gnuplot_string(profiles_csv) << " skip 1 using ($1==" << k << " ? d($3) : NaN):" << hcol
            << " with lines lw 2 title 'hip', \\\n"
-           << "     " << gnuplot_string(profiles_csv) << " skip 1 using ($1==" << k << " ? $3 : NaN):" << kcol
+           << "     " << gnuplot_string(profiles_csv) << " skip 1 using ($1==" << k << " ? d($3) : NaN):" << kcol
            << " with lines lw 2 title 'knee'\n";
       }
     }
@@ -475,7 +473,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
     std::ostringstream gp;
     // Ankle angles below -90 deg are drawn +360 deg, so that every seat's
     // interval of closing loops is one piece.
-    gp << "set datafile separator ','\nset grid\nset key top left\nwrap(a) = a < -90 ? a + 360 : a\n"
+    gp << "set datafile separator ','\nset grid\nset key below\nwrap(a) = a < -90 ? a + 360 : a\nd(x) = x * 180 / pi\n"
        << "set xlabel 'fixed ankle angle theta3 [deg]'\nset ylabel 'effort integral(u^T u dt) over a revolution [N^2 "
           "m^2 s]'\n"
        << "set title 'feedback linearisation, K4c = " << format("%g", motion.acceleration)
@@ -488,7 +486,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
          << ", graph 1 nohead dt 2 lc rgb '" << colours[k] << "'\n";
       const auto& optimum = out.summary["effort"][seats[k].name]["optimum"];
       if (optimum.is_object()) {
-        const double x = optimum["theta3_deg"].get<double>();
+        const double x = deg(optimum["theta3"].get<double>());
         gp << "set label at " << (x < -90 ? x + 360 : x) << ", " << optimum["effort"].get<double>()
            << " '' point pt 6 ps 2.5 lw 2 lc rgb '" << colours[k] << "'\n";
       }
@@ -496,19 +494,58 @@ void run(const StudyArgs& args, StudyOutput& out) {
     gp << "plot ";
     for (size_t k = 0; k < seats.size(); ++k) {
       gp << (k ? ", \\\n     " : "") << gnuplot_string(effort_csv) << " skip 1 using ($1==" << k
-         << " ? wrap($2) : NaN):3 with lines lw 2 lc rgb '" << colours[k] << "' title '" << seats[k].label
+         << " ? wrap(d($2)) : NaN):3 with lines lw 2 lc rgb '" << colours[k] << "' title '" << seats[k].label
          << "', \\\n     " << gnuplot_string(effort_csv) << " skip 1 using ($1==" << k
-         << " && $9==1 ? wrap($2) : NaN):3 with points pt 7 ps 0.4 lc rgb '" << colours[k] << "' notitle";
+         << " && $9==1 ? wrap(d($2)) : NaN):3 with points pt 7 ps 0.4 lc rgb '" << colours[k] << "' notitle";
     }
     gp << "\n";
     render_plot(out.path("effort.png"), gp.str(), 1200, 750);
   }
-  out.summary["seed"] = {{"revolution_time_s", 1.2},
-                         {"optimum_theta3_deg", {{"upright", 10}, {"raised", 60}, {"recumbent", 45}}},
+  nlohmann::ordered_json units = {{"options.K4c", "rad/s^2"}, {"options.theta4_0", "deg"}, {"options.theta3", "deg"},
+                                  {"options.ankle_step", "deg"}, {"K4c", "rad/s^2"}, {"theta4_0", "rad"},
+                                  {"revolution_time", "s"}, {"foot_ranges", "rad"}, {"seed.revolution_time", "s"},
+                                  {"seed.optimum_theta3", "rad"}};
+  for (const Seat& seat : seats) {
+    const std::string p = "profile." + seat.name + ".", e = "effort." + seat.name + ".";
+    for (const char* key : {"theta3", "crank_angle_of_largest_u_squared", "crank_angle_of_smallest_sigma3",
+                            "crank_angles_with_a_foot_outside_range"})
+      units[p + key] = "rad";
+    units[p + "effort"] = "N^2 m^2 s";
+    units[p + "effort_relative_change_double_step"] = "1";
+    units[p + "peak_abs_torque"] = "N m";
+    units[p + "smallest_sigma3"] = "rad/(N m s^2)";
+    for (const char* key : {"ankle_angles_where_the_loops_close", "optimum.theta3", "optimum.phi_over_revolution",
+                            "seed_optimum_theta3",
+                            "optimum_with_theta4_0_a_quarter_turn_later.theta4_0",
+                            "optimum_with_theta4_0_a_quarter_turn_later.theta3"})
+      units[e + key] = "rad";
+    for (const char* key : {"optimum.effort", "effort_at_seed_optimum", "optimum_with_theta4_0_a_quarter_turn_later.effort"})
+      units[e + key] = "N^2 m^2 s";
+    for (const FootRange& r : ranges) {
+      const std::string in = e + "inside_range." + r.name + ".";
+      units[in + "ankle_angles"] = units[in + "optimum.theta3"] = "rad";
+      units[in + "optimum.effort"] = "N^2 m^2 s";
+    }
+  }
+  out.summary["units"] = units;
+  out.summary["seed"] = {{"revolution_time", 1.2},
+                         {"optimum_theta3", {{"upright", rad(10)}, {"raised", rad(60)}, {"recumbent", rad(45)}}},
                          {"profiles",
                           "larger torque at the top of the cycle (TDC) than at the bottom (upright, "
                           "Figures 3.4, 3.5); recumbent: larger near theta4 ~ 0 and ~ 180 deg (Figures "
                           "4.2, 4.3)"}};
+  for (const Seat& seat : seats) {
+    const auto& profile = out.summary["profile"][seat.name];
+    std::string line = seat.name + ": effort " +
+                       (profile.contains("effort") ? format("%.2f", profile["effort"].get<double>()) + " N^2 m^2 s" : "not computed") +
+                       " at theta3 = " + format("%g", deg(profile_foot)) + " deg";
+    if (sweep && out.summary["effort"][seat.name]["optimum"].is_object()) {
+      const auto& optimum = out.summary["effort"][seat.name]["optimum"];
+      line += "; least " + format("%.2f", optimum["effort"].get<double>()) + " at theta3 = " +
+              format("%.2f", deg(optimum["theta3"].get<double>())) + " deg (seed: " + format("%g", seat.seed_optimum_deg) + " deg)";
+    }
+    out.say(line);
+  }
 }
 
 }  // namespace

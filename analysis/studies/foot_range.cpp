@@ -25,44 +25,35 @@
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/analysis/cycling.hpp"
-#include "biodyn/analysis/foot_range.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/analysis/studies/foot_range.hpp"
 
 namespace biodyn::studies {
 
+const char* foot_bound_name(FootBound b) {
+  switch (b) {
+    case FootBound::kGamma1: return "phi = gamma1";
+    case FootBound::kGamma2: return "phi = gamma2";
+    case FootBound::kStretched: return "leg stretched";
+    case FootBound::kFolded: return "leg folded";
+    case FootBound::kNone: break;
+  }
+  return "none (whole circle)";
+}
+
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2 * kPi;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+// Continuation between nearby configurations: the whole way first, halving
+// the step at most 30 times.
+const ContinuationOptions kWalk{.max_step = std::numeric_limits<double>::infinity(), .max_failures = 30};
 // Bisection stops when the bracket is this narrow (rad); the boundaries are
 // then known far better than the 1e-6 deg the tests ask for.
 constexpr double kBracket = 1e-12;
 // The walk toward a fold stops this close to it (rad): Newton is near a
 // singular Jacobian there, and phi is already within ~1e-5 rad of its limit.
 constexpr double kFoldApproach = 1e-10;
-
-// What ends an arc of the physical range (numbers as written to the CSV).
-enum class Bound : int { kNone = 0, kGamma1 = 1, kGamma2 = 2, kStretched = 3, kFolded = 4 };
-
-const char* bound_name(Bound b) {
-  switch (b) {
-    case Bound::kGamma1: return "phi = gamma1";
-    case Bound::kGamma2: return "phi = gamma2";
-    case Bound::kStretched: return "leg stretched";
-    case Bound::kFolded: return "leg folded";
-    case Bound::kNone: break;
-  }
-  return "none (whole circle)";
-}
-
-/// One arc of physical foot angles: theta3 in [min, max] (rad, max - min
-/// <= 2 pi), what ends it, and phi at its ends (rad).
-struct FootArc {
-  double min = 0, max = 0;
-  Bound min_kind = Bound::kNone, max_kind = Bound::kNone;
-  double phi_min = kNan, phi_max = kNan;
-};
 
 double wrap_2pi(double a) {
   a = std::fmod(a, kTwoPi);
@@ -124,41 +115,25 @@ class FootProbe {
   // strictly between |l1 - l2| and l1 + l2. The fold where the loop stops
   // closing is a singular point of the Newton solve, so it is located with
   // the model's point kernel instead. `kind` says which bound is nearer.
-  double reach_margin(int foot_q, int ankle, double theta3, double theta4, Bound* kind = nullptr) {
+  double reach_margin(int foot_q, int ankle, double theta3, double theta4, FootBound* kind = nullptr) {
     scratch_[foot_q] = theta3;
     scratch_[q_crank_] = theta4;
     model_.info().point_positions(model_.args(scratch_.data()), points_.data());
     const double dist =
         std::hypot(points_[2 * ankle] - points_[2 * hip_], points_[2 * ankle + 1] - points_[2 * hip_ + 1]);
     const double outer = l1_ + l2_ - dist, inner = dist - std::abs(l1_ - l2_);
-    if (kind) *kind = outer < inner ? Bound::kStretched : Bound::kFolded;
+    if (kind) *kind = outer < inner ? FootBound::kStretched : FootBound::kFolded;
     return std::min(outer, inner);
   }
 
   // Moves the independent coordinates of the solved data_.q to (foot, other,
-  // crank) in as few steps as Newton allows, halving the step on failure.
-  // Returns false (data_.q at the last closed configuration) when it cannot.
+  // crank) in as few steps as Newton allows (the whole way first, the step
+  // halved on failure). Returns false (data_.q at the last closed
+  // configuration) when it cannot.
   bool move(double foot, double other, double crank) {
-    const double start[3] = {data_.q[q_foot_], data_.q[q_other_], data_.q[q_crank_]};
-    const double target[3] = {foot, other, crank};
-    const int q_index[3] = {q_foot_, q_other_, q_crank_};
-    good_ = data_.q;
-    double done = 0, step = 1;
-    for (int failures = 0; done < 1;) {
-      const double next = std::min(1.0, done + step);
-      for (int k = 0; k < 3; ++k) data_.q[q_index[k]] = start[k] + next * (target[k] - start[k]);
-      try {
-        solve_positions(model_, data_);
-        done = next;
-        good_ = data_.q;
-        step = std::min(1.0, 2 * step);
-      } catch (const Error&) {
-        data_.q = good_;
-        step *= 0.5;
-        if (++failures > 30) return false;
-      }
-    }
-    return true;
+    double target[3];
+    target[ind_foot_] = foot, target[ind_other_] = other, target[ind_crank_] = crank;
+    return continue_positions(model_, data_, target, kWalk).closed;
   }
   bool move_foot(double theta3) { return move(theta3, data_.q[q_other_], data_.q[q_crank_]); }
 
@@ -224,7 +199,7 @@ class FootProbe {
 
   // Bisection between samples a and b whose predicates differ; returns the
   // boundary and sets the kind (which of gamma1, gamma2 phi meets there).
-  double boundary(const Sample& a, const Sample& b, Bound* kind, double* phi_at) {
+  double boundary(const Sample& a, const Sample& b, FootBound* kind, double* phi_at) {
     data_.q = a.q;
     double lo = a.theta3, hi = b.theta3;
     const bool inside_lo = inside(a.phi);
@@ -236,20 +211,22 @@ class FootProbe {
       last_phi = phi();
       (inside(last_phi) == inside_lo ? lo : hi) = mid;
     }
-    *kind = std::abs(last_phi - gamma1_) < std::abs(last_phi - gamma2_) ? Bound::kGamma1 : Bound::kGamma2;
+    *kind = std::abs(last_phi - gamma1_) < std::abs(last_phi - gamma2_) ? FootBound::kGamma1 : FootBound::kGamma2;
     *phi_at = last_phi;
     return 0.5 * (lo + hi);
   }
 
-  // Bisection on the reach margin of this leg between a closed foot angle
-  // and an open one: the fold (rad).
-  double fold(double closed, double open, double theta4, Bound* kind) {
-    for (int iter = 0; iter < 200 && std::abs(open - closed) > kBracket; ++iter) {
-      const double mid = 0.5 * (closed + open);
-      (reach_margin(q_foot_, ankle_, mid, theta4) > 0 ? closed : open) = mid;
-    }
-    reach_margin(q_foot_, ankle_, closed, theta4, kind);
-    return closed;
+  // The fold (rad) between a closed foot angle and an open one: the root of
+  // this leg's reach margin, by TOMS 748 (refine_root) to kBracket; the end
+  // of the final bracket on the closed side.
+  double fold(double closed, double open, double theta4, FootBound* kind) {
+    const auto margin = [&](double theta3) { return reach_margin(q_foot_, ankle_, theta3, theta4); };
+    const double a = std::min(closed, open), b = std::max(closed, open);
+    const double root = refine_root(margin, a, b, margin(a), margin(b), kBracket);
+    // Within kBracket of the root: step to the closed side if need be.
+    const double end = margin(root) > 0 ? root : root + (closed < open ? -kBracket : kBracket);
+    reach_margin(q_foot_, ankle_, end, theta4, kind);
+    return end;
   }
 
   const Model& model_;
@@ -257,7 +234,7 @@ class FootProbe {
   bool right_leg_;
   int ind_foot_, ind_other_, ind_crank_, q_foot_, q_other_, q_crank_, phi_output_, ankle_, other_ankle_, hip_;
   double l1_, l2_, gamma1_, gamma2_;
-  Eigen::VectorXd scratch_, good_;
+  Eigen::VectorXd scratch_;
   std::vector<double> points_;
   bool solved_ = false;
   double unresolved_ = 0;
@@ -306,7 +283,7 @@ std::vector<FootArc> FootProbe::range_at(double theta4, double scan_step) {
 
   std::vector<FootArc> arcs;
   for (const Run& run : runs) {
-    Bound lo_kind = Bound::kNone, hi_kind = Bound::kNone;
+    FootBound lo_kind = FootBound::kNone, hi_kind = FootBound::kNone;
     const double lo = whole_circle ? theta(0) : fold(theta(run.first), theta(run.first - 1), theta4, &lo_kind);
     const double hi = whole_circle ? theta(n) : fold(theta(run.last), theta(run.last + 1), theta4, &hi_kind);
     const int mid = (run.first + run.last) / 2;
@@ -353,8 +330,8 @@ std::vector<FootArc> FootProbe::range_at(double theta4, double scan_step) {
       }
     }
     // On a whole circle the arcs through theta3 = -pi are one arc.
-    if (whole_circle && found.size() > 1 && found.front().min_kind == Bound::kNone &&
-        found.back().max_kind == Bound::kNone) {
+    if (whole_circle && found.size() > 1 && found.front().min_kind == FootBound::kNone &&
+        found.back().max_kind == FootBound::kNone) {
       found.front().min = found.back().min - kTwoPi;
       found.front().min_kind = found.back().min_kind;
       found.front().phi_min = found.back().phi_min;
@@ -374,13 +351,6 @@ std::vector<FootArc> FootProbe::range_at(double theta4, double scan_step) {
 
 // ---------------------------------------------------------------------------
 // The study: six cases, a revolution each.
-
-struct Case {
-  std::string seat, range, name;
-  Model model;
-  std::vector<std::vector<FootArc>> arcs;  // per crank angle, in the case's window
-  double window = -kPi;                    // theta3 shown in [window, window + 2 pi)
-};
 
 using Intervals = std::vector<std::array<double, 2>>;  // sorted, disjoint, rad
 
@@ -456,290 +426,360 @@ double choose_window(const std::vector<std::vector<FootArc>>& arcs) {
 
 nlohmann::ordered_json interval_json(const Intervals& set) {
   nlohmann::ordered_json out = nlohmann::ordered_json::array();
-  for (const auto& i : set) out.push_back({deg(i[0]), deg(i[1])});
+  for (const auto& i : set) out.push_back({i[0], i[1]});
   return out;
 }
 
-void run(const StudyArgs& args, StudyOutput& out) {
-  allow_options(args, "foot_range", {"step", "scan", "fixed_theta3"});
-  const double step_deg = option(args, "step", 2.0);
-  const double scan_deg = option(args, "scan", 1.0);
-  const double fixed_deg = option(args, "fixed_theta3", 10.0);
-  if (!(step_deg > 0 && step_deg <= 90))
-    throw Error("foot_range: step must be a crank angle step in (0, 90] deg, got " + std::to_string(step_deg));
-  if (!(scan_deg >= 0.01 && scan_deg <= 10))
-    throw Error("foot_range: scan must be a foot angle step in [0.01, 10] deg, got " + std::to_string(scan_deg));
-  if (!std::isfinite(fixed_deg)) throw Error("foot_range: fixed_theta3 must be a finite angle in deg");
-  const int crank_steps = static_cast<int>(std::ceil(360.0 / step_deg - 1e-9));
-  const Model base = configured_model("bicycle_3dof", args);
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
-  std::vector<Case> cases;
-  for (const char* seat : {"upright", "raised", "recumbent"})
-    for (const char* range : {"physiological", "seed_compatible"}) {
-      // The raised seat is the upright one with d = 0.8 m (seed 3.8).
-      Model m = base.with_preset(std::string(seat) == "raised" ? "upright" : seat).with_preset(seat).with_preset(range);
-      if (!args.parameters.empty()) m = m.with_parameters(args.parameters);
-      cases.push_back({seat, range, std::string(seat) + "_" + range, m, {}, -kPi});
-    }
+void check(const FootRangeOptions& o) {
+  if (!(o.step_deg > 0 && o.step_deg <= 90))
+    throw Error("foot_range: step must be a crank angle step in (0, 90] deg, got " + std::to_string(o.step_deg));
+  if (!(o.scan_deg >= 0.01 && o.scan_deg <= 10))
+    throw Error("foot_range: scan must be a foot angle step in [0.01, 10] deg, got " + std::to_string(o.scan_deg));
+  if (!std::isfinite(o.fixed_theta3_deg)) throw Error("foot_range: fixed_theta3 must be a finite angle in deg");
+}
 
-  double unresolved = 0, symmetry = 0;
-  size_t max_arcs = 1;
-  for (Case& c : cases) {
-    FootProbe probe(c.model, false);
-    for (int k = 0; k < crank_steps; ++k) {
-      const double theta4 = rad(k * step_deg);
-      try {
-        c.arcs.push_back(probe.range_at(theta4, rad(scan_deg)));
-      } catch (const Error& e) {
-        throw Error("foot_range, case " + c.name + ": " + at_crank_angle(c.model, theta4, e));
-      }
-      max_arcs = std::max(max_arcs, c.arcs.back().size());
+// One case over the revolution: its arcs, window, and the right foot's
+// symmetry (at theta4 = 0 and 90 deg) folded into r.
+void sweep_case(FootRangeCase& c, FootRangeResult& r, Progress* progress, const std::string& where) {
+  const double step_deg = r.options.step_deg, scan = rad(r.options.scan_deg);
+  FootProbe probe(c.model, false);
+  for (int k = 0; k < r.crank_steps; ++k) {
+    const double theta4 = rad(k * step_deg);
+    if (progress) (*progress)(where + ", crank angle " + number(k * step_deg) + " deg (" + std::to_string(k + 1) + "/" +
+                              std::to_string(r.crank_steps) + ")");
+    try {
+      c.arcs.push_back(probe.range_at(theta4, scan));
+    } catch (const Error& e) {
+      throw Error("foot_range, case " + c.name + ": " + at_crank_angle(c.model, theta4, e));
     }
-    unresolved = std::max(unresolved, probe.unresolved());
-    c.window = choose_window(c.arcs);
-    // The right foot's range at theta4 is the left foot's at theta4 + 180 deg.
-    for (double t : {0.0, 90.0}) {
-      FootProbe left(c.model, false), right(c.model, true);
-      const auto a = left.range_at(rad(t + 180), rad(scan_deg)), b = right.range_at(rad(t), rad(scan_deg));
-      if (a.size() != b.size()) {
-        symmetry = std::max(symmetry, 360.0);
-        continue;
-      }
-      for (size_t i = 0; i < a.size(); ++i)
-        symmetry = std::max({symmetry, std::abs(deg(std::remainder(a[i].min - b[i].min, kTwoPi))),
-                             std::abs(deg(std::remainder(a[i].max - b[i].max, kTwoPi)))});
-    }
+    r.max_arcs = std::max(r.max_arcs, c.arcs.back().size());
   }
-
-  // The wide table: per crank angle, up to max_arcs arcs per case (empty
-  // cells where a case has fewer: gnuplot skips them), in each case's window.
-  std::vector<std::string> columns{"theta4_deg"};
-  for (const Case& c : cases)
-    for (size_t i = 1; i <= max_arcs; ++i) {
-      columns.push_back(c.name + "_min" + std::to_string(i) + "_deg");
-      columns.push_back(c.name + "_max" + std::to_string(i) + "_deg");
+  r.unresolved = std::max(r.unresolved, probe.unresolved());
+  c.window = choose_window(c.arcs);
+  // The right foot's range at theta4 is the left foot's at theta4 + 180 deg.
+  for (double t : {0.0, 90.0}) {
+    FootProbe left(c.model, false), right(c.model, true);
+    const auto a = left.range_at(rad(t + 180), scan), b = right.range_at(rad(t), scan);
+    if (a.size() != b.size()) {
+      r.symmetry = std::max(r.symmetry, kTwoPi);
+      continue;
     }
-  const std::string range_csv = out.path("range.csv");
-  {
-    std::ostringstream table;
-    table.precision(17);
-    for (size_t i = 0; i < columns.size(); ++i) table << (i ? "," : "") << columns[i];
-    table << "\n";
-    for (int k = 0; k < crank_steps; ++k) {
-      table << k * step_deg;
-      for (const Case& c : cases)
-        for (size_t i = 0; i < max_arcs; ++i) {
-          if (i < c.arcs[k].size()) {
-            const FootArc& a = c.arcs[k][i];
-            const double lo = c.window + wrap_2pi(a.min - c.window);
-            table << "," << deg(lo) << "," << deg(lo + a.max - a.min);
-          } else {
-            table << ",,";
-          }
-        }
-      table << "\n";
+    for (size_t i = 0; i < a.size(); ++i)
+      r.symmetry = std::max({r.symmetry, std::abs(std::remainder(a[i].min - b[i].min, kTwoPi)),
+                             std::abs(std::remainder(a[i].max - b[i].max, kTwoPi))});
+  }
+}
+
+// Seed 3.2: "for the foot to remain close to perpendicular to the calf
+// (phi = 90 deg), theta3 must be close to 90 deg, the calf nearly
+// horizontal". Upright, the phi = 90 deg ends of the range [90, 140] deg
+// give theta3 there; the calf angle is then theta2 = theta3 + 90 deg.
+void perpendicular_foot(const Model& base, const std::vector<std::pair<std::string, double>>& parameters,
+                        FootRangeResult& r) {
+  Model perpendicular = base.with_preset("upright");
+  if (!parameters.empty()) perpendicular = perpendicular.with_parameters(parameters);
+  perpendicular = perpendicular.with_parameters({{"gamma1", rad(90)}, {"gamma2", rad(140)}});
+  FootProbe probe(perpendicular, false);
+  double lo = 1e9, hi = -1e9;
+  for (int k = 0; k < r.crank_steps; ++k) {
+    const double theta4 = rad(k * r.options.step_deg);
+    std::vector<FootArc> arcs;
+    try {
+      arcs = probe.range_at(theta4, rad(r.options.scan_deg));
+    } catch (const Error& e) {
+      throw Error("foot_range, phi = 90 deg: " + at_crank_angle(perpendicular, theta4, e));
     }
-    write_file_atomic(range_csv, table.str());
-  }
-  // The long table: every arc with what ends it.
-  const std::string boundaries_csv = out.path("boundaries.csv");
-  {
-    CsvWriter table(boundaries_csv, {"case", "theta4_deg", "arc", "theta3_min_deg", "theta3_max_deg",
-                                                 "min_kind", "max_kind", "phi_at_min_deg", "phi_at_max_deg"});
-    for (size_t ci = 0; ci < cases.size(); ++ci)
-      for (int k = 0; k < crank_steps; ++k)
-        for (size_t i = 0; i < cases[ci].arcs[k].size(); ++i) {
-          const FootArc& a = cases[ci].arcs[k][i];
-          const double lo = cases[ci].window + wrap_2pi(a.min - cases[ci].window);
-          table.row({static_cast<double>(ci), k * step_deg, static_cast<double>(i), deg(lo), deg(lo + a.max - a.min),
-                     static_cast<double>(a.min_kind), static_cast<double>(a.max_kind), deg(a.phi_min),
-                     deg(a.phi_max)});
-        }
-    table.close();
-  }
-
-  // Summary.
-  auto& s = out.summary;
-  s["model"] = "bicycle_3dof";
-  s["crank_step_deg"] = step_deg;
-  s["scan_step_deg"] = scan_deg;
-  s["boundary_bracket_rad"] = kBracket;
-  s["fold_unresolved_rad"] = unresolved;
-  s["right_leg_symmetry_max_diff_deg"] = symmetry;
-  s["kinds"] = {{"0", bound_name(Bound::kNone)},     {"1", bound_name(Bound::kGamma1)},
-                {"2", bound_name(Bound::kGamma2)},   {"3", bound_name(Bound::kStretched)},
-                {"4", bound_name(Bound::kFolded)}};
-  s["fixed_theta3_deg"] = fixed_deg;
-  nlohmann::ordered_json jcases = nlohmann::ordered_json::array();
-  for (size_t ci = 0; ci < cases.size(); ++ci) {
-    const Case& c = cases[ci];
-    const Eigen::VectorXd& p = c.model.parameters();
-    nlohmann::ordered_json j;
-    j["index"] = ci;
-    j["case"] = c.name;
-    j["seat"] = c.seat;
-    j["ankle_range"] = c.range;
-    j["changed_parameters"] = c.model.changed_parameters();
-    j["d_m"] = p[c.model.parameter_index("d")];
-    j["xi_deg"] = deg(p[c.model.parameter_index("xi")]);
-    j["gamma1_deg"] = deg(p[c.model.parameter_index("gamma1")]);
-    j["gamma2_deg"] = deg(p[c.model.parameter_index("gamma2")]);
-    j["theta3_window_deg"] = {std::round(deg(c.window)), std::round(deg(c.window)) + 360};
-
-    double lo = 1e9, hi = -1e9, lo_at = kNan, hi_at = kNan;
-    double min_low = 1e9, max_low = -1e9, min_low_at = kNan, max_low_at = kNan;
-    double min_high = 1e9, max_high = -1e9, min_high_at = kNan, max_high_at = kNan;
-    double min_width = 1e9, max_width = -1e9, min_width_at = kNan, max_width_at = kNan;
-    int unreachable = 0, several = 0, fixed_ok = 0;
-    double width_tdc = kNan, width_bdc = kNan, tdc_distance = 1e9, bdc_distance = 1e9;
-    double first_fixed_fail = kNan;
-    Intervals always{{c.window, c.window + kTwoPi}};
-    const double fixed = c.window + wrap_2pi(rad(fixed_deg) - c.window);
-    for (int k = 0; k < crank_steps; ++k) {
-      const double t4 = k * step_deg;
-      const Intervals set = as_intervals(c.arcs[k], c.window);
-      always = intersect(always, set);
-      if (contains(set, fixed)) ++fixed_ok;
-      else if (std::isnan(first_fixed_fail)) first_fixed_fail = t4;
-      if (c.arcs[k].empty()) {
-        ++unreachable;
-        continue;
+    bool any = false;
+    for (const FootArc& a : arcs)
+      for (const auto& [theta3, kind] : {std::pair{a.min, a.min_kind}, std::pair{a.max, a.max_kind}}) {
+        if (kind != FootBound::kGamma1) continue;
+        const double t = -kPi + wrap_2pi(theta3 + kPi);
+        lo = std::min(lo, t), hi = std::max(hi, t), any = true;
       }
-      several += c.arcs[k].size() > 1;
-      double low = 1e9, high = -1e9, width = 0;
-      for (const FootArc& a : c.arcs[k]) {
-        const double l = c.window + wrap_2pi(a.min - c.window);
-        low = std::min(low, l), high = std::max(high, l + a.max - a.min), width += a.max - a.min;
-      }
-      if (low < lo) lo = low, lo_at = t4;
-      if (high > hi) hi = high, hi_at = t4;
-      if (low < min_low) min_low = low, min_low_at = t4;
-      if (low > max_low) max_low = low, max_low_at = t4;
-      if (high < min_high) min_high = high, min_high_at = t4;
-      if (high > max_high) max_high = high, max_high_at = t4;
-      if (std::abs(t4 - 90) < tdc_distance) tdc_distance = std::abs(t4 - 90), width_tdc = width;
-      if (std::abs(t4 - 270) < bdc_distance) bdc_distance = std::abs(t4 - 270), width_bdc = width;
-      if (width < min_width) min_width = width, min_width_at = t4;
-      if (width > max_width) max_width = width, max_width_at = t4;
-    }
-    j["theta3_span_deg"] = {deg(lo), deg(hi)};
-    j["theta3_span_at_theta4_deg"] = {lo_at, hi_at};
-    j["lower_bound_deg"] = {{"min", deg(min_low)}, {"min_at_theta4_deg", min_low_at},
-                       {"max", deg(max_low)}, {"max_at_theta4_deg", max_low_at}};
-    j["upper_bound_deg"] = {{"min", deg(min_high)}, {"min_at_theta4_deg", min_high_at},
-                       {"max", deg(max_high)}, {"max_at_theta4_deg", max_high_at}};
-    j["width_at_tdc_deg"] = deg(width_tdc);  // at the crank angle of the grid nearest 90 deg
-    j["width_at_bdc_deg"] = deg(width_bdc);  // nearest 270 deg
-    j["width_deg"] = {{"min", deg(min_width)}, {"min_at_theta4_deg", min_width_at},
-                       {"max", deg(max_width)}, {"max_at_theta4_deg", max_width_at}};
-    j["crank_angles"] = crank_steps;
-    j["crank_angles_with_several_arcs"] = several;
-    j["crank_angles_foot_cannot_reach"] = unreachable;
-    double above = 0;
-    for (const auto& i : always) above += above_horizontal(i[0], i[1]);
-    j["fixed_theta3_feasible_deg"] = interval_json(always);
-    j["fixed_above_horizontal_feasible"] = above > 0;
-    j["fixed_theta3_check"] = {{"theta3_deg", fixed_deg},
-                               {"feasible_whole_revolution", fixed_ok == crank_steps},
-                               {"feasible_crank_fraction", static_cast<double>(fixed_ok) / crank_steps}};
-    if (!std::isnan(first_fixed_fail))  // absent when feasible all round (no NaN, no null)
-      j["fixed_theta3_check"]["first_infeasible_theta4_deg"] = first_fixed_fail;
-    jcases.push_back(j);
+    r.phi_90_found += any;
   }
-  s["cases"] = jcases;
+  r.phi_90_lo = lo, r.phi_90_hi = hi;
+}
 
-  // Seed 3.2: "for the foot to remain close to perpendicular to the calf
-  // (phi = 90 deg), theta3 must be close to 90 deg, the calf nearly
-  // horizontal". Upright, the phi = 90 deg ends of the range [90, 140] deg
-  // give theta3 there; the calf angle is then theta2 = theta3 + 90 deg.
-  {
-    Model perpendicular = base.with_preset("upright");
-    if (!args.parameters.empty()) perpendicular = perpendicular.with_parameters(args.parameters);
-    perpendicular = perpendicular.with_parameters({{"gamma1", rad(90)}, {"gamma2", rad(140)}});
-    FootProbe probe(perpendicular, false);
-    double lo = 1e9, hi = -1e9;
-    int found = 0;
-    for (int k = 0; k < crank_steps; ++k) {
-      const double theta4 = rad(k * step_deg);
-      std::vector<FootArc> arcs;
-      try {
-        arcs = probe.range_at(theta4, rad(scan_deg));
-      } catch (const Error& e) {
-        throw Error("foot_range, phi = 90 deg: " + at_crank_angle(perpendicular, theta4, e));
-      }
-      bool any = false;
-      for (const FootArc& a : arcs)
-        for (const auto& [theta3, kind] : {std::pair{a.min, a.min_kind}, std::pair{a.max, a.max_kind}}) {
-          if (kind != Bound::kGamma1) continue;
-          const double t = deg(-kPi + wrap_2pi(theta3 + kPi));
-          lo = std::min(lo, t), hi = std::max(hi, t), any = true;
-        }
-      found += any;
-    }
-    s["upright_phi_90"] = {{"theta3_deg", {lo, hi}},
-                           {"theta2_deg", {lo + 90, hi + 90}},
-                           {"crank_angles_with_phi_90", found},
-                           {"crank_angles", crank_steps}};
+// Where an extreme of a quantity over the crank angles occurs.
+struct Extreme {
+  double min = 1e9, min_at = kNan, max = -1e9, max_at = kNan;
+  void add(double v, double at) {
+    if (v < min) min = v, min_at = at;
+    if (v > max) max = v, max_at = at;
   }
+  nlohmann::ordered_json json() const { return {{"min", min}, {"min_at_theta4", min_at}, {"max", max}, {"max_at_theta4", max_at}}; }
+};
 
-  // Seed statements next to ours (upright and recumbent at their seed-
-  // compatible ranges; the seed gives no gamma values).
+// The summary of one case: spans, bounds and widths over the revolution,
+// and the fixed foot angle's check (all angles rad).
+nlohmann::ordered_json case_json(size_t index, const FootRangeCase& c, const FootRangeResult& r) {
+  const Eigen::VectorXd& p = c.model.parameters();
+  nlohmann::ordered_json j;
+  j["index"] = index;
+  j["case"] = c.name;
+  j["seat"] = c.seat;
+  j["ankle_range"] = c.range;
+  j["changed_parameters"] = c.model.changed_parameters();
+  for (const char* name : {"d", "xi", "gamma1", "gamma2"}) j[name] = p[c.model.parameter_index(name)];
+  j["theta3_window"] = {rad(std::round(deg(c.window))), rad(std::round(deg(c.window)) + 360)};
+  double lo = 1e9, hi = -1e9, lo_at = kNan, hi_at = kNan;
+  Extreme low_bound, high_bound, width_range;
+  int unreachable = 0, several = 0, fixed_ok = 0;
+  double width_tdc = kNan, width_bdc = kNan, tdc_distance = 1e9, bdc_distance = 1e9, first_fixed_fail = kNan;
+  Intervals always{{c.window, c.window + kTwoPi}};
+  const double fixed = c.window + wrap_2pi(rad(r.options.fixed_theta3_deg) - c.window);
+  for (int k = 0; k < r.crank_steps; ++k) {
+    const double t4 = k * r.options.step_deg;  // deg, for the distances to TDC and BDC
+    const Intervals set = as_intervals(c.arcs[k], c.window);
+    always = intersect(always, set);
+    if (contains(set, fixed)) ++fixed_ok;
+    else if (std::isnan(first_fixed_fail)) first_fixed_fail = rad(t4);
+    if (c.arcs[k].empty()) {
+      ++unreachable;
+      continue;
+    }
+    several += c.arcs[k].size() > 1;
+    double low = 1e9, high = -1e9, width = 0;
+    for (const FootArc& a : c.arcs[k]) {
+      const double l = c.window + wrap_2pi(a.min - c.window);
+      low = std::min(low, l), high = std::max(high, l + a.max - a.min), width += a.max - a.min;
+    }
+    if (low < lo) lo = low, lo_at = rad(t4);
+    if (high > hi) hi = high, hi_at = rad(t4);
+    low_bound.add(low, rad(t4)), high_bound.add(high, rad(t4)), width_range.add(width, rad(t4));
+    if (std::abs(t4 - 90) < tdc_distance) tdc_distance = std::abs(t4 - 90), width_tdc = width;
+    if (std::abs(t4 - 270) < bdc_distance) bdc_distance = std::abs(t4 - 270), width_bdc = width;
+  }
+  j["theta3_span"] = {lo, hi};
+  j["theta3_span_at_theta4"] = {lo_at, hi_at};
+  j["lower_bound"] = low_bound.json();
+  j["upper_bound"] = high_bound.json();
+  j["width_at_tdc"] = width_tdc;  // at the crank angle of the grid nearest 90 deg
+  j["width_at_bdc"] = width_bdc;  // nearest 270 deg
+  j["width"] = width_range.json();
+  j["crank_angles"] = r.crank_steps;
+  j["crank_angles_with_several_arcs"] = several;
+  j["crank_angles_foot_cannot_reach"] = unreachable;
+  double above = 0;
+  for (const auto& i : always) above += above_horizontal(i[0], i[1]);
+  j["fixed_theta3_feasible"] = interval_json(always);
+  j["fixed_above_horizontal_feasible"] = above > 0;
+  j["fixed_theta3_check"] = {{"theta3", rad(r.options.fixed_theta3_deg)},
+                             {"feasible_whole_revolution", fixed_ok == r.crank_steps},
+                             {"feasible_crank_fraction", static_cast<double>(fixed_ok) / r.crank_steps}};
+  if (!std::isnan(first_fixed_fail))  // absent when feasible all round (no NaN, no null)
+    j["fixed_theta3_check"]["first_infeasible_theta4"] = first_fixed_fail;
+  return j;
+}
+
+// Seed statements next to ours (upright and recumbent at their seed-
+// compatible ranges; the seed gives no gamma values).
+nlohmann::ordered_json seed_comparison(const nlohmann::ordered_json& jcases, const nlohmann::ordered_json& phi_90) {
   const auto& up_seed = jcases[1];
   const auto& rec_seed = jcases[5];
   const auto& up_phys = jcases[0];
-  s["seed_comparison"] = {
-      {"upright_seed_span_deg", {{"seed", {-90, 180}}, {"ours_seed_compatible", up_seed["theta3_span_deg"]}}},
-      {"recumbent_seed_span_deg", {{"seed", {-180, 90}}, {"ours_seed_compatible", rec_seed["theta3_span_deg"]}}},
+  return {
+      {"upright_seed_span", {{"seed", {rad(-90), rad(180)}}, {"ours_seed_compatible", up_seed["theta3_span"]}}},
+      {"recumbent_seed_span", {{"seed", {rad(-180), rad(90)}}, {"ours_seed_compatible", rec_seed["theta3_span"]}}},
       {"upright_fixed_foot_above_horizontal",
        {{"seed", "impossible"}, {"ours_seed_compatible", up_seed["fixed_above_horizontal_feasible"]}}},
       {"upright_10deg_fixed_feasible",
        {{"seed", true},
         {"ours_seed_compatible", up_seed["fixed_theta3_check"]["feasible_whole_revolution"]},
         {"ours_physiological", up_phys["fixed_theta3_check"]["feasible_whole_revolution"]}}},
-      {"upright_theta3_at_phi_90_deg", {{"seed", "close to 90"}, {"ours", s["upright_phi_90"]["theta3_deg"]}}},
-      {"raised_wider_near_tdc_deg",
+      {"upright_theta3_at_phi_90", {{"seed", "close to 90 deg"}, {"ours", phi_90["theta3"]}}},
+      {"raised_wider_near_tdc",
        {{"seed", "wider than upright near TDC"},
-        {"ours_physiological", {jcases[0]["width_at_tdc_deg"], jcases[2]["width_at_tdc_deg"]}},
-        {"ours_seed_compatible", {jcases[1]["width_at_tdc_deg"], jcases[3]["width_at_tdc_deg"]}}}},
-      {"upright_physiological_min_pitch_down_deg",
-       {{"models_md", {20, 65}},
-        {"ours", {up_phys["lower_bound_deg"]["min"], up_phys["lower_bound_deg"]["max"]}}}}};
+        {"ours_physiological", {jcases[0]["width_at_tdc"], jcases[2]["width_at_tdc"]}},
+        {"ours_seed_compatible", {jcases[1]["width_at_tdc"], jcases[3]["width_at_tdc"]}}}},
+      {"upright_physiological_min_pitch_down",
+       {{"models_md", {rad(20), rad(65)}}, {"ours", {up_phys["lower_bound"]["min"], up_phys["lower_bound"]["max"]}}}}};
+}
 
-  // One panel per seat: every arc as a bar over its crank-angle step (an
-  // arc count that changes with the crank angle needs no bookkeeping), the
-  // bisected ends as dots.
+// The units of the summary's numbers (docs/outputs.md).
+nlohmann::ordered_json summary_units() {
+  nlohmann::ordered_json u = {{"options.step", "deg"}, {"options.scan", "deg"}, {"options.fixed_theta3", "deg"},
+                              {"crank_step", "rad"}, {"scan_step", "rad"}, {"boundary_bracket", "rad"},
+                              {"fold_unresolved", "rad"}, {"right_leg_symmetry_max_diff", "rad"},
+                              {"fixed_theta3", "rad"}, {"cases.d", "m"}};
+  for (const char* key : {"xi", "gamma1", "gamma2", "theta3_window", "theta3_span", "theta3_span_at_theta4",
+                          "lower_bound.min", "lower_bound.min_at_theta4", "lower_bound.max", "lower_bound.max_at_theta4",
+                          "upper_bound.min", "upper_bound.min_at_theta4", "upper_bound.max", "upper_bound.max_at_theta4",
+                          "width_at_tdc", "width_at_bdc", "width.min", "width.min_at_theta4", "width.max",
+                          "width.max_at_theta4", "fixed_theta3_feasible", "fixed_theta3_check.theta3",
+                          "fixed_theta3_check.first_infeasible_theta4"})
+    u[std::string("cases.") + key] = "rad";
+  u["cases.fixed_theta3_check.feasible_crank_fraction"] = "1";
+  for (const char* key : {"upright_phi_90.theta3", "upright_phi_90.theta2"}) u[key] = "rad";
+  for (const char* key : {"upright_seed_span", "recumbent_seed_span", "raised_wider_near_tdc",
+                          "upright_physiological_min_pitch_down"})
+    for (const char* side : {"seed", "models_md", "ours", "ours_seed_compatible", "ours_physiological"})
+      if (!(std::string(side) == "seed" && std::string(key) == "raised_wider_near_tdc"))
+        u[std::string("seed_comparison.") + key + "." + side] = "rad";
+  u["seed_comparison.upright_theta3_at_phi_90.ours"] = "rad";
+  return u;
+}
+
+// The wide table: per crank angle, up to max_arcs arcs per case (empty
+// cells where a case has fewer: gnuplot skips them), in each case's window.
+void write_range_csv(const FootRangeResult& r, const std::string& path) {
+  std::vector<std::string> columns{"theta4 [rad]"};
+  for (const FootRangeCase& c : r.cases)
+    for (size_t i = 1; i <= r.max_arcs; ++i) {
+      columns.push_back(c.name + "_min" + std::to_string(i) + " [rad]");
+      columns.push_back(c.name + "_max" + std::to_string(i) + " [rad]");
+    }
+  std::ostringstream table;
+  table.precision(17);
+  for (size_t i = 0; i < columns.size(); ++i) table << (i ? "," : "") << columns[i];
+  table << "\n";
+  for (int k = 0; k < r.crank_steps; ++k) {
+    table << rad(k * r.options.step_deg);
+    for (const FootRangeCase& c : r.cases)
+      for (size_t i = 0; i < r.max_arcs; ++i) {
+        if (i < c.arcs[k].size()) {
+          const FootArc& a = c.arcs[k][i];
+          const double lo = c.window + wrap_2pi(a.min - c.window);
+          table << "," << lo << "," << lo + a.max - a.min;
+        } else {
+          table << ",,";
+        }
+      }
+    table << "\n";
+  }
+  write_file_atomic(path, table.str());
+}
+
+// The long table: every arc with what ends it.
+void write_boundaries_csv(const FootRangeResult& r, const std::string& path) {
+  CsvWriter table(path, {"case [1]", "theta4 [rad]", "arc [1]", "theta3_min [rad]", "theta3_max [rad]", "min_kind [1]",
+                         "max_kind [1]", "phi_at_min [rad]", "phi_at_max [rad]"});
+  for (size_t ci = 0; ci < r.cases.size(); ++ci)
+    for (int k = 0; k < r.crank_steps; ++k)
+      for (size_t i = 0; i < r.cases[ci].arcs[k].size(); ++i) {
+        const FootRangeCase& c = r.cases[ci];
+        const FootArc& a = c.arcs[k][i];
+        const double lo = c.window + wrap_2pi(a.min - c.window);
+        table.row({static_cast<double>(ci), rad(k * r.options.step_deg), static_cast<double>(i), lo,
+                   lo + a.max - a.min, static_cast<double>(a.min_kind), static_cast<double>(a.max_kind), a.phi_min,
+                   a.phi_max});
+      }
+  table.close();
+}
+
+// One panel per seat: every arc as a bar over its crank-angle step (an arc
+// count that changes with the crank angle needs no bookkeeping), the
+// bisected ends as dots; degrees on the axes.
+void plot_range(const FootRangeResult& r, const std::string& boundaries_csv, StudyOutput& out) {
+  const double step_deg = r.options.step_deg, fixed_deg = r.options.fixed_theta3_deg;
   std::ostringstream gp;
   gp << "set datafile separator ','\nset datafile columnheaders\n"
      << "set multiplot layout 1,3 title 'bicycle_3dof: physical range of the left foot angle theta3 (right foot: "
         "the same, 180 deg of crank later)'\n"
      << "set xlabel 'crank angle theta4 [deg] (TDC 90)'\nset ylabel 'foot angle theta3 [deg] (> 0: toes down)'\n"
-     << "set xrange [0:360]\nset xtics 60\nset grid\nset key bottom left font 'Sans,9'\n"
-     << "set style fill transparent solid 0.35 noborder\n";
+     << "set xrange [0:360]\nset xtics 60\nset grid\nset key below font 'Sans,9'\n"
+     << "set style fill transparent solid 0.35 noborder\nd(x) = x * 180 / pi\n";
   for (int seat = 0; seat < 3; ++seat) {
-    const Model& m = cases[2 * seat].model;
-    gp << "set title '" << cases[2 * seat].seat << " (d = " << m.parameters()[m.parameter_index("d")]
+    const Model& m = r.cases[2 * seat].model;
+    gp << "set title '" << r.cases[2 * seat].seat << " (d = " << m.parameters()[m.parameter_index("d")]
        << " m, xi = " << deg(m.parameters()[m.parameter_index("xi")]) << " deg)'\nplot ";
     for (int which = 0; which < 2; ++which) {
       const size_t ci = 2 * seat + which;
-      const Case& c = cases[ci];
+      const FootRangeCase& c = r.cases[ci];
       const char* color = which ? "'#3070d0'" : "'#d05030'";
       char label[160];
       std::snprintf(label, sizeof label, "%s: phi in [%g, %g] deg", c.range.c_str(),
                     deg(c.model.parameters()[c.model.parameter_index("gamma1")]),
                     deg(c.model.parameters()[c.model.parameter_index("gamma2")]));
-      const std::string select = "($1 == " + std::to_string(ci) + " ? $2 : NaN)";
-      gp << (which ? ", " : "") << gnuplot_string(boundaries_csv) << " using " << select << ":(($4 + $5) / 2):("
-         << 0.5 * step_deg << "):(($5 - $4) / 2) with boxxyerror lc rgb " << color << " title '" << label << "', "
-         << "'' using " << select << ":4 with points pt 7 ps 0.3 lc rgb " << color << " notitle, "
-         << "'' using " << select << ":5 with points pt 7 ps 0.3 lc rgb " << color << " notitle";
+      const std::string select = "($1 == " + std::to_string(ci) + " ? d($2) : NaN)";
+      gp << (which ? ", " : "") << gnuplot_string(boundaries_csv) << " using " << select
+         << ":((d($4) + d($5)) / 2):(" << 0.5 * step_deg << "):((d($5) - d($4)) / 2) with boxxyerror lc rgb " << color
+         << " title '" << label << "', "
+         << "'' using " << select << ":(d($4)) with points pt 7 ps 0.3 lc rgb " << color << " notitle, "
+         << "'' using " << select << ":(d($5)) with points pt 7 ps 0.3 lc rgb " << color << " notitle";
     }
     gp << ", " << fixed_deg << " with lines dt 2 lc rgb 'black' title 'theta3 = " << fixed_deg << " deg'\n";
   }
   gp << "unset multiplot\n";
-  render_plot(out.path("range.png"), gp.str(), 1650, 620);
+  render_plot(out.path("range.png"), gp.str(), 1650, 680);
+}
+
+void run(const StudyArgs& args, StudyOutput& out) {
+  allow_options(args, "foot_range", {"step", "scan", "fixed_theta3"});
+  FootRangeOptions o;
+  o.step_deg = option(args, "step", o.step_deg);
+  o.scan_deg = option(args, "scan", o.scan_deg);
+  o.fixed_theta3_deg = option(args, "fixed_theta3", o.fixed_theta3_deg);
+  report_foot_range(compute_foot_range(configured_model("bicycle_3dof", args), args.parameters, o, &out.progress), out);
 }
 
 }  // namespace
+
+FootRangeResult compute_foot_range(const Model& base, const std::vector<std::pair<std::string, double>>& parameters,
+                                   const FootRangeOptions& options, Progress* progress) {
+  check(options);
+  FootRangeResult r;
+  r.options = options;
+  r.crank_steps = static_cast<int>(std::ceil(360.0 / options.step_deg - 1e-9));
+  for (const char* seat : {"upright", "raised", "recumbent"})
+    for (const char* range : {"physiological", "seed_compatible"}) {
+      // The raised seat is the upright one with d = 0.8 m (seed 3.8).
+      Model m = base.with_preset(std::string(seat) == "raised" ? "upright" : seat).with_preset(seat).with_preset(range);
+      if (!parameters.empty()) m = m.with_parameters(parameters);
+      r.cases.push_back({seat, range, std::string(seat) + "_" + range, m, {}, -kPi});
+    }
+  for (size_t ci = 0; ci < r.cases.size(); ++ci)
+    sweep_case(r.cases[ci], r, progress,
+               "case " + r.cases[ci].name + " (" + std::to_string(ci + 1) + "/" + std::to_string(r.cases.size()) + ")");
+  if (progress) (*progress)("upright, phi in [90, 140] deg");
+  perpendicular_foot(base, parameters, r);
+  return r;
+}
+
+void report_foot_range(const FootRangeResult& r, StudyOutput& out) {
+  const std::string range_csv = out.path("range.csv");
+  write_range_csv(r, range_csv);
+  const std::string boundaries_csv = out.path("boundaries.csv");
+  write_boundaries_csv(r, boundaries_csv);
+  auto& s = out.summary;
+  s["model"] = "bicycle_3dof";
+  s["options"] = {{"step", r.options.step_deg}, {"scan", r.options.scan_deg}, {"fixed_theta3", r.options.fixed_theta3_deg}};
+  s["crank_step"] = rad(r.options.step_deg);
+  s["scan_step"] = rad(r.options.scan_deg);
+  s["boundary_bracket"] = kBracket;
+  s["fold_unresolved"] = r.unresolved;
+  s["right_leg_symmetry_max_diff"] = r.symmetry;
+  s["kinds"] = {{"0", foot_bound_name(FootBound::kNone)},     {"1", foot_bound_name(FootBound::kGamma1)},
+                {"2", foot_bound_name(FootBound::kGamma2)},   {"3", foot_bound_name(FootBound::kStretched)},
+                {"4", foot_bound_name(FootBound::kFolded)}};
+  s["fixed_theta3"] = rad(r.options.fixed_theta3_deg);
+  nlohmann::ordered_json jcases = nlohmann::ordered_json::array();
+  for (size_t ci = 0; ci < r.cases.size(); ++ci) jcases.push_back(case_json(ci, r.cases[ci], r));
+  s["cases"] = jcases;
+  s["upright_phi_90"] = {{"theta3", {r.phi_90_lo, r.phi_90_hi}},
+                         {"theta2", {r.phi_90_lo + kPi / 2, r.phi_90_hi + kPi / 2}},
+                         {"crank_angles_with_phi_90", r.phi_90_found},
+                         {"crank_angles", r.crank_steps}};
+  s["seed_comparison"] = seed_comparison(jcases, s["upright_phi_90"]);
+  s["units"] = summary_units();
+  plot_range(r, boundaries_csv, out);
+  for (size_t ci : {0, 1}) {
+    const auto& span = jcases[ci]["theta3_span"];
+    char line[200];
+    std::snprintf(line, sizeof line, "%s: theta3 from %.1f to %.1f deg; theta3 = %g deg fixed %s the whole revolution",
+                  r.cases[ci].name.c_str(), deg(span[0].get<double>()), deg(span[1].get<double>()),
+                  r.options.fixed_theta3_deg,
+                  jcases[ci]["fixed_theta3_check"]["feasible_whole_revolution"].get<bool>() ? "holds" : "fails");
+    out.say(line);
+  }
+}
 
 // Arcs [min, max] of theta3 (rad, min in [-pi, pi), max - min <= 2 pi) where
 // the foot of the left (or right) leg is physical at crank angle theta4

@@ -347,26 +347,55 @@ void solve_positions(const Model& model, Data& data, const NewtonOptions& option
 
 namespace {
 
-// Moves the independent coordinates in `group` from their values in data.q
-// to `target` in steps of at most 0.1 (rad or m), closing the loops at each.
-void continue_coordinates(const Model& model, Data& data, const std::vector<int>& group, const double* target,
-                          const NewtonOptions& options) {
-  const ModelInfo& info = model.info();
-  double start[64];
-  double span = 0.0;
-  for (int k : group) {
-    start[k] = data.q[info.independent_index[k]];
-    span = std::max(span, std::abs(target[k] - start[k]));
+// The walk of continue_positions from t = 0 to 1 along a path:
+// close_at(t) closes the loops at t or throws Error. t = done / den, exact
+// fractions (equal steps of 1 / n, halved by doubling den), so an unbroken
+// walk visits t = s / n exactly. On failure data.q is restored to the last
+// closed configuration.
+template <class CloseAt>
+ContinuationResult walk(Data& data, long long n, const ContinuationOptions& options, CloseAt close_at) {
+  ContinuationResult result;
+  Eigen::VectorXd good = data.q;
+  long long den = n, done = 0, stride = 1;
+  while (done < den) {
+    const long long next = std::min(den, done + stride);
+    try {
+      close_at(static_cast<double>(next) / static_cast<double>(den));
+      done = next;
+      good = data.q;
+      ++result.steps;
+      if (options.grow) stride = std::min(2 * stride, den / n);
+    } catch (const Error& e) {
+      data.q = good;
+      result.error = e.what();
+      if (++result.failures > options.max_failures) return result;
+      den *= 2, done *= 2;
+    }
   }
-  const int steps = std::max(1, static_cast<int>(std::ceil(span / 0.1)));
-  for (int s = 1; s <= steps; ++s) {
-    const double t = static_cast<double>(s) / steps;
-    for (int k : group) data.q[info.independent_index[k]] = start[k] + t * (target[k] - start[k]);
-    solve_positions(model, data, options);
-  }
+  result.closed = true;
+  result.error.clear();
+  return result;
 }
 
 }  // namespace
+
+ContinuationResult continue_positions(const Model& model, Data& data, const double* q_independent,
+                                      const ContinuationOptions& options) {
+  const ModelInfo& info = model.info();
+  const int ni = info.num_independent;
+  Eigen::VectorXd start(ni);
+  double span = 0.0;
+  for (int k = 0; k < ni; ++k) {
+    start[k] = data.q[info.independent_index[k]];
+    span = std::max(span, std::abs(q_independent[k] - start[k]));
+  }
+  const long long n =
+      std::isfinite(options.max_step) ? std::max(1LL, static_cast<long long>(std::ceil(span / options.max_step))) : 1;
+  return walk(data, n, options, [&](double t) {
+    for (int k = 0; k < ni; ++k) data.q[info.independent_index[k]] = start[k] + t * (q_independent[k] - start[k]);
+    solve_positions(model, data, options.newton);
+  });
+}
 
 void assemble(const Model& model, Data& data, const double* q_independent, const NewtonOptions& options) {
   const ModelInfo& info = model.info();
@@ -403,12 +432,14 @@ void assemble(const Model& model, Data& data, const double* q_independent, const
         reset();
       }
     }
-    const int steps = static_cast<int>(std::ceil(parameter_span / 0.02));
-    for (int s = 1; s < steps; ++s)
-      solve_positions(model.with_parameter_values(defaults + (static_cast<double>(s) / steps) *
-                                                              (model.parameters() - defaults)),
-                      data, options);
-    solve_positions(model, data, options);
+    const long long steps = std::max(1LL, static_cast<long long>(std::ceil(parameter_span / 0.02)));
+    const ContinuationResult walked = walk(data, steps, {.max_failures = 0}, [&](double t) {
+      if (t < 1)
+        solve_positions(model.with_parameter_values(defaults + t * (model.parameters() - defaults)), data, options);
+      else
+        solve_positions(model, data, options);
+    });
+    if (!walked.closed) throw Error(walked.error);
   };
   // Then the independent coordinates. A straight path in their space can
   // cross configurations where a loop cannot close (a leg straight), so other
@@ -438,11 +469,19 @@ void assemble(const Model& model, Data& data, const double* q_independent, const
   if (short_way != targets[0]) targets.push_back(short_way);
   if (long_way != targets[0]) targets.push_back(long_way);
   std::string first_error;
+  std::vector<double> group_target(ni);
   for (size_t wrap = 0; wrap < targets.size(); ++wrap) {
     for (const auto& path : paths) {
       try {
         reference();
-        for (const auto& group : path) continue_coordinates(model, data, group, targets[wrap].data(), options);
+        for (const auto& group : path) {
+          // The coordinates in `group` move to their targets, the others stay.
+          for (int k = 0; k < ni; ++k) group_target[k] = data.q[info.independent_index[k]];
+          for (int k : group) group_target[k] = targets[wrap][k];
+          const ContinuationResult walked =
+              continue_positions(model, data, group_target.data(), {.max_step = 0.1, .max_failures = 0, .newton = options});
+          if (!walked.closed) throw Error(walked.error);
+        }
         if (wrap) {
           for (int k = 0; k < ni; ++k) data.q[info.independent_index[k]] = q_independent[k];
           solve_positions(model, data, options);

@@ -24,6 +24,31 @@ struct NewtonOptions {
 /// singular, or a branch condition fails.
 void solve_positions(const Model& model, Data& data, const NewtonOptions& options = {});
 
+/// How continue_positions walks: a straight path in the independent
+/// coordinates, in equal steps that change no coordinate by more than
+/// `max_step`; a step whose Newton solve fails is retried at half its length
+/// (at most `max_failures` times in all), and with `grow` the step doubles
+/// again (up to the equal step) after each success.
+struct ContinuationOptions {
+  double max_step = 0.1;  ///< rad or m; infinity: the whole way first
+  int max_failures = 30;  ///< failed solves allowed; 0: the first failure ends the walk
+  bool grow = true;
+  NewtonOptions newton = {};
+};
+
+struct ContinuationResult {
+  bool closed = false;  ///< the loops are closed at the target (else data.q is the last closed configuration)
+  int steps = 0;        ///< solves that closed
+  int failures = 0;     ///< solves that failed (each halved the step)
+  std::string error;    ///< the last failure's message (when !closed)
+};
+
+/// Moves the independent coordinates of data.q, which must close the loops,
+/// to `q_independent` (ni values) by continuation (ContinuationOptions),
+/// closing the loops at each step: the branch is the one data.q is on.
+ContinuationResult continue_positions(const Model& model, Data& data, const double* q_independent,
+                                      const ContinuationOptions& options = {});
+
 /// Sets the independent coordinates to `q_independent` (ni values) and closes
 /// the loops by continuation from the model's reference configuration, so the
 /// result lies on the branch the model file intends whatever data.q held.
