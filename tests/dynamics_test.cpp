@@ -251,23 +251,25 @@ TEST(Continuation, StraightPathStaysOnBranchAndCountsSteps) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(data.q[i], by_steps[i], 1e-10);
 }
 
-// Toward a crank angle where the leg cannot reach its pedal (bicycle_1dof
-// with the seat raised past the legs' reach, the parameter check bypassed):
+// Toward a crank angle where a leg cannot reach its pedal (bicycle_1dof
+// with the seat raised to d = 0.75 m, the parameter check bypassed):
 // the walk ends after max_failures + 1 failed solves, not closed, data.q at
 // the last closed configuration (between start and target), the last
 // failure's message kept.
 TEST(Continuation, UnreachableTargetStopsAtLastClosedConfiguration) {
   const Model defaults(biodyn::find_model("bicycle_1dof"));
   Eigen::VectorXd p = defaults.parameters();
-  p[defaults.parameter_index("d")] = 0.8;
+  p[defaults.parameter_index("d")] = 0.75;
   const Model raised = defaults.with_parameter_values(p);
-  const double near = 85 * M_PI / 180;  // the pedal toward the hip: 0.63 m from it, the legs 0.85 m
+  // The cranks across the line to the hip (xi = 85 deg): both pedals 0.769 m
+  // from the hip, the legs 0.85 m long.
+  const double near = 175 * M_PI / 180;
   Data data(defaults), walked(raised);
   biodyn::assemble(defaults, data, &near);
   walked.q = data.q;
   biodyn::solve_positions(raised, walked);
   const int crank = raised.coordinate_index("theta4");
-  const double far = near + M_PI;  // 0.97 m from the hip: out of reach
+  const double far = near + M_PI / 2;  // the cranks in line with the hip: one pedal 0.92 m from it
   biodyn::ContinuationOptions options;
   options.max_failures = 5;
   const biodyn::ContinuationResult r = biodyn::continue_positions(raised, walked, &far, options);
