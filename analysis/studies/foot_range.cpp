@@ -109,6 +109,14 @@ class FootProbe {
     double theta3, phi;
     Eigen::VectorXd q;
   };
+  // Closed runs [first, last] of scan indices, unwrapped from an open index
+  // so that none crosses the end of the scan.
+  struct Run {
+    int first, last;
+  };
+  std::vector<FootArc> arcs_of_run(const Run& run, bool whole_circle, int n, double h, double parked, double theta4);
+  std::vector<FootArc> physical_arcs(const std::vector<Sample>& samples, double lo, FootBound lo_kind, double hi,
+                                     FootBound hi_kind);
 
   // Margin (m) by which the leg with ankle point `ankle` closes when its foot
   // (q index `foot_q`) is at `theta3`: > 0 when the ankle-hip distance lies
@@ -255,19 +263,12 @@ std::vector<FootArc> FootProbe::range_at(double theta4, double scan_step) {
   // Scan where this leg's loop closes.
   const int n = std::max(8, static_cast<int>(std::lround(kTwoPi / scan_step)));
   const double h = kTwoPi / n;
-  auto theta = [&](int i) { return -kPi + i * h; };  // i may run past n (unwrapped)
   std::vector<double> margin(n);
   int open = -1;
   for (int i = 0; i < n; ++i) {
-    margin[i] = reach_margin(q_foot_, ankle_, theta(i), theta4);
+    margin[i] = reach_margin(q_foot_, ankle_, -kPi + i * h, theta4);
     if (!(margin[i] > 0) && open < 0) open = i;
   }
-
-  // Closed runs [first, last] of scan indices, unwrapped from an open index
-  // so that none crosses the end of the scan.
-  struct Run {
-    int first, last;
-  };
   std::vector<Run> runs;
   const bool whole_circle = open < 0;
   if (whole_circle) {
@@ -280,63 +281,9 @@ std::vector<FootArc> FootProbe::range_at(double theta4, double scan_step) {
       else runs.back().last = j;
     }
   }
-
   std::vector<FootArc> arcs;
   for (const Run& run : runs) {
-    FootBound lo_kind = FootBound::kNone, hi_kind = FootBound::kNone;
-    const double lo = whole_circle ? theta(0) : fold(theta(run.first), theta(run.first - 1), theta4, &lo_kind);
-    const double hi = whole_circle ? theta(n) : fold(theta(run.last), theta(run.last + 1), theta4, &hi_kind);
-    const int mid = (run.first + run.last) / 2;
-    place(theta(mid), parked, theta4);
-    const Eigen::VectorXd anchor = data_.q;
-    std::vector<Sample> up{sample()}, down;
-    // On a whole circle the walks end exactly at theta(0) and theta(n), the
-    // same configuration, so there is no fold to approach.
-    std::vector<double> targets;
-    for (int i = mid + 1; i <= run.last; ++i) targets.push_back(theta(i));
-    walk(targets, hi, up);
-    data_.q = anchor;
-    targets.clear();
-    for (int i = mid - 1; i >= run.first; --i) targets.push_back(theta(i));
-    walk(targets, lo, down);
-    data_.q = anchor;  // the next crank angle continues from the middle of the run
-    std::vector<Sample> samples(down.rbegin(), down.rend());
-    samples.insert(samples.end(), up.begin(), up.end());
-
-    // Arcs of samples inside [gamma1, gamma2], ends refined by bisection.
-    std::vector<FootArc> found;
-    for (size_t i = 0; i < samples.size(); ++i) {
-      if (!inside(samples[i].phi)) continue;
-      if (i == 0 || !inside(samples[i - 1].phi)) {
-        FootArc arc;
-        if (i == 0) {
-          arc.min = lo;
-          arc.min_kind = lo_kind;
-          arc.phi_min = samples[0].phi;
-        } else {
-          arc.min = boundary(samples[i - 1], samples[i], &arc.min_kind, &arc.phi_min);
-        }
-        found.push_back(arc);
-      }
-      if (i + 1 == samples.size() || !inside(samples[i + 1].phi)) {
-        FootArc& arc = found.back();
-        if (i + 1 == samples.size()) {
-          arc.max = hi;
-          arc.max_kind = hi_kind;
-          arc.phi_max = samples[i].phi;
-        } else {
-          arc.max = boundary(samples[i], samples[i + 1], &arc.max_kind, &arc.phi_max);
-        }
-      }
-    }
-    // On a whole circle the arcs through theta3 = -pi are one arc.
-    if (whole_circle && found.size() > 1 && found.front().min_kind == FootBound::kNone &&
-        found.back().max_kind == FootBound::kNone) {
-      found.front().min = found.back().min - kTwoPi;
-      found.front().min_kind = found.back().min_kind;
-      found.front().phi_min = found.back().phi_min;
-      found.pop_back();
-    }
+    const std::vector<FootArc> found = arcs_of_run(run, whole_circle, n, h, parked, theta4);
     arcs.insert(arcs.end(), found.begin(), found.end());
   }
   // Minimum in [-pi, pi), sorted.
@@ -347,6 +294,74 @@ std::vector<FootArc> FootProbe::range_at(double theta4, double scan_step) {
   }
   std::sort(arcs.begin(), arcs.end(), [](const FootArc& a, const FootArc& b) { return a.min < b.min; });
   return arcs;
+}
+
+// One closed run of the scan: its folds, the walks from its middle to both
+// ends, and the arcs of physical foot angles along it.
+std::vector<FootArc> FootProbe::arcs_of_run(const Run& run, bool whole_circle, int n, double h, double parked,
+                                            double theta4) {
+  auto theta = [&](int i) { return -kPi + i * h; };  // i may run past n (unwrapped)
+  FootBound lo_kind = FootBound::kNone, hi_kind = FootBound::kNone;
+  const double lo = whole_circle ? theta(0) : fold(theta(run.first), theta(run.first - 1), theta4, &lo_kind);
+  const double hi = whole_circle ? theta(n) : fold(theta(run.last), theta(run.last + 1), theta4, &hi_kind);
+  const int mid = (run.first + run.last) / 2;
+  place(theta(mid), parked, theta4);
+  const Eigen::VectorXd anchor = data_.q;
+  std::vector<Sample> up{sample()}, down;
+  // On a whole circle the walks end exactly at theta(0) and theta(n), the
+  // same configuration, so there is no fold to approach.
+  std::vector<double> targets;
+  for (int i = mid + 1; i <= run.last; ++i) targets.push_back(theta(i));
+  walk(targets, hi, up);
+  data_.q = anchor;
+  targets.clear();
+  for (int i = mid - 1; i >= run.first; --i) targets.push_back(theta(i));
+  walk(targets, lo, down);
+  data_.q = anchor;  // the next crank angle continues from the middle of the run
+  std::vector<Sample> samples(down.rbegin(), down.rend());
+  samples.insert(samples.end(), up.begin(), up.end());
+  std::vector<FootArc> found = physical_arcs(samples, lo, lo_kind, hi, hi_kind);
+  // On a whole circle the arcs through theta3 = -pi are one arc.
+  if (whole_circle && found.size() > 1 && found.front().min_kind == FootBound::kNone &&
+      found.back().max_kind == FootBound::kNone) {
+    found.front().min = found.back().min - kTwoPi;
+    found.front().min_kind = found.back().min_kind;
+    found.front().phi_min = found.back().phi_min;
+    found.pop_back();
+  }
+  return found;
+}
+
+// Arcs of samples inside [gamma1, gamma2], ends refined by bisection; the
+// run's ends lo, hi where the first or last sample is inside.
+std::vector<FootArc> FootProbe::physical_arcs(const std::vector<Sample>& samples, double lo, FootBound lo_kind,
+                                              double hi, FootBound hi_kind) {
+  std::vector<FootArc> found;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (!inside(samples[i].phi)) continue;
+    if (i == 0 || !inside(samples[i - 1].phi)) {
+      FootArc arc;
+      if (i == 0) {
+        arc.min = lo;
+        arc.min_kind = lo_kind;
+        arc.phi_min = samples[0].phi;
+      } else {
+        arc.min = boundary(samples[i - 1], samples[i], &arc.min_kind, &arc.phi_min);
+      }
+      found.push_back(arc);
+    }
+    if (i + 1 == samples.size() || !inside(samples[i + 1].phi)) {
+      FootArc& arc = found.back();
+      if (i + 1 == samples.size()) {
+        arc.max = hi;
+        arc.max_kind = hi_kind;
+        arc.phi_max = samples[i].phi;
+      } else {
+        arc.max = boundary(samples[i], samples[i + 1], &arc.max_kind, &arc.phi_max);
+      }
+    }
+  }
+  return found;
 }
 
 // ---------------------------------------------------------------------------
