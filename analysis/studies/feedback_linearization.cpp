@@ -322,7 +322,18 @@ void sweep_seat(const Seat& seat, const MotionOptions& motion, double step, cons
   }
 }
 
-void run(const StudyArgs& args, StudyOutput& out) {
+// What a run works with: the options, the three seats and the two foot
+// ranges.
+struct Context {
+  MotionOptions motion;
+  double profile_foot, ankle_step;
+  bool sweep;
+  std::vector<Seat> seats;
+  std::vector<FootRange> ranges;
+};
+
+// The options (checked), seats and ranges, and the summary's first keys.
+Context setup(const StudyArgs& args, StudyOutput& out) {
   allow_options(args, "feedback_linearization", {"K4c", "theta4_0", "theta3", "steps", "ankle_step", "sweep"});
   MotionOptions motion{option(args, "K4c", 10), rad(option(args, "theta4_0", 0)),
                        static_cast<int>(option(args, "steps", 800))};
@@ -363,9 +374,18 @@ void run(const StudyArgs& args, StudyOutput& out) {
   out.summary["simpson_steps"] = motion.steps;
   out.summary["inputs"] = "u = G^+ (v - f), v = (0, 0, K4c), G^+ the Moore-Penrose pseudo-inverse (minimum norm u)";
   for (const FootRange& r : ranges) out.summary["foot_ranges"][r.name] = {r.gamma1, r.gamma2};
+  return {motion, profile_foot, ankle_step, sweep, seats, ranges};
+}
 
+// (a) Torque profiles at the profile ankle angle, into `profiles_csv`.
+void write_profiles(const Context& c, const std::string& profiles_csv, StudyOutput& out) {
+  const MotionOptions& motion = c.motion;
+  const double profile_foot = c.profile_foot;
+  const bool sweep = c.sweep;
+  const std::vector<Seat>& seats = c.seats;
+  const std::vector<FootRange>& ranges = c.ranges;
+  (void)profile_foot, (void)sweep, (void)ranges;
   // (a) Torque profiles at the profile ankle angle.
-  const std::string profiles_csv = out.path("profiles.csv");
   {
     CsvWriter csv(profiles_csv, {"seat [1]", "t [s]", "theta4 [rad]", "theta4_rate [rad/s]", "u_al [N m]", "u_ar [N m]",
                                  "u_hl [N m]", "u_hr [N m]", "u_kl [N m]", "u_kr [N m]", "u_squared [N^2 m^2]",
@@ -420,11 +440,20 @@ void run(const StudyArgs& args, StudyOutput& out) {
         jp["crank_angles_with_a_foot_outside_range"][ranges[q].name] = intervals_json(outside[q]);
     }
   }
+}
 
+// (b) into `effort_csv` (when sweeping).
+void write_effort(const Context& c, const std::string& effort_csv, StudyOutput& out) {
+  const MotionOptions& motion = c.motion;
+  const double profile_foot = c.profile_foot;
+  const bool sweep = c.sweep;
+  const std::vector<Seat>& seats = c.seats;
+  const std::vector<FootRange>& ranges = c.ranges;
+  (void)profile_foot, (void)sweep, (void)ranges;
+  const double ankle_step = c.ankle_step;
   // (b) Effort against the fixed ankle angle, and the optimum again with the
   // crank starting a quarter turn later (the seed does not state theta4_0;
   // a half turn only swaps the legs and changes nothing).
-  const std::string effort_csv = out.path("effort.csv");
   if (sweep) {
     CsvWriter csv(effort_csv,
                   {"seat [1]", "theta3 [rad]", "effort [N^2 m^2 s]", "effort_relative_change_double_step [1]",
@@ -443,7 +472,15 @@ void run(const StudyArgs& args, StudyOutput& out) {
                                                           {"effort", other["optimum"]["effort"]}};
     }
   }
+}
 
+void plots(const Context& c, const std::string& profiles_csv, const std::string& effort_csv, StudyOutput& out) {
+  const MotionOptions& motion = c.motion;
+  const double profile_foot = c.profile_foot;
+  const bool sweep = c.sweep;
+  const std::vector<Seat>& seats = c.seats;
+  const std::vector<FootRange>& ranges = c.ranges;
+  (void)profile_foot, (void)sweep, (void)ranges;
   // Plots. Profiles: left limb (u_al, u_hl, u_kl) and right limb for the
   // seats the seed shows.
   {
@@ -501,6 +538,16 @@ void run(const StudyArgs& args, StudyOutput& out) {
     gp << "\n";
     render_plot(out.path("effort.png"), gp.str(), 1200, 750);
   }
+}
+
+// The units of the summary's numbers, the seed's statements, and the text
+// summary.
+void finish_summary(const Context& c, StudyOutput& out) {
+  const double profile_foot = c.profile_foot;
+  const bool sweep = c.sweep;
+  const std::vector<Seat>& seats = c.seats;
+  const std::vector<FootRange>& ranges = c.ranges;
+  (void)profile_foot, (void)sweep, (void)ranges;
   nlohmann::ordered_json units = {{"options.K4c", "rad/s^2"}, {"options.theta4_0", "deg"}, {"options.theta3", "deg"},
                                   {"options.ankle_step", "deg"}, {"K4c", "rad/s^2"}, {"theta4_0", "rad"},
                                   {"revolution_time", "s"}, {"foot_ranges", "rad"}, {"seed.revolution_time", "s"},
@@ -546,6 +593,16 @@ void run(const StudyArgs& args, StudyOutput& out) {
     }
     out.say(line);
   }
+}
+
+void run(const StudyArgs& args, StudyOutput& out) {
+  const Context c = setup(args, out);
+  const std::string profiles_csv = out.path("profiles.csv");
+  write_profiles(c, profiles_csv, out);
+  const std::string effort_csv = out.path("effort.csv");
+  write_effort(c, effort_csv, out);
+  plots(c, profiles_csv, effort_csv, out);
+  finish_summary(c, out);
 }
 
 }  // namespace
