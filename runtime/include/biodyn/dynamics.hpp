@@ -3,7 +3,8 @@
 // (tests/allocation_test.cpp counts malloc, every model, dense and sparse)
 // except the sparse path's first call (analysis, sparse.hpp), CHOLMOD's M_r
 // factorisation (Solver::kSparse only), reduce_numerically where its comment
-// says, assemble and constraint_rank (SPQR); failures throw biodyn::Error.
+// says, assemble, continue_positions and constraint_rank (SPQR); failures
+// throw biodyn::Error.
 #pragma once
 
 #include <string>

@@ -15,7 +15,7 @@ grid:
   d: {from: 0.55, to: 0.65, step: 0.025}
   set.theta3: {from: 0, to: 40, step: 10}   # ankle angle of the fixed foot, deg
 columns:
-  - revolution_time_s
+  - revolution_time
   - profile.upright.effort
   - profile.upright.effort_relative_change_double_step
   - profile.upright.smallest_sigma3
