@@ -379,12 +379,7 @@ Context setup(const StudyArgs& args, StudyOutput& out) {
 
 // (a) Torque profiles at the profile ankle angle, into `profiles_csv`.
 void write_profiles(const Context& c, const std::string& profiles_csv, StudyOutput& out) {
-  const MotionOptions& motion = c.motion;
-  const double profile_foot = c.profile_foot;
-  const bool sweep = c.sweep;
-  const std::vector<Seat>& seats = c.seats;
-  const std::vector<FootRange>& ranges = c.ranges;
-  (void)profile_foot, (void)sweep, (void)ranges;
+  const auto& [motion, profile_foot, ankle_step, sweep, seats, ranges] = c;
   // (a) Torque profiles at the profile ankle angle.
   {
     CsvWriter csv(profiles_csv, {"seat [1]", "t [s]", "theta4 [rad]", "theta4_rate [rad/s]", "u_al [N m]", "u_ar [N m]",
@@ -444,13 +439,7 @@ void write_profiles(const Context& c, const std::string& profiles_csv, StudyOutp
 
 // (b) into `effort_csv` (when sweeping).
 void write_effort(const Context& c, const std::string& effort_csv, StudyOutput& out) {
-  const MotionOptions& motion = c.motion;
-  const double profile_foot = c.profile_foot;
-  const bool sweep = c.sweep;
-  const std::vector<Seat>& seats = c.seats;
-  const std::vector<FootRange>& ranges = c.ranges;
-  (void)profile_foot, (void)sweep, (void)ranges;
-  const double ankle_step = c.ankle_step;
+  const auto& [motion, profile_foot, ankle_step, sweep, seats, ranges] = c;
   // (b) Effort against the fixed ankle angle, and the optimum again with the
   // crank starting a quarter turn later (the seed does not state theta4_0;
   // a half turn only swaps the legs and changes nothing).
@@ -475,12 +464,7 @@ void write_effort(const Context& c, const std::string& effort_csv, StudyOutput& 
 }
 
 void plots(const Context& c, const std::string& profiles_csv, const std::string& effort_csv, StudyOutput& out) {
-  const MotionOptions& motion = c.motion;
-  const double profile_foot = c.profile_foot;
-  const bool sweep = c.sweep;
-  const std::vector<Seat>& seats = c.seats;
-  const std::vector<FootRange>& ranges = c.ranges;
-  (void)profile_foot, (void)sweep, (void)ranges;
+  const auto& [motion, profile_foot, ankle_step, sweep, seats, ranges] = c;
   // Plots. Profiles: left limb (u_al, u_hl, u_kl) and right limb for the
   // seats the seed shows.
   {
@@ -543,11 +527,7 @@ void plots(const Context& c, const std::string& profiles_csv, const std::string&
 // The units of the summary's numbers, the seed's statements, and the text
 // summary.
 void finish_summary(const Context& c, StudyOutput& out) {
-  const double profile_foot = c.profile_foot;
-  const bool sweep = c.sweep;
-  const std::vector<Seat>& seats = c.seats;
-  const std::vector<FootRange>& ranges = c.ranges;
-  (void)profile_foot, (void)sweep, (void)ranges;
+  const auto& [motion, profile_foot, ankle_step, sweep, seats, ranges] = c;
   nlohmann::ordered_json units = {{"options.K4c", "rad/s^2"}, {"options.theta4_0", "deg"}, {"options.theta3", "deg"},
                                   {"options.ankle_step", "deg"}, {"K4c", "rad/s^2"}, {"theta4_0", "rad"},
                                   {"revolution_time", "s"}, {"foot_ranges", "rad"}, {"seed.revolution_time", "s"},
