@@ -157,22 +157,13 @@ int command_eval(const Options& o) {
     for (int k = 0; k < ni; ++k) ind.push_back(coordinate_unit(model, info.independent_index[k]));
     for (int k = 0; k < model.num_dependent(); ++k) dep.push_back(coordinate_unit(model, info.dependent_index[k]));
     for (const auto& u : ind) force.push_back(generalized_force_unit(u));
-    using Table = std::vector<std::vector<std::string>>;
-    auto table = [](const std::vector<std::string>& rows, const std::vector<std::string>& cols, auto cell) {
-      Table t;
-      for (const auto& r : rows) {
-        t.emplace_back();
-        for (const auto& c : cols) t.back().push_back(cell(r, c));
-      }
-      return t;
-    };
     std::vector<std::string> accel;
     for (const auto& u : ind) accel.push_back(time_derivative_unit(u, 2));
-    units.set("reduced_mass_matrix", table(force, accel, [](auto& r, auto& c) { return ratio_unit(r, c); }));
+    units.set("reduced_mass_matrix", ratio_units(force, accel));
     units.set("reduced_forcing", force);
-    units.set("reduced_input_matrix", table(force, inputs, [](auto& r, auto& c) { return ratio_unit(r, c); }));
-    units.set("g_matrix", table(accel, inputs, [](auto& r, auto& c) { return ratio_unit(r, c); }));
-    units.set("velocity_map", table(dep, ind, [](auto& r, auto& c) { return ratio_unit(r, c); }));
+    units.set("reduced_input_matrix", ratio_units(force, inputs));
+    units.set("g_matrix", ratio_units(accel, inputs));
+    units.set("velocity_map", ratio_units(dep, ind));
     units.set("energy.kinetic", "J").set("energy.potential", "J").set("energy.total", "J");
     units.set("energy.segments.*.kinetic", "J").set("energy.segments.*.potential", "J");
     units.set("constraint_residual", "m");

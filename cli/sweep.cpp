@@ -472,11 +472,7 @@ std::string cell(const ordered_json* v) {
   return csv_cell(v->dump());
 }
 
-// The unit of a summary field (a dotted path as in columns:) from the
-// summary's `units` object (docs/outputs.md): the path itself, the path
-// with its array indices left out (an element of a list of units), a `*`
-// for a name, or the `unit` of the object the field is in; "?" when the
-// summary does not say.
+// "a.b.0" -> {"a", "b", "0"}.
 std::vector<std::string> dotted_parts(const std::string& path) {
   std::vector<std::string> parts;
   for (size_t start = 0;;) {
@@ -487,10 +483,17 @@ std::vector<std::string> dotted_parts(const std::string& path) {
   }
 }
 
+// The unit of a summary field (a dotted path as in columns:) from the
+// summary's `units` object (docs/outputs.md): the path itself, the path
+// with its array indices left out (an element of a list of units), a `*`
+// for a name, or the `unit` of the object the field is in; "?" when the
+// summary does not say.
 std::string field_unit(const ordered_json& summary, const std::string& path) {
   const std::vector<std::string> parts = dotted_parts(path);
-  const auto is_index = [](const std::string& p) {
-    return !p.empty() && std::all_of(p.begin(), p.end(), [](char c) { return c >= '0' && c <= '9'; });
+  size_t index = 0;
+  const auto is_index = [&](const std::string& p) {
+    const auto [end, ec] = std::from_chars(p.data(), p.data() + p.size(), index);
+    return ec == std::errc() && end == p.data() + p.size() && !p.empty();
   };
   if (summary.contains("units") && summary["units"].is_object()) {
     for (const auto& [key, unit] : summary["units"].items()) {
@@ -501,7 +504,7 @@ std::string field_unit(const ordered_json& summary, const std::string& path) {
       bool match = true;
       for (const auto& part : parts) {
         if (k < kp.size() && (kp[k] == part || kp[k] == "*")) ++k;
-        else if (is_index(part)) indices.push_back(std::stoul(part));
+        else if (is_index(part)) indices.push_back(index);
         else match = false;
       }
       if (!match || k != kp.size()) continue;

@@ -20,6 +20,8 @@ TEST(Units, DerivativesRatiosAndHeaderCells) {
   EXPECT_EQ(ratio_unit("m", "rad"), "m/rad");
   EXPECT_EQ(ratio_unit("N m", "rad/s^2"), "N m/(rad/s^2)");
   EXPECT_EQ(ratio_unit("J", "1"), "J");
+  EXPECT_EQ(ratio_units({"N m", "N"}, {"rad/s^2", "m/s^2"}),
+            (std::vector<std::vector<std::string>>{{"N m/(rad/s^2)", "N m/(m/s^2)"}, {"N/(rad/s^2)", "N/(m/s^2)"}}));
   EXPECT_EQ(header_cell("theta4", "rad"), "theta4 [rad]");
   EXPECT_EQ(header_cell("ratio", ""), "ratio [1]");
 }

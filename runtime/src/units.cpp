@@ -88,6 +88,16 @@ std::string ratio_unit(std::string_view numerator, std::string_view denominator)
   return out;
 }
 
+std::vector<std::vector<std::string>> ratio_units(const std::vector<std::string>& rows,
+                                                  const std::vector<std::string>& cols) {
+  std::vector<std::vector<std::string>> out;
+  for (const auto& r : rows) {
+    out.emplace_back();
+    for (const auto& c : cols) out.back().push_back(ratio_unit(r, c));
+  }
+  return out;
+}
+
 std::string common_unit(const std::vector<std::string>& units) {
   for (const auto& u : units)
     if (u != units.front()) return "";

@@ -74,6 +74,12 @@ std::string generalized_force_unit(std::string_view unit);
 /// ("m/rad", "N m/(rad/s^2)").
 std::string ratio_unit(std::string_view numerator, std::string_view denominator);
 
+/// The units of a matrix whose entry (i, j) is a `rows[i]` per a `cols[j]`
+/// (ratio_unit), row by row: eval's reduced mass matrix is
+/// ratio_units(generalised forces, accelerations).
+std::vector<std::vector<std::string>> ratio_units(const std::vector<std::string>& rows,
+                                                  const std::vector<std::string>& cols);
+
 /// The unit every entry of `units` has, or "" when they differ or there are
 /// none (for an axis label or a maximum over quantities: "1" when mixed).
 std::string common_unit(const std::vector<std::string>& units);
