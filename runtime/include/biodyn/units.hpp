@@ -14,7 +14,10 @@
 //     each numeric key (a dotted path for nested objects, "optimum.final_time")
 //     to its unit string, or to a list of unit strings (one per element, for
 //     q, qd, qdd, u, ... of a model with angles and lengths), or to a list of
-//     lists (a matrix, row by row). Build it with Units and write it with
+//     lists (a matrix, row by row); `*` in a key stands for any name
+//     ("energy.segments.*.kinetic"), and a number inside an object that has
+//     a "unit" field (describe's {name, unit, value}) needs no entry. Array
+//     indices are not part of a key. Build it with Units and write it with
 //     Units::json<nlohmann::ordered_json>() (a template, so the runtime
 //     needs no JSON library).
 //
