@@ -14,7 +14,10 @@
 //     each numeric key (a dotted path for nested objects, "optimum.final_time")
 //     to its unit string, or to a list of unit strings (one per element, for
 //     q, qd, qdd, u, ... of a model with angles and lengths), or to a list of
-//     lists (a matrix, row by row). Build it with Units and write it with
+//     lists (a matrix, row by row); `*` in a key stands for any name
+//     ("energy.segments.*.kinetic"), and a number inside an object that has
+//     a "unit" field (describe's {name, unit, value}) needs no entry. Array
+//     indices are not part of a key. Build it with Units and write it with
 //     Units::json<nlohmann::ordered_json>() (a template, so the runtime
 //     needs no JSON library).
 //
@@ -73,6 +76,12 @@ std::string generalized_force_unit(std::string_view unit);
 /// denominator in parentheses when it is a product or a quotient
 /// ("m/rad", "N m/(rad/s^2)").
 std::string ratio_unit(std::string_view numerator, std::string_view denominator);
+
+/// The units of a matrix whose entry (i, j) is a `rows[i]` per a `cols[j]`
+/// (ratio_unit), row by row: eval's reduced mass matrix is
+/// ratio_units(generalised forces, accelerations).
+std::vector<std::vector<std::string>> ratio_units(const std::vector<std::string>& rows,
+                                                  const std::vector<std::string>& cols);
 
 /// The unit every entry of `units` has, or "" when they differ or there are
 /// none (for an axis label or a maximum over quantities: "1" when mixed).
