@@ -21,6 +21,10 @@ option(BIODYN_BUILD_EXAMPLES "Build the studies and examples" ${PROJECT_IS_TOP_L
 option(BIODYN_BUILD_TESTS "Build the tests (needs the CLI and the studies)" ${PROJECT_IS_TOP_LEVEL})
 option(BIODYN_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(BIODYN_INSTALL "Add biodyn's install rules (cmake --install)" ${PROJECT_IS_TOP_LEVEL})
+# The Python module (python/): required, not optional, in a top-level build,
+# so that the README's build and test commands always build and test it
+# (scripts/install_deps.sh installs pybind11, NumPy and pytest).
+option(BIODYN_BUILD_PYTHON "Build the Python module biodyn (needs pybind11-dev, python3-dev, python3-numpy)" ${PROJECT_IS_TOP_LEVEL})
 option(BIODYN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer, halting on the first report" OFF)
 option(BIODYN_FUZZ "Also build the libFuzzer targets of tests/fuzz (needs clang; implies BIODYN_SANITIZE)" OFF)
 
@@ -71,6 +75,13 @@ if(BIODYN_BUILD_EXAMPLES OR BIODYN_BUILD_CLI)
 endif()
 if(BIODYN_BUILD_CLI)
   add_subdirectory(cli)
+endif()
+
+if(BIODYN_BUILD_PYTHON)
+  if(NOT BIODYN_BUILD_CLI)
+    message(FATAL_ERROR "BIODYN_BUILD_PYTHON needs BIODYN_BUILD_CLI (the schedule reader and the studies)")
+  endif()
+  add_subdirectory(python)
 endif()
 
 if(BIODYN_BUILD_TESTS)

@@ -15,6 +15,7 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/model.hpp"
+#include "biodyn/optimal_control.hpp"
 #include "biodyn/simulate.hpp"
 
 namespace biodyn::cli {
@@ -80,6 +81,15 @@ ScheduledInputs read_schedule_file(const std::string& path, const Model& model);
 // Reads and checks a sweep file and expands its points, running nothing
 // (for the fuzz target; `biodyn sweep` reads it the same way).
 void check_sweep_file(const std::string& path);
+
+// The state error of an optimal solution re-simulated: its inputs, linear
+// between the collocation points, integrated from its initial state
+// (biodyn optimize's max_state_error; the Python module's too).
+struct Replay {
+  double coordinate_error = 0, rate_error = 0;  // max abs over the points, independent coordinates
+  std::string failure;
+};
+Replay replay(const Model& model, const OptimalControlSolution& solution);
 
 int command_models(const Options& o);
 int command_describe(const Options& o);

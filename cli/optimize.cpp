@@ -56,11 +56,6 @@ std::string storage_text(const std::string& name, const ModelInfo& info, const O
   return os.str();
 }
 
-struct Replay {
-  double coordinate_error = 0, rate_error = 0;  // max abs over the points, independent coordinates
-  std::string failure;
-};
-
 // The optimal inputs as channels, linear in time between the collocation
 // points, and integrator options that step on the points. With `period` > 0
 // (the duration) the table repeats: its breaks are the points but the last,
@@ -96,6 +91,8 @@ SimulationOptions replay_options(const OptimalControlSolution& s) {
   return options;
 }
 
+}  // namespace
+
 // Re-integrates the optimal inputs (piecewise linear in time) with the
 // simulator from the optimal initial state and compares the states at the
 // collocation points.
@@ -124,6 +121,8 @@ Replay replay(const Model& model, const OptimalControlSolution& s) {
   }
   return out;
 }
+
+namespace {
 
 void plot(const std::string& png, const ModelInfo& info, const std::string& csv) {
   const int nq = info.num_coordinates, nu = info.num_inputs;

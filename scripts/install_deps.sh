@@ -22,6 +22,8 @@ packages=(
   libsimbody-dev                      # bench/compare.sh only: the right-hand side against Simbody
   gnuplot-nox                         # plots
   python3 python3-numpy python3-scipy python3-sympy  # independent reference checks
+  python3-dev pybind11-dev python3-pytest     # the Python module (python/) and its tests
+  python3-matplotlib python3-setuptools python3-pip  # its examples; pip install --no-build-isolation .
 )
 
 missing=()

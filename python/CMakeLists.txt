@@ -1,0 +1,48 @@
+# The Python module `biodyn` (issue 16): pybind11 bindings (_biodyn, src/)
+# under a small pure-Python package (biodyn/), for Debian's /usr/bin/python3.
+# The build tree's package is build/python/biodyn (PYTHONPATH=build/python);
+# `cmake --install` puts it into PREFIX/BIODYN_PYTHON_INSTALL_DIR; the
+# repository's pyproject.toml/setup.py builds it with this file for pip.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.6 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# The module is a shared library: the libraries it links are compiled as
+# position-independent code (programs and tests linking them are unaffected).
+set(pic_targets biodyn_runtime biodyn_optimize biodyn_models biodyn_cli biodyn_studies)
+foreach(file IN LISTS model_files)
+  get_filename_component(name ${file} NAME_WE)
+  list(APPEND pic_targets biodyn_model_${name})
+endforeach()
+set_target_properties(${pic_targets} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+pybind11_add_module(biodyn_python MODULE src/module.cpp)
+set_target_properties(biodyn_python PROPERTIES OUTPUT_NAME _biodyn
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/biodyn)
+# The studies' header (examples/studies/study.hpp) and the CLI's schedule
+# reader and re-simulation (cli/cli.hpp) come with these two object libraries.
+target_link_libraries(biodyn_python PRIVATE biodyn_cli biodyn::studies biodyn::optimize biodyn::models
+                      nlohmann_json::nlohmann_json)
+
+# The pure-Python part, copied beside the extension (configure_file reruns
+# CMake when a file changes).
+file(GLOB package_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/biodyn/*.py)
+foreach(file IN LISTS package_files)
+  get_filename_component(name ${file} NAME)
+  configure_file(${file} ${CMAKE_CURRENT_BINARY_DIR}/biodyn/${name} COPYONLY)
+endforeach()
+
+if(BIODYN_INSTALL)
+  # PREFIX/lib/python3.X/site-packages (the posix_prefix scheme of the
+  # interpreter the module is built for).
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c
+    "import sysconfig; print(sysconfig.get_path('platlib', 'posix_prefix', vars={'platbase': '.', 'base': '.'})[2:])"
+    OUTPUT_VARIABLE default_site OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(BIODYN_PYTHON_INSTALL_DIR ${default_site} CACHE STRING "Where cmake --install puts the Python package, under the prefix")
+  install(TARGETS biodyn_python LIBRARY DESTINATION ${BIODYN_PYTHON_INSTALL_DIR}/biodyn)
+  install(FILES ${package_files} DESTINATION ${BIODYN_PYTHON_INSTALL_DIR}/biodyn)
+endif()
