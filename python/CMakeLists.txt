@@ -46,3 +46,24 @@ if(BIODYN_INSTALL)
   install(TARGETS biodyn_python LIBRARY DESTINATION ${BIODYN_PYTHON_INSTALL_DIR}/biodyn)
   install(FILES ${package_files} DESTINATION ${BIODYN_PYTHON_INSTALL_DIR}/biodyn)
 endif()
+
+if(BIODYN_BUILD_TESTS)
+  # The module's tests (python/tests, pytest) and the examples
+  # (examples/python), from the build tree's package. The sanitizer build of
+  # scripts/test.sh configures without the module (an ASan-instrumented
+  # extension would need the interpreter to preload libasan).
+  set(pytest_env "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "BIODYN_CLI=$<TARGET_FILE:biodyn>"
+                 "BIODYN_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "BIODYN_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/test-cache"
+                 "MPLBACKEND=Agg" "PYTHONDONTWRITEBYTECODE=1")
+  foreach(suite api examples)
+    add_test(NAME python_${suite}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${suite}.py)
+    set_tests_properties(python_${suite} PROPERTIES ENVIRONMENT "${pytest_env}")
+  endforeach()
+  # cmake --install into a temporary prefix and pip install --no-build-isolation
+  # from the source tree, each then imported and used (minutes: long).
+  add_test(NAME python_install
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_install.py)
+  set_tests_properties(python_install PROPERTIES ENVIRONMENT "${pytest_env};BIODYN_BUILD_DIR=${CMAKE_BINARY_DIR};CMAKE_COMMAND=${CMAKE_COMMAND}"
+                       LABELS long)
+endif()

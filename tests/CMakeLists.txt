@@ -64,19 +64,38 @@ endif()
 # Always registered: without /usr/bin/python3 (or without numpy, scipy,
 # sympy, which scripts/install_deps.sh installs) these tests fail, they do
 # not vanish.
+# They call the Python module (python/) directly when it is built
+# (--module), else `biodyn eval --json`; independent_sympy_cli_four_bar
+# keeps the CLI's route checked too.
 set(DEBIAN_PYTHON /usr/bin/python3)
+if(BIODYN_BUILD_PYTHON)
+  set(eval_route --module)
+else()
+  set(eval_route --biodyn $<TARGET_FILE:biodyn>)
+endif()
 foreach(model rowing_legs four_bar pendulum_chain_1 pendulum_chain_2 pendulum_chain_10 bicycle_1dof bicycle_3dof)
   add_test(NAME independent_sympy_${model}
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/independent/check_eval.py
-                   --biodyn $<TARGET_FILE:biodyn> --model ${model} --states 40)
+                   ${eval_route} --model ${model} --states 40)
 endforeach()
 foreach(case "bicycle_1dof;recumbent" "bicycle_3dof;recumbent" "bicycle_3dof;raised")
   list(GET case 0 model)
   list(GET case 1 preset)
   add_test(NAME independent_sympy_${model}_${preset}
            COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/independent/check_eval.py
-                   --biodyn $<TARGET_FILE:biodyn> --model ${model} --preset ${preset} --states 30)
+                   ${eval_route} --model ${model} --preset ${preset} --states 30)
 endforeach()
+if(BIODYN_BUILD_PYTHON)
+  add_test(NAME independent_sympy_cli_four_bar
+           COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/independent/check_eval.py
+                   --biodyn $<TARGET_FILE:biodyn> --model four_bar --states 20)
+  get_property(registered DIRECTORY PROPERTY TESTS)
+  foreach(test IN LISTS registered)
+    if(test MATCHES "^independent_sympy_")
+      set_tests_properties(${test} PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+    endif()
+  endforeach()
+endif()
 
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:biodyn>)
 # Outputs: hostile paths, names leaving their folder, limits, partial files,

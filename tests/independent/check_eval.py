@@ -2,6 +2,7 @@
 """Check `biodyn eval` against the independent reference models of spec_models.py.
 
     /usr/bin/python3 check_eval.py --biodyn PATH --model NAME [--states 40] [--seed 1] [--preset P]
+    PYTHONPATH=build/python /usr/bin/python3 check_eval.py --module --model NAME [...]
     /usr/bin/python3 check_eval.py --self-test [--states 8] [--seed 1] [--model NAME]
 
 CLI mode draws random states (independent coordinates in a range where the loops
@@ -199,6 +200,21 @@ def run_cli(biodyn, model, st, preset):
         raise RuntimeError("output is not JSON (%s): %.200s" % (exc, proc.stdout))
 
 
+def run_module(model, st, preset):
+    """The same as run_cli, through the Python module (biodyn.Model.eval): a dict
+    with the keys of `biodyn eval --json`, for compare()."""
+    import biodyn  # PYTHONPATH=build/python (the ctest registration sets it)
+
+    m = biodyn.Model(model.name, preset=preset, parameters={k: float(v) for k, v in st["overrides"].items()} or None)
+    r = m.eval(q=dict(zip(model.independent, st["qind"])), qd=dict(zip(model.independent, st["qdind"])),
+               u=dict(zip(model.inputs, st["u"])))
+    return {"model": r.model, "coordinates": r.coordinates, "independent": m.independent, "inputs": r.inputs,
+            "q": r.q, "qd": r.qd, "qdd": r.qdd, "reduced_mass_matrix": r.reduced_mass_matrix,
+            "reduced_forcing": r.reduced_forcing, "reduced_input_matrix": r.reduced_input_matrix,
+            "g_matrix": r.g_matrix, "energy": r.energy, "outputs": r.outputs,
+            "constraint_residual": r.constraint_residual}
+
+
 def _reorder_vector(values, names, wanted, what):
     if values is None or len(values) != len(names):
         raise ValueError("%s has %s entries, expected %d" % (what, "no" if values is None else len(values), len(names)))
@@ -286,7 +302,7 @@ def cli_main(args):
         print("FAIL model=%s: the reference knows no preset %r (known: %s)"
               % (model.name, args.preset, ", ".join(sorted(model.mdef.presets)) or "none"))
         return 1
-    if not (os.path.isfile(args.biodyn) and os.access(args.biodyn, os.X_OK)):
+    if not args.module and not (os.path.isfile(args.biodyn) and os.access(args.biodyn, os.X_OK)):
         print("FAIL model=%s quantity=cli: %s is not an executable file" % (model.name, args.biodyn))
         return 1
     rng = np.random.default_rng(args.seed)
@@ -299,7 +315,7 @@ def cli_main(args):
         states.append(st)
         ref = model.evaluate_vectors(st["qind"], st["qdind"], st["u"], st["pvec"])
         try:
-            out = run_cli(args.biodyn, model, st, args.preset)
+            out = run_module(model, st, args.preset) if args.module else run_cli(args.biodyn, model, st, args.preset)
             results = compare(model, ref, out, args.check_outputs)
         except (RuntimeError, ValueError, KeyError, TypeError, OSError, subprocess.TimeoutExpired) as exc:
             results = {"cli": (float("inf"), 0.0, str(exc))}
@@ -479,14 +495,16 @@ def main():
                          "[gamma1, gamma2] of the parameters, or inside the seed-compatible range")
     ap.add_argument("--check-outputs", action="store_true",
                     help="also compare `outputs` entries whose names the reference knows")
+    ap.add_argument("--module", action="store_true",
+                    help="evaluate through the Python module biodyn (on PYTHONPATH) instead of the CLI")
     ap.add_argument("--self-test", action="store_true", help="check the reference itself, no CLI")
     args = ap.parse_args()
     if args.self_test:
         if args.states is None:
             args.states = 8
         return self_test(args)
-    if not args.biodyn or not args.model:
-        ap.error("--biodyn and --model are required (or --self-test)")
+    if not (args.biodyn or args.module) or not args.model:
+        ap.error("--biodyn PATH or --module, and --model, are required (or --self-test)")
     if args.states is None:
         args.states = 40
     return cli_main(args)
