@@ -56,8 +56,10 @@ export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0"
 clang=$(command -v clang++-14 || command -v clang++)
 # -O1, as the sanitizers' documentation advises: a fraction of -O3's compile
 # time on the large generated kernels, and the reports keep their lines.
+# Without the Python module: an instrumented extension needs the interpreter
+# to preload libasan; its C++ is what the other tests reach.
 step "sanitizer build (clang)" env BUILD_DIR=build-asan bash scripts/build.sh -DCMAKE_CXX_COMPILER="$clang" \
   -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" \
-  -DBIODYN_FUZZ=ON -DBIODYN_BUILD_BENCHMARKS=OFF
+  -DBIODYN_FUZZ=ON -DBIODYN_BUILD_BENCHMARKS=OFF -DBIODYN_BUILD_PYTHON=OFF
 step "test suite, ASan+UBSan (not long)" ctest --test-dir build-asan --output-on-failure -j "$jobs" -LE long
 step "fuzzing, ${FUZZ_SECONDS:-60} s per target" env BUILD_DIR=build-asan bash scripts/fuzz.sh --no-build

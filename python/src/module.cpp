@@ -256,7 +256,7 @@ double evaluate(const Model& model, Data& data, const Eigen::VectorXd& q, const 
 
 // The result of eval: copies of what Data holds, as NumPy arrays on access.
 struct EvalResult {
-  const ModelInfo* info;
+  const ModelInfo* info = nullptr;
   Eigen::VectorXd q, qd, qdd, u, reduced_forcing, energy, outputs;
   Eigen::MatrixXd reduced_mass_matrix, reduced_input_matrix, g_matrix, velocity_map;
   double constraint_residual = 0;
@@ -670,7 +670,8 @@ PYBIND11_MODULE(_biodyn, m) {
              const Eigen::VectorXd vq = vector_arg(s.model, q, Kind::kQ, "q"), vqd = vector_arg(s.model, qd, Kind::kQd, "qd"),
                                    vu = vector_arg(s.model, u, Kind::kU, "u");
              Data& d = s.data();
-             EvalResult r{&s.model.info()};
+             EvalResult r;
+             r.info = &s.model.info();
              r.constraint_residual = evaluate(s.model, d, vq, vqd, vu);
              r.q = d.q, r.qd = d.qd, r.qdd = d.qdd, r.u = d.u, r.reduced_forcing = d.reduced_forcing;
              r.energy = d.energy, r.outputs = d.outputs, r.reduced_mass_matrix = d.reduced_mass_matrix;
