@@ -3,7 +3,9 @@
 the source tree into build-pip/ (Release, only what the module needs), builds
 the target biodyn_python and puts the extension beside the package
 python/biodyn. Model.from_file in the installed module uses the generator
-built in build-pip/ (keep the tree, or set $BIODYN_GEN)."""
+built in build-pip/ (keep the tree, or set $BIODYN_GEN). $BIODYN_CMAKE_ARGS adds
+arguments to CMake's, such as -DBIODYN_GENERATOR=/path/to/biodyn-gen to use an
+existing generator."""
 import os
 import re
 import shutil
@@ -22,6 +24,7 @@ class CMakeBuild(build_ext):
         build = os.environ.get("BIODYN_PIP_BUILD_DIR", os.path.join(ROOT, "build-pip"))
         args = ["cmake", "-S", ROOT, "-B", build, "-DCMAKE_BUILD_TYPE=Release", f"-DPython3_EXECUTABLE={sys.executable}",
                 "-DBIODYN_BUILD_TESTS=OFF", "-DBIODYN_BUILD_BENCHMARKS=OFF", "-DBIODYN_INSTALL=OFF"]
+        args += os.environ.get("BIODYN_CMAKE_ARGS", "").split()  # e.g. -DBIODYN_GENERATOR=/path/to/biodyn-gen
         if shutil.which("ninja"):
             args += ["-G", "Ninja"]
         if shutil.which("ccache"):

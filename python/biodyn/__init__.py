@@ -55,7 +55,7 @@ def _plain(value):
         return value.item()
     if isinstance(value, _os.PathLike):
         return _os.fspath(value)
-    raise Error(f"expected numbers, strings, lists and dicts, got {type(value).__name__}")
+    raise Error(f"expected numbers (or strings, lists, dicts), got {type(value).__name__}")
 
 
 class _AsFile:
@@ -71,6 +71,9 @@ class _AsFile:
         self.path = _os.path.join(self.dir.name, "input.yaml")
         try:
             text = _json.dumps(self.data, indent=1, default=_plain, allow_nan=False)
+        except Error:
+            self.dir.cleanup()
+            raise
         except ValueError as e:  # NaN or infinity
             self.dir.cleanup()
             raise Error(f"{self.what}: expected finite numbers ({e})") from None

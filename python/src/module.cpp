@@ -459,7 +459,7 @@ py::dict eval_many(const PyModel& self, py::handle qs, py::handle qds, py::handl
          *pmr = mr.mutable_data(), *pfr = fr.mutable_data(), *pbr = br.mutable_data(), *pg = g.mutable_data(),
          *pa = a.mutable_data(), *pk = kinetic.mutable_data(), *pv = potential.mutable_data(),
          *pt = total.mutable_data(), *pres = residual.mutable_data(), *py_ = y.mutable_data();
-  auto put = [](double*& p, const Eigen::MatrixXd& m) {  // row-major
+  auto put = [](double*& p, const auto& m) {  // row-major, no temporaries
     for (Eigen::Index i = 0; i < m.rows(); ++i)
       for (Eigen::Index j = 0; j < m.cols(); ++j) *p++ = m(i, j);
   };
@@ -538,8 +538,9 @@ py::dict optimize(const std::string& path, py::handle intervals) {
 // ---------------------------------------------------------------------------
 // Studies: run into a folder; the package reads the summary and the tables.
 
-std::string run_study(const std::string& name, const std::string& dir, py::handle preset, py::handle parameters,
+std::string run_study(py::handle name_arg, const std::string& dir, py::handle preset, py::handle parameters,
                       py::handle model, py::handle options, bool quiet) {
+  const std::string name = text(name_arg, "study");
   const studies::Study& study = studies::find_study(name);
   studies::StudyArgs args;
   args.results_dir = dir;

@@ -1,6 +1,6 @@
 """Shared fixtures of the module's tests: the CLI (BIODYN_CLI, for comparisons)
 and the source tree (BIODYN_SOURCE_DIR); ctest sets both and PYTHONPATH."""
-import json
+import json as _json
 import os
 import subprocess
 
@@ -21,9 +21,10 @@ def cli():
     if not os.access(path, os.X_OK):
         pytest.fail(f"no biodyn CLI at {path} (set BIODYN_CLI)")
 
-    def run(*args, cwd=None):
-        proc = subprocess.run([path, *args, "--json"], capture_output=True, text=True, cwd=cwd, timeout=600)
+    def run(*args, cwd=None, json=True):
+        proc = subprocess.run([path, *args, *(["--json"] if json else [])], capture_output=True, text=True, cwd=cwd,
+                              timeout=600)
         assert proc.returncode == 0, proc.stderr
-        return json.loads(proc.stdout)
+        return _json.loads(proc.stdout) if json else proc.stdout
 
     return run

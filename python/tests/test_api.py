@@ -84,7 +84,6 @@ def test_eval_dicts_and_arrays_agree():
     names = m.independent
     q = np.array([1.1, 2.0, 0.4])
     by_name = m.eval(q=dict(zip(names, q)), qd={"theta4": 1.5}, u={"u_kl": 2.0})
-    by_array = m.eval(q=q, qd=[0, 0, 1.5], u=[0, 0, 0, 0, 2.0, 0] if m.inputs[4]["name"] == "u_kl" else None)
     u = np.zeros(len(m.inputs))
     u[[i["name"] for i in m.inputs].index("u_kl")] = 2.0
     by_array = m.eval(q=list(q), qd=(0, 0, 1.5), u=u)
@@ -95,19 +94,16 @@ def test_eval_dicts_and_arrays_agree():
     np.testing.assert_allclose(m.eval().q[[c["independent"] for c in m.coordinates]], ref, atol=1e-12)
 
 
-def test_eval_independent_check_of_one_link():
-    # A single link hanging from a pin: theta'' = -(g / l_c) sin(theta) ... from
-    # the model's own parameters: M = I_O, torque m g c sin.
+def test_eval_energy_rate_is_the_input_power():
     m = biodyn.Model("pendulum_chain_1")
     r = m.eval(q=[0.3], qd=[0.0])
-    p = {x["name"]: x["value"] for x in m.parameters}
-    # Energy is conserved along qdd: check the rate of energy against the power of u.
+    # The rate of the energy along (qd, qdd) is the power of the input.
     r1 = m.eval(q=[0.3], qd=[1.0], u=[2.0])
     h = 1e-6
     e = lambda q, qd: m.eval(q=[q], qd=[qd], u=[2.0]).energy["total"]
     dEdt = (e(0.3 + h * 1.0, 1.0 + h * r1.qdd[0]) - e(0.3 - h * 1.0, 1.0 - h * r1.qdd[0])) / (2 * h)
     assert dEdt == pytest.approx(2.0 * 1.0, rel=1e-6)
-    assert p and r.reduced_mass_matrix.shape == (1, 1)
+    assert r.reduced_mass_matrix.shape == (1, 1) and r.qdd[0] < 0  # falls back towards 0
 
 
 @pytest.mark.parametrize("kwargs, fragment", [
@@ -176,10 +172,10 @@ def test_bad_eval_many(args, fragment):
 
 
 def test_eval_many_names_the_failing_row():
-    m = biodyn.Model("four_bar")
-    with pytest.raises(biodyn.Error) as e:  # the crank cannot reach every angle? then the row is named
-        m.eval_many(np.array([[1.5], [1.6], [1e6]]))
-    assert one_line(e).startswith("row ") or "row" in str(e.value)
+    m = biodyn.Model("bicycle_3dof")
+    with pytest.raises(biodyn.Error) as e:  # feet turned where the loops cannot close
+        m.eval_many(np.array([[1.2, 1.9, 0.7], [1.2, 1.9, 0.8], [-3.0, 3.0, 0.8]]))
+    assert one_line(e).startswith("row 2: ")
 
 
 # --- simulate -----------------------------------------------------------------
@@ -286,26 +282,27 @@ def test_callable_exception_comes_back():
     ({"t_end": 1.0, "inputs": lambda t, q, qd: [1.0]}, "expected 4 value"),
     ({"t_end": 1.0, "inputs": lambda t, q, qd: "x"}, "expected numbers"),
     ({"t_end": 1.0, "inputs": lambda t, q, qd: [math.nan] * 4}, "finite"),
-    ({"t_end": 1.0, "inputs": lambda: [0] * 4}, "TypeError"),
     ({"t_end": 1e9, "interval": 1e-3}, "max_rows"),
     ({"t_end": 1.0, "interval": -1.0}, "interval"),
-    ({"t_end": 1.0, "rtol": -1.0}, "tolerance"),
+    ({"t_end": 1.0, "rtol": -1.0}, "rtol"),
 ])
 def test_bad_simulate(kwargs, fragment):
     m = biodyn.Model("bicycle_1dof")
-    with pytest.raises((biodyn.Error, TypeError)) as e:
+    with pytest.raises(biodyn.Error) as e:
         m.simulate(**kwargs)
-    assert fragment in str(e.value), str(e.value)
-    if "TypeError" not in fragment:
-        assert isinstance(e.value, biodyn.Error)
-        one_line(e)
+    assert fragment in one_line(e)
+
+
+def test_callable_of_the_wrong_arity_is_a_type_error():
+    with pytest.raises(TypeError):
+        biodyn.Model("bicycle_1dof").simulate(t_end=1.0, inputs=lambda: [0] * 4)
 
 
 # --- optimize -----------------------------------------------------------------
 
 ROW_PROBLEM = {
     "model": "pendulum_chain_1",
-    "duration": {"free": False, "guess": 1.0},
+    "duration": 1.0,
     "mesh": {"intervals": 30, "transcription": "trapezoidal"},
     "initial": {"q1": 0, "q1'": 0},
     "final": {"q1": 1.0, "q1'": 0},
@@ -360,13 +357,17 @@ def test_studies_list_matches_the_cli():
 
 
 def test_study_returns_its_summary_and_tables(tmp_path, cli):
+    import json
     r = biodyn.study("extremal_angles")
-    assert r.study == "extremal_angles" if "study" in r else True
-    assert r.tables and all(isinstance(v, dict) for v in r.tables.values())
-    c = cli("study", "extremal_angles", "--out", str(tmp_path))
+    assert r.tables and all(isinstance(v, dict) and v for v in r.tables.values())
+    cli("study", "extremal_angles", "--out", str(tmp_path), json=False)
+    c = json.loads((tmp_path / "extremal_angles.json").read_text())
+    compared = 0
     for key, value in c.items():
-        if key not in ("files",) and isinstance(value, (int, float)) and not isinstance(value, bool):
-            assert r[key] == pytest.approx(value, rel=1e-12), key
+        if key != "files":
+            assert r[key] == value, key
+            compared += 1
+    assert compared >= 3 and [os.path.basename(f) for f in c["files"]] == r.files
     kept = biodyn.study("extremal_angles", out=tmp_path / "kept")
     assert all(os.path.exists(p) for p in kept.files)
 
@@ -376,6 +377,7 @@ def test_study_returns_its_summary_and_tables(tmp_path, cli):
     (("extremal_angles",), {"no_such_option": 1}, "no_such_option"),
     (("extremal_angles",), {"step": "fine"}, "number"),
     (("extremal_angles",), {"preset": 7}, "string"),
+    ((7,), {}, "string"),
     (("extremal_angles",), {"parameters": {"d": math.nan}}, "finite"),
 ])
 def test_bad_study(args, kwargs, fragment):
