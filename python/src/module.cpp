@@ -16,6 +16,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -290,6 +291,9 @@ class PythonInputs : public InputSchedule {
  public:
   explicit PythonInputs(py::object f) : f_(std::move(f)) {}
   void evaluate(double t, const Model& model, const Data& data, double* u) const override {
+    // After a Python exception the integration is stopping: CVODE may still
+    // retry the step (many times, with smaller steps); Python is not called.
+    if (failed_) throw Error("the input callable raised an exception");
     py::gil_scoped_acquire gil;
     try {
       py::object r = f_(t, vector_out(data.q), vector_out(data.qd));
@@ -297,6 +301,7 @@ class PythonInputs : public InputSchedule {
       std::copy(v.data(), v.data() + v.size(), u);
     } catch (py::error_already_set& e) {
       if (!raised_) raised_ = e;
+      failed_ = true;
       throw Error("the input callable raised " + std::string(e.what()));
     }
   }
@@ -307,6 +312,7 @@ class PythonInputs : public InputSchedule {
  private:
   py::object f_;
   mutable std::optional<py::error_already_set> raised_;
+  mutable std::atomic<bool> failed_{false};
 };
 
 std::vector<Event> until_events(const Model& model, py::handle until) {

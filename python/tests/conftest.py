@@ -17,7 +17,7 @@ def source_dir():
 @pytest.fixture
 def cli():
     """Runs `biodyn ARGS --json` and returns the parsed JSON."""
-    path = os.environ.get("BIODYN_CLI", os.path.join(SOURCE_DIR, "build/cli/biodyn"))
+    path = os.path.abspath(os.environ.get("BIODYN_CLI", os.path.join(SOURCE_DIR, "build/cli/biodyn")))
     if not os.access(path, os.X_OK):
         pytest.fail(f"no biodyn CLI at {path} (set BIODYN_CLI)")
 

@@ -153,7 +153,7 @@ def test_eval_many_equals_eval():
     # One coordinate: rows may be a plain vector; QD and U default to rest and zero.
     m1 = biodyn.Model("bicycle_1dof")
     a = m1.eval_many(np.linspace(0, 6, 7))
-    np.testing.assert_array_equal(a.qdd[3], m1.eval(q=[1.0]).qdd)
+    np.testing.assert_array_equal(a.qdd[1], m1.eval(q=[1.0]).qdd)
 
 
 @pytest.mark.parametrize("args, fragment", [
@@ -174,7 +174,7 @@ def test_bad_eval_many(args, fragment):
 def test_eval_many_names_the_failing_row():
     m = biodyn.Model("bicycle_3dof")
     with pytest.raises(biodyn.Error) as e:  # feet turned where the loops cannot close
-        m.eval_many(np.array([[1.2, 1.9, 0.7], [1.2, 1.9, 0.8], [-3.0, 3.0, 0.8]]))
+        m.eval_many(np.array([[1.2, 1.9, 0.7], [1.2, 1.9, 0.8], [3.5, 3.5, 0.8]]))
     assert one_line(e).startswith("row 2: ")
 
 
@@ -193,7 +193,9 @@ def test_simulate_schedule_file_matches_the_cli(cli, source_dir, tmp_path):
     assert r.q[-1][m.coordinates.index(next(x for x in m.coordinates if x["name"] == "theta4"))] == \
         pytest.approx(2 * math.pi, abs=1e-8)
     # Energy balance: E(t) - E(0) = W(t) (the work is integrated separately).
-    np.testing.assert_allclose(r.energy["total"] - r.energy["total"][0], r.work, atol=1e-5)
+    balance = np.abs(r.energy["total"] - r.energy["total"][0] - r.work)
+    assert balance.max() < 1e-6 * np.abs(r.work).max()
+    assert balance.max() == pytest.approx(c["energy_balance_error"], rel=1e-6, abs=1e-12)
     assert r.time[0] == 0 and np.all(np.diff(r.time) > 0)
     assert r.q.shape == (len(r.time), len(m.coordinates)) and r.u.shape == (len(r.time), 4)
 
