@@ -29,8 +29,12 @@ class CMakeBuild(build_ext):
             args += ["-G", "Ninja"]
         if shutil.which("ccache"):
             args.append("-DCMAKE_CXX_COMPILER_LAUNCHER=ccache")
-        subprocess.run(args, check=True)
-        subprocess.run(["cmake", "--build", build, "--target", "biodyn_python"], check=True)
+        # As scripts/build.sh: relative paths let ccache share objects with build/.
+        env = dict(os.environ)
+        env.setdefault("CCACHE_BASEDIR", os.path.dirname(ROOT))
+        env.setdefault("CCACHE_NOHASHDIR", "true")
+        subprocess.run(args, check=True, env=env)
+        subprocess.run(["cmake", "--build", build, "--target", "biodyn_python"], check=True, env=env)
         built = os.path.join(build, "python", "biodyn")
         target = os.path.dirname(os.path.abspath(self.get_ext_fullpath(ext.name)))
         os.makedirs(target, exist_ok=True)

@@ -9,6 +9,10 @@
   3. a Python callable input's cost per right-hand side: a simulation with
      u(t, q, qd) against the same constant inputs given as an array.
 
+Every figure is CPU time (best of several runs). eval closes the loops by
+continuation from the model's reference configuration (as `biodyn eval`),
+which dominates a looped model's cost; pendulum_chain_N has no loops.
+
     PYTHONPATH=build/python /usr/bin/python3 bench/python_bench.py [--quick]
 """
 import sys
@@ -20,12 +24,13 @@ import biodyn
 
 
 def best(f, repeats=5):
-    """The best of `repeats` timings of f() (s)."""
+    """The best of `repeats` timings of f(), in CPU seconds of this process (the
+    C++ side counts CPU time too: figures that hold on a loaded machine)."""
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         f()
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return min(times)
 
 
@@ -47,15 +52,18 @@ def main():
         py_dict = best(lambda: [m.eval(q=d) for _ in range(n_calls)]) / n_calls
         rows.append(f"| {name} | eval with q as a dict (qd, u omitted) | {py_dict * 1e6:.2f} us |")
 
-    m = biodyn.Model("bicycle_1dof")
-    n = 20000 if quick else 100000
-    Q = np.random.default_rng(1).uniform(0, 2 * np.pi, (n, 1))
-    QD = np.full((n, 1), 2.0)
-    many = best(lambda: m.eval_many(Q, QD), 3)
-    loop = best(lambda: [m.eval(q=Q[k], qd=QD[k]) for k in range(n)], 1 if not quick else 2)
-    rows.append(f"| bicycle_1dof | eval_many on {n} states / a Python loop over eval | {many * 1e3:.1f} ms / "
-                f"{loop * 1e3:.0f} ms = {loop / many:.0f} times faster |")
+    for name in ("pendulum_chain_1", "pendulum_chain_10", "bicycle_1dof"):
+        m = biodyn.Model(name)
+        n = 20000 if quick else 100000
+        ni = len(m.independent)
+        Q = np.random.default_rng(1).uniform(0, 2 * np.pi, (n, ni))
+        QD = np.full((n, ni), 2.0)
+        many = best(lambda: m.eval_many(Q, QD), 3)
+        loop = best(lambda: [m.eval(q=Q[k], qd=QD[k]) for k in range(n)], 1 if not quick else 2)
+        rows.append(f"| {name} | eval_many on {n} states / a Python loop over eval | {many * 1e3:.1f} ms / "
+                    f"{loop * 1e3:.0f} ms = {loop / many:.1f} times faster |")
 
+    m = biodyn.Model("bicycle_1dof")
     u0 = [5.0, -5.0, 5.0, -5.0]
     args = dict(t_end=2.0, qd0=[3.0], interval=0.0, max_step=1e-3)
     constant = m.simulate(inputs=u0, **args)

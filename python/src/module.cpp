@@ -17,7 +17,7 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -576,15 +576,21 @@ std::string run_study(py::handle name_arg, const std::string& dir, py::handle pr
 }
 
 // The C++ side of the eval benchmark (bench/python_bench.py): seconds per
-// call of what Model.eval runs, timed in C++ over `repeats` calls.
+// call of what Model.eval runs, timed in C++ over `repeats` calls (CPU time).
 double cpp_eval_seconds(PyModel& self, py::handle q, py::handle qd, py::handle u, int repeats) {
   const Eigen::VectorXd vq = vector_arg(self.model, q, Kind::kQ, "q"), vqd = vector_arg(self.model, qd, Kind::kQd, "qd"),
                         vu = vector_arg(self.model, u, Kind::kU, "u");
   Data& data = self.data();
-  const auto start = std::chrono::steady_clock::now();
+  // CPU time of the process, as the benchmark's Python side (time.process_time).
+  const auto cpu = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  const double start = cpu();
   double sink = 0;
   for (int k = 0; k < repeats; ++k) sink += evaluate(self.model, data, vq, vqd, vu);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = cpu() - start;
   return sink >= 0 ? seconds / repeats : seconds;
 }
 

@@ -14,7 +14,7 @@ EXAMPLES = os.path.join(os.environ.get("BIODYN_SOURCE_DIR", os.path.join(os.path
 def run(name, tmp_path):
     path = os.path.join(EXAMPLES, name + ".py")
     assert len(open(path).read().splitlines()) <= 30, "an example stays under about 30 lines"
-    env = dict(os.environ, MPLBACKEND="Agg", MPLCONFIGDIR=str(tmp_path / "mpl"))
+    env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, path, str(tmp_path / "out")], capture_output=True, text=True, env=env,
                           timeout=900)
     assert proc.returncode == 0, proc.stderr

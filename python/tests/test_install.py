@@ -35,8 +35,9 @@ def test_pip_install(tmp_path):
     target = tmp_path / "site"
     start = time.time()
     # The build tree's generator (CMake's BIODYN_GENERATOR), not a second build of it.
-    env = dict(os.environ, BIODYN_PIP_BUILD_DIR=str(tmp_path / "build"), PIP_NO_INDEX="1",
-               BIODYN_CMAKE_ARGS=f"-DBIODYN_GENERATOR={BUILD}/generator/biodyn-gen")
+    # setup.py's own build folder (build-pip/ of the source tree, beside build/,
+    # so ccache shares its objects).
+    env = dict(os.environ, PIP_NO_INDEX="1", BIODYN_CMAKE_ARGS=f"-DBIODYN_GENERATOR={BUILD}/generator/biodyn-gen")
     proc = subprocess.run([sys.executable, "-m", "pip", "install", "--no-build-isolation", "--no-deps", "--no-index",
                            "--target", str(target), SOURCE], capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
