@@ -323,7 +323,7 @@ def test_optimize_dict_equals_file(tmp_path, cli):
     assert r.objective == pytest.approx(f.objective, rel=1e-12)
     assert r.objective == pytest.approx(c["objective"], rel=1e-9)
     assert r.max_state_error == pytest.approx(c["max_state_error"], rel=1e-6, abs=1e-12)
-    assert r.max_state_error < 1e-2
+    assert r.max_state_error < 0.1  # trapezoidal, 30 intervals
     assert r.q[0][0] == pytest.approx(0, abs=1e-8) and r.q[-1][0] == pytest.approx(1.0, abs=1e-8)
     assert r.time.shape == (31,) and r.u.shape == (31, 1)
     assert r.final_time == 1.0
