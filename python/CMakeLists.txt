@@ -40,7 +40,7 @@ if(BIODYN_INSTALL)
   # PREFIX/lib/python3.X/site-packages (the posix_prefix scheme of the
   # interpreter the module is built for).
   execute_process(COMMAND ${Python3_EXECUTABLE} -c
-    "import sysconfig; print(sysconfig.get_path('platlib', 'posix_prefix', vars={'platbase': '.', 'base': '.'})[2:])"
+    "import os, sysconfig; print(os.path.relpath(sysconfig.get_path('platlib', 'posix_prefix', vars={'platbase': '/', 'base': '/'}), '/'))"
     OUTPUT_VARIABLE default_site OUTPUT_STRIP_TRAILING_WHITESPACE)
   set(BIODYN_PYTHON_INSTALL_DIR ${default_site} CACHE STRING "Where cmake --install puts the Python package, under the prefix")
   install(TARGETS biodyn_python LIBRARY DESTINATION ${BIODYN_PYTHON_INSTALL_DIR}/biodyn)
