@@ -164,13 +164,13 @@ Eigen::MatrixXd rows_arg(const Model& model, py::handle h, Kind kind, const std:
 // ---------------------------------------------------------------------------
 // Arrays to Python (copies).
 
-Array vector_out(const Eigen::VectorXd& v) {
+Array vector_out(const Eigen::Ref<const Eigen::VectorXd>& v) {
   Array a(v.size());
   std::copy(v.data(), v.data() + v.size(), a.mutable_data());
   return a;
 }
 
-Array matrix_out(const Eigen::MatrixXd& m) {
+Array matrix_out(const Eigen::Ref<const Eigen::MatrixXd>& m) {
   Array a({m.rows(), m.cols()});
   double* p = a.mutable_data();
   for (Eigen::Index i = 0; i < m.rows(); ++i)
@@ -255,15 +255,55 @@ double evaluate(const Model& model, Data& data, const Eigen::VectorXd& q, const 
   return constraint_residual(model, data);
 }
 
-// The result of eval: copies of what Data holds, as NumPy arrays on access.
+// The result of eval: what Data holds, copied into one buffer (one
+// allocation), as NumPy arrays on access.
 struct EvalResult {
+  enum Part { kQ, kQd, kQdd, kU, kReducedForcing, kEnergy, kOutputs, kReducedMass, kReducedInput, kG, kVelocityMap, kParts };
   const ModelInfo* info = nullptr;
-  Eigen::VectorXd q, qd, qdd, u, reduced_forcing, energy, outputs;
-  Eigen::MatrixXd reduced_mass_matrix, reduced_input_matrix, g_matrix, velocity_map;
+  std::vector<double> values;
   double constraint_residual = 0;
+
+  // Rows and columns of a part (a vector: rows x 1), in the order above.
+  std::pair<int, int> shape(int part) const {
+    const int nq = info->num_coordinates, ni = info->num_independent, nu = info->num_inputs;
+    switch (part) {
+      case kQ: case kQd: case kQdd: return {nq, 1};
+      case kU: return {nu, 1};
+      case kReducedForcing: return {ni, 1};
+      case kEnergy: return {2 * info->num_segments + 3, 1};
+      case kOutputs: return {info->num_outputs, 1};
+      case kReducedMass: return {ni, ni};
+      case kReducedInput: case kG: return {ni, nu};
+      default: return {info->num_dependent, ni};
+    }
+  }
+  const double* at(int part) const {
+    size_t offset = 0;
+    for (int k = 0; k < part; ++k) offset += static_cast<size_t>(shape(k).first) * shape(k).second;
+    return values.data() + offset;
+  }
+  Eigen::Map<const Eigen::MatrixXd> matrix(int part) const { return {at(part), shape(part).first, shape(part).second}; }
+  Eigen::Map<const Eigen::VectorXd> vector(int part) const { return {at(part), shape(part).first}; }
+
+  void fill(const ModelInfo& model, const Data& d) {
+    info = &model;
+    size_t total = 0;
+    for (int k = 0; k < kParts; ++k) total += static_cast<size_t>(shape(k).first) * shape(k).second;
+    size_t held = 0;  // what Data holds: the same sizes, checked (never written past the buffer)
+    for (const Eigen::VectorXd* v : {&d.q, &d.qd, &d.qdd, &d.u, &d.reduced_forcing, &d.energy, &d.outputs}) held += v->size();
+    for (const Eigen::MatrixXd* m : {&d.reduced_mass_matrix, &d.reduced_input_matrix, &d.g_matrix, &d.velocity_map})
+      held += m->size();
+    if (held != total) throw Error(std::string(model.name) + ": the evaluation's sizes do not match the model's");
+    values.resize(total);
+    double* p = values.data();
+    for (const Eigen::VectorXd* v : {&d.q, &d.qd, &d.qdd, &d.u, &d.reduced_forcing, &d.energy, &d.outputs})
+      p = std::copy(v->data(), v->data() + v->size(), p);
+    for (const Eigen::MatrixXd* m : {&d.reduced_mass_matrix, &d.reduced_input_matrix, &d.g_matrix, &d.velocity_map})
+      p = std::copy(m->data(), m->data() + m->size(), p);
+  }
 };
 
-py::dict energy_dict(const ModelInfo& info, const Eigen::VectorXd& e) {
+py::dict energy_dict(const ModelInfo& info, const Eigen::Ref<const Eigen::VectorXd>& e) {
   const int ns = info.num_segments;
   py::dict segments;
   for (int s = 0; s < ns; ++s) segments[info.segments[s].name] = py::dict("kinetic"_a = e[s], "potential"_a = e[ns + s]);
@@ -271,7 +311,7 @@ py::dict energy_dict(const ModelInfo& info, const Eigen::VectorXd& e) {
                   "segments"_a = segments);
 }
 
-py::dict outputs_dict(const ModelInfo& info, const Eigen::VectorXd& y) {
+py::dict outputs_dict(const ModelInfo& info, const Eigen::Ref<const Eigen::VectorXd>& y) {
   py::dict out;
   for (int k = 0; k < info.num_outputs; ++k) out[info.outputs[k].name] = y[k];
   return out;
@@ -621,17 +661,17 @@ PYBIND11_MODULE(_biodyn, m) {
       .def_property_readonly("model", [](const EvalResult& r) { return r.info->name; })
       .def_property_readonly("coordinates", [](const EvalResult& r) { return names(r.info->coordinates, r.info->num_coordinates); })
       .def_property_readonly("inputs", [](const EvalResult& r) { return names(r.info->inputs, r.info->num_inputs); })
-      .def_property_readonly("q", [](const EvalResult& r) { return vector_out(r.q); })
-      .def_property_readonly("qd", [](const EvalResult& r) { return vector_out(r.qd); })
-      .def_property_readonly("qdd", [](const EvalResult& r) { return vector_out(r.qdd); })
-      .def_property_readonly("u", [](const EvalResult& r) { return vector_out(r.u); })
-      .def_property_readonly("reduced_mass_matrix", [](const EvalResult& r) { return matrix_out(r.reduced_mass_matrix); })
-      .def_property_readonly("reduced_forcing", [](const EvalResult& r) { return vector_out(r.reduced_forcing); })
-      .def_property_readonly("reduced_input_matrix", [](const EvalResult& r) { return matrix_out(r.reduced_input_matrix); })
-      .def_property_readonly("g_matrix", [](const EvalResult& r) { return matrix_out(r.g_matrix); })
-      .def_property_readonly("velocity_map", [](const EvalResult& r) { return matrix_out(r.velocity_map); })
-      .def_property_readonly("energy", [](const EvalResult& r) { return energy_dict(*r.info, r.energy); })
-      .def_property_readonly("outputs", [](const EvalResult& r) { return outputs_dict(*r.info, r.outputs); })
+      .def_property_readonly("q", [](const EvalResult& r) { return vector_out(r.vector(EvalResult::kQ)); })
+      .def_property_readonly("qd", [](const EvalResult& r) { return vector_out(r.vector(EvalResult::kQd)); })
+      .def_property_readonly("qdd", [](const EvalResult& r) { return vector_out(r.vector(EvalResult::kQdd)); })
+      .def_property_readonly("u", [](const EvalResult& r) { return vector_out(r.vector(EvalResult::kU)); })
+      .def_property_readonly("reduced_mass_matrix", [](const EvalResult& r) { return matrix_out(r.matrix(EvalResult::kReducedMass)); })
+      .def_property_readonly("reduced_forcing", [](const EvalResult& r) { return vector_out(r.vector(EvalResult::kReducedForcing)); })
+      .def_property_readonly("reduced_input_matrix", [](const EvalResult& r) { return matrix_out(r.matrix(EvalResult::kReducedInput)); })
+      .def_property_readonly("g_matrix", [](const EvalResult& r) { return matrix_out(r.matrix(EvalResult::kG)); })
+      .def_property_readonly("velocity_map", [](const EvalResult& r) { return matrix_out(r.matrix(EvalResult::kVelocityMap)); })
+      .def_property_readonly("energy", [](const EvalResult& r) { return energy_dict(*r.info, r.vector(EvalResult::kEnergy)); })
+      .def_property_readonly("outputs", [](const EvalResult& r) { return outputs_dict(*r.info, r.vector(EvalResult::kOutputs)); })
       .def_readonly("constraint_residual", &EvalResult::constraint_residual)
       .def("__repr__", [](const EvalResult& r) { return "<biodyn.EvalResult of " + std::string(r.info->name) + ">"; });
 
@@ -684,11 +724,8 @@ PYBIND11_MODULE(_biodyn, m) {
                                    vu = vector_arg(s.model, u, Kind::kU, "u");
              Data& d = s.data();
              EvalResult r;
-             r.info = &s.model.info();
              r.constraint_residual = evaluate(s.model, d, vq, vqd, vu);
-             r.q = d.q, r.qd = d.qd, r.qdd = d.qdd, r.u = d.u, r.reduced_forcing = d.reduced_forcing;
-             r.energy = d.energy, r.outputs = d.outputs, r.reduced_mass_matrix = d.reduced_mass_matrix;
-             r.reduced_input_matrix = d.reduced_input_matrix, r.g_matrix = d.g_matrix, r.velocity_map = d.velocity_map;
+             r.fill(s.model.info(), d);
              return r;
            },
            "q"_a = py::none(), "qd"_a = py::none(), "u"_a = py::none(),
