@@ -65,11 +65,6 @@ std::string storage_text(const std::string& name, const Model& model, const Opti
   return os.str();
 }
 
-struct Replay {
-  double coordinate_error = 0, rate_error = 0;  // max abs over the points, independent coordinates
-  std::string failure;
-};
-
 // The optimal inputs as channels, linear in time between the collocation
 // points, and integrator options that step on the points. With `period` > 0
 // (the duration) the table repeats: its breaks are the points but the last,
@@ -105,6 +100,8 @@ SimulationOptions replay_options(const OptimalControlSolution& s) {
   return options;
 }
 
+}  // namespace
+
 // Re-integrates the optimal inputs (piecewise linear in time) with the
 // simulator from the optimal initial state and compares the states at the
 // collocation points.
@@ -133,6 +130,8 @@ Replay replay(const Model& model, const OptimalControlSolution& s) {
   }
   return out;
 }
+
+namespace {
 
 // Three panels (independent coordinates, their rates, the inputs) from the
 // CSV; legend entries are its header cells (with units), axis labels carry
