@@ -18,8 +18,6 @@ std::string fixed(double v, int digits) {
   return buf;
 }
 
-std::string column(const std::string& name, const std::string& unit) { return name + " [" + unit + "]"; }
-
 namespace {
 
 // Whether j holds a number that is not a whole count (integers and booleans
@@ -39,7 +37,7 @@ void walk(const nlohmann::ordered_json& j, const std::string& path, const std::s
     return;
   }
   if (j.is_array() && !j.empty() && j[0].is_object()) {
-    for (const auto& e : j) walk(e, path + "[]", key, units, out);
+    for (const auto& e : j) walk(e, path, key, units, out);  // indices left out (docs/outputs.md)
     return;
   }
   if (!needs_unit(j) || out.contains(path)) return;

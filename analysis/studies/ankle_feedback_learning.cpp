@@ -233,11 +233,11 @@ const std::vector<std::string> kAnkleScheduleKeys = {"start", "hip_on", "hip_off
 
 void write_joint_angles(const Model& model, const std::vector<Sample>& samples, const std::string& path) {
   const char* const names[] = {"theta1_l", "theta2_l", "theta3_l", "theta1_r", "theta2_r", "theta3_r"};
-  std::vector<std::string> header = {column("t", "s"), column("theta4", "rad"), column("theta4_rate", "rad/s")};
-  for (const char* n : names) header.push_back(column(n, "rad"));
-  header.push_back(column("knee_l", "rad"));
-  header.push_back(column("knee_r", "rad"));
-  for (int k = 0; k < model.num_inputs(); ++k) header.push_back(column(model.info().inputs[k].name, "N m"));
+  std::vector<std::string> header = {header_cell("t", "s"), header_cell("theta4", "rad"), header_cell("theta4_rate", "rad/s")};
+  for (const char* n : names) header.push_back(header_cell(n, "rad"));
+  header.push_back(header_cell("knee_l", "rad"));
+  header.push_back(header_cell("knee_r", "rad"));
+  for (int k = 0; k < model.num_inputs(); ++k) header.push_back(header_cell(model.info().inputs[k].name, "N m"));
   CsvWriter csv(path, header);
   const int t1l = model.coordinate_index("theta1_l"), t2l = model.coordinate_index("theta2_l");
   const int t1r = model.coordinate_index("theta1_r"), t2r = model.coordinate_index("theta2_r");
@@ -284,13 +284,13 @@ std::string seed_tail(const SeedRow& s) {
 // One line per row and start: the optimum beside the seed's.
 void write_table(const AnkleLearningResult& result, StudyOutput& out) {
   std::ostringstream table;
-  table << column("row", "1") << "," << column("kp", "N m/rad") << "," << column("kv", "N m s/rad") << "," << column("theta3_hat", "rad")
-        << "," << column("theta4_0", "rad") << "," << column("time", "s");
+  table << header_cell("row", "1") << "," << header_cell("kp", "N m/rad") << "," << header_cell("kv", "N m s/rad") << "," << header_cell("theta3_hat", "rad")
+        << "," << header_cell("theta4_0", "rad") << "," << header_cell("time", "s");
   for (const char* name : {"knee_on", "knee_off", "hip_on", "hip_off", "ankle_max_deviation", "phi_min", "phi_max"})
-    table << "," << column(name, "rad");
-  table << "," << column("seed_time", "s");
+    table << "," << header_cell(name, "rad");
+  table << "," << header_cell("seed_time", "s");
   for (const char* name : {"seed_knee_on", "seed_knee_off", "seed_hip_on", "seed_hip_off"})
-    table << "," << column(name, "rad");
+    table << "," << header_cell(name, "rad");
   table << ",status\n";
   for (size_t i = 0; i < result.results.size(); ++i)
     for (const AnkleResult& r : result.results[i]) {
@@ -391,7 +391,7 @@ void report_ankle_feedback_learning(const Model& model, const AnkleLearningResul
   }
   plot_fastest(model, result, out);
   out.summary["model"] = model.name();
-  out.summary["parameters"] = parameters_text(model);
+  out.summary["changed_parameters"] = parameters_text(model);
   out.summary["torque"] = result.final.torque;
   out.summary["starts"] = result.starts;
   out.summary["search_rtol"] = result.search.rtol;
@@ -418,7 +418,7 @@ void run_ankle_schedule(const StudyArgs& args, const Model& model, const RunOpti
   const AnkleRun run = ankle_revolution(model, {hip.on, hip.off, knee.on, knee.off}, rad(start_deg), a, options);
   write_joint_angles(model, run.samples, out.path("schedule.csv"));
   out.summary["model"] = model.name();
-  out.summary["parameters"] = parameters_text(model);
+  out.summary["changed_parameters"] = parameters_text(model);
   out.summary["torque"] = options.torque;
   out.summary["rtol"] = options.rtol;
   out.summary["theta4_0"] = rad(start_deg);

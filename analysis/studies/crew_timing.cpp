@@ -187,15 +187,15 @@ nlohmann::ordered_json one_rower_json(const CrewTimingOptions& o, const CrewTimi
 
 void write_tables(const CrewTimingOptions& o, const CrewTimingResult& r, const std::string& table_path,
                   const std::string& one_path) {
-  CsvWriter table(table_path, {"rowers", column("offset", "s"), column("offset_fraction_of_period", "1"),
-                               column("mean", "W"), column("peak", "W"), column("min", "W"), column("rms", "W"),
-                               column("rms_relative_to_synchronised", "1")});
+  CsvWriter table(table_path, {"rowers", header_cell("offset", "s"), header_cell("offset_fraction_of_period", "1"),
+                               header_cell("mean", "W"), header_cell("peak", "W"), header_cell("min", "W"), header_cell("rms", "W"),
+                               header_cell("rms_relative_to_synchronised", "1")});
   for (const auto& row : r.table)
     table.row({static_cast<double>(row.rowers), row.offset, row.offset / kPeriod, row.f.mean, row.f.peak,
                row.f.minimum, row.f.rms, row.rms_relative});
   table.close();
-  CsvWriter csv(one_path, {column("cell_start", "s"), column("slider_power", "W"), column("crew8_sync", "W"),
-                           column("crew8_offset_0p1s", "W"), column("crew8_even", "W")});
+  CsvWriter csv(one_path, {header_cell("cell_start", "s"), header_cell("slider_power", "W"), header_cell("crew8_sync", "W"),
+                           header_cell("crew8_offset_0p1s", "W"), header_cell("crew8_even", "W")});
   const int n = o.samples, k = std::min(8, o.max_rowers);
   const auto even = summed_power(r.one, k, n / k), sync = summed_power(r.one, k, 0);
   const auto tenth = summed_power(r.one, k, static_cast<int>(std::lround(0.1 / r.dt)));

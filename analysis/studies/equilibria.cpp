@@ -224,7 +224,7 @@ void report_equilibria(const EquilibriaResult& r, StudyOutput& out) {
   const EquilibriaOptions& o = r.options;
   out.summary["model"] = r.model;
   out.summary["options"] = {{"step", o.step_deg}, {"xi_min", o.xi_min_deg}, {"xi_max", o.xi_max_deg}, {"samples", o.samples}};
-  out.summary["parameters"] = r.parameters.empty() ? "defaults (Table A.1)" : r.parameters;
+  out.summary["changed_parameters"] = r.parameters.empty() ? "defaults (Table A.1)" : r.parameters;
   out.summary["note"] = "xi is swept; a preset's or --param value of xi is replaced";
   out.summary["xi"] = {{"from", rad(o.xi_min_deg)}, {"to", rad(o.xi_max_deg)}, {"step", rad(o.step_deg)},
                        {"seats", r.seats.size()}};

@@ -275,7 +275,7 @@ void report_extremal_angles(const ExtremalAnglesResult& r, StudyOutput& out) {
   nlohmann::ordered_json units = {{"options.steps", "1"}, {"xi", "rad"}, {"crank_tolerance", "rad"}};
   out.summary["model"] = r.model;
   out.summary["options"] = {{"steps", r.steps}};
-  out.summary["parameters"] = r.parameters.empty() ? "defaults (upright, Table A.1)" : r.parameters;
+  out.summary["changed_parameters"] = r.parameters.empty() ? "defaults (upright, Table A.1)" : r.parameters;
   out.summary["seed_conditions"] = r.parameters.empty();
   out.summary["xi"] = r.xi;
   out.summary["steps"] = r.steps;

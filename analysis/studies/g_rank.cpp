@@ -440,14 +440,14 @@ nlohmann::ordered_json configuration_json(const RankConfiguration& c) {
 
 std::string write_points(const GRankResult& result, StudyOutput& out) {
   const std::string path = out.path("points.csv");
-  std::vector<std::string> header = {column("seat", "1")};
+  std::vector<std::string> header = {header_cell("seat", "1")};
   for (const char* name : {"start_theta3_l", "start_theta3_r", "start_theta4", "theta3_l", "theta3_r", "theta4"})
-    header.push_back(column(name, "rad"));
-  for (const char* name : {"sigma1", "sigma2", "sigma3"}) header.push_back(column(name, "1/(kg m^2)"));
-  for (const char* name : {"phi_l", "phi_r", "knee_l", "knee_r"}) header.push_back(column(name, "rad"));
-  for (const char* name : {"reach_margin_l", "reach_margin_r"}) header.push_back(column(name, "m"));
+    header.push_back(header_cell(name, "rad"));
+  for (const char* name : {"sigma1", "sigma2", "sigma3"}) header.push_back(header_cell(name, "1/(kg m^2)"));
+  for (const char* name : {"phi_l", "phi_r", "knee_l", "knee_r"}) header.push_back(header_cell(name, "rad"));
+  for (const char* name : {"reach_margin_l", "reach_margin_r"}) header.push_back(header_cell(name, "m"));
   for (const char* name : {"rank_deficient", "inside_physiological", "inside_seed_compatible", "evaluations"})
-    header.push_back(column(name, "1"));
+    header.push_back(header_cell(name, "1"));
   CsvWriter csv(path, header);
   for (size_t k = 0; k < result.seats.size(); ++k)
     for (const RankPoint& p : result.seats[k].points) {
@@ -463,9 +463,9 @@ std::string write_points(const GRankResult& result, StudyOutput& out) {
 
 std::string write_map(const SeatRank& seat, StudyOutput& out) {
   const std::string path = out.path("map_" + seat.name + ".csv");
-  CsvWriter map(path, {column("theta3", "rad"), column("theta4", "rad"), column("sigma3", "1/(kg m^2)"),
-                       column("log10_sigma3", "1"), column("phi_l", "rad"), column("phi_r", "rad"),
-                       column("inside_physiological", "1"), column("inside_seed_compatible", "1")});
+  CsvWriter map(path, {header_cell("theta3", "rad"), header_cell("theta4", "rad"), header_cell("sigma3", "1/(kg m^2)"),
+                       header_cell("log10_sigma3", "1"), header_cell("phi_l", "rad"), header_cell("phi_r", "rad"),
+                       header_cell("inside_physiological", "1"), header_cell("inside_seed_compatible", "1")});
   for (const MapCell& c : seat.map) {
     const RankSample& r = c.sample;
     map.row_with_gaps({c.foot, c.crank, r.sigma[2], std::log10(r.sigma[2]), r.phi[0], r.phi[1], c.inside[0], c.inside[1]});
@@ -476,8 +476,8 @@ std::string write_map(const SeatRank& seat, StudyOutput& out) {
 
 std::string write_curves(const GRankResult& result, StudyOutput& out) {
   const std::string path = out.path("curves.csv");
-  CsvWriter csv(path, {column("seat", "1"), column("side", "1"), column("kind", "1"), column("theta4", "rad"),
-                       column("theta3", "rad")});
+  CsvWriter csv(path, {header_cell("seat", "1"), header_cell("side", "1"), header_cell("kind", "1"), header_cell("theta4", "rad"),
+                       header_cell("theta3", "rad")});
   for (const RankCurvePoint& p : result.curves)
     csv.row({static_cast<double>(p.seat), static_cast<double>(p.side), static_cast<double>(p.kind), p.theta4, p.theta3});
   csv.close();

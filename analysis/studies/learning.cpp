@@ -366,14 +366,14 @@ std::string parameters_text(const Model& model) {
 }  // namespace
 
 void report_learning_schedule(const Model& model, const LearningSchedule& s, StudyOutput& out) {
-  CsvWriter csv(out.path("schedule.csv"), {column("t", "s"), column("theta4", "rad"), column("theta4_rate", "rad/s"),
-                                           column("u_hl", "N m"), column("u_hr", "N m"), column("u_kl", "N m"),
-                                           column("u_kr", "N m")});
+  CsvWriter csv(out.path("schedule.csv"), {header_cell("t", "s"), header_cell("theta4", "rad"), header_cell("theta4_rate", "rad/s"),
+                                           header_cell("u_hl", "N m"), header_cell("u_hr", "N m"), header_cell("u_kl", "N m"),
+                                           header_cell("u_kr", "N m")});
   for (const Sample& p : s.trajectory) csv.row({p.t, p.theta4, p.rate, p.u[0], p.u[1], p.u[2], p.u[3]});
   csv.close();
   const Revolution& r = s.revolution;
   out.summary["model"] = model.name();
-  out.summary["parameters"] = parameters_text(model);
+  out.summary["changed_parameters"] = parameters_text(model);
   out.summary["torque"] = s.options.torque;
   out.summary["rtol"] = s.options.rtol;
   out.summary["theta4_0"] = s.start;
@@ -423,10 +423,10 @@ const char* const kCaseDocs[][2] = {
 // The optima, one row per start and case.
 void write_optima(const LearningResult& result, StudyOutput& out) {
   std::ostringstream table;
-  table << "case," << column("theta4_0", "rad") << "," << column("hip_switch1", "rad") << ","
-        << column("hip_switch2", "rad") << "," << column("hip_after_switch1", "1") << "," << column("knee_switch1", "rad")
-        << "," << column("knee_switch2", "rad") << "," << column("knee_after_switch1", "1") << ",right_leg,"
-        << column("time", "s") << ",status\n";
+  table << "case," << header_cell("theta4_0", "rad") << "," << header_cell("hip_switch1", "rad") << ","
+        << header_cell("hip_switch2", "rad") << "," << header_cell("hip_after_switch1", "1") << "," << header_cell("knee_switch1", "rad")
+        << "," << header_cell("knee_switch2", "rad") << "," << header_cell("knee_after_switch1", "1") << ",right_leg,"
+        << header_cell("time", "s") << ",status\n";
   for (const auto& row : result.cases)
     for (const auto& r : row)
       table << r.name << "," << fixed(r.start, 8) << "," << joint_cells(r.schedule.hip) << ","
@@ -440,8 +440,8 @@ void write_optima(const LearningResult& result, StudyOutput& out) {
 // optima table says why).
 std::string write_times(const LearningResult& result, StudyOutput& out) {
   std::ostringstream times;
-  times << column("theta4_0", "rad");
-  for (const auto& r : result.cases[0]) times << "," << column(r.name, "s");
+  times << header_cell("theta4_0", "rad");
+  for (const auto& r : result.cases[0]) times << "," << header_cell(r.name, "s");
   times << "\n";
   for (const auto& row : result.cases) {
     times << fixed(row[0].start, 8);
@@ -456,9 +456,9 @@ std::string write_times(const LearningResult& result, StudyOutput& out) {
 // Every case's motion from the best start.
 std::string write_trajectories(const LearningResult& result, StudyOutput& out) {
   std::ostringstream csv;
-  csv << "case," << column("t", "s") << "," << column("theta4", "rad") << "," << column("theta4_rate", "rad/s") << ","
-      << column("u_hl", "N m") << "," << column("u_hr", "N m") << "," << column("u_kl", "N m") << ","
-      << column("u_kr", "N m") << "\n";
+  csv << "case," << header_cell("t", "s") << "," << header_cell("theta4", "rad") << "," << header_cell("theta4_rate", "rad/s") << ","
+      << header_cell("u_hl", "N m") << "," << header_cell("u_hr", "N m") << "," << header_cell("u_kl", "N m") << ","
+      << header_cell("u_kr", "N m") << "\n";
   const auto& row = result.cases[result.best_start];
   for (size_t c = 0; c < row.size(); ++c)
     for (const Sample& p : result.motion[c])
@@ -578,7 +578,7 @@ void report_learning(const Model& model, const LearningResult& result, StudyOutp
   const TurningPoints& tp = result.turning;
   const bool seed_conditions = model.changed_parameters().empty() && result.final.torque == 20;
   out.summary["model"] = model.name();
-  out.summary["parameters"] = parameters_text(model);
+  out.summary["changed_parameters"] = parameters_text(model);
   out.summary["seed_conditions"] = seed_conditions;
   out.summary["torque"] = result.final.torque;
   out.summary["starts"] = result.starts;

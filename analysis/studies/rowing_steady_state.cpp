@@ -112,10 +112,10 @@ RowingSteadyOptions read_options(const StudyArgs& args, const Rower& rower) {
 }
 
 void write_orbit_csv(const Rower& rower, const rowing::Stroke& run, const std::string& path) {
-  CsvWriter csv(path, {column("t", "s"), column("q1", "rad"), column("q2", "rad"), column("q3", "m"),
-                       column("q1_rate", "rad/s"), column("knee", "rad"), column("T_knee", "N m"),
-                       column("slider_power", "W"), column("knee_power", "W"), column("kinetic", "J"),
-                       column("potential", "J"), column("total", "J"), column("work", "J")});
+  CsvWriter csv(path, {header_cell("t", "s"), header_cell("q1", "rad"), header_cell("q2", "rad"), header_cell("q3", "m"),
+                       header_cell("q1_rate", "rad/s"), header_cell("knee", "rad"), header_cell("T_knee", "N m"),
+                       header_cell("slider_power", "W"), header_cell("knee_power", "W"), header_cell("kinetic", "J"),
+                       header_cell("potential", "J"), header_cell("total", "J"), header_cell("work", "J")});
   const int ns = rower.num_segments;
   for (const auto& s : run.samples)
     csv.row({s.t, s.q[0], s.q[1], s.q[2], s.qd[0], s.knee, s.torque, s.slider_power, s.knee_power,
@@ -160,7 +160,7 @@ void report(const Model& model, const RowingSteadyOptions& o, const RowingSteady
   const rowing::PeriodicTorque& torque = r.steady.torque;
   const int adjust = o.search.adjust;
   out.summary["model"] = model.name();
-  out.summary["parameters"] = model.changed_parameters().empty() ? "defaults (Table III)" : model.changed_parameters();
+  out.summary["changed_parameters"] = model.changed_parameters().empty() ? "defaults (Table III)" : model.changed_parameters();
   out.summary["period"] = kPeriod;
   out.summary["torque_curve"] = "T(t) = a0 + a1 sin(2 pi t / P) + b1 cos(2 pi t / P)";
   out.summary["adjusted"] = adjust == 2 ? "a0, a1" : adjust == 1 ? "a1" : "none";

@@ -110,13 +110,13 @@ nlohmann::ordered_json stroke_json(const Rower& rower, const rowing::Stroke& s) 
 // Columns of the stroke CSV (SI), in order; the plots address them by number.
 const std::vector<std::string>& csv_header() {
   static const std::vector<std::string> h = {
-      column("t", "s"),          column("q1", "rad"),           column("q2", "rad"),
-      column("q3", "m"),         column("q1_rate", "rad/s"),    column("slider_velocity", "m/s"),
-      column("knee", "rad"),     column("T_knee", "N m"),       column("kinetic_shank", "J"),
-      column("kinetic_thigh", "J"), column("kinetic_torso", "J"), column("potential_shank", "J"),
-      column("potential_thigh", "J"), column("potential_torso", "J"), column("kinetic", "J"),
-      column("potential", "J"),  column("total", "J"),          column("work", "J"),
-      column("slider_force", "N"), column("slider_power", "W"), column("knee_power", "W")};
+      header_cell("t", "s"),          header_cell("q1", "rad"),           header_cell("q2", "rad"),
+      header_cell("q3", "m"),         header_cell("q1_rate", "rad/s"),    header_cell("slider_velocity", "m/s"),
+      header_cell("knee", "rad"),     header_cell("T_knee", "N m"),       header_cell("kinetic_shank", "J"),
+      header_cell("kinetic_thigh", "J"), header_cell("kinetic_torso", "J"), header_cell("potential_shank", "J"),
+      header_cell("potential_thigh", "J"), header_cell("potential_torso", "J"), header_cell("kinetic", "J"),
+      header_cell("potential", "J"),  header_cell("total", "J"),          header_cell("work", "J"),
+      header_cell("slider_force", "N"), header_cell("slider_power", "W"), header_cell("knee_power", "W")};
   return h;
 }
 
@@ -241,7 +241,7 @@ const std::map<std::string, std::string>& summary_units() {
 void report(const Rower& rower, const RowingStrokeOptions& options, const RowingStrokeResult& r, StudyOutput& out) {
   const Model& model = rower.model;
   out.summary["model"] = model.name();
-  out.summary["parameters"] = model.changed_parameters().empty() ? "defaults (Table III)" : model.changed_parameters();
+  out.summary["changed_parameters"] = model.changed_parameters().empty() ? "defaults (Table III)" : model.changed_parameters();
   out.summary["start"] = {{"q1", rower.catch_q1}, {"q1_rate", 0.0}, {"knee", rower.catch_knee}};
   out.summary["options"] = {{"rtol", options.stroke.rtol}, {"duration", options.stroke.duration},
                             {"interval", options.stroke.interval}};

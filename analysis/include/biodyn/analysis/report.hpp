@@ -8,17 +8,17 @@
 #include <map>
 #include <string>
 
+#include "biodyn/units.hpp"  // header_cell: "name [unit]"
+
 namespace biodyn::studies {
 
 /// "%g" of v.
 std::string number(double v);
 /// v with `digits` decimals.
 std::string fixed(double v, int digits);
-/// A CSV header cell "name [unit]".
-std::string column(const std::string& name, const std::string& unit);
 /// The `units` object of a summary: every non-integer number in `summary`
-/// (or array of numbers) by its dotted path (array elements as `[]`, e.g.
-/// "rows[].per_start[].time"), its unit taken from `units` by the key's
+/// (or array of numbers) by its dotted path (array indices left out, e.g.
+/// "rows.per_start.time"), its unit taken from `units` by the key's
 /// bare name. Throws biodyn::Error for a number whose key has no unit (a
 /// study that forgot one).
 nlohmann::ordered_json units_of(const nlohmann::ordered_json& summary, const std::map<std::string, std::string>& units);
