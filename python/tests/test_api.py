@@ -74,9 +74,9 @@ def test_eval_matches_the_cli(cli):
         np.testing.assert_allclose(getattr(r, key), np.array(c[key]), rtol=1e-14, atol=1e-14, err_msg=key)
     for key in ("kinetic", "potential", "total"):
         assert r.energy[key] == pytest.approx(c["energy"][key], rel=1e-14, abs=1e-14)
-    assert r.outputs == pytest.approx(c["outputs"], rel=1e-14, abs=1e-14)
+    assert r.outputs == pytest.approx({o["name"]: o["value"] for o in c["outputs"]}, rel=1e-14, abs=1e-14)
     assert r.constraint_residual <= 1e-12
-    assert r.coordinates == c["coordinates"] and r.inputs == c["inputs"]
+    assert r.coordinates == [x["name"] for x in c["coordinates"]] and r.inputs == [x["name"] for x in c["inputs"]]
 
 
 def test_eval_dicts_and_arrays_agree():
