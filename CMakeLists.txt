@@ -45,6 +45,7 @@ include(biodynDependencies)
 biodyn_find_dependencies(find_package REQUIRED)
 
 # The data path: model file -> generator -> generated kernels -> runtime -> CLI/examples.
+add_subdirectory(input)  # the reading layer of every input file (yaml-cpp only)
 if(BIODYN_GENERATOR)
   add_executable(biodyn::biodyn-gen IMPORTED GLOBAL)
   set_target_properties(biodyn::biodyn-gen PROPERTIES IMPORTED_LOCATION ${BIODYN_GENERATOR})
@@ -92,7 +93,7 @@ if(BIODYN_INSTALL)
   # The package: cmake --install puts the libraries, headers, biodyn-gen, the CLI
   # and lib/cmake/biodyn (biodynConfig.cmake, its version file, the imported
   # targets, BiodynModels.cmake) into the prefix (docs/architecture.md).
-  set(install_targets biodyn_runtime biodyn_optimize)
+  set(install_targets biodyn_input biodyn_runtime biodyn_optimize)
   if(TARGET biodyn-gen)
     list(APPEND install_targets biodyn-gen)
   endif()
@@ -102,7 +103,7 @@ if(BIODYN_INSTALL)
   if(TARGET biodyn)
     install(TARGETS biodyn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
-  install(DIRECTORY runtime/include/ optimize/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY input/include/ runtime/include/ optimize/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   set(package_dir ${CMAKE_INSTALL_LIBDIR}/cmake/biodyn)
   install(EXPORT biodynTargets NAMESPACE biodyn:: DESTINATION ${package_dir})
   include(CMakePackageConfigHelpers)

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -27,20 +28,32 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+struct CommandHelp;
+
+// A number as model files write them (biodyn/input/number.hpp: 1.5, 90deg, pi/2).
 double parse_number(const std::string& text, const std::string& what);
 
-// "a=1,b=2" -> {(a, 1), (b, 2)}, in the order given.
-std::vector<std::pair<std::string, double>> parse_assignments(const std::string& text, const std::string& flag);
+// "a=1,b=2" -> {(a, 1), (b, 2)}, in the order given; numbers as parse_number.
+// A value written without pi or deg is multiplied by bare_scale(name) when
+// that is given (--degrees: angles given without a unit are in degrees).
+std::vector<std::pair<std::string, double>> parse_assignments(
+    const std::string& text, const std::string& flag,
+    const std::function<double(const std::string& name)>& bare_scale = {});
 
 struct Options {
   std::vector<std::string> positional;
   std::map<std::string, std::string> values;
-  bool json = false, degrees = false;
+  bool json = false, degrees = false, help = false;
 };
 
-// Parses argv[first..]: --json, --degrees and the options listed in `valued`
-// (as "--key value" or "--key=value"); anything else is positional.
-Options parse_options(int argc, char** argv, int first, const std::vector<std::string>& valued);
+// Parses argv[first..] for `command` (help.hpp): --json, --degrees, --help
+// and the command's options that take a value (as "--key value" or
+// "--key=value"); anything else is positional. An unknown option is answered
+// with the closest ones.
+Options parse_options(int argc, char** argv, int first, const CommandHelp& command);
+
+// --param of the command line, angle parameters in degrees with --degrees.
+std::vector<std::pair<std::string, double>> parameter_values(const Model& model, const Options& o);
 
 double parse_option_number(const Options& o, const std::string& key, double fallback);
 
@@ -72,10 +85,6 @@ InitialState read_initial_state(const Model& model, const Options& o);
 
 // Closes the loops at the initial state, naming changed parameters on failure.
 void assemble_initial(const Model& model, Data& data, const InitialState& s);
-
-// Reads an input-schedule file (docs/simulation.md); errors are one line
-// "FILE:LINE:COL: error: ...".
-ScheduledInputs read_schedule_file(const std::string& path, const Model& model);
 
 // Reads and checks a sweep file and expands its points, running nothing
 // (for the fuzz target; `biodyn sweep` reads it the same way).

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cli.hpp"
+#include "help.hpp"
 
 namespace {
 
@@ -17,48 +18,36 @@ using namespace biodyn::cli;
 using biodyn::escape_control;
 using biodyn::quote;
 
-constexpr const char* kUsage =
-    "usage: biodyn models [--json]\n"
-    "       biodyn describe MODEL [--json]\n"
-    "       biodyn eval MODEL [--q NAME=VALUE,...] [--qd NAME=VALUE,...] [--u NAME=VALUE,...]\n"
-    "                         [--param NAME=VALUE,...] [--preset NAME] [--degrees] [--json]\n"
-    "       biodyn simulate MODEL [--q ...] [--qd ...] [--u NAME=VALUE,... | --inputs SCHEDULE.yaml]\n"
-    "                         [--t-end T] [--until NAME=VALUE,...] [--rtol R] [--atol A] [--interval DT]\n"
-    "                         [--out CSV] [--plot PNG] [--animation GIF] [--max-rows N] [--param ...]\n"
-    "                         [--preset ...] [--degrees] [--json]\n"
-    "       biodyn studies\n"
-    "       biodyn study NAME [--out DIR] [--preset NAME,...] [--param NAME=VALUE,...] [--degrees]\n"
-    "                         [--set KEY=VALUE,...] [--model MODEL] [--json]\n"
-    "       biodyn optimize PROBLEM.yaml [--out PREFIX] [--intervals N] [--guess CSV] [--repeat N]\n"
-    "                         [--progress no] [--json]\n"
-    "       biodyn sweep SWEEP.yaml [--out DIR] [--jobs N] [--shard I/N] [--max-points N]\n"
-    "       biodyn sweep --merge DIR... [--out CSV]\n";
-
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
     if (argc < 2) throw UsageError("no command given");
     const std::string command = argv[1];
-    if (command == "--help" || command == "help") {
-      std::cout << kUsage;
+    if (command == "--help" || command == "-h" || command == "help") {
+      if (argc > 2) std::cout << command_help(find_command(argv[2]));
+      else std::cout << usage();
       return 0;
     }
-    if (command == "models") return command_models(parse_options(argc, argv, 2, {}));
-    if (command == "describe") return command_describe(parse_options(argc, argv, 2, {"--preset", "--param"}));
-    if (command == "eval")
-      return command_eval(parse_options(argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset"}));
+    if (command == "--version") {
+      std::cout << version() << "\n";
+      return 0;
+    }
+    // The command's options come from its entry in help.cpp's table.
+    const CommandHelp& entry = find_command(command);
+    const Options o = parse_options(argc, argv, 2, entry);
+    if (o.help) {
+      std::cout << command_help(entry);
+      return 0;
+    }
+    if (command == "models") return command_models(o);
+    if (command == "describe") return command_describe(o);
+    if (command == "eval") return command_eval(o);
     if (command == "studies") return command_studies();
-    if (command == "simulate")
-      return command_simulate(parse_options(
-          argc, argv, 2, {"--q", "--qd", "--u", "--param", "--preset", "--t-end", "--until", "--rtol", "--atol",
-                          "--interval", "--out", "--inputs", "--plot", "--animation", "--max-rows"}));
-    if (command == "optimize")
-      return command_optimize(parse_options(argc, argv, 2, {"--out", "--intervals", "--guess", "--progress", "--repeat"}));
-    if (command == "study")
-      return command_study(parse_options(argc, argv, 2, {"--out", "--preset", "--param", "--set", "--model"}));
-    if (command == "sweep")
-      return command_sweep(parse_options(argc, argv, 2, {"--out", "--jobs", "--shard", "--merge", "--max-points"}));
+    if (command == "simulate") return command_simulate(o);
+    if (command == "optimize") return command_optimize(o);
+    if (command == "study") return command_study(o);
+    if (command == "sweep") return command_sweep(o);
     throw UsageError("unknown command " + quote(command));
   } catch (const UsageError& e) {
     std::cerr << "biodyn: error: " << escape_control(e.what()) << " (biodyn --help shows the usage)\n";

@@ -4,23 +4,19 @@
 #include <cmath>
 #include <filesystem>
 
+#include "biodyn/input/number.hpp"
+#include "biodyn/input/suggest.hpp"
 #include "biodyn/load_model.hpp"
 #include "biodyn/registry.hpp"
 #include "cli.hpp"
+#include "help.hpp"
 
 namespace biodyn::cli {
 
-double parse_number(const std::string& text, const std::string& what) {
-  double value = 0.0;
-  const char* begin = text.data();
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(begin, end, value);
-  if (ec != std::errc() || ptr != end || text.empty() || !std::isfinite(value))
-    throw Error(what + ": " + quote(text) + " is not a finite number");
-  return value;
-}
+double parse_number(const std::string& text, const std::string& what) { return input::parse_number(text, what); }
 
-std::vector<std::pair<std::string, double>> parse_assignments(const std::string& text, const std::string& flag) {
+std::vector<std::pair<std::string, double>> parse_assignments(
+    const std::string& text, const std::string& flag, const std::function<double(const std::string& name)>& bare_scale) {
   std::vector<std::pair<std::string, double>> out;
   size_t start = 0;
   while (start <= text.size()) {
@@ -32,7 +28,10 @@ std::vector<std::pair<std::string, double>> parse_assignments(const std::string&
     const std::string name = item.substr(0, eq);
     for (const auto& [n, v] : out)
       if (n == name) throw Error(flag + ": " + quote(name) + " is given twice");
-    out.emplace_back(name, parse_number(item.substr(eq + 1), flag + " " + name));
+    const std::string value = item.substr(eq + 1);
+    const input::NumberResult r = input::evaluate_number(value);
+    if (r.problem) throw Error(input::number_message(value, flag + " " + name, *r.problem));
+    out.emplace_back(name, r.value * (bare_scale && !r.unit ? bare_scale(name) : 1.0));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -40,14 +39,21 @@ std::vector<std::pair<std::string, double>> parse_assignments(const std::string&
 }
 
 
-Options parse_options(int argc, char** argv, int first, const std::vector<std::string>& valued) {
+Options parse_options(int argc, char** argv, int first, const CommandHelp& command) {
   Options o;
+  std::vector<std::string> valued, known;
+  for (const OptionHelp& option : command.options) {
+    if (option.value) valued.emplace_back(option.name);
+    known.emplace_back(option.name);
+  }
   for (int i = first; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json") {
       o.json = true;
     } else if (a == "--degrees") {
       o.degrees = true;
+    } else if (a == "--help" || a == "-h") {
+      o.help = true;
     } else if (a.rfind("--", 0) == 0) {
       std::string key = a, value;
       const size_t eq = a.find('=');
@@ -56,7 +62,7 @@ Options parse_options(int argc, char** argv, int first, const std::vector<std::s
         value = a.substr(eq + 1);
       }
       if (std::find(valued.begin(), valued.end(), key) == valued.end())
-        throw UsageError("unknown option " + quote(key));
+        throw UsageError("unknown option " + quote(key) + " of biodyn " + command.name + input::hint(key, known));
       if (eq == std::string::npos) {
         if (i + 1 >= argc) throw UsageError(key + " needs a value");
         value = argv[++i];
@@ -97,26 +103,20 @@ Model configured_model(const Options& o) {
   if (o.positional.empty()) throw UsageError("no model given (biodyn models lists them)");
   if (o.positional.size() > 1) throw UsageError("unexpected argument " + quote(o.positional[1]));
   Model model(find_model(o.positional[0]));
-  if (auto it = o.values.find("--preset"); it != o.values.end()) {
-    // Several presets apply in order: --preset recumbent,seed_compatible.
-    size_t start = 0;
-    const std::string& list = it->second;
-    while (start <= list.size()) {
-      const size_t comma = list.find(',', start);
-      model = model.with_preset(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-  }
-  if (auto it = o.values.find("--param"); it != o.values.end()) {
-    auto values = parse_assignments(it->second, "--param");
-    // --degrees: parameters in rad (seat angle xi, ankle limits) are given in degrees.
-    for (auto& [name, value] : values)
-      if (o.degrees && std::string_view(model.info().parameters[model.parameter_index(name)].unit) == "rad")
-        value *= M_PI / 180.0;
-    model = model.with_parameters(values);
-  }
+  // Several presets apply in order: --preset recumbent,seed_compatible.
+  if (auto it = o.values.find("--preset"); it != o.values.end()) model = model.with_presets(it->second);
+  if (o.values.count("--param")) model = model.with_parameters(parameter_values(model, o));
   return model;
+}
+
+std::vector<std::pair<std::string, double>> parameter_values(const Model& model, const Options& o) {
+  const auto it = o.values.find("--param");
+  if (it == o.values.end()) return {};
+  // --degrees: parameters in rad (seat angle xi, ankle limits) given without a unit are in degrees.
+  return parse_assignments(it->second, "--param", [&](const std::string& name) {
+    const bool angle = std::string_view(model.info().parameters[model.parameter_index(name)].unit) == "rad";
+    return o.degrees && angle ? M_PI / 180.0 : 1.0;
+  });
 }
 
 
@@ -125,14 +125,17 @@ InitialState read_initial_state(const Model& model, const Options& o) {
   const int ni = model.num_independent();
   InitialState s{Eigen::VectorXd(ni), Eigen::VectorXd::Zero(ni), Eigen::VectorXd::Zero(model.num_inputs())};
   for (int k = 0; k < ni; ++k) s.q[k] = info.coordinates[info.independent_index[k]].guess;
+  // --degrees: angles (and angular rates) given without a unit are in degrees.
+  const auto bare_scale = [&](const std::string& name) {
+    const int k = model.independent_position(name);
+    const bool angle = std::string_view(info.coordinates[info.independent_index[k]].unit) == "rad";
+    return o.degrees && angle ? M_PI / 180.0 : 1.0;
+  };
   for (const char* flag : {"--q", "--qd"}) {
     auto it = o.values.find(flag);
     if (it == o.values.end()) continue;
-    for (const auto& [name, value] : parse_assignments(it->second, flag)) {
-      const int k = model.independent_position(name);
-      const bool angle = std::string_view(info.coordinates[info.independent_index[k]].unit) == "rad";
-      (std::string_view(flag) == "--q" ? s.q : s.qd)[k] = value * (o.degrees && angle ? M_PI / 180.0 : 1.0);
-    }
+    for (const auto& [name, value] : parse_assignments(it->second, flag, bare_scale))
+      (std::string_view(flag) == "--q" ? s.q : s.qd)[model.independent_position(name)] = value;
   }
   if (auto it = o.values.find("--u"); it != o.values.end())
     for (const auto& [name, value] : parse_assignments(it->second, "--u")) s.u[model.input_index(name)] = value;

@@ -9,7 +9,9 @@
 
 #include "biodyn/drawing.hpp"
 #include "biodyn/finite.hpp"
+#include "biodyn/input/suggest.hpp"
 #include "biodyn/io.hpp"
+#include "biodyn/schedule_file.hpp"
 #include "biodyn/simulate.hpp"
 #include "cli.hpp"
 
@@ -100,22 +102,30 @@ int command_simulate(const Options& o) {
   if (!(interval >= 0)) throw Error("--interval must be >= 0 (0: every integrator step), got " + std::to_string(interval));
   std::vector<Event> events;
   if (auto it = o.values.find("--until"); it != o.values.end()) {
-    for (const auto& [name, value] : parse_assignments(it->second, "--until")) {
+    // A coordinate or an output; --degrees: angles given without a unit are in degrees.
+    const auto find = [&](const std::string& name) -> std::pair<Event::Source, int> {
+      std::vector<std::string> names;
+      for (int i = 0; i < info.num_coordinates; ++i) {
+        if (name == info.coordinates[i].name) return {Event::Source::kCoordinate, i};
+        names.emplace_back(info.coordinates[i].name);
+      }
+      for (int i = 0; i < info.num_outputs; ++i) {
+        if (name == info.outputs[i].name) return {Event::Source::kOutput, i};
+        names.emplace_back(info.outputs[i].name);
+      }
+      throw Error("--until: unknown coordinate or output " + quote(name) + " of model " + info.name +
+                  input::hint(name, names));
+    };
+    const auto bare_scale = [&](const std::string& name) {
+      const auto [source, i] = find(name);
+      const char* unit = source == Event::Source::kCoordinate ? info.coordinates[i].unit : info.outputs[i].unit;
+      return o.degrees && std::string_view(unit) == "rad" ? M_PI / 180.0 : 1.0;
+    };
+    for (const auto& [name, value] : parse_assignments(it->second, "--until", bare_scale)) {
       Event e;
       e.name = name;
-      bool found = false;
-      for (int i = 0; i < info.num_coordinates && !found; ++i)
-        if (name == info.coordinates[i].name) {
-          e.source = Event::Source::kCoordinate, e.index = i, found = true;
-          const bool angle = std::string_view(info.coordinates[i].unit) == "rad";
-          e.value = value * (o.degrees && angle ? M_PI / 180.0 : 1.0);
-        }
-      if (!found) {
-        e.source = Event::Source::kOutput;
-        e.index = model.output_index(name);  // throws, listing the outputs
-        const bool angle = std::string_view(info.outputs[e.index].unit) == "rad";
-        e.value = value * (o.degrees && angle ? M_PI / 180.0 : 1.0);
-      }
+      std::tie(e.source, e.index) = find(name);
+      e.value = value;
       events.push_back(e);
     }
   }

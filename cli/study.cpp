@@ -25,12 +25,7 @@ int command_study(const Options& o) {
   if (auto it = o.values.find("--preset"); it != o.values.end()) args.preset = it->second;
   if (auto it = o.values.find("--model"); it != o.values.end()) args.model = it->second;
   const Model model(find_model(args.model.empty() ? study.model : args.model));
-  if (auto it = o.values.find("--param"); it != o.values.end()) {
-    args.parameters = parse_assignments(it->second, "--param");
-    for (auto& [name, value] : args.parameters)
-      if (o.degrees && std::string_view(model.info().parameters[model.parameter_index(name)].unit) == "rad")
-        value *= M_PI / 180.0;
-  }
+  args.parameters = parameter_values(model, o);
   if (auto it = o.values.find("--set"); it != o.values.end())
     for (const auto& [key, value] : parse_assignments(it->second, "--set")) args.options[key] = value;
   args.quiet = o.json;

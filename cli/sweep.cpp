@@ -31,7 +31,8 @@
 
 #include "biodyn/io.hpp"
 #include "biodyn/registry.hpp"
-#include "biodyn/yaml_input.hpp"
+#include "biodyn/input/suggest.hpp"
+#include "biodyn/input/yaml.hpp"
 #include "cli.hpp"
 #include "study.hpp"
 
@@ -69,19 +70,13 @@ struct Sweep {
 
 class SweepFile {
  public:
-  explicit SweepFile(std::string path) : path_(std::move(path)) {}
+  explicit SweepFile(const std::string& path) : doc_(input::Document::load(path, "sweep file")) {}
 
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { fail_at(path_, node, message); }
+  const input::Document& doc() const { return doc_; }
 
-  double number(const YAML::Node& node, const std::string& what) const {
-    if (!node.IsScalar()) fail(node, what + ": expected a number");
-    const std::string& text = node.Scalar();
-    double value = 0;
-    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(value))
-      fail(node, what + ": " + quote(text) + " is not a finite number");
-    return value;
-  }
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { doc_.fail(node, message); }
+
+  double number(const YAML::Node& node, const std::string& what) const { return doc_.number(node, what); }
 
   std::string text(const YAML::Node& node, const std::string& what) const {
     if (!node.IsScalar() || node.Scalar().empty()) fail(node, what + ": expected a name");
@@ -96,11 +91,7 @@ class SweepFile {
     if (node.IsSequence()) {
       for (const auto& v : node) out.push_back(number(v, "grid " + quote(key)));
     } else if (node.IsMap()) {
-      for (const auto& kv : node) {
-        const std::string k = kv.first.Scalar();
-        if (k != "from" && k != "to" && k != "step" && k != "count")
-          fail(kv.first, "grid " + quote(key) + ": unknown key " + quote(k) + " (expected from, to and step or count)");
-      }
+      doc_.check_keys(node, "grid " + quote(key), {"from", "to", "step", "count"});
       if (!node["from"] || !node["to"] || (!node["step"] == !node["count"]))
         fail(node, "grid " + quote(key) + ": expected {from: A, to: B, step: S} or {from: A, to: B, count: K}");
       const double from = number(node["from"], key + ".from"), to = number(node["to"], key + ".to");
@@ -134,7 +125,7 @@ class SweepFile {
   }
 
  private:
-  std::string path_;
+  input::Document doc_;
 };
 
 // A varied or fixed quantity: a model parameter NAME, a study option
@@ -183,8 +174,9 @@ std::pair<std::string, std::string> classify(const SweepFile& f, const YAML::Nod
     return {"--t-end", ""};
   }
   if (!head.empty())
-    f.fail(key_node, quote(key) + ": unknown prefix '" + head + ".' (expected a parameter of " + model.name() +
-                         ", set.KEY, q.NAME, qd.NAME, u.NAME, until.NAME or t_end)");
+    f.fail(key_node, quote(key) + ": unknown prefix " + quote(head + ".") +
+                         input::hint(head, {"set", "q", "qd", "u", "until"}) + " (expected a parameter of " +
+                         model.name() + ", set.KEY, q.NAME, qd.NAME, u.NAME, until.NAME or t_end)");
   check([&] { model.parameter_index(name); });
   return {"--param", name};
 }
@@ -218,9 +210,9 @@ constexpr size_t kDefaultMaxPoints = 100000;
 
 Plan read_sweep(const std::string& path, size_t max_points) {
   SweepFile f(path);
-  const YAML::Node root = load_yaml_file(path, "sweep file");
+  const YAML::Node& root = f.doc().root();
   if (!root.IsMap()) f.fail(root, "expected a mapping with study: or simulate:, and grid: or points:");
-  check_keys(path, root, "the sweep file",
+  f.doc().check_keys(root, "the sweep file",
              {"name", "study", "simulate", "model", "preset", "degrees", "fixed", "grid", "points", "columns"});
   Plan plan;
   Sweep& s = plan.sweep;
@@ -271,10 +263,7 @@ Plan read_sweep(const std::string& path, size_t max_points) {
     s.fixed_args.insert(s.fixed_args.end(), {"--preset", preset});
   }
   if (root["degrees"]) {
-    const YAML::Node n = root["degrees"];
-    if (!n.IsScalar() || (n.Scalar() != "true" && n.Scalar() != "false"))
-      f.fail(n, "degrees: expected true or false");
-    if (n.Scalar() == "true") s.fixed_args.push_back("--degrees");
+    if (f.doc().boolean(root["degrees"], "degrees")) s.fixed_args.push_back("--degrees");
   }
 
   // Fixed values: the same grammar as the grid's keys, one value each.
@@ -494,10 +483,10 @@ std::string table(const ordered_json& id, const std::vector<std::string>& chosen
     const ordered_json& r = results[i];
     if (r.is_null()) continue;  // another shard's point
     out += std::to_string(i + 1);
-    for (const auto& v : r["values"]) out += "," + number_text(v.get<double>());
+    for (const auto& v : r["values"]) out.append(",").append(number_text(v.get<double>()));
     const bool ok = r["status"] == "ok";
     out += "," + r["status"].get<std::string>();
-    for (const auto& c : columns) out += "," + (ok ? cell(field(r["summary"], c)) : "");
+    for (const auto& c : columns) out.append(",").append(ok ? cell(field(r["summary"], c)) : "");
     out += "," + (ok ? "" : csv_cell(r.value("error", ""))) + "\n";
   }
   return out;

@@ -1,5 +1,5 @@
 # libbiodyn: everything downstream of the generated kernels. Needs Eigen,
-# SUNDIALS and SuiteSparse (cmake/biodynDependencies.cmake).
+# SUNDIALS, SuiteSparse and biodyn::input (yaml-cpp) (cmake/biodynDependencies.cmake).
 add_library(biodyn_runtime STATIC
   src/model.cpp
   src/dynamics.cpp
@@ -7,16 +7,23 @@ add_library(biodyn_runtime STATIC
   src/io.cpp
   src/simulate.cpp
   src/sparse.cpp
-  src/load_model.cpp)
+  src/load_model.cpp
+  src/schedule_file.cpp)
 add_library(biodyn::runtime ALIAS biodyn_runtime)
 set_target_properties(biodyn_runtime PROPERTIES EXPORT_NAME runtime)
 target_include_directories(biodyn_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(biodyn_runtime PUBLIC Eigen3::Eigen
+target_link_libraries(biodyn_runtime PUBLIC Eigen3::Eigen biodyn::input
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunnonlinsolfixedpoint_shared
           biodyn::suitesparse ${CMAKE_DL_LIBS})
 target_compile_features(biodyn_runtime PUBLIC cxx_std_20)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
+  # GCC 12 misreads Eigen's aligned_free (Eigen/src/Core/util/Memory.h) inlined
+  # into a Model's copy in dynamics.cpp as a use after free: a false positive,
+  # silenced for that file only.
+  set_source_files_properties(src/dynamics.cpp PROPERTIES COMPILE_OPTIONS -Wno-use-after-free)
+endif()
 
 # Models at run time (src/load_model.cpp) compile kernels with this build's
 # compiler and flags, and run this build's generator (or the installed one).

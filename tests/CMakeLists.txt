@@ -26,6 +26,7 @@ set(BIODYN_LONG_TESTS
 biodyn_add_test(dynamics_test biodyn::models)
 biodyn_add_test(allocation_test biodyn::models)
 biodyn_add_test(io_test biodyn::runtime)
+biodyn_add_test(input_test biodyn::input)
 biodyn_add_test(simulate_test biodyn::models)
 biodyn_add_test(derivative_kernels_test biodyn::models)
 biodyn_add_test(optimize_test biodyn::models biodyn::optimize)
@@ -78,6 +79,9 @@ foreach(case "bicycle_1dof;recumbent" "bicycle_3dof;recumbent" "bicycle_3dof;rai
                    --biodyn $<TARGET_FILE:biodyn> --model ${model} --preset ${preset} --states 30)
 endforeach()
 
+# --version, every command's --help, deg and pi on the command line, "did you mean".
+add_test(NAME cli_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_help.sh $<TARGET_FILE:biodyn>
+         $<TARGET_FILE:biodyn::biodyn-gen> ${PROJECT_VERSION})
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:biodyn>)
 # Outputs: hostile paths, names leaving their folder, limits, partial files,
 # kills (no temporaries, no orphans), one sweep per folder.

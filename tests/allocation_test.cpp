@@ -238,7 +238,9 @@ TEST_P(EveryModelAndSolver, HotPathDoesNotAllocate) {
     long excused = 0;
     if (cholmod) {
       // (CHOLMOD's malloc is seen only where malloc is counted, not under AddressSanitizer.)
-      if (BIODYN_COUNTS_MALLOC) EXPECT_GT(counts[2], 0) << "CHOLMOD no longer allocates: remove the exception";
+      if (BIODYN_COUNTS_MALLOC) {
+        EXPECT_GT(counts[2], 0) << "CHOLMOD no longer allocates: remove the exception";
+      }
       excused = counts[2];
     }
     EXPECT_EQ(watch.allocations() - excused, 0) << "heap allocations on the hot path, step " << step << ": " << culprits;

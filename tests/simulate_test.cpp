@@ -43,7 +43,9 @@ void expect_energy_balance(const Model& model, const biodyn::InputSchedule& inpu
   });
   EXPECT_LT(worst / scale, 1e-8) << model.name() << ": energy balance";
   EXPECT_LT(worst_residual, 1e-12) << model.name() << ": constraint residual";
-  if (crank) EXPECT_EQ(sim.fired().size(), 1u) << model.name() << ": the crank did not turn once before " << t_end << " s";
+  if (crank) {
+    EXPECT_EQ(sim.fired().size(), 1u) << model.name() << ": the crank did not turn once before " << t_end << " s";
+  }
 }
 
 TEST(Simulate, FourBarEnergyBalanceWithTorqueAndDamping) {

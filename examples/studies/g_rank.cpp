@@ -100,7 +100,7 @@ struct Search {
   double best = std::numeric_limits<double>::infinity();
   std::array<double, 3> best_x{};
   int evaluations = 0;
-  std::map<std::string, int> statuses;  // how the local searches stopped (run_nlopt), counted
+  std::map<std::string, int> statuses{};  // how the local searches stopped (run_nlopt), counted
 };
 
 double search_objective(unsigned, const double* x, double*, void* context) {

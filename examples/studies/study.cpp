@@ -4,6 +4,7 @@
 
 #include "biodyn/error.hpp"
 #include "biodyn/finite.hpp"
+#include "biodyn/input/suggest.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/registry.hpp"
 #include <algorithm>
@@ -52,12 +53,12 @@ bool register_study(const Study& study) {
 std::span<const Study> all_studies() { return registry(); }
 
 const Study& find_study(std::string_view name) {
-  std::string known;
+  std::vector<std::string> known;
   for (const Study& s : all_studies()) {
     if (name == s.name) return s;
-    known += (known.empty() ? "" : ", ") + std::string(s.name);
+    known.emplace_back(s.name);
   }
-  throw Error("unknown study '" + std::string(name) + "'; known studies: " + known);
+  throw Error("unknown study " + quote(name) + input::hint(name, known) + " (biodyn studies lists them)");
 }
 
 std::string run_study(const Study& study, const StudyArgs& args) {
@@ -68,13 +69,7 @@ std::string run_study(const Study& study, const StudyArgs& args) {
 
 Model configured_model(const char* name, const StudyArgs& args) {
   Model model(find_model(name));
-  size_t start = 0;
-  while (!args.preset.empty() && start <= args.preset.size()) {
-    const size_t comma = args.preset.find(',', start);
-    model = model.with_preset(args.preset.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
+  if (!args.preset.empty()) model = model.with_presets(args.preset);
   if (!args.parameters.empty()) model = model.with_parameters(args.parameters);
   return model;
 }
@@ -87,9 +82,7 @@ double option(const StudyArgs& args, const std::string& key, double fallback) {
 void allow_options(const StudyArgs& args, const std::string& study, const std::vector<std::string>& keys) {
   for (const auto& [key, value] : args.options) {
     if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
-    std::string known;
-    for (const auto& k : keys) known += (known.empty() ? "" : ", ") + k;
-    throw Error("study " + study + ": unknown option '" + key + "'; expected one of: " + (known.empty() ? "(none)" : known));
+    throw Error("study " + study + ": unknown option " + quote(key) + input::hint(key, keys));
   }
 }
 

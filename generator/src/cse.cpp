@@ -35,11 +35,11 @@ enum class Kind { kSymbol, kNumber, kAdd, kMul, kPow, kFunction };
 
 struct Node {
   Kind kind;
-  std::string text;              // symbol's C++ name, function name
+  std::string text{};            // symbol's C++ name, function name
   double value = 0;              // number; add: constant term; mul: coefficient; pow: numeric exponent
   bool symbolic_exponent = false;  // pow: children[1] is the exponent
-  std::vector<int> children;     // add: terms; mul: factors; pow: base (and exponent); function: arguments
-  std::vector<double> scales;    // add: coefficient of each term
+  std::vector<int> children{};   // add: terms; mul: factors; pow: base (and exponent); function: arguments
+  std::vector<double> scales{};  // add: coefficient of each term
   std::uint64_t key = 0;
 };
 

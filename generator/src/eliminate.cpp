@@ -31,7 +31,9 @@ class Lets {
           out(i, j) = out(j, i);
           continue;
         }
-        out(i, j) = name(m(i, j), prefix + "_" + std::to_string(i) + (m.cols() > 1 ? "_" + std::to_string(j) : ""));
+        std::string element = prefix + "_" + std::to_string(i);
+        if (m.cols() > 1) element.append("_").append(std::to_string(j));
+        out(i, j) = name(m(i, j), element);
       }
     }
     return out;

@@ -21,6 +21,8 @@
 #include <string>
 #include <thread>
 
+#include "biodyn/error.hpp"
+#include "biodyn/input/suggest.hpp"
 #include "chain.hpp"
 #include "ladder.hpp"
 #include "derive.hpp"
@@ -32,14 +34,28 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr const char* kUsage =
+    "usage: biodyn-gen MODEL.yaml --out DIR [OPTIONS]   derive a model file's equations, write DIR/NAME.hpp, .cpp\n"
+    "       biodyn-gen chain N [--out FILE]             write the pendulum_chain_N model file\n"
+    "       biodyn-gen ladder N [--bodies] [--out FILE] write the loop_ladder_N model file\n"
+    "\noptions:\n"
+    "  --out DIR                    the folder for the generated kernels (required)\n"
+    "  --derivation jacobian|lagrange  the derivation of the equations (default jacobian)\n"
+    "  --expect-name NAME           refuse a file whose name: differs\n"
+    "  --optimal-control auto|yes|no   also emit the optimal-control derivative kernels (default auto)\n"
+    "  --no-split                   one function per kernel (to measure what splitting saves)\n"
+    "  --quiet                      print no operation counts\n"
+    "  --max-expression-depth N     nesting allowed in an expression (default 64)\n"
+    "  --max-expression-length N    characters allowed in an expression (default 4000)\n"
+    "  --max-count N                entries allowed in one section (default 5000)\n"
+    "  --time-limit SECONDS         the longest the derivation may take (default 600)\n"
+    "  --version                    print the version and exit\n"
+    "  --help                       print this help and exit\n"
+    "\nexample:\n"
+    "  biodyn-gen models/four_bar.yaml --out generated/four_bar\n";
+
 [[noreturn]] void usage_error(const std::string& message) {
-  std::cerr << "biodyn-gen: error: " << message
-            << "\nusage: biodyn-gen MODEL.yaml --out DIR [--derivation jacobian|lagrange] [--no-split] [--quiet]\n"
-               "                  [--optimal-control auto|yes|no]\n"
-               "                  [--max-expression-depth N (64)] [--max-expression-length N (4000)] [--max-count N (5000)]\n"
-               "                  [--time-limit SECONDS (600)]\n"
-               "       biodyn-gen chain N [--out FILE]\n"
-               "       biodyn-gen ladder N [--bodies] [--out FILE]\n";
+  std::cerr << "biodyn-gen: error: " << message << " (biodyn-gen --help shows the usage)\n";
   std::exit(2);
 }
 
@@ -157,7 +173,11 @@ int main(int argc, char** argv) {
     if (argc >= 2 && (std::string(argv[1]) == "chain" || std::string(argv[1]) == "ladder"))
       return run_model_file(argc, argv);
     if (argc >= 2 && std::string(argv[1]) == "--version") {
-      std::cout << "biodyn-gen " << kGeneratorVersion << "\n";
+      std::cout << "biodyn-gen " << kGeneratorVersion << " (biodyn " << BIODYN_VERSION << ")\n";
+      return 0;
+    }
+    if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+      std::cout << kUsage;
       return 0;
     }
     std::string out_dir, derivation_name = "jacobian", expect_name, optimal_control_name = "auto";
@@ -178,7 +198,11 @@ int main(int argc, char** argv) {
       else if (a == "--time-limit" && i + 1 < argc) time_limit = static_cast<double>(limit_option(a, argv[++i], 86400 * 7));
       else if (a == "--quiet") quiet = true;
       else if (a == "--no-split") split = false;  // one function per kernel, for measuring what splitting saves
-      else if (!a.empty() && a[0] == '-') usage_error("unknown option '" + a + "'");
+      else if (!a.empty() && a[0] == '-')
+        usage_error("unknown option " + biodyn::quote(a) +
+                    biodyn::input::hint(a, {"--out", "--derivation", "--expect-name", "--optimal-control", "--no-split",
+                                            "--quiet", "--max-expression-depth", "--max-expression-length",
+                                            "--max-count", "--time-limit", "--version", "--help"}));
       else if (model_path.empty()) model_path = a;
       else usage_error("more than one model file given ('" + model_path + "', '" + a + "')");
     }

@@ -14,6 +14,9 @@
 #include <set>
 #include <sstream>
 
+#include "biodyn/error.hpp"
+#include "biodyn/input/number.hpp"
+#include "biodyn/input/yaml.hpp"
 #include "numeric_eval.hpp"
 
 namespace biodyn::gen {
@@ -122,8 +125,8 @@ std::pair<int, size_t> nesting_depth(const std::string& text, int limit) {
 
 class Reader {
  public:
-  Reader(std::string path, std::string text, const ParseLimits& limits)
-      : path_(std::move(path)), text_(std::move(text)), limits_(limits) {}
+  Reader(input::Document doc, const ParseLimits& limits)
+      : doc_(std::move(doc)), path_(doc_.path()), text_(doc_.text()), limits_(limits) {}
 
   Model read();
 
@@ -134,33 +137,10 @@ class Reader {
     os << path_ << ":" << line << ":" << column << ": error: " << message;
     throw ModelError(os.str());
   }
-  // `offset` counts characters of the scalar's value; the source may fold
-  // it over several lines or quote it, so walk the source from the node's
-  // start to find the line and column.
+  // `offset` counts characters of the scalar's value (the layer finds its
+  // line and column in the source).
   [[noreturn]] void fail(const YAML::Node& node, const std::string& message, int offset = 0) const {
-    const YAML::Mark m = node.Mark();
-    if (m.is_null()) fail_at(1, 1, message);
-    int line = m.line + 1, column = m.column + 1;
-    if (offset > 0 && node.IsScalar()) {
-      const std::string& value = node.Scalar();
-      size_t j = static_cast<size_t>(m.pos);
-      if (j < text_.size() && (text_[j] == '"' || text_[j] == '\'')) ++j, ++column;
-      for (int i = 0; i < offset && i < static_cast<int>(value.size()) && j < text_.size(); ++i) {
-        if (value[i] == text_[j]) {
-          ++j, ++column;
-        } else if (std::isspace(static_cast<unsigned char>(text_[j]))) {
-          // A folded line break: the value has one space where the source has
-          // a newline and indentation.
-          while (j < text_.size() && std::isspace(static_cast<unsigned char>(text_[j]))) {
-            if (text_[j] == '\n') ++line, column = 0;
-            ++j, ++column;
-          }
-        } else {
-          ++j, ++column;
-        }
-      }
-    }
-    fail_at(line, column, message);
+    doc_.fail(node, message, static_cast<size_t>(std::max(offset, 0)));
   }
   SourceLocation where(const YAML::Node& node) const {
     const YAML::Mark m = node.Mark();
@@ -172,19 +152,10 @@ class Reader {
   void expect_map(const YAML::Node& node, const std::string& what) const {
     if (!node.IsMap()) fail(node, what + " must be a mapping (key: value)");
   }
+  // Keys are plain and unique already (the layer checks them at loading).
   void expect_keys(const YAML::Node& node, const std::string& what,
                    const std::set<std::string>& allowed) const {
-    expect_map(node, what);
-    std::set<std::string> seen;
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      const std::string key = scalar(it->first, what + " key");
-      if (!allowed.count(key)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(it->first, "unknown key '" + echo(key) + "' in " + what + "; expected one of: " + list);
-      }
-      if (!seen.insert(key).second) fail(it->first, "key '" + echo(key) + "' given twice in " + what);
-    }
+    doc_.check_keys(node, what, allowed);
   }
   std::string scalar(const YAML::Node& node, const std::string& what) const {
     if (node.IsNull()) fail(node, what + " is empty; expected a value");
@@ -223,7 +194,6 @@ class Reader {
       fail(key, kind + " name '" + echo(name) + "' has " + std::to_string(name.size()) + " characters; at most " +
                     std::to_string(limits_.max_name_length) + " are allowed");
   }
-  void check_structure(const YAML::Node& root);
   void check_finite(const YAML::Node& node, const std::string& what, const ex& e) const;
 
   // ----- expressions ------------------------------------------------------
@@ -253,6 +223,7 @@ class Reader {
   void check_partition(const YAML::Node& root);
   void assemble_reference(const YAML::Node& root);
 
+  input::Document doc_;
   std::string path_, text_;
   ParseLimits limits_;
   Model model_;
@@ -270,18 +241,7 @@ class Reader {
 // column.
 ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned allow) {
   std::string text = scalar(node, what);
-  bool degrees = false;
-  {
-    static const std::string suffix = " deg";
-    std::string trimmed = text;
-    while (!trimmed.empty() && std::isspace(static_cast<unsigned char>(trimmed.back())))
-      trimmed.pop_back();
-    if (trimmed.size() > suffix.size() &&
-        trimmed.compare(trimmed.size() - suffix.size(), suffix.size(), suffix) == 0) {
-      text = trimmed.substr(0, trimmed.size() - suffix.size());
-      degrees = true;
-    }
-  }
+  const bool degrees = input::strip_degrees(text);  // "90 deg", "(a + b) deg": as every input reads it
   if (text.find_first_not_of(" \t") == std::string::npos)
     fail(node, what + " is empty; expected an expression");
   if (text.size() > limits_.max_expression_length)
@@ -462,12 +422,8 @@ void Reader::check_finite(const YAML::Node& node, const std::string& what, const
   }
 }
 
-double Reader::constant(const YAML::Node& node, const std::string& what) {
-  const ex e = expression(node, what, 0);
-  const auto value = numeric_value(e, {});
-  if (!value) fail(node, what + " must be a real number, got '" + echo(node.Scalar()) + "'");
-  return *value;
-}
+// A plain number: the reading layer's, as in every input file.
+double Reader::constant(const YAML::Node& node, const std::string& what) { return doc_.number(node, what); }
 
 std::pair<ex, ex> Reader::vector2(const YAML::Node& node, const std::string& what, unsigned allow) {
   if (!node.IsSequence() || node.size() != 2)
@@ -865,83 +821,9 @@ void Reader::assemble_reference(const YAML::Node& root) {
   }
 }
 
-// The YAML tree within the limits before anything is read from it: nesting
-// depth, entries per list or mapping, and nodes and characters in all (an
-// alias counts at every use, so a few lines cannot stand for billions).
-void Reader::check_structure(const YAML::Node& root) {
-  size_t nodes = 0, characters = 0;
-  const std::function<void(const YAML::Node&, int)> walk = [&](const YAML::Node& node, int depth) {
-    if (depth > limits_.max_yaml_depth)
-      fail(node, "YAML lists and mappings nest " + std::to_string(depth) + " deep here; at most " +
-                     std::to_string(limits_.max_yaml_depth) + " levels are allowed");
-    if (++nodes > limits_.max_yaml_nodes)
-      fail(node, "the model file has more than " + std::to_string(limits_.max_yaml_nodes) +
-                     " YAML values (counting every use of an alias)");
-    if (node.IsScalar()) {
-      characters += node.Scalar().size();
-      if (characters > limits_.max_file_bytes)
-        fail(node, "the model file's values add up to more than " + std::to_string(limits_.max_file_bytes) +
-                       " characters (counting every use of an alias)");
-      return;
-    }
-    if (!node.IsMap() && !node.IsSequence()) return;
-    if (node.size() > limits_.max_count)
-      fail(node, "this " + std::string(node.IsMap() ? "mapping" : "list") + " has " + std::to_string(node.size()) +
-                     " entries; at most " + std::to_string(limits_.max_count) + " are allowed (raise --max-count)");
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      if (node.IsMap()) {
-        walk(it->first, depth + 1);
-        walk(it->second, depth + 1);
-      } else {
-        walk(*it, depth + 1);
-      }
-    }
-  };
-  walk(root, 1);
-}
-
 Model Reader::read() {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text_);
-  } catch (const YAML::DeepRecursion& e) {
-    fail_at(e.mark.line + 1, e.mark.column + 1,
-            "YAML lists and mappings nest too deep here; at most " + std::to_string(limits_.max_yaml_depth) +
-                " levels are allowed");
-  } catch (const YAML::ParserException& e) {
-    // yaml-cpp reports an unclosed [ or { where it gave up; point at the
-    // opener instead, the innermost one still open there.
-    if (e.msg.find("flow not found") != std::string::npos && e.mark.pos >= 0) {
-      std::vector<std::pair<int, int>> open;  // line, column
-      int line = 1, column = 1;
-      char quote = 0;
-      bool comment = false;
-      for (size_t i = 0; i < static_cast<size_t>(e.mark.pos) && i < text_.size(); ++i, ++column) {
-        const char c = text_[i];
-        if (c == '\n') {
-          ++line, column = 0, comment = false;
-          continue;
-        }
-        if (comment) continue;
-        if (quote) {
-          if (c == quote) quote = 0;
-        } else if (c == '"' || c == '\'') {
-          quote = c;
-        } else if (c == '#') {
-          comment = true;
-        } else if (c == '[' || c == '{') {
-          open.emplace_back(line, column);
-        } else if ((c == ']' || c == '}') && !open.empty()) {
-          open.pop_back();
-        }
-      }
-      if (!open.empty())
-        fail_at(open.back().first, open.back().second, "malformed YAML: this bracket is never closed (" + echo(e.msg) + ")");
-    }
-    fail_at(e.mark.line + 1, e.mark.column + 1, "malformed YAML: " + echo(e.msg));
-  }
+  const YAML::Node& root = doc_.root();  // loaded within the limits (input::Document)
   if (!root.IsMap()) fail_at(1, 1, "a model file must be a YAML mapping with keys such as name, coordinates, segments");
-  check_structure(root);
   expect_keys(root, "the model file",
               {"name", "description", "planar", "gravity", "parameters", "presets", "coordinates", "points",
                "segments", "constraints", "branch", "checks", "inputs", "loads", "outputs", "drawing"});
@@ -990,39 +872,38 @@ Model Reader::read() {
   return model_;
 }
 
-}  // namespace
+// The reading layer's limits for a model file.
+input::Limits yaml_limits(const ParseLimits& limits) {
+  input::Limits l;
+  l.max_file_bytes = limits.max_file_bytes;
+  l.max_depth = limits.max_yaml_depth;
+  l.max_nodes = limits.max_yaml_nodes;
+  l.max_entries = limits.max_count;
+  l.entries_advice = " (raise --max-count)";
+  return l;
+}
 
-Model parse_model_text(const std::string& text, const std::string& path, const ParseLimits& limits) {
-  if (text.size() > limits.max_file_bytes)
-    throw ModelError(path + ":1:1: error: the model file has " + std::to_string(text.size()) + " bytes; at most " +
-                     std::to_string(limits.max_file_bytes) + " are read");
+Model read(const std::function<input::Document()>& load, const std::string& path, const ParseLimits& limits) {
   try {
-    return Reader(path, text, limits).read();
+    return Reader(load(), limits).read();
+  } catch (const FileError& e) {
+    throw ModelError(e.what());
   } catch (const YAML::Exception& e) {
     // A YAML shape the checks above do not expect; never yaml-cpp's wording.
     const int line = e.mark.is_null() ? 1 : e.mark.line + 1, column = e.mark.is_null() ? 1 : e.mark.column + 1;
-    throw ModelError(path + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                     ": error: a list, mapping or value where the model file format does not allow one");
+    throw ModelError(FileError(path, line, column,
+                               "a list, mapping or value where the model file format does not allow one").what());
   }
 }
 
+}  // namespace
+
+Model parse_model_text(const std::string& text, const std::string& path, const ParseLimits& limits) {
+  return read([&] { return input::Document(path, text, "model file", yaml_limits(limits)); }, path, limits);
+}
+
 Model parse_model_file(const std::string& path, const ParseLimits& limits) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw ModelError(path + ":1:1: error: is a directory, not a model file");
-  if (!std::filesystem::exists(path, ec)) throw ModelError(path + ":1:1: error: cannot open the model file: no such file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError(path + ":1:1: error: cannot open the model file (is it readable?)");
-  // Read at most one byte past the limit (the file may be a pipe).
-  std::string text;
-  char chunk[65536];
-  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
-    text.append(chunk, static_cast<size_t>(in.gcount()));
-    if (text.size() > limits.max_file_bytes)
-      throw ModelError(path + ":1:1: error: the model file has more than " + std::to_string(limits.max_file_bytes) +
-                       " bytes");
-  }
-  if (in.bad()) throw ModelError(path + ":1:1: error: cannot read the model file");
-  return parse_model_text(text, path, limits);
+  return read([&] { return input::Document::load(path, "model file", yaml_limits(limits)); }, path, limits);
 }
 
 }  // namespace biodyn::gen

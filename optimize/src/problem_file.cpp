@@ -10,7 +10,9 @@
 #include <sstream>
 
 #include "biodyn/error.hpp"
-#include "biodyn/yaml_input.hpp"
+#include "biodyn/input/number.hpp"
+#include "biodyn/input/suggest.hpp"
+#include "biodyn/input/yaml.hpp"
 
 namespace biodyn {
 namespace {
@@ -22,34 +24,16 @@ std::map<std::string, OptimalControlProblem::UserTerm>& user_terms() {
 
 class Reader {
  public:
-  explicit Reader(std::string path) : path_(std::move(path)) {}
+  explicit Reader(const std::string& path) : doc_(input::Document::load(path, "problem file")) {}
 
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { fail_at(path_, node, message); }
+  const YAML::Node& root() const { return doc_.root(); }
 
-  std::string text(const YAML::Node& n, const std::string& what) const {
-    if (!n.IsScalar()) fail(n, what + " must be a single value");
-    return n.Scalar();
-  }
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { doc_.fail(node, message); }
 
-  // A number, optionally "<number> deg" (to rad) or "<number> pi".
-  double number(const YAML::Node& n, const std::string& what) const {
-    std::string s = text(n, what);
-    double scale = 1;
-    for (const auto& [suffix, factor] : {std::pair<std::string, double>{"deg", M_PI / 180}, {"pi", M_PI}}) {
-      if (s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0) {
-        s = s.substr(0, s.size() - suffix.size());
-        scale = factor;
-        break;
-      }
-    }
-    while (!s.empty() && (s.back() == ' ' || s.back() == '*')) s.pop_back();
-    if (s.empty() && scale == M_PI) s = "1";
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (s.empty() || *end != '\0' || !std::isfinite(v))
-      fail(n, what + ": " + quote(n.Scalar()) + " is not a finite number (a number, optionally with 'deg' or 'pi')");
-    return v * scale;
-  }
+  std::string text(const YAML::Node& n, const std::string& what) const { return doc_.scalar(n, what); }
+
+  // A number as every input writes it (biodyn/input/number.hpp: 90 deg, 2 pi, ...).
+  double number(const YAML::Node& n, const std::string& what) const { return doc_.number(n, what); }
 
   // A number >= 0 (weights).
   double weight(const YAML::Node& n, const std::string& what) const {
@@ -61,9 +45,9 @@ class Reader {
   // A whole number in [lower, upper].
   int integer(const YAML::Node& n, const std::string& what, int lower, int upper) const {
     const std::string s = text(n, what);
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (s.empty() || *end != '\0' || !(v >= lower && v <= upper) || v != std::floor(v))
+    const input::NumberResult r = input::evaluate_number(s);
+    const double v = r.value;
+    if (r.problem || !(v >= lower && v <= upper) || v != std::floor(v))
       fail(n, what + " must be a whole number from " + std::to_string(lower) + " to " + std::to_string(upper) +
                   ", got " + quote(s));
     return static_cast<int>(v);
@@ -82,7 +66,7 @@ class Reader {
   }
 
   void keys(const YAML::Node& map, const std::string& what, const std::set<std::string>& allowed) const {
-    check_keys(path_, map, what, allowed);
+    doc_.check_keys(map, what, allowed);
   }
 
   // "theta4" (coordinate), "theta4'" (rate), or an input name.
@@ -101,30 +85,25 @@ class Reader {
     if (!rate && inputs_allowed)
       for (int k = 0; k < info.num_inputs; ++k)
         if (name == info.inputs[k].name) return {PointVariable::Kind::kInput, k};
-    std::string list;
-    for (int k = 0; k < info.num_coordinates; ++k) list += (list.empty() ? "" : ", ") + std::string(info.coordinates[k].name);
+    std::vector<std::string> names;
+    for (int k = 0; k < info.num_coordinates; ++k) names.emplace_back(info.coordinates[k].name);
     if (inputs_allowed)
-      for (int k = 0; k < info.num_inputs; ++k) list += ", " + std::string(info.inputs[k].name);
+      for (int k = 0; k < info.num_inputs; ++k) names.emplace_back(info.inputs[k].name);
     fail(n, "unknown " + std::string(inputs_allowed ? "coordinate or input" : "coordinate") + " " + quote(n.Scalar()) +
-                " of model " + info.name + " (known: " + list + "; rates as NAME')");
+                " of model " + info.name + input::hint(name, names) + " (rates as NAME')");
   }
 
   int output(const Model& model, const YAML::Node& n) const {
     const ModelInfo& info = model.info();
-    for (int k = 0; k < info.num_outputs; ++k)
+    std::vector<std::string> names;
+    for (int k = 0; k < info.num_outputs; ++k) {
       if (n.Scalar() == info.outputs[k].name) return k;
-    std::string list;
-    for (int k = 0; k < info.num_outputs; ++k) list += (list.empty() ? "" : ", ") + std::string(info.outputs[k].name);
-    fail(n, "unknown output " + quote(n.Scalar()) + " of model " + info.name + " (known: " + (list.empty() ? "none" : list) +
-                ")");
+      names.emplace_back(info.outputs[k].name);
+    }
+    fail(n, "unknown output " + quote(n.Scalar()) + " of model " + info.name + input::hint(n.Scalar(), names));
   }
 
-  bool boolean(const YAML::Node& n, const std::string& what) const {
-    const std::string v = text(n, what);
-    if (v == "true" || v == "yes") return true;
-    if (v == "false" || v == "no") return false;
-    fail(n, what + ": expected true or false, got " + quote(v));
-  }
+  bool boolean(const YAML::Node& n, const std::string& what) const { return doc_.boolean(n, what); }
 
   std::vector<double> numbers(const YAML::Node& n, const std::string& what) const {
     if (!n.IsSequence()) fail(n, what + " must be a list of numbers");
@@ -133,10 +112,10 @@ class Reader {
     return out;
   }
 
-  const std::string& path() const { return path_; }
+  const std::string& path() const { return doc_.path(); }
 
  private:
-  std::string path_;
+  input::Document doc_;
 };
 
 }  // namespace
@@ -214,7 +193,7 @@ OptimalControlProblem::Guess read_guess_csv(const Model& model, const std::strin
 ProblemFile read_problem_file(const std::string& path,
                               const std::function<const ModelInfo&(std::string_view)>& find_model) {
   Reader r(path);
-  const YAML::Node root = load_yaml_file(path, "problem file");
+  const YAML::Node& root = r.root();
   if (!root.IsMap()) r.fail(root, "a problem file is a mapping (model:, duration:, ...)");
   r.keys(root, "the problem",
          {"model", "preset", "parameters", "duration", "mesh", "bounds", "initial", "final", "periodic", "path",

@@ -317,7 +317,8 @@ std::string gnuplot_string(const std::string& path) {
       if (quoted) out += "'";
       char escape[8];
       std::snprintf(escape, sizeof escape, "\"\\%03o\"", c);
-      out += (out.empty() ? "" : ".") + std::string(escape);
+      if (!out.empty()) out += ".";
+      out += escape;
       quoted = false;
       continue;
     }
@@ -341,9 +342,9 @@ std::string find_program(const std::string& name) {
   size_t start = 0;
   while (start <= path.size()) {
     const size_t colon = path.find(':', start);
-    std::string dir = path.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
-    if (dir.empty()) dir = ".";
-    const std::string candidate = dir + "/" + name;
+    std::string candidate = path.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+    if (candidate.empty()) candidate.push_back('.');  // (not = ".": GCC 12 warns falsely, -Wrestrict)
+    candidate.append("/").append(name);
     struct stat st {};
     if (::stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(candidate.c_str(), X_OK) == 0)
       return candidate;

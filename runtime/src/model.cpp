@@ -1,24 +1,27 @@
 #include "biodyn/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "biodyn/error.hpp"
+#include "biodyn/input/suggest.hpp"
 
 namespace biodyn {
 namespace {
 
+// The position of `name` among the items; an unknown name is answered with
+// the closest valid ones.
 template <typename Item, typename Name>
 int index_of(std::string_view name, const Item* items, int count, Name get_name, const char* kind,
              const char* model) {
-  std::string known;
+  std::vector<std::string> known;
   for (int i = 0; i < count; ++i) {
     if (name == get_name(items[i])) return i;
-    known += (known.empty() ? "" : ", ") + std::string(get_name(items[i]));
+    known.emplace_back(get_name(items[i]));
   }
-  throw Error(std::string(model) + ": unknown " + kind + " '" + std::string(name) + "'; expected one of: " +
-              (known.empty() ? "(none)" : known));
+  throw Error(std::string("unknown ") + kind + " " + quote(name) + " of model " + model + input::hint(name, known));
 }
 
 }  // namespace
@@ -66,9 +69,22 @@ std::string Model::changed_parameters() const {
     if (parameters_[i] == p.default_value) continue;
     const bool angle = std::string_view(p.unit) == "rad";
     std::snprintf(buf, sizeof buf, "%.6g", angle ? parameters_[i] * 180.0 / M_PI : parameters_[i]);
-    s += (s.empty() ? "" : ", ") + std::string(p.name) + " = " + buf + (angle ? " deg" : (p.unit[0] ? " " + std::string(p.unit) : ""));
+    if (!s.empty()) s += ", ";
+    s.append(p.name).append(" = ").append(buf);
+    if (angle) s += " deg";
+    else if (p.unit[0]) s.append(" ").append(p.unit);
   }
   return s;
+}
+
+Model Model::with_presets(std::string_view names) const {
+  Model model = *this;
+  for (size_t start = 0; start <= names.size();) {
+    const size_t comma = std::min(names.find(',', start), names.size());
+    model = model.with_preset(names.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return model;
 }
 
 Model Model::with_preset(std::string_view preset) const {
@@ -88,14 +104,15 @@ int Model::coordinate_index(std::string_view name) const {
 }
 
 int Model::independent_position(std::string_view name) const {
-  std::string known;
+  std::vector<std::string> known;
   for (int k = 0; k < info_->num_independent; ++k) {
     const char* n = info_->coordinates[info_->independent_index[k]].name;
     if (name == n) return k;
-    known += (known.empty() ? "" : ", ") + std::string(n);
+    known.emplace_back(n);
   }
-  throw Error(std::string(info_->name) + ": '" + std::string(name) +
-              "' is not an independent coordinate; expected one of: " + known);
+  coordinate_index(name);  // an unknown name: says so, with the closest names
+  throw Error(std::string(info_->name) + ": " + quote(name) + " is not an independent coordinate" +
+              input::hint(name, known));
 }
 
 int Model::parameter_index(std::string_view name) const {

@@ -78,8 +78,8 @@ bad unknown_command 2 "unknown command 'evaluate'" -- evaluate rowing_legs
 bad unknown_model 1 "unknown model 'rowing'" -- eval rowing
 bad unknown_option 2 "unknown option '--velocity'" -- eval rowing_legs --velocity q1=1
 bad missing_value 2 "--q needs a value" -- eval rowing_legs --q
-bad unknown_coordinate 1 "'q9' is not an independent coordinate" -- eval rowing_legs --q q9=1
-bad dependent_coordinate 1 "'q2' is not an independent coordinate; expected one of: q1" -- eval rowing_legs --q q2=1
+bad unknown_coordinate 1 "unknown coordinate 'q9' of model rowing_legs" -- eval rowing_legs --q q9=1
+bad dependent_coordinate 1 "rowing_legs: 'q2' is not an independent coordinate (did you mean q1?)" -- eval rowing_legs --q q2=1
 bad bad_value 1 "'abc' is not a finite number" -- eval rowing_legs --q q1=abc
 bad nan_value 1 "'nan' is not a finite number" -- eval rowing_legs --qd q1=nan
 bad not_assignment 1 "expected NAME=VALUE, got 'q1'" -- eval rowing_legs --q q1
@@ -160,7 +160,7 @@ then passed=$((passed + 1)); else fail "simulate midway: CSV incomplete"; fi
 # Bad schedule files: one line FILE:LINE:COL naming the culprit.
 schedule() { printf '%s\n' "$@" >"$tmp/s.yaml"; }
 schedule "inputs:" "  u_hx: 5"
-bad schedule_input 1 "s.yaml:2:3: error: bicycle_1dof has no input 'u_hx' (inputs: u_hl, u_hr, u_kl, u_kr)" -- \
+bad schedule_input 1 "s.yaml:2:3: error: bicycle_1dof has no input 'u_hx' (did you mean u_hl or u_hr?)" -- \
   simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
 schedule "degrees: true" "inputs:" "  u_hl: {table: steps, variable: theta4, period: 360, breaks: [0, 200, 120], values: [1, 2, 3]}"
 bad schedule_order 1 "s.yaml:3:63: error: u_hl: breakpoints must increase, but 2.094395 follows 3.490659" -- \

@@ -135,7 +135,7 @@ badfile() {
   bad "$1" 1 "$tmp/$1.yaml$2" -- sweep "$tmp/$1.yaml" --out "$tmp/bad_$1"
   [ -e "$tmp/bad_$1" ] && fail "$1: created the sweep folder"
 }
-badfile unknown_param ":3:3: error: bicycle_1dof: unknown parameter 'dd'" $'simulate: bicycle_1dof\ngrid:\n  dd: [1, 2]'
+badfile unknown_param ":3:3: error: unknown parameter 'dd' of model bicycle_1dof" $'simulate: bicycle_1dof\ngrid:\n  dd: [1, 2]'
 badfile unknown_study ":1:8: error: unknown study 'efort'" $'study: efort\ngrid:\n  d: [1]'
 badfile unknown_model ":1:11: error: unknown model 'bike'" $'simulate: bike\ngrid:\n  d: [1]'
 badfile unknown_key ":2:1: error: unknown key 'gird'" $'simulate: bicycle_1dof\ngird:\n  d: [1]'
@@ -148,10 +148,10 @@ badfile no_target ":1:1: error: no study: or simulate:" $'grid:\n  d: [1]'
 badfile both_lists ":4:9: error: give either grid: or points:" $'simulate: bicycle_1dof\ngrid:\n  d: [1]\npoints: [{d: 1}]'
 badfile point_missing ":4:5: error: this point does not set 'xi'" $'simulate: bicycle_1dof\npoints:\n  - {d: 0.6, xi: 1}\n  - {d: 0.7}'
 badfile set_on_simulate ":3:3: error: 'set.steps': study options (set.KEY) need 'study:'" $'simulate: bicycle_1dof\ngrid:\n  set.steps: [1]'
-badfile unknown_coordinate ":3:3: error: rowing_legs: 'q9' is not an independent coordinate" $'simulate: rowing_legs\ngrid:\n  q.q9: [1]'
-badfile unknown_event ":3:3: error: rowing_legs: unknown output 'knee'" $'simulate: rowing_legs\nfixed:\n  until.knee: 1\ngrid:\n  t_end: [1]'
+badfile unknown_coordinate ":3:3: error: unknown coordinate 'q9' of model rowing_legs" $'simulate: rowing_legs\ngrid:\n  q.q9: [1]'
+badfile unknown_event ":3:3: error: unknown output 'knee' of model rowing_legs" $'simulate: rowing_legs\nfixed:\n  until.knee: 1\ngrid:\n  t_end: [1]'
 badfile fixed_and_varied ":5:3: error: 'd' is both fixed and varied" $'simulate: bicycle_1dof\nfixed:\n  d: 0.6\ngrid:\n  d: [0.6]'
-badfile unknown_preset ":2:9: error: bicycle_1dof: unknown preset 'sideways'" $'simulate: bicycle_1dof\npreset: sideways\ngrid:\n  d: [0.6]'
+badfile unknown_preset ":2:9: error: unknown preset 'sideways' of model bicycle_1dof" $'simulate: bicycle_1dof\npreset: sideways\ngrid:\n  d: [0.6]'
 bad missing_file 1 "nosuch.yaml:1:1: error: cannot read the sweep file: no such file" -- sweep "$tmp/nosuch.yaml"
 bad bad_shard 2 "--shard: expected I/N" -- sweep "$tmp/drive.yaml" --shard 4/3
 bad bad_jobs 2 "--jobs: expected a whole number" -- sweep "$tmp/drive.yaml" --jobs 0

@@ -39,6 +39,8 @@ class Model {
   Model with_parameter(std::string_view name, double value) const;
   /// A copy with a named parameter set applied (such as "recumbent").
   Model with_preset(std::string_view preset) const;
+  /// Several presets, comma-separated, applied in order ("recumbent,seed_compatible").
+  Model with_presets(std::string_view names) const;
 
   /// A copy with all parameter values replaced and not checked: for
   /// continuation between valid parameter sets. Prefer with_parameters.

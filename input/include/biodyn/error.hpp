@@ -48,10 +48,15 @@ inline std::string escape_control(std::string_view text) {
 /// 'text' for a message: escaped, and cut to about `limit` characters
 /// ("..." and the full length added) when longer.
 inline std::string quote(std::string_view text, size_t limit = 60) {
-  if (text.size() <= limit) return "'" + escape_control(text) + "'";
+  // Appended piece by piece: "'" + std::string&& makes GCC 12 warn falsely (-Wrestrict).
+  std::string out = "'";
+  if (text.size() <= limit) return out.append(escape_control(text)).append("'");
   size_t cut = limit;
   while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // not inside a UTF-8 character
-  return "'" + escape_control(text.substr(0, cut)) + "...' (" + std::to_string(text.size()) + " characters)";
+  return out.append(escape_control(text.substr(0, cut)))
+      .append("...' (")
+      .append(std::to_string(text.size()))
+      .append(" characters)");
 }
 
 /// An error at a place in an input file; what() is the whole line

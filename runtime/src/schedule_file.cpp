@@ -2,33 +2,25 @@
 // docs/simulation.md): per input a constant, a table over time or a
 // coordinate (steps, linear or cubic spline, optionally periodic), PD
 // feedback on a coordinate, or a list of these, which add up.
-#include <yaml-cpp/yaml.h>
+#include "biodyn/schedule_file.hpp"
 
 #include <cmath>
 #include <set>
 
-#include "biodyn/yaml_input.hpp"
-#include "cli.hpp"
+#include "biodyn/input/suggest.hpp"
+#include "biodyn/input/yaml.hpp"
 
-namespace biodyn::cli {
+namespace biodyn {
 namespace {
 
 class ScheduleReader {
  public:
-  ScheduleReader(std::string path, const Model& model) : path_(std::move(path)), model_(model) {}
+  ScheduleReader(std::string path, const Model& model)
+      : doc_(input::Document::load(path, "input-schedule file")), model_(model) {}
 
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { fail_at(path_, node, message); }
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { doc_.fail(node, message); }
 
-  double number(const YAML::Node& node, const std::string& what) const {
-    if (!node.IsScalar()) fail(node, what + ": expected a number");
-    try {
-      const double v = node.as<double>();
-      if (!std::isfinite(v)) fail(node, what + ": expected a finite number, got " + quote(node.Scalar()));
-      return v;
-    } catch (const YAML::Exception&) {
-      fail(node, what + ": expected a finite number, got " + quote(node.Scalar()));
-    }
-  }
+  double number(const YAML::Node& node, const std::string& what) const { return doc_.number(node, what); }
 
   std::vector<double> numbers(const YAML::Node& node, const std::string& what) const {
     if (!node.IsSequence() || node.size() == 0) fail(node, what + ": expected a list of numbers");
@@ -38,22 +30,23 @@ class ScheduleReader {
   }
 
   void allow_keys(const YAML::Node& node, const std::set<std::string>& keys, const std::string& what) const {
-    check_keys(path_, node, what, keys);
+    doc_.check_keys(node, what, keys);
   }
 
   YAML::Node required(const YAML::Node& node, const char* key, const std::string& what) const {
-    if (!node[key]) fail(node, what + ": missing " + quote(key));
+    doc_.check_keys(node, what, {}, {key});
     return node[key];
   }
 
   int coordinate(const YAML::Node& node, const std::string& what) const {
     const ModelInfo& info = model_.info();
-    const std::string name = node.Scalar();
-    for (int i = 0; i < info.num_coordinates; ++i)
+    const std::string name = doc_.scalar(node, what);
+    std::vector<std::string> names;
+    for (int i = 0; i < info.num_coordinates; ++i) {
       if (name == info.coordinates[i].name) return i;
-    std::string list;
-    for (int i = 0; i < info.num_coordinates; ++i) list += (i ? ", " : "") + std::string(info.coordinates[i].name);
-    fail(node, what + ": " + model_.name() + " has no coordinate " + quote(name) + " (coordinates: " + list + ")");
+      names.emplace_back(info.coordinates[i].name);
+    }
+    fail(node, what + ": " + model_.name() + " has no coordinate " + quote(name) + input::hint(name, names));
   }
 
   bool is_angle(int coordinate) const { return std::string_view(model_.info().coordinates[coordinate].unit) == "rad"; }
@@ -79,13 +72,13 @@ class ScheduleReader {
     InputChannel c;
     c.input = input;
     const YAML::Node shape = required(node, "table", what);
-    const std::string s = shape.Scalar();
+    const std::string s = doc_.scalar(shape, what + ": table");
     if (s == "steps") c.shape = InputChannel::Shape::kPiecewiseConstant;
     else if (s == "linear") c.shape = InputChannel::Shape::kLinear;
     else if (s == "spline") c.shape = InputChannel::Shape::kCubicSpline;
     else fail(shape, what + ": table must be steps, linear or spline, not " + quote(s));
     double scale = 1.0;
-    if (node["variable"] && node["variable"].Scalar() != "time") {
+    if (node["variable"] && doc_.scalar(node["variable"], what + ": variable") != "time") {
       c.variable = InputChannel::Variable::kCoordinate;
       c.coordinate = coordinate(node["variable"], what + ": variable");
       if (degrees_ && is_angle(c.coordinate)) scale = M_PI / 180.0;
@@ -110,29 +103,22 @@ class ScheduleReader {
   }
 
   ScheduledInputs read() {
-    const YAML::Node root = load_yaml_file(path_, "input-schedule file");
+    const YAML::Node& root = doc_.root();
     if (!root.IsMap()) fail(root, "expected a map with 'inputs' (and optionally 'degrees')");
     allow_keys(root, {"degrees", "inputs"}, "input schedule");
-    if (root["degrees"]) {
-      try {
-        degrees_ = root["degrees"].as<bool>();
-      } catch (const YAML::Exception&) {
-        fail(root["degrees"], "degrees: expected true or false");
-      }
-    }
+    if (root["degrees"]) degrees_ = doc_.boolean(root["degrees"], "degrees");
     const YAML::Node inputs = required(root, "inputs", "input schedule");
     if (!inputs.IsMap()) fail(inputs, "inputs: expected a map from input names to schedules");
     std::set<std::string> seen;
     for (const auto& kv : inputs) {
       const std::string name = kv.first.Scalar();
       int input = -1;
-      for (int j = 0; j < model_.num_inputs(); ++j)
+      std::vector<std::string> names;
+      for (int j = 0; j < model_.num_inputs(); ++j) {
         if (name == model_.info().inputs[j].name) input = j;
-      if (input < 0) {
-        std::string list;
-        for (int j = 0; j < model_.num_inputs(); ++j) list += (j ? ", " : "") + std::string(model_.info().inputs[j].name);
-        fail(kv.first, std::string(model_.name()) + " has no input " + quote(name) + " (inputs: " + list + ")");
+        names.emplace_back(model_.info().inputs[j].name);
       }
+      if (input < 0) fail(kv.first, std::string(model_.name()) + " has no input " + quote(name) + input::hint(name, names));
       if (!seen.insert(name).second) fail(kv.first, "input " + quote(name) + " is given twice");
       if (kv.second.IsSequence()) {
         for (const auto& item : kv.second) term(item, input, name);
@@ -144,7 +130,7 @@ class ScheduleReader {
   }
 
  private:
-  std::string path_;
+  input::Document doc_;
   const Model& model_;
   bool degrees_ = false;
   std::vector<InputChannel> channels_;
@@ -157,4 +143,4 @@ ScheduledInputs read_schedule_file(const std::string& path, const Model& model) 
   return ScheduleReader(path, model).read();
 }
 
-}  // namespace biodyn::cli
+}  // namespace biodyn
