@@ -74,7 +74,7 @@ const std::vector<CommandHelp>& commands() {
         kDegrees,
         {"--json", nullptr, "print the study's summary JSON on stdout"},
         kHelp},
-       {"biodyn study picture --out results", "biodyn study table --preset recumbent --param xi=20 --degrees"}},
+       {"biodyn study picture --set theta4=90 --out results", "biodyn study extremal_angles --preset recumbent --json"}},
       {"optimize",
        "PROBLEM.yaml",
        "solve an optimal-control problem by direct collocation with Ipopt (docs/optimal-control.md)",
@@ -95,7 +95,7 @@ const std::vector<CommandHelp>& commands() {
         {"--max-points", "N", "raise the limit of 100000 points"},
         {"--merge", "DIR", "merge the shards' folders into one table instead of running"},
         kHelp},
-       {"biodyn sweep examples/sweeps/seat_height.yaml --jobs 2", "biodyn sweep --merge results/sweeps/a --out all.csv"}},
+       {"biodyn sweep examples/sweeps/cyclist_seat_coast.yaml --jobs 2", "biodyn sweep --merge results/sweeps/a --out all.csv"}},
   };
   return table;
 }

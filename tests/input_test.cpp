@@ -43,7 +43,7 @@ TEST(InputNumber, DegreesAndPiAreTheRadianValue) {
   EXPECT_EQ(value("2*pi"), 2 * M_PI);
   EXPECT_EQ(value("-45 deg"), -M_PI / 4);
   EXPECT_EQ(value("360 deg"), 2 * M_PI);
-  EXPECT_NEAR(value("pi/4 deg"), M_PI / 4 * M_PI / 180, 1e-18);
+  EXPECT_DOUBLE_EQ(value("pi/4 deg"), M_PI / 4 * M_PI / 180);
   EXPECT_NEAR(value("(30 + 60) deg"), M_PI / 2, 1e-16);
   EXPECT_TRUE(evaluate_number("90 deg").unit);
   EXPECT_TRUE(evaluate_number("pi/2").unit);

@@ -157,22 +157,13 @@ class Reader {
                    const std::set<std::string>& allowed) const {
     doc_.check_keys(node, what, allowed);
   }
-  std::string scalar(const YAML::Node& node, const std::string& what) const {
-    if (node.IsNull()) fail(node, what + " is empty; expected a value");
-    if (!node.IsScalar()) fail(node, what + " must be a single value");
-    return node.Scalar();
-  }
+  std::string scalar(const YAML::Node& node, const std::string& what) const { return doc_.scalar(node, what); }
   std::string optional_string(const YAML::Node& map, const char* key) const {
     const YAML::Node n = map[key];
     if (!n) return "";
     return scalar(n, std::string("'") + key + "'");
   }
-  bool boolean(const YAML::Node& node, const std::string& what) const {
-    const std::string s = scalar(node, what);
-    if (s == "true" || s == "yes") return true;
-    if (s == "false" || s == "no") return false;
-    fail(node, what + " must be true or false, got '" + echo(s) + "'");
-  }
+  bool boolean(const YAML::Node& node, const std::string& what) const { return doc_.boolean(node, what); }
   std::string declare(const YAML::Node& key, const std::string& kind) {
     const std::string name = scalar(key, kind + " name");
     check_name_length(key, name, kind);

@@ -41,9 +41,10 @@ std::vector<std::string> suggest(std::string_view name, const std::vector<std::s
       scored.emplace_back(d, c);
   }
   std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  // Only the closest: thet4 is theta4, not also theta1.
   std::vector<std::string> out;
   for (const auto& s : scored) {
-    if (out.size() >= max) break;
+    if (out.size() >= max || s.first > scored.front().first) break;
     out.push_back(s.second);
   }
   return out;

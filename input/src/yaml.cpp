@@ -175,8 +175,13 @@ void Document::check_keys(const YAML::Node& map, const std::string& what, const 
     const std::string& key = kv.first.Scalar();
     if (!allowed.count(key)) fail(kv.first, "unknown key " + quote(key) + " in " + what + hint(key, names));
   }
-  for (const auto& key : required)
-    if (!map[key]) fail(map, what + " has no " + quote(key));
+  for (const auto& key : required) require(map, key, what);
+}
+
+YAML::Node Document::require(const YAML::Node& map, const std::string& key, const std::string& what) const {
+  if (!map.IsMap()) fail(map, what + " must be a mapping (KEY: value)");
+  if (!map[key]) fail(map, what + " has no " + quote(key));
+  return map[key];
 }
 
 std::string Document::scalar(const YAML::Node& node, const std::string& what) const {
@@ -185,11 +190,11 @@ std::string Document::scalar(const YAML::Node& node, const std::string& what) co
   return node.Scalar();
 }
 
-double Document::number(const YAML::Node& node, const std::string& what) const {
+double Document::number(const YAML::Node& node, const std::string& what, double bare_scale) const {
   const std::string text = scalar(node, what);
   const NumberResult r = evaluate_number(text);
   if (r.problem) fail(node, number_message(text, what, *r.problem), r.problem->offset);
-  return r.value;
+  return r.unit ? r.value : r.value * bare_scale;
 }
 
 bool Document::boolean(const YAML::Node& node, const std::string& what) const {

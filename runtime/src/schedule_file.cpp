@@ -20,12 +20,15 @@ class ScheduleReader {
 
   [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { doc_.fail(node, message); }
 
-  double number(const YAML::Node& node, const std::string& what) const { return doc_.number(node, what); }
+  // A value written without deg or pi is multiplied by `scale` (degrees: true).
+  double number(const YAML::Node& node, const std::string& what, double scale = 1.0) const {
+    return doc_.number(node, what, scale);
+  }
 
-  std::vector<double> numbers(const YAML::Node& node, const std::string& what) const {
+  std::vector<double> numbers(const YAML::Node& node, const std::string& what, double scale = 1.0) const {
     if (!node.IsSequence() || node.size() == 0) fail(node, what + ": expected a list of numbers");
     std::vector<double> out;
-    for (const auto& item : node) out.push_back(number(item, what));
+    for (const auto& item : node) out.push_back(number(item, what, scale));
     return out;
   }
 
@@ -34,8 +37,7 @@ class ScheduleReader {
   }
 
   YAML::Node required(const YAML::Node& node, const char* key, const std::string& what) const {
-    doc_.check_keys(node, what, {}, {key});
-    return node[key];
+    return doc_.require(node, key, what);
   }
 
   int coordinate(const YAML::Node& node, const std::string& what) const {
@@ -65,7 +67,7 @@ class ScheduleReader {
       const double scale = degrees_ && is_angle(c) ? M_PI / 180.0 : 1.0;
       feedback_.push_back({input, c, number(required(node, "kp", what), what + ": kp"),
                            node["kd"] ? number(node["kd"], what + ": kd") : 0.0,
-                           node["target"] ? scale * number(node["target"], what + ": target") : 0.0});
+                           node["target"] ? number(node["target"], what + ": target", scale) : 0.0});
       return;
     }
     allow_keys(node, {"table", "variable", "period", "breaks", "values"}, what);
@@ -84,11 +86,10 @@ class ScheduleReader {
       if (degrees_ && is_angle(c.coordinate)) scale = M_PI / 180.0;
     }
     const YAML::Node breaks = required(node, "breaks", what);
-    c.breaks = numbers(breaks, what + ": breaks");
-    for (double& b : c.breaks) b *= scale;
+    c.breaks = numbers(breaks, what + ": breaks", scale);
     c.values = numbers(required(node, "values", what), what + ": values");
     if (node["period"]) {
-      c.period = scale * number(node["period"], what + ": period");
+      c.period = number(node["period"], what + ": period", scale);
       if (!(c.period > 0)) fail(node["period"], what + ": the period must be positive");
     }
     try {

@@ -45,8 +45,10 @@ inline bool strict() {
 /// Aborts unless `message` is one line "PATH:LINE:COL: error: ...",
 /// "PATH: error: ..." or "biodyn: error: ...".
 inline void check_message(const std::string& message, const std::string& path, const char* kind) {
-  const std::string located = "^" + std::regex_replace(path, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)") +
-                              R"((:[0-9]+(:[0-9]+)?)?: error: [^\n]+$)";
+  // Appended, not "^" + std::string&& (GCC 12 warns falsely there, -Wrestrict).
+  std::string located = "^";
+  located.append(std::regex_replace(path, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)"))
+      .append(R"((:[0-9]+(:[0-9]+)?)?: error: [^\n]+$)");
   if (std::regex_search(message, std::regex(located)) || std::regex_search(message, std::regex("^biodyn: error: [^\n]+$")))
     return;
   std::fprintf(stderr, "fuzz: %s broke the one-line message contract: %s\n", kind, message.c_str());

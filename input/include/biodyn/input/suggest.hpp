@@ -10,7 +10,8 @@
 namespace biodyn::input {
 
 /// The 1-3 candidates closest to `name` (edit distance with transpositions,
-/// ignoring case), closest first; none when nothing is near enough.
+/// ignoring case; all at the smallest distance found, up to `max`); none when
+/// nothing is near enough.
 std::vector<std::string> suggest(std::string_view name, const std::vector<std::string>& candidates,
                                  size_t max = 3);
 

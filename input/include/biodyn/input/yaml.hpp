@@ -47,10 +47,15 @@ class Document {
   void check_keys(const YAML::Node& map, const std::string& what, const std::set<std::string>& allowed,
                   const std::set<std::string>& required = {}) const;
 
+  /// map[key]; "WHAT has no 'KEY'" when it is missing.
+  YAML::Node require(const YAML::Node& map, const std::string& key, const std::string& what) const;
+
   /// The node's text; it must be a single value (not empty, a list or a mapping).
   std::string scalar(const YAML::Node& node, const std::string& what) const;
-  /// A number as input::evaluate_number() reads it, the error at the place it went wrong.
-  double number(const YAML::Node& node, const std::string& what) const;
+  /// A number as input::evaluate_number() reads it, the error at the place it
+  /// went wrong; a value written without pi or deg is multiplied by
+  /// `bare_scale` (pi/180 where a file's angles are in degrees).
+  double number(const YAML::Node& node, const std::string& what, double bare_scale = 1.0) const;
   /// true/yes or false/no.
   bool boolean(const YAML::Node& node, const std::string& what) const;
 
