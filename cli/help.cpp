@@ -38,7 +38,7 @@ const std::vector<CommandHelp>& commands() {
        "MODEL",
        "close the loops at one state and print the dynamics there (mass matrix, accelerations, outputs)",
        {kQ, kQd, kU, kParam, kPreset, kDegrees, kJson, kHelp},
-       {"biodyn eval bicycle_1dof --q theta4=90deg --qd theta4=1", "biodyn eval four_bar --q q1=pi/3 --json"}},
+       {"biodyn eval bicycle_1dof --q theta4=90deg --qd theta4=1", "biodyn eval four_bar --q theta1=pi/3 --json"}},
       {"simulate",
        "MODEL",
        "integrate the equations of motion from a state; writes a CSV table and a plot",

@@ -143,7 +143,7 @@ badfile empty_list ":3:6: error: grid 'd' has no values" $'simulate: bicycle_1do
 badfile empty_grid ":2:7: error: grid: expected a mapping" $'simulate: bicycle_1dof\ngrid: {}'
 badfile empty_range ":3:20: error: grid 'd': to < from" $'simulate: bicycle_1dof\ngrid:\n  d: {from: 1, to: 0, step: 0.1}'
 badfile not_number ":3:10: error: grid 'd': 'abc' is not a finite number" $'simulate: bicycle_1dof\ngrid:\n  d: [1, abc]'
-badfile yaml_syntax ":5:1: error: malformed YAML: end of sequence flow not found" $'simulate: bicycle_1dof\ngrid:\n  d: [1, 2\n'
+badfile yaml_syntax ":3:6: error: malformed YAML: this bracket is never closed (end of sequence flow not found)" $'simulate: bicycle_1dof\ngrid:\n  d: [1, 2\n'
 badfile no_target ":1:1: error: no study: or simulate:" $'grid:\n  d: [1]'
 badfile both_lists ":4:9: error: give either grid: or points:" $'simulate: bicycle_1dof\ngrid:\n  d: [1]\npoints: [{d: 1}]'
 badfile point_missing ":4:5: error: this point does not set 'xi'" $'simulate: bicycle_1dof\npoints:\n  - {d: 0.6, xi: 1}\n  - {d: 0.7}'
