@@ -108,7 +108,7 @@ bad simulate_tolerance 1 "tolerances must be positive" -- simulate four_bar --t-
 bad simulate_input 1 "unknown input 'torque'" -- simulate four_bar --t-end 1 --u torque=1 --out "$tmp/x.csv"
 bad simulate_loop 1 "the loop cannot close" -- simulate four_bar --t-end 1 --param l0=2.5 --out "$tmp/x.csv"
 bad simulate_no_end 2 "give --t-end T (s) or --until NAME=VALUE" -- simulate four_bar --out "$tmp/x.csv"
-bad simulate_event_name 1 "unknown output 'crank'" -- simulate four_bar --until crank=1 --out "$tmp/x.csv"
+bad simulate_event_name 1 "unknown coordinate or output 'crank' of model four_bar (did you mean crank_power?)" -- simulate four_bar --until crank=1 --out "$tmp/x.csv"
 
 # Simulation from an input-schedule file: the seed's analytic switch rule for
 # one revolution from rest. The CSV holds what the schedule says at every row,
@@ -178,7 +178,7 @@ schedule "inputs:" "  u_hl: {table: linear, breaks: [0, 1], value: [1, 2]}"
 bad schedule_key 1 "s.yaml:2:41: error: unknown key 'value' in u_hl" -- \
   simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
 schedule "inputs:" "  u_hl: [1, 2"
-bad schedule_yaml 1 "s.yaml:3:1: error:" -- simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
+bad schedule_yaml 1 "s.yaml:2:9: error: malformed YAML: this bracket is never closed" -- simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
 bad schedule_and_u 2 "give either --u or --inputs" -- simulate bicycle_1dof --inputs "$tmp/s.yaml" --u u_hl=1 \
   --t-end 0.1 --out "$tmp/x.csv"
 bad schedule_missing 1 "nothere.yaml:1:1: error: cannot read the input-schedule file: no such file" -- simulate bicycle_1dof \
@@ -226,7 +226,7 @@ bad optimize_model 1 "b1.yaml:1:8: error: unknown model 'pendulum_chain_7'" -- o
 di "$tmp/b2.yaml"; sed -i "s/final: {q1: 1/final: {q9: 1/" "$tmp/b2.yaml"
 bad optimize_coordinate 1 "b2.yaml:7:9: error: unknown coordinate or input 'q9' of model pendulum_chain_1" -- optimize "$tmp/b2.yaml" --out "$tmp/o"
 di "$tmp/b3.yaml" "path: {tip_z: [null, 1]}"
-bad optimize_output 1 "b3.yaml:9:8: error: unknown output 'tip_z' of model pendulum_chain_1 (known: tip_x, tip_y)" -- optimize "$tmp/b3.yaml" --out "$tmp/o"
+bad optimize_output 1 "b3.yaml:9:8: error: unknown output 'tip_z' of model pendulum_chain_1 (did you mean tip_x or tip_y?)" -- optimize "$tmp/b3.yaml" --out "$tmp/o"
 di "$tmp/b4.yaml"; sed -i "s/u1: \[-1, 1\]/u1: [1, -1]/" "$tmp/b4.yaml"
 bad optimize_bounds 1 "b4.yaml:5:14: error: bounds of u1: the lower bound 1.000000 is above the upper bound -1.000000" -- optimize "$tmp/b4.yaml" --out "$tmp/o"
 di "$tmp/b5.yaml" "periodic: {q1: 0.5}"
