@@ -166,9 +166,11 @@ TEST(Chain, SplitMassMatrixMatchesClosedForm) {
   std::vector<std::pair<std::string, double>> values;
   std::mt19937 rng(53);
   std::uniform_real_distribution<double> unit(0.5, 1.5);
+  // "m3": appended (prefix + std::string&& makes GCC 12 warn falsely, -Wrestrict).
+  const auto indexed = [](const char* prefix, int i) { return std::string(prefix).append(std::to_string(i)); };
   for (int i = 1; i <= n; ++i) {
-    values.emplace_back("m" + std::to_string(i), unit(rng));
-    values.emplace_back("L" + std::to_string(i), 0.5 * unit(rng));
+    values.emplace_back(indexed("m", i), unit(rng));
+    values.emplace_back(indexed("L", i), 0.5 * unit(rng));
   }
   model = model.with_parameters(values);
   Data data(model);
@@ -180,9 +182,9 @@ TEST(Chain, SplitMassMatrixMatchesClosedForm) {
     for (int i = 0; i < n; ++i)
       for (int j = i; j < n; ++j) {
         double below = 0;
-        for (int k = j + 1; k < n; ++k) below += p("m" + std::to_string(k + 1));
-        const double li = p("L" + std::to_string(i + 1)), lj = p("L" + std::to_string(j + 1));
-        const double mj = p("m" + std::to_string(j + 1));
+        for (int k = j + 1; k < n; ++k) below += p(indexed("m", k + 1));
+        const double li = p(indexed("L", i + 1)), lj = p(indexed("L", j + 1));
+        const double mj = p(indexed("m", j + 1));
         const double expected = i == j ? (mj / 3 + below) * li * li : (mj / 2 + below) * li * lj * std::cos(data.q[i] - data.q[j]);
         worst = std::max({worst, std::abs(data.mass_matrix(i, j) - expected), std::abs(data.mass_matrix(j, i) - expected)});
       }
