@@ -13,30 +13,6 @@
 namespace biodyn::cli {
 
 // The help text of `biodyn check` (for biodyn check --help).
-extern const char* const kCheckHelp =
-    "usage: biodyn check MODEL [--seed N] [--samples N] [--motions N] [--motion-time T]\n"
-    "                          [--preset NAME,...] [--param NAME=VALUE,...] [--degrees] [--json]\n"
-    "\n"
-    "Verifies a model (a built-in name or a model file) by independent computations at random\n"
-    "valid states (independent coordinates random, dependent ones from the position solve) and\n"
-    "along short random-input motions; each line gives the worst figure and its tolerance:\n"
-    "  derivations          the Jacobian-form kernels vs literal Lagrange (a second biodyn-gen run)\n"
-    "  augmented_system     the reduced accelerations vs the [M J^T; J 0] multiplier system\n"
-    "  velocity_map         A vs central differences of the position solve\n"
-    "  energy_rate          dE/dt vs the power of the inputs and passive loads\n"
-    "  loops_along_motion   max |phi| along the motions\n"
-    "  branch_along_motion  the smallest branch condition along the motions (must stay > 0)\n"
-    "Exit status 1 when any check fails.\n"
-    "\n"
-    "options:\n"
-    "  --seed N      seed of the random states, inputs and motions (default 1)\n"
-    "  --samples N   valid random states per check (default 20)\n"
-    "  --motions N   random-input motions for the loop and branch checks (default 3)\n"
-    "  --motion-time T  the length of each motion, s (default 0.5)\n"
-    "  --preset, --param, --degrees  the parameter values to check, as in biodyn eval\n"
-    "  --json        the report as JSON on stdout\n"
-    "\n"
-    "example: biodyn check four_bar --samples 50\n";
 
 namespace {
 

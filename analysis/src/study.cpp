@@ -5,6 +5,7 @@
 
 #include "biodyn/error.hpp"
 #include "biodyn/finite.hpp"
+#include "biodyn/input/suggest.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/registry.hpp"
 #include <algorithm>
@@ -103,12 +104,12 @@ bool register_study(const Study& study) {
 std::span<const Study> all_studies() { return registry(); }
 
 const Study& find_study(std::string_view name) {
-  std::string known;
+  std::vector<std::string> known;
   for (const Study& s : all_studies()) {
     if (name == s.name) return s;
-    known += (known.empty() ? "" : ", ") + std::string(s.name);
+    known.emplace_back(s.name);
   }
-  throw Error("unknown study '" + std::string(name) + "'; known studies: " + known);
+  throw Error("unknown study " + quote(name) + input::hint(name, known) + " (biodyn studies lists them)");
 }
 
 std::string run_study(const Study& study, const StudyArgs& args, StudyReport* report) {
@@ -134,9 +135,7 @@ double option(const StudyArgs& args, const std::string& key, double fallback) {
 void allow_options(const StudyArgs& args, const std::string& study, const std::vector<std::string>& keys) {
   for (const auto& [key, value] : args.options) {
     if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
-    std::string known;
-    for (const auto& k : keys) known += (known.empty() ? "" : ", ") + k;
-    throw Error("study " + study + ": unknown option '" + key + "'; expected one of: " + (known.empty() ? "(none)" : known));
+    throw Error("study " + study + ": unknown option " + quote(key) + input::hint(key, keys));
   }
 }
 

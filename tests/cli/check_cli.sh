@@ -86,8 +86,8 @@ bad unknown_command 2 "unknown command 'evaluate'" -- evaluate rowing_legs
 bad unknown_model 1 "unknown model 'rowing'" -- eval rowing
 bad unknown_option 2 "unknown option '--velocity'" -- eval rowing_legs --velocity q1=1
 bad missing_value 2 "--q needs a value" -- eval rowing_legs --q
-bad unknown_coordinate 1 "'q9' is not an independent coordinate" -- eval rowing_legs --q q9=1
-bad dependent_coordinate 1 "'q2' is not an independent coordinate; expected one of: q1" -- eval rowing_legs --q q2=1
+bad unknown_coordinate 1 "unknown coordinate 'q9' of model rowing_legs" -- eval rowing_legs --q q9=1
+bad dependent_coordinate 1 "rowing_legs: 'q2' is not an independent coordinate (did you mean q1?)" -- eval rowing_legs --q q2=1
 bad bad_value 1 "'abc' is not a finite number" -- eval rowing_legs --q q1=abc
 bad nan_value 1 "'nan' is not a finite number" -- eval rowing_legs --qd q1=nan
 bad not_assignment 1 "expected NAME=VALUE, got 'q1'" -- eval rowing_legs --q q1
@@ -124,7 +124,7 @@ bad simulate_tolerance 1 "tolerances must be positive" -- simulate four_bar --t-
 bad simulate_input 1 "unknown input 'torque'" -- simulate four_bar --t-end 1 --u torque=1 --out "$tmp/x.csv"
 bad simulate_loop 1 "the loop cannot close" -- simulate four_bar --t-end 1 --param l0=2.5 --out "$tmp/x.csv"
 bad simulate_no_end 2 "give --t-end T (s) or --until NAME=VALUE" -- simulate four_bar --out "$tmp/x.csv"
-bad simulate_event_name 1 "unknown output 'crank'" -- simulate four_bar --until crank=1 --out "$tmp/x.csv"
+bad simulate_event_name 1 "unknown coordinate or output 'crank' of model four_bar (did you mean crank_power?)" -- simulate four_bar --until crank=1 --out "$tmp/x.csv"
 
 # Simulation from an input-schedule file: the seed's analytic switch rule for
 # one revolution from rest. The CSV holds what the schedule says at every row,
@@ -177,7 +177,7 @@ then passed=$((passed + 1)); else fail "simulate midway: CSV incomplete"; fi
 # Bad schedule files: one line FILE:LINE:COL naming the culprit.
 schedule() { printf '%s\n' "$@" >"$tmp/s.yaml"; }
 schedule "inputs:" "  u_hx: 5"
-bad schedule_input 1 "s.yaml:2:3: error: bicycle_1dof has no input 'u_hx' (inputs: u_hl, u_hr, u_kl, u_kr)" -- \
+bad schedule_input 1 "s.yaml:2:3: error: bicycle_1dof has no input 'u_hx' (did you mean u_hl or u_hr?)" -- \
   simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
 schedule "degrees: true" "inputs:" "  u_hl: {table: steps, variable: theta4, period: 360, breaks: [0, 200, 120], values: [1, 2, 3]}"
 bad schedule_order 1 "s.yaml:3:63: error: u_hl: breakpoints must increase, but 2.094395 follows 3.490659" -- \
@@ -195,7 +195,7 @@ schedule "inputs:" "  u_hl: {table: linear, breaks: [0, 1], value: [1, 2]}"
 bad schedule_key 1 "s.yaml:2:41: error: unknown key 'value' in u_hl" -- \
   simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
 schedule "inputs:" "  u_hl: [1, 2"
-bad schedule_yaml 1 "s.yaml:3:1: error:" -- simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
+bad schedule_yaml 1 "s.yaml:2:9: error: malformed YAML: this bracket is never closed" -- simulate bicycle_1dof --inputs "$tmp/s.yaml" --t-end 0.1 --out "$tmp/x.csv"
 bad schedule_and_u 2 "give either --u or --inputs" -- simulate bicycle_1dof --inputs "$tmp/s.yaml" --u u_hl=1 \
   --t-end 0.1 --out "$tmp/x.csv"
 bad schedule_missing 1 "nothere.yaml:1:1: error: cannot read the input-schedule file: no such file" -- simulate bicycle_1dof \
@@ -243,7 +243,7 @@ bad optimize_model 1 "b1.yaml:1:8: error: unknown model 'pendulum_chain_7'" -- o
 di "$tmp/b2.yaml"; sed -i "s/final: {q1: 1/final: {q9: 1/" "$tmp/b2.yaml"
 bad optimize_coordinate 1 "b2.yaml:7:9: error: unknown coordinate or input 'q9' of model pendulum_chain_1" -- optimize "$tmp/b2.yaml" --out "$tmp/o"
 di "$tmp/b3.yaml" "path: {tip_z: [null, 1]}"
-bad optimize_output 1 "b3.yaml:9:8: error: unknown output 'tip_z' of model pendulum_chain_1 (known: tip_x, tip_y)" -- optimize "$tmp/b3.yaml" --out "$tmp/o"
+bad optimize_output 1 "b3.yaml:9:8: error: unknown output 'tip_z' of model pendulum_chain_1 (did you mean tip_x or tip_y?)" -- optimize "$tmp/b3.yaml" --out "$tmp/o"
 di "$tmp/b4.yaml"; sed -i "s/u1: \[-1, 1\]/u1: [1, -1]/" "$tmp/b4.yaml"
 bad optimize_bounds 1 "b4.yaml:5:14: error: bounds of u1: the lower bound 1.000000 is above the upper bound -1.000000" -- optimize "$tmp/b4.yaml" --out "$tmp/o"
 di "$tmp/b5.yaml" "periodic: {q1: 0.5}"
