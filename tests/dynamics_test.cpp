@@ -320,8 +320,9 @@ TEST(Errors, UnknownNamesListTheValidOnes) {
   EXPECT_THROW(biodyn::find_model("rowing"), biodyn::Error);
   try {
     model.coordinate_index("q7");
+    ADD_FAILURE() << "an unknown coordinate was accepted";
   } catch (const biodyn::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("q1, q2, q3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("did you mean q1, q2 or q3?"), std::string::npos) << e.what();
   }
 }
 

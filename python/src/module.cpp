@@ -31,6 +31,7 @@
 #include "biodyn/optimal_control.hpp"
 #include "biodyn/problem_file.hpp"
 #include "biodyn/registry.hpp"
+#include "biodyn/schedule_file.hpp"
 #include "biodyn/simulate.hpp"
 #include "cli.hpp"
 #include "biodyn/analysis/study.hpp"
@@ -322,7 +323,7 @@ py::dict outputs_dict(const ModelInfo& info, const Eigen::Ref<const Eigen::Vecto
 
 // The one place the schedule-file reader is called (cli/schedule_file.cpp
 // today; the runtime's after the "cli" helper's move).
-ScheduledInputs read_schedule(const std::string& path, const Model& model) { return cli::read_schedule_file(path, model); }
+ScheduledInputs read_schedule(const std::string& path, const Model& model) { return biodyn::read_schedule_file(path, model); }
 
 // u(t, q, qd) from a Python callable: q, qd are the full coordinates and
 // rates (model order); it returns nu numbers or a dict by input name. The

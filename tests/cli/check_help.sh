@@ -37,10 +37,11 @@ declare -A options=(
   [describe]="--preset --param --degrees --json --help"
   [eval]="--q --qd --u --param --preset --degrees --json --help"
   [simulate]="--q --qd --u --inputs --t-end --until --rtol --atol --interval --max-rows --out --plot --animation --param --preset --degrees --json --help"
-  [studies]="--help"
-  [study]="--out --model --set --preset --param --degrees --json --help"
+  [studies]="--json --help"
+  [study]="--out --name --model --set --preset --param --degrees --json --help"
   [optimize]="--out --intervals --guess --repeat --progress --json --help"
   [sweep]="--out --jobs --shard --max-points --merge --help"
+  [check]="--seed --samples --motions --motion-time --preset --param --degrees --json --help"
 )
 for command in "${!options[@]}"; do
   if ! "$biodyn" "$command" --help >"$tmp/help" 2>"$tmp/err"; then fail "$command --help: exit $?"; continue; fi
