@@ -103,4 +103,10 @@ void sweep_crank(const Model& model, Data& data, const Eigen::VectorXd& q_indepe
   }
 }
 
+int point_index(const ModelInfo& info, const char* name, const char* study) {
+  for (int i = 0; i < info.num_points; ++i)
+    if (std::string_view(info.points[i].name) == name) return i;
+  throw Error(std::string(info.name) + ": no point '" + name + "' (" + study + " needs the points of bicycle_3dof)");
+}
+
 }  // namespace biodyn::studies

@@ -65,18 +65,8 @@ double range_step_deg(double grid_step_deg) {
   return best;
 }
 
-double wrap_2pi(double a) {
-  a = std::fmod(a, kTwoPi);
-  return a < 0 ? a + kTwoPi : a;
-}
 // `a` (rad) expressed in [window, window + 2 pi).
-double in_window(double a, double window) { return window + wrap_2pi(a - window); }
-
-int point_index(const ModelInfo& info, const char* name) {
-  for (int i = 0; i < info.num_points; ++i)
-    if (std::string_view(info.points[i].name) == name) return i;
-  throw Error(std::string(info.name) + ": no point '" + name + "' (ankle_g_contours needs bicycle_3dof's points)");
-}
+double in_window(double a, double window) { return window + wrap_positive(a - window); }
 
 /// g_3al and g_3'ar of bicycle_3dof at configurations reached by
 /// continuation from the last one, with the loops closed.
@@ -91,9 +81,9 @@ class AnkleG {
     input_[1] = model.input_index("u_ar");
     phi_[0] = model.output_index("phi_l");
     phi_[1] = model.output_index("phi_r");
-    ankle_[0] = point_index(info, "A_l");
-    ankle_[1] = point_index(info, "A_r");
-    hip_ = point_index(info, "H");
+    ankle_[0] = point_index(info, "A_l", "ankle_g_contours");
+    ankle_[1] = point_index(info, "A_r", "ankle_g_contours");
+    hip_ = point_index(info, "H", "ankle_g_contours");
     l1_ = model.parameters()[model.parameter_index("l1")];
     l2_ = model.parameters()[model.parameter_index("l2")];
     points_.resize(2 * info.num_points);
@@ -129,7 +119,7 @@ class AnkleG {
 
   /// g_3al (`which` 0) or g_3'ar (1), rad s^-2 per N m; phi_l or phi_r in [0, 2 pi).
   double g(int which) const { return data_.g_matrix(position_[which], input_[which]); }
-  double phi(int which) const { return wrap_2pi(data_.outputs[phi_[which]]); }
+  double phi(int which) const { return wrap_positive(data_.outputs[phi_[which]]); }
   Data& data() { return data_; }
   std::array<double, 3> independent() const { return {data_.q[q_[0]], data_.q[q_[1]], data_.q[q_[2]]}; }
 
@@ -198,7 +188,7 @@ double choose_window(const AnkleGSeat& seat) {
     for (const auto& arcs : seat.range[r])
       for (const auto& a : arcs)
         for (int b = 0; b < 360; ++b)
-          if (wrap_2pi(rad(b + 0.5) - a[0]) <= a[1] - a[0]) covered[b] = true;
+          if (wrap_positive(rad(b + 0.5) - a[0]) <= a[1] - a[0]) covered[b] = true;
   int best_start = -1, best_len = 0;
   for (int start = 0; start < 360; ++start) {
     if (covered[start] || !covered[(start + 359) % 360]) continue;
@@ -245,7 +235,7 @@ void check_fixed_foot(const Model& model, double theta3, int steps) {
       bool ok = false;
       std::string range;
       for (const auto& a : arcs) {
-        ok |= wrap_2pi(theta3 - a[0]) <= a[1] - a[0];
+        ok |= wrap_positive(theta3 - a[0]) <= a[1] - a[0];
         range += (range.empty() ? "" : " or ") + std::string("[") + fmt(deg(a[0]), "%.2f") + ", " +
                  fmt(deg(a[1]), "%.2f") + "]";
       }
@@ -488,7 +478,7 @@ void DeltaGrid::refine(const EdgeSample& lo, const EdgeSample& hi, int w, int di
   const auto at = point(s);
   z.theta3_l = in_window(at[0], seat_.window);
   z.theta3_r = z.theta3_l + delta_;
-  z.theta4 = wrap_2pi(at[2]);
+  z.theta4 = wrap_positive(at[2]);
   z.g = g;
   z.phi_l = probe_.phi(0), z.phi_r = probe_.phi(1);
   for (int r = 0; r < 2; ++r) z.physical[r] = inside(z.phi_l, seat_.gamma[r]) && inside(z.phi_r, seat_.gamma[r]);
@@ -603,8 +593,8 @@ nlohmann::ordered_json seats_json(const AnkleGContoursResult& r) {
 }
 
 nlohmann::ordered_json summary_units() {
-  nlohmann::ordered_json u = {{"options.step", "deg"},         {"options.delta_step", "deg"},
-                              {"options.theta3", "deg"},       {"grid_step", "rad"},
+  nlohmann::ordered_json u = {{"options.step", "rad"},         {"options.delta_step", "rad"},
+                              {"options.theta3", "rad"},       {"grid_step", "rad"},
                               {"deltas", "rad"},               {"max_abs_g_at_zero_points", "rad/(N m s^2)"},
                               {"fixed_foot_profile.theta3", "rad"}, {"fixed_foot_profile.g_3al_range", "rad/(N m s^2)"},
                               {"fixed_foot_profile.g_3ar_range", "rad/(N m s^2)"}, {"seats.theta3_window", "rad"}};
@@ -713,8 +703,8 @@ void report_ankle_g_contours(const AnkleGContoursResult& r, StudyOutput& out) {
   write_range_csv(r, range_csv);
   auto& s = out.summary;
   s["model"] = "bicycle_3dof";
-  s["options"] = {{"step", r.options.step_deg}, {"delta_step", r.options.delta_step_deg}};
-  if (r.options.fixed_theta3) s["options"]["theta3"] = deg(*r.options.fixed_theta3);
+  s["options"] = {{"step", rad(r.options.step_deg)}, {"delta_step", rad(r.options.delta_step_deg)}};
+  if (r.options.fixed_theta3) s["options"]["theta3"] = *r.options.fixed_theta3;
   s["grid_step"] = r.step;
   s["deltas"] = r.deltas;
   s["configurations"] = r.configurations;

@@ -187,7 +187,7 @@ nlohmann::ordered_json one_rower_json(const CrewTimingOptions& o, const CrewTimi
 
 void write_tables(const CrewTimingOptions& o, const CrewTimingResult& r, const std::string& table_path,
                   const std::string& one_path) {
-  CsvWriter table(table_path, {"rowers", header_cell("offset", "s"), header_cell("offset_fraction_of_period", "1"),
+  CsvWriter table(table_path, {header_cell("rowers", "1"), header_cell("offset", "s"), header_cell("offset_fraction_of_period", "1"),
                                header_cell("mean", "W"), header_cell("peak", "W"), header_cell("min", "W"), header_cell("rms", "W"),
                                header_cell("rms_relative_to_synchronised", "1")});
   for (const auto& row : r.table)

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "biodyn/analysis/report.hpp"
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
@@ -29,18 +30,6 @@ constexpr double kTwoPi = 2 * 3.14159265358979323846;
 constexpr double kRootTolerance = 1e-10;  // rad, on the crank angle of an equilibrium
 constexpr double kSlopeStep = 1e-5;       // rad, central difference for dF_r/dtheta4
 
-// "%g" of a number, for messages.
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-// "%.<digits>f" of a number, for the summary.
-std::string fixed(double v, int digits) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
 
 
 // F_r(theta4) at rest with zero joint torques over one revolution of
@@ -223,7 +212,7 @@ void report_equilibria(const EquilibriaResult& r, StudyOutput& out) {
 
   const EquilibriaOptions& o = r.options;
   out.summary["model"] = r.model;
-  out.summary["options"] = {{"step", o.step_deg}, {"xi_min", o.xi_min_deg}, {"xi_max", o.xi_max_deg}, {"samples", o.samples}};
+  out.summary["options"] = {{"step", rad(o.step_deg)}, {"xi_min", rad(o.xi_min_deg)}, {"xi_max", rad(o.xi_max_deg)}, {"samples", o.samples}};
   out.summary["changed_parameters"] = r.parameters.empty() ? "defaults (Table A.1)" : r.parameters;
   out.summary["note"] = "xi is swept; a preset's or --param value of xi is replaced";
   out.summary["xi"] = {{"from", rad(o.xi_min_deg)}, {"to", rad(o.xi_max_deg)}, {"step", rad(o.step_deg)},
@@ -236,7 +225,7 @@ void report_equilibria(const EquilibriaResult& r, StudyOutput& out) {
   out.summary["upright"] = describe(r.upright, "upright (seed: xi = 85 deg)");
   out.summary["recumbent"] = describe(r.recumbent, "recumbent (seed: xi = 20 deg)");
   out.summary["units"] = {
-      {"options.step", "deg"}, {"options.xi_min", "deg"}, {"options.xi_max", "deg"},
+      {"options.step", "rad"}, {"options.xi_min", "rad"}, {"options.xi_max", "rad"},
       {"xi.from", "rad"}, {"xi.to", "rad"}, {"xi.step", "rad"}, {"root_tolerance", "rad"},
       {"largest_rest_torque_at_roots", "N m"}, {"half_turn_twin_mismatch", "rad"},
       {"upright.xi", "rad"}, {"upright.stable_theta4", "rad"}, {"upright.unstable_theta4", "rad"},

@@ -366,13 +366,13 @@ Context setup(const StudyArgs& args, StudyOutput& out) {
         {preset, m.parameters()[m.parameter_index("gamma1")], m.parameters()[m.parameter_index("gamma2")]});
   }
   out.summary["model"] = "bicycle_3dof";
-  out.summary["options"] = {{"K4c", motion.acceleration}, {"theta4_0", deg(motion.start)}, {"theta3", deg(profile_foot)},
-                            {"steps", motion.steps}, {"ankle_step", ankle_step}, {"sweep", sweep ? 1 : 0}};
+  out.summary["options"] = {{"K4c", motion.acceleration}, {"theta4_0", motion.start}, {"theta3", profile_foot},
+                            {"steps", motion.steps}, {"ankle_step", rad(ankle_step)}, {"sweep", sweep ? 1 : 0}};
   out.summary["K4c"] = motion.acceleration;
   out.summary["theta4_0"] = motion.start;
   out.summary["revolution_time"] = motion.duration();
   out.summary["simpson_steps"] = motion.steps;
-  out.summary["inputs"] = "u = G^+ (v - f), v = (0, 0, K4c), G^+ the Moore-Penrose pseudo-inverse (minimum norm u)";
+  out.summary["input_law"] = "u = G^+ (v - f), v = (0, 0, K4c), G^+ the Moore-Penrose pseudo-inverse (minimum norm u)";
   for (const FootRange& r : ranges) out.summary["foot_ranges"][r.name] = {r.gamma1, r.gamma2};
   return {motion, profile_foot, ankle_step, sweep, seats, ranges};
 }
@@ -528,10 +528,11 @@ void plots(const Context& c, const std::string& profiles_csv, const std::string&
 // summary.
 void finish_summary(const Context& c, StudyOutput& out) {
   const auto& [motion, profile_foot, ankle_step, sweep, seats, ranges] = c;
-  nlohmann::ordered_json units = {{"options.K4c", "rad/s^2"}, {"options.theta4_0", "deg"}, {"options.theta3", "deg"},
-                                  {"options.ankle_step", "deg"}, {"K4c", "rad/s^2"}, {"theta4_0", "rad"},
+  nlohmann::ordered_json units = {{"options.K4c", "rad/s^2"}, {"options.theta4_0", "rad"}, {"options.theta3", "rad"},
+                                  {"options.ankle_step", "rad"}, {"K4c", "rad/s^2"}, {"theta4_0", "rad"},
                                   {"revolution_time", "s"}, {"foot_ranges", "rad"}, {"seed.revolution_time", "s"},
-                                  {"seed.optimum_theta3", "rad"}};
+                                  {"seed.optimum_theta3", "rad"}, {"seed.optimum_theta3.*", "rad"},
+                                  {"foot_ranges.*", "rad"}};
   for (const Seat& seat : seats) {
     const std::string p = "profile." + seat.name + ".", e = "effort." + seat.name + ".";
     for (const char* key : {"theta3", "crank_angle_of_largest_u_squared", "crank_angle_of_smallest_sigma3",
@@ -539,7 +540,8 @@ void finish_summary(const Context& c, StudyOutput& out) {
       units[p + key] = "rad";
     units[p + "effort"] = "N^2 m^2 s";
     units[p + "effort_relative_change_double_step"] = "1";
-    units[p + "peak_abs_torque"] = "N m";
+    units[p + "peak_abs_torque"] = units[p + "peak_abs_torque.*"] = "N m";
+    units[p + "crank_angles_with_a_foot_outside_range.*"] = "rad";
     units[p + "smallest_sigma3"] = "rad/(N m s^2)";
     for (const char* key : {"ankle_angles_where_the_loops_close", "optimum.theta3", "optimum.phi_over_revolution",
                             "seed_optimum_theta3",

@@ -55,16 +55,6 @@ constexpr double kBracket = 1e-12;
 // singular Jacobian there, and phi is already within ~1e-5 rad of its limit.
 constexpr double kFoldApproach = 1e-10;
 
-double wrap_2pi(double a) {
-  a = std::fmod(a, kTwoPi);
-  return a < 0 ? a + kTwoPi : a;
-}
-
-int point_index(const ModelInfo& info, const char* name) {
-  for (int i = 0; i < info.num_points; ++i)
-    if (std::string_view(info.points[i].name) == name) return i;
-  throw Error(std::string(info.name) + ": no point '" + name + "' (foot_range needs the points of bicycle_3dof)");
-}
 
 /// Closes the loops of bicycle_3dof at chosen foot angles of one leg by
 /// continuation, and finds the physical range of that foot at a crank angle.
@@ -83,9 +73,9 @@ class FootProbe {
     q_other_ = info.independent_index[ind_other_];
     q_crank_ = info.independent_index[ind_crank_];
     phi_output_ = model.output_index(right_leg ? "phi_r" : "phi_l");
-    ankle_ = point_index(info, right_leg ? "A_r" : "A_l");
-    other_ankle_ = point_index(info, right_leg ? "A_l" : "A_r");
-    hip_ = point_index(info, "H");
+    ankle_ = point_index(info, right_leg ? "A_r" : "A_l", "foot_range");
+    other_ankle_ = point_index(info, right_leg ? "A_l" : "A_r", "foot_range");
+    hip_ = point_index(info, "H", "foot_range");
     const Eigen::VectorXd& p = model.parameters();
     l1_ = p[model.parameter_index("l1")];
     l2_ = p[model.parameter_index("l2")];
@@ -177,7 +167,7 @@ class FootProbe {
 
   double phi() {
     compute_outputs(model_, data_);
-    return wrap_2pi(data_.outputs[phi_output_]);
+    return wrap_positive(data_.outputs[phi_output_]);
   }
   bool inside(double phi) const { return phi >= gamma1_ && phi <= gamma2_; }
   Sample sample() {
@@ -374,7 +364,7 @@ Intervals as_intervals(const std::vector<FootArc>& arcs, double window) {
   Intervals out;
   for (const FootArc& a : arcs) {
     if (a.max - a.min >= kTwoPi - 1e-12) return {{window, window + kTwoPi}};
-    const double lo = window + wrap_2pi(a.min - window), hi = lo + (a.max - a.min);
+    const double lo = window + wrap_positive(a.min - window), hi = lo + (a.max - a.min);
     if (hi <= window + kTwoPi) {
       out.push_back({lo, hi});
     } else {
@@ -423,7 +413,7 @@ double choose_window(const std::vector<std::vector<FootArc>>& arcs) {
     for (const FootArc& a : at)
       for (int b = 0; b < 360; ++b) {
         const double x = rad(b + 0.5);
-        const double rel = wrap_2pi(x - a.min);
+        const double rel = wrap_positive(x - a.min);
         if (rel <= a.max - a.min) covered[b] = true;
       }
   int best_start = -1, best_len = 0;
@@ -514,7 +504,7 @@ void perpendicular_foot(const Model& base, const std::vector<std::pair<std::stri
     for (const FootArc& a : arcs)
       for (const auto& [theta3, kind] : {std::pair{a.min, a.min_kind}, std::pair{a.max, a.max_kind}}) {
         if (kind != FootBound::kGamma1) continue;
-        const double t = -kPi + wrap_2pi(theta3 + kPi);
+        const double t = -kPi + wrap_positive(theta3 + kPi);
         lo = std::min(lo, t), hi = std::max(hi, t), any = true;
       }
     r.phi_90_found += any;
@@ -549,7 +539,7 @@ nlohmann::ordered_json case_json(size_t index, const FootRangeCase& c, const Foo
   int unreachable = 0, several = 0, fixed_ok = 0;
   double width_tdc = kNan, width_bdc = kNan, tdc_distance = 1e9, bdc_distance = 1e9, first_fixed_fail = kNan;
   Intervals always{{c.window, c.window + kTwoPi}};
-  const double fixed = c.window + wrap_2pi(rad(r.options.fixed_theta3_deg) - c.window);
+  const double fixed = c.window + wrap_positive(rad(r.options.fixed_theta3_deg) - c.window);
   for (int k = 0; k < r.crank_steps; ++k) {
     const double t4 = k * r.options.step_deg;  // deg, for the distances to TDC and BDC
     const Intervals set = as_intervals(c.arcs[k], c.window);
@@ -563,7 +553,7 @@ nlohmann::ordered_json case_json(size_t index, const FootRangeCase& c, const Foo
     several += c.arcs[k].size() > 1;
     double low = 1e9, high = -1e9, width = 0;
     for (const FootArc& a : c.arcs[k]) {
-      const double l = c.window + wrap_2pi(a.min - c.window);
+      const double l = c.window + wrap_positive(a.min - c.window);
       low = std::min(low, l), high = std::max(high, l + a.max - a.min), width += a.max - a.min;
     }
     if (low < lo) lo = low, lo_at = rad(t4);
@@ -620,7 +610,7 @@ nlohmann::ordered_json seed_comparison(const nlohmann::ordered_json& jcases, con
 
 // The units of the summary's numbers (docs/outputs.md).
 nlohmann::ordered_json summary_units() {
-  nlohmann::ordered_json u = {{"options.step", "deg"}, {"options.scan", "deg"}, {"options.fixed_theta3", "deg"},
+  nlohmann::ordered_json u = {{"options.step", "rad"}, {"options.scan", "rad"}, {"options.fixed_theta3", "rad"},
                               {"crank_step", "rad"}, {"scan_step", "rad"}, {"boundary_bracket", "rad"},
                               {"fold_unresolved", "rad"}, {"right_leg_symmetry_max_diff", "rad"},
                               {"fixed_theta3", "rad"}, {"cases.d", "m"}};
@@ -661,7 +651,7 @@ void write_range_csv(const FootRangeResult& r, const std::string& path) {
       for (size_t i = 0; i < r.max_arcs; ++i) {
         if (i < c.arcs[k].size()) {
           const FootArc& a = c.arcs[k][i];
-          const double lo = c.window + wrap_2pi(a.min - c.window);
+          const double lo = c.window + wrap_positive(a.min - c.window);
           table << "," << lo << "," << lo + a.max - a.min;
         } else {
           table << ",,";
@@ -681,7 +671,7 @@ void write_boundaries_csv(const FootRangeResult& r, const std::string& path) {
       for (size_t i = 0; i < r.cases[ci].arcs[k].size(); ++i) {
         const FootRangeCase& c = r.cases[ci];
         const FootArc& a = c.arcs[k][i];
-        const double lo = c.window + wrap_2pi(a.min - c.window);
+        const double lo = c.window + wrap_positive(a.min - c.window);
         table.row({static_cast<double>(ci), rad(k * r.options.step_deg), static_cast<double>(i), lo,
                    lo + a.max - a.min, static_cast<double>(a.min_kind), static_cast<double>(a.max_kind), a.phi_min,
                    a.phi_max});
@@ -765,7 +755,7 @@ void report_foot_range(const FootRangeResult& r, StudyOutput& out) {
   write_boundaries_csv(r, boundaries_csv);
   auto& s = out.summary;
   s["model"] = "bicycle_3dof";
-  s["options"] = {{"step", r.options.step_deg}, {"scan", r.options.scan_deg}, {"fixed_theta3", r.options.fixed_theta3_deg}};
+  s["options"] = {{"step", rad(r.options.step_deg)}, {"scan", rad(r.options.scan_deg)}, {"fixed_theta3", rad(r.options.fixed_theta3_deg)}};
   s["crank_step"] = rad(r.options.step_deg);
   s["scan_step"] = rad(r.options.scan_deg);
   s["boundary_bracket"] = kBracket;

@@ -301,7 +301,7 @@ namespace {
 std::map<std::string, std::string> units() {
   std::map<std::string, std::string> u = revolution_units();
   for (const char* key : {"time_range", "smallest_perturbation_change"}) u[key] = "s";
-  for (const char* key : {"theta1_l_min", "theta1_l_max", "knee_l_min", "knee_l_max", "theta_s", "theta_s_knee",
+  for (const char* key : {"theta1_l_min", "theta1_l_max", "knee_l_min", "knee_l_max", "theta_switch", "theta_s_knee",
                           "theta_s_hip"})
     u[key] = "rad";
   return u;
@@ -398,7 +398,7 @@ namespace {
 // 265): the labels are swapped against the seed's own text and Appendix C.
 nlohmann::ordered_json seed_tables() {
   nlohmann::ordered_json seed;
-  seed["table_2_2_case1"] = {{"theta_s", {rad(98), rad(278)}}, {"time", 0.44},
+  seed["table_2_2_case1"] = {{"theta_switch", {rad(98), rad(278)}}, {"time", 0.44},
                              {"theta4_0_ranges", {"pi/2 - eta to theta_h_min", "theta_h_max to 3 pi/2 - eta"}}};
   seed["table_2_3_case2"] = {{"theta_s_knee", {rad(112), rad(112), rad(292), rad(292)}},
                              {"theta_s_hip", {rad(85), rad(265), rad(265), rad(85)}},

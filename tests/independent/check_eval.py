@@ -208,10 +208,15 @@ def run_module(model, st, preset):
     m = biodyn.Model(model.name, preset=preset, parameters={k: float(v) for k, v in st["overrides"].items()} or None)
     r = m.eval(q=dict(zip(model.independent, st["qind"])), qd=dict(zip(model.independent, st["qdind"])),
                u=dict(zip(model.inputs, st["u"])))
-    return {"model": r.model, "coordinates": r.coordinates, "independent": m.independent, "inputs": r.inputs,
+    # In the shapes of docs/outputs.md, as `biodyn eval --json` writes them.
+    independent = set(m.independent)
+    return {"model": r.model,
+            "coordinates": [{"name": c, "independent": c in independent} for c in r.coordinates],
+            "inputs": [{"name": u} for u in r.inputs],
             "q": r.q, "qd": r.qd, "qdd": r.qdd, "reduced_mass_matrix": r.reduced_mass_matrix,
             "reduced_forcing": r.reduced_forcing, "reduced_input_matrix": r.reduced_input_matrix,
-            "g_matrix": r.g_matrix, "energy": r.energy, "outputs": r.outputs,
+            "g_matrix": r.g_matrix, "energy": r.energy,
+            "outputs": [{"name": k, "value": v} for k, v in r.outputs.items()],
             "constraint_residual": r.constraint_residual}
 
 

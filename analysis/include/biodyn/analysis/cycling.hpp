@@ -19,6 +19,9 @@ inline double wrap_positive(double a) {
   return a < 0 ? a + 2 * kPi : a;
 }
 
+/// The index of the model's point `name`; Error naming `study`, which needs it.
+int point_index(const ModelInfo& info, const char* name, const char* study);
+
 /// Both legs of bicycle_3dof in closed form (models.md section 3): ankle
 /// A = l5 e(crank) + l3 e(theta3) (the right crank at crank + pi), knee K with
 /// |K - A| = l2 and |H - K| = l1 to the left of the directed line A -> H (the
