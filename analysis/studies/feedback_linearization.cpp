@@ -379,7 +379,13 @@ Context setup(const StudyArgs& args, StudyOutput& out) {
 
 // (a) Torque profiles at the profile ankle angle, into `profiles_csv`.
 void write_profiles(const Context& c, const std::string& profiles_csv, StudyOutput& out) {
-  const auto& [motion, profile_foot, ankle_step, sweep, seats, ranges] = c;
+  // Plain references, not a structured binding: a lambda below uses `ranges`
+  // (clang 14 cannot capture a structured binding).
+  [[maybe_unused]] const MotionOptions& motion = c.motion;
+  [[maybe_unused]] const double profile_foot = c.profile_foot, ankle_step = c.ankle_step;
+  [[maybe_unused]] const bool sweep = c.sweep;
+  [[maybe_unused]] const std::vector<Seat>& seats = c.seats;
+  [[maybe_unused]] const std::vector<FootRange>& ranges = c.ranges;
   // (a) Torque profiles at the profile ankle angle.
   {
     CsvWriter csv(profiles_csv, {"seat [1]", "t [s]", "theta4 [rad]", "theta4_rate [rad/s]", "u_al [N m]", "u_ar [N m]",

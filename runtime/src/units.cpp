@@ -166,7 +166,10 @@ Units& Units::state(const Model& model, const std::string& prefix, std::string_v
 }
 
 Units& Units::merge(const Units& other, const std::string& prefix) {
-  for (const auto& [key, entry] : other.entries_) std::visit([&](const auto& e) { set(prefix + key, e); }, entry);
+  for (const auto& item : other.entries_) {
+    const std::string& key = item.first;  // (clang 14 cannot capture a structured binding)
+    std::visit([&](const auto& e) { set(prefix + key, e); }, item.second);
+  }
   return *this;
 }
 
