@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <set>
 
 #include "biodyn/registry.hpp"
 #include "cli.hpp"
@@ -35,8 +36,22 @@ int command_study(const Options& o) {
   if (auto it = o.values.find("--model"); it != o.values.end()) args.model = it->second;
   const Model model(find_model(args.model.empty() ? study.model : args.model));
   args.parameters = parameter_values(model, o);
-  if (auto it = o.values.find("--set"); it != o.values.end())
-    for (const auto& [key, value] : parse_assignments(it->second, "--set")) args.options[key] = value;
+  if (auto it = o.values.find("--set"); it != o.values.end()) {
+    // Study options are plain numbers in the units `biodyn studies` lists
+    // (angles in degrees): a value written with deg or pi would be read in
+    // those units all the same, so it is refused rather than misread.
+    std::set<std::string> plain;
+    const auto values = parse_assignments(it->second, "--set", [&](const std::string& key) {
+      plain.insert(key);
+      return 1.0;
+    });
+    for (const auto& [key, value] : values) {
+      if (!plain.count(key))
+        throw Error("--set " + key + ": study options are plain numbers in the units biodyn studies lists "
+                    "(angles in degrees), without deg or pi");
+      args.options[key] = value;
+    }
+  }
   biodyn::studies::StudyReport report;
   const std::string summary = biodyn::studies::run_study(study, args, &report);
   // The text summary: on stdout, or on stderr when stdout carries the JSON.

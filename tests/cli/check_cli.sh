@@ -115,6 +115,7 @@ bad seat_negative 1 "the seat distance d must be positive" -- eval bicycle_3dof 
 bad ankle_range 1 "the ankle range needs gamma1 < gamma2" -- eval bicycle_3dof --param gamma1=2,gamma2=1
 bad unknown_study 1 "unknown study 'tabel'" -- study tabel
 bad unknown_study_option 1 "unknown option 'angle'" -- study picture --out "$tmp/study" --set angle=3
+bad study_option_with_unit 1 "study options are plain numbers in the units biodyn studies lists" -- study picture --out "$tmp/study" --set theta4=90deg
 
 # Simulation: the crank coasting through a revolution on a flywheel.
 ok simulate_revolution '"event": "theta4"' -- simulate bicycle_1dof --param J_f=0.5 --qd theta4=8 \
