@@ -72,9 +72,6 @@ ordered_json names_json(const Item* items, int count) {
 // --param NAME=VALUE,... applied (angle parameters in degrees with --degrees).
 Model configured_model(const Options& o);
 
-// A model name written in the file `file` (a problem or sweep file): a
-// relative path to a model file is taken relative to that file's folder.
-std::string model_near(const std::string& name, const std::string& file);
 
 // The state a command starts from: --q and --qd give the independent
 // coordinates and rates (omitted: the reference configuration, at rest),
@@ -91,14 +88,6 @@ void assemble_initial(const Model& model, Data& data, const InitialState& s);
 // (for the fuzz target; `biodyn sweep` reads it the same way).
 void check_sweep_file(const std::string& path);
 
-// The state error of an optimal solution re-simulated: its inputs, linear
-// between the collocation points, integrated from its initial state
-// (biodyn optimize's max_state_error; the Python module's too).
-struct Replay {
-  double coordinate_error = 0, rate_error = 0;  // max abs over the points, independent coordinates
-  std::string failure;
-};
-Replay replay(const Model& model, const OptimalControlSolution& solution);
 
 int command_models(const Options& o);
 int command_describe(const Options& o);

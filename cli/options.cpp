@@ -93,11 +93,6 @@ ordered_json vector_json(const Eigen::VectorXd& v) {
 }
 
 
-std::string model_near(const std::string& name, const std::string& file) {
-  const std::filesystem::path path(name);
-  if (!is_model_file(name) || path.is_absolute()) return name;
-  return (std::filesystem::path(file).parent_path() / path).lexically_normal().string();
-}
 
 Model configured_model(const Options& o) {
   if (o.positional.empty()) throw UsageError("no model given (biodyn models lists them)");
@@ -143,14 +138,7 @@ InitialState read_initial_state(const Model& model, const Options& o) {
 }
 
 void assemble_initial(const Model& model, Data& data, const InitialState& s) {
-  try {
-    assemble(model, data, s.q.data());
-  } catch (const Error& e) {
-    const std::string changed = model.changed_parameters();
-    throw Error(std::string(e.what()) + (changed.empty() ? "" : " (parameters changed: " + changed + ")"));
-  }
-  for (int k = 0; k < model.num_independent(); ++k) data.qd[model.info().independent_index[k]] = s.qd[k];
-  solve_velocities(model, data);
+  assemble_state(model, data, {s.q.data(), static_cast<size_t>(s.q.size())}, {s.qd.data(), static_cast<size_t>(s.qd.size())});
   data.u = s.u;
 }
 

@@ -29,6 +29,7 @@
 #include <sstream>
 #include <thread>
 
+#include "biodyn/load_model.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/input/suggest.hpp"

@@ -4,7 +4,8 @@
 add_library(biodyn_optimize STATIC
   src/transcription.cpp
   src/optimal_control.cpp
-  src/problem_file.cpp)
+  src/problem_file.cpp
+  src/replay.cpp)
 add_library(biodyn::optimize ALIAS biodyn_optimize)
 set_target_properties(biodyn_optimize PROPERTIES EXPORT_NAME optimize)
 target_include_directories(biodyn_optimize PUBLIC

@@ -13,19 +13,19 @@ find_package(nlohmann_json 3 REQUIRED)
 
 # The module is a shared library: the libraries it links are compiled as
 # position-independent code (programs and tests linking them are unaffected).
-set(pic_targets biodyn_runtime biodyn_optimize biodyn_models biodyn_cli biodyn_analysis)
+set(pic_targets biodyn_input biodyn_runtime biodyn_optimize biodyn_models biodyn_analysis)
 foreach(file IN LISTS model_files)
   get_filename_component(name ${file} NAME_WE)
   list(APPEND pic_targets biodyn_model_${name})
 endforeach()
 set_target_properties(${pic_targets} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-pybind11_add_module(biodyn_python MODULE src/module.cpp)
+pybind11_add_module(biodyn_python MODULE NO_EXTRAS src/module.cpp)  # NO_EXTRAS: no -flto (its serial-LTRANS note in every build)
 set_target_properties(biodyn_python PROPERTIES OUTPUT_NAME _biodyn
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/biodyn)
-# The studies' header (analysis/include/biodyn/analysis/study.hpp) and the CLI's schedule
-# reader and re-simulation (cli/cli.hpp) come with these two object libraries.
-target_link_libraries(biodyn_python PRIVATE biodyn_cli biodyn::analysis biodyn::optimize biodyn::models
+# Libraries only: the studies (biodyn::analysis), optimize (problem files,
+# re-simulation), the models and the runtime they bring.
+target_link_libraries(biodyn_python PRIVATE biodyn::analysis biodyn::optimize biodyn::models
                       nlohmann_json::nlohmann_json)
 
 # The pure-Python part, copied beside the extension (configure_file reruns

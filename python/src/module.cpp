@@ -8,10 +8,6 @@
 // optimize, studies) runs with the GIL released; a Python input callable
 // takes it back for each call.
 //
-// Includes from outside the libraries (for the lead at merge):
-//   "cli.hpp"   (cli/, object library biodyn_cli): read_schedule_file and
-//               replay, the CLI's re-simulation of an optimal solution;
-//   "study.hpp" (examples/studies/, object library biodyn_studies).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -33,7 +29,7 @@
 #include "biodyn/registry.hpp"
 #include "biodyn/schedule_file.hpp"
 #include "biodyn/simulate.hpp"
-#include "cli.hpp"
+#include "biodyn/replay.hpp"
 #include "biodyn/analysis/study.hpp"
 
 namespace py = pybind11;
@@ -241,7 +237,8 @@ Model configured(const std::string& name, py::handle preset, py::handle paramete
 
 void assemble_state(const Model& model, Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                     const Eigen::VectorXd& u) {
-  cli::assemble_initial(model, data, {q, qd, u});
+  biodyn::assemble_state(model, data, {q.data(), static_cast<size_t>(q.size())}, {qd.data(), static_cast<size_t>(qd.size())});
+  data.u = u;
 }
 
 // One evaluation, as `biodyn eval`: the loops closed from the reference
@@ -321,8 +318,7 @@ py::dict outputs_dict(const ModelInfo& info, const Eigen::Ref<const Eigen::Vecto
 // ---------------------------------------------------------------------------
 // Inputs of a simulation.
 
-// The one place the schedule-file reader is called (cli/schedule_file.cpp
-// today; the runtime's after the "cli" helper's move).
+// The one place the schedule-file reader (the runtime's) is called.
 ScheduledInputs read_schedule(const std::string& path, const Model& model) { return biodyn::read_schedule_file(path, model); }
 
 // u(t, q, qd) from a Python callable: q, qd are the full coordinates and
@@ -545,7 +541,7 @@ py::dict eval_many(const PyModel& self, py::handle qs, py::handle qds, py::handl
 
 py::dict optimize(const std::string& path, py::handle intervals) {
   ProblemFile file = read_problem_file(path, [&](std::string_view n) -> const ModelInfo& {
-    return find_model(cli::model_near(std::string(n), path));
+    return find_model(biodyn::model_near(std::string(n), path));
   });
   if (!intervals.is_none()) {
     const double k = number(intervals, "intervals");
@@ -554,11 +550,11 @@ py::dict optimize(const std::string& path, py::handle intervals) {
     file.problem.intervals = static_cast<int>(k);
   }
   OptimalControlSolution s;
-  cli::Replay r;
+  biodyn::Replay r;
   {
     py::gil_scoped_release release;
     s = solve(file.model, file.problem);
-    r = cli::replay(file.model, s);
+    r = biodyn::replay(file.model, s);
   }
   const ModelInfo& info = file.model.info();
   py::dict outputs;

@@ -683,4 +683,19 @@ double constraint_residual(const Model& model, Data& data) {
   return evaluate_constraints(model, data);
 }
 
+void assemble_state(const Model& model, Data& data, std::span<const double> q_independent,
+                    std::span<const double> qd_independent) {
+  if (qd_independent.size() != static_cast<size_t>(model.num_independent()))
+    throw Error(std::string(model.name()) + ": " + std::to_string(qd_independent.size()) + " independent rates given, " +
+                std::to_string(model.num_independent()) + " expected");
+  try {
+    assemble(model, data, q_independent);
+  } catch (const Error& e) {
+    const std::string changed = model.changed_parameters();
+    throw Error(std::string(e.what()) + (changed.empty() ? "" : " (parameters changed: " + changed + ")"));
+  }
+  for (int k = 0; k < model.num_independent(); ++k) data.qd[model.info().independent_index[k]] = qd_independent[k];
+  solve_velocities(model, data);
+}
+
 }  // namespace biodyn

@@ -263,6 +263,12 @@ bool is_model_file(std::string_view name) {
   return ends(".yaml") || ends(".yml") || name.find('/') != std::string_view::npos;
 }
 
+std::string model_near(const std::string& name, const std::string& file) {
+  const std::filesystem::path path(name);
+  if (!is_model_file(name) || path.is_absolute()) return name;
+  return (std::filesystem::path(file).parent_path() / path).lexically_normal().string();
+}
+
 void check_kernel_abi(const ModelInfo& info) {
   if (info.abi_version != kKernelAbiVersion)
     throw Error(std::string(info.name) + ": the kernels were generated for kernel ABI version " +

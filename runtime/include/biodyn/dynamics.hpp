@@ -62,6 +62,12 @@ void assemble(const Model& model, Data& data, std::span<const double> q_independ
 /// satisfy the constraints).
 void solve_velocities(const Model& model, Data& data);
 
+/// A state from its independent coordinates and rates: assemble (the loops
+/// closed from the reference configuration; the error names the changed
+/// parameters), then solve_velocities.
+void assemble_state(const Model& model, Data& data, std::span<const double> q_independent,
+                    std::span<const double> qd_independent);
+
 /// Reduced forward dynamics at consistent q, the independent rates and the
 /// inputs data.u: sets the dependent rates (as solve_velocities), fills A, b,
 /// the reduced matrices, qdd_independent and the full qdd. The same as

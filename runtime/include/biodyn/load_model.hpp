@@ -44,6 +44,10 @@ std::string built_in_model_file(const ModelInfo& info);
 /// ends in .yaml or .yml or contains a '/'.
 bool is_model_file(std::string_view name);
 
+/// A model name written in the file `file` (a problem or sweep file): a
+/// relative path to a model file is taken relative to that file's folder.
+std::string model_near(const std::string& name, const std::string& file);
+
 /// Throws biodyn::Error unless `info` was generated for this runtime's
 /// kernel ABI (kKernelAbiVersion), naming the model and both versions.
 void check_kernel_abi(const ModelInfo& info);
