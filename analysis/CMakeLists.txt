@@ -1,7 +1,7 @@
 # biodyn::analysis: the study framework and registry, continuation and
 # shooting, the cycling and rowing helpers, and the studies themselves
 # (analysis/studies/<name>.cpp registers the study <name>). The CLI's
-# `biodyn study`, the programs examples/study_<name> and the tests link it.
+# `biodyn study`, the one-study programs (study_<name>) and the tests link it.
 # OBJECT: every study's registration is linked into each program.
 find_package(nlohmann_json 3 REQUIRED)
 file(GLOB study_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studies/*.cpp)
@@ -14,5 +14,5 @@ if(NLopt_FOUND)
   target_compile_definitions(biodyn_analysis PUBLIC BIODYN_HAVE_NLOPT=1)
 endif()
 add_library(biodyn::analysis ALIAS biodyn_analysis)
-# The study names, for one program per study in examples/.
+# The study sources, for the parent's one program per study.
 set(BIODYN_STUDY_SOURCES ${study_sources} PARENT_SCOPE)

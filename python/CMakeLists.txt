@@ -48,8 +48,8 @@ if(BIODYN_INSTALL)
 endif()
 
 if(BIODYN_BUILD_TESTS)
-  # The module's tests (python/tests, pytest) and the examples
-  # (examples/python), from the build tree's package. The sanitizer build of
+  # The module's tests (python/tests, pytest; test_examples runs each example
+  # script), from the build tree's package. The sanitizer build of
   # scripts/test.sh configures without the module (an ASan-instrumented
   # extension would need the interpreter to preload libasan).
   set(pytest_env "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "BIODYN_CLI=$<TARGET_FILE:biodyn>"
