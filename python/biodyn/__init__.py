@@ -148,7 +148,7 @@ class Model(_Model):
 def optimize(problem, intervals=None, check=True):
     """Solves an optimal-control problem (docs/optimal-control.md): a problem file's
     path or the same structure as a dict. Returns a Result: status, converged,
-    objective, final_time, iterations, solve_seconds, max_constraint_violation,
+    objective, final_time, iterations, solve_time, max_constraint_violation,
     time, q, qd, qdd, u (points x ...), outputs {name: array}, and the state error
     of re-simulating the optimal inputs (max_state_error, max_coordinate_error,
     max_rate_error, or resimulation_failure). With check (the default) a result

@@ -563,7 +563,7 @@ py::dict optimize(const std::string& path, py::handle intervals) {
   Array time(static_cast<py::ssize_t>(s.times.size()));
   std::copy(s.times.begin(), s.times.end(), time.mutable_data());
   py::dict out("model"_a = info.name, "status"_a = s.status, "converged"_a = s.converged, "objective"_a = s.objective,
-               "final_time"_a = s.duration, "iterations"_a = s.iterations, "solve_seconds"_a = s.solve_seconds,
+               "final_time"_a = s.duration, "iterations"_a = s.iterations, "solve_time"_a = s.solve_seconds,
                "max_constraint_violation"_a = s.max_constraint_violation, "intervals"_a = file.problem.intervals,
                "coordinates"_a = names(info.coordinates, info.num_coordinates),
                "inputs"_a = names(info.inputs, info.num_inputs), "time"_a = time, "q"_a = matrix_out(s.q),

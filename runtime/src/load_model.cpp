@@ -135,7 +135,7 @@ fs::path cache_dir() {
   return fallback;
 }
 
-std::string hex(size_t h) {
+std::string hex(std::uint64_t h) {
   std::ostringstream s;
   s << std::hex;
   s.width(16);
@@ -236,12 +236,7 @@ std::string fnv1a64(const std::string& text) {
     h ^= c;
     h *= 1099511628211ull;
   }
-  std::ostringstream s;
-  s << std::hex;
-  s.width(16);
-  s.fill('0');
-  s << h;
-  return s.str();
+  return hex(h);
 }
 
 std::string read_text(const fs::path& path) {
