@@ -20,6 +20,13 @@ target_link_libraries(kernel_bench PRIVATE biodyn::models benchmark::benchmark)
 add_executable(simulate_bench simulate_bench.cpp)
 target_link_libraries(simulate_bench PRIVATE biodyn::models benchmark::benchmark)
 
+# The muscles' cost per right-hand side (tests/models/muscle_arm.yaml, in the
+# tests' muscle registry).
+if(TARGET biodyn_muscle_models)
+  add_executable(muscle_bench muscle_bench.cpp)
+  target_link_libraries(muscle_bench PRIVATE biodyn_muscle_models benchmark::benchmark)
+endif()
+
 # The dense-sparse crossover (issue 6): kernel_bench over large chains and
 # ladders made by biodyn-gen. Off by default (compiling the models takes
 # minutes); bench/run_scaling.sh turns it on.

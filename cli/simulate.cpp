@@ -20,6 +20,10 @@ namespace biodyn::cli {
 
 namespace {
 
+// The CSV columns of each muscle, NAME_quantity [unit], in the order of the row.
+constexpr std::pair<const char*, const char*> kMuscleColumns[] = {
+    {"activation", "1"}, {"tendon_force", "N"}, {"fiber_length", "m"}, {"power", "W"}};
+
 // Frames of the stick figure, rendered as one animated GIF at the end.
 struct Animation {
   std::string frames;  // every frame's polylines, one gnuplot index each
@@ -189,6 +193,8 @@ int command_simulate(const Options& o) {
   for (const char* c : {"kinetic", "potential", "total", "work"}) columns.push_back(header_cell(c, "J"));
   columns.push_back(header_cell("constraint_residual", "m"));
   for (const auto& c : header_cells(model, Quantity::kOutput)) columns.push_back(c);
+  for (int m = 0; m < info.num_muscles; ++m)  // the muscles' states and forces (the inputs hold the excitations)
+    for (const auto& [quantity, unit] : kMuscleColumns) columns.push_back(header_cell(std::string(info.muscles[m].name) + "_" + quantity, unit));
   const int ns = model.num_segments();
   double energy0 = 0, energy = 0, worst_balance = 0, worst_residual = 0;
   bool first = true;
@@ -221,6 +227,9 @@ int command_simulate(const Options& o) {
           for (int i = 0; i < v->size(); ++i) row.push_back((*v)[i]);
         for (double x : {data.energy[2 * ns], data.energy[2 * ns + 1], energy, sim.work(), residual}) row.push_back(x);
         for (int k = 0; k < data.outputs.size(); ++k) row.push_back(data.outputs[k]);
+        for (int m = 0; m < info.num_muscles; ++m)
+          for (const double x : {data.activation[m], data.tendon_force[m], data.fiber_length[m], data.muscle_power[m]})
+            row.push_back(x);
         csv.row(row);
         if (!animation_path.empty() && t >= animation.next_time - 1e-9) {
           animation.add(t, stick_figure(model, data.q.data()));

@@ -169,6 +169,14 @@ if(TARGET biodyn-gen)
   gtest_discover_tests(allocation_scale_test DISCOVERY_TIMEOUT 60 TEST_PREFIX scale.)
 endif()
 
+# Muscles (issue 15): a small muscle-driven arm (tests/models/muscle_arm.yaml)
+# in its own registry.
+if(TARGET biodyn-gen)
+  biodyn_add_model(muscle_arm ${CMAKE_CURRENT_SOURCE_DIR}/models/muscle_arm.yaml)
+  biodyn_model_registry(biodyn_muscle_models)
+  biodyn_add_test(muscle_test biodyn_muscle_models)
+endif()
+
 # The label `long` on the tests registered by add_test (see BIODYN_LONG_TESTS).
 get_property(registered DIRECTORY PROPERTY TESTS)
 foreach(test IN LISTS registered)

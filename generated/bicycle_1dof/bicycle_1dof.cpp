@@ -2640,7 +2640,7 @@ const int k_output_hessian_cols[] = {0, 0, 1, 0, 1, 2, 0, 3, 0, 3, 4, 0, 1, 2, 3
 
 const biodyn::ModelInfo& info() {
   static const biodyn::ModelInfo kInfo = {
-      .abi_version = 1,
+      .abi_version = 2,
       .name = "bicycle_1dof",
       .description = "Two-legged cyclist with the feet fixed to the pedals: one degree of freedom, the crank angle; hip and knee torques of both legs.",
       .generator_version = "0.1.0",
@@ -2708,6 +2708,12 @@ const biodyn::ModelInfo& info() {
       .output_hessian_rows = k_output_hessian_rows,
       .output_hessian_cols = k_output_hessian_cols,
       .sparsity = &kSparsity,
+      .num_muscles = 0,
+      .muscles = nullptr,
+      .muscle_lengths = nullptr,
+      .muscle_velocities = nullptr,
+      .muscle_moment_arms = nullptr,
+      .muscle_parameters = nullptr,
   };
   return kInfo;
 }

@@ -4394,7 +4394,7 @@ const int k_output_hessian_cols[] = {0, 1, 2, 0, 2, 3, 0, 2, 3, 4, 1, 2, 5, 1, 2
 
 const biodyn::ModelInfo& info() {
   static const biodyn::ModelInfo kInfo = {
-      .abi_version = 1,
+      .abi_version = 2,
       .name = "bicycle_3dof",
       .description = "Two-legged cyclist with rigid feet on the pedals: three degrees of freedom (both foot angles and the crank angle); ankle, hip and knee torques.",
       .generator_version = "0.1.0",
@@ -4462,6 +4462,12 @@ const biodyn::ModelInfo& info() {
       .output_hessian_rows = k_output_hessian_rows,
       .output_hessian_cols = k_output_hessian_cols,
       .sparsity = &kSparsity,
+      .num_muscles = 0,
+      .muscles = nullptr,
+      .muscle_lengths = nullptr,
+      .muscle_velocities = nullptr,
+      .muscle_moment_arms = nullptr,
+      .muscle_parameters = nullptr,
   };
   return kInfo;
 }

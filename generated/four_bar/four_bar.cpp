@@ -1094,7 +1094,7 @@ const int k_output_hessian_cols[] = {3, };
 
 const biodyn::ModelInfo& info() {
   static const biodyn::ModelInfo kInfo = {
-      .abi_version = 1,
+      .abi_version = 2,
       .name = "four_bar",
       .description = "Planar four-bar linkage (crank-rocker) driven by a torque at the crank, with viscous damping at the crank pivot.",
       .generator_version = "0.1.0",
@@ -1162,6 +1162,12 @@ const biodyn::ModelInfo& info() {
       .output_hessian_rows = k_output_hessian_rows,
       .output_hessian_cols = k_output_hessian_cols,
       .sparsity = &kSparsity,
+      .num_muscles = 0,
+      .muscles = nullptr,
+      .muscle_lengths = nullptr,
+      .muscle_velocities = nullptr,
+      .muscle_moment_arms = nullptr,
+      .muscle_parameters = nullptr,
   };
   return kInfo;
 }

@@ -482,7 +482,7 @@ const int k_output_hessian_cols[] = {0, 1, };
 
 const biodyn::ModelInfo& info() {
   static const biodyn::ModelInfo kInfo = {
-      .abi_version = 1,
+      .abi_version = 2,
       .name = "pendulum_chain_2",
       .description = "Planar chain of 2 uniform links hanging from a pin, absolute link angles.",
       .generator_version = "0.1.0",
@@ -550,6 +550,12 @@ const biodyn::ModelInfo& info() {
       .output_hessian_rows = k_output_hessian_rows,
       .output_hessian_cols = k_output_hessian_cols,
       .sparsity = &kSparsity,
+      .num_muscles = 0,
+      .muscles = nullptr,
+      .muscle_lengths = nullptr,
+      .muscle_velocities = nullptr,
+      .muscle_moment_arms = nullptr,
+      .muscle_parameters = nullptr,
   };
   return kInfo;
 }

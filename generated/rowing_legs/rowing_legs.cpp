@@ -1137,7 +1137,7 @@ const int k_output_hessian_cols[] = {0, 0, 1, 0, 1, 3, 0, 1, 3, 0, 1, 3, };
 
 const biodyn::ModelInfo& info() {
   static const biodyn::ModelInfo kInfo = {
-      .abi_version = 1,
+      .abi_version = 2,
       .name = "rowing_legs",
       .description = "Rower's legs as a slider-crank: shank and thigh of both legs lumped, upper body as a point mass sliding on the hip line y = 0.",
       .generator_version = "0.1.0",
@@ -1205,6 +1205,12 @@ const biodyn::ModelInfo& info() {
       .output_hessian_rows = k_output_hessian_rows,
       .output_hessian_cols = k_output_hessian_cols,
       .sparsity = &kSparsity,
+      .num_muscles = 0,
+      .muscles = nullptr,
+      .muscle_lengths = nullptr,
+      .muscle_velocities = nullptr,
+      .muscle_moment_arms = nullptr,
+      .muscle_parameters = nullptr,
   };
   return kInfo;
 }

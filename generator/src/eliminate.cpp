@@ -428,6 +428,40 @@ void add_with_derivatives(std::vector<KernelProgram>& out, const Model& model, c
   }
 }
 
+// The muscle kernels (models with a `muscles:` section): musculotendon
+// lengths L(q), their rates dL/dt = (dL/dq) qd, the moment arms -dL/dq and
+// the muscle parameters (functions of p), in the order of ModelInfo's
+// muscle fields. The runtime turns them into tendon forces; the mechanics
+// sees each through the B column of its input (conjugate -L).
+void add_muscle_kernels(std::vector<KernelProgram>& out, const Model& model) {
+  const int nq = static_cast<int>(model.coordinates.size());
+  const int nm = static_cast<int>(model.muscles.size());
+  KernelProgram lengths = kernel("muscle_lengths", "L, nm: musculotendon lengths, m", nm, 1, "q");
+  KernelProgram velocities =
+      kernel("muscle_velocities", "dL/dt = (dL/dq) qd, nm: lengthening velocities, m/s", nm, 1, "qv");
+  KernelProgram arms = kernel("muscle_moment_arms",
+                              "-dL/dq, nq x nm, column-major: moment arms (m per rad, 1 per m of the coordinate)",
+                              nq, nm, "q");
+  KernelProgram values = kernel("muscle_parameters",
+                                "[F_max, l_opt, l_slack, alpha_opt, v_max, tau_act, tau_deact, k_T] per muscle, "
+                                "8 x nm, column-major (N, m, m, rad, l_opt/s, s, s, 1)",
+                                8, nm, "");
+  for (const auto& m : model.muscles) {
+    lengths.program.outputs.push_back(m.length);
+    ex rate = 0;
+    for (const auto& c : model.coordinates) {
+      const ex d = GiNaC::diff(m.length, c.q);
+      arms.program.outputs.push_back(-d);
+      if (!d.is_zero()) rate += d * c.qd;
+    }
+    velocities.program.outputs.push_back(rate);
+    for (const ex& v : {m.max_isometric_force, m.optimal_fiber_length, m.tendon_slack_length, m.pennation_angle,
+                        m.max_contraction_velocity, m.activation_time, m.deactivation_time, m.tendon_stiffness})
+      values.program.outputs.push_back(v);
+  }
+  for (KernelProgram* k : {&lengths, &velocities, &arms, &values}) out.push_back(std::move(*k));
+}
+
 }  // namespace
 
 std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d, OptimalControlKernels optimal_control) {
@@ -570,6 +604,7 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d, 
     for (const auto& c : checks) k.program.outputs.push_back(c.expr);
     out.push_back(std::move(k));
   }
+  if (!model.muscles.empty()) add_muscle_kernels(out, model);
   // Large coupled loops have no symbolic reduction, so neither the fused
   // kernel nor the optimal-control kernels (which build on it).
   const bool symbolic = nd == 0 || sparsity_of(model, d).largest_dependent_block <= kMaxSymbolicBlock;

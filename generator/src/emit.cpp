@@ -10,6 +10,7 @@
 
 #include "biodyn/model_info.hpp"  // kKernelAbiVersion: the contract the kernels are emitted for
 #include "cse.hpp"
+#include "numeric_eval.hpp"
 #include "split.hpp"
 
 namespace biodyn::gen {
@@ -223,6 +224,25 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
       s << (k.pattern.empty() ? "-1" : "") << "};\n";
     }
   }
+  if (!model.muscles.empty()) {
+    const GiNaC::exmap defaults = model.parameter_defaults();
+    auto at_defaults = [&](const GiNaC::ex& e) {
+      const auto v = numeric_value(e, defaults);
+      if (!v) throw NonFiniteConstant(non_finite_message(NAN));
+      return number(*v);
+    };
+    s << "const biodyn::MuscleInfo kMuscles[] = {\n";
+    for (const auto& m : model.muscles) {
+      s << "    {" << quoted(m.name) << ", " << quoted(m.doc) << ", " << m.input << ", "
+        << (m.compliant_tendon ? "true" : "false");
+      for (const GiNaC::ex& v : {m.max_isometric_force, m.optimal_fiber_length, m.tendon_slack_length,
+                                 m.pennation_angle, m.max_contraction_velocity, m.activation_time,
+                                 m.deactivation_time, m.tendon_stiffness})
+        s << ", " << at_defaults(v);
+      s << "},\n";
+    }
+    s << "};\n";
+  }
   s << "\n}  // namespace\n\n";
 
   // The registry entry, by field name (the contract of biodyn/model_info.hpp;
@@ -261,7 +281,10 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
         Table{"parameter_checks", "kChecks"}, Table{"drawing", "kDrawing"}})
     field(name, table);
   // Every field is named, null ones too (GCC's -Wmissing-field-initializers).
-  for (const auto& k : kernels) field(field_of.count(k.name) ? field_of.at(k.name) : k.name, k.absent ? "nullptr" : k.name);
+  auto is_muscle_kernel = [](const KernelProgram& k) { return k.name.rfind("muscle_", 0) == 0; };
+  for (const auto& k : kernels)
+    if (!is_muscle_kernel(k))
+      field(field_of.count(k.name) ? field_of.at(k.name) : k.name, k.absent ? "nullptr" : k.name);
   bool optimal_control = false;
   for (const auto& k : kernels) optimal_control = optimal_control || k.name == "implicit_residual";
   if (!optimal_control) {  // biodyn-gen --optimal-control yes adds them
@@ -281,6 +304,10 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     field(k.pattern_name + "_cols", "k_" + k.pattern_name + "_cols");
   }
   field("sparsity", "&kSparsity");
+  field("num_muscles", model.muscles.size());
+  field("muscles", model.muscles.empty() ? "nullptr" : "kMuscles");
+  for (const char* name : {"muscle_lengths", "muscle_velocities", "muscle_moment_arms", "muscle_parameters"})
+    field(name, model.muscles.empty() ? "nullptr" : name);
   s << "  };\n  return kInfo;\n}\n\n}  // namespace " << ns << "\n";
   out.source = s.str();
   return out;

@@ -53,6 +53,28 @@ std::vector<Condition> Model::parameter_checks() const {
     add(s, s.mass, "mass");
     if (!s.inertia.is_zero()) add(s, s.inertia, "inertia");
   }
+  // Muscle values that depend on parameters (constants are checked by the reader).
+  for (const auto& m : muscles) {
+    auto positive = [&](const GiNaC::ex& e, const std::string& what, const std::string& must) {
+      bool parametric = false;
+      for (const auto& p : parameters) parametric = parametric || e.has(p.symbol);
+      if (!parametric) return;
+      Condition c;
+      c.name = "muscle '" + m.name + "' " + what;
+      c.doc = "muscle '" + m.name + "' " + what + " must " + must;
+      c.expr = e;
+      c.where = m.where;
+      out.push_back(c);
+    };
+    positive(m.max_isometric_force, "max_isometric_force", "be positive");
+    positive(m.optimal_fiber_length, "optimal_fiber_length", "be positive");
+    positive(m.tendon_slack_length, "tendon_slack_length", "be positive");
+    positive(GiNaC::cos(m.pennation_angle), "pennation_angle", "be below 90 deg");
+    positive(m.max_contraction_velocity, "max_contraction_velocity", "be positive");
+    positive(m.activation_time, "activation_time", "be positive");
+    positive(m.deactivation_time, "deactivation_time", "be positive");
+    positive(m.tendon_stiffness, "tendon_stiffness", "be positive");
+  }
   out.insert(out.end(), checks.begin(), checks.end());
   return out;
 }

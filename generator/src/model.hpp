@@ -95,6 +95,20 @@ struct Point {
   GiNaC::ex x, y;
 };
 
+/// A muscle-tendon unit (De Groote et al. 2016) along a path of points.
+/// Each muscle is also an input of the mechanics (appended to `inputs`, at
+/// index `input`): the kernels read it as the tendon force F_T (N), whose
+/// conjugate is -L, so B holds -dL/dq; users give its excitation.
+struct Muscle : Named {
+  std::vector<std::pair<GiNaC::ex, GiNaC::ex>> path;  // world points, functions of q and p
+  GiNaC::ex length;  // L(q): the sum of the distances along the path
+  // Functions of the parameters, in the order of the muscle_parameters kernel.
+  GiNaC::ex max_isometric_force, optimal_fiber_length, tendon_slack_length, pennation_angle,
+      max_contraction_velocity, activation_time, deactivation_time, tendon_stiffness;
+  bool compliant_tendon = false;
+  int input = -1;  // index into Model::inputs
+};
+
 struct Preset {
   std::string name, doc;
   std::vector<std::pair<int, double>> values;  // parameter index, value
@@ -113,6 +127,7 @@ struct Model {
   std::vector<SourceLocation> constraint_where;
   std::vector<Input> inputs;
   std::vector<Load> loads;
+  std::vector<Muscle> muscles;         // each also an input (Muscle::input)
   std::vector<Output> outputs;
   std::vector<Condition> branch;       // of q and p
   std::vector<Condition> checks;       // of p only

@@ -16,6 +16,7 @@
 
 #include "biodyn/error.hpp"
 #include "biodyn/input/number.hpp"
+#include "biodyn/input/suggest.hpp"
 #include "biodyn/input/yaml.hpp"
 #include "numeric_eval.hpp"
 
@@ -210,6 +211,10 @@ class Reader {
   void read_drawing(const YAML::Node& node);
   void read_inputs(const YAML::Node& node);
   void read_loads(const YAML::Node& node);
+  void read_muscles(const YAML::Node& node);
+  std::pair<ex, ex> muscle_path_point(const YAML::Node& node, const std::string& what);
+  ex muscle_value(const YAML::Node& muscle, const char* key, const std::string& what, double fallback,
+                  bool zero_allowed, double below = 0);
   void read_outputs(const YAML::Node& node);
   void check_partition(const YAML::Node& root);
   void assemble_reference(const YAML::Node& root);
@@ -696,6 +701,136 @@ void Reader::read_loads(const YAML::Node& node) {
   }
 }
 
+// A point of a muscle's path: a named point, or {segment: S, from: P, at:
+// [a, b]}, the world point P + R(angle_S) [a, b] (from: the origin when
+// omitted; segment: ground, or a segment without an angle, the world's axes).
+std::pair<ex, ex> Reader::muscle_path_point(const YAML::Node& node, const std::string& what) {
+  std::vector<std::string> point_names;
+  for (const auto& p : model_.points) point_names.push_back(p.name);
+  if (node.IsScalar()) {
+    const std::string name = node.Scalar();
+    auto it = points_.find(name);
+    if (it == points_.end())
+      fail(node, what + ": unknown point '" + echo(name) + "'" + input::hint(name, point_names));
+    return it->second;
+  }
+  if (!node.IsMap())
+    fail(node, what + " must be a point name or {segment: S, from: P, at: [a, b]}");
+  expect_keys(node, what, {"segment", "from", "at"});
+  if (!node["segment"]) fail(node, what + " has no 'segment' (the segment the point is fixed in, or ground)");
+  if (!node["at"]) fail(node, what + " has no 'at: [a, b]' (the offset in the segment's axes, m)");
+  const std::string segment = scalar(node["segment"], what + " segment");
+  ex angle = 0;
+  if (segment != "ground") {
+    std::vector<std::string> names = {"ground"};
+    for (const auto& sg : model_.segments) names.push_back(sg.name);
+    auto it = std::find_if(model_.segments.begin(), model_.segments.end(),
+                           [&](const Segment& sg) { return sg.name == segment; });
+    if (it == model_.segments.end())
+      fail(node["segment"], what + ": unknown segment '" + echo(segment) + "'" + input::hint(segment, names));
+    angle = it->angle;  // 0 for a segment without one: the world's axes
+  }
+  ex x0 = 0, y0 = 0;
+  if (node["from"]) {
+    const std::string from = scalar(node["from"], what + " 'from'");
+    auto it = points_.find(from);
+    if (it == points_.end())
+      fail(node["from"], what + ": unknown point '" + echo(from) + "' in 'from'" + input::hint(from, point_names));
+    std::tie(x0, y0) = it->second;
+  }
+  const auto [a, b] = vector2(node["at"], what + " 'at'", kParameters);
+  return {x0 + GiNaC::cos(angle) * a - GiNaC::sin(angle) * b, y0 + GiNaC::sin(angle) * a + GiNaC::cos(angle) * b};
+}
+
+// A muscle's value: a number or an expression of the parameters, positive
+// (or >= 0 when `zero_allowed`) at the defaults; an angle below `below`
+// (rad) when below > 0.
+ex Reader::muscle_value(const YAML::Node& muscle, const char* key, const std::string& what, double fallback,
+                        bool zero_allowed, double below) {
+  const YAML::Node v = muscle[key];
+  if (!v) {
+    if (fallback < 0) fail(muscle, what + " has no '" + key + "'");
+    return fallback;
+  }
+  const std::string label = what + " " + key;
+  const ex e = expression(v, label, kParameters);
+  const auto value = numeric_value(e, model_.parameter_defaults());
+  if (!value) fail(v, label + " is not a real number at the default parameters");
+  bool parametric = false;
+  for (const auto& p : model_.parameters) parametric = parametric || e.has(p.symbol);
+  const auto shown = [&](double x) {  // an angle (below > 0) in degrees
+    char text[64];
+    std::snprintf(text, sizeof text, below > 0 ? "%.6g deg" : "%.6g", below > 0 ? x * 180 / M_PI : x);
+    return std::string(text);
+  };
+  const std::string got = ", got " + shown(*value) + (parametric ? " at the default parameters" : "");
+  if (zero_allowed ? !(*value >= 0) : !(*value > 0))
+    fail(v, label + " must be " + (zero_allowed ? "zero or positive" : "positive") + got);
+  if (below > 0 && !(*value < below)) fail(v, label + " must be below " + shown(below) + got);
+  return e;
+}
+
+void Reader::read_muscles(const YAML::Node& node) {
+  expect_map(node, "'muscles'");
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    Muscle m;
+    m.name = declare(it->first, "muscle");
+    m.where = where(it->first);
+    const YAML::Node v = it->second;
+    const std::string what = "muscle '" + m.name + "'";
+    expect_map(v, what);
+    expect_keys(v, what,
+                {"doc", "path", "max_isometric_force", "optimal_fiber_length", "tendon_slack_length", "pennation_angle",
+                 "max_contraction_velocity", "activation_time", "deactivation_time", "tendon", "tendon_stiffness"});
+    m.doc = optional_string(v, "doc");
+    m.unit = "1";
+    const YAML::Node path = v["path"];
+    if (!path) fail(v, what + " has no 'path' (origin, optional via points, insertion)");
+    if (!path.IsSequence() || path.size() < 2)
+      fail(path, what + " path must be a list of at least two points (origin, via points, insertion)");
+    m.length = 0;
+    for (size_t k = 0; k < path.size(); ++k) {
+      m.path.push_back(muscle_path_point(path[k], what + " path point " + std::to_string(k + 1)));
+      if (k > 0) {
+        const ex dx = m.path[k].first - m.path[k - 1].first, dy = m.path[k].second - m.path[k - 1].second;
+        const auto d = numeric_value(dx * dx + dy * dy, reference_values(model_));
+        if (d && !(*d > 0))
+          fail(path[k], what + " path point " + std::to_string(k + 1) +
+                            " coincides with the previous one at the reference configuration (the length has no "
+                            "derivative there)");
+        m.length += GiNaC::sqrt(dx * dx + dy * dy);
+      }
+    }
+    if (!involves_coordinates(m.length))
+      fail(path, what + " path does not move with any coordinate, so the muscle does no work");
+    m.max_isometric_force = muscle_value(v, "max_isometric_force", what, -1, false);
+    m.optimal_fiber_length = muscle_value(v, "optimal_fiber_length", what, -1, false);
+    m.tendon_slack_length = muscle_value(v, "tendon_slack_length", what, -1, false);
+    m.pennation_angle = muscle_value(v, "pennation_angle", what, 0, true, M_PI / 2);
+    m.max_contraction_velocity = muscle_value(v, "max_contraction_velocity", what, 10, false);
+    m.activation_time = muscle_value(v, "activation_time", what, 0.015, false);
+    m.deactivation_time = muscle_value(v, "deactivation_time", what, 0.060, false);
+    m.tendon_stiffness = muscle_value(v, "tendon_stiffness", what, 35, false);
+    if (v["tendon"]) {
+      const std::string tendon = scalar(v["tendon"], what + " tendon");
+      if (tendon != "rigid" && tendon != "compliant")
+        fail(v["tendon"], what + ": unknown tendon '" + echo(tendon) + "'" + input::hint(tendon, {"rigid", "compliant"}));
+      m.compliant_tendon = tendon == "compliant";
+    }
+    // The mechanics' input: the tendon force, conjugate to -L.
+    Input in;
+    in.name = m.name;
+    in.unit = "1";
+    in.doc = "excitation of muscle " + m.name + (m.doc.empty() ? "" : " (" + m.doc + ")");
+    in.where = m.where;
+    in.symbol = GiNaC::symbol(m.name);
+    in.conjugate = -m.length;
+    m.input = static_cast<int>(model_.inputs.size());
+    model_.inputs.push_back(in);
+    model_.muscles.push_back(m);
+  }
+}
+
 void Reader::read_outputs(const YAML::Node& node) {
   expect_map(node, "'outputs'");
   for (auto it = node.begin(); it != node.end(); ++it) {
@@ -817,7 +952,7 @@ Model Reader::read() {
   if (!root.IsMap()) fail_at(1, 1, "a model file must be a YAML mapping with keys such as name, coordinates, segments");
   expect_keys(root, "the model file",
               {"name", "description", "planar", "gravity", "parameters", "presets", "coordinates", "points",
-               "segments", "constraints", "branch", "checks", "inputs", "loads", "outputs", "drawing"});
+               "segments", "constraints", "branch", "checks", "inputs", "loads", "muscles", "outputs", "drawing"});
   model_.file = path_;
   model_.source_text = text_;
   if (!root["name"]) fail_at(1, 1, "the model file has no 'name'");
@@ -833,7 +968,7 @@ Model Reader::read() {
   // Names declared further down, so that using one too early (or in the
   // wrong place) is reported as such rather than as unknown.
   for (const auto& [section, kind] : {std::pair<const char*, const char*>{"coordinates", "coordinate"},
-                                      {"inputs", "input"}}) {
+                                      {"inputs", "input"}, {"muscles", "muscle"}}) {
     const YAML::Node n = root[section];
     if (n && n.IsMap())
       for (auto it = n.begin(); it != n.end(); ++it)
@@ -857,6 +992,7 @@ Model Reader::read() {
   if (root["drawing"]) read_drawing(root["drawing"]);
   if (root["inputs"]) read_inputs(root["inputs"]);
   if (root["loads"]) read_loads(root["loads"]);
+  if (root["muscles"]) read_muscles(root["muscles"]);
   if (root["outputs"]) read_outputs(root["outputs"]);
   check_partition(root);
   assemble_reference(root);

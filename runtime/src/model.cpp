@@ -189,6 +189,11 @@ Data::Data(const Model& model)
   outputs.resize(model.num_outputs());
   branch.resize(model.info().num_branch_conditions);
   passive_forces.resize(nq);
+  const int nm = model.info().num_muscles;
+  for (Eigen::VectorXd* v : {&excitation, &activation, &muscle_length, &muscle_velocity, &fiber_length,
+                             &fiber_velocity, &tendon_force, &muscle_power})
+    *v = Eigen::VectorXd::Zero(nm);
+  muscle_parameters = Eigen::VectorXd::Zero(kNumMuscleParameters * nm);
   dependent_jacobian.resize(nd, nd);
   newton_step.resize(nd);
   rhs.resize(ni);

@@ -13,6 +13,7 @@
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/finite.hpp"
+#include "biodyn/muscle.hpp"
 
 namespace biodyn {
 
@@ -201,6 +202,10 @@ struct SimulatorAccess {
       out[ni + k] = s->data_.qdd_independent[k];
     }
     out[2 * ni] = s->power_;
+    if (s->model_.info().num_muscles > 0) {
+      out[s->muscle_offset_] = s->muscle_power_;
+      for (int k = 0; k < s->muscle_rates_.size(); ++k) out[s->muscle_offset_ + 1 + k] = s->muscle_rates_[k];
+    }
     return 0;
   }
 
@@ -247,7 +252,11 @@ Simulator::Simulator(const Model& model, const InputSchedule& inputs, Simulation
   if (!(options_.rtol > 0) || !(options_.atol > 0))
     throw Error(std::string(model.name()) + ": tolerances must be positive (rtol " + std::to_string(options_.rtol) +
                 ", atol " + std::to_string(options_.atol) + ")");
-  impl_->size = 2 * model.num_independent() + 1;
+  // The one place that sizes the state: [q_ind, qd_ind, work] and, with
+  // muscles, [muscle work, muscle states].
+  muscle_offset_ = 2 * model.num_independent() + 1;
+  muscle_rates_ = Eigen::VectorXd::Zero(muscle::num_states(model.info()));
+  impl_->size = muscle_offset_ + (model.info().num_muscles > 0 ? 1 + static_cast<int>(muscle_rates_.size()) : 0);
   if (SUNContext_Create(nullptr, &impl_->context) != 0) throw Error("SUNDIALS: cannot create a context");
   impl_->y = N_VNew_Serial(impl_->size, impl_->context);
   impl_->cvode = CVodeCreate(CV_ADAMS, impl_->context);
@@ -329,25 +338,48 @@ void Simulator::evaluate(double t, const double* y) {
     // augmented system numerically, the power from the full kernels.
     solve_velocities(model_, data_);
     inputs_.evaluate(t, model_, data_, data_.u.data());
+    evaluate_muscles(y);
     forward_dynamics(model_, data_);
     const KernelArgs args = model_.args(data_.q.data(), data_.qd.data());
     info.input_matrix(args, data_.input_matrix.data());
     info.passive_forces(args, data_.passive_forces.data());
     data_.passive_forces.noalias() += data_.input_matrix * data_.u;
     power_ = data_.qd.dot(data_.passive_forces);
+    if (info.num_muscles > 0) muscle::use_excitations(model_, data_);
     check_finite_power(model_, data_, power_, t);
     return;
   }
   evaluate_reduced_dynamics(model_, data_);  // also the dependent rates, for feedback inputs
   predictor_ready_ = true;
   inputs_.evaluate(t, model_, data_, data_.u.data());
+  evaluate_muscles(y);
   solve_accelerations(model_, data_);
   check_finite_dynamics(model_, data_, t);
   // Power of the inputs and the passive loads: qd . (B u + Q_p), with
   // qd . B u = qd_ind . B_r u.
   power_ = data_.passive_power;
   for (int k = 0; k < ni; ++k) power_ += y[ni + k] * data_.reduced_input_matrix.row(k).dot(data_.u);
+  if (info.num_muscles > 0) muscle::use_excitations(model_, data_);
   check_finite_power(model_, data_, power_, t);
+}
+
+// With muscles: their forces from the state (and the excitations just
+// evaluated into data_.u), and the tendon forces into data_.u for the
+// dynamics (evaluate puts the excitations back).
+void Simulator::evaluate_muscles(const double* y) {
+  if (model_.info().num_muscles == 0) return;
+  muscle_power_ = muscle::evaluate_muscles(model_, data_, y + muscle_offset_ + 1, muscle_rates_.data());
+  muscle::use_tendon_forces(model_, data_);
+}
+
+void Simulator::set_muscle_states(std::span<const double> states) {
+  if (states.size() != static_cast<size_t>(muscle_rates_.size()))
+    throw Error(std::string(model_.name()) + ": the muscle states need " + std::to_string(muscle_rates_.size()) +
+                " values (activations, then the compliant tendons' forces), got " + std::to_string(states.size()));
+  double* y = N_VGetArrayPointer(impl_->y);
+  std::copy(states.begin(), states.end(), y + muscle_offset_ + 1);
+  check_cvode(CVodeReInit(impl_->cvode, t_, impl_->y), "CVodeReInit");
+  evaluate(t_, y);
 }
 
 void Simulator::reset(double t0, const double* q_independent, const double* qd_independent) {
@@ -376,6 +408,14 @@ void Simulator::reset_from_data(double t0) {
     y[ni + k] = data_.qd[info.independent_index[k]];
   }
   y[2 * ni] = 0.0;
+  if (info.num_muscles > 0) {
+    // Activations at the excitations of t0, compliant tendons in equilibrium.
+    if (info.reduced_dynamics) evaluate_reduced_dynamics(model_, data_);
+    else solve_velocities(model_, data_);
+    inputs_.evaluate(t0, model_, data_, data_.u.data());
+    y[muscle_offset_] = 0.0;
+    muscle::initial_states(model_, data_, y + muscle_offset_ + 1);
+  }
   t_ = t0;
   fired_.clear();
   failure_.clear();
@@ -385,6 +425,10 @@ void Simulator::reset_from_data(double t0) {
 }
 
 double Simulator::work() const { return N_VGetArrayPointer(impl_->y)[2 * model_.num_independent()]; }
+
+double Simulator::muscle_work() const {
+  return model_.info().num_muscles > 0 ? N_VGetArrayPointer(impl_->y)[muscle_offset_] : 0.0;
+}
 
 long Simulator::steps() const {
   long n = 0;

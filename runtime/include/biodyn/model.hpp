@@ -126,6 +126,17 @@ struct Data {
 
   int newton_iterations = 0;  // of the last position solve
 
+  // Muscles (nm entries each, empty without; set by muscle::evaluate_muscles,
+  // biodyn/muscle.hpp). A muscle's entry of u is its excitation (1); the
+  // mechanics' kernels read it as the tendon force (N), which the simulator
+  // puts there for the dynamics only.
+  Eigen::VectorXd excitation, activation;         // 1
+  Eigen::VectorXd muscle_length, muscle_velocity;  // L (m), dL/dt (m/s)
+  Eigen::VectorXd fiber_length, fiber_velocity;    // m, m/s
+  Eigen::VectorXd tendon_force;                    // F_T, N
+  Eigen::VectorXd muscle_power;                    // -F_T dL/dt: power into the skeleton, W
+  Eigen::VectorXd muscle_parameters;               // kNumMuscleParameters x nm
+
   // Workspaces.
   Eigen::MatrixXd dependent_jacobian;  // nd x nd
   Eigen::VectorXd newton_step;         // nd

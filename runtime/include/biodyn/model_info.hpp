@@ -14,7 +14,7 @@
 
 namespace biodyn {
 
-inline constexpr int kKernelAbiVersion = 1;
+inline constexpr int kKernelAbiVersion = 2;
 
 /// Arguments of every generated kernel. Pointers a kernel does not use may be
 /// null. Sizes: q, qd, qdd have model.num_coordinates entries (rad or m, per
@@ -96,6 +96,33 @@ struct SparsityInfo {
   /// reduced kernels (velocity_map ... reduced_input_matrix) are then null
   /// and the runtime reduces numerically from the full kernels.
   bool reduced_kernels;
+};
+
+/// A muscle-tendon unit (De Groote et al. 2016; biodyn/muscle.hpp). It is
+/// also input `input` of the mechanics: the kernels read u[input] as its
+/// tendon force F_T (N), conjugate to -L (B's column is the moment arms
+/// -dL/dq), while users give its excitation (unit 1) under the same name and
+/// the runtime turns it into F_T. Values at the default parameters; the
+/// muscle_parameters kernel gives them for any parameters.
+struct MuscleInfo {
+  const char* name;
+  const char* doc;
+  int input;                        ///< index into inputs (and u)
+  bool compliant_tendon;            ///< normalised tendon force is a state
+  double max_isometric_force;       ///< F_max, N
+  double optimal_fiber_length;      ///< l_opt, m
+  double tendon_slack_length;       ///< l_slack, m
+  double pennation_angle;           ///< at optimal fibre length, rad
+  double max_contraction_velocity;  ///< v_max, optimal fibre lengths per second
+  double activation_time;           ///< tau_act, s
+  double deactivation_time;         ///< tau_deact, s
+  double tendon_stiffness;          ///< De Groote's k_T, 1
+};
+
+/// Rows of the muscle_parameters kernel's output, per muscle.
+enum MuscleParameter : int {
+  kMaxIsometricForce, kOptimalFiberLength, kTendonSlackLength, kPennationAngle, kMaxContractionVelocity,
+  kActivationTime, kDeactivationTime, kTendonStiffness, kNumMuscleParameters
 };
 
 struct ModelInfo {
@@ -196,6 +223,14 @@ struct ModelInfo {
   const int* output_hessian_cols;
 
   const SparsityInfo* sparsity = nullptr;
+
+  // Muscles (a `muscles:` section; none: 0 and null).
+  int num_muscles = 0;
+  const MuscleInfo* muscles = nullptr;
+  Kernel muscle_lengths = nullptr;      ///< (q, p) -> L, nm, m
+  Kernel muscle_velocities = nullptr;   ///< (q, qd, p) -> dL/dt = (dL/dq) qd, nm, m/s (all of qd read)
+  Kernel muscle_moment_arms = nullptr;  ///< (q, p) -> -dL/dq, nq x nm, column-major
+  Kernel muscle_parameters = nullptr;   ///< (p) -> kNumMuscleParameters x nm, column-major (MuscleParameter rows)
 };
 
 }  // namespace biodyn

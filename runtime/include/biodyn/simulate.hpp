@@ -181,8 +181,17 @@ class Simulator {
   double time() const { return t_; }
   const Model& model() const { return model_; }
   Data& data() { return data_; }
-  /// Work done by the inputs and passive loads since reset (J).
+  /// Work done by the inputs and passive loads since reset (J), the muscles'
+  /// included.
   double work() const;
+  /// Work done by the muscles on the skeleton since reset (J): the integral
+  /// of the musculotendon powers -F_T dL/dt (0 without muscles).
+  double muscle_work() const;
+  /// Replaces the muscle states (biodyn/muscle.hpp: activations, then the
+  /// normalised tendon forces of the compliant muscles) at the current time;
+  /// reset starts them at the excitations and the static equilibrium.
+  /// Throws Error for a size other than muscle::num_states.
+  void set_muscle_states(std::span<const double> states);
   const std::vector<EventRecord>& fired() const { return fired_; }
   long steps() const;
   long rhs_evaluations() const;
@@ -193,7 +202,13 @@ class Simulator {
   // Sets data_ from the integrator state y (closing the loops), evaluates
   // the inputs and the dynamics; the power of inputs and loads into power_.
   void evaluate(double t, const double* y);
+  void evaluate_muscles(const double* y);
   double power_ = 0;
+  // Muscles: the state holds [q_ind, qd_ind, work, muscle work, muscle
+  // states] (the last two only with muscles), from muscle_offset_ on.
+  int muscle_offset_ = 0;
+  double muscle_power_ = 0;
+  Eigen::VectorXd muscle_rates_;
   bool predictor_ready_ = false;  ///< data_.velocity_map belongs to data_.q
 
   const Model model_;  ///< a copy: the caller's may be a temporary
