@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "biodyn/finite.hpp"
+#include "biodyn/muscle.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/units.hpp"
 #include "cli.hpp"
@@ -109,7 +110,17 @@ int command_eval(const Options& o) {
   const int ni = model.num_independent();
   Data data(model);
   assemble_initial(model, data, read_initial_state(model, o));
+  // Muscles: the given excitations at steady state (activations equal to
+  // them, compliant tendons in static equilibrium, as a simulation starts);
+  // the dynamics see their tendon forces.
+  std::vector<double> muscle_states(muscle::num_states(info));
+  if (info.num_muscles > 0) {
+    muscle::initial_states(model, data, muscle_states.data());
+    muscle::evaluate_muscles(model, data, muscle_states.data(), nullptr);
+    muscle::use_tendon_forces(model, data);
+  }
   forward_dynamics(model, data);
+  if (info.num_muscles > 0) muscle::use_excitations(model, data);
   compute_g_matrix(model, data);
   compute_energy(model, data);
   compute_outputs(model, data);
@@ -151,9 +162,19 @@ int command_eval(const Options& o) {
     ordered_json params = quantities_json<ordered_json>(model, Quantity::kParameter);
     for (int i = 0; i < info.num_parameters; ++i) params[i]["value"] = model.parameters()[i];
     out["parameters"] = params;
+    if (info.num_muscles > 0) {
+      ordered_json muscles = ordered_json::array();
+      for (int m = 0; m < info.num_muscles; ++m)
+        muscles.push_back({{"name", info.muscles[m].name}, {"excitation", data.excitation[m]},
+                           {"activation", data.activation[m]}, {"tendon_force", data.tendon_force[m]},
+                           {"fiber_length", data.fiber_length[m]}, {"length", data.muscle_length[m]},
+                           {"lengthening_velocity", data.muscle_velocity[m]}, {"power", data.muscle_power[m]}});
+      out["muscles"] = muscles;
+    }
     Units units;
     units.state(model);
     std::vector<std::string> ind, dep, force, inputs = units_of(model, Quantity::kInput);
+    for (int m = 0; m < info.num_muscles; ++m) inputs[info.muscles[m].input] = "N";  // B's muscle columns: per N of tendon force
     for (int k = 0; k < ni; ++k) ind.push_back(coordinate_unit(model, info.independent_index[k]));
     for (int k = 0; k < model.num_dependent(); ++k) dep.push_back(coordinate_unit(model, info.dependent_index[k]));
     for (const auto& u : ind) force.push_back(generalized_force_unit(u));
@@ -167,6 +188,11 @@ int command_eval(const Options& o) {
     units.set("energy.kinetic", "J").set("energy.potential", "J").set("energy.total", "J");
     units.set("energy.segments.*.kinetic", "J").set("energy.segments.*.potential", "J");
     units.set("constraint_residual", "m");
+    if (info.num_muscles > 0)
+      for (const auto& [key, unit] : {std::pair<const char*, const char*>{"excitation", "1"}, {"activation", "1"},
+                                      {"tendon_force", "N"}, {"fiber_length", "m"}, {"length", "m"},
+                                      {"lengthening_velocity", "m/s"}, {"power", "W"}})
+        units.set(std::string("muscles.") + key, unit);
     out["units"] = units.json<ordered_json>();
     check_finite_json(out, "eval");
     std::cout << out.dump(2) << "\n";
@@ -187,6 +213,13 @@ int command_eval(const Options& o) {
   for (int k = 0; k < model.num_outputs(); ++k)
     std::printf("  %-20s %16.9g %s\n", info.outputs[k].name, data.outputs[k], info.outputs[k].unit);
   std::printf("  constraint residual %.3g\n", residual);
+  if (info.num_muscles > 0) {
+    std::printf("\n  %-16s %10s %10s %14s %14s %12s\n", "muscle", "excitation", "activation", "tendon force N",
+                "fibre length m", "power W");
+    for (int m = 0; m < info.num_muscles; ++m)
+      std::printf("  %-16s %10.6g %10.6g %14.9g %14.9g %12.6g\n", info.muscles[m].name, data.excitation[m],
+                  data.activation[m], data.tendon_force[m], data.fiber_length[m], data.muscle_power[m]);
+  }
   return 0;
 }
 

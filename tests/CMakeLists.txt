@@ -175,6 +175,7 @@ if(TARGET biodyn-gen)
   biodyn_add_model(muscle_arm ${CMAKE_CURRENT_SOURCE_DIR}/models/muscle_arm.yaml)
   biodyn_model_registry(biodyn_muscle_models)
   biodyn_add_test(muscle_test biodyn_muscle_models)
+  add_test(NAME cli_muscles COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_muscles.sh $<TARGET_FILE:biodyn>)
 endif()
 
 # The label `long` on the tests registered by add_test (see BIODYN_LONG_TESTS).

@@ -184,6 +184,30 @@ TEST(MuscleKernels, MomentArmsAreMinusTheDerivativeOfTheLength) {
   std::printf("moment arms vs central differences (h = 1e-6): full %.2e, reduced %.2e m\n", worst_full, worst_reduced);
 }
 
+// d2L/dq2 against central differences of the moment arms.
+TEST(MuscleKernels, LengthHessiansAreTheMomentArmsDerivatives) {
+  const Model& model = arm();
+  const biodyn::ModelInfo& info = model.info();
+  const int nq = info.num_coordinates, nm = info.num_muscles;
+  Data data = arm_state(0.9, 0.0);
+  Eigen::VectorXd hessians(nq * nq * nm);
+  info.muscle_length_hessians(model.args(data.q.data()), hessians.data());
+  Eigen::MatrixXd plus(nq, nm), minus(nq, nm);
+  const double h = 1e-6;
+  double worst = 0;
+  for (int j = 0; j < nq; ++j) {
+    Eigen::VectorXd q = data.q;
+    q[j] += h;
+    info.muscle_moment_arms(model.args(q.data()), plus.data());
+    q[j] -= 2 * h;
+    info.muscle_moment_arms(model.args(q.data()), minus.data());
+    for (int m = 0; m < nm; ++m)
+      for (int i = 0; i < nq; ++i)
+        worst = std::max(worst, std::abs(hessians[m * nq * nq + j * nq + i] + (plus(i, m) - minus(i, m)) / (2 * h)));
+  }
+  EXPECT_LT(worst, 1e-7);
+}
+
 TEST(MuscleKernels, VelocitiesAreTheLengthsRate) {
   const Model& model = arm();
   const biodyn::ModelInfo& info = model.info();

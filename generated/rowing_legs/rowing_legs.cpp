@@ -1210,6 +1210,7 @@ const biodyn::ModelInfo& info() {
       .muscle_lengths = nullptr,
       .muscle_velocities = nullptr,
       .muscle_moment_arms = nullptr,
+      .muscle_length_hessians = nullptr,
       .muscle_parameters = nullptr,
   };
   return kInfo;

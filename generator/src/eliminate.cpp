@@ -429,8 +429,9 @@ void add_with_derivatives(std::vector<KernelProgram>& out, const Model& model, c
 }
 
 // The muscle kernels (models with a `muscles:` section): musculotendon
-// lengths L(q), their rates dL/dt = (dL/dq) qd, the moment arms -dL/dq and
-// the muscle parameters (functions of p), in the order of ModelInfo's
+// lengths L(q), their rates dL/dt = (dL/dq) qd, the moment arms -dL/dq,
+// their derivatives d2L/dq2 and the muscle parameters (functions of p), in
+// the order of ModelInfo's
 // muscle fields. The runtime turns them into tendon forces; the mechanics
 // sees each through the B column of its input (conjugate -L).
 void add_muscle_kernels(std::vector<KernelProgram>& out, const Model& model) {
@@ -442,6 +443,10 @@ void add_muscle_kernels(std::vector<KernelProgram>& out, const Model& model) {
   KernelProgram arms = kernel("muscle_moment_arms",
                               "-dL/dq, nq x nm, column-major: moment arms (m per rad, 1 per m of the coordinate)",
                               nq, nm, "q");
+  KernelProgram hessians = kernel("muscle_length_hessians",
+                                  "d2L/dq2 per muscle, nq x nq each (column-major), nm of them: the derivatives of "
+                                  "the moment arms, for exact second derivatives",
+                                  nq * nq, nm, "q");
   KernelProgram values = kernel("muscle_parameters",
                                 "[F_max, l_opt, l_slack, alpha_opt, v_max, tau_act, tau_deact, k_T] per muscle, "
                                 "8 x nm, column-major (N, m, m, rad, l_opt/s, s, s, 1)",
@@ -453,13 +458,14 @@ void add_muscle_kernels(std::vector<KernelProgram>& out, const Model& model) {
       const ex d = GiNaC::diff(m.length, c.q);
       arms.program.outputs.push_back(-d);
       if (!d.is_zero()) rate += d * c.qd;
+      for (const auto& r : model.coordinates) hessians.program.outputs.push_back(GiNaC::diff(d, r.q));
     }
     velocities.program.outputs.push_back(rate);
     for (const ex& v : {m.max_isometric_force, m.optimal_fiber_length, m.tendon_slack_length, m.pennation_angle,
                         m.max_contraction_velocity, m.activation_time, m.deactivation_time, m.tendon_stiffness})
       values.program.outputs.push_back(v);
   }
-  for (KernelProgram* k : {&lengths, &velocities, &arms, &values}) out.push_back(std::move(*k));
+  for (KernelProgram* k : {&lengths, &velocities, &arms, &hessians, &values}) out.push_back(std::move(*k));
 }
 
 }  // namespace

@@ -306,7 +306,8 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   field("sparsity", "&kSparsity");
   field("num_muscles", model.muscles.size());
   field("muscles", model.muscles.empty() ? "nullptr" : "kMuscles");
-  for (const char* name : {"muscle_lengths", "muscle_velocities", "muscle_moment_arms", "muscle_parameters"})
+  for (const char* name : {"muscle_lengths", "muscle_velocities", "muscle_moment_arms", "muscle_length_hessians",
+                           "muscle_parameters"})
     field(name, model.muscles.empty() ? "nullptr" : name);
   s << "  };\n  return kInfo;\n}\n\n}  // namespace " << ns << "\n";
   out.source = s.str();

@@ -230,6 +230,8 @@ struct ModelInfo {
   Kernel muscle_lengths = nullptr;      ///< (q, p) -> L, nm, m
   Kernel muscle_velocities = nullptr;   ///< (q, qd, p) -> dL/dt = (dL/dq) qd, nm, m/s (all of qd read)
   Kernel muscle_moment_arms = nullptr;  ///< (q, p) -> -dL/dq, nq x nm, column-major
+  /// (q, p) -> d2L/dq2 of each muscle, nq x nq (column-major) after one another: nq * nq * nm
+  Kernel muscle_length_hessians = nullptr;
   Kernel muscle_parameters = nullptr;   ///< (p) -> kNumMuscleParameters x nm, column-major (MuscleParameter rows)
 };
 
