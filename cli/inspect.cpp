@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "biodyn/constraint_forces.hpp"
 #include "biodyn/finite.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/units.hpp"
@@ -55,6 +56,10 @@ int command_describe(const Options& o) {
     };
     out["inputs"] = named(Quantity::kInput, info.inputs);
     out["outputs"] = named(Quantity::kOutput, info.outputs);
+    // The constraint-force columns (the multipliers, one per row of phi).
+    ordered_json forces = quantities_json<ordered_json>(model, Quantity::kConstraintForce);
+    for (int r = 0; r < static_cast<int>(forces.size()); ++r) forces[r]["doc"] = constraint_of_row(info, r).doc;
+    out["constraint_forces"] = forces;
     ordered_json segments = ordered_json::array();
     for (int i = 0; i < info.num_segments; ++i)
       segments.push_back({{"name", info.segments[i].name}, {"doc", info.segments[i].doc}});
@@ -91,6 +96,13 @@ int command_describe(const Options& o) {
   };
   list("inputs", info.inputs, info.num_inputs);
   list("outputs", info.outputs, info.num_outputs);
+  if (model.num_dependent() > 0) {
+    std::printf("\nconstraint forces (%d, the multipliers; coincide [A, B]: the force on A's body, world frame):\n",
+                model.num_dependent());
+    for (int r = 0; r < model.num_dependent(); ++r)
+      std::printf("  %-20s %-8s %s\n", name_of(model, Quantity::kConstraintForce, r).c_str(),
+                  unit_of(model, Quantity::kConstraintForce, r).c_str(), constraint_of_row(info, r).doc);
+  }
   list("segments", info.segments, info.num_segments);
   if (info.num_presets) {
     std::printf("\npresets (%d):\n", info.num_presets);
@@ -114,6 +126,7 @@ int command_eval(const Options& o) {
   compute_energy(model, data);
   compute_outputs(model, data);
   const double residual = constraint_residual(model, data);
+  const double force_residual = compute_constraint_forces(model, data);
   const int ns = model.num_segments();
 
   if (o.json) {
@@ -148,6 +161,28 @@ int command_eval(const Options& o) {
     for (int k = 0; k < model.num_outputs(); ++k) outputs[k]["value"] = data.outputs[k];
     out["outputs"] = outputs;
     out["constraint_residual"] = residual;
+    // Per constraint: its multipliers (rows of phi) and, for coincide, the
+    // force B's body exerts on A's at the point (the same two numbers).
+    ordered_json forces = ordered_json::array();
+    for (int c = 0; c < info.num_constraints; ++c) {
+      const ConstraintInfo& k = info.constraint_info[c];
+      ordered_json item;
+      item["name"] = k.name;
+      item["unit"] = k.unit;
+      item["doc"] = k.doc;
+      item["kind"] = k.coincide ? "coincide" : "equation";
+      ordered_json columns = ordered_json::array(), values = ordered_json::array();
+      for (int r = k.first_row; r < k.first_row + k.rows; ++r) {
+        columns.push_back(name_of(model, Quantity::kConstraintForce, r));
+        values.push_back(data.lambda[r]);
+      }
+      item["columns"] = columns;
+      item["multipliers"] = values;
+      if (k.coincide) item["force"] = values;
+      forces.push_back(item);
+    }
+    out["constraint_forces"] = forces;
+    out["constraint_force_residual"] = force_residual;
     ordered_json params = quantities_json<ordered_json>(model, Quantity::kParameter);
     for (int i = 0; i < info.num_parameters; ++i) params[i]["value"] = model.parameters()[i];
     out["parameters"] = params;
@@ -167,6 +202,7 @@ int command_eval(const Options& o) {
     units.set("energy.kinetic", "J").set("energy.potential", "J").set("energy.total", "J");
     units.set("energy.segments.*.kinetic", "J").set("energy.segments.*.potential", "J");
     units.set("constraint_residual", "m");
+    units.set("constraint_force_residual", "1");
     out["units"] = units.json<ordered_json>();
     check_finite_json(out, "eval");
     std::cout << out.dump(2) << "\n";
@@ -187,6 +223,13 @@ int command_eval(const Options& o) {
   for (int k = 0; k < model.num_outputs(); ++k)
     std::printf("  %-20s %16.9g %s\n", info.outputs[k].name, data.outputs[k], info.outputs[k].unit);
   std::printf("  constraint residual %.3g\n", residual);
+  if (info.num_constraints > 0) {
+    std::printf("\n  constraint forces (multipliers; coincide [A, B]: the force on A's body, world frame)\n");
+    for (int r = 0; r < model.num_dependent(); ++r)
+      std::printf("  %-20s %16.9g %s\n", name_of(model, Quantity::kConstraintForce, r).c_str(), data.lambda[r],
+                  unit_of(model, Quantity::kConstraintForce, r).c_str());
+    std::printf("  constraint force residual %.3g (relative, M qdd - F - B u - J^T lambda)\n", force_residual);
+  }
   return 0;
 }
 

@@ -30,7 +30,7 @@ std::vector<std::string> solution_columns(const Model& model, bool units) {
   for (int order = 0; order < 3; ++order)
     for (const auto& c : header_cells(model, Quantity::kCoordinate, order == 0 ? "" : order == 1 ? "_d" : "_dd", order))
       columns.push_back(c);
-  for (Quantity kind : {Quantity::kInput, Quantity::kOutput})
+  for (Quantity kind : {Quantity::kInput, Quantity::kOutput, Quantity::kConstraintForce})
     for (const auto& c : header_cells(model, kind)) columns.push_back(c);
   if (!units)
     for (auto& c : columns) c = c.substr(0, c.rfind(" ["));
@@ -39,7 +39,7 @@ std::vector<std::string> solution_columns(const Model& model, bool units) {
 
 std::vector<double> solution_row(const OptimalControlSolution& s, int p) {
   std::vector<double> row = {s.times[p]};
-  for (const Eigen::MatrixXd* m : {&s.q, &s.qd, &s.qdd, &s.u, &s.outputs})
+  for (const Eigen::MatrixXd* m : {&s.q, &s.qd, &s.qdd, &s.u, &s.outputs, &s.constraint_forces})
     for (int c = 0; c < m->cols(); ++c) row.push_back((*m)(p, c));
   return row;
 }

@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 
+#include "biodyn/constraint_forces.hpp"
 #include "biodyn/drawing.hpp"
 #include "biodyn/finite.hpp"
 #include "biodyn/input/suggest.hpp"
@@ -189,6 +190,7 @@ int command_simulate(const Options& o) {
   for (const char* c : {"kinetic", "potential", "total", "work"}) columns.push_back(header_cell(c, "J"));
   columns.push_back(header_cell("constraint_residual", "m"));
   for (const auto& c : header_cells(model, Quantity::kOutput)) columns.push_back(c);
+  for (const auto& c : header_cells(model, Quantity::kConstraintForce)) columns.push_back(c);
   const int ns = model.num_segments();
   double energy0 = 0, energy = 0, worst_balance = 0, worst_residual = 0;
   bool first = true;
@@ -201,6 +203,7 @@ int command_simulate(const Options& o) {
   {
     CsvWriter csv(csv_tmp, columns);
     std::vector<double> row;
+    Data forces(model);
     try {
       sim.run(horizon, interval, [&](double t, Data& data) {
         if (++rows > max_rows) {
@@ -221,6 +224,11 @@ int command_simulate(const Options& o) {
           for (int i = 0; i < v->size(); ++i) row.push_back((*v)[i]);
         for (double x : {data.energy[2 * ns], data.energy[2 * ns + 1], energy, sim.work(), residual}) row.push_back(x);
         for (int k = 0; k < data.outputs.size(); ++k) row.push_back(data.outputs[k]);
+        if (model.num_dependent() > 0) {  // on a copy of the state: the integrator's Data stays as it was
+          forces.q = data.q, forces.qd = data.qd, forces.qdd = data.qdd, forces.u = data.u;
+          compute_constraint_forces(model, forces);
+          for (int k = 0; k < forces.lambda.size(); ++k) row.push_back(forces.lambda[k]);
+        }
         csv.row(row);
         if (!animation_path.empty() && t >= animation.next_time - 1e-9) {
           animation.add(t, stick_figure(model, data.q.data()));

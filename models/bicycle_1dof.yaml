@@ -69,8 +69,8 @@ segments:
 
 # Loop closure, two equations per leg: l5 e(theta4) + l2 e(theta2) + l1 e(theta1) = H.
 constraints:
-  - {coincide: [H_l, H], doc: left leg}
-  - {coincide: [H_r, H], doc: right leg}
+  - {name: hip_l, coincide: [H_l, H], doc: "left leg; its force: the frame's on the left thigh at the hip"}
+  - {name: hip_r, coincide: [H_r, H], doc: "right leg; its force: the frame's on the right thigh at the hip"}
 
 # The knee lies to the left of the directed line ankle -> hip: the knee
 # angle theta1 + pi - theta2 is in (0, pi).
@@ -93,6 +93,22 @@ outputs:
   knee_r: {expr: theta1_r + pi - theta2_r, unit: rad, doc: right knee angle}
   input_power: {expr: u_hl*theta1_l' + u_hr*theta1_r' + u_kl*(theta1_l' - theta2_l') + u_kr*(theta1_r' - theta2_r'), unit: W, doc: power of the joint torques}
   resistance_power: {expr: -(c0 + c1*theta4' + c2*theta4'^2)*theta4', unit: W, doc: power of the crank resistance}
+
+  # Constraint forces (issue 15). hip_l, hip_r: the force the frame exerts on
+  # each thigh at the hip (coincide: [H_l, H]). The pedal force is the force
+  # the foot exerts on the pedal, from Newton on the whole leg: the hip force
+  # less the sum of the segments' m a_G and the leg's weight (each centre of
+  # mass the midpoint of its segment, as in 'segments'). Effective force: its
+  # component along the crank's direction of rotation, e_perp(theta4) on the
+  # left, -e_perp(theta4) on the right (crank at theta4 + pi).
+  pedal_l_x: {expr: "hip_l.x - (m2*(P_l.x'' + K_l.x'')/2 + m1*(K_l.x'' + H_l.x'')/2)", unit: N, doc: "left pedal force, x: the force the left foot exerts on the pedal at P_l, world frame (the hip force hip_l less the leg's mass times acceleration and its weight)"}
+  pedal_l_y: {expr: "hip_l.y - (m2*(P_l.y'' + K_l.y'')/2 + m1*(K_l.y'' + H_l.y'')/2) - (m2 + m1)*g", unit: N, doc: "left pedal force, y (world frame)"}
+  pedal_effective_l: {expr: "-(hip_l.x - (m2*(P_l.x'' + K_l.x'')/2 + m1*(K_l.x'' + H_l.x'')/2))*sin(theta4) + (hip_l.y - (m2*(P_l.y'' + K_l.y'')/2 + m1*(K_l.y'' + H_l.y'')/2) - (m2 + m1)*g)*cos(theta4)", unit: N, doc: "left effective pedal force: the component tangential to the crank, positive when it drives the crank forward (the foot's crank torque over l5)"}
+  pedal_effectiveness_l: {expr: "(-(hip_l.x - (m2*(P_l.x'' + K_l.x'')/2 + m1*(K_l.x'' + H_l.x'')/2))*sin(theta4) + (hip_l.y - (m2*(P_l.y'' + K_l.y'')/2 + m1*(K_l.y'' + H_l.y'')/2) - (m2 + m1)*g)*cos(theta4))/sqrt((hip_l.x - (m2*(P_l.x'' + K_l.x'')/2 + m1*(K_l.x'' + H_l.x'')/2))^2 + (hip_l.y - (m2*(P_l.y'' + K_l.y'')/2 + m1*(K_l.y'' + H_l.y'')/2) - (m2 + m1)*g)^2)", unit: 1, doc: "left index of effectiveness: effective over resultant pedal force"}
+  pedal_r_x: {expr: "hip_r.x - (m2*(P_r.x'' + K_r.x'')/2 + m1*(K_r.x'' + H_r.x'')/2)", unit: N, doc: "right pedal force, x: the force the right foot exerts on the pedal at P_r, world frame (the hip force hip_r less the leg's mass times acceleration and its weight)"}
+  pedal_r_y: {expr: "hip_r.y - (m2*(P_r.y'' + K_r.y'')/2 + m1*(K_r.y'' + H_r.y'')/2) - (m2 + m1)*g", unit: N, doc: "right pedal force, y (world frame)"}
+  pedal_effective_r: {expr: "(hip_r.x - (m2*(P_r.x'' + K_r.x'')/2 + m1*(K_r.x'' + H_r.x'')/2))*sin(theta4) - (hip_r.y - (m2*(P_r.y'' + K_r.y'')/2 + m1*(K_r.y'' + H_r.y'')/2) - (m2 + m1)*g)*cos(theta4)", unit: N, doc: "right effective pedal force: the component tangential to the crank, positive when it drives the crank forward (the foot's crank torque over l5)"}
+  pedal_effectiveness_r: {expr: "((hip_r.x - (m2*(P_r.x'' + K_r.x'')/2 + m1*(K_r.x'' + H_r.x'')/2))*sin(theta4) - (hip_r.y - (m2*(P_r.y'' + K_r.y'')/2 + m1*(K_r.y'' + H_r.y'')/2) - (m2 + m1)*g)*cos(theta4))/sqrt((hip_r.x - (m2*(P_r.x'' + K_r.x'')/2 + m1*(K_r.x'' + H_r.x'')/2))^2 + (hip_r.y - (m2*(P_r.y'' + K_r.y'')/2 + m1*(K_r.y'' + H_r.y'')/2) - (m2 + m1)*g)^2)", unit: 1, doc: "right index of effectiveness: effective over resultant pedal force"}
 
 drawing:
   - [C, P_l]

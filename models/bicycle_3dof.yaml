@@ -91,8 +91,8 @@ segments:
 
 # Loop closure per leg: l5 e(theta4) + l3 e(theta3) + l2 e(theta2) + l1 e(theta1) = H.
 constraints:
-  - {coincide: [H_l, H], doc: left leg}
-  - {coincide: [H_r, H], doc: right leg}
+  - {name: hip_l, coincide: [H_l, H], doc: "left leg; its force: the frame's on the left thigh at the hip"}
+  - {name: hip_r, coincide: [H_r, H], doc: "right leg; its force: the frame's on the right thigh at the hip"}
 
 branch:
   - {positive: sin(theta2_l - theta1_l), doc: left knee in front}
@@ -116,6 +116,22 @@ outputs:
   phi_r:  {expr: pi - theta2_r + theta3_r, unit: rad, doc: right knee-ankle-toe angle}
   input_power: {expr: u_al*(theta3_l' - theta2_l') + u_ar*(theta3_r' - theta2_r') + u_hl*theta1_l' + u_hr*theta1_r' + u_kl*(theta1_l' - theta2_l') + u_kr*(theta1_r' - theta2_r'), unit: W, doc: power of the joint torques}
   resistance_power: {expr: -(c0 + c1*theta4' + c2*theta4'^2)*theta4', unit: W, doc: power of the crank resistance}
+
+  # Constraint forces (issue 15). hip_l, hip_r: the force the frame exerts on
+  # each thigh at the hip (coincide: [H_l, H]). The pedal force is the force
+  # the foot exerts on the pedal, from Newton on the whole leg: the hip force
+  # less the sum of the segments' m a_G and the leg's weight (each centre of
+  # mass the midpoint of its segment, as in 'segments'). Effective force: its
+  # component along the crank's direction of rotation, e_perp(theta4) on the
+  # left, -e_perp(theta4) on the right (crank at theta4 + pi).
+  pedal_l_x: {expr: "hip_l.x - (m3*(A_l.x'' + B_l.x'')/2 + m4*(B_l.x'' + T_l.x'')/2 + m2*(A_l.x'' + K_l.x'')/2 + m1*(K_l.x'' + H_l.x'')/2)", unit: N, doc: "left pedal force, x: the force the left foot exerts on the pedal at B_l, world frame (the hip force hip_l less the leg's mass times acceleration and its weight)"}
+  pedal_l_y: {expr: "hip_l.y - (m3*(A_l.y'' + B_l.y'')/2 + m4*(B_l.y'' + T_l.y'')/2 + m2*(A_l.y'' + K_l.y'')/2 + m1*(K_l.y'' + H_l.y'')/2) - (m3 + m4 + m2 + m1)*g", unit: N, doc: "left pedal force, y (world frame)"}
+  pedal_effective_l: {expr: "-(hip_l.x - (m3*(A_l.x'' + B_l.x'')/2 + m4*(B_l.x'' + T_l.x'')/2 + m2*(A_l.x'' + K_l.x'')/2 + m1*(K_l.x'' + H_l.x'')/2))*sin(theta4) + (hip_l.y - (m3*(A_l.y'' + B_l.y'')/2 + m4*(B_l.y'' + T_l.y'')/2 + m2*(A_l.y'' + K_l.y'')/2 + m1*(K_l.y'' + H_l.y'')/2) - (m3 + m4 + m2 + m1)*g)*cos(theta4)", unit: N, doc: "left effective pedal force: the component tangential to the crank, positive when it drives the crank forward (the foot's crank torque over l5)"}
+  pedal_effectiveness_l: {expr: "(-(hip_l.x - (m3*(A_l.x'' + B_l.x'')/2 + m4*(B_l.x'' + T_l.x'')/2 + m2*(A_l.x'' + K_l.x'')/2 + m1*(K_l.x'' + H_l.x'')/2))*sin(theta4) + (hip_l.y - (m3*(A_l.y'' + B_l.y'')/2 + m4*(B_l.y'' + T_l.y'')/2 + m2*(A_l.y'' + K_l.y'')/2 + m1*(K_l.y'' + H_l.y'')/2) - (m3 + m4 + m2 + m1)*g)*cos(theta4))/sqrt((hip_l.x - (m3*(A_l.x'' + B_l.x'')/2 + m4*(B_l.x'' + T_l.x'')/2 + m2*(A_l.x'' + K_l.x'')/2 + m1*(K_l.x'' + H_l.x'')/2))^2 + (hip_l.y - (m3*(A_l.y'' + B_l.y'')/2 + m4*(B_l.y'' + T_l.y'')/2 + m2*(A_l.y'' + K_l.y'')/2 + m1*(K_l.y'' + H_l.y'')/2) - (m3 + m4 + m2 + m1)*g)^2)", unit: 1, doc: "left index of effectiveness: effective over resultant pedal force"}
+  pedal_r_x: {expr: "hip_r.x - (m3*(A_r.x'' + B_r.x'')/2 + m4*(B_r.x'' + T_r.x'')/2 + m2*(A_r.x'' + K_r.x'')/2 + m1*(K_r.x'' + H_r.x'')/2)", unit: N, doc: "right pedal force, x: the force the right foot exerts on the pedal at B_r, world frame (the hip force hip_r less the leg's mass times acceleration and its weight)"}
+  pedal_r_y: {expr: "hip_r.y - (m3*(A_r.y'' + B_r.y'')/2 + m4*(B_r.y'' + T_r.y'')/2 + m2*(A_r.y'' + K_r.y'')/2 + m1*(K_r.y'' + H_r.y'')/2) - (m3 + m4 + m2 + m1)*g", unit: N, doc: "right pedal force, y (world frame)"}
+  pedal_effective_r: {expr: "(hip_r.x - (m3*(A_r.x'' + B_r.x'')/2 + m4*(B_r.x'' + T_r.x'')/2 + m2*(A_r.x'' + K_r.x'')/2 + m1*(K_r.x'' + H_r.x'')/2))*sin(theta4) - (hip_r.y - (m3*(A_r.y'' + B_r.y'')/2 + m4*(B_r.y'' + T_r.y'')/2 + m2*(A_r.y'' + K_r.y'')/2 + m1*(K_r.y'' + H_r.y'')/2) - (m3 + m4 + m2 + m1)*g)*cos(theta4)", unit: N, doc: "right effective pedal force: the component tangential to the crank, positive when it drives the crank forward (the foot's crank torque over l5)"}
+  pedal_effectiveness_r: {expr: "((hip_r.x - (m3*(A_r.x'' + B_r.x'')/2 + m4*(B_r.x'' + T_r.x'')/2 + m2*(A_r.x'' + K_r.x'')/2 + m1*(K_r.x'' + H_r.x'')/2))*sin(theta4) - (hip_r.y - (m3*(A_r.y'' + B_r.y'')/2 + m4*(B_r.y'' + T_r.y'')/2 + m2*(A_r.y'' + K_r.y'')/2 + m1*(K_r.y'' + H_r.y'')/2) - (m3 + m4 + m2 + m1)*g)*cos(theta4))/sqrt((hip_r.x - (m3*(A_r.x'' + B_r.x'')/2 + m4*(B_r.x'' + T_r.x'')/2 + m2*(A_r.x'' + K_r.x'')/2 + m1*(K_r.x'' + H_r.x'')/2))^2 + (hip_r.y - (m3*(A_r.y'' + B_r.y'')/2 + m4*(B_r.y'' + T_r.y'')/2 + m2*(A_r.y'' + K_r.y'')/2 + m1*(K_r.y'' + H_r.y'')/2) - (m3 + m4 + m2 + m1)*g)^2)", unit: 1, doc: "right index of effectiveness: effective over resultant pedal force"}
 
 drawing:
   - [C, B_l]

@@ -49,8 +49,8 @@ segments:
 # y = 0, phi2 makes the slider the end of the chain ("coincide: [[q3, 0], hip]"
 # says the same, as hip.x - q3 and hip.y).
 constraints:
-  - {expr: L1*sin(q1) - L2*cos(q2), doc: "phi1, the hip height hip.y"}
-  - {expr: q3 - hip.x, doc: "phi2 = q3 - L1 cos q1 - L2 sin q2"}
+  - {name: rail, expr: L1*sin(q1) - L2*cos(q2), doc: "phi1, the hip height hip.y; its multiplier: the slider rail's vertical force on the thighs at the hip"}
+  - {name: slider, expr: q3 - hip.x, doc: "phi2 = q3 - L1 cos q1 - L2 sin q2; its multiplier: the horizontal force the thighs exert on the torso at the hip"}
 
 # The seed applies +-T_knee/2 on the two segments; models.md uses the physical
 # pair: T_knee is work-conjugate to the included knee angle.
@@ -66,3 +66,8 @@ outputs:
   hip_x:        {expr: q3, unit: m, doc: slider position}
   slider_power: {expr: m3*q3''*q3', unit: W, doc: power at the slider (seed's P = m3 q3'' q3')}
   knee_power:   {expr: T_knee*(q2' - q1'), unit: W, doc: power of the knee torque}
+  # The forces at the slider (issue 15), the multipliers of phi1 and phi2:
+  # M q'' = F + B u + J^T lambda gives m3 q3'' = slider, and the thighs carry
+  # (-slider, rail) at the hip.
+  slider_force: {expr: slider, unit: N, doc: "horizontal force the legs exert on the torso (seat) at the hip, +x"}
+  rail_force:   {expr: rail, unit: N, doc: "vertical force the slider rail exerts on the legs at the hip, +y"}

@@ -14,7 +14,8 @@ add_library(biodyn_runtime STATIC
   src/load_model.cpp
   src/check.cpp
   src/schedule_file.cpp
-  src/units.cpp)
+  src/units.cpp
+  src/constraint_forces.cpp)
 add_library(biodyn::runtime ALIAS biodyn_runtime)
 set_target_properties(biodyn_runtime PROPERTIES EXPORT_NAME runtime)
 target_include_directories(biodyn_runtime PUBLIC

@@ -33,6 +33,7 @@ biodyn_add_test(units_test biodyn::models nlohmann_json::nlohmann_json)
 biodyn_add_test(input_test biodyn::input)
 biodyn_add_test(simulate_test biodyn::models)
 biodyn_add_test(derivative_kernels_test biodyn::models)
+biodyn_add_test(constraint_forces_test biodyn::models)
 biodyn_add_test(optimize_test biodyn::models biodyn::optimize)
 # Models at run time (needs the generator): compiles kernels, seconds per test.
 if(TARGET biodyn::biodyn-gen)
@@ -134,6 +135,7 @@ add_test(NAME cli_vocabulary_studies COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SO
                                              --biodyn $<TARGET_FILE:biodyn> --source ${PROJECT_SOURCE_DIR} --part studies)
 # Finite in, finite out: parameter overrides checked, non-finite results refused.
 add_test(NAME cli_finite COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_finite.sh $<TARGET_FILE:biodyn>)
+add_test(NAME cli_constraint_forces COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_constraint_forces.sh $<TARGET_FILE:biodyn>)
 
 # The committed kernels in generated/ must be what the generator emits now
 # (the build regenerates them into the build tree from the model files).

@@ -1036,6 +1036,9 @@ const biodyn::NamedInfo kPoints[] = {
     {"C", "m", ""},
     {"C_rocker", "m", ""},
 };
+const biodyn::ConstraintInfo kConstraints[] = {
+    {"C_C_rocker", "N", "", 0, 2, true},
+};
 const int kDrawing[] = {0, 2, 3, 1, 0, -1, };
 const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
@@ -1094,7 +1097,7 @@ const int k_output_hessian_cols[] = {3, };
 
 const biodyn::ModelInfo& info() {
   static const biodyn::ModelInfo kInfo = {
-      .abi_version = 1,
+      .abi_version = 2,
       .name = "four_bar",
       .description = "Planar four-bar linkage (crank-rocker) driven by a torque at the crank, with viscous damping at the crank pivot.",
       .generator_version = "0.1.0",
@@ -1162,6 +1165,8 @@ const biodyn::ModelInfo& info() {
       .output_hessian_rows = k_output_hessian_rows,
       .output_hessian_cols = k_output_hessian_cols,
       .sparsity = &kSparsity,
+      .num_constraints = 1,
+      .constraint_info = kConstraints,
   };
   return kInfo;
 }

@@ -239,6 +239,9 @@ const biodyn::NamedInfo kPoints[] = {
     {"j1", "m", ""},
     {"j2", "m", ""},
 };
+const biodyn::ConstraintInfo kConstraints[] = {
+    {"", "", "", 0, 0, false},
+};
 const int kDrawing[] = {-1};
 const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
@@ -297,7 +300,7 @@ const int k_output_hessian_cols[] = {0, };
 
 const biodyn::ModelInfo& info() {
   static const biodyn::ModelInfo kInfo = {
-      .abi_version = 1,
+      .abi_version = 2,
       .name = "pendulum_chain_1",
       .description = "Planar chain of 1 uniform links hanging from a pin, absolute link angles.",
       .generator_version = "0.1.0",
@@ -365,6 +368,8 @@ const biodyn::ModelInfo& info() {
       .output_hessian_rows = k_output_hessian_rows,
       .output_hessian_cols = k_output_hessian_cols,
       .sparsity = &kSparsity,
+      .num_constraints = 0,
+      .constraint_info = kConstraints,
   };
   return kInfo;
 }

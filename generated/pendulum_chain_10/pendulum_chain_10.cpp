@@ -4807,6 +4807,9 @@ const biodyn::NamedInfo kPoints[] = {
     {"j10", "m", ""},
     {"j11", "m", ""},
 };
+const biodyn::ConstraintInfo kConstraints[] = {
+    {"", "", "", 0, 0, false},
+};
 const int kDrawing[] = {-1};
 const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
@@ -4865,7 +4868,7 @@ const int k_output_hessian_cols[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, };
 
 const biodyn::ModelInfo& info() {
   static const biodyn::ModelInfo kInfo = {
-      .abi_version = 1,
+      .abi_version = 2,
       .name = "pendulum_chain_10",
       .description = "Planar chain of 10 uniform links hanging from a pin, absolute link angles.",
       .generator_version = "0.1.0",
@@ -4933,6 +4936,8 @@ const biodyn::ModelInfo& info() {
       .output_hessian_rows = k_output_hessian_rows,
       .output_hessian_cols = k_output_hessian_cols,
       .sparsity = &kSparsity,
+      .num_constraints = 0,
+      .constraint_info = kConstraints,
   };
   return kInfo;
 }

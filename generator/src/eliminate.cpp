@@ -131,6 +131,7 @@ GiNaC::matrix cofactor_inverse(const GiNaC::matrix& m, Lets& lets, const std::st
 struct Partition {
   GiNaC::matrix velocity_map;  // A, nd x ni, of let symbols
   GiNaC::matrix bias;          // b, nd x 1, of let symbols
+  std::vector<std::pair<Block, GiNaC::matrix>> inverses;  // each block of the dependent Jacobian and its inverse
 };
 
 // Adds to `program` the lets that compute A (and b when `with_bias`) from
@@ -177,7 +178,8 @@ Partition partition(const Model& model, const Dynamics& d, Program& program, boo
     }
     inverted.push_back({block, inverse});
   }
-  Partition out{lets.name(a, "A"), GiNaC::matrix(nd, 1)};
+  Partition out{lets.name(a, "A"), GiNaC::matrix(nd, 1), {}};
+  for (const Inverted& inv : inverted) out.inverses.emplace_back(inv.block, inv.inverse);
   if (!with_bias) return out;
   const GiNaC::matrix gamma = lets.name(bias_of ? bias_of(out.velocity_map) : d.constraint_bias, "gamma");
   for (const Inverted& inv : inverted) {
@@ -190,6 +192,45 @@ Partition partition(const Model& model, const Dynamics& d, Program& program, boo
   }
   out.bias = lets.name(b, "b");
   return out;
+}
+
+// Whether an output reads a constraint force (the multipliers).
+bool outputs_use_multipliers(const Model& model) {
+  for (const auto& o : model.outputs)
+    for (const auto& m : model.multipliers)
+      if (o.expr.has(m)) return true;
+  return false;
+}
+
+// The multipliers of the full system from the dependent rows of
+// M qdd - F - B u = J^T lambda: lambda = J_dep^-T (M qdd - F - B u)_dep,
+// block by block with the inverses of `p`, as lets of `program`. `acc` is
+// the full qdd. Returns the substitution of the model's multiplier symbols.
+GiNaC::exmap multiplier_lets(const Model& model, const Dynamics& d, Program& program, const Partition& p,
+                             const GiNaC::matrix& acc) {
+  const auto dep = model.dependent();
+  const size_t nq = model.coordinates.size(), nu = model.inputs.size();
+  Lets lets(program);
+  const GiNaC::matrix m = lets.name(d.mass_matrix, "M", true);
+  const GiNaC::matrix f = lets.name(d.forcing, "F");
+  const GiNaC::matrix b = lets.name(d.input_matrix, "B");
+  std::vector<ex> residual(dep.size());
+  for (size_t r = 0; r < dep.size(); ++r) {
+    ex v = -f(dep[r], 0);
+    for (size_t j = 0; j < nq; ++j) v += m(dep[r], j) * acc(j, 0);
+    for (size_t k = 0; k < nu; ++k) v -= b(dep[r], k) * model.inputs[k].symbol;
+    residual[r] = lets.name(v, "Q_dep_" + std::to_string(r));
+  }
+  GiNaC::exmap subs;
+  for (const auto& [block, inverse] : p.inverses) {
+    for (size_t r = 0; r < block.rows.size(); ++r) {
+      ex sum = 0;
+      for (size_t c = 0; c < block.columns.size(); ++c) sum += inverse(c, r) * residual[block.columns[c]];
+      const int row = block.rows[r];
+      subs[model.multipliers[row]] = lets.name(sum, "multiplier_" + std::to_string(row));
+    }
+  }
+  return subs;
 }
 
 // N = [I; A] in coordinate order.
@@ -369,6 +410,12 @@ Program reduced_output_program(const Model& model, const Dynamics& d) {
     program.lets.emplace_back(s, v);
     subs[model.coordinates[dep[r]].qdd] = s;
   }
+  if (outputs_use_multipliers(model)) {
+    GiNaC::matrix acc(model.coordinates.size(), 1);
+    for (size_t i = 0; i < model.coordinates.size(); ++i) acc(i, 0) = model.coordinates[i].qdd.subs(subs);
+    const GiNaC::exmap multipliers = multiplier_lets(model, d, program, p, acc);
+    for (ex& o : program.outputs) o = o.subs(multipliers);
+  }
   for (ex& o : program.outputs) o = o.subs(subs);
   reduce_rates(model, program, p.velocity_map);
   return program;
@@ -540,6 +587,17 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d, 
     KernelProgram k = kernel("outputs", "named outputs, in model order", static_cast<int>(model.outputs.size()), 1,
                              "qvau");
     for (const auto& o : model.outputs) k.program.outputs.push_back(o.expr);
+    if (outputs_use_multipliers(model)) {
+      if (sparsity_of(model, d).largest_dependent_block > kMaxSymbolicBlock)
+        throw std::runtime_error(model.file + ": error: an output reads a constraint force, which needs the "
+                                 "dependent Jacobian inverted symbolically (coupled blocks of at most " +
+                                 std::to_string(kMaxSymbolicBlock) + " coordinates)");
+      const Partition p = partition(model, d, k.program, false);
+      GiNaC::matrix acc(nq, 1);
+      for (int i = 0; i < nq; ++i) acc(i, 0) = model.coordinates[i].qdd;
+      const GiNaC::exmap multipliers = multiplier_lets(model, d, k.program, p, acc);
+      for (ex& o : k.program.outputs) o = o.subs(multipliers);
+    }
     out.push_back(std::move(k));
   }
   {

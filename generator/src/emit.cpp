@@ -191,6 +191,12 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   for (const auto& p : model.points) s << "    {" << quoted(p.name) << ", \"m\", \"\"},\n";
   if (model.points.empty()) s << "    {\"\", \"\", \"\"},\n";
   s << "};\n";
+  s << "const biodyn::ConstraintInfo kConstraints[] = {\n";
+  for (const auto& c : model.constraint_groups)
+    s << "    {" << quoted(c.name) << ", " << quoted(c.unit) << ", " << quoted(c.doc) << ", " << c.first_row << ", "
+      << c.rows << ", " << (c.coincide ? "true" : "false") << "},\n";
+  if (model.constraint_groups.empty()) s << "    {\"\", \"\", \"\", 0, 0, false},\n";
+  s << "};\n";
   s << "const int kDrawing[] = {";
   size_t drawing_size = 0;
   for (const auto& line : model.drawing) {
@@ -281,6 +287,8 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     field(k.pattern_name + "_cols", "k_" + k.pattern_name + "_cols");
   }
   field("sparsity", "&kSparsity");
+  field("num_constraints", model.constraint_groups.size());
+  field("constraint_info", "kConstraints");
   s << "  };\n  return kInfo;\n}\n\n}  // namespace " << ns << "\n";
   out.source = s.str();
   return out;

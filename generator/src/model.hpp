@@ -95,6 +95,18 @@ struct Point {
   GiNaC::ex x, y;
 };
 
+/// One entry of 'constraints' (its scalar equations are rows first_row ..
+/// first_row + rows - 1 of phi) and the multipliers of those rows: the force
+/// it transmits. For `coincide: [A, B]` (rows A - B) the multipliers are the
+/// force, in the world frame, that B's body exerts on A's body at the point
+/// (and minus it on B's). Output expressions read them as NAME.x, NAME.y
+/// (coincide) or NAME (a scalar constraint).
+struct Constraint : Named {
+  int first_row = 0;
+  int rows = 1;
+  bool coincide = false;
+};
+
 struct Preset {
   std::string name, doc;
   std::vector<std::pair<int, double>> values;  // parameter index, value
@@ -111,6 +123,8 @@ struct Model {
   std::vector<Segment> segments;
   std::vector<GiNaC::ex> constraints;  // scalar, = 0
   std::vector<SourceLocation> constraint_where;
+  std::vector<Constraint> constraint_groups;     // the entries of 'constraints', named
+  std::vector<GiNaC::symbol> multipliers;        // one per row of phi, as output expressions read them
   std::vector<Input> inputs;
   std::vector<Load> loads;
   std::vector<Output> outputs;

@@ -31,6 +31,7 @@ enum Allow : unsigned {
   kRates = 1u << 2,
   kAccelerations = 1u << 3,
   kInputs = 1u << 4,
+  kConstraintForces = 1u << 5,  // the multipliers of named constraints (outputs only)
 };
 
 // Functions an expression may call, with their number of arguments. No abs
@@ -224,6 +225,14 @@ class Reader {
   std::map<std::string, unsigned> kind_;
   std::map<std::string, std::pair<ex, ex>> points_;
   std::map<std::string, std::string> later_;  // name -> kind, for names declared below
+  std::map<std::string, size_t> forces_;      // constraint name -> index into model_.constraint_groups
+  // d/dt of an expression of the coordinates and rates (points' velocities
+  // and accelerations in outputs).
+  ex time_derivative(const ex& e) const {
+    ex out = 0;
+    for (const auto& c : model_.coordinates) out += GiNaC::diff(e, c.q) * c.qd + GiNaC::diff(e, c.qd) * c.qdd;
+    return out;
+  }
 };
 
 // Rewrites the model syntax into GiNaC's: "knee.x" -> "knee__x",
@@ -308,13 +317,42 @@ ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned 
       }
       if (i + 1 < text.size() && text[i] == '.' && (text[i + 1] == 'x' || text[i + 1] == 'y') &&
           (i + 2 == text.size() || !(std::isalnum(static_cast<unsigned char>(text[i + 2])) || text[i + 2] == '_'))) {
+        const std::string component = name + "." + text[i + 1];
+        int point_primes = 0;
+        while (i + 2 + point_primes < text.size() && text[i + 2 + point_primes] == '\'') ++point_primes;
+        if (!points_.count(name) && forces_.count(name)) {
+          const Constraint& c = model_.constraint_groups[forces_.at(name)];
+          if (!c.coincide)
+            fail(node, "'" + component + "' in " + what + ": constraint '" + name +
+                           "' is a scalar equation; its multiplier is '" + name + "'", column);
+          if (!(allow & kConstraintForces))
+            fail(node, "constraint force '" + component + "' may be used only in outputs, not in " + what, column);
+          if (point_primes > 0) fail(node, "'" + component + "' in " + what + ": a constraint force has no rates", column);
+          out += "cf__" + name + "__" + text[i + 1];
+          i += 2;
+          continue;
+        }
         if (!points_.count(name))
-          fail(node, "'" + name + "." + text[i + 1] + "' in " + what + ": '" + name +
+          fail(node, "'" + component + "' in " + what + ": '" + name +
                          "' is not a point declared above", column);
         if (!(allow & kCoordinates))
           fail(node, "a point (a function of the coordinates) may not be used in " + what, column);
-        out += name + "__" + text[i + 1];
+        std::string symbol = name + "__" + text[i + 1];
         i += 2;
+        if (point_primes > 0) {
+          // The point's velocity (') or acceleration ('') component.
+          if (point_primes > 2) fail(node, "'" + component + "''' : at most two primes (acceleration) in " + what, column);
+          const unsigned need = point_primes == 1 ? kRates : kAccelerations;
+          if (!(allow & need))
+            fail(node, std::string(point_primes == 1 ? "the velocity" : "the acceleration") + " of point '" + name +
+                           "' is not allowed in " + what, column);
+          ex value = symbols_[symbol];
+          for (int k = 0; k < point_primes; ++k) value = time_derivative(value);
+          symbol += point_primes == 1 ? "__d" : "__dd";
+          symbols_[symbol] = value;
+          i += static_cast<size_t>(point_primes);
+        }
+        out += symbol;
         continue;
       }
       int primes = 0;
@@ -341,6 +379,16 @@ ex Reader::expression(const YAML::Node& node, const std::string& what, unsigned 
       if (it == kind_.end() && later_.count(name)) {
         const std::string kind = later_.at(name);
         fail(node, kind + " '" + name + "' is not allowed in " + what, column);
+      }
+      if (it == kind_.end() && forces_.count(name)) {
+        const Constraint& c = model_.constraint_groups[forces_.at(name)];
+        if (c.coincide)
+          fail(node, "constraint '" + name + "' in " + what + " is a force vector; write " + name + ".x or " + name + ".y",
+               column);
+        if (!(allow & kConstraintForces))
+          fail(node, "constraint force '" + name + "' may be used only in outputs, not in " + what, column);
+        out += "cf__" + name;
+        continue;
       }
       if (it == kind_.end()) {
         if (points_.count(name))
@@ -568,6 +616,9 @@ void Reader::read_constraints(const YAML::Node& node) {
   for (size_t k = 0; k < node.size(); ++k) {
     const YAML::Node c = node[k];
     const std::string what = "constraint " + std::to_string(k + 1);
+    Constraint group;
+    group.first_row = static_cast<int>(model_.constraints.size());
+    group.where = where(c);
     auto add = [&](const ex& e, const YAML::Node& at) {
       if (!involves_coordinates(e)) fail(at, what + " does not involve any coordinate");
       model_.constraints.push_back(e);
@@ -576,7 +627,7 @@ void Reader::read_constraints(const YAML::Node& node) {
     if (c.IsScalar()) {
       add(expression(c, what, kParameters | kCoordinates), c);
     } else if (c.IsMap() && c["coincide"]) {
-      expect_keys(c, what, {"coincide", "doc"});
+      expect_keys(c, what, {"coincide", "name", "doc"});
       const YAML::Node pair = c["coincide"];
       if (!pair.IsSequence() || pair.size() != 2)
         fail(pair, what + ": 'coincide' takes two points [A, B] (names or [x, y])");
@@ -584,12 +635,36 @@ void Reader::read_constraints(const YAML::Node& node) {
       const auto b = point_or_vector(pair[1], what + " second point");
       add(a.first - b.first, pair);
       add(a.second - b.second, pair);
+      group.coincide = true;
+      // Unnamed: after its points ("H_l_H"), when both are named points.
+      if (pair[0].IsScalar() && pair[1].IsScalar()) group.name = pair[0].Scalar() + "_" + pair[1].Scalar();
     } else if (c.IsMap() && c["expr"]) {
-      expect_keys(c, what, {"expr", "doc"});
+      expect_keys(c, what, {"expr", "name", "doc"});
       add(expression(c["expr"], what, kParameters | kCoordinates), c["expr"]);
     } else {
       fail(c, what + " must be an expression (= 0), {expr: ...} or {coincide: [A, B]}");
     }
+    group.rows = static_cast<int>(model_.constraints.size()) - group.first_row;
+    if (c.IsMap()) group.doc = optional_string(c, "doc");
+    if (c.IsMap() && c["name"]) {
+      group.name = declare(c["name"], "constraint");
+    } else {
+      // A default name never fails an older model file: one already taken
+      // falls back to constraint_K, then gets underscores until it is free.
+      auto taken = [&](const std::string& n) {
+        return n.empty() || declared_.count(n) || forces_.count(n) || points_.count(n) || kind_.count(n);
+      };
+      if (taken(group.name)) group.name = "constraint_" + std::to_string(k + 1);
+      while (taken(group.name)) group.name += "_";
+    }
+    group.unit = "N";
+    forces_[group.name] = model_.constraint_groups.size();
+    for (int r = 0; r < group.rows; ++r) {
+      const std::string symbol = "cf__" + group.name + (group.coincide ? (r == 0 ? "__x" : "__y") : "");
+      model_.multipliers.emplace_back("multiplier_" + std::to_string(group.first_row + r));
+      symbols_[symbol] = model_.multipliers.back();
+    }
+    model_.constraint_groups.push_back(group);
   }
 }
 
@@ -704,7 +779,7 @@ void Reader::read_outputs(const YAML::Node& node) {
     out.where = where(it->first);
     const YAML::Node v = it->second;
     const std::string what = "output '" + out.name + "'";
-    const unsigned allow = kParameters | kCoordinates | kRates | kAccelerations | kInputs;
+    const unsigned allow = kParameters | kCoordinates | kRates | kAccelerations | kInputs | kConstraintForces;
     if (v.IsMap()) {
       expect_keys(v, what, {"expr", "unit", "doc"});
       if (!v["expr"]) fail(v, what + " has no 'expr'");

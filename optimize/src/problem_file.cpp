@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "biodyn/constraint_forces.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/input/number.hpp"
 #include "biodyn/input/suggest.hpp"
@@ -100,6 +101,17 @@ class Reader {
     for (int k = 0; k < info.num_outputs; ++k) {
       if (n.Scalar() == info.outputs[k].name) return k;
       names.emplace_back(info.outputs[k].name);
+    }
+    // A constraint force (a CSV column, biodyn/constraint_forces.hpp) is bounded
+    // through an output of the model file that reads it, whose kernels then
+    // carry its exact derivatives.
+    for (int r = 0; r < count_of(model, Quantity::kConstraintForce); ++r) {
+      if (n.Scalar() != name_of(model, Quantity::kConstraintForce, r)) continue;
+      const ConstraintInfo& c = constraint_of_row(info, r);
+      const std::string read = c.coincide ? std::string(c.name) + (r == c.first_row ? ".x" : ".y") : c.name;
+      fail(n, quote(n.Scalar()) + " is a constraint force of model " + info.name +
+                  ", not an output; declare one in the model file (outputs: " + n.Scalar() + ": {expr: " + read +
+                  ", unit: N}) to bound it or use it in an objective");
     }
     fail(n, "unknown output " + quote(n.Scalar()) + " of model " + info.name + input::hint(n.Scalar(), names));
   }

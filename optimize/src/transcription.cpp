@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 
+#include "biodyn/constraint_forces.hpp"
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/finite.hpp"
@@ -518,6 +519,8 @@ OptimalControlSolution Transcription::unpack(const double* x) const {
   s.qdd.resize(points_, nq_);
   s.u.resize(points_, nu_);
   s.outputs.resize(points_, ny_);
+  s.constraint_forces.resize(points_, nd_);
+  Data forces(model_);
   Eigen::MatrixXd a_map(std::max(nd_, 1), ni_);
   Eigen::VectorXd bias(std::max(nd_, 1)), y(std::max(ny_, 1));
   auto& self = const_cast<Transcription&>(*this);  // the point buffers only
@@ -540,6 +543,11 @@ OptimalControlSolution Transcription::unpack(const double* x) const {
     if (ny_ > 0) {
       info_.reduced_outputs(args(), y.data());
       s.outputs.row(p) = y.head(ny_).transpose();
+    }
+    if (nd_ > 0) {
+      forces.q = q_, forces.qd = qd, forces.qdd = qdd, forces.u = u_;
+      compute_constraint_forces(model_, forces);
+      s.constraint_forces.row(p) = forces.lambda.transpose();
     }
   }
   return s;

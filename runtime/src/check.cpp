@@ -9,6 +9,7 @@
 #include <random>
 #include <sstream>
 
+#include "biodyn/constraint_forces.hpp"
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/simulate.hpp"
@@ -19,6 +20,9 @@ namespace {
 struct State {
   Eigen::VectorXd q, qd, u;
 };
+
+constexpr const char* kAugmentedDescription =
+    "reduced accelerations and constraint forces vs [M J^T; J 0] solve";
 
 bool is_angle(const ModelInfo& info, int coordinate) {
   return std::string_view(info.coordinates[coordinate].unit) == "rad";
@@ -181,7 +185,7 @@ CheckFigure check_derivations(const Model& model, const std::vector<State>& stat
 }
 
 CheckFigure check_augmented(const Model& model, const std::vector<State>& states) {
-  CheckFigure f = figure("augmented_system", "reduced accelerations vs [M J^T; J 0] solve", 1e-9, "1");
+  CheckFigure f = figure("augmented_system", kAugmentedDescription, 1e-9, "1");
   const ModelInfo& info = model.info();
   const int nq = info.num_coordinates, nd = info.num_dependent;
   const bool reduced_kernels = !info.sparsity || info.sparsity->reduced_kernels;
@@ -207,15 +211,19 @@ CheckFigure check_augmented(const Model& model, const std::vector<State>& states
       worst.offer(std::numeric_limits<double>::infinity(), at_state(model, static_cast<int>(s), data.q) + ": " + e.what());
       continue;
     }
-    compute_full_dynamics(model, data);
-    Eigen::MatrixXd kkt = Eigen::MatrixXd::Zero(nq + nd, nq + nd);
-    kkt.topLeftCorner(nq, nq) = data.mass_matrix;
-    kkt.topRightCorner(nq, nd) = data.constraint_jacobian.transpose();
-    kkt.bottomLeftCorner(nd, nq) = data.constraint_jacobian;
-    Eigen::VectorXd rhs(nq + nd);
-    rhs << data.forcing + data.input_matrix * data.u, data.constraint_bias;
-    const Eigen::VectorXd solution = kkt.fullPivLu().solve(rhs);
-    const double e = (reduced - solution.head(nq)).norm() / std::max(1.0, solution.head(nq).norm());
+    const Eigen::VectorXd solution = solve_augmented_system(model, data);
+    double e = (reduced - solution.head(nq)).norm() / std::max(1.0, solution.head(nq).norm());
+    // The constraint forces recovered from the reduced solution against the
+    // system's own multipliers.
+    data.qdd = reduced;
+    try {
+      compute_constraint_forces(model, data);
+      const Eigen::VectorXd lambda = -solution.tail(nd);
+      e = std::max(e, (data.lambda - lambda).norm() / std::max(1.0, lambda.norm()));
+    } catch (const Error& error) {
+      worst.offer(std::numeric_limits<double>::infinity(), at_state(model, static_cast<int>(s), data.q) + ": " + error.what());
+      continue;
+    }
     worst.offer(e, at_state(model, static_cast<int>(s), data.q));
   }
   finish(f, worst, static_cast<int>(states.size()));
@@ -464,6 +472,18 @@ double energy_rate(const Model& model, const Data& data, Data& probe, double* st
   return (16 * r2 - r1) / 15;
 }
 
+Eigen::VectorXd solve_augmented_system(const Model& model, Data& data) {
+  const int nq = model.info().num_coordinates, nd = model.info().num_dependent;
+  compute_full_dynamics(model, data);
+  Eigen::MatrixXd kkt = Eigen::MatrixXd::Zero(nq + nd, nq + nd);
+  kkt.topLeftCorner(nq, nq) = data.mass_matrix;
+  kkt.topRightCorner(nq, nd) = data.constraint_jacobian.transpose();
+  kkt.bottomLeftCorner(nd, nq) = data.constraint_jacobian;
+  Eigen::VectorXd rhs(nq + nd);
+  rhs << data.forcing + data.input_matrix * data.u, data.constraint_bias;
+  return kkt.fullPivLu().solve(rhs);
+}
+
 CheckReport check_model(const Model& model, const CheckOptions& options) {
   if (options.samples < 1) throw Error("check: samples must be at least 1, got " + std::to_string(options.samples));
   if (options.motions < 1) throw Error("check: motions must be at least 1, got " + std::to_string(options.motions));
@@ -512,7 +532,7 @@ CheckReport check_model(const Model& model, const CheckOptions& options) {
   if (info.num_branch_conditions > 0) branch.unit = info.branch_conditions[0].unit;
   if (states.empty()) {
     report.checks = {figure("derivations", "Jacobian form vs literal Lagrange: M, F, M_r, F_r", 1e-10, "1"),
-                     figure("augmented_system", "reduced accelerations vs [M J^T; J 0] solve", 1e-9, "1"),
+                     figure("augmented_system", kAugmentedDescription, 1e-9, "1"),
                      figure("velocity_map", "A vs central differences of the position solve", 1e-7, "1"),
                      figure("energy_rate", "dE/dt vs input power + passive power", 1e-8, "1"), loops, branch};
     for (auto& f : report.checks) no_states(f, report);

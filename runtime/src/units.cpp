@@ -3,6 +3,8 @@
 
 #include <stdexcept>
 
+#include "biodyn/constraint_forces.hpp"
+
 namespace biodyn {
 
 namespace {
@@ -14,6 +16,10 @@ std::pair<const char*, const char*> raw(const ModelInfo& info, Quantity kind, in
     case Quantity::kInput: return {info.inputs[index].name, info.inputs[index].unit};
     case Quantity::kParameter: return {info.parameters[index].name, info.parameters[index].unit};
     case Quantity::kOutput: return {info.outputs[index].name, info.outputs[index].unit};
+    case Quantity::kConstraintForce: {
+      const ConstraintInfo& c = constraint_of_row(info, index);
+      return {c.name, c.unit};
+    }
   }
   return {"", ""};
 }
@@ -31,12 +37,17 @@ int count_of(const Model& model, Quantity kind) {
     case Quantity::kInput: return info.num_inputs;
     case Quantity::kParameter: return info.num_parameters;
     case Quantity::kOutput: return info.num_outputs;
+    case Quantity::kConstraintForce: return info.constraint_info ? info.num_dependent : 0;
   }
   return 0;
 }
 
 std::string name_of(const Model& model, Quantity kind, int index) {
   check_index(model, kind, index);
+  if (kind == Quantity::kConstraintForce) {
+    const ConstraintInfo& c = constraint_of_row(model.info(), index);
+    if (c.coincide) return std::string(c.name) + (index == c.first_row ? "_x" : "_y");
+  }
   return raw(model.info(), kind, index).first;
 }
 
@@ -47,6 +58,7 @@ std::string unit_of(const Model& model, Quantity kind, int index) {
   switch (kind) {
     case Quantity::kCoordinate: return "rad";
     case Quantity::kInput: return "N m";
+    case Quantity::kConstraintForce: return "N";
     default: return "1";
   }
 }

@@ -153,6 +153,7 @@ struct OptimalControlSolution {
   Eigen::MatrixXd qdd;        ///< points x nq
   Eigen::MatrixXd u;          ///< points x nu
   Eigen::MatrixXd outputs;    ///< points x num_outputs
+  Eigen::MatrixXd constraint_forces;  ///< points x num_dependent: the multipliers lambda, N (biodyn/constraint_forces.hpp)
 };
 
 /// Checks the problem against the model (sizes, indices, lower <= upper,

@@ -4,7 +4,9 @@
 // a short random motion:
 //   derivations         the Jacobian-form kernels against literal Lagrange's
 //                       (M, F and, where both have them, M_r, F_r)
-//   augmented_system    the reduced accelerations against the solve of
+//   augmented_system    the reduced accelerations, and the constraint forces
+//                       recovered from them (biodyn/constraint_forces.hpp),
+//                       against the solve of
 //                       [M J^T; J 0] [qdd; -lambda] = [F + B u; gamma]
 //   velocity_map        A = dq_dep/dq_ind against central differences of
 //                       the position solve
@@ -64,6 +66,12 @@ struct CheckReport {
 /// Error only for bad options; a model that fails a check gives a report
 /// whose check says so.
 CheckReport check_model(const Model& model, const CheckOptions& options = {});
+
+/// The augmented multiplier system [M J^T; J 0] [qdd; -lambda] =
+/// [F + B u; gamma] at data.q, qd, u, solved as one dense system (full-pivot
+/// LU, independent of the reduction): [qdd (nq); -lambda (nd)]. Evaluates
+/// the full kernels (compute_full_dynamics).
+Eigen::VectorXd solve_augmented_system(const Model& model, Data& data);
 
 /// dE/dt along the motion at a state of `data` with its accelerations:
 /// differentiates the total energy along q(s) = q + s qd + s^2/2 qdd,

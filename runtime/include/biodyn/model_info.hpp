@@ -14,7 +14,7 @@
 
 namespace biodyn {
 
-inline constexpr int kKernelAbiVersion = 1;
+inline constexpr int kKernelAbiVersion = 2;
 
 /// Arguments of every generated kernel. Pointers a kernel does not use may be
 /// null. Sizes: q, qd, qdd have model.num_coordinates entries (rad or m, per
@@ -96,6 +96,21 @@ struct SparsityInfo {
   /// reduced kernels (velocity_map ... reduced_input_matrix) are then null
   /// and the runtime reduces numerically from the full kernels.
   bool reduced_kernels;
+};
+
+/// One entry of the model file's 'constraints' (issue 15): rows first_row ..
+/// first_row + rows - 1 of phi, and so of the multipliers lambda of
+/// M q'' = F + B u + J^T lambda. For `coincide: [A, B]` (rows A - B) the two
+/// multipliers are the force, in the world frame, that B's body exerts on
+/// A's body at the point (minus it on B's); otherwise the multiplier of a
+/// scalar equation in m, a force.
+struct ConstraintInfo {
+  const char* name;  ///< the model file's `name:`, or after the points ("H_l_H"), or constraint_K
+  const char* unit;  ///< of each multiplier: N
+  const char* doc;
+  int first_row;
+  int rows;       ///< 2 for coincide, else 1
+  bool coincide;
 };
 
 struct ModelInfo {
@@ -196,6 +211,9 @@ struct ModelInfo {
   const int* output_hessian_cols;
 
   const SparsityInfo* sparsity = nullptr;
+
+  int num_constraints = 0;                      ///< entries of 'constraints' (their rows sum to num_dependent)
+  const ConstraintInfo* constraint_info = nullptr;  ///< num_constraints, in file order
 };
 
 }  // namespace biodyn

@@ -45,7 +45,10 @@
 namespace biodyn {
 
 /// The kinds of named model quantities.
-enum class Quantity { kCoordinate, kInput, kParameter, kOutput };
+/// kConstraintForce: one per row of phi, the multipliers lambda
+/// (biodyn/constraint_forces.hpp): NAME_x, NAME_y of a `coincide`
+/// constraint, NAME of a scalar one, in N.
+enum class Quantity { kCoordinate, kInput, kParameter, kOutput, kConstraintForce };
 
 /// The unit of the quantity `index` of `kind` (see the rules above).
 std::string unit_of(const Model& model, Quantity kind, int index);
