@@ -7,6 +7,7 @@
 #   check_constraint_forces.sh BIODYN
 set -uo pipefail
 biodyn=$1
+src=$(cd "$(dirname "$0")/../.." && pwd)
 py=/usr/bin/python3
 passed=0 failed=0
 tmp=$(mktemp -d)
@@ -63,7 +64,7 @@ PY
 else
   fail "simulate rowing_legs: exit $? ($(head -c 300 "$tmp/err"))"
 fi
-if "$biodyn" simulate pendulum_chain_2 --until t=0.1 --out "$tmp/open.csv" >/dev/null 2>"$tmp/err" &&
+if "$biodyn" simulate pendulum_chain_2 --t-end 0.1 --out "$tmp/open.csv" >/dev/null 2>"$tmp/err" &&
   ! head -1 "$tmp/open.csv" | grep -q ' \[N\]'; then pass; else fail "simulate pendulum_chain_2: a model without loops has no constraint-force columns"; fi
 
 # optimize: a constraint-force output bounded in a problem file (the rower's
@@ -84,10 +85,8 @@ objective:
   tracking:
     - {output: knee_angle, weight: 1000, phase: [0, 0.3333333333, 1], values: [50 deg, 164 deg, 50 deg]}
   effort: 1.0e-5
-output: PLACEHOLDER
 YAML
-sed -i "s|PLACEHOLDER|$tmp/bounded|" "$tmp/bounded.yaml"
-if "$biodyn" optimize "$tmp/bounded.yaml" --json --progress no >"$tmp/opt.json" 2>"$tmp/err"; then
+if "$biodyn" optimize "$tmp/bounded.yaml" --out "$tmp/bounded" --json --progress no >"$tmp/opt.json" 2>"$tmp/err"; then
   if "$py" - "$tmp/bounded.csv" "$tmp/bounded.sto" <<'PY'; then pass; else fail "optimize: bounded slider force"; fi
 import csv, sys
 rows = list(csv.reader(open(sys.argv[1])))
@@ -109,13 +108,38 @@ fi
 # A constraint-force column named in a problem file: one line saying which
 # output to declare.
 sed -e 's/slider_force: \[-150, null\]/slider: [-150, null]/' "$tmp/bounded.yaml" >"$tmp/column.yaml"
-"$biodyn" optimize "$tmp/column.yaml" >"$tmp/out" 2>"$tmp/err"
+"$biodyn" optimize "$tmp/column.yaml" --out "$tmp/column" >"$tmp/out" 2>"$tmp/err"
 status=$?
 if [ "$status" -eq 1 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] &&
   grep -Eq "column.yaml:[0-9]+:[0-9]+: error: 'slider' is a constraint force of model rowing_legs, not an output; declare one in the model file \(outputs: slider: \{expr: slider, unit: N\}\)" "$tmp/err"; then
   pass
 else
   fail "problem file naming a constraint-force column: exit $status, '$(cat "$tmp/err")'"
+fi
+
+# The fastest revolution from rest (docs/results.md "Constraint forces"): the
+# feet's work on the crank, l5 times the integral of the effective forces over
+# the crank angle, equals the crank's kinetic energy at the end (the crank
+# alone carries the resistance-free flywheel balance), and the figures there.
+if "$biodyn" optimize "$src/models/problems/bicycle_1dof_min_time.yaml" --out "$tmp/fast" --progress no >/dev/null 2>"$tmp/err"; then
+  if "$py" - "$tmp/fast.csv" <<'PY'; then pass; else fail "optimize bicycle_1dof_min_time: pedal forces over the revolution"; fi
+import csv, math, sys
+rows = list(csv.reader(open(sys.argv[1])))
+head = [c.split(" [")[0] for c in rows[0]]
+col = {k: [float(r[i]) for r in rows[1:]] for i, k in enumerate(head)}
+th, w = col["theta4"], col["theta4_d"]
+trap = lambda f: sum(0.5 * (f[i] + f[i + 1]) * (th[i + 1] - th[i]) for i in range(len(th) - 1))
+l5, m5, r5 = 0.17, 1.70, 0.01
+inertia = 2 * (m5 * (3 * r5**2 + l5**2) / 12 + m5 * (l5 / 2) ** 2)
+work = {s: l5 * trap(col["pedal_effective_" + s]) for s in "lr"}
+gain = 0.5 * inertia * (w[-1] ** 2 - w[0] ** 2)
+assert abs(work["l"] + work["r"] - gain) < 1e-3 * gain, (work, gain)
+assert abs(work["l"] - 10.28) < 0.01 and abs(work["r"] - 37.95) < 0.01, work
+peak = max(math.hypot(x, y) for x, y in zip(col["pedal_l_x"], col["pedal_l_y"]))
+assert abs(peak - 3146) < 1, peak
+PY
+else
+  fail "optimize bicycle_1dof_min_time: exit $? ($(head -c 300 "$tmp/err"))"
 fi
 
 echo "$passed passed, $failed failed"
