@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 
+#include "biodyn/constraint_forces.hpp"
 #include "biodyn/drawing.hpp"
 #include "biodyn/finite.hpp"
 #include "biodyn/input/suggest.hpp"
@@ -195,6 +196,7 @@ int command_simulate(const Options& o) {
   for (const auto& c : header_cells(model, Quantity::kOutput)) columns.push_back(c);
   for (int m = 0; m < info.num_muscles; ++m)  // the muscles' states and forces (the inputs hold the excitations)
     for (const auto& [quantity, unit] : kMuscleColumns) columns.push_back(header_cell(std::string(info.muscles[m].name) + "_" + quantity, unit));
+  for (const auto& c : header_cells(model, Quantity::kConstraintForce)) columns.push_back(c);
   const int ns = model.num_segments();
   double energy0 = 0, energy = 0, worst_balance = 0, worst_residual = 0;
   bool first = true;
@@ -207,6 +209,7 @@ int command_simulate(const Options& o) {
   {
     CsvWriter csv(csv_tmp, columns);
     std::vector<double> row;
+    Data forces(model);
     try {
       sim.run(horizon, interval, [&](double t, Data& data) {
         if (++rows > max_rows) {
@@ -230,6 +233,11 @@ int command_simulate(const Options& o) {
         for (int m = 0; m < info.num_muscles; ++m)
           for (const double x : {data.activation[m], data.tendon_force[m], data.fiber_length[m], data.muscle_power[m]})
             row.push_back(x);
+        if (model.num_dependent() > 0) {  // on a copy of the state: the integrator's Data stays as it was
+          forces.q = data.q, forces.qd = data.qd, forces.qdd = data.qdd, forces.u = data.u;
+          compute_constraint_forces(model, forces);
+          for (int k = 0; k < forces.lambda.size(); ++k) row.push_back(forces.lambda[k]);
+        }
         csv.row(row);
         if (!animation_path.empty() && t >= animation.next_time - 1e-9) {
           animation.add(t, stick_figure(model, data.q.data()));

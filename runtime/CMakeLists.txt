@@ -15,7 +15,8 @@ add_library(biodyn_runtime STATIC
   src/check.cpp
   src/schedule_file.cpp
   src/units.cpp
-  src/muscle.cpp)
+  src/muscle.cpp
+  src/constraint_forces.cpp)
 add_library(biodyn::runtime ALIAS biodyn_runtime)
 set_target_properties(biodyn_runtime PROPERTIES EXPORT_NAME runtime)
 target_include_directories(biodyn_runtime PUBLIC

@@ -192,6 +192,12 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   for (const auto& p : model.points) s << "    {" << quoted(p.name) << ", \"m\", \"\"},\n";
   if (model.points.empty()) s << "    {\"\", \"\", \"\"},\n";
   s << "};\n";
+  s << "const biodyn::ConstraintInfo kConstraints[] = {\n";
+  for (const auto& c : model.constraint_groups)
+    s << "    {" << quoted(c.name) << ", " << quoted(c.unit) << ", " << quoted(c.doc) << ", " << c.first_row << ", "
+      << c.rows << ", " << (c.coincide ? "true" : "false") << "},\n";
+  if (model.constraint_groups.empty()) s << "    {\"\", \"\", \"\", 0, 0, false},\n";
+  s << "};\n";
   s << "const int kDrawing[] = {";
   size_t drawing_size = 0;
   for (const auto& line : model.drawing) {
@@ -309,6 +315,8 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
   for (const char* name : {"muscle_lengths", "muscle_velocities", "muscle_moment_arms", "muscle_length_hessians",
                            "muscle_parameters"})
     field(name, model.muscles.empty() ? "nullptr" : name);
+  field("num_constraints", model.constraint_groups.size());
+  field("constraint_info", "kConstraints");
   s << "  };\n  return kInfo;\n}\n\n}  // namespace " << ns << "\n";
   out.source = s.str();
   return out;

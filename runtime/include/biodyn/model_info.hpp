@@ -125,6 +125,21 @@ enum MuscleParameter : int {
   kActivationTime, kDeactivationTime, kTendonStiffness, kNumMuscleParameters
 };
 
+/// One entry of the model file's 'constraints' (issue 15): rows first_row ..
+/// first_row + rows - 1 of phi, and so of the multipliers lambda of
+/// M q'' = F + B u + J^T lambda. For `coincide: [A, B]` (rows A - B) the two
+/// multipliers are the force, in the world frame, that B's body exerts on
+/// A's body at the point (minus it on B's); otherwise the multiplier of a
+/// scalar equation in m, a force.
+struct ConstraintInfo {
+  const char* name;  ///< the model file's `name:`, or after the points ("H_l_H"), or constraint_K
+  const char* unit;  ///< of each multiplier: N
+  const char* doc;
+  int first_row;
+  int rows;       ///< 2 for coincide, else 1
+  bool coincide;
+};
+
 struct ModelInfo {
   int abi_version;  ///< kKernelAbiVersion of the generator that made it
   const char* name;
@@ -233,6 +248,8 @@ struct ModelInfo {
   /// (q, p) -> d2L/dq2 of each muscle, nq x nq (column-major) after one another: nq * nq * nm
   Kernel muscle_length_hessians = nullptr;
   Kernel muscle_parameters = nullptr;   ///< (p) -> kNumMuscleParameters x nm, column-major (MuscleParameter rows)
+  int num_constraints = 0;                      ///< entries of 'constraints' (their rows sum to num_dependent)
+  const ConstraintInfo* constraint_info = nullptr;  ///< num_constraints, in file order
 };
 
 }  // namespace biodyn
