@@ -2,6 +2,7 @@
 
 #include <map>
 #include <set>
+#include <unordered_map>
 
 namespace biodyn::gen {
 namespace {
@@ -64,6 +65,151 @@ ProgramJacobian differentiate(const Program& program, const std::vector<GiNaC::s
     result.jacobian.push_back(std::move(row));
   }
   return result;
+}
+
+Program gradient_program(const Program& program, const std::vector<ex>& weights, const std::vector<GiNaC::symbol>& variables,
+                         const std::string& prefix) {
+  std::map<ex, size_t, GiNaC::ex_is_less> variable_index, let_index;
+  for (size_t j = 0; j < variables.size(); ++j) variable_index[variables[j]] = j;
+  for (size_t k = 0; k < program.lets.size(); ++k) let_index[program.lets[k].first] = k;
+
+  // The terms of each let's adjoint and of each gradient entry, collected
+  // from the consumers (later lets and the outputs) before the let is reached.
+  std::vector<std::vector<ex>> let_terms(program.lets.size()), gradient_terms(variables.size());
+  auto propagate = [&](const ex& e, const ex& adjoint) {
+    for (const ex& s : symbols_of(e)) {
+      const auto v = variable_index.find(s);
+      const auto l = v == variable_index.end() ? let_index.find(s) : let_index.end();
+      if (v == variable_index.end() && l == let_index.end()) continue;  // a parameter or a multiplier
+      const ex partial = e.diff(GiNaC::ex_to<GiNaC::symbol>(s));
+      if (partial.is_zero()) continue;
+      (v != variable_index.end() ? gradient_terms[v->second] : let_terms[l->second]).push_back(adjoint * partial);
+    }
+  };
+  for (size_t k = 0; k < program.outputs.size() && k < weights.size(); ++k)
+    if (!weights[k].is_zero()) propagate(program.outputs[k], weights[k]);
+
+  Program out;
+  out.lets = program.lets;
+  for (size_t k = program.lets.size(); k-- > 0;) {
+    if (let_terms[k].empty()) continue;  // the weighted sum does not read this let
+    ex adjoint = GiNaC::add(GiNaC::exvector(let_terms[k].begin(), let_terms[k].end()));
+    let_terms[k].clear();
+    if (adjoint.is_zero()) continue;
+    if (!GiNaC::is_a<GiNaC::numeric>(adjoint) && !GiNaC::is_a<GiNaC::symbol>(adjoint)) {
+      GiNaC::symbol s(prefix + "_" + std::to_string(k));
+      out.lets.emplace_back(s, adjoint);
+      adjoint = s;
+    }
+    propagate(program.lets[k].second, adjoint);
+  }
+  for (auto& terms : gradient_terms) out.outputs.push_back(GiNaC::add(GiNaC::exvector(terms.begin(), terms.end())));
+  return out;
+}
+
+namespace {
+
+// `program` with every let and output broken into elementary operations
+// (one sum, product, power or function of leaves each), the subexpressions
+// that GiNaC shares (or that are equal) computed once. Differentiating a
+// let then costs a constant, where differentiating a large tree in each of
+// its symbols costs its size times their number.
+class Flattener {
+ public:
+  Flattener(Program& out, std::string prefix) : out_(out), prefix_(std::move(prefix)) {}
+
+  // `e` with its operands replaced by leaves.
+  ex rebuild(const ex& e) {
+    if (GiNaC::is_a<GiNaC::add>(e)) {
+      GiNaC::exvector terms;
+      for (size_t i = 0; i < e.nops(); ++i) terms.push_back(term(e.op(i)));
+      return GiNaC::add(terms);
+    }
+    if (GiNaC::is_a<GiNaC::mul>(e)) {
+      GiNaC::exvector factors;
+      for (size_t i = 0; i < e.nops(); ++i) factors.push_back(factor(e.op(i)));
+      return GiNaC::mul(factors);
+    }
+    if (GiNaC::is_a<GiNaC::power>(e)) return factor(e);
+    struct Operands : GiNaC::map_function {
+      Flattener& flat;
+      explicit Operands(Flattener& f) : flat(f) {}
+      ex operator()(const ex& x) override { return flat(x); }
+    } operands(*this);
+    return e.map(operands);  // a function of flattened arguments
+  }
+
+  // A leaf (symbol or number), or a number times a leaf, that stands for `e`.
+  ex operator()(const ex& e) {
+    if (is_leaf(e)) return e;
+    if (auto it = cache_.find(e); it != cache_.end()) return it->second;
+    ex body = rebuild(e);
+    if (!is_leaf(body) && !scaled_leaf(body)) {
+      GiNaC::symbol s(prefix_ + "_" + std::to_string(next_++));
+      out_.lets.emplace_back(s, body);
+      body = s;
+    }
+    cache_.emplace(e, body);
+    return body;
+  }
+
+ private:
+  static bool is_leaf(const ex& e) { return GiNaC::is_a<GiNaC::symbol>(e) || GiNaC::is_a<GiNaC::numeric>(e); }
+  static bool scaled_leaf(const ex& e) {
+    return GiNaC::is_a<GiNaC::mul>(e) && e.nops() == 2 && is_leaf(e.op(0)) && GiNaC::is_a<GiNaC::numeric>(e.op(1));
+  }
+  // A term of a sum: its numeric coefficient stays in the sum.
+  ex term(const ex& t) {
+    if (GiNaC::is_a<GiNaC::mul>(t) && GiNaC::is_a<GiNaC::numeric>(t.op(t.nops() - 1))) {
+      const ex c = t.op(t.nops() - 1);
+      return c * (*this)(t / c);
+    }
+    return (*this)(t);
+  }
+  // A factor of a product: a numeric power stays in the product.
+  ex factor(const ex& f) {
+    if (GiNaC::is_a<GiNaC::power>(f)) {
+      const ex exponent = f.op(1);
+      return GiNaC::pow((*this)(f.op(0)), GiNaC::is_a<GiNaC::numeric>(exponent) ? exponent : (*this)(exponent));
+    }
+    return (*this)(f);
+  }
+
+  struct Hash {
+    size_t operator()(const ex& e) const { return e.gethash(); }
+  };
+  Program& out_;
+  std::string prefix_;
+  std::unordered_map<ex, ex, Hash, GiNaC::ex_is_equal> cache_;
+  size_t next_ = 0;
+};
+
+Program flatten(const Program& program, const std::string& prefix) {
+  Program out;
+  Flattener flat(out, prefix);
+  for (const auto& [s, e] : program.lets) {
+    const ex body = flat.rebuild(e);
+    out.lets.emplace_back(s, body);
+  }
+  for (const ex& o : program.outputs) out.outputs.push_back(flat.rebuild(o));
+  return out;
+}
+
+}  // namespace
+
+ProgramHessian weighted_hessian(const Program& program, const std::vector<ex>& weights,
+                                const std::vector<GiNaC::symbol>& variables, const std::string& prefix) {
+  const Program gradient = gradient_program(flatten(program, prefix + "f"), weights, variables, prefix + "a");
+  const ProgramJacobian d = differentiate(gradient, variables, prefix);
+  ProgramHessian out;
+  out.program = d.program;
+  for (size_t i = 0; i < variables.size(); ++i)
+    for (size_t j = 0; j <= i; ++j)
+      if (!d.jacobian[j][i].is_zero()) {  // d/dz_i of the gradient's entry j
+        out.values.push_back(d.jacobian[j][i]);
+        out.pattern.emplace_back(static_cast<int>(i), static_cast<int>(j));
+      }
+  return out;
 }
 
 }  // namespace biodyn::gen

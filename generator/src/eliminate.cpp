@@ -405,23 +405,16 @@ void add_with_derivatives(std::vector<KernelProgram>& out, const Model& model, c
   {
     KernelProgram k = kernel(hessian_name, hessian_doc, 0, 1, "qvau");
     Program lagrangian = program;
-    ex sum = 0;
-    for (int i = 0; i < rows + static_cast<int>(extra.size()); ++i) {
+    lagrangian.outputs.insert(lagrangian.outputs.end(), extra.begin(), extra.end());
+    std::vector<ex> weights;
+    for (size_t i = 0; i < lagrangian.outputs.size(); ++i) {
       k.multipliers.emplace_back("lambda_" + std::to_string(i));
-      sum += k.multipliers.back() * (i < rows ? program.outputs[i] : extra[i - rows]);
+      weights.push_back(k.multipliers.back());
     }
-    lagrangian.outputs = {sum};
-    const ProgramJacobian first = differentiate(lagrangian, z, "gz");
-    Program gradient = first.program;
-    gradient.outputs = first.jacobian[0];
-    const ProgramJacobian second = differentiate(gradient, z, "hz");
-    k.program.lets = second.program.lets;
-    for (size_t i = 0; i < z.size(); ++i)
-      for (size_t j = 0; j <= i; ++j)
-        if (!second.jacobian[j][i].is_zero()) {
-          k.program.outputs.push_back(second.jacobian[j][i]);
-          k.pattern.emplace_back(static_cast<int>(i), static_cast<int>(j));
-        }
+    ProgramHessian h = weighted_hessian(lagrangian, weights, z, "hz");
+    k.program.lets = std::move(h.program.lets);
+    k.program.outputs = std::move(h.values);
+    k.pattern = std::move(h.pattern);
     k.rows = static_cast<int>(k.pattern.size());
     k.pattern_name = hessian_name;
     out.push_back(std::move(k));
