@@ -17,6 +17,10 @@
 //                                 issue 6; models without reduced kernels
 //                                 solve the augmented system)
 //   solve_positions_{dense,sparse}/<model>    solve_positions, step 1e-3
+//   implicit_residual, residual_jacobian, lagrangian_hessian/<model>
+//                                 the optimal-control kernels at one
+//                                 collocation point (random accelerations and
+//                                 multipliers), for models that have them
 //
 // Built twice: kernel_bench (the shipped models) and, with
 // -DBIODYN_BENCH_SCALE_MODELS=ON, scale_bench (large chains and ladders).
@@ -96,6 +100,27 @@ void bm_kernel(benchmark::State& state, const Fixture* f, biodyn::Kernel biodyn:
   add_sizes(state, f->model.info());
 }
 
+// An optimal-control kernel at z = [q, qd_ind, a, u] with multipliers.
+void bm_point_kernel(benchmark::State& state, const Fixture* f, biodyn::Kernel biodyn::ModelInfo::*kernel, int size) {
+  const biodyn::ModelInfo& info = f->model.info();
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<double> qdd(info.num_coordinates), lambda(info.num_coordinates);
+  for (double& v : qdd) v = unit(rng);
+  for (double& v : lambda) v = unit(rng);
+  biodyn::KernelArgs args = f->model.args(f->data.q.data(), f->data.qd.data(), qdd.data(), f->data.u.data());
+  args.lambda = lambda.data();
+  std::vector<double> out(static_cast<size_t>(size) + 1);
+  const biodyn::Kernel k = info.*kernel;
+  for (auto _ : state) {
+    k(args, out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  add_sizes(state, info);
+  state.counters["outputs"] = size;
+}
+
 void bm_solve_positions(benchmark::State& state, const Fixture* f, double step, biodyn::Solver solver) {
   const biodyn::ModelInfo& info = f->model.info();
   biodyn::Data data = f->data;
@@ -140,6 +165,14 @@ int main(int argc, char** argv) {
         benchmark::RegisterBenchmark(("solve_positions/" + name + label).c_str(), bm_solve_positions, f, step,
                                      Solver::kAuto);
       }
+    }
+    if (info->lagrangian_hessian) {
+      benchmark::RegisterBenchmark(("implicit_residual/" + name).c_str(), bm_point_kernel, f,
+                                   &biodyn::ModelInfo::implicit_residual, ni);
+      benchmark::RegisterBenchmark(("residual_jacobian/" + name).c_str(), bm_point_kernel, f,
+                                   &biodyn::ModelInfo::residual_jacobian, info->residual_jacobian_nnz);
+      benchmark::RegisterBenchmark(("lagrangian_hessian/" + name).c_str(), bm_point_kernel, f,
+                                   &biodyn::ModelInfo::lagrangian_hessian, info->lagrangian_hessian_nnz);
     }
     for (const auto& [label, solver] : {std::pair{"dense", Solver::kDense}, std::pair{"sparse", Solver::kSparse}}) {
       benchmark::RegisterBenchmark(("forward_dynamics_" + std::string(label) + "/" + name).c_str(),

@@ -154,29 +154,64 @@ void implicit_residual(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // nonzeros of d(implicit_residual)/dz at (residual_jacobian_rows, _cols).
-// Operations: 20 as trees, 17 after CSE.
+// Operations: 37 as trees, 28 after CSE.
 void residual_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
+  const double* __restrict qdd = args.qdd;
   const double* __restrict p = args.p;
-  const double w0 = p[2] * p[2];
-  const double w1 = std::cos(q[0]);
-  const double M_0 = 0.08333333333333333 * p[1] * w0 + 0.25 * p[1] * (w1 * w1 * w0 + std::sin(q[0]) * std::sin(q[0]) * w0);
-  const double dz_1_0 = -0.5 * p[0] * p[1] * w1 * p[2];
-  const double dz_3_0 = -dz_1_0;
-  out[0] = dz_3_0;
+  const double w0 = std::cos(q[0]);
+  const double dzf_0 = w0;
+  const double w1 = p[2] * p[2];
+  const double dzf_1 = dzf_0 * dzf_0 * w1;
+  const double w2 = std::sin(q[0]);
+  const double dzf_2 = w2;
+  const double dzf_3 = dzf_2 * dzf_2 * w1;
+  const double dzf_4 = dzf_1 + dzf_3;
+  const double dzf_5 = dzf_4 * p[1];
+  const double dzf_6 = p[1] * w1;
+  const double M_0 = 0.08333333333333333 * dzf_6 + 0.25 * dzf_5;
+  const double acc_0 = qdd[0];
+  const double dz_0_0 = -w2;
+  const double dz_1_0 = 2.0 * dz_0_0 * dzf_0 * w1;
+  const double dz_3_0 = 2.0 * dzf_2 * w0 * w1;
+  const double dz_5_0 = p[1] * (dz_1_0 + dz_3_0);
+  const double dz_8_0 = -0.5 * p[0] * p[1] * w0 * p[2];
+  const double dz_10_0 = 0.25 * acc_0 * dz_5_0;
+  const double dz_11_0 = -(dz_8_0 - dz_10_0);
+  out[0] = dz_11_0;
   out[1] = M_0;
   out[2] = -1.0;
 }
 
 // lower triangle of sum_k lambda_k d2r_k/dz2 + sum_j lambda_(ni+j) d2phi_j/dz2 at (lagrangian_hessian_rows, _cols).
-// Operations: 6 as trees, 6 after CSE.
+// Operations: 67 as trees, 41 after CSE.
 void lagrangian_hessian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
+  const double* __restrict qdd = args.qdd;
   const double* __restrict p = args.p;
   const double* __restrict lambda = args.lambda;
-  const double hz_4_0 = 0.5 * p[0] * p[1] * std::sin(q[0]) * p[2];
-  const double hz_5_0 = -hz_4_0;
-  out[0] = lambda[0] * hz_5_0;
+  const double w0 = std::cos(q[0]);
+  const double hzf_0 = w0;
+  const double w1 = std::sin(q[0]);
+  const double hzf_2 = w1;
+  const double acc_0 = qdd[0];
+  const double hza_8 = -lambda[0];
+  const double hza_7 = acc_0 * lambda[0];
+  const double hza_5 = 0.25 * hza_7;
+  const double hza_4 = hza_5 * p[1];
+  const double w2 = p[2] * p[2];
+  const double hza_2 = 2.0 * hzf_2 * hza_4 * w2 - 0.5 * p[0] * hza_8 * p[1] * p[2];
+  const double hza_0 = 2.0 * hzf_0 * hza_4 * w2;
+  const double hz_0_0 = -w1;
+  const double hz_2_0 = w0;
+  const double hz_16_2 = 0.25 * lambda[0];
+  const double hz_17_2 = p[1] * hz_16_2;
+  const double hz_18_0 = 2.0 * hz_2_0 * hza_4 * w2;
+  const double hz_18_2 = 2.0 * hz_17_2 * hzf_2 * w2;
+  const double hz_19_0 = 2.0 * hz_0_0 * hza_4 * w2;
+  const double hz_19_2 = 2.0 * hzf_0 * hz_17_2 * w2;
+  out[0] = hz_18_0 * w0 - hza_0 * w0 - hz_19_0 * w1 - hza_2 * w1;
+  out[1] = w0 * hz_18_2 - hz_19_2 * w1;
 }
 
 // outputs at z = [q, qd_ind, a, u] (dependent rates and accelerations computed).
@@ -193,8 +228,9 @@ void reduced_outputs(const biodyn::KernelArgs& args, double* __restrict out) {
 void output_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict p = args.p;
+  const double dz_1_0 = -std::sin(q[0]);
   out[0] = std::cos(q[0]) * p[2];
-  out[1] = std::sin(q[0]) * p[2];
+  out[1] = -dz_1_0 * p[2];
 }
 
 // lower triangle of sum_k lambda_k d2y_k/dz2 at (output_hessian_rows, _cols).
@@ -203,7 +239,9 @@ void output_hessian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict p = args.p;
   const double* __restrict lambda = args.lambda;
-  out[0] = -(lambda[0] * std::sin(q[0]) * p[2] - std::cos(q[0]) * lambda[1] * p[2]);
+  const double hza_1 = -lambda[1] * p[2];
+  const double hza_0 = lambda[0] * p[2];
+  out[0] = -(hza_1 * std::cos(q[0]) + hza_0 * std::sin(q[0]));
 }
 
 namespace {
@@ -263,8 +301,8 @@ const biodyn::KernelStats kStats[] = {
     {"parameter_checks", 3.0, 3.0},
     {"reduced_dynamics", 20.0, 17.0},
     {"implicit_residual", 23.0, 20.0},
-    {"residual_jacobian", 20.0, 17.0},
-    {"lagrangian_hessian", 6.0, 6.0},
+    {"residual_jacobian", 37.0, 28.0},
+    {"lagrangian_hessian", 67.0, 41.0},
     {"reduced_outputs", 4.0, 4.0},
     {"output_jacobian", 4.0, 4.0},
     {"output_hessian", 7.0, 7.0},
@@ -286,8 +324,8 @@ const biodyn::SparsityInfo kSparsity = {
 };
 const int k_residual_jacobian_rows[] = {0, 0, 0, };
 const int k_residual_jacobian_cols[] = {0, 2, 3, };
-const int k_lagrangian_hessian_rows[] = {0, };
-const int k_lagrangian_hessian_cols[] = {0, };
+const int k_lagrangian_hessian_rows[] = {0, 2, };
+const int k_lagrangian_hessian_cols[] = {0, 0, };
 const int k_output_jacobian_rows[] = {0, 1, };
 const int k_output_jacobian_cols[] = {0, 0, };
 const int k_output_hessian_rows[] = {0, };
@@ -355,7 +393,7 @@ const biodyn::ModelInfo& info() {
       .residual_jacobian_nnz = 3,
       .residual_jacobian_rows = k_residual_jacobian_rows,
       .residual_jacobian_cols = k_residual_jacobian_cols,
-      .lagrangian_hessian_nnz = 1,
+      .lagrangian_hessian_nnz = 2,
       .lagrangian_hessian_rows = k_lagrangian_hessian_rows,
       .lagrangian_hessian_cols = k_lagrangian_hessian_cols,
       .output_jacobian_nnz = 2,

@@ -10,105 +10,6 @@ namespace {
 using GiNaC::ex;
 using Sparse = std::map<size_t, ex>;  // variable index -> derivative
 
-}  // namespace
-
-std::vector<ex> symbols_of(const ex& e) {
-  std::set<ex, GiNaC::ex_is_less> out;
-  for (GiNaC::const_preorder_iterator it = e.preorder_begin(); it != e.preorder_end(); ++it)
-    if (GiNaC::is_a<GiNaC::symbol>(*it)) out.insert(*it);
-  return {out.begin(), out.end()};
-}
-
-ProgramJacobian differentiate(const Program& program, const std::vector<GiNaC::symbol>& variables,
-                              const std::string& prefix) {
-  std::map<ex, size_t, GiNaC::ex_is_less> variable_index, let_index;
-  for (size_t j = 0; j < variables.size(); ++j) variable_index[variables[j]] = j;
-  for (size_t k = 0; k < program.lets.size(); ++k) let_index[program.lets[k].first] = k;
-
-  // Total derivative of e: partial derivatives in the variables, plus the
-  // chain rule through the lets it reads.
-  std::vector<Sparse> let_derivatives(program.lets.size());
-  auto total = [&](const ex& e) {
-    Sparse out;
-    for (const ex& s : symbols_of(e)) {
-      const GiNaC::symbol& sym = GiNaC::ex_to<GiNaC::symbol>(s);
-      if (auto v = variable_index.find(s); v != variable_index.end()) {
-        out[v->second] += e.diff(sym);
-      } else if (auto l = let_index.find(s); l != let_index.end()) {
-        const Sparse& inner = let_derivatives[l->second];
-        if (inner.empty()) continue;
-        const ex outer = e.diff(sym);
-        if (outer.is_zero()) continue;
-        for (const auto& [j, d] : inner) out[j] += outer * d;
-      }
-    }
-    for (auto it = out.begin(); it != out.end();) it = it->second.is_zero() ? out.erase(it) : std::next(it);
-    return out;
-  };
-
-  ProgramJacobian result;
-  result.program.lets = program.lets;
-  for (size_t k = 0; k < program.lets.size(); ++k) {
-    for (auto& [j, d] : total(program.lets[k].second)) {
-      if (GiNaC::is_a<GiNaC::numeric>(d) || GiNaC::is_a<GiNaC::symbol>(d)) {
-        let_derivatives[k][j] = d;
-        continue;
-      }
-      GiNaC::symbol s(prefix + "_" + std::to_string(k) + "_" + std::to_string(j));
-      result.program.lets.emplace_back(s, d);
-      let_derivatives[k][j] = s;
-    }
-  }
-  for (const ex& o : program.outputs) {
-    std::vector<ex> row(variables.size(), 0);
-    for (auto& [j, d] : total(o)) row[j] = d;
-    result.jacobian.push_back(std::move(row));
-  }
-  return result;
-}
-
-Program gradient_program(const Program& program, const std::vector<ex>& weights, const std::vector<GiNaC::symbol>& variables,
-                         const std::string& prefix) {
-  std::map<ex, size_t, GiNaC::ex_is_less> variable_index, let_index;
-  for (size_t j = 0; j < variables.size(); ++j) variable_index[variables[j]] = j;
-  for (size_t k = 0; k < program.lets.size(); ++k) let_index[program.lets[k].first] = k;
-
-  // The terms of each let's adjoint and of each gradient entry, collected
-  // from the consumers (later lets and the outputs) before the let is reached.
-  std::vector<std::vector<ex>> let_terms(program.lets.size()), gradient_terms(variables.size());
-  auto propagate = [&](const ex& e, const ex& adjoint) {
-    for (const ex& s : symbols_of(e)) {
-      const auto v = variable_index.find(s);
-      const auto l = v == variable_index.end() ? let_index.find(s) : let_index.end();
-      if (v == variable_index.end() && l == let_index.end()) continue;  // a parameter or a multiplier
-      const ex partial = e.diff(GiNaC::ex_to<GiNaC::symbol>(s));
-      if (partial.is_zero()) continue;
-      (v != variable_index.end() ? gradient_terms[v->second] : let_terms[l->second]).push_back(adjoint * partial);
-    }
-  };
-  for (size_t k = 0; k < program.outputs.size() && k < weights.size(); ++k)
-    if (!weights[k].is_zero()) propagate(program.outputs[k], weights[k]);
-
-  Program out;
-  out.lets = program.lets;
-  for (size_t k = program.lets.size(); k-- > 0;) {
-    if (let_terms[k].empty()) continue;  // the weighted sum does not read this let
-    ex adjoint = GiNaC::add(GiNaC::exvector(let_terms[k].begin(), let_terms[k].end()));
-    let_terms[k].clear();
-    if (adjoint.is_zero()) continue;
-    if (!GiNaC::is_a<GiNaC::numeric>(adjoint) && !GiNaC::is_a<GiNaC::symbol>(adjoint)) {
-      GiNaC::symbol s(prefix + "_" + std::to_string(k));
-      out.lets.emplace_back(s, adjoint);
-      adjoint = s;
-    }
-    propagate(program.lets[k].second, adjoint);
-  }
-  for (auto& terms : gradient_terms) out.outputs.push_back(GiNaC::add(GiNaC::exvector(terms.begin(), terms.end())));
-  return out;
-}
-
-namespace {
-
 // `program` with every let and output broken into elementary operations
 // (one sum, product, power or function of leaves each), the subexpressions
 // that GiNaC shares (or that are equal) computed once. Differentiating a
@@ -195,12 +96,132 @@ Program flatten(const Program& program, const std::string& prefix) {
   return out;
 }
 
+
+// Whether a derivative is written where it is used instead of being named:
+// a leaf always; with `small`, also one operation on at most two leaves
+// (the emitter shares it). Measured on pendulum_chain_20: the Jacobian is
+// 26% smaller after CSE with small derivatives inlined, the Hessian 13%
+// larger (a sum scaled by a number is distributed by GiNaC).
+bool inline_derivative(const ex& d, bool small) {
+  auto leaf = [](const ex& e) { return GiNaC::is_a<GiNaC::symbol>(e) || GiNaC::is_a<GiNaC::numeric>(e); };
+  if (leaf(d)) return true;
+  if (!small || d.nops() > 2) return false;
+  for (size_t i = 0; i < d.nops(); ++i)
+    if (!leaf(d.op(i))) return false;
+  return true;
+}
+
 }  // namespace
+
+std::vector<ex> symbols_of(const ex& e) {
+  std::set<ex, GiNaC::ex_is_less> out;
+  for (GiNaC::const_preorder_iterator it = e.preorder_begin(); it != e.preorder_end(); ++it)
+    if (GiNaC::is_a<GiNaC::symbol>(*it)) out.insert(*it);
+  return {out.begin(), out.end()};
+}
+
+namespace {
+
+// Forward mode over a flattened program (see differentiate).
+ProgramJacobian forward(const Program& program, const std::vector<GiNaC::symbol>& variables, const std::string& prefix,
+                        bool inline_small) {
+  std::map<ex, size_t, GiNaC::ex_is_less> variable_index, let_index;
+  for (size_t j = 0; j < variables.size(); ++j) variable_index[variables[j]] = j;
+  for (size_t k = 0; k < program.lets.size(); ++k) let_index[program.lets[k].first] = k;
+
+  // Total derivative of e: partial derivatives in the variables, plus the
+  // chain rule through the lets it reads.
+  std::vector<Sparse> let_derivatives(program.lets.size());
+  auto total = [&](const ex& e) {
+    Sparse out;
+    for (const ex& s : symbols_of(e)) {
+      const GiNaC::symbol& sym = GiNaC::ex_to<GiNaC::symbol>(s);
+      if (auto v = variable_index.find(s); v != variable_index.end()) {
+        out[v->second] += e.diff(sym);
+      } else if (auto l = let_index.find(s); l != let_index.end()) {
+        const Sparse& inner = let_derivatives[l->second];
+        if (inner.empty()) continue;
+        const ex outer = e.diff(sym);
+        if (outer.is_zero()) continue;
+        for (const auto& [j, d] : inner) out[j] += outer * d;
+      }
+    }
+    for (auto it = out.begin(); it != out.end();) it = it->second.is_zero() ? out.erase(it) : std::next(it);
+    return out;
+  };
+
+  ProgramJacobian result;
+  result.program.lets = program.lets;
+  for (size_t k = 0; k < program.lets.size(); ++k) {
+    for (auto& [j, d] : total(program.lets[k].second)) {
+      if (inline_derivative(d, inline_small)) {
+        let_derivatives[k][j] = d;
+        continue;
+      }
+      GiNaC::symbol s(prefix + "_" + std::to_string(k) + "_" + std::to_string(j));
+      result.program.lets.emplace_back(s, d);
+      let_derivatives[k][j] = s;
+    }
+  }
+  for (const ex& o : program.outputs) {
+    std::vector<ex> row(variables.size(), 0);
+    for (auto& [j, d] : total(o)) row[j] = d;
+    result.jacobian.push_back(std::move(row));
+  }
+  return result;
+}
+
+}  // namespace
+
+ProgramJacobian differentiate(const Program& program, const std::vector<GiNaC::symbol>& variables,
+                              const std::string& prefix) {
+  return forward(flatten(program, prefix + "f"), variables, prefix, true);
+}
+
+Program gradient_program(const Program& program, const std::vector<ex>& weights, const std::vector<GiNaC::symbol>& variables,
+                         const std::string& prefix) {
+  std::map<ex, size_t, GiNaC::ex_is_less> variable_index, let_index;
+  for (size_t j = 0; j < variables.size(); ++j) variable_index[variables[j]] = j;
+  for (size_t k = 0; k < program.lets.size(); ++k) let_index[program.lets[k].first] = k;
+
+  // The terms of each let's adjoint and of each gradient entry, collected
+  // from the consumers (later lets and the outputs) before the let is reached.
+  std::vector<std::vector<ex>> let_terms(program.lets.size()), gradient_terms(variables.size());
+  auto propagate = [&](const ex& e, const ex& adjoint) {
+    for (const ex& s : symbols_of(e)) {
+      const auto v = variable_index.find(s);
+      const auto l = v == variable_index.end() ? let_index.find(s) : let_index.end();
+      if (v == variable_index.end() && l == let_index.end()) continue;  // a parameter or a multiplier
+      const ex partial = e.diff(GiNaC::ex_to<GiNaC::symbol>(s));
+      if (partial.is_zero()) continue;
+      (v != variable_index.end() ? gradient_terms[v->second] : let_terms[l->second]).push_back(adjoint * partial);
+    }
+  };
+  for (size_t k = 0; k < program.outputs.size() && k < weights.size(); ++k)
+    if (!weights[k].is_zero()) propagate(program.outputs[k], weights[k]);
+
+  Program out;
+  out.lets = program.lets;
+  for (size_t k = program.lets.size(); k-- > 0;) {
+    if (let_terms[k].empty()) continue;  // the weighted sum does not read this let
+    ex adjoint = GiNaC::add(GiNaC::exvector(let_terms[k].begin(), let_terms[k].end()));
+    let_terms[k].clear();
+    if (adjoint.is_zero()) continue;
+    if (!GiNaC::is_a<GiNaC::numeric>(adjoint) && !GiNaC::is_a<GiNaC::symbol>(adjoint)) {
+      GiNaC::symbol s(prefix + "_" + std::to_string(k));
+      out.lets.emplace_back(s, adjoint);
+      adjoint = s;
+    }
+    propagate(program.lets[k].second, adjoint);
+  }
+  for (auto& terms : gradient_terms) out.outputs.push_back(GiNaC::add(GiNaC::exvector(terms.begin(), terms.end())));
+  return out;
+}
 
 ProgramHessian weighted_hessian(const Program& program, const std::vector<ex>& weights,
                                 const std::vector<GiNaC::symbol>& variables, const std::string& prefix) {
   const Program gradient = gradient_program(flatten(program, prefix + "f"), weights, variables, prefix + "a");
-  const ProgramJacobian d = differentiate(gradient, variables, prefix);
+  const ProgramJacobian d = forward(gradient, variables, prefix, false);
   ProgramHessian out;
   out.program = d.program;
   for (size_t i = 0; i < variables.size(); ++i)

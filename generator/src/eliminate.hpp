@@ -17,11 +17,13 @@ namespace biodyn::gen {
 
 /// Whether to add the optimal-control kernels (implicit residual, reduced
 /// outputs, their Jacobians and Hessians). kAuto: for models of at most
-/// kMaxOptimalControlCoordinates coordinates, since the second derivatives
-/// are formed forward over forward and their cost grows with the square of
-/// the number of variables (pendulum_chain_20: 5.6 s instead of 0.1 s).
+/// kMaxOptimalControlCoordinates coordinates. The derivatives are formed
+/// over the flattened programs (forward for Jacobians, forward over reverse
+/// for Hessians), but the kernels of a dense mass matrix grow with N^3:
+/// pendulum_chain_20 takes 1.3 s CPU to derive and emit with them, chain 40
+/// 19 s and 15 MB of C++ (docs/performance.md).
 enum class OptimalControlKernels { kAuto, kYes, kNo };
-constexpr int kMaxOptimalControlCoordinates = 12;
+constexpr int kMaxOptimalControlCoordinates = 20;
 
 std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& dynamics,
                                          OptimalControlKernels optimal_control = OptimalControlKernels::kAuto);
