@@ -8,13 +8,13 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <unordered_map>
 
 #include <Eigen/Dense>
 
 #include "derivatives.hpp"
 #include "derive.hpp"
 #include "eliminate.hpp"
-#include "numeric_eval.hpp"
 #include "parse.hpp"
 
 namespace {
@@ -23,19 +23,54 @@ using namespace biodyn::gen;
 using GiNaC::ex;
 using GiNaC::symbol;
 
+// The value of `e`: sums, products and powers in double precision, a function
+// of numeric arguments by GiNaC's evalf; shared subexpressions once.
+class Evaluator {
+ public:
+  explicit Evaluator(const GiNaC::exmap& values) {
+    for (const auto& [k, v] : values) value_[k] = GiNaC::ex_to<GiNaC::numeric>(v.evalf()).to_double();
+  }
+  void set(const ex& symbol, double v) { value_[symbol] = v; }
+  double operator()(const ex& e) {
+    if (auto it = value_.find(e); it != value_.end()) return it->second;
+    double v = 0;
+    if (GiNaC::is_a<GiNaC::numeric>(e)) {
+      v = GiNaC::ex_to<GiNaC::numeric>(e).to_double();
+    } else if (GiNaC::is_a<GiNaC::symbol>(e)) {
+      ADD_FAILURE() << "no value for " << e;
+      v = NAN;
+    } else if (GiNaC::is_a<GiNaC::add>(e)) {
+      for (size_t i = 0; i < e.nops(); ++i) v += (*this)(e.op(i));
+    } else if (GiNaC::is_a<GiNaC::mul>(e)) {
+      v = 1;
+      for (size_t i = 0; i < e.nops(); ++i) v *= (*this)(e.op(i));
+    } else if (GiNaC::is_a<GiNaC::power>(e)) {
+      v = std::pow((*this)(e.op(0)), (*this)(e.op(1)));
+    } else {  // a function: GiNaC evaluates it at numeric arguments
+      struct Arguments : GiNaC::map_function {
+        Evaluator& value;
+        explicit Arguments(Evaluator& v) : value(v) {}
+        ex operator()(const ex& x) override { return GiNaC::numeric(value(x)); }
+      } arguments(*this);
+      v = GiNaC::ex_to<GiNaC::numeric>(e.map(arguments).evalf()).to_double();
+    }
+    value_.emplace(e, v);
+    return v;
+  }
+
+ private:
+  struct Hash {
+    size_t operator()(const ex& e) const { return e.gethash(); }
+  };
+  std::unordered_map<ex, double, Hash, GiNaC::ex_is_equal> value_;
+};
+
 // The values of the outputs of `program` at `values` (lets evaluated in order).
-std::vector<double> evaluate(const Program& program, GiNaC::exmap values) {
-  for (const auto& [s, e] : program.lets) {
-    const auto v = numeric_value(e, values);
-    EXPECT_TRUE(v.has_value()) << s << " = " << e;
-    values[s] = v.value_or(NAN);
-  }
+std::vector<double> evaluate(const Program& program, const GiNaC::exmap& values) {
+  Evaluator value(values);
+  for (const auto& [s, e] : program.lets) value.set(s, value(e));
   std::vector<double> out;
-  for (const ex& o : program.outputs) {
-    const auto v = numeric_value(o, values);
-    EXPECT_TRUE(v.has_value()) << o;
-    out.push_back(v.value_or(NAN));
-  }
+  for (const ex& o : program.outputs) out.push_back(value(o));
   return out;
 }
 
