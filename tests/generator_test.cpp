@@ -59,11 +59,13 @@ TEST_P(EveryModelFile, LagrangeAndJacobianDerivationsAgree) {
     double scale_m = 0, scale_f = 0, error_m = 0, error_f = 0;
     for (size_t i = 0; i < n; ++i) {
       for (size_t j = 0; j < n; ++j) {
-        const double a = value(lagrange.mass_matrix(i, j), values), b = value(jacobian.mass_matrix(i, j), values);
+        const double a = value(lagrange.mass_matrix(i, j), values);
+        const double b = value(inline_lets(jacobian, jacobian.mass_matrix(i, j)), values);
         error_m = std::max(error_m, std::abs(a - b));
         scale_m = std::max(scale_m, std::abs(b));
       }
-      const double a = value(lagrange.forcing(i, 0), values), b = value(jacobian.forcing(i, 0), values);
+      const double a = value(lagrange.forcing(i, 0), values);
+      const double b = value(inline_lets(jacobian, jacobian.forcing(i, 0)), values);
       error_f = std::max(error_f, std::abs(a - b));
       scale_f = std::max(scale_f, std::abs(b));
     }
@@ -82,7 +84,7 @@ TEST_P(EveryModelFile, KineticEnergyIsQuadraticFormOfMassMatrix) {
   for (const auto& t : d.kinetic) kinetic += value(t, values);
   for (size_t i = 0; i < model.coordinates.size(); ++i)
     for (size_t j = 0; j < model.coordinates.size(); ++j)
-      quadratic += 0.5 * value(d.mass_matrix(i, j), values) * value(model.coordinates[i].qd, values) *
+      quadratic += 0.5 * value(inline_lets(d, d.mass_matrix(i, j)), values) * value(model.coordinates[i].qd, values) *
                    value(model.coordinates[j].qd, values);
   EXPECT_NEAR(kinetic, quadratic, 1e-12 * std::max(1.0, kinetic));
 }

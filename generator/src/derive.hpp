@@ -25,8 +25,17 @@ struct Dynamics {
   GiNaC::matrix passive_forces;       // nq x 1, the loads' part of forcing
   std::vector<GiNaC::ex> kinetic;     // per segment
   std::vector<GiNaC::ex> potential;   // per segment (gravity)
+  /// Intermediate quantities M and F refer to by symbol, in dependency
+  /// order (the running sums of the Jacobian form, models without
+  /// constraints only): every kernel program that reads M or F starts with
+  /// them (unused ones are not emitted).
+  std::vector<std::pair<GiNaC::symbol, GiNaC::ex>> lets;
 };
 
 Dynamics derive(const Model& model, Derivation derivation);
+
+/// `e` with the lets of `d` substituted: M and F in the model's symbols only
+/// (for numerical checks).
+GiNaC::ex inline_lets(const Dynamics& d, const GiNaC::ex& e);
 
 }  // namespace biodyn::gen

@@ -231,6 +231,7 @@ KernelProgram fused_reduced_dynamics(const Model& model, const Dynamics& d) {
   const int nu = static_cast<int>(model.inputs.size());
   KernelProgram k = kernel("reduced_dynamics", "[A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major",
                            nd * ni + 2 * nd + ni * ni + ni + ni * nu + 1, 1, "qv");
+  k.program.lets = d.lets;
   Lets lets(k.program);
   // The dependent rates qd_dep = A qd_ind as lets; every later expression
   // uses them instead of the dependent entries of qd.
@@ -265,9 +266,12 @@ KernelProgram fused_reduced_dynamics(const Model& model, const Dynamics& d) {
   const GiNaC::matrix passive = with_rates(d.passive_forces);
   ex passive_power = 0;
   for (int i = 0; i < nq; ++i) passive_power += qd_full(i, 0) * passive(i, 0);
-  for (const GiNaC::matrix& part : {a, qd_dep, b, GiNaC::matrix(n.transpose().mul(m).mul(n)),
-                                    GiNaC::matrix(n.transpose().mul(f.sub(m.mul(b_full)))),
-                                    GiNaC::matrix(n.transpose().mul(input))}) {
+  // Without constraints N = I: no symbolic products (N^3 operations on
+  // zeros for a chain of N links).
+  const bool identity = nd == 0;
+  for (const GiNaC::matrix& part : {a, qd_dep, b, identity ? m : GiNaC::matrix(n.transpose().mul(m).mul(n)),
+                                    identity ? f : GiNaC::matrix(n.transpose().mul(f.sub(m.mul(b_full)))),
+                                    identity ? input : GiNaC::matrix(n.transpose().mul(input))}) {
     const auto entries = column_major(part);
     k.program.outputs.insert(k.program.outputs.end(), entries.begin(), entries.end());
   }
@@ -325,6 +329,7 @@ Program residual_program(const Model& model, const Dynamics& d) {
   const auto dep = model.dependent();
   const size_t nq = model.coordinates.size();
   Program program;
+  program.lets = d.lets;
   // (GiNaC has no empty matrices; rows beyond nd are never read.)
   GiNaC::matrix velocity_map(std::max<size_t>(dep.size(), 1), ind.size()), bias(std::max<size_t>(dep.size(), 1), 1);
   if (!dep.empty()) {
@@ -440,6 +445,7 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d, 
 
   auto direct = [&](std::string name, std::string doc, const GiNaC::matrix& m, const char* uses) {
     KernelProgram k = kernel(std::move(name), std::move(doc), m.rows(), m.cols(), uses);
+    k.program.lets = d.lets;  // the ones the outputs read are emitted
     k.program.outputs = column_major(m);
     out.push_back(std::move(k));
   };
