@@ -81,7 +81,7 @@ TEST_P(EveryModelFile, KineticEnergyIsQuadraticFormOfMassMatrix) {
   std::mt19937 rng(2);
   const GiNaC::exmap values = random_values(model, rng);
   double kinetic = 0, quadratic = 0;
-  for (const auto& t : d.kinetic) kinetic += value(t, values);
+  for (const auto& t : d.kinetic) kinetic += value(inline_lets(d, t), values);
   for (size_t i = 0; i < model.coordinates.size(); ++i)
     for (size_t j = 0; j < model.coordinates.size(); ++j)
       quadratic += 0.5 * value(inline_lets(d, d.mass_matrix(i, j)), values) * value(model.coordinates[i].qd, values) *

@@ -9,40 +9,40 @@
 namespace biodyn::generated::pendulum_chain_2 {
 
 // M, nq x nq, column-major.
-// Operations: 67 as trees, 37 after CSE.
+// Operations: 36 as trees, 23 after CSE.
 void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict p = args.p;
+  const double sum_8 = std::cos(q[0]) * p[2];
+  const double sum_9 = std::sin(q[0]) * p[2];
+  const double sum_10 = 0.5 * p[4] * p[3];
   const double w0 = p[2] * p[2];
-  const double w1 = std::cos(q[0]);
-  const double w2 = std::sin(q[0]);
-  const double w3 = w1 * w1 * w0 + w2 * w2 * w0;
-  out[0] = 0.08333333333333333 * p[1] * w0 + p[3] * w3 + 0.25 * p[1] * w3;
-  const double w4 = std::cos(q[1]);
-  const double w5 = std::sin(q[1]);
-  const double w6 = 0.5 * p[3] * (p[4] * w1 * w4 * p[2] + p[4] * w5 * w2 * p[2]);
-  out[1] = w6;
-  out[2] = w6;
-  const double w7 = p[4] * p[4];
-  out[3] = 0.25 * (w5 * w5 * w7 + w4 * w4 * w7) * p[3] + 0.08333333333333333 * p[3] * w7;
+  out[0] = 0.08333333333333333 * p[1] * w0 + 0.25 * (p[1] + 4.0 * p[3]) * w0;
+  const double w1 = sum_10 * (sum_8 * std::cos(q[1]) + std::sin(q[1]) * sum_9);
+  out[1] = w1;
+  out[2] = w1;
+  out[3] = 0.3333333333333333 * p[3] * p[4] * p[4];
 }
 
 // F, nq: gravity, velocity products and passive loads.
-// Operations: 75 as trees, 46 after CSE.
+// Operations: 77 as trees, 44 after CSE.
 void forcing(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
-  const double w0 = std::cos(q[0]);
-  const double w1 = qd[0] * qd[0];
-  const double w2 = std::sin(q[0]);
-  const double w3 = std::sin(q[1]);
-  const double w4 = qd[1] * qd[1];
-  const double w5 = 2.0 * w1 * w2 * p[2] + p[4] * w3 * w4;
+  const double w0 = qd[0] * qd[0];
+  const double w1 = std::sin(q[0]);
+  const double sum_4 = -0.5 * w0 * w1 * p[2];
+  const double w2 = std::cos(q[0]);
+  const double w3 = w2 * w0 * p[2];
+  const double sum_5 = 0.5 * w3 + p[0];
+  const double w4 = std::sin(q[1]);
+  const double w5 = qd[1] * qd[1];
+  const double sum_6 = -(w0 * w1 * p[2] + 0.5 * p[4] * w4 * w5);
   const double w6 = std::cos(q[1]);
-  const double w7 = 2.0 * w0 * w1 * p[2] + p[4] * w4 * w6;
-  out[0] = 0.5 * (w0 * w5 * p[2] - w7 * w2 * p[2]) * p[3] - 0.5 * p[0] * p[1] * w2 * p[2] - p[0] * p[3] * w2 * p[2];
-  out[1] = -(0.25 * p[3] * (w7 * p[4] * w3 - p[4] * w5 * w6) + 0.5 * p[0] * p[4] * w3 * p[3]);
+  const double sum_7 = w3 + p[0] + 0.5 * p[4] * w5 * w6;
+  out[0] = -0.5 * (w2 * (2.0 * p[3] * sum_6 + p[1] * sum_4) + (p[1] * sum_5 + 2.0 * sum_7 * p[3]) * w1) * p[2];
+  out[1] = -0.5 * p[4] * (p[3] * w6 * sum_6 + sum_7 * w4 * p[3]);
 }
 
 // B, nq x nu, column-major: generalised force per unit input.
@@ -89,22 +89,22 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) { forcing(args
 void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) { input_matrix(args, out); }
 
 // [kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J.
-// Operations: 191 as trees, 58 after CSE.
+// Operations: 185 as trees, 60 after CSE.
 void energy(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
-  const double w0 = qd[0] * qd[0];
-  const double w1 = p[2] * p[2];
-  const double w2 = std::cos(q[0]);
-  const double w3 = std::sin(q[0]);
-  const double T_0 = 0.041666666666666664 * p[1] * w0 * w1 + 0.125 * (w2 * w2 * w0 * w1 + w3 * w3 * w0 * w1) * p[1];
-  const double w4 = 2.0 * qd[0] * w3 * p[2] + p[4] * std::sin(q[1]) * qd[1];
-  const double w5 = std::cos(q[1]);
-  const double w6 = p[4] * qd[1] * w5 + 2.0 * w2 * qd[0] * p[2];
-  const double T_1 = 0.041666666666666664 * qd[1] * qd[1] * p[3] * p[4] * p[4] + 0.125 * (w4 * w4 + w6 * w6) * p[3];
-  const double V_0 = -0.5 * p[0] * p[1] * w2 * p[2];
-  const double V_1 = -0.5 * p[0] * (2.0 * w2 * p[2] + p[4] * w5) * p[3];
+  const double w0 = std::cos(q[0]);
+  const double sum_0 = 0.5 * w0 * qd[0] * p[2];
+  const double w1 = std::sin(q[0]);
+  const double sum_1 = 0.5 * qd[0] * w1 * p[2];
+  const double w2 = std::cos(q[1]);
+  const double sum_2 = 0.5 * p[4] * qd[1] * w2 + w0 * qd[0] * p[2];
+  const double sum_3 = qd[0] * w1 * p[2] + 0.5 * p[4] * std::sin(q[1]) * qd[1];
+  const double T_0 = 0.5 * (sum_0 * sum_0 + sum_1 * sum_1) * p[1] + 0.041666666666666664 * p[1] * qd[0] * qd[0] * p[2] * p[2];
+  const double T_1 = 0.5 * (sum_3 * sum_3 + sum_2 * sum_2) * p[3] + 0.041666666666666664 * qd[1] * qd[1] * p[3] * p[4] * p[4];
+  const double V_0 = -0.5 * p[0] * p[1] * w0 * p[2];
+  const double V_1 = -0.5 * p[0] * (2.0 * w0 * p[2] + p[4] * w2) * p[3];
   out[0] = T_0;
   out[1] = T_1;
   out[2] = V_0;
@@ -161,27 +161,31 @@ void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
-// Operations: 142 as trees, 79 after CSE.
+// Operations: 113 as trees, 63 after CSE.
 void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
-  const double w0 = p[2] * p[2];
-  const double w1 = std::cos(q[0]);
-  const double w2 = std::sin(q[0]);
-  const double w3 = w1 * w1 * w0 + w2 * w2 * w0;
-  const double M_0_0 = 0.08333333333333333 * p[1] * w0 + p[3] * w3 + 0.25 * p[1] * w3;
-  const double w4 = std::cos(q[1]);
-  const double w5 = std::sin(q[1]);
-  const double M_0_1 = 0.5 * p[3] * (p[4] * w1 * w4 * p[2] + p[4] * w5 * w2 * p[2]);
-  const double w6 = p[4] * p[4];
-  const double M_1_1 = 0.25 * (w5 * w5 * w6 + w4 * w4 * w6) * p[3] + 0.08333333333333333 * p[3] * w6;
-  const double w7 = qd[0] * qd[0];
-  const double w8 = qd[1] * qd[1];
-  const double w9 = 2.0 * w7 * w2 * p[2] + p[4] * w5 * w8;
-  const double w10 = 2.0 * w1 * w7 * p[2] + p[4] * w8 * w4;
-  const double F_0 = 0.5 * (w1 * w9 * p[2] - w10 * w2 * p[2]) * p[3] - 0.5 * p[0] * p[1] * w2 * p[2] - p[0] * p[3] * w2 * p[2];
-  const double F_1 = -(0.25 * p[3] * (w10 * p[4] * w5 - p[4] * w9 * w4) + 0.5 * p[0] * p[4] * w5 * p[3]);
+  const double w0 = qd[0] * qd[0];
+  const double w1 = std::sin(q[0]);
+  const double sum_4 = -0.5 * w0 * w1 * p[2];
+  const double w2 = std::cos(q[0]);
+  const double w3 = w2 * w0 * p[2];
+  const double sum_5 = 0.5 * w3 + p[0];
+  const double w4 = std::sin(q[1]);
+  const double w5 = qd[1] * qd[1];
+  const double sum_6 = -(w0 * w1 * p[2] + 0.5 * p[4] * w4 * w5);
+  const double w6 = std::cos(q[1]);
+  const double sum_7 = w3 + p[0] + 0.5 * p[4] * w5 * w6;
+  const double sum_8 = w2 * p[2];
+  const double sum_9 = w1 * p[2];
+  const double sum_10 = 0.5 * p[4] * p[3];
+  const double w7 = p[2] * p[2];
+  const double M_0_0 = 0.08333333333333333 * p[1] * w7 + 0.25 * (p[1] + 4.0 * p[3]) * w7;
+  const double M_0_1 = sum_10 * (sum_8 * w6 + w4 * sum_9);
+  const double M_1_1 = 0.3333333333333333 * p[3] * p[4] * p[4];
+  const double F_0 = -0.5 * (w2 * (2.0 * p[3] * sum_6 + p[1] * sum_4) + (p[1] * sum_5 + 2.0 * sum_7 * p[3]) * w1) * p[2];
+  const double F_1 = -0.5 * p[4] * (p[3] * w6 * sum_6 + sum_7 * w4 * p[3]);
   out[0] = M_0_0;
   out[1] = M_0_1;
   out[2] = M_0_1;
@@ -196,31 +200,35 @@ void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // r = M_r a - F_r - B_r u, ni, at z = [q, qd_ind, a = qdd_ind, u] (qd_dep = A qd_ind inside).
-// Operations: 153 as trees, 90 after CSE.
+// Operations: 124 as trees, 74 after CSE.
 void implicit_residual(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict qdd = args.qdd;
   const double* __restrict u = args.u;
   const double* __restrict p = args.p;
-  const double w0 = p[2] * p[2];
-  const double w1 = std::cos(q[0]);
-  const double w2 = std::sin(q[0]);
-  const double w3 = w1 * w1 * w0 + w2 * w2 * w0;
-  const double M_0_0 = 0.08333333333333333 * p[1] * w0 + p[3] * w3 + 0.25 * p[1] * w3;
-  const double w4 = std::cos(q[1]);
-  const double w5 = std::sin(q[1]);
-  const double M_0_1 = 0.5 * p[3] * (p[4] * w1 * w4 * p[2] + p[4] * w5 * w2 * p[2]);
-  const double w6 = p[4] * p[4];
-  const double M_1_1 = 0.25 * (w5 * w5 * w6 + w4 * w4 * w6) * p[3] + 0.08333333333333333 * p[3] * w6;
+  const double w0 = std::cos(q[0]);
+  const double sum_8 = w0 * p[2];
+  const double w1 = std::sin(q[0]);
+  const double sum_9 = w1 * p[2];
+  const double sum_10 = 0.5 * p[4] * p[3];
+  const double w2 = p[2] * p[2];
+  const double M_0_0 = 0.08333333333333333 * p[1] * w2 + 0.25 * (p[1] + 4.0 * p[3]) * w2;
+  const double w3 = std::cos(q[1]);
+  const double w4 = std::sin(q[1]);
+  const double M_0_1 = sum_10 * (sum_8 * w3 + w4 * sum_9);
+  const double M_1_1 = 0.3333333333333333 * p[3] * p[4] * p[4];
   const double acc_0 = qdd[0];
   const double acc_1 = qdd[1];
-  const double w7 = qd[0] * qd[0];
-  const double w8 = qd[1] * qd[1];
-  const double w9 = 2.0 * w7 * w2 * p[2] + p[4] * w5 * w8;
-  const double w10 = 2.0 * w1 * w7 * p[2] + p[4] * w8 * w4;
-  const double F_0 = 0.5 * (w1 * w9 * p[2] - w10 * w2 * p[2]) * p[3] - 0.5 * p[0] * p[1] * w2 * p[2] - p[0] * p[3] * w2 * p[2];
-  const double F_1 = -(0.25 * p[3] * (w10 * p[4] * w5 - p[4] * w9 * w4) + 0.5 * p[0] * p[4] * w5 * p[3]);
+  const double w5 = qd[0] * qd[0];
+  const double sum_4 = -0.5 * w5 * w1 * p[2];
+  const double w6 = w0 * w5 * p[2];
+  const double sum_5 = 0.5 * w6 + p[0];
+  const double w7 = qd[1] * qd[1];
+  const double sum_6 = -(w5 * w1 * p[2] + 0.5 * p[4] * w4 * w7);
+  const double sum_7 = w6 + p[0] + 0.5 * p[4] * w7 * w3;
+  const double F_0 = -0.5 * (w0 * (2.0 * p[3] * sum_6 + p[1] * sum_4) + (p[1] * sum_5 + 2.0 * sum_7 * p[3]) * w1) * p[2];
+  const double F_1 = -0.5 * p[4] * (p[3] * w3 * sum_6 + sum_7 * w4 * p[3]);
   const double Q_0 = u[1] - u[0] - F_0 + M_0_1 * acc_1 + acc_0 * M_0_0;
   const double Q_1 = -(u[1] - M_1_1 * acc_1 + F_1 - acc_0 * M_0_1);
   out[0] = Q_0;
@@ -228,129 +236,209 @@ void implicit_residual(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // nonzeros of d(implicit_residual)/dz at (residual_jacobian_rows, _cols).
-// Operations: 294 as trees, 154 after CSE.
+// Operations: 361 as trees, 194 after CSE.
 void residual_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict qdd = args.qdd;
   const double* __restrict p = args.p;
-  const double w0 = p[2] * p[2];
-  const double w1 = std::cos(q[0]);
-  const double w2 = w1 * w1;
-  const double w3 = std::sin(q[0]);
-  const double w4 = w3 * w3;
-  const double w5 = w2 * w0 + w4 * w0;
-  const double M_0_0 = 0.08333333333333333 * p[1] * w0 + p[3] * w5 + 0.25 * p[1] * w5;
-  const double w6 = std::cos(q[1]);
-  const double w7 = std::sin(q[1]);
-  const double M_0_1 = 0.5 * p[3] * (p[4] * w1 * w6 * p[2] + p[4] * w7 * w3 * p[2]);
-  const double w8 = w7 * w7;
-  const double w9 = p[4] * p[4];
-  const double w10 = w6 * w6;
-  const double M_1_1 = 0.25 * (w8 * w9 + w10 * w9) * p[3] + 0.08333333333333333 * p[3] * w9;
+  const double w0 = std::cos(q[0]);
+  const double w1 = w0 * p[2];
+  const double sum_8 = w1;
+  const double w2 = std::sin(q[0]);
+  const double sum_9 = w2 * p[2];
+  const double sum_10 = 0.5 * p[4] * p[3];
+  const double w3 = p[2] * p[2];
+  const double M_0_0 = 0.08333333333333333 * p[1] * w3 + 0.25 * (p[1] + 4.0 * p[3]) * w3;
+  const double w4 = std::cos(q[1]);
+  const double w5 = std::sin(q[1]);
+  const double M_0_1 = sum_10 * (sum_8 * w4 + w5 * sum_9);
+  const double M_1_1 = 0.3333333333333333 * p[3] * p[4] * p[4];
   const double acc_0 = qdd[0];
   const double acc_1 = qdd[1];
-  const double w11 = p[4] * w6 * w3 * p[2] - p[4] * w7 * w1 * p[2];
-  const double dz_1_0 = -0.5 * w11 * p[3];
-  const double dz_1_1 = 0.5 * w11 * p[3];
-  const double w12 = qd[0] * qd[0];
-  const double w13 = qd[1] * qd[1];
-  const double w14 = 2.0 * w12 * w3 * p[2] + p[4] * w7 * w13;
-  const double w15 = 2.0 * w1 * w12 * p[2] + p[4] * w13 * w6;
-  const double dz_5_0 = -(0.5 * p[0] * p[1] * w1 * p[2] - 0.5 * (2.0 * w2 * w12 * w0 - w14 * w3 * p[2] + 2.0 * w4 * w12 * w0 - w15 * w1 * p[2]) * p[3] + p[0] * w1 * p[3] * p[2]);
-  const double dz_5_1 = 0.5 * p[3] * (p[4] * w7 * w13 * w3 * p[2] + p[4] * w13 * w1 * w6 * p[2]);
-  const double dz_5_3 = (p[4] * w7 * w1 * qd[1] * p[2] - p[4] * qd[1] * w6 * w3 * p[2]) * p[3];
-  const double dz_6_0 = 0.5 * (p[4] * w1 * w12 * w6 * p[2] + p[4] * w7 * w12 * w3 * p[2]) * p[3];
-  const double dz_6_1 = -(0.5 * p[0] * p[4] * p[3] * w6 - 0.25 * (w8 * w13 * w9 + w10 * w13 * w9 - w15 * p[4] * w6 - p[4] * w7 * w14) * p[3]);
-  const double dz_6_2 = (p[4] * qd[0] * w6 * w3 * p[2] - p[4] * w7 * w1 * qd[0] * p[2]) * p[3];
-  const double dz_7_0 = -(dz_5_0 - dz_1_0 * acc_1);
-  const double dz_7_1 = dz_1_1 * acc_1 - dz_5_1;
-  const double dz_7_3 = -dz_5_3;
-  const double dz_8_0 = acc_0 * dz_1_0 - dz_6_0;
-  const double dz_8_1 = -(dz_6_1 - acc_0 * dz_1_1);
-  const double dz_8_2 = -dz_6_2;
-  out[0] = dz_7_0;
-  out[1] = dz_7_1;
-  out[2] = dz_7_3;
-  out[3] = M_0_0;
-  out[4] = M_0_1;
-  out[5] = -1.0;
-  out[6] = 1.0;
-  out[7] = dz_8_0;
-  out[8] = dz_8_1;
-  out[9] = dz_8_2;
-  out[10] = M_0_1;
-  out[11] = M_1_1;
-  out[12] = -1.0;
+  const double w6 = qd[0] * qd[0];
+  const double w7 = -0.5 * w6 * w2 * p[2];
+  const double sum_4 = w7;
+  const double w8 = w0 * w6 * p[2];
+  const double sum_5 = 0.5 * w8 + p[0];
+  const double w9 = qd[1] * qd[1];
+  const double sum_6 = -(w6 * w2 * p[2] + 0.5 * p[4] * w5 * w9);
+  const double sum_7 = w8 + p[0] + 0.5 * p[4] * w9 * w4;
+  const double dz_0_0 = -w2 * p[2];
+  const double dz_1_0 = w1;
+  const double dz_4_0 = dz_1_0 * w5 * sum_10 + dz_0_0 * sum_10 * w4;
+  const double dz_4_1 = (sum_9 * w4 - w5 * sum_8) * sum_10;
+  const double dz_12_0 = -0.5 * w0 * w6 * p[2];
+  const double dz_12_2 = -qd[0] * w2 * p[2];
+  const double dz_13_0 = w7;
+  const double dz_13_2 = w0 * qd[0] * p[2];
+  const double dz_14_0 = -w0 * w6 * p[2];
+  const double dz_14_1 = -0.5 * p[4] * w9 * w4;
+  const double dz_14_2 = -2.0 * qd[0] * w2 * p[2];
+  const double dz_14_3 = -p[4] * w5 * qd[1];
+  const double dz_15_0 = -w6 * w2 * p[2];
+  const double dz_15_1 = -0.5 * p[4] * w5 * w9;
+  const double dz_15_2 = 2.0 * w0 * qd[0] * p[2];
+  const double dz_15_3 = p[4] * qd[1] * w4;
+  const double dz_16_0 = 0.5 * ((2.0 * p[3] * sum_6 + p[1] * sum_4) * w2 - (p[1] * sum_5 + 2.0 * sum_7 * p[3]) * w0) * p[2] - 0.5 * dz_12_0 * p[1] * w0 * p[2] - dz_15_0 * p[3] * w2 * p[2] - dz_14_0 * w0 * p[3] * p[2] - 0.5 * dz_13_0 * p[1] * w2 * p[2];
+  const double dz_16_1 = -(dz_15_1 * p[3] * w2 * p[2] + dz_14_1 * w0 * p[3] * p[2]);
+  const double dz_16_2 = -(dz_15_2 * p[3] * w2 * p[2] + 0.5 * dz_13_2 * p[1] * w2 * p[2] + dz_14_2 * w0 * p[3] * p[2] + 0.5 * p[1] * w0 * dz_12_2 * p[2]);
+  const double dz_16_3 = -(dz_14_3 * w0 * p[3] * p[2] + dz_15_3 * p[3] * w2 * p[2]);
+  const double dz_17_0 = -(0.5 * dz_15_0 * p[4] * w5 * p[3] + 0.5 * p[4] * dz_14_0 * p[3] * w4);
+  const double dz_17_1 = -(0.5 * dz_15_1 * p[4] * w5 * p[3] + 0.5 * dz_14_1 * p[4] * p[3] * w4 - 0.5 * (w5 * p[3] * sum_6 - sum_7 * p[3] * w4) * p[4]);
+  const double dz_17_2 = -(0.5 * dz_14_2 * p[4] * p[3] * w4 + 0.5 * p[4] * dz_15_2 * w5 * p[3]);
+  const double dz_17_3 = -(0.5 * dz_15_3 * p[4] * w5 * p[3] + 0.5 * dz_14_3 * p[4] * p[3] * w4);
+  const double dz_18_0 = -(dz_16_0 - dz_4_0 * acc_1);
+  const double dz_18_1 = -(dz_16_1 - dz_4_1 * acc_1);
+  const double dz_18_2 = -dz_16_2;
+  const double dz_18_3 = -dz_16_3;
+  const double dz_19_0 = dz_4_0 * acc_0 - dz_17_0;
+  const double dz_19_1 = -(dz_17_1 - dz_4_1 * acc_0);
+  const double dz_19_2 = -dz_17_2;
+  const double dz_19_3 = -dz_17_3;
+  out[0] = dz_18_0;
+  out[1] = dz_18_1;
+  out[2] = dz_18_2;
+  out[3] = dz_18_3;
+  out[4] = M_0_0;
+  out[5] = M_0_1;
+  out[6] = -1.0;
+  out[7] = 1.0;
+  out[8] = dz_19_0;
+  out[9] = dz_19_1;
+  out[10] = dz_19_2;
+  out[11] = dz_19_3;
+  out[12] = M_0_1;
+  out[13] = M_1_1;
+  out[14] = -1.0;
 }
 
 // lower triangle of sum_k lambda_k d2r_k/dz2 + sum_j lambda_(ni+j) d2phi_j/dz2 at (lagrangian_hessian_rows, _cols).
-// Operations: 384 as trees, 149 after CSE.
+// Operations: 766 as trees, 402 after CSE.
 void lagrangian_hessian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict qdd = args.qdd;
   const double* __restrict p = args.p;
   const double* __restrict lambda = args.lambda;
+  const double w0 = std::cos(q[0]);
+  const double w1 = w0 * p[2];
+  const double sum_8 = w1;
+  const double w2 = std::sin(q[0]);
+  const double sum_9 = w2 * p[2];
+  const double sum_10 = 0.5 * p[4] * p[3];
   const double acc_0 = qdd[0];
   const double acc_1 = qdd[1];
-  const double w0 = std::cos(q[1]);
-  const double w1 = std::sin(q[0]);
-  const double w2 = std::sin(q[1]);
-  const double w3 = std::cos(q[0]);
-  const double w4 = p[4] * w0 * w1 * p[2] - p[4] * w2 * w3 * p[2];
-  const double gz_1_0 = -0.5 * w4 * p[3];
-  const double gz_1_1 = 0.5 * w4 * p[3];
-  const double w5 = p[4] * w3 * w0 * p[2] + p[4] * w2 * w1 * p[2];
-  const double w6 = -0.5 * p[3] * w5;
-  const double hz_9_0 = w6;
-  const double hz_9_1 = 0.5 * p[3] * w5;
-  const double hz_10_1 = w6;
-  const double w7 = qd[0] * qd[0];
+  const double w3 = qd[0] * qd[0];
+  const double w4 = -0.5 * w3 * w2 * p[2];
+  const double sum_4 = w4;
+  const double w5 = w0 * w3 * p[2];
+  const double sum_5 = 0.5 * w5 + p[0];
+  const double w6 = w3 * w2 * p[2];
+  const double w7 = std::sin(q[1]);
   const double w8 = qd[1] * qd[1];
-  const double w9 = 2.0 * w7 * w1 * p[2] + p[4] * w2 * w8;
-  const double w10 = 2.0 * w3 * w7 * p[2] + p[4] * w8 * w0;
-  const double hz_11_0 = -(0.5 * (w3 * w9 * p[2] - w10 * w1 * p[2]) * p[3] - 0.5 * p[0] * p[1] * w1 * p[2] - p[0] * p[3] * w1 * p[2]);
-  const double w11 = p[4] * w2 * w8 * w3 * p[2] - p[4] * w8 * w0 * w1 * p[2];
-  const double hz_11_1 = 0.5 * w11 * p[3];
-  const double w12 = p[4] * w2 * qd[1] * w1 * p[2] + p[4] * w3 * qd[1] * w0 * p[2];
-  const double hz_11_3 = -w12 * p[3];
-  const double hz_12_1 = -0.5 * w11 * p[3];
-  const double hz_12_3 = w12 * p[3];
-  const double hz_13_3 = -w4 * p[3];
-  const double w13 = p[4] * w7 * w0 * w1 * p[2] - p[4] * w2 * w3 * w7 * p[2];
-  const double hz_14_0 = -0.5 * p[3] * w13;
-  const double hz_14_1 = 0.5 * p[3] * w13;
-  const double w14 = p[4] * w3 * qd[0] * w0 * p[2] + p[4] * w2 * qd[0] * w1 * p[2];
-  const double hz_14_2 = w14 * p[3];
-  const double hz_15_1 = 0.25 * p[3] * (w10 * p[4] * w2 - p[4] * w9 * w0) + 0.5 * p[0] * p[4] * w2 * p[3];
-  const double hz_15_2 = -w14 * p[3];
-  const double hz_16_2 = w4 * p[3];
-  const double hz_17_0 = hz_9_0 * acc_1 - hz_11_0;
-  const double hz_17_1 = hz_9_1 * acc_1 - hz_11_1;
-  const double hz_17_3 = -hz_11_3;
-  const double hz_18_1 = hz_10_1 * acc_1 - hz_12_1;
-  const double hz_18_3 = -hz_12_3;
-  const double hz_19_3 = -hz_13_3;
-  const double hz_20_0 = -(hz_14_0 - acc_0 * hz_9_0);
-  const double hz_20_1 = acc_0 * hz_9_1 - hz_14_1;
-  const double hz_20_2 = -hz_14_2;
-  const double hz_21_1 = -(hz_15_1 - acc_0 * hz_10_1);
-  const double hz_21_2 = -hz_15_2;
-  const double hz_22_2 = -hz_16_2;
-  out[0] = lambda[1] * hz_20_0 + lambda[0] * hz_17_0;
-  out[1] = hz_20_1 * lambda[1] + lambda[0] * hz_17_1;
-  out[2] = hz_21_1 * lambda[1] + lambda[0] * hz_18_1;
-  out[3] = hz_20_2 * lambda[1];
-  out[4] = hz_21_2 * lambda[1];
-  out[5] = hz_22_2 * lambda[1];
-  out[6] = lambda[0] * hz_17_3;
-  out[7] = hz_18_3 * lambda[0];
-  out[8] = hz_19_3 * lambda[0];
-  out[9] = lambda[1] * gz_1_0;
-  out[10] = gz_1_1 * lambda[1];
-  out[11] = lambda[0] * gz_1_0;
-  out[12] = gz_1_1 * lambda[0];
+  const double sum_6 = -(w6 + 0.5 * p[4] * w7 * w8);
+  const double w9 = std::cos(q[1]);
+  const double sum_7 = w5 + p[0] + 0.5 * p[4] * w8 * w9;
+  const double w10 = -w2 * p[2];
+  const double gz_0_0 = w10;
+  const double gz_1_0 = w1;
+  const double gz_4_0 = sum_10 * gz_0_0 * w9 + w7 * sum_10 * gz_1_0;
+  const double gz_4_1 = (sum_9 * w9 - w7 * sum_8) * sum_10;
+  const double w11 = -0.5 * w0 * w3 * p[2];
+  const double gz_12_0 = w11;
+  const double gz_13_0 = w4;
+  const double w12 = -w0 * w3 * p[2];
+  const double gz_14_0 = w12;
+  const double w13 = -0.5 * p[4] * w8 * w9;
+  const double gz_14_1 = w13;
+  const double w14 = -w3 * w2 * p[2];
+  const double gz_15_0 = w14;
+  const double w15 = -0.5 * p[4] * w7 * w8;
+  const double gz_15_1 = w15;
+  const double hz_12_0 = w11;
+  const double w16 = -qd[0] * w2 * p[2];
+  const double hz_12_2 = w16;
+  const double hz_13_0 = w4;
+  const double hz_13_2 = w0 * qd[0] * p[2];
+  const double hz_14_0 = w12;
+  const double hz_14_1 = w13;
+  const double w17 = -2.0 * qd[0] * w2 * p[2];
+  const double hz_14_2 = w17;
+  const double w18 = -p[4] * w7 * qd[1];
+  const double hz_14_3 = w18;
+  const double hz_15_0 = w14;
+  const double hz_15_1 = w15;
+  const double hz_15_2 = 2.0 * w0 * qd[0] * p[2];
+  const double hz_15_3 = p[4] * qd[1] * w9;
+  const double hz_20_0 = -w0 * p[2];
+  const double hz_21_0 = w10;
+  const double hz_22_0 = sum_10 * hz_20_0 * w9 + hz_21_0 * w7 * sum_10;
+  const double hz_22_1 = sum_10 * gz_1_0 * w9 - w7 * sum_10 * gz_0_0;
+  const double hz_23_1 = -sum_10 * (sum_8 * w9 + w7 * sum_9);
+  const double hz_36_0 = 0.5 * w3 * w2 * p[2];
+  const double hz_36_2 = -w0 * qd[0] * p[2];
+  const double hz_37_2 = w10;
+  const double hz_38_0 = w11;
+  const double hz_38_2 = w16;
+  const double hz_39_2 = w1;
+  const double hz_40_0 = w6;
+  const double hz_40_2 = -2.0 * w0 * qd[0] * p[2];
+  const double hz_41_1 = 0.5 * p[4] * w7 * w8;
+  const double hz_41_3 = -p[4] * qd[1] * w9;
+  const double hz_42_2 = -2.0 * w2 * p[2];
+  const double hz_43_3 = -p[4] * w7;
+  const double hz_44_0 = w12;
+  const double hz_44_2 = w17;
+  const double hz_45_1 = w13;
+  const double hz_45_3 = w18;
+  const double hz_46_2 = 2.0 * w0 * p[2];
+  const double hz_47_3 = p[4] * w9;
+  const double hz_48_0 = 0.5 * hz_12_0 * p[1] * w2 * p[2] - hz_40_0 * w0 * p[3] * p[2] - 0.5 * p[1] * w0 * hz_36_0 * p[2] - hz_15_0 * w0 * p[3] * p[2] + 0.5 * gz_12_0 * p[1] * w2 * p[2] - w0 * p[3] * gz_15_0 * p[2] - hz_44_0 * p[3] * w2 * p[2] - 0.5 * p[1] * w0 * hz_13_0 * p[2] - 0.5 * gz_13_0 * p[1] * w0 * p[2] + 0.5 * (w0 * (2.0 * p[3] * sum_6 + p[1] * sum_4) + (p[1] * sum_5 + 2.0 * sum_7 * p[3]) * w2) * p[2] + hz_14_0 * p[3] * w2 * p[2] + gz_14_0 * p[3] * w2 * p[2] - 0.5 * p[1] * hz_38_0 * w2 * p[2];
+  const double hz_48_1 = -(hz_15_1 * w0 * p[3] * p[2] - hz_14_1 * p[3] * w2 * p[2]);
+  const double hz_48_2 = -(0.5 * hz_38_2 * p[1] * w2 * p[2] + w0 * hz_15_2 * p[3] * p[2] + hz_40_2 * w0 * p[3] * p[2] - hz_14_2 * p[3] * w2 * p[2] + 0.5 * hz_13_2 * p[1] * w0 * p[2] - 0.5 * hz_12_2 * p[1] * w2 * p[2] + 0.5 * p[1] * w0 * hz_36_2 * p[2] + p[3] * hz_44_2 * w2 * p[2]);
+  const double hz_48_3 = -(hz_15_3 * w0 * p[3] * p[2] - hz_14_3 * p[3] * w2 * p[2]);
+  const double hz_49_1 = -(hz_41_1 * w0 * p[3] * p[2] + p[3] * hz_45_1 * w2 * p[2]);
+  const double hz_49_3 = -(hz_45_3 * p[3] * w2 * p[2] + w0 * p[3] * hz_41_3 * p[2]);
+  const double hz_50_2 = -(0.5 * p[1] * hz_39_2 * w2 * p[2] + hz_46_2 * p[3] * w2 * p[2] + 0.5 * hz_37_2 * p[1] * w0 * p[2] + w0 * p[3] * hz_42_2 * p[2]);
+  const double hz_51_3 = -(hz_43_3 * w0 * p[3] * p[2] + hz_47_3 * p[3] * w2 * p[2]);
+  const double hz_52_0 = -(0.5 * p[4] * hz_40_0 * p[3] * w9 + 0.5 * p[4] * hz_44_0 * w7 * p[3]);
+  const double hz_52_1 = 0.5 * p[4] * gz_14_0 * w7 * p[3] - 0.5 * p[4] * p[3] * w9 * gz_15_0;
+  const double hz_52_2 = -(0.5 * hz_40_2 * p[4] * p[3] * w9 + 0.5 * p[4] * w7 * p[3] * hz_44_2);
+  const double hz_53_1 = 0.5 * p[4] * (p[3] * w9 * sum_6 + sum_7 * w7 * p[3]) + 0.5 * hz_14_1 * p[4] * w7 * p[3] - 0.5 * gz_15_1 * p[4] * p[3] * w9 - 0.5 * hz_15_1 * p[4] * p[3] * w9 - 0.5 * p[4] * w7 * p[3] * hz_45_1 - 0.5 * p[4] * hz_41_1 * p[3] * w9 + 0.5 * p[4] * w7 * p[3] * gz_14_1;
+  const double hz_53_2 = -(0.5 * p[4] * hz_15_2 * p[3] * w9 - 0.5 * hz_14_2 * p[4] * w7 * p[3]);
+  const double hz_53_3 = -(0.5 * p[4] * hz_15_3 * p[3] * w9 - 0.5 * p[4] * hz_14_3 * w7 * p[3] + 0.5 * p[4] * w7 * hz_45_3 * p[3] + 0.5 * p[4] * p[3] * w9 * hz_41_3);
+  const double hz_54_2 = -(0.5 * hz_46_2 * p[4] * w7 * p[3] + 0.5 * p[4] * p[3] * hz_42_2 * w9);
+  const double hz_55_3 = -(0.5 * p[4] * w7 * hz_47_3 * p[3] + 0.5 * hz_43_3 * p[4] * p[3] * w9);
+  const double hz_56_0 = hz_22_0 * acc_1 - hz_48_0;
+  const double hz_56_1 = -(hz_48_1 - hz_22_1 * acc_1);
+  const double hz_56_2 = -hz_48_2;
+  const double hz_56_3 = -hz_48_3;
+  const double hz_57_1 = hz_23_1 * acc_1 - hz_49_1;
+  const double hz_57_3 = -hz_49_3;
+  const double hz_58_2 = -hz_50_2;
+  const double hz_59_3 = -hz_51_3;
+  const double hz_60_0 = -(hz_52_0 - hz_22_0 * acc_0);
+  const double hz_60_1 = acc_0 * hz_22_1 - hz_52_1;
+  const double hz_60_2 = -hz_52_2;
+  const double hz_61_1 = -(hz_53_1 - acc_0 * hz_23_1);
+  const double hz_61_2 = -hz_53_2;
+  const double hz_61_3 = -hz_53_3;
+  const double hz_62_2 = -hz_54_2;
+  const double hz_63_3 = -hz_55_3;
+  out[0] = hz_60_0 * lambda[1] + lambda[0] * hz_56_0;
+  out[1] = hz_56_1 * lambda[0] + hz_60_1 * lambda[1];
+  out[2] = hz_57_1 * lambda[0] + hz_61_1 * lambda[1];
+  out[3] = hz_60_2 * lambda[1] + lambda[0] * hz_56_2;
+  out[4] = hz_61_2 * lambda[1];
+  out[5] = hz_62_2 * lambda[1] + lambda[0] * hz_58_2;
+  out[6] = lambda[0] * hz_56_3;
+  out[7] = lambda[0] * hz_57_3 + lambda[1] * hz_61_3;
+  out[8] = hz_63_3 * lambda[1] + hz_59_3 * lambda[0];
+  out[9] = gz_4_0 * lambda[1];
+  out[10] = lambda[1] * gz_4_1;
+  out[11] = gz_4_0 * lambda[0];
+  out[12] = lambda[0] * gz_4_1;
 }
 
 // outputs at z = [q, qd_ind, a, u] (dependent rates and accelerations computed).
@@ -429,27 +517,27 @@ const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
 };
 const biodyn::KernelStats kStats[] = {
-    {"mass_matrix", 67.0, 37.0},
-    {"forcing", 75.0, 46.0},
+    {"mass_matrix", 36.0, 23.0},
+    {"forcing", 77.0, 44.0},
     {"input_matrix", 0.0, 0.0},
     {"constraints", 0.0, 0.0},
     {"constraint_jacobian", 0.0, 0.0},
     {"constraint_bias", 0.0, 0.0},
     {"velocity_map", 0.0, 0.0},
     {"acceleration_bias", 0.0, 0.0},
-    {"reduced_mass_matrix", 67.0, 37.0},
-    {"reduced_forcing", 75.0, 46.0},
+    {"reduced_mass_matrix", 36.0, 23.0},
+    {"reduced_forcing", 77.0, 44.0},
     {"reduced_input_matrix", 0.0, 0.0},
-    {"energy", 191.0, 58.0},
+    {"energy", 185.0, 60.0},
     {"outputs", 10.0, 10.0},
     {"branch", 0.0, 0.0},
     {"points", 14.0, 11.0},
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 6.0, 6.0},
-    {"reduced_dynamics", 142.0, 79.0},
-    {"implicit_residual", 153.0, 90.0},
-    {"residual_jacobian", 294.0, 154.0},
-    {"lagrangian_hessian", 384.0, 149.0},
+    {"reduced_dynamics", 113.0, 63.0},
+    {"implicit_residual", 124.0, 74.0},
+    {"residual_jacobian", 361.0, 194.0},
+    {"lagrangian_hessian", 766.0, 402.0},
     {"reduced_outputs", 10.0, 10.0},
     {"output_jacobian", 8.0, 8.0},
     {"output_hessian", 14.0, 14.0},
@@ -469,8 +557,8 @@ const biodyn::SparsityInfo kSparsity = {
     {2, 2, 4, kReducedMassPatternStart, kReducedMassPatternRow},
     0, true,
 };
-const int k_residual_jacobian_rows[] = {0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, };
-const int k_residual_jacobian_cols[] = {0, 1, 3, 4, 5, 6, 7, 0, 1, 2, 4, 5, 7, };
+const int k_residual_jacobian_rows[] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, };
+const int k_residual_jacobian_cols[] = {0, 1, 2, 3, 4, 5, 6, 7, 0, 1, 2, 3, 4, 5, 7, };
 const int k_lagrangian_hessian_rows[] = {0, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 5, 5, };
 const int k_lagrangian_hessian_cols[] = {0, 0, 1, 0, 1, 2, 0, 1, 3, 0, 1, 0, 1, };
 const int k_output_jacobian_rows[] = {0, 0, 1, 1, };
@@ -537,7 +625,7 @@ const biodyn::ModelInfo& info() {
       .reduced_outputs = reduced_outputs,
       .output_jacobian = output_jacobian,
       .output_hessian = output_hessian,
-      .residual_jacobian_nnz = 13,
+      .residual_jacobian_nnz = 15,
       .residual_jacobian_rows = k_residual_jacobian_rows,
       .residual_jacobian_cols = k_residual_jacobian_cols,
       .lagrangian_hessian_nnz = 13,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 
 namespace biodyn::gen {
@@ -266,7 +267,11 @@ void jacobian_form(const Model& model, const Coordinates& coordinates, Dynamics&
     contributions[kind][contribution].columns.emplace_back(it->second, r);
   };
 
-  for (const auto& s : model.segments) {
+  // contribution index of each segment per kind (none: no mass or no motion)
+  std::vector<std::optional<size_t>> contribution_of[2] = {std::vector<std::optional<size_t>>(model.segments.size()),
+                                                           std::vector<std::optional<size_t>>(model.segments.size())};
+  for (size_t segment = 0; segment < model.segments.size(); ++segment) {
+    const Segment& s = model.segments[segment];
     const auto jx = coordinates.gradient(s.com_x), jy = coordinates.gradient(s.com_y);
     const auto jw = coordinates.gradient(s.angle);
     std::set<int> moved;
@@ -274,6 +279,7 @@ void jacobian_form(const Model& model, const Coordinates& coordinates, Dynamics&
     for (const auto& [i, e] : jy) moved.insert(i);
     if (!moved.empty() && !s.mass.is_zero()) {
       const size_t c = contributions[0].size();
+      contribution_of[0][segment] = c;
       contributions[0].push_back({s.mass, {}, {}});
       for (int i : moved) {
         const auto x = jx.find(i), y = jy.find(i);
@@ -282,6 +288,7 @@ void jacobian_form(const Model& model, const Coordinates& coordinates, Dynamics&
     }
     if (!jw.empty() && !s.inertia.is_zero()) {
       const size_t c = contributions[1].size();
+      contribution_of[1][segment] = c;
       contributions[1].push_back({s.inertia, {}, {}});
       for (const auto& [i, e] : jw) add_column(1, i, {e}, c);
     }
@@ -290,6 +297,35 @@ void jacobian_form(const Model& model, const Coordinates& coordinates, Dynamics&
   // Items of the running sums: a (kind, component, what) tag each.
   auto tag = [](int kind, size_t component, int what) { return (what * 2 + kind) * 4 + static_cast<int>(component); };
   const ex gravity[2] = {model.gravity_x, model.gravity_y};
+  // The kinetic energy from the velocities as running sums over the
+  // directions, v_s = sum_c r_sc d_c q'_c (the energy kernel; O(N) for a chain).
+  std::vector<ex> kinetic(model.segments.size(), 0);
+  for (int kind = 0; kind < 2; ++kind) {
+    const auto& dirs = directions[kind];
+    const size_t width = kind == 0 ? 2 : 1;
+    for (size_t segment = 0; segment < model.segments.size(); ++segment) {
+      if (!contribution_of[kind][segment]) continue;
+      const Contribution& c = contributions[kind][*contribution_of[kind][segment]];
+      GiNaC::exvector squares;
+      for (size_t k = 0; k < width; ++k) {
+        std::vector<size_t> unit_set;
+        GiNaC::exvector terms;
+        auto item = [&](size_t id) { return dirs[id].components[k] * model.coordinates[dirs[id].coordinate].qd; };
+        for (const auto& [id, r] : c.columns) {
+          if (r == 1) {
+            unit_set.push_back(id);
+          } else {
+            terms.push_back(r * item(id));
+          }
+        }
+        terms.push_back(sums.sum(tag(kind, k, 3), unit_set, item, false));
+        const ex v = sums.name(GiNaC::add(terms));
+        squares.push_back(v * v);
+      }
+      kinetic[segment] += c.weight * GiNaC::add(squares) / 2;
+    }
+  }
+  d.kinetic = kinetic;
   for (int kind = 0; kind < 2; ++kind) {
     const auto& dirs = directions[kind];
     const size_t width = kind == 0 ? 2 : 1;

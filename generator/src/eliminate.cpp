@@ -524,6 +524,7 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d, 
     KernelProgram k = kernel("energy",
                              "[kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J",
                              2 * ns + 3, 1, "qv");
+    k.program.lets = d.lets;
     Lets lets(k.program);
     ex kinetic = 0, potential = 0;
     std::vector<ex> t, v;
