@@ -36,12 +36,12 @@ if(BIODYN_BENCH_SCALE_MODELS AND TARGET biodyn-gen)
   target_link_libraries(scale_bench PRIVATE biodyn_bench_scale_models benchmark::benchmark)
 endif()
 
-# biodyn against Simbody on pendulum_chain_N (bench/compare.sh). Opt-in:
+# biodyn against Simbody and MuJoCo on pendulum_chain_N (bench/compare.sh). Opt-in:
 # the large chains are generated and compiled only for this benchmark
 # (g++ -O2 needs about 150 s and 2.3 GB of memory for the kernels of
 # pendulum_chain_60), never in the default build and tests.
 #   -DBIODYN_BENCH_CHAINS="5;10;20;40;60"   chain sizes (empty: off)
-#   needs the generator and Simbody (Debian libsimbody-dev)
+#   needs the generator, Simbody (Debian libsimbody-dev) and MuJoCo (libmujoco-dev)
 set(BIODYN_BENCH_CHAINS "" CACHE STRING "pendulum_chain_N sizes for simbody_bench (empty: not built)")
 if(BIODYN_BENCH_CHAINS)
   if(NOT TARGET biodyn-gen)
@@ -65,6 +65,15 @@ if(BIODYN_BENCH_CHAINS)
   target_compile_options(biodyn_simbody_chain PRIVATE -UNDEBUG)
   target_include_directories(biodyn_simbody_chain PRIVATE ${Simbody_INCLUDE_DIR})
   target_link_libraries(biodyn_simbody_chain PUBLIC ${Simbody_LIBRARIES})
+  # MuJoCo (Debian libmujoco-dev): the same chain with hinge joints. Found
+  # by header and library: Debian's mujocoConfig.cmake names an include
+  # folder of libqhull-dev, which MuJoCo's C API does not need.
+  find_path(BIODYN_MUJOCO_INCLUDE mujoco/mujoco.h REQUIRED)
+  find_library(BIODYN_MUJOCO_LIBRARY mujoco REQUIRED)
+  add_library(biodyn_mujoco_chain STATIC mujoco_chain.cpp)
+  target_include_directories(biodyn_mujoco_chain PRIVATE ${BIODYN_MUJOCO_INCLUDE})
+  target_link_libraries(biodyn_mujoco_chain PUBLIC ${BIODYN_MUJOCO_LIBRARY})
   add_executable(simbody_bench simbody_bench.cpp)
-  target_link_libraries(simbody_bench PRIVATE biodyn_bench_chains biodyn_simbody_chain benchmark::benchmark)
+  target_link_libraries(simbody_bench PRIVATE biodyn_bench_chains biodyn_simbody_chain biodyn_mujoco_chain
+                                              benchmark::benchmark)
 endif()

@@ -20,6 +20,7 @@ packages=(
   clang-14 libclang-rt-14-dev         # scripts/fuzz.sh: libFuzzer targets under the sanitizers
   time                                # scripts/test.sh: CPU time of each step
   libsimbody-dev                      # bench/compare.sh only: the right-hand side against Simbody
+  libmujoco-dev                       # bench/compare.sh only: ... and against MuJoCo
   gnuplot-nox                         # plots
   python3 python3-numpy python3-scipy python3-sympy  # independent reference checks
   python3-dev pybind11-dev python3-pytest     # the Python module (python/) and its tests
