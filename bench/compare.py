@@ -2,7 +2,8 @@
 """The table of bench/compare.sh: runs SymPy (bench/sympy_chain.py, each run
 in its own process under a CPU-time limit), cross-checks SymPy's
 accelerations with `biodyn eval` on pendulum_chain_10, and prints the ratios
-against derive_bench and simbody_bench (their JSON files in --out)."""
+against derive_bench, the compile times and simbody_bench (biodyn, Simbody and
+MuJoCo; their JSON files in --out)."""
 import argparse
 import json
 import os
@@ -51,7 +52,8 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--biodyn", required=True)
     ap.add_argument("--cap", type=int, default=600)
-    ap.add_argument("--derive-n", type=int, nargs="+", default=[5, 10, 20, 40])
+    ap.add_argument("--derive-n", type=int, nargs="+", default=[5, 10, 20, 40, 60])
+    ap.add_argument("--sympy-n", type=int, nargs="*", default=[5, 10, 20, 40])
     a = ap.parse_args()
 
     derive = json.load(open(os.path.join(a.out, "derive.json")))
@@ -60,12 +62,13 @@ def main():
         if b.get("run_type") == "iteration" and "jacobian" in b["name"]:
             ours[int(b["N"])] = dict(cpu=b["cpu_time"] * scale[b["time_unit"]], ops=b["ops_after_cse"])
     process = {r["N"]: r["wall_s"] for r in json.load(open(os.path.join(a.out, "gen_process.json")))}
+    compiled = {r["N"]: r for r in json.load(open(os.path.join(a.out, "compile.json")))}
 
     sympy = {}
     with open(os.path.join(a.out, "sympy.jsonl"), "w") as log:
         for method in ("kane", "lagrange"):
             capped = False
-            for n in a.derive_n:
+            for n in a.sympy_n:
                 # Beyond a capped size the run would be capped too; not rerun.
                 r = None if capped else run_sympy(method, n, a.cap, check=(n == 10))
                 capped = r is None
@@ -79,17 +82,22 @@ def main():
 
     print()
     print("(i) derive + emit, pendulum_chain_N: CPU s per run (SymPy: equations of motion, then CSE + C code)")
-    print(f"{'N':>3} {'biodyn':>8} {'gen proc':>8} {'Kane':>9} {'Lagrange':>9} {'Kane/biodyn':>11} "
-          f"{'Lagr/biodyn':>11} {'ops biodyn':>10} {'ops Kane':>9}")
+    print(f"{'N':>3} {'biodyn':>8} {'gen proc':>8} {'g++ -O2':>8} {'MB':>5} {'Kane':>9} {'Lagrange':>9} "
+          f"{'Kane/biodyn':>11} {'Lagr/biodyn':>11} {'ops biodyn':>10} {'ops Kane':>9}")
     for n in a.derive_n:
         o = ours.get(n)
         k, l = sympy.get(("kane", n)), sympy.get(("lagrange", n))
-        t = lambda r: f"{r['total_s']:.3f}" if r else f">{a.cap}"
-        ratio = lambda r: (f"{r['total_s'] / o['cpu']:.0f}" if r else f">{a.cap / o['cpu']:.0f}") if o else "-"
-        print(f"{n:>3} {o['cpu'] if o else float('nan'):8.4f} {process.get(n, float('nan')):8.3f} {t(k):>9} {t(l):>9} "
+        run = n in a.sympy_n
+        t = lambda r: (f"{r['total_s']:.3f}" if r else f">{a.cap}") if run else "-"
+        ratio = lambda r: ((f"{r['total_s'] / o['cpu']:.0f}" if r else f">{a.cap / o['cpu']:.0f}") if o else "-") \
+            if run else "-"
+        c = compiled.get(n, {})
+        print(f"{n:>3} {o['cpu'] if o else float('nan'):8.4f} {process.get(n, float('nan')):8.3f} "
+              f"{c.get('cpu_s', float('nan')):8.2f} {c.get('peak_mb', 0):5} {t(k):>9} {t(l):>9} "
               f"{ratio(k):>11} {ratio(l):>11} {o['ops'] if o else 0:>10.0f} {k['ops_after_cse'] if k else '-':>9}")
     print("(biodyn: derive_bench CPU s, parse + derive + kernels + emit; gen proc: wall s of `biodyn-gen chain N` "
-          "plus `biodyn-gen FILE`; >X: the SymPy run hit the CPU cap X s)")
+          "plus `biodyn-gen FILE`; g++ -O2: CPU s and peak MB of compiling the emitted .cpp; >X: the SymPy run hit "
+          "the CPU cap X s; -: not run)")
 
     simbody = json.load(open(os.path.join(a.out, "simbody.json")))
     med = {}
@@ -98,19 +106,20 @@ def main():
             _, who, n = b["run_name"].split("/")
             med[(who, int(n))] = b["cpu_time"] * scale[b["time_unit"]] * 1e9
     print()
-    print("(ii) right-hand side qdd(q, qd, u), pendulum_chain_N: ns per evaluation (CPU, median of 5)")
-    print(f"{'N':>3} {'biodyn':>10} {'Simbody':>10} {'Simbody/biodyn':>14}")
+    print("(iii) right-hand side qdd(q, qd, u), pendulum_chain_N: ns per evaluation (CPU, median of 5)")
+    print(f"{'N':>3} {'biodyn':>10} {'Simbody':>10} {'MuJoCo':>10} {'Simbody/biodyn':>14} {'MuJoCo/biodyn':>13}")
     for n in sorted({n for _, n in med}):
-        b, s = med.get(("biodyn", n)), med.get(("simbody", n))
-        print(f"{n:>3} {b:10.0f} {s:10.0f} {s / b:14.2f}")
-    print("(both agree to 1e-10 relative before timing; Simbody: set Q, U, realize(Acceleration))")
+        b, s, m = med.get(("biodyn", n)), med.get(("simbody", n)), med.get(("mujoco", n))
+        print(f"{n:>3} {b:10.0f} {s:10.0f} {m:10.0f} {s / b:14.2f} {m / b:13.2f}")
+    print("(all agree with biodyn before timing, see simbody_bench's output; Simbody: set Q, U, "
+          "realize(Acceleration); MuJoCo: set qpos, qvel, mj_forward)")
 
     # The tables of docs/performance.md, for bench/update_docs.py.
     from update_docs import load_average, machine_line
     machine = machine_line(os.environ.get("BIODYN_BENCH_LOAD_START", "?"), load_average())
     fmt = lambda x: f"{x:.3g}"
-    rows = [machine, "", "| N | biodyn [s] | SymPy Kane [s] | SymPy Lagrange [s] | Kane / biodyn | Lagrange / biodyn |",
-            "|---|---|---|---|---|---|"]
+    rows = [machine, "", "| N | biodyn [s] | g++ -O2 [s] | g++ [MB] | SymPy Kane [s] | SymPy Lagrange [s] | "
+            "Kane / biodyn | Lagrange / biodyn |", "|---|---|---|---|---|---|---|---|"]
     for n in a.derive_n:
         o = ours.get(n)
         if not o:
@@ -118,16 +127,22 @@ def main():
         cells = []
         for method in ("kane", "lagrange"):
             r = sympy.get((method, n))
-            cells.append((fmt(r["total_s"]), f"{r['total_s'] / o['cpu']:.0f}") if r else
-                         (f"> {a.cap} (capped)", f"> {a.cap / o['cpu']:.0f}"))
-        rows.append(f"| {n} | {o['cpu']:.3g} | {cells[0][0]} | {cells[1][0]} | {cells[0][1]} | {cells[1][1]} |")
+            if n not in a.sympy_n:
+                cells.append(("-", "-"))
+            else:
+                cells.append((fmt(r["total_s"]), f"{r['total_s'] / o['cpu']:.0f}") if r else
+                             (f"> {a.cap} (capped)", f"> {a.cap / o['cpu']:.0f}"))
+        c = compiled.get(n, {})
+        rows.append(f"| {n} | {o['cpu']:.3g} | {c.get('cpu_s', '-')} | {c.get('peak_mb', '-')} | {cells[0][0]} | "
+                    f"{cells[1][0]} | {cells[0][1]} | {cells[1][1]} |")
     tables = os.path.join(here, "..", "results", "bench", "tables")
     os.makedirs(tables, exist_ok=True)
     open(os.path.join(tables, "compare_sympy.md"), "w").write("\n".join(rows) + "\n")
-    rows = [machine, "", "| N | biodyn [ns] | Simbody [ns] | Simbody / biodyn |", "|---|---|---|---|"]
+    rows = [machine, "", "| N | biodyn [ns] | Simbody [ns] | MuJoCo [ns] | Simbody / biodyn | MuJoCo / biodyn |",
+            "|---|---|---|---|---|---|"]
     for n in sorted({n for _, n in med}):
-        b, s = med.get(("biodyn", n)), med.get(("simbody", n))
-        rows.append(f"| {n} | {b:.0f} | {s:.0f} | {s / b:.2f} |")
+        b, s, m = med.get(("biodyn", n)), med.get(("simbody", n)), med.get(("mujoco", n))
+        rows.append(f"| {n} | {b:.0f} | {s:.0f} | {m:.0f} | {s / b:.2f} | {m / b:.2f} |")
     open(os.path.join(tables, "compare_simbody.md"), "w").write("\n".join(rows) + "\n")
 
 

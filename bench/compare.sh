@@ -1,40 +1,43 @@
 #!/usr/bin/env bash
 # Side-by-side benchmarks on the planar chain pendulum_chain_N, one run, one
-# table of ratios (docs/performance.md, "biodyn against SymPy and Simbody"):
+# table of ratios (docs/performance.md, "biodyn against SymPy, Simbody and
+# MuJoCo"):
 #
-#   (i)  derive + emit: biodyn-gen (derive_bench: parse, derive, kernels,
-#        emit; and the biodyn-gen process end to end) against SymPy's
-#        KanesMethod and LagrangesMethod (bench/sympy_chain.py: equations of
-#        motion, then CSE and C printing), N = 5, 10, 20, 40
-#   (ii) right-hand side qdd(q, qd, u): biodyn::forward_dynamics against
-#        Simbody (bench/simbody_bench.cpp, same chain with pin joints, checked
-#        to agree to 1e-10 first), N = 5, 10, 20, 40, 60
+#   (i)   derive + emit: biodyn-gen (derive_bench: parse, derive, kernels,
+#         emit; and the biodyn-gen process end to end), N = 5 ... 60, against
+#         SymPy's KanesMethod and LagrangesMethod (bench/sympy_chain.py:
+#         equations of motion, then CSE and C printing), N = 5, 10, 20, 40
+#   (ii)  compile: g++ -O2 -c of each chain's emitted .cpp, CPU s and peak MB
+#   (iii) right-hand side qdd(q, qd, u): biodyn::forward_dynamics against
+#         Simbody and MuJoCo (bench/simbody_bench.cpp, the same chain with pin
+#         or hinge joints, checked to agree to 1e-10 first), N = 5 ... 60
 #
 #   bench/compare.sh [BUILD_DIR]        (default: build-bench/ in the source tree)
 #
 # BUILD_DIR is the benchmark's own build: configured with
 # -DBIODYN_BENCH_CHAINS="5;10;20;40;60" (the big chain models are generated
-# and compiled only there; pendulum_chain_60's kernels alone take about 150 s
-# and 2.3 GB in g++ -O2) and without tests.
+# and compiled only there) and without tests.
 #
 # Environment:
 #   BIODYN_BENCH_SYMPY_CAP   CPU-time cap per SymPy run in s (default 300);
 #                            a capped run is reported as "> cap"
-#   BIODYN_BENCH_DERIVE_N    chain sizes of (i) (default "5 10 20 40")
-#   BIODYN_BENCH_RHS_N       chain sizes of (ii) (default "5 10 20 40 60")
+#   BIODYN_BENCH_DERIVE_N    chain sizes of (i) and (ii) for biodyn (default "5 10 20 40 60")
+#   BIODYN_BENCH_SYMPY_N     chain sizes of (i) for SymPy (default "5 10 20 40"; "" for none)
+#   BIODYN_BENCH_RHS_N       chain sizes of (iii) (default "5 10 20 40 60")
 #
-# Writes results/bench/compare/: derive.json, simbody.json, sympy.jsonl,
-# gen_process.json, table.txt, and the tables of docs/performance.md in
-# results/bench/tables/compare_{sympy,simbody}.md (bench/update_docs.py).
-# Benchmarks measure; only a failed
-# cross-check (SymPy or Simbody against biodyn) makes this exit non-zero.
+# Writes results/bench/compare/: derive.json, simbody.json (all three
+# engines), sympy.jsonl, gen_process.json, compile.json, table.txt, and the
+# tables of docs/performance.md in results/bench/tables/compare_{sympy,simbody}.md
+# (bench/update_docs.py). Benchmarks measure; only a failed cross-check
+# (SymPy, Simbody or MuJoCo against biodyn) makes this exit non-zero.
 set -euo pipefail
 
 src="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$src/build-bench}"
 out="$src/results/bench/compare"
 py=/usr/bin/python3
-derive_ns="${BIODYN_BENCH_DERIVE_N:-5 10 20 40}"
+derive_ns="${BIODYN_BENCH_DERIVE_N:-5 10 20 40 60}"
+sympy_ns="${BIODYN_BENCH_SYMPY_N-5 10 20 40}"
 rhs_ns="${BIODYN_BENCH_RHS_N:-5 10 20 40 60}"
 cap="${BIODYN_BENCH_SYMPY_CAP:-300}"
 mkdir -p "$out"
@@ -75,11 +78,23 @@ for n in $derive_ns; do
 done
 (IFS=,; echo "[${records[*]}]") >"$out/gen_process.json"
 
-echo "== (ii) simbody_bench (checks the accelerations first)"
+echo "== (ii) g++ -O2 -c of the emitted kernels (CPU s, peak MB)"
+records=()
+for n in $derive_ns; do
+  /usr/bin/time -f "%U %M" -o "$tmp/time" g++ -std=c++20 -O2 -c -I"$src/runtime/include" -I"$tmp/gen$n" \
+    "$tmp/gen$n/pendulum_chain_$n.cpp" -o "$tmp/gen$n/pendulum_chain_$n.o"
+  read -r cpu kb <"$tmp/time"
+  echo "   N = $n: $cpu s, $((kb / 1024)) MB, $(stat -c %s "$tmp/gen$n/pendulum_chain_$n.cpp") bytes"
+  records+=("{\"N\": $n, \"cpu_s\": $cpu, \"peak_mb\": $((kb / 1024)), \"bytes\": $(stat -c %s "$tmp/gen$n/pendulum_chain_$n.cpp")}")
+done
+(IFS=,; echo "[${records[*]}]") >"$out/compile.json"
+
+echo "== (iii) simbody_bench: biodyn, Simbody, MuJoCo (checks the accelerations first)"
 filter="rhs/.*/($(echo "$rhs_ns" | tr ' ' '|'))\$"
 "$build/bench/simbody_bench" --benchmark_filter="$filter" --benchmark_repetitions=5 --benchmark_min_time=0.2 \
   --benchmark_report_aggregates_only=true --benchmark_out="$out/simbody.json" --benchmark_out_format=json
 
 echo "== (i) SymPy (cap $cap s CPU per run) and the table"
-"$py" "$src/bench/compare.py" --out "$out" --biodyn "$build/cli/biodyn" --cap "$cap" --derive-n $derive_ns |
+"$py" "$src/bench/compare.py" --out "$out" --biodyn "$build/cli/biodyn" --cap "$cap" --derive-n $derive_ns \
+  --sympy-n $sympy_ns |
   tee "$out/table.txt"

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 #include <sstream>
@@ -187,6 +188,55 @@ TEST(Chain, ModelFileHasOneCoordinateInputAndSegmentPerLink) {
   EXPECT_EQ(m.inputs.size(), 7u);
   EXPECT_EQ(m.segments.size(), 7u);
   EXPECT_TRUE(m.constraints.empty());
+}
+
+// Issue 14: the Jacobian form's running sums. Doubling a chain multiplies the
+// mass matrix's operations after CSE by about 4 (N^2 entries of a few
+// operations each; the plain sum over segments made it 8) and the forcing's
+// by about 2 (O(N) running sums; it was N^2 to N^3). The energy's kinetic part
+// is O(N) too, its potential reads the centres of mass as the model writes
+// them (sums of up to N terms), so it grows by less than 4 (was 4).
+TEST(Chain, KernelOperationsGrowNoFasterThanTheEntries) {
+  auto ops = [](int n) {
+    const Model m = parse_model_text(pendulum_chain_yaml(n), "chain.yaml");
+    const Dynamics d = derive(m, Derivation::kJacobian);
+    const EmittedModel e = emit_model(m, build_kernels(m, d, OptimalControlKernels::kNo), "jacobian", sparsity_of(m, d));
+    std::map<std::string, double> out;
+    for (const auto& k : e.kernels) out[k.name] = k.ops_after_cse;
+    return out;
+  };
+  auto small = ops(16), large = ops(32);
+  EXPECT_LT(large["mass_matrix"] / small["mass_matrix"], 4.4);
+  EXPECT_LT(large["forcing"] / small["forcing"], 2.3);
+  EXPECT_LT(large["energy"] / small["energy"], 3.2);
+  EXPECT_LT(large["reduced_dynamics"] / small["reduced_dynamics"], 4.4);
+}
+
+// The two derivations agree on a chain of unequal links at a folded state
+// (the grouping by directions and their rational factors r is exercised by
+// the half-length centres of mass; unequal parameters catch an index slip).
+TEST(Chain, JacobianFormWithRunningSumsMatchesLagrangeOnUnequalLinks) {
+  const Model model = parse_model_text(pendulum_chain_yaml(7), "chain7.yaml");
+  const Dynamics lagrange = derive(model, Derivation::kLagrange);
+  const Dynamics jacobian = derive(model, Derivation::kJacobian);
+  EXPECT_FALSE(jacobian.lets.empty());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  GiNaC::exmap values;
+  for (const auto& p : model.parameters) values[p.symbol] = p.value * (1.0 + 0.5 * unit(rng));
+  for (const auto& c : model.coordinates) {
+    values[c.q] = 2.0 * unit(rng);
+    values[c.qd] = 3.0 * unit(rng);
+  }
+  const size_t n = model.coordinates.size();
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = 0; j < n; ++j) {
+      const double a = value(lagrange.mass_matrix(i, j), values);
+      EXPECT_NEAR(value(inline_lets(jacobian, jacobian.mass_matrix(i, j)), values), a, 1e-12 * std::max(1.0, std::abs(a)));
+    }
+    const double f = value(lagrange.forcing(i, 0), values);
+    EXPECT_NEAR(value(inline_lets(jacobian, jacobian.forcing(i, 0)), values), f, 1e-12 * std::max(1.0, std::abs(f)));
+  }
 }
 
 // ----- issue 6: ladders, patterns, splitting ----------------------------------
