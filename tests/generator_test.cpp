@@ -305,10 +305,15 @@ TEST(Split, PartsPassValuesForwardAndWriteEveryOutputOnce) {
   const EmittedModel whole = emit_model(m, kernels, "jacobian", sparsity_of(m, d));
   const EmittedModel split = emit_model(m, kernels, "jacobian", sparsity_of(m, d), 2000);
   EXPECT_EQ(whole.source.find("_part"), std::string::npos);
-  const size_t begin = split.source.find("// mass_matrix in ");
+  // The large mass matrix of a model without constraints is a view of the
+  // fused kernel (M_r = M at offset 0), compiled once.
+  EXPECT_NE(split.source.find("  reduced_dynamics(args, all);\n  for (int k = 0; k < 36; ++k) out[k] = all[0 + k];"),
+            std::string::npos);
+  EXPECT_EQ(whole.source.find("(a view of"), std::string::npos);
+  const size_t begin = split.source.find("// reduced_dynamics in ");
   ASSERT_NE(begin, std::string::npos);
-  const std::string code = split.source.substr(begin, split.source.find("\nvoid mass_matrix(", begin) - begin);
-  EXPECT_GT(count_of(code, "[[gnu::noinline]] void mass_matrix_part"), 2u);
+  const std::string code = split.source.substr(begin, split.source.find("\nvoid reduced_dynamics(", begin) - begin);
+  EXPECT_GT(count_of(code, "[[gnu::noinline]] void reduced_dynamics_part"), 2u);
   std::set<std::string> written;
   std::istringstream lines(code);
   for (std::string line; std::getline(lines, line);) {

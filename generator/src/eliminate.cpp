@@ -451,6 +451,12 @@ std::vector<KernelProgram> build_kernels(const Model& model, const Dynamics& d, 
   };
   direct("mass_matrix", "M, nq x nq, column-major", d.mass_matrix, "q");
   direct("forcing", "F, nq: gravity, velocity products and passive loads", d.forcing, "qv");
+  if (nd == 0) {
+    // The fused kernel holds M_r = M and F_r = F at offsets 0 and ni^2: a
+    // large chain's M and F are compiled once, there (emit_model).
+    out[out.size() - 2].view_of = out[out.size() - 1].view_of = "reduced_dynamics";
+    out[out.size() - 1].view_offset = ni * ni;
+  }
   direct("input_matrix", "B, nq x nu, column-major: generalised force per unit input", d.input_matrix, "q");
   direct("constraints", "phi, nd", d.constraints, "q");
   direct("constraint_jacobian", "J = dphi/dq, nd x nq, column-major", d.constraint_jacobian, "q");

@@ -139,6 +139,16 @@ EmittedModel emit_model(const Model& model, const std::vector<KernelProgram>& ke
     const bool reads = uses("q") || uses("qd") || uses("qdd") || uses("u") || uses("p") || uses("lambda");
     s << "// " << k.doc << ".\n// Operations: " << body.ops_before_cse << " as trees, " << body.ops_after_cse
       << " after CSE.\n";
+    if (body.code.size() > split_above && !k.view_of.empty()) {
+      const auto of = std::find_if(kernels.begin(), kernels.end(), [&](const KernelProgram& o) { return o.name == k.view_of; });
+      if (of == kernels.end() || of->absent || !of->alias_of.empty())
+        throw std::logic_error(k.name + ": a view of the missing kernel " + k.view_of);
+      s << "// (a view of " << k.view_of << ", which computes these values with others: the code is compiled once)\n"
+        << "void " << k.name << "(const biodyn::KernelArgs& args, double* __restrict out) {\n"
+        << "  thread_local double all[" << of->rows * of->cols << "];\n  " << k.view_of << "(args, all);\n"
+        << "  for (int k = 0; k < " << k.rows * k.cols << "; ++k) out[k] = all[" << k.view_offset << " + k];\n}\n\n";
+      continue;
+    }
     if (body.code.size() > split_above) {
       s << split_kernel(k.name, body.code, std::min(kPartBytes, split_above / 2));
       continue;

@@ -36,6 +36,12 @@ struct KernelProgram {
   /// Not emitted: its ModelInfo entry is null and the runtime computes the
   /// quantity from the full kernels (the reduced kernels of large loops).
   bool absent = false;
+  /// When not empty and the kernel's own code would be split (large
+  /// models), it is emitted as a view: it calls this kernel (which computes
+  /// the same values among others) and copies `rows * cols` outputs from
+  /// `view_offset`, so the large code is compiled once.
+  std::string view_of;
+  int view_offset = 0;
 };
 
 }  // namespace biodyn::gen
