@@ -108,6 +108,22 @@ class RunningSums {
     return named;
   }
 
+  // sum over (t, r) of r item(t): the items with r = 1 as a running sum.
+  ex weighted(int tag, const std::vector<std::pair<size_t, numeric>>& pairs, const std::function<ex(size_t)>& item,
+              bool drop_first) {
+    std::vector<size_t> unit_set;
+    GiNaC::exvector terms;
+    for (const auto& [t, r] : pairs) {
+      if (r == 1) {
+        unit_set.push_back(t);
+      } else {
+        terms.push_back(r * item(t));
+      }
+    }
+    terms.push_back(sum(tag, unit_set, item, drop_first));
+    return GiNaC::add(terms);
+  }
+
   ex name(const ex& value) {
     if (!named_ || GiNaC::is_a<GiNaC::symbol>(value) || GiNaC::is_a<GiNaC::numeric>(value)) return value;
     GiNaC::symbol s("sum_" + std::to_string(d_.lets.size()));
@@ -308,18 +324,8 @@ void jacobian_form(const Model& model, const Coordinates& coordinates, Dynamics&
       const Contribution& c = contributions[kind][*contribution_of[kind][segment]];
       GiNaC::exvector squares;
       for (size_t k = 0; k < width; ++k) {
-        std::vector<size_t> unit_set;
-        GiNaC::exvector terms;
         auto item = [&](size_t id) { return dirs[id].components[k] * model.coordinates[dirs[id].coordinate].qd; };
-        for (const auto& [id, r] : c.columns) {
-          if (r == 1) {
-            unit_set.push_back(id);
-          } else {
-            terms.push_back(r * item(id));
-          }
-        }
-        terms.push_back(sums.sum(tag(kind, k, 3), unit_set, item, false));
-        const ex v = sums.name(GiNaC::add(terms));
+        const ex v = sums.name(sums.weighted(tag(kind, k, 3), c.columns, item, false));
         squares.push_back(v * v);
       }
       kinetic[segment] += c.weight * GiNaC::add(squares) / 2;
@@ -332,18 +338,8 @@ void jacobian_form(const Model& model, const Coordinates& coordinates, Dynamics&
     // a_s - g of every segment: a running sum over its directions with r = 1.
     for (Contribution& c : contributions[kind]) {
       for (size_t k = 0; k < width; ++k) {
-        std::vector<size_t> unit_set;
-        GiNaC::exvector terms;
-        for (const auto& [id, r] : c.columns) {
-          if (r == 1) {
-            unit_set.push_back(id);
-          } else {
-            terms.push_back(r * dirs[id].rate[k]);
-          }
-        }
-        terms.push_back(sums.sum(tag(kind, k, 0), unit_set, [&](size_t id) { return dirs[id].rate[k]; }, false));
-        if (kind == 0) terms.push_back(-gravity[k]);
-        c.acceleration.push_back(sums.name(GiNaC::add(terms)));
+        const ex a = sums.weighted(tag(kind, k, 0), c.columns, [&](size_t id) { return dirs[id].rate[k]; }, false);
+        c.acceleration.push_back(sums.name(kind == 0 ? a - gravity[k] : a));
       }
     }
     const auto& parts = contributions[kind];
@@ -351,18 +347,8 @@ void jacobian_form(const Model& model, const Coordinates& coordinates, Dynamics&
     for (const Direction& a : dirs) {
       std::vector<ex> load;
       for (size_t k = 0; k < width; ++k) {
-        std::vector<size_t> unit_set;
-        GiNaC::exvector terms;
         auto item = [&](size_t s) { return parts[s].weight * parts[s].acceleration[k]; };
-        for (const auto& [s, r] : a.segments) {
-          if (r == 1) {
-            unit_set.push_back(s);
-          } else {
-            terms.push_back(r * item(s));
-          }
-        }
-        terms.push_back(sums.sum(tag(kind, k, 1), unit_set, item, true));
-        load.push_back(GiNaC::add(terms));
+        load.push_back(sums.weighted(tag(kind, k, 1), a.segments, item, true));
       }
       GiNaC::exvector terms;
       for (size_t k = 0; k < width; ++k)
@@ -376,30 +362,21 @@ void jacobian_form(const Model& model, const Coordinates& coordinates, Dynamics&
         for (size_t ia : of_coordinate[kind][i]) {
           for (size_t ib : of_coordinate[kind][j]) {
             const Direction &a = dirs[ia], &b = dirs[ib];
-            std::vector<size_t> unit_set;
-            GiNaC::exvector coefficient;
-            // both segment lists ascend: merge
+            // the common segments with r_sa r_sb (both lists ascend: merge)
+            std::vector<std::pair<size_t, numeric>> common;
             auto p = a.segments.begin(), q = b.segments.begin();
-            bool common = false;
             while (p != a.segments.end() && q != b.segments.end()) {
               if (p->first < q->first) {
                 ++p;
               } else if (q->first < p->first) {
                 ++q;
               } else {
-                common = true;
-                const numeric r = p->second * q->second;
-                if (r == 1) {
-                  unit_set.push_back(p->first);
-                } else {
-                  coefficient.push_back(r * parts[p->first].weight);
-                }
+                common.emplace_back(p->first, p->second * q->second);
                 ++p, ++q;
               }
             }
-            if (!common) continue;
-            coefficient.push_back(sums.sum(tag(kind, 0, 2), unit_set, [&](size_t s) { return parts[s].weight; }, true));
-            const ex c = GiNaC::add(coefficient);
+            if (common.empty()) continue;
+            const ex c = sums.weighted(tag(kind, 0, 2), common, [&](size_t s) { return parts[s].weight; }, true);
             if (c.is_zero()) continue;
             if (ia == ib) {
               entry.push_back(c * GiNaC::pow(a.factor, 2) * dot(a.unit, a.unit));
