@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
 #include <sstream>
@@ -59,11 +60,13 @@ TEST_P(EveryModelFile, LagrangeAndJacobianDerivationsAgree) {
     double scale_m = 0, scale_f = 0, error_m = 0, error_f = 0;
     for (size_t i = 0; i < n; ++i) {
       for (size_t j = 0; j < n; ++j) {
-        const double a = value(lagrange.mass_matrix(i, j), values), b = value(jacobian.mass_matrix(i, j), values);
+        const double a = value(lagrange.mass_matrix(i, j), values);
+        const double b = value(inline_lets(jacobian, jacobian.mass_matrix(i, j)), values);
         error_m = std::max(error_m, std::abs(a - b));
         scale_m = std::max(scale_m, std::abs(b));
       }
-      const double a = value(lagrange.forcing(i, 0), values), b = value(jacobian.forcing(i, 0), values);
+      const double a = value(lagrange.forcing(i, 0), values);
+      const double b = value(inline_lets(jacobian, jacobian.forcing(i, 0)), values);
       error_f = std::max(error_f, std::abs(a - b));
       scale_f = std::max(scale_f, std::abs(b));
     }
@@ -79,10 +82,10 @@ TEST_P(EveryModelFile, KineticEnergyIsQuadraticFormOfMassMatrix) {
   std::mt19937 rng(2);
   const GiNaC::exmap values = random_values(model, rng);
   double kinetic = 0, quadratic = 0;
-  for (const auto& t : d.kinetic) kinetic += value(t, values);
+  for (const auto& t : d.kinetic) kinetic += value(inline_lets(d, t), values);
   for (size_t i = 0; i < model.coordinates.size(); ++i)
     for (size_t j = 0; j < model.coordinates.size(); ++j)
-      quadratic += 0.5 * value(d.mass_matrix(i, j), values) * value(model.coordinates[i].qd, values) *
+      quadratic += 0.5 * value(inline_lets(d, d.mass_matrix(i, j)), values) * value(model.coordinates[i].qd, values) *
                    value(model.coordinates[j].qd, values);
   EXPECT_NEAR(kinetic, quadratic, 1e-12 * std::max(1.0, kinetic));
 }
@@ -187,6 +190,55 @@ TEST(Chain, ModelFileHasOneCoordinateInputAndSegmentPerLink) {
   EXPECT_TRUE(m.constraints.empty());
 }
 
+// Issue 14: the Jacobian form's running sums. Doubling a chain multiplies the
+// mass matrix's operations after CSE by about 4 (N^2 entries of a few
+// operations each; the plain sum over segments made it 8) and the forcing's
+// by about 2 (O(N) running sums; it was N^2 to N^3). The energy's kinetic part
+// is O(N) too, its potential reads the centres of mass as the model writes
+// them (sums of up to N terms), so it grows by less than 4 (was 4).
+TEST(Chain, KernelOperationsGrowNoFasterThanTheEntries) {
+  auto ops = [](int n) {
+    const Model m = parse_model_text(pendulum_chain_yaml(n), "chain.yaml");
+    const Dynamics d = derive(m, Derivation::kJacobian);
+    const EmittedModel e = emit_model(m, build_kernels(m, d, OptimalControlKernels::kNo), "jacobian", sparsity_of(m, d));
+    std::map<std::string, double> out;
+    for (const auto& k : e.kernels) out[k.name] = k.ops_after_cse;
+    return out;
+  };
+  auto small = ops(16), large = ops(32);
+  EXPECT_LT(large["mass_matrix"] / small["mass_matrix"], 4.4);
+  EXPECT_LT(large["forcing"] / small["forcing"], 2.3);
+  EXPECT_LT(large["energy"] / small["energy"], 3.2);
+  EXPECT_LT(large["reduced_dynamics"] / small["reduced_dynamics"], 4.4);
+}
+
+// The two derivations agree on a chain of unequal links at a folded state
+// (the grouping by directions and their rational factors r is exercised by
+// the half-length centres of mass; unequal parameters catch an index slip).
+TEST(Chain, JacobianFormWithRunningSumsMatchesLagrangeOnUnequalLinks) {
+  const Model model = parse_model_text(pendulum_chain_yaml(7), "chain7.yaml");
+  const Dynamics lagrange = derive(model, Derivation::kLagrange);
+  const Dynamics jacobian = derive(model, Derivation::kJacobian);
+  EXPECT_FALSE(jacobian.lets.empty());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  GiNaC::exmap values;
+  for (const auto& p : model.parameters) values[p.symbol] = p.value * (1.0 + 0.5 * unit(rng));
+  for (const auto& c : model.coordinates) {
+    values[c.q] = 2.0 * unit(rng);
+    values[c.qd] = 3.0 * unit(rng);
+  }
+  const size_t n = model.coordinates.size();
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = 0; j < n; ++j) {
+      const double a = value(lagrange.mass_matrix(i, j), values);
+      EXPECT_NEAR(value(inline_lets(jacobian, jacobian.mass_matrix(i, j)), values), a, 1e-12 * std::max(1.0, std::abs(a)));
+    }
+    const double f = value(lagrange.forcing(i, 0), values);
+    EXPECT_NEAR(value(inline_lets(jacobian, jacobian.forcing(i, 0)), values), f, 1e-12 * std::max(1.0, std::abs(f)));
+  }
+}
+
 // ----- issue 6: ladders, patterns, splitting ----------------------------------
 
 size_t count_of(const std::string& text, const std::string& what) {
@@ -253,10 +305,15 @@ TEST(Split, PartsPassValuesForwardAndWriteEveryOutputOnce) {
   const EmittedModel whole = emit_model(m, kernels, "jacobian", sparsity_of(m, d));
   const EmittedModel split = emit_model(m, kernels, "jacobian", sparsity_of(m, d), 2000);
   EXPECT_EQ(whole.source.find("_part"), std::string::npos);
-  const size_t begin = split.source.find("// mass_matrix in ");
+  // The large mass matrix of a model without constraints is a view of the
+  // fused kernel (M_r = M at offset 0), compiled once.
+  EXPECT_NE(split.source.find("  reduced_dynamics(args, all);\n  for (int k = 0; k < 36; ++k) out[k] = all[0 + k];"),
+            std::string::npos);
+  EXPECT_EQ(whole.source.find("(a view of"), std::string::npos);
+  const size_t begin = split.source.find("// reduced_dynamics in ");
   ASSERT_NE(begin, std::string::npos);
-  const std::string code = split.source.substr(begin, split.source.find("\nvoid mass_matrix(", begin) - begin);
-  EXPECT_GT(count_of(code, "[[gnu::noinline]] void mass_matrix_part"), 2u);
+  const std::string code = split.source.substr(begin, split.source.find("\nvoid reduced_dynamics(", begin) - begin);
+  EXPECT_GT(count_of(code, "[[gnu::noinline]] void reduced_dynamics_part"), 2u);
   std::set<std::string> written;
   std::istringstream lines(code);
   for (std::string line; std::getline(lines, line);) {
