@@ -50,6 +50,7 @@ const std::vector<CommandHelp>& commands() {
         {"--until", "NAME=VALUE,...", "stop when a coordinate or output reaches a value, e.g. theta4=2pi"},
         {"--rtol", "R", "relative tolerance of the integrator (default 1e-8)"},
         {"--atol", "A", "absolute tolerance of the integrator (default 1e-10)"},
+        {"--integrator", "NAME", "runge-kutta (ARKODE, the default) or adams (CVODE) (docs/simulation.md)"},
         {"--interval", "DT", "time between output rows in s (default 0.01)"},
         {"--max-rows", "N", "the most rows the table may have (default 1000000)"},
         {"--out", "CSV", "the table's path (default results/simulate_MODEL.csv)"},

@@ -105,6 +105,8 @@ int command_simulate(const Options& o) {
   SimulationOptions options;
   options.rtol = parse_option_number(o, "--rtol", 1e-8);
   options.atol = parse_option_number(o, "--atol", 1e-10);
+  if (auto it = o.values.find("--integrator"); it != o.values.end())
+    options.integrator = parse_integrator(it->second);
   const double t_end = parse_option_number(o, "--t-end", 0.0);
   const double interval = parse_option_number(o, "--interval", 0.01);
   if (!(interval >= 0)) throw Error("--interval must be >= 0 (0: every integrator step), got " + std::to_string(interval));

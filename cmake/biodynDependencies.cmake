@@ -4,7 +4,7 @@
 # find_dependency)), so a consumer of biodyn::runtime and biodyn::optimize
 # finds the same ones and writes no include paths.
 #   Eigen3::Eigen                      (public: in biodyn's headers)
-#   SUNDIALS::cvode_shared, ...        (the integrator)
+#   SUNDIALS::cvode_shared, arkode_shared, ... (the integrators)
 #   biodyn::suitesparse                (KLU, CHOLMOD, SPQR: Debian ships no CMake package)
 #   PkgConfig::IPOPT, yaml-cpp         (optimize)
 include_guard(GLOBAL)

@@ -268,4 +268,74 @@ TEST(Simulate, LoopFailureDuringRunNamesTimeAndState) {
   }
 }
 
+// The two integrators on the same problems: the Runge-Kutta path, which
+// integrates the dependent coordinates with the velocity map and projects
+// them after each step, gives the revolution (an event on the state) and the
+// drive (an event on an output) of a fine Adams run, at the default
+// tolerances, with far fewer loop solves; the loops stay closed at every
+// row and the projection's corrections stay below the error weights.
+TEST(Simulate, RungeKuttaMatchesAdamsAndClosesTheLoopsOnlyPerStep) {
+  struct Case {
+    Model model;
+    Eigen::VectorXd u;
+    Event event;
+    double q0;
+  };
+  const Model cyclist = Model(biodyn::find_model("bicycle_1dof")).with_parameter("J_f", 0.5);
+  const Model rower(biodyn::find_model("rowing_legs"));
+  const std::vector<Case> cases = {
+      {cyclist, Eigen::VectorXd::Zero(4),
+       {"revolution", Event::Source::kCoordinate, cyclist.coordinate_index("theta4"), M_PI / 2 + 2 * M_PI, +1, true},
+       M_PI / 2},
+      {rower, Eigen::VectorXd::Constant(1, 100.0),
+       {"finish", Event::Source::kOutput, rower.output_index("knee_angle"), 164 * M_PI / 180, +1, true},
+       66.6 * M_PI / 180}};
+  for (const Case& c : cases) {
+    biodyn::ConstantInputs inputs(c.u);
+    const double rate = c.model.name() == std::string("rowing_legs") ? 0.0 : 8.0;
+    auto event_time = [&](biodyn::SimulationOptions options, long* rhs, long* solves, double* worst_residual) {
+      Simulator sim(c.model, inputs, options);
+      sim.set_events({c.event});
+      sim.reset(0.0, &c.q0, &rate);
+      double worst = 0;
+      const double t = sim.run(10.0, 0.0, [&](double, Data& data) {
+        worst = std::max(worst, biodyn::constraint_residual(c.model, data));
+      });
+      EXPECT_EQ(sim.fired().size(), 1u) << c.model.name();
+      if (rhs) *rhs = sim.rhs_evaluations();
+      if (solves) *solves = sim.loop_solves();
+      if (worst_residual) *worst_residual = worst;
+      if (options.integrator == biodyn::Integrator::kRungeKutta) {
+        EXPECT_GT(sim.largest_projection(), 0.0) << c.model.name();
+        EXPECT_LT(sim.largest_projection(), 10.0) << c.model.name();
+      } else {
+        EXPECT_EQ(sim.largest_projection(), 0.0);
+      }
+      return t;
+    };
+    const double reference =
+        event_time({.rtol = 1e-13, .atol = 1e-15, .integrator = biodyn::Integrator::kAdams}, nullptr, nullptr, nullptr);
+    long rhs = 0, solves = 0;
+    double residual = 1;
+    const double rk = event_time({.integrator = biodyn::Integrator::kRungeKutta}, &rhs, &solves, &residual);
+    const double adams = event_time({.integrator = biodyn::Integrator::kAdams}, nullptr, nullptr, nullptr);
+    // As accurate as the Adams run at the same tolerances (its error is 4e-8 s for both).
+    EXPECT_LT(std::abs(rk - reference), std::max(1e-8, std::abs(adams - reference))) << c.model.name();
+    EXPECT_LT(residual, 1e-12) << c.model.name() << ": the loops at the rows";
+    EXPECT_LT(solves, rhs / 2) << c.model.name() << ": loop solves per step, not per right-hand side";
+    // A tighter run converges to the reference: the event is refined to the
+    // accuracy of the steps, not of ARKODE's interpolant.
+    const double fine =
+        event_time({.rtol = 1e-12, .atol = 1e-14, .integrator = biodyn::Integrator::kRungeKutta}, nullptr, nullptr, nullptr);
+    EXPECT_NEAR(fine, reference, 1e-11) << c.model.name();
+  }
+}
+
+TEST(Simulate, IntegratorNames) {
+  for (auto i : {biodyn::Integrator::kAdams, biodyn::Integrator::kRungeKutta})
+    EXPECT_EQ(biodyn::parse_integrator(biodyn::integrator_name(i)), i);
+  EXPECT_EQ(biodyn::SimulationOptions{}.integrator, biodyn::Integrator::kAdams);
+  EXPECT_THROW(biodyn::parse_integrator("rk4"), biodyn::Error);
+}
+
 }  // namespace

@@ -1,5 +1,6 @@
 #include "biodyn/simulate.hpp"
 
+#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
@@ -170,37 +172,92 @@ void check_finite_power(const Model& model, const Data& data, double power, doub
 
 }  // namespace
 
+const char* integrator_name(Integrator integrator) {
+  return integrator == Integrator::kAdams ? "adams" : "runge-kutta";
+}
+
+Integrator parse_integrator(const std::string& name) {
+  if (name == "adams") return Integrator::kAdams;
+  if (name == "runge-kutta") return Integrator::kRungeKutta;
+  throw Error("unknown integrator '" + name + "' (expected adams or runge-kutta)");
+}
+
+// One of CVODE (Adams) or ARKODE (explicit Runge-Kutta), behind the few
+// calls the simulator makes; their flags and modes have the same values
+// (CV_NORMAL = ARK_NORMAL, CV_ROOT_RETURN = ARK_ROOT_RETURN, ...).
 struct Simulator::Impl {
   SUNContext context = nullptr;
   void* cvode = nullptr;
+  void* arkode = nullptr;  ///< ERKStep memory (Integrator::kRungeKutta)
   N_Vector y = nullptr;
   SUNNonlinearSolver solver = nullptr;
-  int size = 0;
+  // kRungeKutta: the ends of the last two accepted steps (ARKODE reports a
+  // root after the step past it), where an event's refinement starts.
+  double step_t[2] = {0, 0};
+  N_Vector step_y[2] = {nullptr, nullptr};
+  void* refiner = nullptr;  ///< a second ERKStep for refine_event
+  void record_step(double t, N_Vector y, bool restart) {
+    std::swap(step_y[0], step_y[1]);
+    step_t[0] = step_t[1];
+    step_t[1] = t;
+    N_VScale(1.0, y, step_y[1]);
+    if (restart) {
+      step_t[0] = t;
+      N_VScale(1.0, y, step_y[0]);
+    }
+  }
   ~Impl() {
+    for (N_Vector v : step_y)
+      if (v) N_VDestroy(v);
     if (cvode) CVodeFree(&cvode);
+    if (arkode) ERKStepFree(&arkode);
+    if (refiner) ERKStepFree(&refiner);
     if (solver) SUNNonlinSolFree(solver);
     if (y) N_VDestroy(y);
     if (context) SUNContext_Free(&context);
   }
+  std::string flag_name(int flag) const {
+    char* name = arkode ? ERKStepGetReturnFlagName(flag) : CVodeGetReturnFlagName(flag);  // allocated by SUNDIALS
+    const std::string text = name ? name : std::to_string(flag);
+    std::free(name);
+    return text;
+  }
+  // A setup call's flag: anything but success is a defect or an invalid
+  // option, never ignored.
+  void check(int flag, const char* call) const {
+    if (flag < 0) throw Error(std::string("SUNDIALS: ") + call + " failed (" + flag_name(flag) + ")");
+  }
+  long counter(int (*cv)(void*, long*), int (*ark)(void*, long*), const char* call) const {
+    long n = 0;
+    check(arkode ? ark(arkode, &n) : cv(cvode, &n), call);
+    return n;
+  }
 };
+
+// Verner's 8-stage 6(5) pair: of ARKODE's explicit tables the fewest
+// right-hand sides for a revolution of the cyclist at rtol 1e-8 with the
+// event time within 1e-8 s (bench/simulate_bench; docs/performance.md).
+constexpr ARKODE_ERKTableID kRungeKuttaTable = ARKODE_VERNER_8_5_6;
 
 struct SimulatorAccess {
   static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
     auto* s = static_cast<Simulator*>(user);
     try {
-      s->evaluate(t, N_VGetArrayPointer(y));
+      s->evaluate(t, N_VGetArrayPointer(y), false);
     } catch (const std::exception& e) {
       s->failure_ = e.what();
-      return -1;  // unrecoverable: CVODE stops and run() reports failure_
+      return -1;  // unrecoverable: the integrator stops and run() reports failure_
     }
-    const int ni = s->model_.num_independent();
-    double* out = N_VGetArrayPointer(ydot);
     const ModelInfo& info = s->model_.info();
-    for (int k = 0; k < ni; ++k) {
-      out[k] = s->data_.qd[info.independent_index[k]];
-      out[ni + k] = s->data_.qdd_independent[k];
+    const Simulator::StateLayout& layout = s->layout_;
+    double* out = N_VGetArrayPointer(ydot);
+    for (int k = 0; k < info.num_independent; ++k) {
+      out[layout.q_independent + k] = s->data_.qd[info.independent_index[k]];
+      out[layout.qd_independent + k] = s->data_.qdd_independent[k];
     }
-    out[2 * ni] = s->power_;
+    out[layout.work] = s->power_;
+    if (layout.q_dependent >= 0)  // the velocity map: qd_dep = A qd_ind
+      for (int r = 0; r < info.num_dependent; ++r) out[layout.q_dependent + r] = s->data_.qd[info.dependent_index[r]];
     return 0;
   }
 
@@ -214,7 +271,7 @@ struct SimulatorAccess {
       return 0;
     }
     try {
-      s->evaluate(t, N_VGetArrayPointer(y));
+      s->evaluate(t, N_VGetArrayPointer(y));  // the loops closed: events on outputs as accurate as the state
       if (s->outputs_needed_) compute_outputs(s->model_, s->data_);
     } catch (const std::exception& e) {
       s->failure_ = e.what();
@@ -226,47 +283,82 @@ struct SimulatorAccess {
     }
     return 0;
   }
+
+  // After every accepted Runge-Kutta step: the projection, and the step
+  // recorded for the refinement of events.
+  static int accepted_step(realtype t, N_Vector y, void* user) {
+    auto* s = static_cast<Simulator*>(user);
+    try {
+      if (s->layout_.q_dependent >= 0) s->project(t, N_VGetArrayPointer(y));
+    } catch (const std::exception& e) {
+      s->failure_ = e.what();
+      return -1;  // ARK_POSTPROCESS_STEP_FAIL: run() reports failure_
+    }
+    s->impl_->record_step(t, y, false);
+    return 0;
+  }
 };
-
-namespace {
-
-// A CVODE or SUNDIALS setup call's flag: anything but success is a defect or
-// an invalid option, never ignored.
-void check_cvode(int flag, const char* call) {
-  if (flag >= 0) return;
-  char* name = CVodeGetReturnFlagName(flag);  // allocated by SUNDIALS
-  const std::string text = name ? name : std::to_string(flag);
-  std::free(name);
-  throw Error(std::string("SUNDIALS: ") + call + " failed (" + text + ")");
-}
-
-}  // namespace
 
 Simulator::Simulator(const Model& model, const InputSchedule& inputs, SimulationOptions options)
     : model_(model), inputs_(inputs), options_(options), data_(model), impl_(std::make_unique<Impl>()) {
   if (!(options_.rtol > 0) || !(options_.atol > 0))
     throw Error(std::string(model.name()) + ": tolerances must be positive (rtol " + std::to_string(options_.rtol) +
                 ", atol " + std::to_string(options_.atol) + ")");
-  impl_->size = 2 * model.num_independent() + 1;
-  if (SUNContext_Create(nullptr, &impl_->context) != 0) throw Error("SUNDIALS: cannot create a context");
-  impl_->y = N_VNew_Serial(impl_->size, impl_->context);
-  impl_->cvode = CVodeCreate(CV_ADAMS, impl_->context);
-  if (!impl_->y || !impl_->cvode) throw Error("SUNDIALS: cannot create the integrator");
-  N_VConst(0.0, impl_->y);
-  // Silenced first, so that a failed call below is reported once, by check_cvode.
-  check_cvode(CVodeSetErrHandlerFn(
-                  impl_->cvode, [](int, const char*, const char*, char*, void*) {}, nullptr),  // run() reports errors
-              "CVodeSetErrHandlerFn");
-  check_cvode(CVodeInit(impl_->cvode, SimulatorAccess::rhs, 0.0, impl_->y), "CVodeInit");
-  check_cvode(CVodeSetUserData(impl_->cvode, this), "CVodeSetUserData");
-  check_cvode(CVodeSStolerances(impl_->cvode, options_.rtol, options_.atol), "CVodeSStolerances");
+  const ModelInfo& info = model.info();
+  const int ni = info.num_independent, nd = info.num_dependent;
+  const bool rk = options_.integrator == Integrator::kRungeKutta;
+  // The state: [q_ind, qd_ind, work] and, where the Runge-Kutta integrator
+  // carries them (reduced kernels give the velocity map), q_dep.
+  layout_.q_independent = 0;
+  layout_.qd_independent = ni;
+  layout_.work = 2 * ni;
+  layout_.size = 2 * ni + 1;
+  if (rk && info.reduced_dynamics && nd > 0) {
+    layout_.q_dependent = layout_.size;
+    layout_.size += nd;
+  }
+  accepted_y_ = Eigen::VectorXd::Zero(layout_.size);
+  Impl& m = *impl_;
+  if (SUNContext_Create(nullptr, &m.context) != 0) throw Error("SUNDIALS: cannot create a context");
+  m.y = N_VNew_Serial(layout_.size, m.context);
+  if (!m.y) throw Error("SUNDIALS: cannot create the state vector");
+  N_VConst(0.0, m.y);
+  if (rk) {
+    m.arkode = ERKStepCreate(SimulatorAccess::rhs, 0.0, m.y, m.context);
+    if (!m.arkode) throw Error("SUNDIALS: cannot create the integrator");
+    m.check(ERKStepSetErrHandlerFn(
+                m.arkode, [](int, const char*, const char*, char*, void*) {}, nullptr),  // run() reports errors
+            "ERKStepSetErrHandlerFn");
+    m.check(ERKStepSetUserData(m.arkode, this), "ERKStepSetUserData");
+    m.check(ERKStepSStolerances(m.arkode, options_.rtol, options_.atol), "ERKStepSStolerances");
+    // An 8th-order pair: at rtol 1e-8 a revolution of the cyclist takes
+    // about 20 steps (bench/simulate_bench).
+    m.check(ERKStepSetTableNum(m.arkode, kRungeKuttaTable), "ERKStepSetTableNum");
+    m.check(ERKStepSetMaxNumSteps(m.arkode, options_.max_steps), "ERKStepSetMaxNumSteps");
+    if (options_.max_step > 0) m.check(ERKStepSetMaxStep(m.arkode, options_.max_step), "ERKStepSetMaxStep");
+    for (N_Vector& v : m.step_y) {
+      v = N_VClone(m.y);
+      if (!v) throw Error("SUNDIALS: cannot create the state vector");
+    }
+    m.check(ERKStepSetPostprocessStepFn(m.arkode, SimulatorAccess::accepted_step), "ERKStepSetPostprocessStepFn");
+    return;
+  }
+  m.cvode = CVodeCreate(CV_ADAMS, m.context);
+  if (!m.cvode) throw Error("SUNDIALS: cannot create the integrator");
+  // Silenced first, so that a failed call below is reported once, by check.
+  m.check(CVodeSetErrHandlerFn(
+              m.cvode, [](int, const char*, const char*, char*, void*) {}, nullptr),  // run() reports errors
+          "CVodeSetErrHandlerFn");
+  m.check(CVodeInit(m.cvode, SimulatorAccess::rhs, 0.0, m.y), "CVodeInit");
+  m.check(CVodeSetUserData(m.cvode, this), "CVodeSetUserData");
+  m.check(CVodeSStolerances(m.cvode, options_.rtol, options_.atol), "CVodeSStolerances");
   // Mechanical systems at these tolerances are not stiff: Adams with
   // fixed-point iteration needs no Jacobian.
-  impl_->solver = SUNNonlinSol_FixedPoint(impl_->y, 0, impl_->context);
-  if (!impl_->solver) throw Error("SUNDIALS: cannot create the fixed-point solver");
-  check_cvode(CVodeSetNonlinearSolver(impl_->cvode, impl_->solver), "CVodeSetNonlinearSolver");
-  check_cvode(CVodeSetMaxNumSteps(impl_->cvode, options_.max_steps), "CVodeSetMaxNumSteps");
-  if (options_.max_step > 0) check_cvode(CVodeSetMaxStep(impl_->cvode, options_.max_step), "CVodeSetMaxStep");
+  m.solver = SUNNonlinSol_FixedPoint(m.y, 0, m.context);
+  if (!m.solver) throw Error("SUNDIALS: cannot create the fixed-point solver");
+  m.check(CVodeSetNonlinearSolver(m.cvode, m.solver), "CVodeSetNonlinearSolver");
+  m.check(CVodeSetMaxNumSteps(m.cvode, options_.max_steps), "CVodeSetMaxNumSteps");
+  if (options_.max_step > 0) m.check(CVodeSetMaxStep(m.cvode, options_.max_step), "CVodeSetMaxStep");
 }
 
 Simulator::~Simulator() = default;
@@ -283,47 +375,58 @@ void Simulator::set_events(std::vector<Event> events) {
     const int* ind = model_.info().independent_index;
     const int* found = std::find(ind, ind + model_.num_independent(), e.index);
     if (e.source == Event::Source::kCoordinate && found != ind + model_.num_independent())
-      event_state_index_.push_back(static_cast<int>(found - ind));
+      event_state_index_.push_back(layout_.q_independent + static_cast<int>(found - ind));
   }
   events_on_state_ = !events_.empty() && event_state_index_.size() == events_.size();
-  check_cvode(CVodeRootInit(impl_->cvode, static_cast<int>(events_.size()),
-                            events_.empty() ? nullptr : SimulatorAccess::roots),
-              "CVodeRootInit");
+  Impl& m = *impl_;
+  const int n = static_cast<int>(events_.size());
+  CVRootFn g = events_.empty() ? nullptr : SimulatorAccess::roots;
+  m.check(m.arkode ? ERKStepRootInit(m.arkode, n, g) : CVodeRootInit(m.cvode, n, g), "RootInit");
   if (!events_.empty()) {
     std::vector<int> directions;
     for (const auto& e : events_) directions.push_back(e.direction);
-    check_cvode(CVodeSetRootDirection(impl_->cvode, directions.data()), "CVodeSetRootDirection");
+    m.check(m.arkode ? ERKStepSetRootDirection(m.arkode, directions.data())
+                     : CVodeSetRootDirection(m.cvode, directions.data()),
+            "SetRootDirection");
   }
 }
 
-void Simulator::evaluate(double t, const double* y) {
+void Simulator::evaluate(double t, const double* y, bool close) {
   const ModelInfo& info = model_.info();
   const int ni = info.num_independent, nd = info.num_dependent;
-  // Predictor for the position solve, from the last evaluation: along the
-  // motion the dependent coordinates follow q_dep(t + h) = q_dep + A qd_ind h
-  // + b h^2 / 2 + O(h^3) (qdd_dep = A qdd_ind + b). With dq_ind = qd_ind s
-  // + (the rest), q_dep += A dq_ind + b s^2 / 2 starts Newton within
-  // O(h^3) of the solution on the trajectory (and on its branch).
-  if (predictor_ready_) {
+  const StateLayout& L = layout_;
+  if (L.q_dependent >= 0) {
+    // Integrated with the velocity map (and projected at every accepted step).
+    for (int r = 0; r < nd; ++r) data_.q[info.dependent_index[r]] = y[L.q_dependent + r];
+  } else if (predictor_ready_) {
+    // Predictor for the position solve, from the last evaluation: along the
+    // motion the dependent coordinates follow q_dep(t + h) = q_dep + A qd_ind h
+    // + b h^2 / 2 + O(h^3) (qdd_dep = A qdd_ind + b). With dq_ind = qd_ind s
+    // + (the rest), q_dep += A dq_ind + b s^2 / 2 starts Newton within
+    // O(h^3) of the solution on the trajectory (and on its branch).
     double along = 0.0, speed = 0.0;
     for (int k = 0; k < ni; ++k) {
       const double rate = data_.qd[info.independent_index[k]];
-      along += rate * (y[k] - data_.q[info.independent_index[k]]);
+      along += rate * (y[L.q_independent + k] - data_.q[info.independent_index[k]]);
       speed += rate * rate;
     }
     const double s = speed > 0 ? along / speed : 0.0;
     for (int r = 0; r < nd; ++r) {
       double dq = 0.5 * data_.acceleration_bias[r] * s * s;
-      for (int k = 0; k < ni; ++k) dq += data_.velocity_map(r, k) * (y[k] - data_.q[info.independent_index[k]]);
+      for (int k = 0; k < ni; ++k)
+        dq += data_.velocity_map(r, k) * (y[L.q_independent + k] - data_.q[info.independent_index[k]]);
       data_.q[info.dependent_index[r]] += dq;
     }
   }
   for (int k = 0; k < ni; ++k) {
-    data_.q[info.independent_index[k]] = y[k];
-    data_.qd[info.independent_index[k]] = y[ni + k];
+    data_.q[info.independent_index[k]] = y[L.q_independent + k];
+    data_.qd[info.independent_index[k]] = y[L.qd_independent + k];
   }
-  predictor_ready_ = false;  // until A is evaluated at the new q
-  solve_positions(model_, data_);
+  if (close || L.q_dependent < 0) {
+    predictor_ready_ = false;  // until A is evaluated at the new q
+    solve_positions(model_, data_);
+    ++loop_solves_;
+  }
   if (!info.reduced_dynamics) {
     // Large loops without reduced kernels: the dependent rates and the
     // augmented system numerically, the power from the full kernels.
@@ -346,8 +449,36 @@ void Simulator::evaluate(double t, const double* y) {
   // Power of the inputs and the passive loads: qd . (B u + Q_p), with
   // qd . B u = qd_ind . B_r u.
   power_ = data_.passive_power;
-  for (int k = 0; k < ni; ++k) power_ += y[ni + k] * data_.reduced_input_matrix.row(k).dot(data_.u);
+  for (int k = 0; k < ni; ++k) power_ += y[L.qd_independent + k] * data_.reduced_input_matrix.row(k).dot(data_.u);
   check_finite_power(model_, data_, power_, t);
+}
+
+void Simulator::project(double t, double* y) {
+  const ModelInfo& info = model_.info();
+  const int ni = info.num_independent, nd = info.num_dependent;
+  for (int k = 0; k < ni; ++k) data_.q[info.independent_index[k]] = y[layout_.q_independent + k];
+  for (int r = 0; r < nd; ++r) data_.q[info.dependent_index[r]] = y[layout_.q_dependent + r];
+  solve_positions(model_, data_);
+  ++loop_solves_;
+  // The correction is the drift of one step off the loops, of the order of
+  // its local error: in units of the error weights it stays below 1. Far
+  // more means the velocity map was integrated where it does not hold.
+  double worst = 0.0;
+  for (int r = 0; r < nd; ++r) {
+    const double q = data_.q[info.dependent_index[r]], integrated = y[layout_.q_dependent + r];
+    worst = std::max(worst, std::abs(q - integrated) / (options_.rtol * std::abs(q) + options_.atol));
+    y[layout_.q_dependent + r] = q;
+  }
+  largest_projection_ = std::max(largest_projection_, worst);
+  if (!(worst <= kProjectionLimit)) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "%s: the loops drifted by %.3g times the tolerances in one step at t = %.9g s (a singular "
+                  "configuration near?)",
+                  model_.name(), worst, t);
+    throw Error(std::string(buf) + " at " + describe_configuration(model_, data_.q));
+  }
+  accepted_q_ = data_.q;
 }
 
 void Simulator::reset(double t0, const double* q_independent, const double* qd_independent) {
@@ -369,39 +500,92 @@ void Simulator::reset(double t0, std::span<const double> q_independent, std::spa
 void Simulator::reset_from_data(double t0) {
   predictor_ready_ = false;  // data_ may have been replaced
   const ModelInfo& info = model_.info();
-  const int ni = info.num_independent;
   double* y = N_VGetArrayPointer(impl_->y);
-  for (int k = 0; k < ni; ++k) {
-    y[k] = data_.q[info.independent_index[k]];
-    y[ni + k] = data_.qd[info.independent_index[k]];
+  for (int k = 0; k < info.num_independent; ++k) {
+    y[layout_.q_independent + k] = data_.q[info.independent_index[k]];
+    y[layout_.qd_independent + k] = data_.qd[info.independent_index[k]];
   }
-  y[2 * ni] = 0.0;
+  y[layout_.work] = 0.0;
+  if (layout_.q_dependent >= 0)
+    for (int r = 0; r < info.num_dependent; ++r) y[layout_.q_dependent + r] = data_.q[info.dependent_index[r]];
   t_ = t0;
   fired_.clear();
   failure_.clear();
-  check_cvode(CVodeReInit(impl_->cvode, t0, impl_->y), "CVodeReInit");
+  loop_solves_ = 0;
+  largest_projection_ = 0.0;
+  Impl& m = *impl_;
+  m.check(m.arkode ? ERKStepReInit(m.arkode, SimulatorAccess::rhs, t0, m.y) : CVodeReInit(m.cvode, t0, m.y), "ReInit");
+  if (m.arkode) m.record_step(t0, m.y, true);
   evaluate(t0, y);
   accepted_q_ = data_.q;
+  std::memcpy(accepted_y_.data(), y, sizeof(double) * layout_.size);
 }
 
-double Simulator::work() const { return N_VGetArrayPointer(impl_->y)[2 * model_.num_independent()]; }
+double Simulator::work() const { return N_VGetArrayPointer(impl_->y)[layout_.work]; }
 
-long Simulator::steps() const {
-  long n = 0;
-  check_cvode(CVodeGetNumSteps(impl_->cvode, &n), "CVodeGetNumSteps");
-  return n;
-}
+long Simulator::steps() const { return impl_->counter(CVodeGetNumSteps, ERKStepGetNumSteps, "GetNumSteps"); }
 
 long Simulator::rhs_evaluations() const {
-  long n = 0;
-  check_cvode(CVodeGetNumRhsEvals(impl_->cvode, &n), "CVodeGetNumRhsEvals");
-  return n;
+  return impl_->counter(CVodeGetNumRhsEvals, ERKStepGetNumRhsEvals, "GetNumRhsEvals");
+}
+
+// ARKODE locates a root on its interpolant, whose error (at the large steps
+// of a high-order method) is far above the steps' own: the event time is
+// refined by the secant method on the event function, each value from one
+// step of the same Runge-Kutta method (a second ERKStep, so the integration
+// goes on undisturbed) from the last accepted step before the root, the
+// bracket [that step, the interpolated root] to start. t_ and the state y
+// become those at the event.
+void Simulator::refine_event(int event) {
+  Impl& m = *impl_;
+  if (!m.refiner) {
+    m.refiner = ERKStepCreate(SimulatorAccess::rhs, 0.0, m.y, m.context);
+    if (!m.refiner) throw Error("SUNDIALS: cannot create the integrator");
+    m.check(ERKStepSetErrHandlerFn(
+                m.refiner, [](int, const char*, const char*, char*, void*) {}, nullptr),
+            "ERKStepSetErrHandlerFn");
+    m.check(ERKStepSetUserData(m.refiner, this), "ERKStepSetUserData");
+    m.check(ERKStepSetTableNum(m.refiner, kRungeKuttaTable), "ERKStepSetTableNum");
+  }
+  std::vector<double> g(events_.size());
+  const auto value = [&](double t, N_Vector state) {
+    if (SimulatorAccess::roots(t, state, g.data(), this) != 0) throw Error(failure_);
+    return g[event];
+  };
+  const int from = m.step_t[1] < t_ ? 1 : 0;  // the last accepted step before the root
+  const double t0 = m.step_t[from];
+  const N_Vector y0 = m.step_y[from];
+  const auto step_to = [&](double t) {
+    m.check(ERKStepReset(m.refiner, t0, y0), "ERKStepReset");
+    m.check(ERKStepSetFixedStep(m.refiner, t - t0), "ERKStepSetFixedStep");
+    m.check(ERKStepSetStopTime(m.refiner, t), "ERKStepSetStopTime");
+    realtype reached = t0;
+    const int flag = ERKStepEvolve(m.refiner, t, m.y, &reached, ARK_ONE_STEP);
+    if (flag < 0)
+      throw Error(std::string(model_.name()) + ": locating the event '" + events_[event].name + "' failed (" +
+                  m.flag_name(flag) + (failure_.empty() ? "" : ": " + failure_) + ")");
+    return value(t, m.y);
+  };
+  double ta = t0, ga = value(t0, y0);
+  double tb = t_, gb = step_to(tb);
+  for (int iteration = 0; iteration < 8 && gb != 0.0 && gb != ga; ++iteration) {
+    const double t = tb - gb * (tb - ta) / (gb - ga);
+    if (!(t > t0) || std::abs(t - tb) <= 1e-14 * std::max(1.0, std::abs(tb))) break;
+    ta = tb, ga = gb;
+    tb = t, gb = step_to(tb);
+  }
+  t_ = tb;  // y holds the state of the last step_to, at tb
 }
 
 double Simulator::run(double t_end, double interval, const Observer& observe) {
   if (!(t_end > t_)) throw Error(std::string(model_.name()) + ": the end time must be after the start time");
-  check_cvode(CVodeSetStopTime(impl_->cvode, t_end), "CVodeSetStopTime");
-  double* y = N_VGetArrayPointer(impl_->y);
+  Impl& m = *impl_;
+  m.check(m.arkode ? ERKStepSetStopTime(m.arkode, t_end) : CVodeSetStopTime(m.cvode, t_end), "SetStopTime");
+  // Rows at output times come from ARKODE's Hermite interpolant: degree 5
+  // keeps them as accurate as the steps (two more right-hand sides a step);
+  // stepping alone needs it only to bracket events, which are then refined.
+  if (m.arkode) m.check(ERKStepSetInterpolantDegree(m.arkode, interval > 0 ? 5 : 3), "ERKStepSetInterpolantDegree");
+  double* y = N_VGetArrayPointer(m.y);
   // An observer's error (a non-finite energy or output, a refused row) says when.
   const auto notify = [&] {
     try {
@@ -417,25 +601,34 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
   if (observe) notify();
   double next = interval > 0 ? t_ + interval : t_end;
   std::vector<int> found(events_.size());
+  const int mode = interval > 0 ? CV_NORMAL : CV_ONE_STEP;
   while (t_ < t_end) {
     // An output time within rounding of the end is the end (no row twice).
     const double target = interval > 0 && next < t_end - 1e-9 * interval ? next : t_end;
     realtype reached = t_;
-    const int flag = CVode(impl_->cvode, target, impl_->y, &reached, interval > 0 ? CV_NORMAL : CV_ONE_STEP);
+    const int flag =
+        m.arkode ? ERKStepEvolve(m.arkode, target, m.y, &reached, mode) : CVode(m.cvode, target, m.y, &reached, mode);
     if (flag < 0) {
-      char* flag_name = CVodeGetReturnFlagName(flag);  // allocated by SUNDIALS
       char buf[160];
       std::snprintf(buf, sizeof buf, "%s: the integration failed at t = %.9g s (%s)", model_.name(), reached,
-                    flag_name);
-      std::free(flag_name);
+                    m.flag_name(flag).c_str());
+      // The state at the last accepted step, its loops closed (only the
+      // projection keeps it: the other path closes them per right-hand side).
+      if (layout_.q_dependent < 0) {
+        try {
+          evaluate(t_, accepted_y_.data());
+          accepted_q_ = data_.q;
+        } catch (const std::exception&) {  // the last configuration that closed stays
+        }
+      }
       char accepted[64];
       std::snprintf(accepted, sizeof accepted, "last accepted state at t = %.9g s: ", t_);
       // When the dynamics failed, their own message names the configuration;
-      // otherwise CVODE gave up (too many steps, repeated error or
+      // otherwise the integrator gave up (too many steps, repeated error or
       // convergence failures: usually a singular configuration near), and
       // the last accepted state says where.
       const bool dynamics_failed = flag == CV_RHSFUNC_FAIL || flag == CV_UNREC_RHSFUNC_ERR || flag == CV_RTFUNC_FAIL ||
-                                   flag == CV_REPTD_RHSFUNC_ERR;
+                                   flag == CV_REPTD_RHSFUNC_ERR || (m.arkode && flag == ARK_POSTPROCESS_STEP_FAIL);
       throw Error(std::string(buf) + ": " +
                   (dynamics_failed && !failure_.empty()
                        ? failure_
@@ -443,20 +636,31 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
                              (failure_.empty() ? "" : "; the last failed evaluation: " + failure_)));
     }
     t_ = reached;
-    evaluate(t_, y);
-    accepted_q_ = data_.q;
+    std::memcpy(accepted_y_.data(), y, sizeof(double) * layout_.size);
     bool stop = false;
     if (flag == CV_ROOT_RETURN) {
-      check_cvode(CVodeGetRootInfo(impl_->cvode, found.data()), "CVodeGetRootInfo");
+      m.check(m.arkode ? ERKStepGetRootInfo(m.arkode, found.data()) : CVodeGetRootInfo(m.cvode, found.data()),
+              "GetRootInfo");
+      if (m.arkode) {
+        const int first = static_cast<int>(std::find_if(found.begin(), found.end(), [](int f) { return f != 0; }) - found.begin());
+        refine_event(first);
+        std::memcpy(accepted_y_.data(), y, sizeof(double) * layout_.size);
+      }
       for (size_t k = 0; k < events_.size(); ++k) {
         if (found[k] == 0) continue;
         fired_.push_back({static_cast<int>(k), t_});
         stop |= events_[k].terminal;
       }
     }
-    if (observe && (flag != CV_SUCCESS || interval <= 0 || t_ >= next - 1e-12 * std::max(1.0, std::abs(next)) || t_ >= t_end))
-      notify();
-    if (interval > 0 && t_ >= next - 1e-12 * std::max(1.0, std::abs(next))) next += interval;
+    const bool at_output = interval > 0 && t_ >= next - 1e-12 * std::max(1.0, std::abs(next));
+    const bool last = stop || t_ >= t_end;
+    // The full state (loops closed, dynamics) only where someone reads it.
+    if (last || (observe && (flag != CV_SUCCESS || interval <= 0 || at_output))) {
+      evaluate(t_, y);
+      accepted_q_ = data_.q;
+      if (observe) notify();
+    }
+    if (at_output) next += interval;
     if (stop) break;
   }
   return t_;

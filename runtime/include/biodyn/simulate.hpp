@@ -1,9 +1,9 @@
-// Time integration of a model with SUNDIALS CVODE: the state is the
-// independent coordinates and their rates (plus the work done by the inputs
-// and passive loads), the dependent coordinates are solved at every
-// evaluation so the loops never drift, inputs come from schedules, and events
-// (a coordinate or output reaching a value) are located by CVODE's
-// rootfinding.
+// Time integration of a model with SUNDIALS: the state is the independent
+// coordinates and their rates plus the work done by the inputs and passive
+// loads (and, with the Runge-Kutta integrator, the dependent coordinates,
+// integrated with the velocity map and projected onto the loops after every
+// accepted step); inputs come from schedules, and events (a coordinate or
+// output reaching a value) are located by the integrator's rootfinding.
 #pragma once
 
 #include <functional>
@@ -133,12 +133,28 @@ struct Event {
   bool terminal = true;
 };
 
+/// The integrator (docs/simulation.md):
+/// - kAdams: CVODE's variable-order Adams method with fixed-point iteration;
+///   the loops are closed by Newton at every right-hand side.
+/// - kRungeKutta: ARKODE's explicit Fehlberg 13-stage 7(8) pair; a model
+///   with reduced kernels integrates its dependent coordinates with the
+///   velocity map (one kernel call per right-hand side) and projects them
+///   onto the loops after every accepted step. Far less work per step for
+///   systems of a few states.
+enum class Integrator { kAdams, kRungeKutta };
+
 struct SimulationOptions {
   double rtol = 1e-8;
   double atol = 1e-10;
   double max_step = 0;  ///< s; 0: no limit
   long max_steps = 200000;
+  Integrator integrator = Integrator::kAdams;
 };
+
+/// "adams" or "runge-kutta" (the CLI's --integrator); parse_integrator is
+/// its inverse and throws Error naming the value otherwise.
+const char* integrator_name(Integrator integrator);
+Integrator parse_integrator(const std::string& name);
 
 struct EventRecord {
   int event;  ///< index into the simulator's events
@@ -184,16 +200,51 @@ class Simulator {
   /// Work done by the inputs and passive loads since reset (J).
   double work() const;
   const std::vector<EventRecord>& fired() const { return fired_; }
+  const SimulationOptions& options() const { return options_; }
   long steps() const;
   long rhs_evaluations() const;
+  /// Newton solves of the loops since reset: at every right-hand side
+  /// (kAdams) or after every accepted step and at events on outputs
+  /// (kRungeKutta).
+  long loop_solves() const { return loop_solves_; }
+  /// The largest correction of the projection onto the loops since reset,
+  /// in units of the error weights rtol |q| + atol (kRungeKutta; 0
+  /// otherwise). A step whose correction exceeds kProjectionLimit fails.
+  double largest_projection() const { return largest_projection_; }
+  static constexpr double kProjectionLimit = 100.0;
+
+  /// Where the integrator's state vector keeps what (offsets into it; -1:
+  /// not in the state). The one place that sizes the state.
+  struct StateLayout {
+    int q_independent = 0;  ///< ni coordinates
+    int qd_independent = 0; ///< ni rates
+    int work = 0;           ///< 1: the work of the inputs and passive loads
+    int q_dependent = -1;   ///< nd coordinates (kRungeKutta with reduced kernels)
+    int size = 0;
+  };
+  const StateLayout& layout() const { return layout_; }
 
  private:
   struct Impl;
   friend struct SimulatorAccess;  // the CVODE callbacks
-  // Sets data_ from the integrator state y (closing the loops), evaluates
-  // the inputs and the dynamics; the power of inputs and loads into power_.
-  void evaluate(double t, const double* y);
+  // Sets data_ from the integrator state y, closing the loops by Newton
+  // (always when the dependent coordinates are not in the state; with
+  // `close` from their integrated values otherwise), evaluates the inputs
+  // and the dynamics; the power of inputs and loads into power_.
+  void evaluate(double t, const double* y, bool close = true);
+  // Copies y's coordinates into data_.q and closes the loops.
+  void close_loops(const double* y);
+  // After an accepted Runge-Kutta step: the dependent coordinates of y
+  // projected onto the loops (Error when the correction exceeds the
+  // tolerances: the velocity map was integrated through a singularity).
+  void project(double t, double* y);
+  // kRungeKutta: the time of the event found by ARKODE's rootfinding made
+  // as accurate as the steps (t_ and the state there).
+  void refine_event(int event);
   double power_ = 0;
+  long loop_solves_ = 0;
+  double largest_projection_ = 0.0;
+  StateLayout layout_;
   bool predictor_ready_ = false;  ///< data_.velocity_map belongs to data_.q
 
   const Model model_;  ///< a copy: the caller's may be a temporary
@@ -201,6 +252,7 @@ class Simulator {
   SimulationOptions options_;
   Data data_;
   Eigen::VectorXd accepted_q_;  ///< coordinates at the last accepted step, for error messages
+  Eigen::VectorXd accepted_y_;  ///< the integrator state there
   std::vector<Event> events_;
   std::vector<EventRecord> fired_;
   bool outputs_needed_ = false;
