@@ -5,9 +5,12 @@
 # OBJECT: every study's registration is linked into each program.
 find_package(nlohmann_json 3 REQUIRED)
 file(GLOB study_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studies/*.cpp)
-add_library(biodyn_analysis OBJECT src/study.cpp src/cycling.cpp src/rowing.cpp src/revolution.cpp src/report.cpp ${study_sources})
+add_library(biodyn_analysis OBJECT src/study.cpp src/cycling.cpp src/rowing.cpp src/revolution.cpp src/report.cpp src/parallel.cpp
+            ${study_sources})
 target_include_directories(biodyn_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(biodyn_analysis PUBLIC biodyn::models nlohmann_json::nlohmann_json)
+# Threads: the searches run their independent starts on every core (parallel.hpp).
+find_package(Threads REQUIRED)
+target_link_libraries(biodyn_analysis PUBLIC biodyn::models nlohmann_json::nlohmann_json Threads::Threads)
 find_package(NLopt QUIET)
 if(NLopt_FOUND)
   target_link_libraries(biodyn_analysis PUBLIC NLopt::nlopt)

@@ -211,20 +211,88 @@ struct SwitchAngles {
 
 }  // namespace
 
-// The integration loop keeps its restart state (the switches watched either
-// way, the run of short segments) in one place, so it stays one function.
+namespace {
+
+// The inputs of the run in progress: the Simulator keeps a reference to its
+// inputs, so each run's schedule is swapped in here.
+class CurrentInputs : public InputSchedule {
+ public:
+  using InputSchedule::evaluate;
+  void evaluate(double t, const Model& model, const Data& data, double* u) const override {
+    inputs_->evaluate(t, model, data, u);
+  }
+  void set(const InputSchedule& inputs) { inputs_ = &inputs; }
+
+ private:
+  const InputSchedule* inputs_ = nullptr;
+};
+
+// The crank turned back (RunOptions::stop_when_turned_back): thrown by the
+// observer to end Simulator::run at that step.
+struct TurnedBack {};
+
+}  // namespace
+
+struct Revolver::Impl {
+  explicit Impl(const Model& m) : model(m) {}
+  const Model model;  // a copy, as the Simulator's
+  CurrentInputs inputs;
+  std::map<double, std::unique_ptr<Simulator>> simulators;  // by rtol
+  // The last start: its independent coordinates and every coordinate with
+  // the loops closed (assemble is deterministic, so reusing it changes nothing).
+  Eigen::VectorXd assembled_from, assembled;
+
+  Simulator& simulator(double rtol) {
+    auto& sim = simulators[rtol];
+    if (!sim) sim = std::make_unique<Simulator>(model, inputs, SimulationOptions{rtol, rtol * 1e-2});
+    return *sim;
+  }
+  // From rest at the independent coordinates q0.
+  void start(Simulator& sim, const Eigen::VectorXd& q0) {
+    if (assembled_from.size() != q0.size() || assembled_from != q0) {
+      const Eigen::VectorXd rest = Eigen::VectorXd::Zero(q0.size());
+      assembled_from.resize(0);  // until the loops have closed
+      sim.reset(0.0, q0.data(), rest.data());
+      assembled_from = q0;
+      assembled = sim.data().q;
+      return;
+    }
+    sim.data().q = assembled;
+    sim.data().qd.setZero();
+    sim.reset_from_data(0.0);
+  }
+};
+
+Revolver::Revolver(const Model& model) : impl_(std::make_unique<Impl>(model)) {}
+Revolver::~Revolver() = default;
+const Model& Revolver::model() const { return impl_->model; }
+
 Revolution revolve_from(const Model& model, const Schedule& schedule, const Eigen::VectorXd& q0,
                         const std::vector<ScheduledInputs::Feedback>& feedback, const RunOptions& options,
                         std::vector<Sample>* trajectory) {
+  return Revolver(model).revolve_from(schedule, q0, feedback, options, trajectory);
+}
+
+Revolution Revolver::revolve(const Schedule& schedule, double start, const RunOptions& options,
+                             std::vector<Sample>* trajectory) {
+  return revolve_from(schedule, Eigen::VectorXd::Constant(1, start), {}, options, trajectory);
+}
+
+// The integration loop keeps its restart state (the switches watched either
+// way, the run of short segments) in one place, so it stays one function.
+Revolution Revolver::revolve_from(const Schedule& schedule, const Eigen::VectorXd& q0,
+                                  const std::vector<ScheduledInputs::Feedback>& feedback, const RunOptions& options,
+                                  std::vector<Sample>* trajectory) {
+  const Model& model = impl_->model;
   const int crank_q = model.coordinate_index("theta4");
   const int crank_position = model.independent_position("theta4");
   const double start = q0[crank_position];
   const std::vector<InputChannel> channels = schedule_channels(model, schedule, options.torque);
   const SwitchAngles switches(channels);
   const ScheduledInputs inputs(model, channels, feedback);
-  Simulator sim(model, inputs, {options.rtol, options.rtol * 1e-2});
-  const Eigen::VectorXd rest = Eigen::VectorXd::Zero(q0.size());
-  sim.reset(0.0, q0.data(), rest.data());
+  impl_->inputs.set(inputs);
+  Simulator& sim = impl_->simulator(options.rtol);
+  impl_->start(sim, q0);
   const auto switch_above = [&](double x) { return switches.above(x); };
   const auto switch_below = [&](double x) { return switches.below(x); };
   Revolution r;
@@ -268,6 +336,7 @@ Revolution revolve_from(const Model& model, const Schedule& schedule, const Eige
   const double goal = start + kTwoPi;
   int short_segments = 0;  // in a row
   const auto observe = [&](double t, Data& data) {
+    if (options.stop_when_turned_back && t > 0 && !(data.qd[crank_q] > 0)) throw TurnedBack{};
     r.reached = std::max(r.reached, data.q[crank_q]);
     if (trajectory)
       trajectory->push_back(
@@ -291,6 +360,11 @@ Revolution revolve_from(const Model& model, const Schedule& schedule, const Eige
       // A search can propose anything: a run CVODE gives up on counts as
       // not finishing, from where it got to.
       r.failed = true;
+      break;
+    } catch (const TurnedBack&) {
+      r.time = sim.time();
+      r.turned_back = true;
+      work += sim.work();
       break;
     }
     work += sim.work();
@@ -324,7 +398,7 @@ Revolution revolve_from(const Model& model, const Schedule& schedule, const Eige
 // bicycle_1dof: from rest at the crank angle `start` (rad).
 Revolution revolve(const Model& model, const Schedule& schedule, double start, const RunOptions& options,
                    std::vector<Sample>* trajectory) {
-  return revolve_from(model, schedule, Eigen::VectorXd::Constant(1, start), {}, options, trajectory);
+  return Revolver(model).revolve(schedule, start, options, trajectory);
 }
 
 // A table's status cell: "completed", or why not and how far the crank got
@@ -332,7 +406,8 @@ Revolution revolve(const Model& model, const Schedule& schedule, double start, c
 std::string status_text(const Revolution& r, double start) {
   if (r.completed) return "completed";
   char buf[96];
-  std::snprintf(buf, sizeof buf, "%s after %.1f deg", r.failed ? "integration failed" : r.stalled ? "stalled" : "time limit",
+  std::snprintf(buf, sizeof buf, "%s after %.1f deg",
+                r.failed ? "integration failed" : r.stalled ? "stalled" : r.turned_back ? "turned back" : "time limit",
                 (r.reached - start) * 180 / kPi);
   return buf;
 }
@@ -436,6 +511,7 @@ RunOptions search_options(const RunOptions& final) {
   RunOptions search = final;
   search.rtol = std::max(final.rtol, 1e-8);
   search.tolerate_failures = true;
+  search.stop_when_turned_back = true;
   return search;
 }
 

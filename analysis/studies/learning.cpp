@@ -43,6 +43,7 @@
 #include "biodyn/io.hpp"
 #include "biodyn/analysis/cycling.hpp"
 #include "biodyn/analysis/nlopt_status.hpp"
+#include "biodyn/analysis/parallel.hpp"
 #include "biodyn/analysis/report.hpp"
 
 namespace biodyn::studies {
@@ -52,14 +53,15 @@ constexpr double kTwoPi = 2 * kPi;
 
 // ----- the cases ----------------------------------------------------------------
 
+// One start's searches: every revolution through one Revolver.
 struct Problem {
-  const Model& model;
+  Revolver& revolver;
   TurningPoints turning;
   RunOptions search, final;
 };
 
 double evaluate(const Problem& p, const Schedule& s, double start, const RunOptions& options) {
-  return cost(revolve(p.model, s, start, options), start, options);
+  return cost(p.revolver.revolve(s, start, options), start, options);
 }
 
 // A scan of one switch angle at lo + k spacing inside [lo, hi] (the time
@@ -100,7 +102,7 @@ LearningCase finish(const Problem& p, LearningCase r, bool polish = true) {
     r.polish_status = m.status;
   }
   r.schedule = r.make(r.x);
-  r.final = revolve(p.model, r.schedule, r.start, p.final);
+  r.final = p.revolver.revolve(r.schedule, r.start, p.final);
   return r;
 }
 
@@ -241,7 +243,8 @@ void check_perturbations(const Problem& p, LearningCase& r) {
 
 std::vector<LearningCase> learning_start(const Model& model, const TurningPoints& turning, const RunOptions& search,
                                          const RunOptions& final, double start) {
-  const Problem problem{model, turning, search, final};
+  Revolver revolver(model);
+  const Problem problem{revolver, turning, search, final};
   std::vector<LearningCase> row;
   row.push_back(analytic(problem, start, true));
   row.push_back(analytic(problem, start, false));
@@ -265,23 +268,30 @@ LearningResult compute_learning(const Model& model, const LearningOptions& optio
   result.search = search_options(options.final);
   result.starts = options.starts;
   result.turning = turning_points(model);
+  result.threads = threads_used(options.threads, options.starts);
+  // The starts are independent: on every core, each with its own Revolver.
+  result.cases.resize(options.starts);
   double fastest = INFINITY;
-  for (int k = 0; k < options.starts; ++k) {
-    const double start = kTwoPi * k / options.starts;
-    if (progress)
-      (*progress)("start " + std::to_string(k + 1) + "/" + std::to_string(options.starts) + " (theta4_0 = " +
-                  number(deg(start)) + " deg): searching 5 schedules" +
-                  (std::isfinite(fastest) ? ", fastest case 3 so far " + fixed(fastest, 4) + " s" : ""));
-    result.cases.push_back(learning_start(model, result.turning, result.search, result.final, start));
-    const LearningCase& c3 = result.cases.back()[kCase3];
-    if (c3.final.completed) fastest = std::min(fastest, c3.final.time);
-  }
+  parallel_for(
+      options.starts, options.threads,
+      [&](size_t k) {
+        result.cases[k] = learning_start(model, result.turning, result.search, result.final, kTwoPi * k / options.starts);
+      },
+      [&](size_t k, size_t finished) {
+        const LearningCase& c3 = result.cases[k][kCase3];
+        if (c3.final.completed) fastest = std::min(fastest, c3.final.time);
+        if (progress)
+          (*progress)(std::to_string(finished) + "/" + std::to_string(options.starts) + " starts searched (" +
+                      std::to_string(result.threads) + " threads)" +
+                      (std::isfinite(fastest) ? ", fastest case 3 so far " + fixed(fastest, 4) + " s" : ""));
+      });
   // The fastest start of case 3: every case's motion from there.
   for (size_t k = 0; k < result.cases.size(); ++k)
     if (result.cases[k][kCase3].final.time < result.cases[result.best_start][kCase3].final.time) result.best_start = k;
+  Revolver revolver(model);
   for (const LearningCase& r : result.cases[result.best_start]) {
     result.motion.emplace_back();
-    revolve(model, r.schedule, r.start, result.final, &result.motion.back());
+    revolver.revolve(r.schedule, r.start, result.final, &result.motion.back());
   }
   return result;
 }
@@ -582,6 +592,7 @@ void report_learning(const Model& model, const LearningResult& result, StudyOutp
   out.summary["seed_conditions"] = seed_conditions;
   out.summary["torque"] = result.final.torque;
   out.summary["starts"] = result.starts;
+  out.summary["threads"] = result.threads;
   out.summary["search_rtol"] = result.search.rtol;
   out.summary["final_rtol"] = result.final.rtol;
   out.summary["polarity"] = "+U extends: drives theta1 (hip) or the knee angle up (u_h conjugate to theta1, u_k to the knee angle)";
@@ -597,7 +608,7 @@ void report_learning(const Model& model, const LearningResult& result, StudyOutp
 namespace {
 
 void run(const StudyArgs& args, StudyOutput& out) {
-  std::vector<std::string> keys = {"torque", "starts", "time_limit", "rtol"};
+  std::vector<std::string> keys = {"torque", "starts", "time_limit", "rtol", "threads"};
   keys.insert(keys.end(), kScheduleKeys.begin(), kScheduleKeys.end());
   allow_options(args, "learning", keys);
   const auto wall_start = std::chrono::steady_clock::now();
@@ -616,6 +627,7 @@ void run(const StudyArgs& args, StudyOutput& out) {
   if (!(starts_option >= 1 && starts_option <= 360) || starts_option != std::floor(starts_option))
     throw Error("learning: starts must be a whole number from 1 to 360 (got " + number(starts_option) + ")");
   options.starts = static_cast<int>(starts_option);
+  options.threads = threads_option(args, "learning");
   report_learning(model, compute_learning(model, options, &out.progress), out);
   out.summary["wall_time"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   out.summary["units"] = units_of(out.summary, units());
@@ -628,6 +640,7 @@ BIODYN_REGISTER_STUDY(kLearning, "learning",
                       "bicycle_1dof",
                       "torque=20: bound U in N m; starts=12: starting crank angles 360/starts deg apart; "
                       "time_limit=2: s per revolution; rtol=1e-10: of the reported times (searches use 1e-8); "
+                      "threads=0: starts searched at once (0: every core; the results do not depend on it); "
                       "one schedule instead of the search: start=DEG and, per joint (hip, knee), "
                       "<joint>_on=DEG,<joint>_off=DEG (+U between) or <joint>_switch=DEG,<joint>_before=+-1, "
                       "right_opposite=0|1",

@@ -22,6 +22,7 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -89,6 +90,7 @@ struct Revolution {
   int segments = 0;            // integrations between switches
   bool stalled = false;        // held at a switch
   bool failed = false;         // the integration gave up (searches only)
+  bool turned_back = false;    // the crank stopped going forward (searches only)
 };
 
 struct RunOptions {
@@ -96,6 +98,9 @@ struct RunOptions {
   double rtol = 1e-8;
   double time_limit = 2;  // s
   bool tolerate_failures = false;
+  // Stop a run where the crank stops going forward: at the first step after
+  // the start with a crank rate <= 0 (searches only, see search_options).
+  bool stop_when_turned_back = false;
 };
 
 /// The time for one revolution from rest at the independent coordinates
@@ -109,6 +114,30 @@ Revolution revolve_from(const Model& model, const Schedule& schedule, const Eige
 /// bicycle_1dof: from rest at the crank angle `start` (rad).
 Revolution revolve(const Model& model, const Schedule& schedule, double start, const RunOptions& options,
                    std::vector<Sample>* trajectory = nullptr);
+
+/// The workspace of many revolutions of one model (a search's), for one
+/// thread: one Simulator per tolerance, made once and re-initialised for
+/// each run with that run's schedule swapped in, and the last start's closed
+/// loops kept for the next run from the same coordinates. A run gives the
+/// same figures as revolve_from above (which makes a Revolver for one run).
+class Revolver {
+ public:
+  explicit Revolver(const Model& model);
+  ~Revolver();
+  Revolver(const Revolver&) = delete;
+  Revolver& operator=(const Revolver&) = delete;
+  const Model& model() const;
+  Revolution revolve_from(const Schedule& schedule, const Eigen::VectorXd& q0,
+                          const std::vector<ScheduledInputs::Feedback>& feedback, const RunOptions& options,
+                          std::vector<Sample>* trajectory = nullptr);
+  /// bicycle_1dof: from rest at the crank angle `start` (rad).
+  Revolution revolve(const Schedule& schedule, double start, const RunOptions& options,
+                     std::vector<Sample>* trajectory = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// A table's status cell: "completed", or why not and how far the crank got
 /// from `start` (rad); the time cell beside it is then empty.
@@ -154,7 +183,20 @@ std::map<std::string, std::string> revolution_units();
 Joint joint_option(const StudyArgs& args, const std::string& joint, double start_deg);
 
 /// The options of the searches from those of the final runs: rtol 1e-8 or
-/// coarser, failures tolerated (a search can propose anything).
+/// coarser, failures tolerated (a search can propose anything), and a run
+/// stopped where the crank turns back (stop_when_turned_back). For one
+/// degree of freedom (bicycle_1dof) under torques that depend on the crank
+/// angle only, that changes no objective: the energy T(theta4) + V(theta4) -
+/// W(theta4) (W the torques' work, a function of the angle) stays constant,
+/// or falls with passive losses, so where the crank comes to rest it can
+/// never pass, and the farthest angle, the cost of a run that does not
+/// complete, is reached before it turns; the run to the time limit only
+/// swings back and forth below it. With more degrees of freedom
+/// (bicycle_3dof's feet) the crank could in principle go further later, so
+/// there a run that turns back is scored from where it turned: no
+/// revolution that completes turns back on the way (none of the searches'
+/// completed runs did, measured in docs/performance.md), and one that did
+/// would be slower than one that does not.
 RunOptions search_options(const RunOptions& final);
 
 /// The options torque, time_limit and rtol of the final runs, checked.

@@ -37,6 +37,7 @@ struct LearningCase {
 struct LearningOptions {
   RunOptions final{20, 1e-10, 2, false};  // the reported runs
   int starts = 12;                       // theta4_0 = 2 pi k / starts
+  int threads = 0;                       // starts searched at once (0: every core)
 };
 
 /// The case names in the order of LearningResult::cases' inner lists.
@@ -46,6 +47,7 @@ inline const char* const kLearningCases[] = {"analytic", "analytic_ref6", "case1
 struct LearningResult {
   RunOptions search, final;
   int starts = 0;
+  int threads = 1;  // used
   TurningPoints turning{};
   std::vector<std::vector<LearningCase>> cases;  // [start][case], cases as kLearningCases
   size_t best_start = 0;                         // where case 3 is fastest
