@@ -156,7 +156,7 @@ TEST(AnkleFeedbackLearning, SearchedOptimumIsALocalMinimum) {
 
 // Issue 10: from 270 deg the search wrote NaN (no revolution found) and from
 // 90 deg it settled on a 0.887 s schedule. Each start now also searches from
-// the optima of the starts before it (the switch angles are crank angles),
+// the best of the other starts' optima (the switch angles are crank angles),
 // so every start completes and all find one schedule: within a few degrees
 // of the start at 0 deg's. The times differ between starts (from rest at
 // 90 deg the crank starts near a dead centre), but the model's mirror
@@ -198,6 +198,7 @@ TEST(AnkleFeedbackLearning, EveryStartFindsTheSameOptimum) {
 
 TEST(AnkleFeedbackLearning, BadInputIsAnError) {
   EXPECT_THROW(run_study({{"rows", 5}}), biodyn::Error);
+  EXPECT_THROW(run_study({{"threads", -2}}), biodyn::Error);
   Options negative = kSchedule;
   negative["kp"] = -1;
   EXPECT_THROW(run_study(negative), biodyn::Error);
@@ -232,6 +233,40 @@ TEST(AnkleFeedbackLearningCompute, RowFourFromZeroGivesTheDocumentedOptimum) {
     EXPECT_LT(std::abs(std::remainder(r.x[k] / kDeg - documented[k], 360.0)), 0.1) << k;
   EXPECT_GT(r.perturbation, 0);
   EXPECT_FALSE(r.seed_schedule.completed);  // the seed's angles do not turn the crank here
+}
+
+}  // namespace
+
+namespace {
+
+// Every row and start runs on any number of threads with the same results,
+// to the last bit: the first round (each start's own searches) and the
+// second (from the other starts' optima, which reads the first round's
+// results only) are functions of their inputs.
+TEST(AnkleFeedbackLearningCompute, TheFiguresDoNotDependOnTheThreads) {
+  const biodyn::Model model(biodyn::find_model("bicycle_3dof"));
+  studies::AnkleOptions options;
+  options.rows = {3};
+  options.starts = 2;
+  options.threads = 1;
+  const studies::AnkleLearningResult one = studies::compute_ankle_feedback_learning(model, options);
+  options.threads = 2;
+  const studies::AnkleLearningResult two = studies::compute_ankle_feedback_learning(model, options);
+  EXPECT_EQ(one.threads, 1);
+  EXPECT_EQ(two.threads, 2);
+  ASSERT_EQ(one.results.size(), 1u);
+  ASSERT_EQ(two.results.size(), 1u);
+  ASSERT_EQ(one.results[0].size(), 2u);
+  ASSERT_EQ(two.results[0].size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    const studies::AnkleResult &a = one.results[0][k], &b = two.results[0][k];
+    EXPECT_EQ(a.failure, b.failure) << k;
+    EXPECT_EQ(a.x, b.x) << k;
+    EXPECT_EQ(a.evaluations, b.evaluations) << k;
+    EXPECT_EQ(a.final.revolution.time, b.final.revolution.time) << k;
+    EXPECT_EQ(a.perturbation, b.perturbation) << k;
+    EXPECT_TRUE(a.final.revolution.completed) << k;
+  }
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "biodyn/error.hpp"
 #include "biodyn/analysis/study.hpp"
 #include "biodyn/registry.hpp"
+#include "biodyn/analysis/parallel.hpp"
 #include "biodyn/analysis/studies/learning.hpp"
 
 namespace {
@@ -258,6 +259,7 @@ TEST(Learning, BadInputGivesOneLineErrors) {
   expect_one_line_error({{"starts", 0}}, "starts must be a whole number");
   expect_one_line_error({{"start", 0}, {"hip_on", 123}}, "hip_on and hip_off go together");
   expect_one_line_error({{"tourque", 20}}, "unknown option 'tourque'");
+  for (double threads : {-1.0, 1.5}) expect_one_line_error({{"threads", threads}}, "threads must be a whole number");
 }
 
 }  // namespace
@@ -288,6 +290,139 @@ TEST(LearningCompute, OneStartGivesTheDocumentedRow) {
     // The energy balance of the reported run.
     EXPECT_LT(std::abs(row[c].final.energy_residual), 1e-8 * std::abs(row[c].final.work)) << row[c].name;
   }
+}
+
+}  // namespace
+
+// ----- the searches' machinery: the Revolver, the turned-back stop, threads ------
+
+namespace {
+
+// A Revolver runs schedule after schedule (different starts, tolerances,
+// polarities, a trajectory asked for or not) with the same figures as a
+// fresh Simulator per run (revolve): nothing of one run leaks into the next.
+TEST(LearningSearches, ARevolverGivesTheFiguresOfFreshRuns) {
+  const biodyn::Model model(biodyn::find_model("bicycle_1dof"));
+  const studies::RunOptions final{20, 1e-10, 2, false};
+  const studies::RunOptions search = studies::search_options(final);
+  const studies::Schedule windows{studies::window(110 * kDeg, 280 * kDeg), studies::window(70 * kDeg, 260 * kDeg),
+                                  studies::RightLeg::kShifted};
+  const studies::Schedule single{studies::single_switch(140 * kDeg, -1), studies::single_switch(100 * kDeg, -1),
+                                 studies::RightLeg::kOpposite};
+  const studies::Schedule backwards{studies::single_switch(300 * kDeg, -1), studies::single_switch(300 * kDeg, -1),
+                                    studies::RightLeg::kOpposite};
+  struct Run {
+    const studies::Schedule* schedule;
+    double start;  // deg
+    const studies::RunOptions* options;
+  };
+  const Run runs[] = {{&windows, 30, &final},   {&single, 0, &search},   {&windows, 30, &search},
+                      {&backwards, 0, &search}, {&single, 0, &final},    {&windows, 200, &final},
+                      {&backwards, 0, &final},  {&windows, 30, &final}};
+  studies::Revolver revolver(model);
+  for (const Run& run : runs) {
+    std::vector<studies::Sample> reused, fresh;
+    const studies::Revolution a = revolver.revolve(*run.schedule, run.start * kDeg, *run.options, &reused);
+    const studies::Revolution b = studies::revolve(model, *run.schedule, run.start * kDeg, *run.options, &fresh);
+    EXPECT_EQ(a.completed, b.completed) << run.start;
+    EXPECT_EQ(a.time, b.time) << run.start;
+    EXPECT_EQ(a.reached, b.reached) << run.start;
+    EXPECT_EQ(a.work, b.work) << run.start;
+    EXPECT_EQ(a.segments, b.segments) << run.start;
+    ASSERT_EQ(reused.size(), fresh.size()) << run.start;
+    for (size_t k = 0; k < fresh.size(); ++k) ASSERT_EQ(reused[k].theta4, fresh[k].theta4) << run.start << " " << k;
+  }
+}
+
+// A search's run stops where the crank turns back. With one degree of
+// freedom and torques that depend on the crank angle only, the energy
+// T + V - W(theta4) is constant, so the crank never passes where it came to
+// rest: the run to the time limit (full) reaches no further than the run
+// stopped there, within the sampling of the maximum at the integrator's
+// steps (a later swing's steps can land closer to the same turning point).
+TEST(LearningSearches, ACrankThatTurnsBackGetsNoFurther) {
+  const biodyn::Model model(biodyn::find_model("bicycle_1dof"));
+  studies::RunOptions full{20, 1e-8, 2, true};
+  studies::RunOptions stopped = full;
+  stopped.stop_when_turned_back = true;
+  EXPECT_TRUE(studies::search_options(full).stop_when_turned_back);
+  int turned = 0;
+  for (double on : {0.0, 60.0, 120.0, 180.0, 240.0, 300.0}) {
+    // Hip and knee extending together for half a turn from `on`, the right
+    // leg opposite: from rest at 0 deg some of these stall.
+    const studies::Schedule s{studies::window(on * kDeg, (on + 180) * kDeg), studies::window((on + 90) * kDeg, (on + 120) * kDeg),
+                              studies::RightLeg::kOpposite};
+    const studies::Revolution a = studies::revolve(model, s, 0.0, full), b = studies::revolve(model, s, 0.0, stopped);
+    EXPECT_EQ(a.completed, b.completed) << on;
+    if (a.completed) {
+      EXPECT_EQ(a.time, b.time) << on;  // a completed run never turns back
+      continue;
+    }
+    ++turned;
+    EXPECT_TRUE(b.turned_back) << on;
+    EXPECT_LT(b.time, full.time_limit) << on;
+    EXPECT_EQ(a.time, full.time_limit) << on;
+    EXPECT_GE(a.reached, b.reached - 1e-12) << on;
+    EXPECT_LT(a.reached - b.reached, 1e-3) << on;
+    EXPECT_NEAR(studies::cost(a, 0.0, full), studies::cost(b, 0.0, stopped), 1e-3) << on;
+    EXPECT_NE(studies::status_text(b, 0.0).find("turned back after"), std::string::npos);
+  }
+  EXPECT_GE(turned, 1);
+}
+
+// The starts run on any number of threads with the same results, to the
+// last bit: each start is a function of its inputs only.
+TEST(LearningSearches, TheFiguresDoNotDependOnTheThreads) {
+  const biodyn::Model model(biodyn::find_model("bicycle_1dof"));
+  studies::LearningOptions options;
+  options.starts = 2;
+  options.threads = 1;
+  const studies::LearningResult one = studies::compute_learning(model, options);
+  options.threads = 2;
+  const studies::LearningResult two = studies::compute_learning(model, options);
+  EXPECT_EQ(one.threads, 1);
+  EXPECT_EQ(two.threads, 2);
+  ASSERT_EQ(one.cases.size(), 2u);
+  ASSERT_EQ(two.cases.size(), 2u);
+  for (size_t k = 0; k < 2; ++k)
+    for (size_t c = 0; c < one.cases[k].size(); ++c) {
+      const studies::LearningCase &a = one.cases[k][c], &b = two.cases[k][c];
+      EXPECT_EQ(a.start, b.start);
+      EXPECT_EQ(a.x, b.x) << a.name << " " << k;
+      EXPECT_EQ(a.final.time, b.final.time) << a.name << " " << k;
+      EXPECT_EQ(a.evaluations, b.evaluations) << a.name << " " << k;
+      if (!std::isnan(a.perturbation) || !std::isnan(b.perturbation)) {  // NaN: not checked (analytic_ref6)
+        EXPECT_EQ(a.perturbation, b.perturbation) << a.name << " " << k;
+      }
+    }
+  EXPECT_EQ(one.best_start, two.best_start);
+}
+
+// parallel_for runs each piece once, on the threads asked for, and rethrows
+// the lowest piece's exception after all have run.
+TEST(LearningSearches, ParallelForRunsEachPieceOnceAndRethrows) {
+  std::vector<int> runs(50, 0);
+  std::vector<size_t> order;
+  studies::parallel_for(runs.size(), 4, [&](size_t k) { ++runs[k]; }, [&](size_t k, size_t finished) {
+    order.push_back(k);
+    EXPECT_EQ(finished, order.size());
+  });
+  for (int r : runs) EXPECT_EQ(r, 1);
+  EXPECT_EQ(order.size(), runs.size());
+  EXPECT_EQ(studies::threads_used(4, 50), 4);
+  EXPECT_EQ(studies::threads_used(4, 2), 2);
+  EXPECT_GE(studies::threads_used(0, 50), 1);
+  std::fill(runs.begin(), runs.end(), 0);
+  try {
+    studies::parallel_for(runs.size(), 3, [&](size_t k) {
+      ++runs[k];
+      if (k == 7 || k == 30) throw biodyn::Error("piece " + std::to_string(k));
+    });
+    ADD_FAILURE() << "no exception";
+  } catch (const biodyn::Error& e) {
+    EXPECT_STREQ(e.what(), "piece 7");
+  }
+  for (int r : runs) EXPECT_EQ(r, 1);
 }
 
 }  // namespace

@@ -27,6 +27,7 @@
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/analysis/cycling.hpp"
+#include "biodyn/analysis/parallel.hpp"
 #include "biodyn/analysis/report.hpp"
 
 namespace biodyn::studies {
@@ -84,17 +85,51 @@ AnkleRun ankle_revolution(const Model& model, const std::vector<double>& x, doub
 }
 
 
+namespace {
+
+// One start's objective at the tolerance of `o`, through `revolver`.
+struct StartObjective {
+  Revolver& revolver;
+  const Eigen::VectorXd q0;
+  const std::vector<ScheduledInputs::Feedback> feedback;
+  double start;
+  double operator()(const std::vector<double>& x, const RunOptions& o) const {
+    return cost(revolver.revolve_from(table_schedule(x), q0, feedback, o), start, o);
+  }
+};
+
+StartObjective objective(Revolver& revolver, const AnkleResult& r) {
+  const Model& model = revolver.model();
+  const AnkleControl a{r.seed.kp, r.seed.kv, rad(r.seed.target_deg)};
+  return {revolver, ankle_start(model, r.start, a.target), ankle_feedback(model, a), r.start};
+}
+
+// BOBYQA from `guess` within half a turn of each angle; r keeps the better.
+void search_from(const StartObjective& f, const std::vector<double>& guess, const RunOptions& search, AnkleResult& r) {
+  std::vector<double> lower, upper;
+  for (double x : guess) lower.push_back(x - kPi / 2), upper.push_back(x + kPi / 2);
+  const Minimum m =
+      minimize([&](const std::vector<double>& x) { return f(x, search); }, guess, lower, upper, kScanSpacing, 500);
+  r.evaluations += m.evaluations;
+  if (m.value < r.search_value) r.search_value = m.value, r.x = m.x, r.search_status = m.status;
+}
+
+// The same schedule within 1 deg, every angle.
+bool same_schedule(const std::vector<double>& a, const std::vector<double>& b) {
+  for (size_t j = 0; j < a.size(); ++j)
+    if (std::abs(std::remainder(a[j] - b[j], kTwoPi)) > rad(1)) return false;
+  return true;
+}
+
+}  // namespace
+
 AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, const RunOptions& search,
-                         const RunOptions& final, const std::vector<std::vector<double>>& others) {
+                         const RunOptions& final) {
   AnkleResult r;
   r.seed = row;
   r.start = start;
-  const AnkleControl a{row.kp, row.kv, rad(row.target_deg)};
-  const Eigen::VectorXd q0 = ankle_start(model, start, a.target);
-  const auto feedback = ankle_feedback(model, a);
-  const auto f = [&](const std::vector<double>& x, const RunOptions& o) {
-    return cost(revolve_from(model, table_schedule(x), q0, feedback, o), start, o);
-  };
+  Revolver revolver(model);
+  const StartObjective f = objective(revolver, r);
   try {
     f({0, kPi, 0, kPi}, search);
   } catch (const Error& e) {
@@ -104,12 +139,11 @@ AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, c
   // Guesses: the seed's switch angles, and the best synchronised schedule
   // (hip and knee +U on [s, s + 180 deg)) on a 30 deg scan, which the
   // search then has to separate.
-  std::vector<std::vector<double>> guesses = {
-      {rad(row.hip_on), rad(row.hip_off), rad(row.knee_on), rad(row.knee_off)}};
+  const std::vector<double> seed = {rad(row.hip_on), rad(row.hip_off), rad(row.knee_on), rad(row.knee_off)};
   {
     RunOptions o = final;
     o.tolerate_failures = true;
-    r.seed_schedule = revolve_from(model, table_schedule(guesses[0]), q0, feedback, o);
+    r.seed_schedule = revolver.revolve_from(table_schedule(seed), f.q0, f.feedback, o);
   }
   double best_sync = INFINITY, sync_on = 0;
   for (int k = 0; k < 12; ++k, ++r.evaluations) {
@@ -117,16 +151,26 @@ AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, c
     const double v = f({on, on + kPi, on, on + kPi}, search);
     if (v < best_sync) best_sync = v, sync_on = on;
   }
-  guesses.push_back({sync_on, sync_on + kPi, sync_on, sync_on + kPi});
-  guesses.insert(guesses.end(), others.begin(), others.end());
-  for (const auto& guess : guesses) {
-    std::vector<double> lower, upper;
-    for (double x : guess) lower.push_back(x - kPi / 2), upper.push_back(x + kPi / 2);
-    const Minimum m = minimize([&](const std::vector<double>& x) { return f(x, search); }, guess, lower, upper,
-                               kScanSpacing, 500);
-    r.evaluations += m.evaluations;
-    if (m.value < r.search_value) r.search_value = m.value, r.x = m.x, r.search_status = m.status;
+  for (const auto& guess : {seed, {sync_on, sync_on + kPi, sync_on, sync_on + kPi}}) search_from(f, guess, search, r);
+  return r;
+}
+
+void ankle_finish(const Model& model, AnkleResult& r, const RunOptions& search, const RunOptions& final,
+                  const std::vector<std::vector<double>>& others) {
+  if (!r.failure.empty()) return;
+  Revolver revolver(model);
+  const StartObjective f = objective(revolver, r);
+  // The other starts' optima from here: a search from the best of them, if
+  // it beats this start's own.
+  double best_other = INFINITY;
+  const std::vector<double>* guess = nullptr;
+  for (const auto& x : others) {
+    if (same_schedule(x, r.x)) continue;
+    const double v = f(x, search);
+    ++r.evaluations;
+    if (v < best_other) best_other = v, guess = &x;
   }
+  if (guess && best_other < r.search_value) search_from(f, *guess, search, r);
   // Polished at the final tolerance within 5 deg (see finish()).
   std::vector<double> lower, upper;
   for (double x : r.x) lower.push_back(x - rad(5)), upper.push_back(x + rad(5));
@@ -136,18 +180,17 @@ AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, c
   r.evaluations += m.evaluations;
   r.x = m.x;
   r.polish_status = m.status;
-  r.final = ankle_revolution(model, r.x, start, a, final);
+  const AnkleControl a{r.seed.kp, r.seed.kv, rad(r.seed.target_deg)};
+  r.final = ankle_revolution(model, r.x, r.start, a, final);
   r.perturbation = INFINITY;
-  const double base = cost(r.final.revolution, start, final);
+  const double base = cost(r.final.revolution, r.start, final);
   for (size_t k = 0; k < r.x.size(); ++k)
     for (double sign : {-1.0, 1.0}) {
       std::vector<double> x = r.x;
       x[k] += sign * rad(1.0);
       r.perturbation = std::min(r.perturbation, f(x, polish) - base);
     }
-  return r;
 }
-
 
 AnkleLearningResult compute_ankle_feedback_learning(const Model& model, const AnkleOptions& options,
                                                     Progress* progress) {
@@ -156,32 +199,44 @@ AnkleLearningResult compute_ankle_feedback_learning(const Model& model, const An
   result.search = search_options(options.final);
   result.starts = options.starts;
   result.rows = options.rows;
-  for (size_t i = 0; i < options.rows.size(); ++i) {
-    const SeedRow& seed = kTable31[options.rows[i]];
-    std::vector<AnkleResult> list;
-    std::vector<std::vector<double>> found;  // the completed optima so far, guesses for the next starts
-    for (int k = 0; k < options.starts; ++k) {
-      const double start = kTwoPi * k / options.starts;
-      if (progress) {
-        const AnkleResult* best = fastest(list);
-        (*progress)("Table 3.1 row " + std::to_string(options.rows[i] + 1) + " (" + std::to_string(i + 1) + "/" +
-                    std::to_string(options.rows.size()) + " rows: Kp = " + number(seed.kp) + ", Kv = " +
-                    number(seed.kv) + "), start " + std::to_string(k + 1) + "/" + std::to_string(options.starts) +
-                    " (theta4_0 = " + number(deg(start)) + " deg)" +
-                    (best ? ", fastest so far " + fixed(best->final.revolution.time, 4) + " s" : ""));
-      }
-      list.push_back(ankle_search(model, seed, start, result.search, result.final, found));
-      const AnkleResult& r = list.back();
-      const auto same = [&](const std::vector<double>& x) {
-        for (size_t j = 0; j < x.size(); ++j)
-          if (std::abs(std::remainder(x[j] - r.x[j], kTwoPi)) > rad(1)) return false;
-        return true;
-      };
-      if (r.failure.empty() && r.final.revolution.completed && std::none_of(found.begin(), found.end(), same))
-        found.push_back(r.x);
+  const size_t rows = options.rows.size(), starts = static_cast<size_t>(options.starts), pieces = rows * starts;
+  result.threads = threads_used(options.threads, pieces);
+  result.results.assign(rows, std::vector<AnkleResult>(starts));
+  // Every row and start at once, in two rounds: each start's own searches,
+  // then each start from the other starts' optima (the switch angles are
+  // crank angles, the same for every start) and polished. The second round
+  // reads the first's results only, so nothing depends on which thread ran
+  // what or in which order.
+  const auto say = [&](const char* round, size_t finished) {
+    if (progress)
+      (*progress)(std::string(round) + ": " + std::to_string(finished) + "/" + std::to_string(pieces) +
+                  " row-starts (" + std::to_string(rows) + " rows of Table 3.1, " + std::to_string(starts) +
+                  " starts; " + std::to_string(result.threads) + " threads)");
+  };
+  parallel_for(
+      pieces, options.threads,
+      [&](size_t k) {
+        const size_t i = k / starts, j = k % starts;
+        result.results[i][j] = ankle_search(model, kTable31[options.rows[i]], kTwoPi * j / options.starts,
+                                            result.search, result.final);
+      },
+      [&](size_t, size_t finished) { say("searched from the seed's and synchronised schedules", finished); });
+  // Each row's optima that completed at the search tolerance, one per schedule, in start order.
+  std::vector<std::vector<std::vector<double>>> found(rows);
+  for (size_t i = 0; i < rows; ++i)
+    for (const AnkleResult& r : result.results[i]) {
+      const auto same = [&](const std::vector<double>& x) { return same_schedule(x, r.x); };
+      if (r.failure.empty() && r.search_value < result.search.time_limit &&
+          std::none_of(found[i].begin(), found[i].end(), same))
+        found[i].push_back(r.x);
     }
-    result.results.push_back(std::move(list));
-  }
+  parallel_for(
+      pieces, options.threads,
+      [&](size_t k) {
+        const size_t i = k / starts, j = k % starts;
+        ankle_finish(model, result.results[i][j], result.search, result.final, found[i]);
+      },
+      [&](size_t, size_t finished) { say("searched from the other starts' optima and polished", finished); });
   return result;
 }
 
@@ -394,6 +449,7 @@ void report_ankle_feedback_learning(const Model& model, const AnkleLearningResul
   out.summary["changed_parameters"] = parameters_text(model);
   out.summary["torque"] = result.final.torque;
   out.summary["starts"] = result.starts;
+  out.summary["threads"] = result.threads;
   out.summary["search_rtol"] = result.search.rtol;
   out.summary["final_rtol"] = result.final.rtol;
   out.summary["schedule"] =
@@ -450,7 +506,7 @@ std::vector<int> rows_option(const StudyArgs& args) {
 }
 
 void run_ankle(const StudyArgs& args, StudyOutput& out) {
-  std::vector<std::string> keys = {"torque", "starts", "rows", "time_limit", "rtol"};
+  std::vector<std::string> keys = {"torque", "starts", "rows", "time_limit", "rtol", "threads"};
   keys.insert(keys.end(), kAnkleScheduleKeys.begin(), kAnkleScheduleKeys.end());
   allow_options(args, "ankle_feedback_learning", keys);
   const auto wall_start = std::chrono::steady_clock::now();
@@ -471,6 +527,7 @@ void run_ankle(const StudyArgs& args, StudyOutput& out) {
     throw Error("ankle_feedback_learning: starts must be a whole number from 1 to 360 (got " + number(starts_option) + ")");
   options.starts = static_cast<int>(starts_option);
   options.rows = rows_option(args);
+  options.threads = threads_option(args, "ankle_feedback_learning");
   report_ankle_feedback_learning(model, compute_ankle_feedback_learning(model, options, &out.progress), out);
   out.summary["wall_time"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   out.summary["units"] = units_of(out.summary, units());
@@ -484,7 +541,8 @@ BIODYN_REGISTER_STUDY(kAnkleFeedbackLearning, "ankle_feedback_learning",
                       "bicycle_3dof",
                       "torque=10: bound U in N m; starts=1: starting crank angles 360/starts deg apart (from 0); rows=1234: "
                       "Table 3.1's rows to run; time_limit=3: s per revolution; rtol=1e-10: of the reported times "
-                      "(searches use 1e-8); one schedule instead of the search: start=DEG,hip_on=DEG,hip_off=DEG,"
+                      "(searches use 1e-8); threads=0: row-starts searched at once (0: every core; the results do not depend "
+                      "on it); one schedule instead of the search: start=DEG,hip_on=DEG,hip_off=DEG,"
                       "knee_on=DEG,knee_off=DEG,target=DEG (theta3_hat),kp=N m/rad,kv=N m s/rad",
                       run_ankle);
 

@@ -52,21 +52,29 @@ struct AnkleResult {
   double perturbation = NAN;  // s, as LearningCase::perturbation
 };
 
-/// One start's search for one row: a function of its inputs only.
-/// `others`: the optima found from the row's other starts, searched from too
-/// (the switch angles are crank angles, the same for every start).
+/// One start's search for one row, from the seed's switch angles and from
+/// the best synchronised schedule (and the seed's schedule run at the final
+/// tolerance): a function of its inputs only.
 AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, const RunOptions& search,
-                         const RunOptions& final, const std::vector<std::vector<double>>& others);
+                         const RunOptions& final);
+/// Then a search from the best of `others` (the optima of the row's other
+/// starts: the switch angles are crank angles, the same for every start)
+/// where it beats r's own here; r polished at the final tolerance, its final
+/// run and its perturbations. A function of its inputs only.
+void ankle_finish(const Model& model, AnkleResult& r, const RunOptions& search, const RunOptions& final,
+                  const std::vector<std::vector<double>>& others);
 
 struct AnkleOptions {
   RunOptions final{10, 1e-10, 3, false};
   int starts = 1;                  // theta4_0 = 2 pi k / starts
+  int threads = 0;                 // row-starts searched at once (0: every core)
   std::vector<int> rows = {0, 1, 2, 3};  // of kTable31
 };
 
 struct AnkleLearningResult {
   RunOptions search, final;
   int starts = 0;
+  int threads = 1;  // used
   std::vector<int> rows;
   std::vector<std::vector<AnkleResult>> results;  // [row][start]
 };
