@@ -161,16 +161,20 @@ void ankle_finish(const Model& model, AnkleResult& r, const RunOptions& search, 
   Revolver revolver(model);
   const StartObjective f = objective(revolver, r);
   // The other starts' optima from here: a search from the best of them, if
-  // it beats this start's own.
-  double best_other = INFINITY;
-  const std::vector<double>* guess = nullptr;
-  for (const auto& x : others) {
-    if (same_schedule(x, r.x)) continue;
-    const double v = f(x, search);
+  // it beats this start's own, and from the next best while no revolution
+  // completes.
+  std::vector<std::pair<double, size_t>> ranked;  // (value here, index), stable for ties
+  for (size_t k = 0; k < others.size(); ++k) {
+    if (same_schedule(others[k], r.x)) continue;
+    ranked.emplace_back(f(others[k], search), k);
     ++r.evaluations;
-    if (v < best_other) best_other = v, guess = &x;
   }
-  if (guess && best_other < r.search_value) search_from(f, *guess, search, r);
+  std::sort(ranked.begin(), ranked.end());
+  for (size_t n = 0; n < ranked.size(); ++n) {
+    const bool completed = r.search_value < search.time_limit;
+    if (completed && (n > 0 || !(ranked[n].first < r.search_value))) break;
+    search_from(f, others[ranked[n].second], search, r);
+  }
   // Polished at the final tolerance within 5 deg (see finish()).
   std::vector<double> lower, upper;
   for (double x : r.x) lower.push_back(x - rad(5)), upper.push_back(x + rad(5));
@@ -181,7 +185,10 @@ void ankle_finish(const Model& model, AnkleResult& r, const RunOptions& search, 
   r.x = m.x;
   r.polish_status = m.status;
   const AnkleControl a{r.seed.kp, r.seed.kv, rad(r.seed.target_deg)};
-  r.final = ankle_revolution(model, r.x, r.start, a, final);
+  // A start where no search completed reports how far its best run got.
+  RunOptions reported = final;
+  reported.tolerate_failures = true;
+  r.final = ankle_revolution(model, r.x, r.start, a, reported);
   r.perturbation = INFINITY;
   const double base = cost(r.final.revolution, r.start, final);
   for (size_t k = 0; k < r.x.size(); ++k)
