@@ -228,14 +228,19 @@ AnkleLearningResult compute_ankle_feedback_learning(const Model& model, const An
                                             result.search, result.final);
       },
       [&](size_t, size_t finished) { say("searched from the seed's and synchronised schedules", finished); });
-  // Each row's optima that completed at the search tolerance, one per schedule, in start order.
+  // Each row's optima that completed at the search tolerance, one per
+  // schedule, in start order, each followed by its mirror image: the model is
+  // symmetric (left and right legs swapped, right leg opposite), so a schedule
+  // from theta4_0 does from theta4_0 + 180 deg what its mirror, on' = off -
+  // 180 deg and off' = on + 180 deg for hip and knee, does from theta4_0.
   std::vector<std::vector<std::vector<double>>> found(rows);
   for (size_t i = 0; i < rows; ++i)
     for (const AnkleResult& r : result.results[i]) {
-      const auto same = [&](const std::vector<double>& x) { return same_schedule(x, r.x); };
-      if (r.failure.empty() && r.search_value < result.search.time_limit &&
-          std::none_of(found[i].begin(), found[i].end(), same))
-        found[i].push_back(r.x);
+      if (!r.failure.empty() || !(r.search_value < result.search.time_limit)) continue;
+      for (const std::vector<double>& x : {r.x, std::vector<double>{r.x[1] - kPi, r.x[0] + kPi, r.x[3] - kPi, r.x[2] + kPi}}) {
+        const auto same = [&](const std::vector<double>& y) { return same_schedule(x, y); };
+        if (std::none_of(found[i].begin(), found[i].end(), same)) found[i].push_back(x);
+      }
     }
   parallel_for(
       pieces, options.threads,

@@ -57,10 +57,11 @@ struct AnkleResult {
 /// tolerance): a function of its inputs only.
 AnkleResult ankle_search(const Model& model, const SeedRow& row, double start, const RunOptions& search,
                          const RunOptions& final);
-/// Then a search from the best of `others` (the optima of the row's other
-/// starts: the switch angles are crank angles, the same for every start)
-/// where it beats r's own here; r polished at the final tolerance, its final
-/// run and its perturbations. A function of its inputs only.
+/// Then a search from the best of `others` (the optima of the row's starts
+/// and their mirror images: the switch angles are crank angles, the same for
+/// every start) where it beats r's own here, and from the next best while no
+/// revolution completes; r polished at the final tolerance, its final run
+/// and its perturbations. A function of its inputs only.
 void ankle_finish(const Model& model, AnkleResult& r, const RunOptions& search, const RunOptions& final,
                   const std::vector<std::vector<double>>& others);
 
