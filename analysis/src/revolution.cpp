@@ -336,8 +336,8 @@ Revolution Revolver::revolve_from(const Schedule& schedule, const Eigen::VectorX
   const double goal = start + kTwoPi;
   int short_segments = 0;  // in a row
   const auto observe = [&](double t, Data& data) {
-    if (options.stop_when_turned_back && t > 0 && !(data.qd[crank_q] > 0)) throw TurnedBack{};
     r.reached = std::max(r.reached, data.q[crank_q]);
+    if (options.stop_when_turned_back && t > 0 && !(data.qd[crank_q] > 0)) throw TurnedBack{};
     if (trajectory)
       trajectory->push_back(
           {t, data.q[crank_q], data.qd[crank_q], std::vector<double>(data.u.data(), data.u.data() + data.u.size()), data.q});

@@ -192,11 +192,12 @@ Joint joint_option(const StudyArgs& args, const std::string& joint, double start
 /// never pass, and the farthest angle, the cost of a run that does not
 /// complete, is reached before it turns; the run to the time limit only
 /// swings back and forth below it. With more degrees of freedom
-/// (bicycle_3dof's feet) the crank could in principle go further later, so
-/// there a run that turns back is scored from where it turned: no
-/// revolution that completes turns back on the way (none of the searches'
-/// completed runs did, measured in docs/performance.md), and one that did
-/// would be slower than one that does not.
+/// (bicycle_3dof's feet) energy can pass between the crank and the feet, so
+/// the crank could go further later, or even complete late: there this is a
+/// scoring rule, a run that turns back scored from where it turned. None of
+/// the searches' completed runs turned back on the way (measured, see
+/// docs/performance.md), and a revolution that rolls back first is far from
+/// the fastest the searches look for.
 RunOptions search_options(const RunOptions& final);
 
 /// The options torque, time_limit and rtol of the final runs, checked.
