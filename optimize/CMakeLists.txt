@@ -3,6 +3,7 @@
 # cmake/biodynDependencies.cmake.
 add_library(biodyn_optimize STATIC
   src/transcription.cpp
+  src/muscle_collocation.cpp
   src/optimal_control.cpp
   src/problem_file.cpp
   src/replay.cpp)

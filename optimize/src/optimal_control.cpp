@@ -98,6 +98,12 @@ void validate(const Model& model, const OptimalControlProblem& p) {
     if (c.output < 0 || c.output >= info.num_outputs) throw Error("path constraint: output index out of range");
     check_bounds(std::string("path constraint on ") + info.outputs[c.output].name, c.bounds);
   }
+  if (!(p.activation_weight >= 0 && std::isfinite(p.activation_weight)))
+    throw Error("activation weight must be finite and >= 0, got " + number(p.activation_weight));
+  if (p.activation_weight > 0 && info.num_muscles == 0)
+    throw Error(std::string("an activation effort needs a model with muscles; ") + info.name + " has none");
+  if (p.activation_exponent != 2 && p.activation_exponent != 3)
+    throw Error("activation exponent must be 2 or 3, got " + std::to_string(p.activation_exponent));
   if (p.effort_weights.size() != 0 && p.effort_weights.size() != nu)
     throw Error("effort weights: " + std::to_string(p.effort_weights.size()) + " given, expected " + std::to_string(nu));
   for (const auto& t : p.tracking) {

@@ -343,7 +343,7 @@ ProblemFile read_problem_file(const std::string& path,
     for (const auto& kv : n) p.path.push_back({r.output(model, kv.first), r.bounds(kv.second, kv.first.Scalar())});
   }
   if (const auto n = root["objective"]) {
-    r.keys(n, "objective", {"final_time", "effort", "tracking", "user"});
+    r.keys(n, "objective", {"final_time", "effort", "tracking", "user", "activations"});
     if (n["final_time"]) p.final_time_weight = r.weight(n["final_time"], "final_time weight");
     if (const auto e = n["effort"]) {
       p.effort_weights = Eigen::VectorXd::Zero(nu);
@@ -356,6 +356,24 @@ ProblemFile read_problem_file(const std::string& path,
         }
       } else {
         p.effort_weights.setConstant(r.weight(e, "effort weight"));
+      }
+    }
+    // Effort on muscle activations: `activations: W` (sum of act^3) or
+    // `activations: {weight: W, exponent: 2 or 3}`.
+    if (const auto a = n["activations"]) {
+      if (model.info().num_muscles == 0)
+        r.fail(a, "an activation effort needs a model with muscles; " + quote(model.info().name) + " has none");
+      if (a.IsMap()) {
+        r.keys(a, "activations", {"weight", "exponent"});
+        if (!a["weight"]) r.fail(a, "activations: no 'weight' given");
+        p.activation_weight = r.weight(a["weight"], "activation weight");
+        if (const auto e = a["exponent"]) {
+          const std::string text = e.IsScalar() ? e.Scalar() : "";
+          if (text != "2" && text != "3") r.fail(e, "activations: exponent must be 2 or 3, got " + quote(text));
+          p.activation_exponent = text == "2" ? 2 : 3;
+        }
+      } else {
+        p.activation_weight = r.weight(a, "activation weight");
       }
     }
     if (const auto t = n["tracking"]) {
@@ -395,8 +413,10 @@ ProblemFile read_problem_file(const std::string& path,
       }
     }
   }
-  if (p.final_time_weight == 0 && p.effort_weights.size() == 0 && p.tracking.empty() && p.user_terms.empty())
-    r.fail(root["objective"] ? root["objective"] : root, "the objective has no term (final_time, effort, tracking, user)");
+  if (p.final_time_weight == 0 && p.effort_weights.size() == 0 && p.tracking.empty() && p.user_terms.empty() &&
+      p.activation_weight == 0)
+    r.fail(root["objective"] ? root["objective"] : root,
+           "the objective has no term (final_time, effort, tracking, user, activations)");
   if (p.final_time_weight != 0 && !p.free_duration)
     r.fail(root["objective"]["final_time"], "a final-time term needs a free duration (duration: {free: true, ...})");
 

@@ -29,7 +29,7 @@ void SparseAssembly::finish_structure() {
 }
 
 Transcription::Transcription(const Model& model, const OptimalControlProblem& problem)
-    : model_(model), problem_(problem), info_(model.info()) {
+    : model_(model), problem_(problem), info_(model.info()), muscles_(model) {
   validate(model, problem);
   if (!info_.implicit_residual)
     throw Error(std::string("model ") + info_.name +
@@ -39,7 +39,12 @@ Transcription::Transcription(const Model& model, const OptimalControlProblem& pr
   nd_ = info_.num_dependent;
   nu_ = info_.num_inputs;
   ny_ = info_.num_outputs;
-  nz_ = nq_ + 2 * ni_ + nu_;
+  b0_ = nq_ + 2 * ni_ + nu_;
+  nb_ = muscles_.block_size();
+  nz_ = b0_ + nb_;
+  muscle_of_input_.assign(nu_, -1);
+  for (int m = 0; m < muscles_.num_muscles(); ++m) muscle_of_input_[muscles_.input(m)] = m;
+  b_ = Eigen::VectorXd::Zero(std::max(nb_, 1));
   const bool simpson = problem_.transcription == OptimalControlProblem::Transcription::kHermiteSimpson;
   points_ = simpson ? 2 * problem_.intervals + 1 : problem_.intervals + 1;
   num_variables_ = points_ * nz_ + (problem_.free_duration ? 1 : 0);
@@ -65,7 +70,8 @@ Transcription::Transcription(const Model& model, const OptimalControlProblem& pr
   defect_row0_ = points_ * (ni_ + nd_);
   periodic_row0_ = defect_row0_ + static_cast<int>(defects_.size() - problem_.periodic.size());
   path_row0_ = defect_row0_ + static_cast<int>(defects_.size());
-  num_constraints_ = path_row0_ + points_ * static_cast<int>(problem_.path.size());
+  muscle_row0_ = path_row0_ + points_ * static_cast<int>(problem_.path.size());
+  num_constraints_ = muscle_row0_ + points_ * muscles_.rows();
 
   // Typical sizes for scaling, from the guess and the finite bounds.
   const std::vector<double> x0 = initial_guess();
@@ -75,7 +81,7 @@ Transcription::Transcription(const Model& model, const OptimalControlProblem& pr
   for (int k = 0; k < nu_ && !problem_.input_bounds.empty(); ++k) {
     const Bounds& b = problem_.input_bounds[k];
     for (double v : {b.lower, b.upper})
-      if (std::isfinite(v)) typical_[nq_ + 2 * ni_ + k] = std::max(typical_[nq_ + 2 * ni_ + k], std::abs(v));
+      if (std::isfinite(v)) typical_[input_column(k)] = std::max(typical_[input_column(k)], std::abs(v));
   }
   jacobian(x0.data(), true);
   multipliers_.setZero();
@@ -110,12 +116,37 @@ void Transcription::build_defects() {
       }
     }
   }
+  // Muscles: (activation, its rate) and (length, its rate), as (q, qd).
+  for (int k = 0; k < n; ++k)
+    for (int m = 0; m < muscles_.num_muscles(); ++m)
+      for (auto [xv, dv] : {std::pair{MuscleCollocation::kActivation, MuscleCollocation::kActivationRate},
+                            std::pair{MuscleCollocation::kLength, MuscleCollocation::kLengthRate}}) {
+        const int x = b0_ + MuscleCollocation::index(m, xv), dx = b0_ + MuscleCollocation::index(m, dv);
+        if (!simpson) {
+          defects_.push_back({{{z_index(k + 1, x), 1}, {z_index(k, x), -1}}, {{z_index(k, dx), -0.5}, {z_index(k + 1, dx), -0.5}}, 0});
+          continue;
+        }
+        const int p0 = 2 * k, pm = 2 * k + 1, p1 = 2 * k + 2;
+        defects_.push_back({{{z_index(pm, x), 1}, {z_index(p0, x), -0.5}, {z_index(p1, x), -0.5}},
+                            {{z_index(p0, dx), -0.125}, {z_index(p1, dx), 0.125}},
+                            0});
+        defects_.push_back({{{z_index(p1, x), 1}, {z_index(p0, x), -1}},
+                            {{z_index(p0, dx), -1.0 / 6}, {z_index(pm, dx), -4.0 / 6}, {z_index(p1, dx), -1.0 / 6}},
+                            0});
+      }
+  // A periodic problem has periodic activations (the lengths follow the
+  // coordinates): act(T) = act(0).
+  if (!problem_.periodic.empty())
+    for (int m = 0; m < muscles_.num_muscles(); ++m) {
+      const int x = b0_ + MuscleCollocation::index(m, MuscleCollocation::kActivation);
+      defects_.push_back({{{z_index(points_ - 1, x), 1}, {z_index(0, x), -1}}, {}, 0});
+    }
   for (const auto& c : problem_.periodic) {
     int k = 0;
     switch (c.variable.kind) {
       case PointVariable::Kind::kCoordinate: k = c.variable.index; break;
       case PointVariable::Kind::kRate: k = nq_ + model_.independent_position(info_.coordinates[c.variable.index].name); break;
-      case PointVariable::Kind::kInput: k = nq_ + 2 * ni_ + c.variable.index; break;
+      case PointVariable::Kind::kInput: k = input_column(c.variable.index); break;
     }
     defects_.push_back({{{z_index(points_ - 1, k), 1}, {z_index(0, k), -1}}, {}, -c.offset});
   }
@@ -137,6 +168,7 @@ void Transcription::load(const double* x, int point) {
     qdd_[info_.independent_index[i]] = z[nq_ + ni_ + i];
   }
   for (int k = 0; k < nu_; ++k) u_[k] = z[nq_ + 2 * ni_ + k];
+  for (int k = 0; k < nb_; ++k) b_[k] = z[b0_ + k];
 }
 
 KernelArgs Transcription::args(const double* lambda) const {
@@ -170,6 +202,17 @@ double Transcription::integrand(int point, double duration, Eigen::VectorXd* gra
       if (gradient) *gradient += 2 * t.weight * e * dy;
       // Gauss-Newton part here; the curvature of y comes from output_hessian.
       if (hessian) *hessian += 2 * t.weight * dy * dy.transpose();
+    }
+  }
+  if (problem_.activation_weight > 0) {
+    // Effort on activations: integral of w sum_m act_m^p.
+    const double w = problem_.activation_weight, e = problem_.activation_exponent;
+    for (int m = 0; m < muscles_.num_muscles(); ++m) {
+      const int k = MuscleCollocation::index(m, MuscleCollocation::kActivation);
+      const double act = b_[k];
+      value += w * std::pow(act, e);
+      if (gradient) (*gradient)[b0_ + k] += w * e * std::pow(act, e - 1);
+      if (hessian) (*hessian)(b0_ + k, b0_ + k) += w * e * (e - 1) * std::pow(act, e - 2);
     }
   }
   if (!problem_.user_terms.empty()) {
@@ -239,6 +282,10 @@ void Transcription::constraints(const double* x, double* g) {
         g[path_row0_ + p * problem_.path.size() + c] = outputs_[problem_.path[c].output];
     }
   }
+  for (int p = 0; p < points_ && nb_ > 0; ++p) {
+    load(x, p);
+    muscles_.constraints(q_.data(), b_.data(), u_.data(), g + muscle_row0_ + p * muscles_.rows());
+  }
 }
 
 SparseAssembly& Transcription::jacobian(const double* x, bool structure) {
@@ -281,6 +328,12 @@ SparseAssembly& Transcription::jacobian(const double* x, bool structure) {
       }
     }
   }
+  for (int p = 0; p < points_ && nb_ > 0; ++p) {
+    load(x, p);
+    const int row0 = muscle_row0_ + p * muscles_.rows();
+    muscles_.jacobian(q_.data(), b_.data(), nq_ + 2 * ni_, b0_,
+                      [&](int r, int c, double v) { jacobian_.add(row0 + r, z_index(p, c), v); });
+  }
   if (structure) jacobian_.finish_structure();
   return jacobian_;
 }
@@ -288,8 +341,8 @@ SparseAssembly& Transcription::jacobian(const double* x, bool structure) {
 SparseAssembly& Transcription::hessian(const double* x, double sigma, const double* lambda, bool structure) {
   const double duration = this->duration(x);
   const int t_col = num_variables_ - 1;
-  const bool objective_curvature =
-      problem_.effort_weights.cwiseAbs().sum() > 0 || !problem_.tracking.empty() || !problem_.user_terms.empty();
+  const bool objective_curvature = problem_.effort_weights.cwiseAbs().sum() > 0 || !problem_.tracking.empty() ||
+                                   !problem_.user_terms.empty() || problem_.activation_weight > 0;
   const bool output_curvature = ny_ > 0 && (!problem_.path.empty() || !problem_.tracking.empty());
   hessian_.begin(structure);
   auto add = [&](int a, int b, double v) { hessian_.add(std::max(a, b), std::min(a, b), v); };
@@ -317,11 +370,19 @@ SparseAssembly& Transcription::hessian(const double* x, double sigma, const doub
       for (int k = 0; k < info_.output_hessian_nnz; ++k)
         add(z_index(p, info_.output_hessian_rows[k]), z_index(p, info_.output_hessian_cols[k]), hessian_values_[k]);
     }
+    if (nb_ > 0)
+      muscles_.hessian(q_.data(), b_.data(), lambda + muscle_row0_ + p * muscles_.rows(), b0_,
+                       [&](int r, int c, double v) { add(z_index(p, r), z_index(p, c), v); });
     if (objective_curvature) {
-      // The whole lower triangle of the point block: small (nz <= ~20), and
-      // its pattern must not depend on the values.
-      for (int c = 0; c < nz_; ++c)
-        for (int r = c; r < nz_; ++r) add(z_index(p, r), z_index(p, c), sigma * duration * w * hl(r, c));
+      // The whole lower triangle of the point block without the muscles:
+      // small (<= ~20), and its pattern must not depend on the values.
+      for (int c = 0; c < b0_; ++c)
+        for (int r = c; r < b0_; ++r) add(z_index(p, r), z_index(p, c), sigma * duration * w * hl(r, c));
+      // The muscle block enters the objective through the activations alone.
+      for (int m = 0; m < muscles_.num_muscles(); ++m) {
+        const int k = b0_ + MuscleCollocation::index(m, MuscleCollocation::kActivation);
+        add(z_index(p, k), z_index(p, k), sigma * duration * w * hl(k, k));
+      }
       if (problem_.free_duration)
         for (int k = 0; k < nz_; ++k) add(t_col, z_index(p, k), sigma * w * g[k]);
     }
@@ -355,13 +416,19 @@ void Transcription::bounds(double* xl, double* xu, double* gl, double* gu) const
     for (int k = 0; k < nq_ && !problem_.coordinate_bounds.empty(); ++k) set(k, problem_.coordinate_bounds[k]);
     for (int i = 0; i < ni_ && !problem_.rate_bounds.empty(); ++i)
       set(nq_ + i, problem_.rate_bounds[info_.independent_index[i]]);
-    for (int k = 0; k < nu_ && !problem_.input_bounds.empty(); ++k) set(nq_ + 2 * ni_ + k, problem_.input_bounds[k]);
+    for (int k = 0; k < nu_ && !problem_.input_bounds.empty(); ++k) set(input_column(k), problem_.input_bounds[k]);
+    for (int m = 0; m < muscles_.num_muscles(); ++m) {  // excitations and activations within [0, 1]
+      for (auto v : {MuscleCollocation::kExcitation, MuscleCollocation::kActivation}) {
+        const int k = z_index(p, b0_ + MuscleCollocation::index(m, v));
+        xl[k] = std::max(xl[k], 0.0), xu[k] = std::min(xu[k], 1.0);
+      }
+    }
   }
   auto fix = [&](int p, const OptimalControlProblem::Condition& c) {
     int k = c.variable.index;
     if (c.variable.kind == PointVariable::Kind::kRate)
       k = nq_ + model_.independent_position(info_.coordinates[c.variable.index].name);
-    if (c.variable.kind == PointVariable::Kind::kInput) k += nq_ + 2 * ni_;
+    if (c.variable.kind == PointVariable::Kind::kInput) k = input_column(k);
     xl[z_index(p, k)] = xu[z_index(p, k)] = c.value;
   };
   for (const auto& c : problem_.initial) fix(0, c);
@@ -446,7 +513,8 @@ std::vector<double> Transcription::interpolate_guess(int point, double duration)
     double v = c >= 0 ? table(c, s) : 0.0;
     if (!problem_.input_bounds.empty())
       v = std::clamp(v, problem_.input_bounds[k].lower, problem_.input_bounds[k].upper);
-    z[nq_ + 2 * ni_ + k] = v;
+    if (muscle_of_input_[k] >= 0) v = std::clamp(v, 0.0, 1.0);  // an excitation
+    z[input_column(k)] = v;
   }
   return z;
 }
@@ -492,13 +560,42 @@ std::vector<double> Transcription::initial_guess() const {
         x[z_index(p, nq_ + 2 * ni_ + k)] = v;
       }
     }
+    // Muscles: lengths and their rates from the guessed motion; the
+    // activations that give the tendon forces above (F is affine in the
+    // activation), or the guessed excitations; excitation = activation, so
+    // the activations rest.
+    if (nb_ > 0) {
+      for (int i = 0; i < ni_; ++i) data.qd[info_.independent_index[i]] = z[nq_ + i];
+      solve_velocities(model_, data);
+      Eigen::VectorXd l(muscles_.num_muscles()), ld(muscles_.num_muscles());
+      muscles_.lengths(data.q.data(), l.data());
+      muscles_.rates(data.q.data(), data.qd.data(), ld.data());
+      for (int m = 0; m < muscles_.num_muscles(); ++m) {
+        auto at = [&](MuscleCollocation::Variable v) -> double& { return x[z_index(p, b0_ + MuscleCollocation::index(m, v))]; };
+        const int u = nq_ + 2 * ni_ + muscles_.input(m);
+        double act = z[input_column(muscles_.input(m))];
+        if (!guessed_inputs) {
+          const double passive = muscles_.tendon_force(m, 0.0, l[m], ld[m]);
+          const double active = muscles_.tendon_force(m, 1.0, l[m], ld[m]) - passive;
+          act = active > 0 ? std::clamp((x[z_index(p, u)] - passive) / active, 0.02, 1.0) : 0.02;
+        }
+        at(MuscleCollocation::kExcitation) = act;
+        at(MuscleCollocation::kActivation) = act;
+        at(MuscleCollocation::kActivationRate) = 0;
+        at(MuscleCollocation::kLength) = l[m];
+        at(MuscleCollocation::kLengthRate) = ld[m];
+        x[z_index(p, u)] = muscles_.tendon_force(m, act, l[m], ld[m]);
+      }
+    }
     // A guess Ipopt cannot start from (a huge rate makes the inputs overflow):
     // z = [q (nq), qd_ind (ni), a = qdd_ind (ni), u (nu)].
     for (int k = 0; k < nz_; ++k) {
       const double v = x[z_index(p, k)];
       if (std::isfinite(v)) continue;
       const std::string name =
-          k < nq_ ? std::string(info_.coordinates[k].name)
+          k >= b0_ ? std::string(info_.inputs[muscles_.input((k - b0_) / MuscleCollocation::kVariables)].name) +
+                         " (muscle state)"
+          : k < nq_ ? std::string(info_.coordinates[k].name)
           : k < nq_ + ni_ ? std::string(info_.coordinates[info_.independent_index[k - nq_]].name) + "'"
           : k < nq_ + 2 * ni_ ? std::string(info_.coordinates[info_.independent_index[k - nq_ - ni_]].name) + "''"
                               : std::string(info_.inputs[k - nq_ - 2 * ni_].name);
@@ -518,6 +615,8 @@ OptimalControlSolution Transcription::unpack(const double* x) const {
   s.qdd.resize(points_, nq_);
   s.u.resize(points_, nu_);
   s.outputs.resize(points_, ny_);
+  s.activations.resize(points_, muscles_.num_muscles());
+  s.tendon_forces.resize(points_, muscles_.num_muscles());
   Eigen::MatrixXd a_map(std::max(nd_, 1), ni_);
   Eigen::VectorXd bias(std::max(nd_, 1)), y(std::max(ny_, 1));
   auto& self = const_cast<Transcription&>(*this);  // the point buffers only
@@ -537,6 +636,11 @@ OptimalControlSolution Transcription::unpack(const double* x) const {
     s.qd.row(p) = qd.transpose();
     s.qdd.row(p) = qdd.transpose();
     s.u.row(p) = u_.transpose();
+    for (int m = 0; m < muscles_.num_muscles(); ++m) {  // users see a muscle's excitation as its input
+      s.u(p, muscles_.input(m)) = b_[MuscleCollocation::index(m, MuscleCollocation::kExcitation)];
+      s.activations(p, m) = b_[MuscleCollocation::index(m, MuscleCollocation::kActivation)];
+      s.tendon_forces(p, m) = u_[muscles_.input(m)];
+    }
     if (ny_ > 0) {
       info_.reduced_outputs(args(), y.data());
       s.outputs.row(p) = y.head(ny_).transpose();

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "biodyn/optimal_control.hpp"
+#include "muscle_collocation.hpp"
 
 namespace biodyn::detail {
 
@@ -78,6 +79,12 @@ class Transcription {
   };
 
   int z_index(int point, int k) const { return point * nz_ + k; }
+  /// The point column of an input: its u slot, or for a muscle (whose u slot
+  /// is the tendon force) its excitation.
+  int input_column(int k) const {
+    return muscle_of_input_[k] < 0 ? nq_ + 2 * ni_ + k
+                                   : b0_ + MuscleCollocation::index(muscle_of_input_[k], MuscleCollocation::kExcitation);
+  }
   double phase(int point) const { return static_cast<double>(point) / (points_ - 1); }
   double quadrature(int point) const;  // weights summing to 1
   void load(const double* x, int point);  // into q_, qd_, qdd_, u_
@@ -91,10 +98,14 @@ class Transcription {
   const Model& model_;
   OptimalControlProblem problem_;
   const ModelInfo& info_;
+  MuscleCollocation muscles_;  // the muscle block of each point (none: empty)
   int nq_, ni_, nd_, nu_, ny_, nz_, points_, num_variables_, num_constraints_;
   int residual_row0_, defect_row0_, periodic_row0_, path_row0_;
+  int b0_ = 0, nb_ = 0, muscle_row0_ = 0;  // muscle block: first point column, size; first row
+  std::vector<int> muscle_of_input_;       // per input: its muscle, or -1
   std::vector<Linear> defects_;  // defects, then periodic conditions
   Eigen::VectorXd q_, qd_, qdd_, u_;  // full-length arrays for the kernels
+  Eigen::VectorXd b_;                 // the point's muscle block
   Eigen::VectorXd work_, outputs_, jacobian_values_, hessian_values_, output_weights_, multipliers_;
   Eigen::MatrixXd phi_jacobian_;
   Eigen::VectorXd typical_;  // typical size of each point variable

@@ -2,7 +2,9 @@
 //
 // Transcription in the independent coordinates with the implicit reduced
 // residual: every collocation point carries z = [q (all nq coordinates),
-// qd_ind, a = qdd_ind, u], tied by r(z) = M_r a - F_r - B_r u = 0 and the loop
+// qd_ind, a = qdd_ind, u] (and, for a model with muscles, each muscle's
+// excitation, activation, length and their rates: optimize/src/
+// muscle_collocation.hpp; a muscle's u is its tendon force), tied by r(z) = M_r a - F_r - B_r u = 0 and the loop
 // constraints phi(q) = 0 (the dependent coordinates are NLP variables, their
 // rates are computed inside the generated kernels). Consecutive points are
 // linked by trapezoidal or Hermite-Simpson defects on (q_ind, qd_ind) and
@@ -91,6 +93,10 @@ struct OptimalControlProblem {
     Table reference;
   };
   std::vector<Tracking> tracking;
+  /// Effort on muscle activations: integral of activation_weight sum_m
+  /// act_m^activation_exponent (2 or 3); 0: no term.
+  double activation_weight = 0;
+  int activation_exponent = 3;
   /// Integral over the duration of a user function of the phase s = t/T in
   /// [0, 1] and z = [q, qd_ind, a, u] (size nz). It returns the integrand
   /// and, when the pointers are not null, adds its gradient (nz) and its
@@ -153,6 +159,9 @@ struct OptimalControlSolution {
   Eigen::MatrixXd qdd;        ///< points x nq
   Eigen::MatrixXd u;          ///< points x nu
   Eigen::MatrixXd outputs;    ///< points x num_outputs
+  /// Muscles (model order; a muscle's column of u is its excitation):
+  Eigen::MatrixXd activations;    ///< points x num_muscles, 1
+  Eigen::MatrixXd tendon_forces;  ///< points x num_muscles, N
 };
 
 /// Checks the problem against the model (sizes, indices, lower <= upper,
