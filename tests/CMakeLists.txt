@@ -39,6 +39,7 @@ biodyn_add_test(optimize_test biodyn::models biodyn::optimize)
 # (runtime/include/biodyn/muscle.hpp); drop it once both are merged.
 if(EXISTS ${PROJECT_SOURCE_DIR}/runtime/include/biodyn/muscle.hpp)
   biodyn_add_test(muscle_curves_test biodyn::runtime)
+  biodyn_add_test(optimize_muscles_test biodyn::models biodyn::optimize)
 endif()
 # Models at run time (needs the generator): compiles kernels, seconds per test.
 if(TARGET biodyn::biodyn-gen)

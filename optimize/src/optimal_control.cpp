@@ -140,6 +140,8 @@ void validate_solver_options(const OptimalControlProblem& p) {
                 std::to_string(p.print_level));
   if (p.mu_strategy != "monotone" && p.mu_strategy != "adaptive")
     throw Error("mu_strategy must be monotone or adaptive, got " + quote(p.mu_strategy));
+  if (!(p.derivative_test_perturbation > 0 && p.derivative_test_perturbation < 1))
+    throw Error("derivative_test_perturbation must be in (0, 1), got " + number(p.derivative_test_perturbation));
   if (!p.derivative_test.empty() && p.derivative_test != "first-order" && p.derivative_test != "second-order")
     throw Error("derivative_test must be first-order or second-order, got " + quote(p.derivative_test));
 }
@@ -290,6 +292,8 @@ OptimalControlSolution solve(const Model& model, const OptimalControlProblem& pr
   if (!problem.derivative_test.empty()) {
     set(o.SetStringValue("derivative_test", problem.derivative_test), "derivative_test");
     set(o.SetNumericValue("derivative_test_tol", 1e-5), "derivative_test_tol");
+    set(o.SetNumericValue("derivative_test_perturbation", problem.derivative_test_perturbation),
+        "derivative_test_perturbation");
     // At the guess, where the loops close.
     set(o.SetNumericValue("point_perturbation_radius", 0.0), "point_perturbation_radius");
     report_file = (std::filesystem::temp_directory_path() /

@@ -133,6 +133,11 @@ struct OptimalControlProblem {
   /// on the flagship problems) or "adaptive".
   std::string mu_strategy = "monotone";
   std::string derivative_test;  ///< "", "first-order" or "second-order"
+  /// The checker's relative forward-difference step (Ipopt's default 1e-8).
+  /// Muscle-driven problems carry tendon forces of 1e3 N in the residuals:
+  /// their rounding error over 1e-8 steps is 1e-5, the checker's tolerance,
+  /// so their checks take a larger step.
+  double derivative_test_perturbation = 1e-8;
   /// Called after every Ipopt iteration; return false to stop.
   std::function<bool(int iteration, double objective, double infeasibility)> progress;
 };
