@@ -27,6 +27,11 @@ if(TARGET biodyn_muscle_models)
   target_link_libraries(muscle_bench PRIVATE biodyn_muscle_models benchmark::benchmark)
 endif()
 
+# Muscle-driven optimal control (issue 15): solve time and activation phasing
+# of a problem file (models/problems/*_muscles_*.yaml).
+add_executable(muscle_optimize_bench muscle_optimize_bench.cpp)
+target_link_libraries(muscle_optimize_bench PRIVATE biodyn::models biodyn::optimize)
+
 # The dense-sparse crossover (issue 6): kernel_bench over large chains and
 # ladders made by biodyn-gen. Off by default (compiling the models takes
 # minutes); bench/run_scaling.sh turns it on.

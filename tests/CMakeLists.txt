@@ -34,13 +34,10 @@ biodyn_add_test(input_test biodyn::input)
 biodyn_add_test(simulate_test biodyn::models)
 biodyn_add_test(derivative_kernels_test biodyn::models)
 biodyn_add_test(optimize_test biodyn::models biodyn::optimize)
-# The De Groote 2016 curves against an independent implementation. The guard
-# only lets the muscledata branch build before it meets the muscles branch
-# (runtime/include/biodyn/muscle.hpp); drop it once both are merged.
-if(EXISTS ${PROJECT_SOURCE_DIR}/runtime/include/biodyn/muscle.hpp)
-  biodyn_add_test(muscle_curves_test biodyn::runtime)
-  biodyn_add_test(optimize_muscles_test biodyn::models biodyn::optimize)
-endif()
+# The De Groote 2016 curves against an independent implementation; muscles in
+# the collocation.
+biodyn_add_test(muscle_curves_test biodyn::runtime)
+biodyn_add_test(optimize_muscles_test biodyn::models biodyn::optimize)
 # Models at run time (needs the generator): compiles kernels, seconds per test.
 if(TARGET biodyn::biodyn-gen)
   biodyn_add_test(load_model_test biodyn::models)

@@ -140,6 +140,8 @@ void validate_solver_options(const OptimalControlProblem& p) {
                 std::to_string(p.print_level));
   if (p.mu_strategy != "monotone" && p.mu_strategy != "adaptive")
     throw Error("mu_strategy must be monotone or adaptive, got " + quote(p.mu_strategy));
+  if (!(p.derivative_test_tolerance > 0 && p.derivative_test_tolerance < 1))
+    throw Error("derivative_test_tolerance must be in (0, 1), got " + number(p.derivative_test_tolerance));
   if (!(p.derivative_test_perturbation > 0 && p.derivative_test_perturbation < 1))
     throw Error("derivative_test_perturbation must be in (0, 1), got " + number(p.derivative_test_perturbation));
   if (!p.derivative_test.empty() && p.derivative_test != "first-order" && p.derivative_test != "second-order")
@@ -291,7 +293,7 @@ OptimalControlSolution solve(const Model& model, const OptimalControlProblem& pr
   std::string report_file;
   if (!problem.derivative_test.empty()) {
     set(o.SetStringValue("derivative_test", problem.derivative_test), "derivative_test");
-    set(o.SetNumericValue("derivative_test_tol", 1e-5), "derivative_test_tol");
+    set(o.SetNumericValue("derivative_test_tol", problem.derivative_test_tolerance), "derivative_test_tol");
     set(o.SetNumericValue("derivative_test_perturbation", problem.derivative_test_perturbation),
         "derivative_test_perturbation");
     // At the guess, where the loops close.

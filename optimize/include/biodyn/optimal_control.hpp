@@ -133,11 +133,14 @@ struct OptimalControlProblem {
   /// on the flagship problems) or "adaptive".
   std::string mu_strategy = "monotone";
   std::string derivative_test;  ///< "", "first-order" or "second-order"
-  /// The checker's relative forward-difference step (Ipopt's default 1e-8).
+  /// The checker's relative forward-difference step (Ipopt's default 1e-8)
+  /// and the relative error it flags (biodyn's 1e-5; Ipopt's default 1e-4).
   /// Muscle-driven problems carry tendon forces of 1e3 N in the residuals:
-  /// their rounding error over 1e-8 steps is 1e-5, the checker's tolerance,
-  /// so their checks take a larger step.
+  /// the forward difference itself is off by up to 5e-5 there (rounding at
+  /// smaller steps, the curves' curvature at larger ones), so their checks
+  /// use Ipopt's default tolerance.
   double derivative_test_perturbation = 1e-8;
+  double derivative_test_tolerance = 1e-5;
   /// Called after every Ipopt iteration; return false to stop.
   std::function<bool(int iteration, double objective, double infeasibility)> progress;
 };
