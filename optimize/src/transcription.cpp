@@ -443,6 +443,7 @@ void Transcription::bounds(double* xl, double* xu, double* gl, double* gu) const
       gl[path_row0_ + p * problem_.path.size() + c] = problem_.path[c].bounds.lower;
       gu[path_row0_ + p * problem_.path.size() + c] = problem_.path[c].bounds.upper;
     }
+  for (int r = muscle_row0_; r < num_constraints_; ++r) gl[r] = gu[r] = 0;  // the muscles' equalities
 }
 
 std::vector<double> Transcription::interpolate_guess(int point, double duration) const {
