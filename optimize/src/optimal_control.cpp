@@ -98,6 +98,12 @@ void validate(const Model& model, const OptimalControlProblem& p) {
     if (c.output < 0 || c.output >= info.num_outputs) throw Error("path constraint: output index out of range");
     check_bounds(std::string("path constraint on ") + info.outputs[c.output].name, c.bounds);
   }
+  if (!(p.activation_weight >= 0 && std::isfinite(p.activation_weight)))
+    throw Error("activation weight must be finite and >= 0, got " + number(p.activation_weight));
+  if (p.activation_weight > 0 && info.num_muscles == 0)
+    throw Error(std::string("an activation effort needs a model with muscles; ") + info.name + " has none");
+  if (p.activation_exponent != 2 && p.activation_exponent != 3)
+    throw Error("activation exponent must be 2 or 3, got " + std::to_string(p.activation_exponent));
   if (p.effort_weights.size() != 0 && p.effort_weights.size() != nu)
     throw Error("effort weights: " + std::to_string(p.effort_weights.size()) + " given, expected " + std::to_string(nu));
   for (const auto& t : p.tracking) {
@@ -134,6 +140,10 @@ void validate_solver_options(const OptimalControlProblem& p) {
                 std::to_string(p.print_level));
   if (p.mu_strategy != "monotone" && p.mu_strategy != "adaptive")
     throw Error("mu_strategy must be monotone or adaptive, got " + quote(p.mu_strategy));
+  if (!(p.derivative_test_tolerance > 0 && p.derivative_test_tolerance < 1))
+    throw Error("derivative_test_tolerance must be in (0, 1), got " + number(p.derivative_test_tolerance));
+  if (!(p.derivative_test_perturbation > 0 && p.derivative_test_perturbation < 1))
+    throw Error("derivative_test_perturbation must be in (0, 1), got " + number(p.derivative_test_perturbation));
   if (!p.derivative_test.empty() && p.derivative_test != "first-order" && p.derivative_test != "second-order")
     throw Error("derivative_test must be first-order or second-order, got " + quote(p.derivative_test));
 }
@@ -283,7 +293,9 @@ OptimalControlSolution solve(const Model& model, const OptimalControlProblem& pr
   std::string report_file;
   if (!problem.derivative_test.empty()) {
     set(o.SetStringValue("derivative_test", problem.derivative_test), "derivative_test");
-    set(o.SetNumericValue("derivative_test_tol", 1e-5), "derivative_test_tol");
+    set(o.SetNumericValue("derivative_test_tol", problem.derivative_test_tolerance), "derivative_test_tol");
+    set(o.SetNumericValue("derivative_test_perturbation", problem.derivative_test_perturbation),
+        "derivative_test_perturbation");
     // At the guess, where the loops close.
     set(o.SetNumericValue("point_perturbation_radius", 0.0), "point_perturbation_radius");
     report_file = (std::filesystem::temp_directory_path() /
