@@ -196,6 +196,12 @@ struct Simulator::Impl {
   double step_t[2] = {0, 0};
   N_Vector step_y[2] = {nullptr, nullptr};
   void* refiner = nullptr;  ///< a second ERKStep for refine_event
+  long refiner_rhs_at_reset = 0;  ///< its right-hand sides before this run (rhs_evaluations counts the rest)
+  long refiner_rhs() const {
+    long n = 0;
+    if (refiner) check(ERKStepGetNumRhsEvals(refiner, &n), "ERKStepGetNumRhsEvals");
+    return n;
+  }
   void record_step(double t, N_Vector y, bool restart) {
     std::swap(step_y[0], step_y[1]);
     step_t[0] = step_t[1];
@@ -515,7 +521,10 @@ void Simulator::reset_from_data(double t0) {
   largest_projection_ = 0.0;
   Impl& m = *impl_;
   m.check(m.arkode ? ERKStepReInit(m.arkode, SimulatorAccess::rhs, t0, m.y) : CVodeReInit(m.cvode, t0, m.y), "ReInit");
-  if (m.arkode) m.record_step(t0, m.y, true);
+  if (m.arkode) {
+    m.record_step(t0, m.y, true);
+    m.refiner_rhs_at_reset = m.refiner_rhs();
+  }
   evaluate(t0, y);
   accepted_q_ = data_.q;
   std::memcpy(accepted_y_.data(), y, sizeof(double) * layout_.size);
@@ -526,7 +535,8 @@ double Simulator::work() const { return N_VGetArrayPointer(impl_->y)[layout_.wor
 long Simulator::steps() const { return impl_->counter(CVodeGetNumSteps, ERKStepGetNumSteps, "GetNumSteps"); }
 
 long Simulator::rhs_evaluations() const {
-  return impl_->counter(CVodeGetNumRhsEvals, ERKStepGetNumRhsEvals, "GetNumRhsEvals");
+  return impl_->counter(CVodeGetNumRhsEvals, ERKStepGetNumRhsEvals, "GetNumRhsEvals") + impl_->refiner_rhs() -
+         impl_->refiner_rhs_at_reset;
 }
 
 // ARKODE locates a root on its interpolant, whose error (at the large steps

@@ -125,6 +125,10 @@ bad simulate_tolerance 1 "tolerances must be positive" -- simulate four_bar --t-
 bad simulate_input 1 "unknown input 'torque'" -- simulate four_bar --t-end 1 --u torque=1 --out "$tmp/x.csv"
 bad simulate_loop 1 "the loop cannot close" -- simulate four_bar --t-end 1 --param l0=2.5 --out "$tmp/x.csv"
 bad simulate_no_end 2 "give --t-end T (s) or --until NAME=VALUE" -- simulate four_bar --out "$tmp/x.csv"
+# The Runge-Kutta integrator: the same revolution (Adams: 0.78930021050 s) to 1e-8 s; a bad name refused.
+ok simulate_runge_kutta '"t_end": 0.78930020' -- simulate bicycle_1dof --param J_f=0.5 --qd theta4=8 \
+  --until theta4=7.853981633974483 --rtol 1e-10 --integrator runge-kutta --out "$tmp/rk.csv" --json
+bad simulate_integrator 1 "unknown integrator 'rk4' (expected adams or runge-kutta)" -- simulate four_bar --t-end 1 --integrator rk4 --out "$tmp/x.csv"
 bad simulate_event_name 1 "unknown coordinate or output 'crank' of model four_bar (did you mean crank_power?)" -- simulate four_bar --until crank=1 --out "$tmp/x.csv"
 
 # Simulation from an input-schedule file: the seed's analytic switch rule for
