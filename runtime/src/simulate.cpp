@@ -622,9 +622,9 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "%s: the integration failed at t = %.9g s (%s)", model_.name(), reached,
                     m.flag_name(flag).c_str());
-      // The state at the last accepted step, its loops closed (only the
-      // projection keeps it: the other path closes them per right-hand side).
-      if (layout_.q_dependent < 0) {
+      // The state at the last accepted step, its loops closed (Adams steps
+      // and the projection keep it; Runge-Kutta steps without it do not).
+      if (m.arkode && layout_.q_dependent < 0) {
         try {
           evaluate(t_, accepted_y_.data());
           accepted_q_ = data_.q;
@@ -664,8 +664,11 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
     }
     const bool at_output = interval > 0 && t_ >= next - 1e-12 * std::max(1.0, std::abs(next));
     const bool last = stop || t_ >= t_end;
-    // The full state (loops closed, dynamics) only where someone reads it.
-    if (last || (observe && (flag != CV_SUCCESS || interval <= 0 || at_output))) {
+    // The full state (loops closed, dynamics) after every Adams step, as
+    // the predictor of the next loop solve (the figures of the studies
+    // depend on it to rounding); after Runge-Kutta steps only where someone
+    // reads it.
+    if (!m.arkode || last || (observe && (flag != CV_SUCCESS || interval <= 0 || at_output))) {
       evaluate(t_, y);
       accepted_q_ = data_.q;
       if (observe) notify();
