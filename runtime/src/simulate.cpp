@@ -337,8 +337,6 @@ Simulator::Simulator(const Model& model, const InputSchedule& inputs, Simulation
             "ERKStepSetErrHandlerFn");
     m.check(ERKStepSetUserData(m.arkode, this), "ERKStepSetUserData");
     m.check(ERKStepSStolerances(m.arkode, options_.rtol, options_.atol), "ERKStepSStolerances");
-    // An 8th-order pair: at rtol 1e-8 a revolution of the cyclist takes
-    // about 20 steps (bench/simulate_bench).
     m.check(ERKStepSetTableNum(m.arkode, kRungeKuttaTable), "ERKStepSetTableNum");
     m.check(ERKStepSetMaxNumSteps(m.arkode, options_.max_steps), "ERKStepSetMaxNumSteps");
     if (options_.max_step > 0) m.check(ERKStepSetMaxStep(m.arkode, options_.max_step), "ERKStepSetMaxStep");

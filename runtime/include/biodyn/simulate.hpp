@@ -136,7 +136,7 @@ struct Event {
 /// The integrator (docs/simulation.md):
 /// - kAdams: CVODE's variable-order Adams method with fixed-point iteration;
 ///   the loops are closed by Newton at every right-hand side.
-/// - kRungeKutta: ARKODE's explicit Fehlberg 13-stage 7(8) pair; a model
+/// - kRungeKutta: ARKODE's explicit Verner 8-stage 6(5) pair; a model
 ///   with reduced kernels integrates its dependent coordinates with the
 ///   velocity map (one kernel call per right-hand side) and projects them
 ///   onto the loops after every accepted step. Far less work per step for
