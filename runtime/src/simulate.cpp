@@ -197,6 +197,12 @@ struct Simulator::Impl {
   double step_t[2] = {0, 0};
   N_Vector step_y[2] = {nullptr, nullptr};
   void* refiner = nullptr;  ///< a second ERKStep for refine_event
+  long refiner_rhs_at_reset = 0;  ///< its right-hand sides before this run (rhs_evaluations counts the rest)
+  long refiner_rhs() const {
+    long n = 0;
+    if (refiner) check(ERKStepGetNumRhsEvals(refiner, &n), "ERKStepGetNumRhsEvals");
+    return n;
+  }
   void record_step(double t, N_Vector y, bool restart) {
     std::swap(step_y[0], step_y[1]);
     step_t[0] = step_t[1];
@@ -343,8 +349,6 @@ Simulator::Simulator(const Model& model, const InputSchedule& inputs, Simulation
             "ERKStepSetErrHandlerFn");
     m.check(ERKStepSetUserData(m.arkode, this), "ERKStepSetUserData");
     m.check(ERKStepSStolerances(m.arkode, options_.rtol, options_.atol), "ERKStepSStolerances");
-    // An 8th-order pair: at rtol 1e-8 a revolution of the cyclist takes
-    // about 20 steps (bench/simulate_bench).
     m.check(ERKStepSetTableNum(m.arkode, kRungeKuttaTable), "ERKStepSetTableNum");
     m.check(ERKStepSetMaxNumSteps(m.arkode, options_.max_steps), "ERKStepSetMaxNumSteps");
     if (options_.max_step > 0) m.check(ERKStepSetMaxStep(m.arkode, options_.max_step), "ERKStepSetMaxStep");
@@ -559,7 +563,10 @@ void Simulator::reset_from_data(double t0) {
   largest_projection_ = 0.0;
   Impl& m = *impl_;
   m.check(m.arkode ? ERKStepReInit(m.arkode, SimulatorAccess::rhs, t0, m.y) : CVodeReInit(m.cvode, t0, m.y), "ReInit");
-  if (m.arkode) m.record_step(t0, m.y, true);
+  if (m.arkode) {
+    m.record_step(t0, m.y, true);
+    m.refiner_rhs_at_reset = m.refiner_rhs();
+  }
   evaluate(t0, y);
   accepted_q_ = data_.q;
   std::memcpy(accepted_y_.data(), y, sizeof(double) * layout_.size);
@@ -574,7 +581,8 @@ double Simulator::muscle_work() const {
 long Simulator::steps() const { return impl_->counter(CVodeGetNumSteps, ERKStepGetNumSteps, "GetNumSteps"); }
 
 long Simulator::rhs_evaluations() const {
-  return impl_->counter(CVodeGetNumRhsEvals, ERKStepGetNumRhsEvals, "GetNumRhsEvals");
+  return impl_->counter(CVodeGetNumRhsEvals, ERKStepGetNumRhsEvals, "GetNumRhsEvals") + impl_->refiner_rhs() -
+         impl_->refiner_rhs_at_reset;
 }
 
 // ARKODE locates a root on its interpolant, whose error (at the large steps
@@ -660,9 +668,9 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "%s: the integration failed at t = %.9g s (%s)", model_.name(), reached,
                     m.flag_name(flag).c_str());
-      // The state at the last accepted step, its loops closed (only the
-      // projection keeps it: the other path closes them per right-hand side).
-      if (layout_.q_dependent < 0) {
+      // The state at the last accepted step, its loops closed (Adams steps
+      // and the projection keep it; Runge-Kutta steps without it do not).
+      if (m.arkode && layout_.q_dependent < 0) {
         try {
           evaluate(t_, accepted_y_.data());
           accepted_q_ = data_.q;
@@ -702,8 +710,11 @@ double Simulator::run(double t_end, double interval, const Observer& observe) {
     }
     const bool at_output = interval > 0 && t_ >= next - 1e-12 * std::max(1.0, std::abs(next));
     const bool last = stop || t_ >= t_end;
-    // The full state (loops closed, dynamics) only where someone reads it.
-    if (last || (observe && (flag != CV_SUCCESS || interval <= 0 || at_output))) {
+    // The full state (loops closed, dynamics) after every Adams step, as
+    // the predictor of the next loop solve (the figures of the studies
+    // depend on it to rounding); after Runge-Kutta steps only where someone
+    // reads it.
+    if (!m.arkode || last || (observe && (flag != CV_SUCCESS || interval <= 0 || at_output))) {
       evaluate(t_, y);
       accepted_q_ = data_.q;
       if (observe) notify();
