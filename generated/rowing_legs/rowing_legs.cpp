@@ -9,18 +9,27 @@
 namespace biodyn::generated::rowing_legs {
 
 // M, nq x nq, column-major.
-// Operations: 35 as trees, 22 after CSE.
+// Operations: 65 as trees, 36 after CSE.
 void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict p = args.p;
-  const double w0 = p[4] - p[6];
-  out[0] = p[1] * w0 * w0 + p[8] + p[4] * p[4] * p[2];
-  const double w1 = p[5] - p[7];
-  const double w2 = -w1 * (p[4] * std::cos(q[1]) * std::sin(q[0]) - p[4] * std::sin(q[1]) * std::cos(q[0])) * p[2];
-  out[1] = w2;
+  const double w0 = std::sin(q[0]);
+  const double w1 = w0 * w0;
+  const double w2 = p[4] * p[4];
+  const double w3 = std::cos(q[0]);
+  const double w4 = w3 * w3;
+  const double w5 = p[4] - p[6];
+  const double w6 = w5 * w5;
+  out[0] = (w1 * w2 + w4 * w2) * p[2] + p[1] * (w1 * w6 + w4 * w6) + p[8];
+  const double w7 = p[5] - p[7];
+  const double w8 = std::sin(q[1]);
+  const double w9 = std::cos(q[1]);
+  const double w10 = (w7 * p[4] * w8 * w3 - w7 * p[4] * w9 * w0) * p[2];
+  out[1] = w10;
   out[2] = 0.0;
-  out[3] = w2;
-  out[4] = p[9] + w1 * w1 * p[2];
+  out[3] = w10;
+  const double w11 = w7 * w7;
+  out[4] = p[9] + (w8 * w8 * w11 + w9 * w9 * w11) * p[2];
   out[5] = 0.0;
   out[6] = 0.0;
   out[7] = 0.0;
@@ -28,23 +37,22 @@ void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // F, nq: gravity, velocity products and passive loads.
-// Operations: 80 as trees, 43 after CSE.
+// Operations: 75 as trees, 42 after CSE.
 void forcing(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
-  const double w0 = p[5] - p[7];
-  const double w1 = std::sin(q[1]);
-  const double w2 = qd[1] * qd[1];
-  const double w3 = std::cos(q[0]);
+  const double w0 = std::cos(q[0]);
+  const double w1 = p[5] - p[7];
+  const double w2 = std::sin(q[1]);
+  const double w3 = qd[1] * qd[1];
   const double w4 = qd[0] * qd[0];
-  const double w5 = w0 * w1 * w2 + p[4] * w3 * w4;
+  const double w5 = w1 * w2 * w3 + p[4] * w0 * w4;
   const double w6 = std::sin(q[0]);
   const double w7 = std::cos(q[1]);
-  const double w8 = w0 * w2 * w7 + p[0] - p[4] * w4 * w6;
-  const double w9 = p[4] - p[6];
-  out[0] = -(p[4] * (w5 * w6 * p[2] + w8 * w3 * p[2]) + w9 * (w9 * p[1] * w3 * w4 * w6 + (p[0] - w9 * w4 * w6) * p[1] * w3));
-  out[1] = w0 * (w7 * w5 * p[2] - w8 * w1 * p[2]);
+  const double w8 = w1 * w3 * w7 - p[4] * w4 * w6;
+  out[0] = -(p[0] * p[4] * w0 * p[2] + (p[4] - p[6]) * p[0] * p[1] * w0 + (p[4] * w5 * w6 + w8 * p[4] * w0) * p[2]);
+  out[1] = -(w1 * p[0] * w2 * p[2] + (w1 * w8 * w2 - w1 * w7 * w5) * p[2]);
   out[2] = 0.0;
 }
 
@@ -128,7 +136,7 @@ void acceleration_bias(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // M_r = N^T M N, ni x ni, column-major.
-// Operations: 81 as trees, 41 after CSE.
+// Operations: 111 as trees, 55 after CSE.
 void reduced_mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict p = args.p;
@@ -143,17 +151,22 @@ void reduced_mass_matrix(const biodyn::KernelArgs& args, double* __restrict out)
   const double det_0 = J_0_1;
   const double A_0 = -J_0_0 / det_0;
   const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
-  const double w4 = p[4] - p[6];
-  const double M_0_0 = p[1] * w4 * w4 + p[8] + p[4] * p[4] * p[2];
-  const double w5 = p[5] - p[7];
-  const double M_0_1 = -w5 * (p[4] * w3 * w2 - p[4] * w1 * w0) * p[2];
-  const double M_1_1 = p[9] + w5 * w5 * p[2];
+  const double w4 = w2 * w2;
+  const double w5 = p[4] * p[4];
+  const double w6 = w0 * w0;
+  const double w7 = p[4] - p[6];
+  const double w8 = w7 * w7;
+  const double M_0_0 = (w4 * w5 + w6 * w5) * p[2] + p[1] * (w4 * w8 + w6 * w8) + p[8];
+  const double w9 = p[5] - p[7];
+  const double M_0_1 = (w9 * p[4] * w1 * w0 - w9 * p[4] * w3 * w2) * p[2];
+  const double w10 = w9 * w9;
+  const double M_1_1 = p[9] + (w1 * w1 * w10 + w3 * w3 * w10) * p[2];
   const double M_2_2 = p[3];
   out[0] = M_0_1 * A_0 + (M_0_1 + M_1_1 * A_0) * A_0 + A_1 * A_1 * M_2_2 + M_0_0;
 }
 
 // F_r = N^T (F - M b), ni.
-// Operations: 189 as trees, 84 after CSE.
+// Operations: 195 as trees, 89 after CSE.
 void reduced_forcing(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
@@ -178,14 +191,14 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* __restrict out) {
   const double b_0 = gamma_0 / det_0;
   const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
   const double w8 = p[5] - p[7];
-  const double M_0_1 = -w8 * (p[4] * w3 * w2 - p[4] * w1 * w0) * p[2];
-  const double M_1_1 = p[9] + w8 * w8 * p[2];
+  const double M_0_1 = (w8 * p[4] * w1 * w0 - w8 * p[4] * w3 * w2) * p[2];
+  const double w9 = w8 * w8;
+  const double M_1_1 = p[9] + (w1 * w1 * w9 + w3 * w3 * w9) * p[2];
   const double M_2_2 = p[3];
-  const double w9 = w8 * w1 * w4 + w7;
-  const double w10 = w8 * w4 * w3 + p[0] - w6;
-  const double w11 = p[4] - p[6];
-  const double F_0 = -(p[4] * (w9 * w2 * p[2] + w10 * w0 * p[2]) + w11 * (w11 * p[1] * w0 * w5 * w2 + (p[0] - w11 * w5 * w2) * p[1] * w0));
-  const double F_1 = w8 * (w3 * w9 * p[2] - w10 * w1 * p[2]);
+  const double w10 = w8 * w1 * w4 + w7;
+  const double w11 = w8 * w4 * w3 - w6;
+  const double F_0 = -(p[0] * p[4] * w0 * p[2] + (p[4] - p[6]) * p[0] * p[1] * w0 + (p[4] * w10 * w2 + w11 * p[4] * w0) * p[2]);
+  const double F_1 = -(w8 * p[0] * w1 * p[2] + (w8 * w11 * w1 - w8 * w3 * w10) * p[2]);
   out[0] = F_0 - b_0 * M_0_1 + (F_1 - M_1_1 * b_0) * A_0 - b_1 * A_1 * M_2_2;
 }
 
@@ -292,7 +305,7 @@ void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
-// Operations: 452 as trees, 102 after CSE.
+// Operations: 488 as trees, 115 after CSE.
 void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
@@ -318,16 +331,21 @@ void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
   const double gamma_1 = -(p[5] * w4 * w1 + w7);
   const double b_0 = gamma_0 / det_0;
   const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
-  const double w8 = p[4] - p[6];
-  const double M_0_0 = p[1] * w8 * w8 + p[8] + p[4] * p[4] * p[2];
-  const double w9 = p[5] - p[7];
-  const double M_0_1 = -w9 * (p[4] * w3 * w2 - p[4] * w1 * w0) * p[2];
-  const double M_1_1 = p[9] + w9 * w9 * p[2];
+  const double w8 = w2 * w2;
+  const double w9 = p[4] * p[4];
+  const double w10 = w0 * w0;
+  const double w11 = p[4] - p[6];
+  const double w12 = w11 * w11;
+  const double M_0_0 = (w8 * w9 + w10 * w9) * p[2] + p[1] * (w8 * w12 + w10 * w12) + p[8];
+  const double w13 = p[5] - p[7];
+  const double M_0_1 = (w13 * p[4] * w1 * w0 - w13 * p[4] * w3 * w2) * p[2];
+  const double w14 = w13 * w13;
+  const double M_1_1 = p[9] + (w1 * w1 * w14 + w3 * w3 * w14) * p[2];
   const double M_2_2 = p[3];
-  const double w10 = p[0] + w9 * w4 * w3 - w6;
-  const double w11 = w9 * w4 * w1 + w7;
-  const double F_0 = -(w8 * (w8 * p[1] * w0 * w5 * w2 + (p[0] - w8 * w5 * w2) * p[1] * w0) + (w0 * w10 * p[2] + w11 * w2 * p[2]) * p[4]);
-  const double F_1 = -w9 * (w1 * w10 * p[2] - w11 * w3 * p[2]);
+  const double w15 = w13 * w4 * w3 - w6;
+  const double w16 = w13 * w4 * w1 + w7;
+  const double F_0 = -(p[0] * p[4] * w0 * p[2] + w11 * p[0] * p[1] * w0 + (w15 * p[4] * w0 + w16 * p[4] * w2) * p[2]);
+  const double F_1 = -(w13 * p[0] * w1 * p[2] - (w13 * w16 * w3 - w13 * w15 * w1) * p[2]);
   out[0] = A_0;
   out[1] = A_1;
   out[2] = qd_dep_0;
@@ -341,7 +359,7 @@ void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // r = M_r a - F_r - B_r u, ni, at z = [q, qd_ind, a = qdd_ind, u] (qd_dep = A qd_ind inside).
-// Operations: 307 as trees, 101 after CSE.
+// Operations: 332 as trees, 114 after CSE.
 void implicit_residual(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
@@ -359,26 +377,31 @@ void implicit_residual(const biodyn::KernelArgs& args, double* __restrict out) {
   const double det_0 = J_0_1;
   const double A_0 = -J_0_0 / det_0;
   const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
-  const double w4 = p[4] - p[6];
-  const double M_0_0 = p[1] * w4 * w4 + p[8] + p[4] * p[4] * p[2];
-  const double w5 = p[5] - p[7];
-  const double M_0_1 = -w5 * (p[4] * w3 * w2 - p[4] * w1 * w0) * p[2];
-  const double M_1_1 = p[9] + w5 * w5 * p[2];
+  const double w4 = w2 * w2;
+  const double w5 = p[4] * p[4];
+  const double w6 = w0 * w0;
+  const double w7 = p[4] - p[6];
+  const double w8 = w7 * w7;
+  const double M_0_0 = (w4 * w5 + w6 * w5) * p[2] + p[1] * (w4 * w8 + w6 * w8) + p[8];
+  const double w9 = p[5] - p[7];
+  const double M_0_1 = (w9 * p[4] * w1 * w0 - w9 * p[4] * w3 * w2) * p[2];
+  const double w10 = w9 * w9;
+  const double M_1_1 = p[9] + (w1 * w1 * w10 + w3 * w3 * w10) * p[2];
   const double M_2_2 = p[3];
   const double acc_0 = qdd[0];
   const double qd_dep_0 = qd[0] * A_0;
-  const double w6 = qd_dep_0 * qd_dep_0;
-  const double w7 = qd[0] * qd[0];
-  const double w8 = p[4] * w7 * w2;
-  const double gamma_0 = -(p[5] * w6 * w3 - w8);
-  const double w9 = p[4] * w0 * w7;
-  const double gamma_1 = -(p[5] * w6 * w1 + w9);
+  const double w11 = qd_dep_0 * qd_dep_0;
+  const double w12 = qd[0] * qd[0];
+  const double w13 = p[4] * w12 * w2;
+  const double gamma_0 = -(p[5] * w11 * w3 - w13);
+  const double w14 = p[4] * w0 * w12;
+  const double gamma_1 = -(p[5] * w11 * w1 + w14);
   const double b_0 = gamma_0 / det_0;
   const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
-  const double w10 = p[0] + w5 * w6 * w3 - w8;
-  const double w11 = w5 * w6 * w1 + w9;
-  const double F_0 = -(w4 * (w4 * p[1] * w0 * w7 * w2 + (p[0] - w4 * w7 * w2) * p[1] * w0) + (w0 * w10 * p[2] + w11 * w2 * p[2]) * p[4]);
-  const double F_1 = -w5 * (w1 * w10 * p[2] - w11 * w3 * p[2]);
+  const double w15 = w9 * w11 * w3 - w13;
+  const double w16 = w9 * w11 * w1 + w14;
+  const double F_0 = -(p[0] * p[4] * w0 * p[2] + w7 * p[0] * p[1] * w0 + (w15 * p[4] * w0 + w16 * p[4] * w2) * p[2]);
+  const double F_1 = -(w9 * p[0] * w1 * p[2] - (w9 * w16 * w3 - w9 * w15 * w1) * p[2]);
   const double acc_1 = b_0 + qdd[0] * A_0;
   const double acc_2 = b_1 + qdd[0] * A_1;
   const double Q_0 = u[0] - F_0 + M_0_1 * acc_1 + acc_0 * M_0_0;
@@ -388,7 +411,7 @@ void implicit_residual(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // nonzeros of d(implicit_residual)/dz at (residual_jacobian_rows, _cols).
-// Operations: 1773 as trees, 338 after CSE.
+// Operations: 1876 as trees, 348 after CSE.
 void residual_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
@@ -408,27 +431,34 @@ void residual_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double det_0 = J_0_1;
   const double A_0 = -J_0_0 / det_0;
   const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
-  const double w6 = p[4] - p[6];
-  const double M_0_0 = p[1] * w6 * w6 + p[8] + p[4] * p[4] * p[2];
-  const double w7 = p[5] - p[7];
-  const double M_0_1 = -w7 * (p[4] * w5 * w4 - p[4] * w2 * w0) * p[2];
-  const double M_1_1 = p[9] + w7 * w7 * p[2];
+  const double w6 = w4 * w4;
+  const double w7 = p[4] * p[4];
+  const double w8 = w0 * w0;
+  const double w9 = p[4] - p[6];
+  const double w10 = w9 * w9;
+  const double M_0_0 = (w6 * w7 + w8 * w7) * p[2] + p[1] * (w6 * w10 + w8 * w10) + p[8];
+  const double w11 = p[5] - p[7];
+  const double M_0_1 = (w11 * p[4] * w2 * w0 - w11 * p[4] * w5 * w4) * p[2];
+  const double w12 = w2 * w2;
+  const double w13 = w11 * w11;
+  const double w14 = w5 * w5;
+  const double M_1_1 = p[9] + (w12 * w13 + w14 * w13) * p[2];
   const double M_2_2 = p[3];
   const double acc_0 = qdd[0];
   const double qd_dep_0 = qd[0] * A_0;
-  const double w8 = qd_dep_0 * qd_dep_0;
-  const double w9 = p[5] * w8 * w5;
-  const double w10 = qd[0] * qd[0];
-  const double w11 = p[4] * w10 * w4;
-  const double gamma_0 = -(w9 - w11);
-  const double w12 = p[5] * w8 * w2;
-  const double w13 = p[4] * w0 * w10;
-  const double gamma_1 = -(w12 + w13);
+  const double w15 = qd_dep_0 * qd_dep_0;
+  const double w16 = p[5] * w15 * w5;
+  const double w17 = qd[0] * qd[0];
+  const double w18 = p[4] * w17 * w4;
+  const double gamma_0 = -(w16 - w18);
+  const double w19 = p[5] * w15 * w2;
+  const double w20 = p[4] * w0 * w17;
+  const double gamma_1 = -(w19 + w20);
   const double b_0 = gamma_0 / det_0;
   const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
-  const double w14 = p[0] + w7 * w8 * w5 - w11;
-  const double w15 = w7 * w8 * w2 + w13;
-  const double F_1 = -w7 * (w2 * w14 * p[2] - w15 * w5 * p[2]);
+  const double w21 = w11 * w15 * w2 + w20;
+  const double w22 = w11 * w15 * w5 - w18;
+  const double F_1 = -(w11 * p[0] * w2 * p[2] - (w11 * w21 * w5 - w11 * w22 * w2) * p[2]);
   const double acc_1 = b_0 + qdd[0] * A_0;
   const double acc_2 = b_1 + qdd[0] * A_1;
   const double Q_1 = M_1_1 * acc_1 - u[0] - F_1 + acc_0 * M_0_1;
@@ -441,16 +471,16 @@ void residual_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double dz_5_1 = dz_1_1 * J_0_0 / ((det_0 * det_0));
   const double dz_6_0 = -(dz_2_0 * J_0_1 / det_0 - J_1_1 * dz_0_0 / det_0);
   const double dz_6_1 = -(dz_1_1 * J_1_0 / det_0 + dz_1_1 * (J_1_1 * J_0_0 / ((det_0 * det_0)) - J_0_1 * J_1_0 / ((det_0 * det_0))) - dz_3_1 * J_0_0 / det_0);
-  const double w16 = p[4] * w0 * w5 + p[4] * w2 * w4;
-  const double dz_8_0 = -w7 * w16 * p[2];
-  const double dz_8_1 = w7 * w16 * p[2];
+  const double w23 = w11 * p[4] * w2 * w4 + w11 * p[4] * w0 * w5;
+  const double dz_8_0 = -w23 * p[2];
+  const double dz_8_1 = w23 * p[2];
   const double dz_12_0 = qd[0] * dz_5_0;
   const double dz_12_1 = qd[0] * dz_5_1;
-  const double dz_14_0 = -(2.0 * p[5] * dz_12_0 * qd_dep_0 * w5 - w13);
-  const double dz_14_1 = w12 - 2.0 * dz_12_1 * p[5] * qd_dep_0 * w5;
+  const double dz_14_0 = -(2.0 * p[5] * dz_12_0 * qd_dep_0 * w5 - w20);
+  const double dz_14_1 = w19 - 2.0 * dz_12_1 * p[5] * qd_dep_0 * w5;
   const double dz_14_3 = -(2.0 * p[5] * qd_dep_0 * w5 * A_0 - 2.0 * p[4] * qd[0] * w4);
-  const double dz_15_0 = -(2.0 * p[5] * dz_12_0 * w2 * qd_dep_0 - w11);
-  const double dz_15_1 = -(2.0 * dz_12_1 * p[5] * w2 * qd_dep_0 + w9);
+  const double dz_15_0 = -(2.0 * p[5] * dz_12_0 * w2 * qd_dep_0 - w18);
+  const double dz_15_1 = -(2.0 * dz_12_1 * p[5] * w2 * qd_dep_0 + w16);
   const double dz_15_3 = -(2.0 * p[4] * w0 * qd[0] + 2.0 * p[5] * w2 * qd_dep_0 * A_0);
   const double dz_16_0 = dz_14_0 / det_0;
   const double dz_16_1 = dz_14_1 / det_0 - dz_1_1 * gamma_0 / ((det_0 * det_0));
@@ -458,14 +488,13 @@ void residual_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double dz_17_0 = dz_15_0 * J_0_1 / det_0 - dz_14_0 * J_1_1 / det_0;
   const double dz_17_1 = dz_15_1 * J_0_1 / det_0 - (gamma_1 * J_0_1 / ((det_0 * det_0)) - J_1_1 * gamma_0 / ((det_0 * det_0))) * dz_1_1 - dz_3_1 * gamma_0 / det_0 + gamma_1 * dz_1_1 / det_0 - dz_14_1 * J_1_1 / det_0;
   const double dz_17_3 = dz_15_3 * J_0_1 / det_0 - dz_14_3 * J_1_1 / det_0;
-  const double w17 = w4 * w4;
-  const double w18 = w7 * w2 * qd_dep_0 * w4 * p[2] + w7 * w0 * qd_dep_0 * w5 * p[2];
-  const double dz_18_0 = w6 * (w6 * p[1] * w17 * w10 + (p[0] - w6 * w10 * w4) * p[1] * w4) + (p[4] * w0 * w0 * w10 * p[2] + p[4] * w17 * w10 * p[2] - w15 * w0 * p[2] + w14 * w4 * p[2]) * p[4] - 2.0 * p[4] * dz_12_0 * w18;
-  const double dz_18_1 = -(2.0 * dz_12_1 * p[4] * w18 - (w7 * w8 * w2 * w0 * p[2] - w7 * w8 * w5 * w4 * p[2]) * p[4]);
-  const double dz_18_3 = -2.0 * p[4] * w18 * A_0;
-  const double dz_19_0 = -w7 * (p[4] * w10 * w5 * w4 * p[2] - p[4] * w2 * w0 * w10 * p[2]);
-  const double dz_19_1 = w7 * (w7 * w2 * w2 * w8 * p[2] + w7 * w8 * w5 * w5 * p[2] - w15 * w2 * p[2] - w5 * w14 * p[2]);
-  const double dz_19_3 = 2.0 * w7 * (p[4] * w0 * qd[0] * w5 * p[2] + p[4] * w2 * qd[0] * w4 * p[2]);
+  const double w24 = w11 * p[4] * w2 * qd_dep_0 * w4 + w11 * p[4] * w0 * qd_dep_0 * w5;
+  const double dz_18_0 = w9 * p[0] * p[1] * w4 + p[0] * p[4] * w4 * p[2] + (w6 * w17 * w7 - w21 * p[4] * w0 + w8 * w17 * w7 + w22 * p[4] * w4) * p[2] - 2.0 * w24 * dz_12_0 * p[2];
+  const double dz_18_1 = -(2.0 * w24 * dz_12_1 * p[2] - (w11 * w15 * p[4] * w2 * w0 - w11 * w15 * p[4] * w5 * w4) * p[2]);
+  const double dz_18_3 = -2.0 * w24 * A_0 * p[2];
+  const double dz_19_0 = -(w11 * p[4] * w17 * w5 * w4 - w11 * p[4] * w2 * w0 * w17) * p[2];
+  const double dz_19_1 = -(w11 * p[0] * w5 * p[2] + (w11 * w22 * w5 - w15 * w14 * w13 + w11 * w21 * w2 - w12 * w15 * w13) * p[2]);
+  const double dz_19_3 = 2.0 * (w11 * p[4] * w0 * qd[0] * w5 + w11 * p[4] * w2 * qd[0] * w4) * p[2];
   const double dz_20_0 = qdd[0] * dz_5_0 + dz_16_0;
   const double dz_20_1 = dz_16_1 + qdd[0] * dz_5_1;
   const double dz_21_0 = qdd[0] * dz_6_0 + dz_17_0;
@@ -490,7 +519,7 @@ void residual_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // lower triangle of sum_k lambda_k d2r_k/dz2 + sum_j lambda_(ni+j) d2phi_j/dz2 at (lagrangian_hessian_rows, _cols).
-// Operations: 8359 as trees, 1023 after CSE.
+// Operations: 8663 as trees, 1012 after CSE.
 void lagrangian_hessian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
@@ -513,71 +542,74 @@ void lagrangian_hessian(const biodyn::KernelArgs& args, double* __restrict out) 
   const double A_0 = -J_0_0 / det_0;
   const double A_1 = -(J_0_1 * J_1_0 / det_0 - J_1_1 * J_0_0 / det_0);
   const double w7 = p[5] - p[7];
-  const double w8 = p[4] * w6 * w4 - p[4] * w2 * w0;
-  const double w9 = -w7 * w8 * p[2];
+  const double w8 = w7 * p[4] * w2 * w0 - w7 * p[4] * w6 * w4;
+  const double w9 = w8 * p[2];
   const double M_0_1 = w9;
-  const double M_1_1 = p[9] + w7 * w7 * p[2];
+  const double w10 = w2 * w2;
+  const double w11 = w7 * w7;
+  const double w12 = w6 * w6;
+  const double M_1_1 = p[9] + (w10 * w11 + w12 * w11) * p[2];
   const double M_2_2 = p[3];
   const double acc_0 = qdd[0];
   const double qd_dep_0 = qd[0] * A_0;
-  const double w10 = qd_dep_0 * qd_dep_0;
-  const double w11 = p[5] * w10 * w6;
-  const double w12 = qd[0] * qd[0];
-  const double w13 = p[4] * w12 * w4;
-  const double gamma_0 = -(w11 - w13);
-  const double w14 = p[5] * w10 * w2;
-  const double w15 = p[4] * w0 * w12;
-  const double gamma_1 = -(w14 + w15);
+  const double w13 = qd_dep_0 * qd_dep_0;
+  const double w14 = p[5] * w13 * w6;
+  const double w15 = qd[0] * qd[0];
+  const double w16 = p[4] * w15 * w4;
+  const double gamma_0 = -(w14 - w16);
+  const double w17 = p[5] * w13 * w2;
+  const double w18 = p[4] * w0 * w15;
+  const double gamma_1 = -(w17 + w18);
   const double b_0 = gamma_0 / det_0;
   const double b_1 = -(J_1_1 * gamma_0 / det_0 - gamma_1 * J_0_1 / det_0);
-  const double w16 = p[0] + w7 * w10 * w6 - w13;
-  const double w17 = w7 * w10 * w2 + w15;
-  const double w18 = w2 * w16 * p[2] - w17 * w6 * p[2];
-  const double F_1 = -w7 * w18;
+  const double w19 = w7 * w13 * w2 + w18;
+  const double w20 = w7 * w13 * w6 - w16;
+  const double w21 = w7 * p[0] * w2 * p[2] - (w7 * w19 * w6 - w7 * w20 * w2) * p[2];
+  const double F_1 = -w21;
   const double acc_1 = b_0 + qdd[0] * A_0;
   const double acc_2 = b_1 + qdd[0] * A_1;
   const double Q_1 = M_1_1 * acc_1 - u[0] - F_1 + acc_0 * M_0_1;
   const double Q_2 = acc_2 * M_2_2;
-  const double w19 = -p[4] * w4;
-  const double gz_0_0 = w19;
-  const double w20 = p[5] * w6;
-  const double gz_1_1 = w20;
+  const double w22 = -p[4] * w4;
+  const double gz_0_0 = w22;
+  const double w23 = p[5] * w6;
+  const double gz_1_1 = w23;
   const double gz_2_0 = w1;
   const double gz_3_1 = w3;
   const double gz_5_0 = -gz_0_0 / det_0;
   const double gz_5_1 = gz_1_1 * J_0_0 / ((det_0 * det_0));
   const double gz_6_0 = J_1_1 * gz_0_0 / det_0 - gz_2_0 * J_0_1 / det_0;
-  const double w21 = J_1_1 * J_0_0 / ((det_0 * det_0));
-  const double w22 = J_0_1 * J_1_0 / ((det_0 * det_0));
-  const double w23 = w21 - w22;
-  const double gz_6_1 = -(gz_1_1 * w23 - gz_3_1 * J_0_0 / det_0 + gz_1_1 * J_1_0 / det_0);
-  const double w24 = p[4] * w0 * w6 + p[4] * w2 * w4;
-  const double w25 = -w7 * w24 * p[2];
-  const double gz_8_0 = w25;
-  const double w26 = w7 * w24 * p[2];
-  const double gz_8_1 = w26;
+  const double w24 = J_1_1 * J_0_0 / ((det_0 * det_0));
+  const double w25 = J_0_1 * J_1_0 / ((det_0 * det_0));
+  const double w26 = w24 - w25;
+  const double gz_6_1 = -(gz_1_1 * w26 - gz_3_1 * J_0_0 / det_0 + gz_1_1 * J_1_0 / det_0);
+  const double w27 = w7 * p[4] * w2 * w4 + w7 * p[4] * w0 * w6;
+  const double w28 = -w27 * p[2];
+  const double gz_8_0 = w28;
+  const double w29 = w27 * p[2];
+  const double gz_8_1 = w29;
   const double gz_12_0 = qd[0] * gz_5_0;
   const double gz_12_1 = qd[0] * gz_5_1;
-  const double w27 = gz_12_0 * p[5] * qd_dep_0 * w6;
-  const double gz_14_0 = w15 - 2.0 * w27;
-  const double w28 = p[5] * gz_12_1 * qd_dep_0 * w6;
-  const double gz_14_1 = w14 - 2.0 * w28;
-  const double w29 = gz_12_0 * p[5] * w2 * qd_dep_0;
-  const double gz_15_0 = -(2.0 * w29 - w13);
-  const double w30 = p[5] * gz_12_1 * w2 * qd_dep_0;
-  const double gz_15_1 = -(2.0 * w30 + w11);
+  const double w30 = gz_12_0 * p[5] * qd_dep_0 * w6;
+  const double gz_14_0 = w18 - 2.0 * w30;
+  const double w31 = p[5] * gz_12_1 * qd_dep_0 * w6;
+  const double gz_14_1 = w17 - 2.0 * w31;
+  const double w32 = gz_12_0 * p[5] * w2 * qd_dep_0;
+  const double gz_15_0 = -(2.0 * w32 - w16);
+  const double w33 = p[5] * gz_12_1 * w2 * qd_dep_0;
+  const double gz_15_1 = -(2.0 * w33 + w14);
   const double gz_16_0 = gz_14_0 / det_0;
-  const double w31 = gz_1_1 * gamma_0 / ((det_0 * det_0)) - gz_14_1 / det_0;
-  const double gz_16_1 = -w31;
+  const double w34 = gz_1_1 * gamma_0 / ((det_0 * det_0)) - gz_14_1 / det_0;
+  const double gz_16_1 = -w34;
   const double gz_17_0 = J_0_1 * gz_15_0 / det_0 - gz_14_0 * J_1_1 / det_0;
-  const double w32 = gamma_1 * J_0_1 / ((det_0 * det_0));
-  const double w33 = J_1_1 * gamma_0 / ((det_0 * det_0));
-  const double w34 = w32 - w33;
-  const double gz_17_1 = -(J_1_1 * gz_14_1 / det_0 + gz_3_1 * gamma_0 / det_0 - gz_1_1 * gamma_1 / det_0 - gz_15_1 * J_0_1 / det_0 + gz_1_1 * w34);
-  const double w35 = -w7 * (p[4] * w12 * w6 * w4 * p[2] - p[4] * w2 * w0 * w12 * p[2]);
-  const double gz_19_0 = w35;
-  const double w36 = w7 * (w7 * w2 * w2 * w10 * p[2] + w7 * w10 * w6 * w6 * p[2] - w17 * w2 * p[2] - w6 * w16 * p[2]);
-  const double gz_19_1 = w36;
+  const double w35 = gamma_1 * J_0_1 / ((det_0 * det_0));
+  const double w36 = J_1_1 * gamma_0 / ((det_0 * det_0));
+  const double w37 = w35 - w36;
+  const double gz_17_1 = -(J_1_1 * gz_14_1 / det_0 + gz_3_1 * gamma_0 / det_0 - gz_1_1 * gamma_1 / det_0 - gz_15_1 * J_0_1 / det_0 + gz_1_1 * w37);
+  const double w38 = -(w7 * p[4] * w15 * w6 * w4 - w7 * p[4] * w2 * w0 * w15) * p[2];
+  const double gz_19_0 = w38;
+  const double w39 = -(w7 * p[0] * w6 * p[2] + (w7 * w20 * w6 - w13 * w12 * w11 + w7 * w19 * w2 - w10 * w13 * w11) * p[2]);
+  const double gz_19_1 = w39;
   const double gz_20_0 = qdd[0] * gz_5_0 + gz_16_0;
   const double gz_20_1 = qdd[0] * gz_5_1 + gz_16_1;
   const double gz_21_0 = qdd[0] * gz_6_0 + gz_17_0;
@@ -586,35 +618,35 @@ void lagrangian_hessian(const biodyn::KernelArgs& args, double* __restrict out) 
   const double gz_23_1 = gz_20_1 * M_1_1 - gz_19_1 + acc_0 * gz_8_1;
   const double gz_24_0 = gz_21_0 * M_2_2;
   const double gz_24_1 = M_2_2 * gz_21_1;
-  const double hz_0_0 = w19;
-  const double hz_1_1 = w20;
+  const double hz_0_0 = w22;
+  const double hz_1_1 = w23;
   const double hz_2_0 = w1;
   const double hz_3_1 = w3;
   const double hz_5_0 = -hz_0_0 / det_0;
   const double hz_5_1 = hz_1_1 * J_0_0 / ((det_0 * det_0));
   const double hz_6_0 = -(hz_2_0 * J_0_1 / det_0 - hz_0_0 * J_1_1 / det_0);
-  const double hz_6_1 = -(hz_1_1 * w23 + hz_1_1 * J_1_0 / det_0 - hz_3_1 * J_0_0 / det_0);
-  const double hz_8_0 = w25;
-  const double hz_8_1 = w26;
+  const double hz_6_1 = -(hz_1_1 * w26 + hz_1_1 * J_1_0 / det_0 - hz_3_1 * J_0_0 / det_0);
+  const double hz_8_0 = w28;
+  const double hz_8_1 = w29;
   const double hz_12_0 = hz_5_0 * qd[0];
   const double hz_12_1 = qd[0] * hz_5_1;
-  const double hz_14_0 = -(2.0 * p[5] * hz_12_0 * qd_dep_0 * w6 - w15);
-  const double hz_14_1 = w14 - 2.0 * hz_12_1 * p[5] * qd_dep_0 * w6;
-  const double w37 = p[4] * qd[0] * w4;
-  const double hz_14_3 = -(2.0 * p[5] * qd_dep_0 * w6 * A_0 - 2.0 * w37);
-  const double hz_15_0 = -(2.0 * p[5] * hz_12_0 * w2 * qd_dep_0 - w13);
-  const double hz_15_1 = -(2.0 * hz_12_1 * p[5] * w2 * qd_dep_0 + w11);
-  const double w38 = p[4] * w0 * qd[0];
-  const double hz_15_3 = -(2.0 * w38 + 2.0 * p[5] * w2 * qd_dep_0 * A_0);
+  const double hz_14_0 = -(2.0 * p[5] * hz_12_0 * qd_dep_0 * w6 - w18);
+  const double hz_14_1 = w17 - 2.0 * hz_12_1 * p[5] * qd_dep_0 * w6;
+  const double w40 = p[4] * qd[0] * w4;
+  const double hz_14_3 = -(2.0 * p[5] * qd_dep_0 * w6 * A_0 - 2.0 * w40);
+  const double hz_15_0 = -(2.0 * p[5] * hz_12_0 * w2 * qd_dep_0 - w16);
+  const double hz_15_1 = -(2.0 * hz_12_1 * p[5] * w2 * qd_dep_0 + w14);
+  const double w41 = p[4] * w0 * qd[0];
+  const double hz_15_3 = -(2.0 * w41 + 2.0 * p[5] * w2 * qd_dep_0 * A_0);
   const double hz_16_0 = hz_14_0 / det_0;
   const double hz_16_1 = hz_14_1 / det_0 - hz_1_1 * gamma_0 / ((det_0 * det_0));
   const double hz_16_3 = hz_14_3 / det_0;
   const double hz_17_0 = hz_15_0 * J_0_1 / det_0 - hz_14_0 * J_1_1 / det_0;
-  const double hz_17_1 = -(hz_14_1 * J_1_1 / det_0 + hz_3_1 * gamma_0 / det_0 + w34 * hz_1_1 - hz_15_1 * J_0_1 / det_0 - gamma_1 * hz_1_1 / det_0);
+  const double hz_17_1 = -(hz_14_1 * J_1_1 / det_0 + hz_3_1 * gamma_0 / det_0 + w37 * hz_1_1 - hz_15_1 * J_0_1 / det_0 - gamma_1 * hz_1_1 / det_0);
   const double hz_17_3 = -(J_1_1 * hz_14_3 / det_0 - hz_15_3 * J_0_1 / det_0);
-  const double hz_19_0 = w35;
-  const double hz_19_1 = w36;
-  const double hz_19_3 = 2.0 * w7 * (p[4] * w0 * qd[0] * w6 * p[2] + p[4] * w2 * qd[0] * w4 * p[2]);
+  const double hz_19_0 = w38;
+  const double hz_19_1 = w39;
+  const double hz_19_3 = 2.0 * (w7 * p[4] * w0 * qd[0] * w6 + w7 * p[4] * w2 * qd[0] * w4) * p[2];
   const double hz_20_0 = qdd[0] * hz_5_0 + hz_16_0;
   const double hz_20_1 = qdd[0] * hz_5_1 + hz_16_1;
   const double hz_21_0 = qdd[0] * hz_6_0 + hz_17_0;
@@ -629,36 +661,36 @@ void lagrangian_hessian(const biodyn::KernelArgs& args, double* __restrict out) 
   const double hz_24_4 = A_1 * M_2_2;
   const double hz_25_0 = -p[4] * w0;
   const double hz_26_1 = -p[5] * w2;
-  const double hz_27_0 = w19;
-  const double hz_28_1 = w20;
+  const double hz_27_0 = w22;
+  const double hz_28_1 = w23;
   const double hz_29_0 = -hz_25_0 / det_0;
   const double hz_29_1 = hz_1_1 * gz_0_0 / ((det_0 * det_0));
   const double hz_30_1 = J_0_0 * hz_26_1 / ((det_0 * det_0)) - 2.0 * gz_1_1 * hz_1_1 * J_0_0 / ((det_0 * det_0 * det_0));
   const double hz_31_0 = -(hz_27_0 * J_0_1 / det_0 - hz_25_0 * J_1_1 / det_0);
   const double hz_31_1 = hz_3_1 * gz_0_0 / det_0 - hz_1_1 * gz_2_0 / det_0 + (gz_2_0 * J_0_1 / ((det_0 * det_0)) - J_1_1 * gz_0_0 / ((det_0 * det_0))) * hz_1_1;
-  const double hz_32_1 = -(hz_1_1 * (gz_3_1 * J_0_0 / ((det_0 * det_0)) - gz_1_1 * J_1_0 / ((det_0 * det_0)) - 2.0 * gz_1_1 * (J_1_1 * J_0_0 / ((det_0 * det_0 * det_0)) - J_0_1 * J_1_0 / ((det_0 * det_0 * det_0)))) + gz_1_1 * hz_3_1 * J_0_0 / ((det_0 * det_0)) - gz_1_1 * hz_1_1 * J_1_0 / ((det_0 * det_0)) + (J_1_0 / det_0 + w21 - w22) * hz_26_1 - J_0_0 * hz_28_1 / det_0);
-  const double w39 = w7 * w8 * p[2];
-  const double hz_33_0 = w39;
+  const double hz_32_1 = -(hz_1_1 * (gz_3_1 * J_0_0 / ((det_0 * det_0)) - gz_1_1 * J_1_0 / ((det_0 * det_0)) - 2.0 * gz_1_1 * (J_1_1 * J_0_0 / ((det_0 * det_0 * det_0)) - J_0_1 * J_1_0 / ((det_0 * det_0 * det_0)))) + gz_1_1 * hz_3_1 * J_0_0 / ((det_0 * det_0)) - gz_1_1 * hz_1_1 * J_1_0 / ((det_0 * det_0)) + (J_1_0 / det_0 + w24 - w25) * hz_26_1 - J_0_0 * hz_28_1 / det_0);
+  const double w42 = -w8 * p[2];
+  const double hz_33_0 = w42;
   const double hz_33_1 = w9;
-  const double hz_34_1 = w39;
+  const double hz_34_1 = w42;
   const double hz_35_0 = qd[0] * hz_29_0;
   const double hz_35_1 = hz_29_1 * qd[0];
   const double hz_36_1 = hz_30_1 * qd[0];
-  const double hz_39_0 = -(2.0 * p[5] * hz_35_0 * qd_dep_0 * w6 + w13 + 2.0 * gz_12_0 * p[5] * hz_12_0 * w6);
-  const double hz_39_1 = -(2.0 * p[5] * qd_dep_0 * hz_35_1 * w6 - 2.0 * w29 + 2.0 * gz_12_0 * hz_12_1 * p[5] * w6);
-  const double hz_39_3 = -(2.0 * p[5] * gz_5_0 * qd_dep_0 * w6 - 2.0 * w38 + 2.0 * gz_12_0 * p[5] * w6 * A_0);
-  const double w40 = p[5] * gz_12_1 * w6 - p[5] * w2 * qd_dep_0;
-  const double hz_40_1 = 2.0 * w30 - 2.0 * hz_36_1 * p[5] * qd_dep_0 * w6 - 2.0 * hz_12_1 * w40 + w11;
-  const double hz_40_3 = -(2.0 * w40 * A_0 + 2.0 * p[5] * qd_dep_0 * gz_5_1 * w6);
-  const double w41 = A_0 * A_0;
-  const double hz_41_3 = -(2.0 * w41 * p[5] * w6 - 2.0 * w5);
-  const double hz_42_0 = -(2.0 * p[5] * w2 * hz_35_0 * qd_dep_0 + 2.0 * gz_12_0 * p[5] * hz_12_0 * w2 - w15);
-  const double hz_42_1 = -(2.0 * p[5] * w2 * qd_dep_0 * hz_35_1 + 2.0 * gz_12_0 * hz_12_1 * p[5] * w2 + 2.0 * w27);
-  const double hz_42_3 = -(2.0 * p[5] * w2 * gz_5_0 * qd_dep_0 - 2.0 * w37 + 2.0 * gz_12_0 * p[5] * w2 * A_0);
-  const double w42 = p[5] * gz_12_1 * w2 + p[5] * qd_dep_0 * w6;
-  const double hz_43_1 = -(2.0 * hz_12_1 * w42 - w14 + 2.0 * hz_36_1 * p[5] * w2 * qd_dep_0 + 2.0 * w28);
-  const double hz_43_3 = -(2.0 * p[5] * w2 * qd_dep_0 * gz_5_1 + 2.0 * w42 * A_0);
-  const double hz_44_3 = -(2.0 * w1 + 2.0 * w41 * p[5] * w2);
+  const double hz_39_0 = -(2.0 * p[5] * hz_35_0 * qd_dep_0 * w6 + w16 + 2.0 * gz_12_0 * p[5] * hz_12_0 * w6);
+  const double hz_39_1 = -(2.0 * p[5] * qd_dep_0 * hz_35_1 * w6 - 2.0 * w32 + 2.0 * gz_12_0 * hz_12_1 * p[5] * w6);
+  const double hz_39_3 = -(2.0 * p[5] * gz_5_0 * qd_dep_0 * w6 - 2.0 * w41 + 2.0 * gz_12_0 * p[5] * w6 * A_0);
+  const double w43 = p[5] * gz_12_1 * w6 - p[5] * w2 * qd_dep_0;
+  const double hz_40_1 = 2.0 * w33 - 2.0 * hz_36_1 * p[5] * qd_dep_0 * w6 - 2.0 * hz_12_1 * w43 + w14;
+  const double hz_40_3 = -(2.0 * w43 * A_0 + 2.0 * p[5] * qd_dep_0 * gz_5_1 * w6);
+  const double w44 = A_0 * A_0;
+  const double hz_41_3 = -(2.0 * w44 * p[5] * w6 - 2.0 * w5);
+  const double hz_42_0 = -(2.0 * p[5] * w2 * hz_35_0 * qd_dep_0 + 2.0 * gz_12_0 * p[5] * hz_12_0 * w2 - w18);
+  const double hz_42_1 = -(2.0 * p[5] * w2 * qd_dep_0 * hz_35_1 + 2.0 * gz_12_0 * hz_12_1 * p[5] * w2 + 2.0 * w30);
+  const double hz_42_3 = -(2.0 * p[5] * w2 * gz_5_0 * qd_dep_0 - 2.0 * w40 + 2.0 * gz_12_0 * p[5] * w2 * A_0);
+  const double w45 = p[5] * gz_12_1 * w2 + p[5] * qd_dep_0 * w6;
+  const double hz_43_1 = -(2.0 * hz_12_1 * w45 - w17 + 2.0 * hz_36_1 * p[5] * w2 * qd_dep_0 + 2.0 * w31);
+  const double hz_43_3 = -(2.0 * p[5] * w2 * qd_dep_0 * gz_5_1 + 2.0 * w45 * A_0);
+  const double hz_44_3 = -(2.0 * w1 + 2.0 * w44 * p[5] * w2);
   const double hz_45_0 = hz_39_0 / det_0;
   const double hz_45_1 = -(hz_1_1 * gz_14_0 / ((det_0 * det_0)) - hz_39_1 / det_0);
   const double hz_45_3 = hz_39_3 / det_0;
@@ -668,35 +700,33 @@ void lagrangian_hessian(const biodyn::KernelArgs& args, double* __restrict out) 
   const double hz_48_0 = hz_42_0 * J_0_1 / det_0 - J_1_1 * hz_39_0 / det_0;
   const double hz_48_1 = hz_1_1 * (gz_14_0 * J_1_1 / ((det_0 * det_0)) - J_0_1 * gz_15_0 / ((det_0 * det_0))) + hz_1_1 * gz_15_0 / det_0 - hz_39_1 * J_1_1 / det_0 + hz_42_1 * J_0_1 / det_0 - hz_3_1 * gz_14_0 / det_0;
   const double hz_48_3 = -(J_1_1 * hz_39_3 / det_0 - hz_42_3 * J_0_1 / det_0);
-  const double w43 = gz_1_1 * gamma_1 / ((det_0 * det_0));
-  const double w44 = gz_1_1 * J_0_1 / ((det_0 * det_0)) - gz_1_1 / det_0;
-  const double w45 = gz_1_1 * J_1_1 / ((det_0 * det_0)) - gz_3_1 / det_0;
-  const double hz_49_1 = (gamma_1 / det_0 - w32 + w33) * hz_26_1 - J_1_1 * hz_40_1 / det_0 - gamma_0 * hz_28_1 / det_0 + (gz_3_1 * gamma_0 / ((det_0 * det_0)) - w43 + 2.0 * gz_1_1 * (gamma_1 * J_0_1 / ((det_0 * det_0 * det_0)) - J_1_1 * gamma_0 / ((det_0 * det_0 * det_0))) - gz_15_1 * J_0_1 / ((det_0 * det_0)) + J_1_1 * gz_14_1 / ((det_0 * det_0))) * hz_1_1 + hz_3_1 * w31 - hz_15_1 * w44 + w45 * hz_14_1 + (gz_15_1 / det_0 - w43) * hz_1_1 + hz_43_1 * J_0_1 / det_0;
-  const double hz_49_3 = -(J_1_1 * hz_40_3 / det_0 + w44 * hz_15_3 - w45 * hz_14_3 - hz_43_3 * J_0_1 / det_0);
+  const double w46 = gz_1_1 * gamma_1 / ((det_0 * det_0));
+  const double w47 = gz_1_1 * J_0_1 / ((det_0 * det_0)) - gz_1_1 / det_0;
+  const double w48 = gz_1_1 * J_1_1 / ((det_0 * det_0)) - gz_3_1 / det_0;
+  const double hz_49_1 = (gamma_1 / det_0 - w35 + w36) * hz_26_1 - J_1_1 * hz_40_1 / det_0 - gamma_0 * hz_28_1 / det_0 + (gz_3_1 * gamma_0 / ((det_0 * det_0)) - w46 + 2.0 * gz_1_1 * (gamma_1 * J_0_1 / ((det_0 * det_0 * det_0)) - J_1_1 * gamma_0 / ((det_0 * det_0 * det_0))) - gz_15_1 * J_0_1 / ((det_0 * det_0)) + J_1_1 * gz_14_1 / ((det_0 * det_0))) * hz_1_1 + hz_3_1 * w34 - hz_15_1 * w47 + w48 * hz_14_1 + (gz_15_1 / det_0 - w46) * hz_1_1 + hz_43_1 * J_0_1 / det_0;
+  const double hz_49_3 = -(J_1_1 * hz_40_3 / det_0 + w47 * hz_15_3 - w48 * hz_14_3 - hz_43_3 * J_0_1 / det_0);
   const double hz_50_3 = hz_44_3 * J_0_1 / det_0 - J_1_1 * hz_41_3 / det_0;
-  const double w46 = w7 * w2 * w0 * qd_dep_0 * p[2] - w7 * qd_dep_0 * w6 * w4 * p[2];
-  const double w47 = gz_12_0 * p[4] * w46;
-  const double w48 = w7 * w2 * qd_dep_0 * w4 * p[2] + w7 * w0 * qd_dep_0 * w6 * p[2];
-  const double w49 = w7 * w2 * w4 * p[2] + w7 * w0 * w6 * p[2];
-  const double w50 = p[4] * w46;
-  const double w51 = gz_12_0 * w49 * p[4] + w50;
-  const double w52 = p[4] - p[6];
-  const double hz_51_0 = -(2.0 * w47 + 2.0 * p[4] * hz_35_0 * w48 + 2.0 * hz_12_0 * w51 - w52 * (w52 * p[1] * w0 * w12 * w4 + (p[0] - w52 * w12 * w4) * p[1] * w0) - (w0 * w16 * p[2] + w17 * w4 * p[2]) * p[4]);
-  const double w53 = (w7 * w10 * w2 * w4 * p[2] + w7 * w10 * w0 * w6 * p[2]) * p[4];
-  const double hz_51_1 = 2.0 * w47 - 2.0 * p[4] * hz_35_1 * w48 - 2.0 * hz_12_1 * w51 - w53;
-  const double hz_51_3 = -(2.0 * p[4] * gz_5_0 * w48 + 2.0 * w51 * A_0);
-  const double w54 = w49 * p[4] * gz_12_1 - w50;
-  const double hz_52_1 = -(2.0 * hz_36_1 * p[4] * w48 - 2.0 * p[4] * gz_12_1 * w46 + 2.0 * hz_12_1 * w54 - w53);
-  const double hz_52_3 = -(2.0 * p[4] * gz_5_1 * w48 + 2.0 * w54 * A_0);
-  const double hz_53_3 = -2.0 * w41 * w49 * p[4];
-  const double w55 = p[4] * w0 * w12 * w6 * p[2] + p[4] * w2 * w12 * w4 * p[2];
-  const double hz_54_0 = -w7 * w55;
-  const double hz_54_1 = w7 * w55;
-  const double w56 = p[4] * qd[0] * w6 * w4 * p[2] - p[4] * w2 * w0 * qd[0] * p[2];
-  const double hz_54_3 = -2.0 * w7 * w56;
-  const double hz_55_1 = w7 * w18;
-  const double hz_55_3 = 2.0 * w7 * w56;
-  const double hz_56_3 = 2.0 * w7 * (p[4] * w0 * w6 * p[2] + p[4] * w2 * w4 * p[2]);
+  const double w49 = w7 * p[4] * qd_dep_0 * w6 * w4 - w7 * p[4] * w2 * w0 * qd_dep_0;
+  const double w50 = gz_12_0 * w49 * p[2];
+  const double w51 = w7 * p[4] * w2 * qd_dep_0 * w4 + w7 * p[4] * w0 * qd_dep_0 * w6;
+  const double w52 = w49 * p[2];
+  const double w53 = gz_12_0 * w27 * p[2] - w52;
+  const double hz_51_0 = p[0] * p[4] * w0 * p[2] + 2.0 * w50 + (p[4] - p[6]) * p[0] * p[1] * w0 + (w20 * p[4] * w0 + w19 * p[4] * w4) * p[2] - 2.0 * w51 * hz_35_0 * p[2] - 2.0 * w53 * hz_12_0;
+  const double w54 = (w7 * w13 * p[4] * w0 * w6 + w7 * w13 * p[4] * w2 * w4) * p[2];
+  const double hz_51_1 = -(2.0 * hz_12_1 * w53 + w54 + 2.0 * w50 + 2.0 * w51 * hz_35_1 * p[2]);
+  const double hz_51_3 = -(2.0 * w53 * A_0 + 2.0 * w51 * gz_5_0 * p[2]);
+  const double w55 = w52 + w27 * gz_12_1 * p[2];
+  const double hz_52_1 = -(2.0 * hz_12_1 * w55 - w54 + 2.0 * gz_12_1 * w49 * p[2] + 2.0 * hz_36_1 * w51 * p[2]);
+  const double hz_52_3 = -(2.0 * w55 * A_0 + 2.0 * w51 * gz_5_1 * p[2]);
+  const double hz_53_3 = -2.0 * w44 * w27 * p[2];
+  const double w56 = w7 * p[4] * w0 * w15 * w6 + w7 * p[4] * w2 * w15 * w4;
+  const double hz_54_0 = -w56 * p[2];
+  const double hz_54_1 = w56 * p[2];
+  const double w57 = w7 * p[4] * w2 * w0 * qd[0] - w7 * p[4] * qd[0] * w6 * w4;
+  const double hz_54_3 = 2.0 * w57 * p[2];
+  const double hz_55_1 = w21;
+  const double hz_55_3 = -2.0 * w57 * p[2];
+  const double hz_56_3 = 2.0 * w27 * p[2];
   const double hz_57_0 = qdd[0] * hz_29_0 + hz_45_0;
   const double hz_57_1 = hz_29_1 * qdd[0] + hz_45_1;
   const double hz_58_1 = hz_46_1 + hz_30_1 * qdd[0];
@@ -1054,16 +1084,16 @@ const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
 };
 const biodyn::KernelStats kStats[] = {
-    {"mass_matrix", 35.0, 22.0},
-    {"forcing", 80.0, 43.0},
+    {"mass_matrix", 65.0, 36.0},
+    {"forcing", 75.0, 42.0},
     {"input_matrix", 0.0, 0.0},
     {"constraints", 11.0, 11.0},
     {"constraint_jacobian", 8.0, 8.0},
     {"constraint_bias", 18.0, 16.0},
     {"velocity_map", 25.0, 14.0},
     {"acceleration_bias", 46.0, 24.0},
-    {"reduced_mass_matrix", 81.0, 41.0},
-    {"reduced_forcing", 189.0, 84.0},
+    {"reduced_mass_matrix", 111.0, 55.0},
+    {"reduced_forcing", 195.0, 89.0},
     {"reduced_input_matrix", 7.0, 6.0},
     {"energy", 193.0, 57.0},
     {"outputs", 6.0, 6.0},
@@ -1071,10 +1101,10 @@ const biodyn::KernelStats kStats[] = {
     {"points", 15.0, 11.0},
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 0.0, 0.0},
-    {"reduced_dynamics", 452.0, 102.0},
-    {"implicit_residual", 307.0, 101.0},
-    {"residual_jacobian", 1773.0, 338.0},
-    {"lagrangian_hessian", 8359.0, 1023.0},
+    {"reduced_dynamics", 488.0, 115.0},
+    {"implicit_residual", 332.0, 114.0},
+    {"residual_jacobian", 1876.0, 348.0},
+    {"lagrangian_hessian", 8663.0, 1012.0},
     {"reduced_outputs", 101.0, 41.0},
     {"output_jacobian", 817.0, 156.0},
     {"output_hessian", 4700.0, 638.0},

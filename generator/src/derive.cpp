@@ -86,10 +86,10 @@ void add_passive_loads(const Model& model, const Coordinates& coordinates, GiNaC
 // {t_1 < ... < t_k} is the sum over that set without its first (or last)
 // element plus one item, so sets that nest (a chain's segments beyond a
 // joint, the joints before a segment) share all but one addition. Named as
-// lets of the dynamics (models without constraints) or left inline.
+// lets of the dynamics.
 class RunningSums {
  public:
-  RunningSums(Dynamics& d, bool named) : d_(d), named_(named) {}
+  explicit RunningSums(Dynamics& d) : d_(d) {}
 
   // tag: which family of items; drop_first: the nesting to build when no
   // smaller set is known yet (suffixes: true, prefixes: false).
@@ -125,7 +125,7 @@ class RunningSums {
   }
 
   ex name(const ex& value) {
-    if (!named_ || GiNaC::is_a<GiNaC::symbol>(value) || GiNaC::is_a<GiNaC::numeric>(value)) return value;
+    if (GiNaC::is_a<GiNaC::symbol>(value) || GiNaC::is_a<GiNaC::numeric>(value)) return value;
     GiNaC::symbol s("sum_" + std::to_string(d_.lets.size()));
     d_.lets.emplace_back(s, value);
     return s;
@@ -141,7 +141,6 @@ class RunningSums {
 
  private:
   Dynamics& d_;
-  bool named_;
   std::map<std::pair<int, std::vector<size_t>>, ex> memo_;
   std::map<ex, ex, GiNaC::ex_is_less> named_values_;
 };
@@ -247,7 +246,7 @@ ex dot(const std::vector<ex>& a, const std::vector<ex>& b) {
 
 void jacobian_form(const Model& model, const Coordinates& coordinates, Dynamics& d) {
   const size_t n = model.coordinates.size();
-  RunningSums sums(d, model.constraints.empty());
+  RunningSums sums(d);
   // kind 0: translation (weight = mass), kind 1: rotation (inertia).
   std::vector<Contribution> contributions[2];
   std::vector<Direction> directions[2];
@@ -396,20 +395,51 @@ void jacobian_form(const Model& model, const Coordinates& coordinates, Dynamics&
   }
 }
 
-}  // namespace
 
-Dynamics derive(const Model& model, Derivation derivation) {
+// ----- Before issue 14: per segment --------------------------------------
+
+// d e / dt for an expression of q and q' (no accelerations needed here).
+ex time_derivative_q(const Model& model, const ex& e) {
+  ex out = 0;
+  for (const auto& c : model.coordinates) {
+    const ex d = GiNaC::diff(e, c.q);
+    if (!d.is_zero()) out += d * c.qd;
+  }
+  return out;
+}
+
+ex rate_of(const Model& model, const ex& e) { return time_derivative_q(model, e); }
+
+// Generalised forces of the passive loads: Q = magnitude * d(conjugate)/dq,
+// or J_point^T f for a force at a point.
+void add_passive_loads_per_coordinate(const Model& model, GiNaC::matrix& forcing) {
+  for (const auto& load : model.loads) {
+    for (size_t i = 0; i < model.coordinates.size(); ++i) {
+      const GiNaC::symbol& q = model.coordinates[i].q;
+      if (load.at_point) {
+        forcing(i, 0) += load.force_x * GiNaC::diff(load.point_x, q) + load.force_y * GiNaC::diff(load.point_y, q);
+      } else {
+        forcing(i, 0) += load.magnitude * GiNaC::diff(load.conjugate, q);
+      }
+    }
+  }
+}
+
+// The derivation as it was before the running sums, segment by segment and
+// coordinate by coordinate: literal Lagrange, and the Jacobian form of
+// models with constraints, whose kernels (and so the figures of their
+// studies, some sensitive to rounding) stay as they were.
+Dynamics per_segment(const Model& model, Derivation derivation) {
   const size_t n = model.coordinates.size();
   const size_t nu = model.inputs.size();
   const size_t nc = model.constraints.size();
   Dynamics d{GiNaC::matrix(n, n),  GiNaC::matrix(n, 1), GiNaC::matrix(n, nu), GiNaC::matrix(nc, 1),
              GiNaC::matrix(nc, n), GiNaC::matrix(nc, 1), GiNaC::matrix(n, 1), {}, {}, {}};
-  const Coordinates coordinates(model);
 
   for (const auto& s : model.segments) {
-    const ex vx = coordinates.time_derivative(s.com_x);
-    const ex vy = coordinates.time_derivative(s.com_y);
-    const ex w = coordinates.time_derivative(s.angle);
+    const ex vx = rate_of(model, s.com_x);
+    const ex vy = rate_of(model, s.com_y);
+    const ex w = rate_of(model, s.angle);
     d.kinetic.push_back(s.mass * (vx * vx + vy * vy) / 2 + s.inertia * w * w / 2);
     d.potential.push_back(-s.mass * (model.gravity_x * s.com_x + model.gravity_y * s.com_y));
   }
@@ -428,25 +458,70 @@ Dynamics derive(const Model& model, Derivation derivation) {
       }
       for (size_t i = 0; i < n; ++i) d.forcing(i, 0) += GiNaC::diff(t, model.coordinates[i].q);
     }
-    // Gravity from the potential (the Jacobian form has it as J^T m g).
-    for (size_t k = 0; k < model.segments.size(); ++k)
-      for (size_t i = 0; i < n; ++i) d.forcing(i, 0) -= GiNaC::diff(d.potential[k], model.coordinates[i].q);
   } else {
-    jacobian_form(model, coordinates, d);
+    for (const auto& s : model.segments) {
+      std::vector<ex> jx(n), jy(n), jw(n);
+      for (size_t i = 0; i < n; ++i) {
+        jx[i] = GiNaC::diff(s.com_x, model.coordinates[i].q);
+        jy[i] = GiNaC::diff(s.com_y, model.coordinates[i].q);
+        jw[i] = GiNaC::diff(s.angle, model.coordinates[i].q);
+      }
+      // (dJ/dt) q' for the centre of mass and the angle.
+      ex ax = 0, ay = 0, aw = 0;
+      for (size_t i = 0; i < n; ++i) {
+        const auto& qd = model.coordinates[i].qd;
+        if (!jx[i].is_zero()) ax += time_derivative_q(model, jx[i]) * qd;
+        if (!jy[i].is_zero()) ay += time_derivative_q(model, jy[i]) * qd;
+        if (!jw[i].is_zero()) aw += time_derivative_q(model, jw[i]) * qd;
+      }
+      for (size_t i = 0; i < n; ++i) {
+        if (jx[i].is_zero() && jy[i].is_zero() && jw[i].is_zero()) continue;
+        for (size_t j = 0; j < n; ++j) {
+          const ex mij = s.mass * (jx[i] * jx[j] + jy[i] * jy[j]) + s.inertia * jw[i] * jw[j];
+          if (!mij.is_zero()) d.mass_matrix(i, j) += mij;
+        }
+        d.forcing(i, 0) -= s.mass * (jx[i] * ax + jy[i] * ay) + s.inertia * jw[i] * aw;
+      }
+    }
   }
 
-  add_passive_loads(model, coordinates, d.passive_forces);
+  for (size_t k = 0; k < model.segments.size(); ++k)
+    for (size_t i = 0; i < n; ++i) d.forcing(i, 0) -= GiNaC::diff(d.potential[k], model.coordinates[i].q);
+  add_passive_loads_per_coordinate(model, d.passive_forces);
   for (size_t i = 0; i < n; ++i) d.forcing(i, 0) += d.passive_forces(i, 0);
 
   for (size_t j = 0; j < nu; ++j)
-    for (const auto& [i, e] : coordinates.gradient(model.inputs[j].conjugate)) d.input_matrix(i, j) = e;
+    for (size_t i = 0; i < n; ++i) d.input_matrix(i, j) = GiNaC::diff(model.inputs[j].conjugate, model.coordinates[i].q);
 
   for (size_t r = 0; r < nc; ++r) {
     d.constraints(r, 0) = model.constraints[r];
-    const auto jacobian = coordinates.gradient(model.constraints[r]);
-    for (const auto& [i, e] : jacobian) d.constraint_jacobian(r, i) = e;
-    d.constraint_bias(r, 0) = -coordinates.time_derivative(coordinates.rates_times(jacobian));  // -(d/dt)(J_r q')
+    ex velocity = 0;  // J_r q'
+    for (size_t i = 0; i < n; ++i) {
+      d.constraint_jacobian(r, i) = GiNaC::diff(model.constraints[r], model.coordinates[i].q);
+      velocity += d.constraint_jacobian(r, i) * model.coordinates[i].qd;
+    }
+    d.constraint_bias(r, 0) = -time_derivative_q(model, velocity);
   }
+  return d;
+}
+
+}  // namespace
+
+Dynamics derive(const Model& model, Derivation derivation) {
+  if (derivation == Derivation::kLagrange || !model.constraints.empty()) return per_segment(model, derivation);
+  // The Jacobian form in running sums (models without constraints).
+  const size_t n = model.coordinates.size();
+  const size_t nu = model.inputs.size();
+  Dynamics d{GiNaC::matrix(n, n),  GiNaC::matrix(n, 1), GiNaC::matrix(n, nu), GiNaC::matrix(0, 1),
+             GiNaC::matrix(0, n), GiNaC::matrix(0, 1), GiNaC::matrix(n, 1), {}, {}, {}};
+  const Coordinates coordinates(model);
+  for (const auto& s : model.segments)
+    d.potential.push_back(-s.mass * (model.gravity_x * s.com_x + model.gravity_y * s.com_y));
+  jacobian_form(model, coordinates, d);  // M, F (gravity as J^T m g) and the kinetic energy
+  add_passive_loads(model, coordinates, d.passive_forces);
+  for (size_t i = 0; i < n; ++i) d.forcing(i, 0) += d.passive_forces(i, 0);
+  for (size_t j = 0; j < nu; ++j)
+    for (const auto& [i, e] : coordinates.gradient(model.inputs[j].conjugate)) d.input_matrix(i, j) = e;
   return d;
 }
 
