@@ -2,6 +2,8 @@
 # a torque at every joint): from hanging at rest to upright at rest in 4 s
 # with the least effort. 80 variables per collocation point; the exact
 # Hessian comes from the forward-over-reverse lagrangian_hessian kernel.
+# From the default guess (every link turning at once) Ipopt needs about 600
+# iterations, more than its default limit.
 description: pendulum_chain_20 swing-up from hanging to upright at rest, minimum effort, 4 s
 model: pendulum_chain_20
 duration: 4
@@ -88,5 +90,6 @@ final:
   q18': 0
   q19': 0
   q20': 0
+solver: {max_iterations: 3000}
 objective:
   effort: 1.0e-3
