@@ -161,23 +161,23 @@ void residual_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict p = args.p;
   const double w0 = std::cos(q[0]);
   const double dzf_0 = w0;
+  const double acc_0 = qdd[0];
   const double w1 = p[2] * p[2];
-  const double dzf_1 = dzf_0 * dzf_0 * w1;
+  const double dzf_1 = p[1] * w1;
   const double w2 = std::sin(q[0]);
   const double dzf_2 = w2;
-  const double dzf_3 = dzf_2 * dzf_2 * w1;
-  const double dzf_4 = dzf_1 + dzf_3;
-  const double dzf_5 = dzf_4 * p[1];
-  const double dzf_6 = p[1] * w1;
-  const double M_0 = 0.08333333333333333 * dzf_6 + 0.25 * dzf_5;
-  const double acc_0 = qdd[0];
+  const double dzf_3 = dzf_0 * dzf_0 * w1;
+  const double dzf_4 = dzf_2 * dzf_2 * w1;
+  const double dzf_5 = -(dzf_4 + dzf_3);
+  const double dzf_6 = p[1] * dzf_5;
+  const double M_0 = -(0.25 * dzf_6 - 0.08333333333333333 * dzf_1);
   const double dz_0_0 = -w2;
-  const double dz_1_0 = 2.0 * dz_0_0 * dzf_0 * w1;
-  const double dz_3_0 = 2.0 * dzf_2 * w0 * w1;
-  const double dz_5_0 = p[1] * (dz_1_0 + dz_3_0);
-  const double dz_8_0 = -0.5 * p[0] * p[1] * w0 * p[2];
-  const double dz_10_0 = 0.25 * acc_0 * dz_5_0;
-  const double dz_11_0 = -(dz_8_0 - dz_10_0);
+  const double dz_4_0 = 2.0 * dz_0_0 * dzf_0 * w1;
+  const double dz_5_0 = -0.5 * p[0] * p[1] * w0 * p[2];
+  const double dz_6_0 = 2.0 * dzf_2 * w0 * w1;
+  const double dz_7_0 = -(dz_4_0 + dz_6_0);
+  const double dz_9_0 = -0.25 * p[1] * dz_7_0;
+  const double dz_11_0 = acc_0 * dz_9_0 - dz_5_0;
   out[0] = dz_11_0;
   out[1] = M_0;
   out[2] = -1.0;
@@ -192,26 +192,32 @@ void lagrangian_hessian(const biodyn::KernelArgs& args, double* __restrict out) 
   const double* __restrict lambda = args.lambda;
   const double w0 = std::cos(q[0]);
   const double hzf_0 = w0;
+  const double acc_0 = qdd[0];
   const double w1 = std::sin(q[0]);
   const double hzf_2 = w1;
-  const double acc_0 = qdd[0];
-  const double hza_8 = -lambda[0];
-  const double hza_7 = acc_0 * lambda[0];
-  const double hza_5 = 0.25 * hza_7;
-  const double hza_4 = hza_5 * p[1];
-  const double w2 = p[2] * p[2];
-  const double hza_2 = 2.0 * hzf_2 * hza_4 * w2 - 0.5 * p[0] * hza_8 * p[1] * p[2];
-  const double hza_0 = 2.0 * hzf_0 * hza_4 * w2;
+  const double hza_9 = acc_0 * lambda[0];
+  const double hza_8 = -0.25 * hza_9;
+  const double hza_7 = hza_8 * p[1];
+  const double w2 = -hza_7;
+  const double hza_6 = w2;
+  const double hza_5 = -lambda[0];
+  const double hza_4 = w2;
+  const double w3 = p[2] * p[2];
+  const double hza_3 = 2.0 * hzf_2 * hza_6 * w3 - 0.5 * hza_5 * p[0] * p[1] * p[2];
+  const double hza_0 = 2.0 * hzf_0 * hza_4 * w3;
   const double hz_0_0 = -w1;
-  const double hz_2_0 = w0;
-  const double hz_16_2 = 0.25 * lambda[0];
-  const double hz_17_2 = p[1] * hz_16_2;
-  const double hz_18_0 = 2.0 * hz_2_0 * hza_4 * w2;
-  const double hz_18_2 = 2.0 * hz_17_2 * hzf_2 * w2;
-  const double hz_19_0 = 2.0 * hz_0_0 * hza_4 * w2;
-  const double hz_19_2 = 2.0 * hzf_0 * hz_17_2 * w2;
-  out[0] = hz_18_0 * w0 - hza_0 * w0 - hz_19_0 * w1 - hza_2 * w1;
-  out[1] = w0 * hz_18_2 - hz_19_2 * w1;
+  const double hz_3_0 = w0;
+  const double hz_13_2 = -0.25 * lambda[0];
+  const double hz_14_2 = hz_13_2 * p[1];
+  const double w4 = -hz_14_2;
+  const double hz_15_2 = w4;
+  const double hz_17_2 = w4;
+  const double hz_18_0 = 2.0 * hza_6 * hz_3_0 * w3;
+  const double hz_18_2 = 2.0 * hzf_2 * hz_15_2 * w3;
+  const double hz_21_0 = 2.0 * hz_0_0 * hza_4 * w3;
+  const double hz_21_2 = 2.0 * hzf_0 * hz_17_2 * w3;
+  out[0] = hz_18_0 * w0 - hz_21_0 * w1 - hza_0 * w0 - hza_3 * w1;
+  out[1] = w0 * hz_18_2 - hz_21_2 * w1;
 }
 
 // outputs at z = [q, qd_ind, a, u] (dependent rates and accelerations computed).
@@ -228,9 +234,9 @@ void reduced_outputs(const biodyn::KernelArgs& args, double* __restrict out) {
 void output_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict p = args.p;
-  const double dz_1_0 = -std::sin(q[0]);
+  const double dz_0_0 = -std::sin(q[0]);
   out[0] = std::cos(q[0]) * p[2];
-  out[1] = -dz_1_0 * p[2];
+  out[1] = -dz_0_0 * p[2];
 }
 
 // lower triangle of sum_k lambda_k d2y_k/dz2 at (output_hessian_rows, _cols).
@@ -239,9 +245,9 @@ void output_hessian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict p = args.p;
   const double* __restrict lambda = args.lambda;
-  const double hza_1 = -lambda[1] * p[2];
-  const double hza_0 = lambda[0] * p[2];
-  out[0] = -(hza_1 * std::cos(q[0]) + hza_0 * std::sin(q[0]));
+  const double hza_1 = lambda[0] * p[2];
+  const double hza_0 = -lambda[1] * p[2];
+  out[0] = -(hza_0 * std::cos(q[0]) + hza_1 * std::sin(q[0]));
 }
 
 namespace {

@@ -1,6 +1,10 @@
 #include "derivatives.hpp"
 
+#include <algorithm>
+#include <cstdint>
+#include <functional>
 #include <map>
+#include <sstream>
 #include <set>
 #include <unordered_map>
 
@@ -23,12 +27,12 @@ class Flattener {
   ex rebuild(const ex& e) {
     if (GiNaC::is_a<GiNaC::add>(e)) {
       GiNaC::exvector terms;
-      for (size_t i = 0; i < e.nops(); ++i) terms.push_back(term(e.op(i)));
+      for (const ex& t : in_structural_order(e)) terms.push_back(term(t));
       return GiNaC::add(terms);
     }
     if (GiNaC::is_a<GiNaC::mul>(e)) {
       GiNaC::exvector factors;
-      for (size_t i = 0; i < e.nops(); ++i) factors.push_back(factor(e.op(i)));
+      for (const ex& f : in_structural_order(e)) factors.push_back(factor(f));
       return GiNaC::mul(factors);
     }
     if (GiNaC::is_a<GiNaC::power>(e)) return factor(e);
@@ -46,9 +50,27 @@ class Flattener {
     if (auto it = cache_.find(e); it != cache_.end()) return it->second;
     ex body = rebuild(e);
     if (!is_leaf(body) && !scaled_leaf(body)) {
-      GiNaC::symbol s(prefix_ + "_" + std::to_string(next_++));
-      out_.lets.emplace_back(s, body);
-      body = s;
+      // A product's number stays with its reader, whichever sign GiNaC chose.
+      ex sign = 1;
+      if (GiNaC::is_a<GiNaC::mul>(body) && GiNaC::is_a<GiNaC::numeric>(body.op(body.nops() - 1))) {
+        sign = body.op(body.nops() - 1);
+        body = body / sign;
+      } else if (GiNaC::is_a<GiNaC::add>(body)) {
+        const ex negated = -body;
+        if (structural_hash(negated) < structural_hash(body)) {
+          body = negated;
+          sign = -1;
+        }
+      }
+      if (auto it = cache_.find(body); it != cache_.end()) {
+        body = sign * it->second;
+      } else {
+        GiNaC::symbol s(prefix_ + "_" + std::to_string(next_++));
+        out_.lets.emplace_back(s, body);
+        cache_.emplace(body, s);
+        hash_.emplace(s, structural_hash(body));  // a let hashes as its body, not its name
+        body = sign * s;
+      }
     }
     cache_.emplace(e, body);
     return body;
@@ -76,9 +98,48 @@ class Flattener {
     return (*this)(f);
   }
 
+  // The operands of a sum or product in an order that does not depend on
+  // GiNaC's (which follows addresses, so changes from run to run): the lets
+  // are then made, and numbered, in the same order in every run.
+  GiNaC::exvector in_structural_order(const ex& e) {
+    GiNaC::exvector ops(e.begin(), e.end());
+    std::vector<std::pair<uint64_t, size_t>> keys;
+    for (size_t i = 0; i < ops.size(); ++i) keys.emplace_back(structural_hash(ops[i]), i);
+    std::sort(keys.begin(), keys.end());
+    GiNaC::exvector out;
+    for (const auto& [key, i] : keys) out.push_back(ops[i]);
+    return out;
+  }
+  // A hash of the structure of `e` from symbol names and printed numbers,
+  // with the operands of sums and products taken as sets.
+  uint64_t structural_hash(const ex& e) {
+    if (auto it = hash_.find(e); it != hash_.end()) return it->second;
+    auto mix = [](uint64_t h, uint64_t v) { return (h ^ v) * 0x100000001b3ULL + (h >> 29); };
+    uint64_t h = 0xcbf29ce484222325ULL;
+    if (GiNaC::is_a<GiNaC::symbol>(e)) {
+      h = mix(h, std::hash<std::string>()(GiNaC::ex_to<GiNaC::symbol>(e).get_name()));
+    } else if (GiNaC::is_a<GiNaC::numeric>(e)) {
+      std::ostringstream text;
+      text << e;
+      h = mix(h + 1, std::hash<std::string>()(text.str()));
+    } else {
+      const bool unordered = GiNaC::is_a<GiNaC::add>(e) || GiNaC::is_a<GiNaC::mul>(e);
+      std::vector<uint64_t> children;
+      for (size_t i = 0; i < e.nops(); ++i) children.push_back(structural_hash(e.op(i)));
+      if (unordered) std::sort(children.begin(), children.end());
+      h = mix(h, GiNaC::is_a<GiNaC::add>(e) ? 2 : GiNaC::is_a<GiNaC::mul>(e) ? 3 : GiNaC::is_a<GiNaC::power>(e) ? 4 : 5);
+      if (GiNaC::is_a<GiNaC::function>(e))
+        h = mix(h, std::hash<std::string>()(GiNaC::ex_to<GiNaC::function>(e).get_name()));
+      for (uint64_t c : children) h = mix(h, c);
+    }
+    hash_.emplace(e, h);
+    return h;
+  }
+
   struct Hash {
     size_t operator()(const ex& e) const { return e.gethash(); }
   };
+  std::unordered_map<ex, uint64_t, Hash, GiNaC::ex_is_equal> hash_;
   Program& out_;
   std::string prefix_;
   std::unordered_map<ex, ex, Hash, GiNaC::ex_is_equal> cache_;
@@ -93,7 +154,58 @@ Program flatten(const Program& program, const std::string& prefix) {
     out.lets.emplace_back(s, body);
   }
   for (const ex& o : program.outputs) out.outputs.push_back(flat.rebuild(o));
-  return out;
+
+  // The lets in an order, and the new ones under names, that do not depend
+  // on GiNaC's term order: by depth, then by a hash of their structure in
+  // which a let stands for its own hash.
+  const size_t n = out.lets.size();
+  std::map<ex, size_t, GiNaC::ex_is_less> index;
+  for (size_t k = 0; k < n; ++k) index[out.lets[k].first] = k;
+  std::vector<uint64_t> key(n);
+  std::vector<int> level(n, 0);
+  auto mix = [](uint64_t h, uint64_t v) { return (h ^ v) * 0x100000001b3ULL + (h >> 29); };
+  std::function<uint64_t(const ex&, int&)> hash = [&](const ex& e, int& depth) -> uint64_t {
+    uint64_t h = 0xcbf29ce484222325ULL;
+    if (GiNaC::is_a<GiNaC::symbol>(e)) {
+      if (auto it = index.find(e); it != index.end()) {
+        depth = std::max(depth, level[it->second] + 1);
+        return key[it->second];
+      }
+      return mix(h, std::hash<std::string>()(GiNaC::ex_to<GiNaC::symbol>(e).get_name()));
+    }
+    if (GiNaC::is_a<GiNaC::numeric>(e)) {
+      std::ostringstream text;
+      text << e;
+      return mix(h + 1, std::hash<std::string>()(text.str()));
+    }
+    std::vector<uint64_t> children;
+    for (size_t i = 0; i < e.nops(); ++i) children.push_back(hash(e.op(i), depth));
+    if (GiNaC::is_a<GiNaC::add>(e) || GiNaC::is_a<GiNaC::mul>(e)) std::sort(children.begin(), children.end());
+    h = mix(h, GiNaC::is_a<GiNaC::add>(e) ? 2 : GiNaC::is_a<GiNaC::mul>(e) ? 3 : GiNaC::is_a<GiNaC::power>(e) ? 4 : 5);
+    if (GiNaC::is_a<GiNaC::function>(e)) h = mix(h, std::hash<std::string>()(GiNaC::ex_to<GiNaC::function>(e).get_name()));
+    for (uint64_t c : children) h = mix(h, c);
+    return h;
+  };
+  for (size_t k = 0; k < n; ++k) {
+    int depth = 0;
+    key[k] = hash(out.lets[k].second, depth);
+    level[k] = depth;
+    if (GiNaC::ex_to<GiNaC::symbol>(out.lets[k].first).get_name().rfind(prefix + "_", 0) != 0)  // a let of the input
+      key[k] = mix(key[k], std::hash<std::string>()(GiNaC::ex_to<GiNaC::symbol>(out.lets[k].first).get_name()));
+  }
+  std::vector<size_t> order(n);
+  for (size_t k = 0; k < n; ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return level[a] != level[b] ? level[a] < level[b] : key[a] < key[b]; });
+  Program sorted;
+  sorted.outputs = out.outputs;
+  size_t next = 0;
+  for (size_t k : order) {
+    sorted.lets.push_back(out.lets[k]);
+    GiNaC::symbol& s = sorted.lets.back().first;
+    if (s.get_name().rfind(prefix + "_", 0) == 0) s.set_name(prefix + "_" + std::to_string(next++));
+  }
+  return sorted;
 }
 
 
