@@ -161,7 +161,7 @@ TEST(Optimize, DerivativeCheckerPassesOnPendulumChain20) {
   ASSERT_NE(info.lagrangian_hessian, nullptr);
   ASSERT_NE(info.output_hessian, nullptr);
   OptimalControlProblem p;
-  p.intervals = 3;
+  p.intervals = 2;  // Ipopt 3.11's checker is quadratic in the variables
   p.duration = 1.0;
   p.effort_weights = Eigen::VectorXd::LinSpaced(info.num_inputs, 0.5, 1.5);
   p.initial = {{{Kind::kCoordinate, 0}, 0.0}};
