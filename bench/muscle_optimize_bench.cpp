@@ -51,7 +51,8 @@ int main(int argc, char** argv) {
         if (crank >= 0 && name.size() > 2 && name.substr(name.size() - 2) == "_r") where += 180;  // right leg
         if (crank >= 0) where = std::fmod(std::fmod(where, 360) + 360, 360);
         char text[64];
-        std::snprintf(text, sizeof text, inside ? "-%.0f" : " %.0f", where);
+        std::snprintf(text, sizeof text, crank >= 0 ? (inside ? "-%.0f" : " %.0f") : (inside ? "-%.2f" : " %.2f"),
+                      where);
         on += text;
         inside = above;
       }
