@@ -62,7 +62,7 @@ struct Sweep {
   std::string file, name;
   std::string kind;    // "study" or "simulate"
   std::string target;  // the study or model name
-  std::vector<std::string> fixed_args;           // options common to all points (--preset, --degrees, --model)
+  std::vector<std::string> fixed_args;           // options common to all points (--preset, --model)
   std::vector<std::string> fixed_keys;           // fixed: NAME: VALUE, the same kinds of names as keys
   std::vector<double> fixed_values;
   std::vector<std::string> keys;                 // the varied quantities, in file order
@@ -78,7 +78,9 @@ class SweepFile {
 
   [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { doc_.fail(node, message); }
 
-  double number(const YAML::Node& node, const std::string& what) const { return doc_.number(node, what); }
+  double number(const YAML::Node& node, const std::string& what, double scale = 1.0) const {
+    return doc_.number(node, what, scale);
+  }
 
   std::string text(const YAML::Node& node, const std::string& what) const {
     if (!node.IsScalar() || node.Scalar().empty()) fail(node, what + ": expected a name");
@@ -88,17 +90,19 @@ class SweepFile {
   // [v1, v2, ...] or {from: A, to: B, step: S} or {from: A, to: B, count: K}.
   // Computed values are rounded to 15 significant digits, so that 0.55 +
   // 0.025 is the 0.575 the user means, not 0.5750000000000001.
-  std::vector<double> values(const YAML::Node& node, const std::string& key) const {
+  // `scale` multiplies the values written without pi or deg (pi/180 for an
+  // angle in a file with degrees: true).
+  std::vector<double> values(const YAML::Node& node, const std::string& key, double scale) const {
     std::vector<double> out;
     if (node.IsSequence()) {
-      for (const auto& v : node) out.push_back(number(v, "grid " + quote(key)));
+      for (const auto& v : node) out.push_back(number(v, "grid " + quote(key), scale));
     } else if (node.IsMap()) {
       doc_.check_keys(node, "grid " + quote(key), {"from", "to", "step", "count"});
       if (!node["from"] || !node["to"] || (!node["step"] == !node["count"]))
         fail(node, "grid " + quote(key) + ": expected {from: A, to: B, step: S} or {from: A, to: B, count: K}");
-      const double from = number(node["from"], key + ".from"), to = number(node["to"], key + ".to");
+      const double from = number(node["from"], key + ".from", scale), to = number(node["to"], key + ".to", scale);
       if (node["step"]) {
-        const double step = number(node["step"], key + ".step");
+        const double step = number(node["step"], key + ".step", scale);
         if (!(step > 0)) fail(node["step"], "grid " + quote(key) + ": step must be positive");
         if (to < from) fail(node["to"], "grid " + quote(key) + ": to < from");
         // from + k step, not a running sum: no drift; the end point is kept within 1e-9 steps.
@@ -183,11 +187,42 @@ std::pair<std::string, std::string> classify(const SweepFile& f, const YAML::Nod
   return {"--param", name};
 }
 
+// The unit of a varied or fixed quantity (SI; a rate has its coordinate's
+// unit here); "" for a study option, whose unit its study's summary gives.
+std::string key_unit(const Model& model, const std::string& flag, const std::string& name) {
+  if (flag == "--param") return parameter_unit(model, model.parameter_index(name));
+  if (flag == "--q" || flag == "--qd") return coordinate_unit(model, model.coordinate_index(name));
+  if (flag == "--u") return input_unit(model, model.input_index(name));
+  if (flag == "--t-end") return "s";
+  if (flag == "--until") {
+    for (int i = 0; i < model.num_coordinates(); ++i)
+      if (name == model.info().coordinates[i].name) return coordinate_unit(model, i);
+    return output_unit(model, model.output_index(name));
+  }
+  return "";
+}
+
+// What a value written without pi or deg is multiplied by: pi/180 for an
+// angle (or angular rate) in a file with degrees: true (inputs excepted:
+// their units are torques), so that every value is SI once read, and one
+// written as "90 deg" is not converted twice.
+double bare_scale(bool degrees, const Model& model, const std::pair<std::string, std::string>& where) {
+  return degrees && where.first != "--u" && key_unit(model, where.first, where.second) == "rad" ? M_PI / 180.0 : 1.0;
+}
+
 struct Plan {
   Sweep sweep;
   // Per key and per fixed key: the flag and the name there.
   std::vector<std::pair<std::string, std::string>> where, fixed_where;
 };
+
+// The model the points run on.
+std::string sweep_model(const Sweep& s) {
+  std::string name = s.kind == "simulate" ? s.target : biodyn::studies::find_study(s.target).model;
+  for (size_t i = 0; i + 1 < s.fixed_args.size(); ++i)
+    if (s.fixed_args[i] == "--model") name = s.fixed_args[i + 1];
+  return name;
+}
 
 // The command line of point i: the fixed options, then the fixed and the
 // point's values grouped by flag (--param a=1,b=2).
@@ -264,9 +299,9 @@ Plan read_sweep(const std::string& path, size_t max_points) {
     }
     s.fixed_args.insert(s.fixed_args.end(), {"--preset", preset});
   }
-  if (root["degrees"]) {
-    if (f.doc().boolean(root["degrees"], "degrees")) s.fixed_args.push_back("--degrees");
-  }
+  // degrees: true scales the values as they are read (bare_scale); the
+  // points run with SI values.
+  const bool degrees = root["degrees"] && f.doc().boolean(root["degrees"], "degrees");
 
   // Fixed values: the same grammar as the grid's keys, one value each.
   if (root["fixed"]) {
@@ -277,7 +312,7 @@ Plan read_sweep(const std::string& path, size_t max_points) {
       if (std::find(s.fixed_keys.begin(), s.fixed_keys.end(), key) != s.fixed_keys.end())
         f.fail(kv.first, quote(key) + " is given twice");
       plan.fixed_where.push_back(classify(f, kv.first, s, model));
-      s.fixed_values.push_back(f.number(kv.second, "fixed " + quote(key)));
+      s.fixed_values.push_back(f.number(kv.second, "fixed " + quote(key), bare_scale(degrees, model, plan.fixed_where.back())));
       s.fixed_keys.push_back(key);
     }
   }
@@ -297,7 +332,7 @@ Plan read_sweep(const std::string& path, size_t max_points) {
     std::vector<std::vector<double>> axes;
     for (const auto& kv : grid) {
       add_key(kv.first);
-      axes.push_back(f.values(kv.second, kv.first.Scalar()));
+      axes.push_back(f.values(kv.second, kv.first.Scalar(), bare_scale(degrees, model, plan.where.back())));
     }
     // Cartesian product, the first key varying slowest (nested loops in file order).
     size_t total = 1;
@@ -335,7 +370,7 @@ Plan read_sweep(const std::string& path, size_t max_points) {
         const size_t k = static_cast<size_t>(it - s.keys.begin());
         if (seen[k]) f.fail(kv.first, quote(kv.first.Scalar()) + " is given twice");
         seen[k] = true;
-        values[k] = f.number(kv.second, quote(kv.first.Scalar()));
+        values[k] = f.number(kv.second, quote(kv.first.Scalar()), bare_scale(degrees, model, plan.where[k]));
       }
       for (size_t k = 0; k < seen.size(); ++k)
         if (!seen[k]) f.fail(p, "this point does not set " + quote(s.keys[k]) + " (every point sets the same names)");
@@ -513,35 +548,18 @@ std::string field_unit(const ordered_json& summary, const std::string& path) {
   return "?";
 }
 
-// The units of the varied keys (SI) and the factors from the file's values
-// to SI (pi/180 for an angle given with degrees: true), stored in sweep.json
-// for --merge. A study option (set.KEY) has the unit of the study's
-// options.KEY (from a point's summary): "" here.
-std::pair<std::vector<std::string>, std::vector<double>> key_units(const Plan& plan) {
+// The units of the varied keys (SI), stored in sweep.json for --merge. A
+// study option (set.KEY) has the unit of the study's options.KEY (from a
+// point's summary): "" here.
+std::vector<std::string> key_units(const Plan& plan) {
   const Sweep& s = plan.sweep;
-  std::string model_name = s.kind == "simulate" ? s.target : biodyn::studies::find_study(s.target).model;
-  for (size_t i = 0; i + 1 < s.fixed_args.size(); ++i)
-    if (s.fixed_args[i] == "--model") model_name = s.fixed_args[i + 1];
-  const Model model(find_model(model_name));
-  const bool degrees = std::find(s.fixed_args.begin(), s.fixed_args.end(), "--degrees") != s.fixed_args.end();
+  const Model model(find_model(sweep_model(s)));
   std::vector<std::string> units;
-  std::vector<double> factors;
   for (const auto& [flag, name] : plan.where) {
-    std::string unit;
-    if (flag == "--param") unit = parameter_unit(model, model.parameter_index(name));
-    else if (flag == "--q" || flag == "--qd") unit = coordinate_unit(model, model.coordinate_index(name));
-    else if (flag == "--u") unit = input_unit(model, model.input_index(name));
-    else if (flag == "--t-end") unit = "s";
-    else if (flag == "--until") {
-      unit = "?";
-      for (int i = 0; i < model.num_coordinates(); ++i)
-        if (name == model.info().coordinates[i].name) unit = coordinate_unit(model, i);
-      if (unit == "?") unit = output_unit(model, model.output_index(name));
-    }
-    factors.push_back(degrees && unit == "rad" && flag != "--u" ? M_PI / 180.0 : 1.0);
+    const std::string unit = key_unit(model, flag, name);
     units.push_back(flag == "--qd" ? time_derivative_unit(unit, 1) : unit);
   }
-  return {units, factors};
+  return units;
 }
 
 // The table: point, the varied values, status, the chosen fields, error.
@@ -563,17 +581,13 @@ std::string table(const ordered_json& id, const ordered_json& meta_units, const 
     for (const auto& [k, v] : first->items())
       if (v.is_number() || v.is_boolean()) columns.push_back(k);
   const size_t nk = id["keys"].size();
-  std::vector<double> factors(nk, 1.0);
   std::string out = header_cell("point", "1");
   for (size_t k = 0; k < nk; ++k) {
     const std::string key = id["keys"][k].get<std::string>();
     std::string unit = "?";
-    if (meta_units.is_object() && meta_units.contains("units") && meta_units.contains("to_si") &&
-        meta_units["units"].size() == nk && meta_units["to_si"].size() == nk && meta_units["units"][k].is_string() &&
-        meta_units["to_si"][k].is_number()) {
+    if (meta_units.is_object() && meta_units.contains("units") && meta_units["units"].size() == nk &&
+        meta_units["units"][k].is_string())
       unit = meta_units["units"][k].get<std::string>();
-      factors[k] = meta_units["to_si"][k].get<double>();
-    }
     if (unit.empty()) unit = first ? field_unit(*first, "options." + key.substr(key.find('.') + 1)) : "?";
     out += "," + csv_cell(header_cell(key, unit));
   }
@@ -588,7 +602,7 @@ std::string table(const ordered_json& id, const ordered_json& meta_units, const 
     const ordered_json& r = results[i];
     if (r.is_null()) continue;  // another shard's point
     out += std::to_string(i + 1);
-    for (size_t k = 0; k < nk; ++k) out.append(",").append(number_text(r["values"][k].get<double>() * factors[k]));
+    for (size_t k = 0; k < nk; ++k) out.append(",").append(number_text(r["values"][k].get<double>()));
     const bool ok = r["status"] == "ok";
     out += "," + r["status"].get<std::string>();
     for (const auto& c : columns) out.append(",").append(ok ? cell(field(r["summary"], c)) : "");
@@ -894,8 +908,7 @@ int command_sweep(const Options& o) {
       throw Error(dir + " holds the results of another sweep (its file, points or options differ from " + s.file +
                   "); give another --out or remove the folder");
   }
-  const auto [units, to_si] = key_units(plan);
-  const ordered_json key_units_json = {{"units", units}, {"to_si", to_si}};
+  const ordered_json key_units_json = {{"units", key_units(plan)}};
   ordered_json meta = {{"file", s.file}, {"identity", id}, {"columns", s.columns}, {"key_units", key_units_json}};
   write_file_atomic(meta_path, meta.dump(2) + "\n");
   fs::create_directories(fs::path(dir) / "points");

@@ -23,6 +23,7 @@
 #include "biodyn/error.hpp"
 #include "biodyn/registry.hpp"
 #include "biodyn/analysis/study.hpp"
+#include "biodyn/analysis/studies/feedback_linearization.hpp"
 #include "study_test_helpers.hpp"
 
 namespace {
@@ -147,3 +148,59 @@ TEST(FeedbackLinearization, RejectsAnkleAnglesWhereTheLoopsCannotCloseAndBadOpti
 }
 
 }  // namespace
+
+// The compute half on its own, without files: the profiles hold every node
+// (the raised seat, whose legs cannot reach at 30 deg, says why it has none),
+// their effort is Simpson's rule over those nodes, and each sweep's optimum
+// is no worse than any grid angle where the loops close, inside the
+// intervals where they close, and at least the optimum inside each range.
+TEST(FeedbackLinearizationCompute, ProfilesAndSweepsHoldTogether) {
+  biodyn::studies::FeedbackLinearizationOptions options;
+  options.motion.steps = 200;
+  options.ankle_step = 15;
+  const auto r = biodyn::studies::compute_feedback_linearization(biodyn::Model(biodyn::find_model("bicycle_3dof")),
+                                                                 options);
+  ASSERT_EQ(r.seats.size(), 3u);
+  ASSERT_EQ(r.profiles.size(), 3u);
+  ASSERT_EQ(r.sweeps.size(), 3u);
+  EXPECT_FALSE(r.profiles[1].skipped.empty());
+  EXPECT_NE(r.profiles[1].skipped.find("cannot reach"), std::string::npos) << r.profiles[1].skipped;
+  for (int k : {0, 2}) {
+    const auto& p = r.profiles[k];
+    ASSERT_TRUE(p.skipped.empty()) << p.skipped;
+    ASSERT_EQ(p.nodes.size(), 201u);
+    const double h = options.motion.duration() / 200;
+    double simpson = 0;
+    for (size_t i = 0; i < p.nodes.size(); ++i)
+      simpson += (i == 0 || i == 200 ? 1 : i % 2 ? 4 : 2) * p.nodes[i].u.squaredNorm();
+    EXPECT_NEAR(p.effort.value, simpson * h / 3, 1e-12 * p.effort.value);
+    EXPECT_NEAR(p.nodes.back().time, options.motion.duration(), 1e-12);
+    double largest = 0;
+    for (const auto& n : p.nodes) largest = std::max(largest, n.u.cwiseAbs().maxCoeff());
+    EXPECT_DOUBLE_EQ(p.peak.maxCoeff(), largest);
+  }
+  for (const auto& s : r.sweeps) {
+    ASSERT_EQ(s.rows.size(), 24u);
+    ASSERT_TRUE(s.optimum.has_value());
+    int closing = 0;
+    for (const auto& row : s.rows) {
+      if (!row.closes) continue;
+      ++closing;
+      EXPECT_LE(s.optimum->effort, row.effort.value * (1 + 1e-12)) << row.foot;
+    }
+    EXPECT_GT(closing, 0);
+    bool inside = false;
+    for (const auto& interval : s.closing) {
+      const double f = s.optimum->theta3 * 180 / M_PI;
+      for (double shifted : {f, f + 360}) inside = inside || (shifted >= interval.first && shifted <= interval.second);
+    }
+    EXPECT_TRUE(inside) << s.optimum->theta3;
+    ASSERT_EQ(s.in_range.size(), 2u);
+    for (const auto& in : s.in_range) {
+      if (!in.optimum) continue;
+      EXPECT_GE(in.optimum->effort, s.optimum->effort * (1 - 1e-12));
+    }
+    ASSERT_TRUE(s.shifted_optimum.has_value());
+    EXPECT_NEAR(s.shifted_start, M_PI / 2, 1e-15);
+  }
+}

@@ -2,6 +2,7 @@
 
 #include <boost/math/tools/toms748_solve.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -10,6 +11,22 @@
 #include "biodyn/error.hpp"
 
 namespace biodyn::studies {
+
+double FootRange::violation(double phi_l, double phi_r) const {
+  double v = 0;
+  for (double phi : {phi_l, phi_r}) v += std::max(0.0, gamma1 - phi) + std::max(0.0, phi - gamma2);
+  return v;
+}
+
+std::vector<FootRange> foot_ranges(const Model& base) {
+  std::vector<FootRange> ranges;
+  for (const char* preset : {"physiological", "seed_compatible"}) {
+    const Model m = base.with_preset(preset);
+    ranges.push_back(
+        {preset, m.parameters()[m.parameter_index("gamma1")], m.parameters()[m.parameter_index("gamma2")]});
+  }
+  return ranges;
+}
 
 double refine_root(const std::function<double(double)>& f, double a, double b, double fa, double fb, double tolerance) {
   if (fa == 0) return a;

@@ -6,11 +6,13 @@
 
 namespace biodyn::studies {
 
-std::string number(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%g", v);
+std::string format(const char* pattern, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, pattern, v);
   return buf;
 }
+
+std::string number(double v) { return format("%g", v); }
 
 std::string fixed(double v, int digits) {
   char buf[48];

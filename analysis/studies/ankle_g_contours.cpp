@@ -28,6 +28,7 @@
 #include "biodyn/io.hpp"
 #include "biodyn/analysis/cycling.hpp"
 #include "biodyn/analysis/foot_range.hpp"
+#include "biodyn/analysis/report.hpp"
 #include "biodyn/analysis/study.hpp"
 #include "biodyn/analysis/studies/ankle_g_contours.hpp"
 
@@ -215,11 +216,6 @@ nlohmann::ordered_json merge_intervals(std::vector<double> values, double gap) {
   return out;
 }
 
-std::string fmt(double v, const char* format = "%.1f") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
 
 const char* const kRangeNames[2] = {"physiological", "seed_compatible"};
 
@@ -236,16 +232,16 @@ void check_fixed_foot(const Model& model, double theta3, int steps) {
       std::string range;
       for (const auto& a : arcs) {
         ok |= wrap_positive(theta3 - a[0]) <= a[1] - a[0];
-        range += (range.empty() ? "" : " or ") + std::string("[") + fmt(deg(a[0]), "%.2f") + ", " +
-                 fmt(deg(a[1]), "%.2f") + "]";
+        range += (range.empty() ? "" : " or ") + std::string("[") + format("%.2f", deg(a[0])) + ", " +
+                 format("%.2f", deg(a[1])) + "]";
       }
       if (ok) continue;
       if (range.empty()) range = "no interval (the leg cannot reach)";
       const std::string changed = model.changed_parameters();
-      throw Error("ankle_g_contours: theta3 = " + fmt(deg(theta3), "%g") + " deg is outside the physical range of the " +
-                  (leg ? "right" : "left") + " foot at crank angle theta4 = " + fmt(deg(theta4), "%g") +
-                  " deg: there theta3 must lie in " + range + " deg (phi in [" + fmt(deg(gamma1), "%g") + ", " +
-                  fmt(deg(gamma2), "%g") + "] deg" + (changed.empty() ? "" : ", " + changed) + ")");
+      throw Error("ankle_g_contours: theta3 = " + format("%g", deg(theta3)) + " deg is outside the physical range of the " +
+                  (leg ? "right" : "left") + " foot at crank angle theta4 = " + format("%g", deg(theta4)) +
+                  " deg: there theta3 must lie in " + range + " deg (phi in [" + format("%g", deg(gamma1)) + ", " +
+                  format("%g", deg(gamma2)) + "] deg" + (changed.empty() ? "" : ", " + changed) + ")");
     }
   }
 }
@@ -289,7 +285,7 @@ std::vector<AnkleGSeat> make_seats(const Model& base, const std::vector<std::pai
         const double theta4 = rad(k * range_step);
         if (progress)
           (*progress)(std::string("physical foot range, ") + name + " " + kRangeNames[r] + ", crank angle " +
-                      fmt(k * range_step, "%g") + " deg (" + std::to_string(k + 1) + "/" + std::to_string(range_steps) +
+                      format("%g", k * range_step) + " deg (" + std::to_string(k + 1) + "/" + std::to_string(range_steps) +
                       ")");
         try {
           seat.range[r].push_back(physical_foot_range(ranged[r], false, theta4, rad(kRangeScanDeg)));
@@ -658,13 +654,13 @@ AnkleGContoursResult compute_ankle_g_contours(const Model& base,
                                               const std::vector<std::pair<std::string, double>>& parameters,
                                               const AnkleGContoursOptions& options, Progress* progress) {
   if (!(options.step_deg >= 0.5 && options.step_deg <= 45))
-    throw Error("ankle_g_contours: step must be a grid step in [0.5, 45] deg, got " + fmt(options.step_deg, "%g"));
+    throw Error("ankle_g_contours: step must be a grid step in [0.5, 45] deg, got " + format("%g", options.step_deg));
   const int n = static_cast<int>(std::lround(360.0 / options.step_deg));
   const double step = 360.0 / n;  // deg, so that the grid closes on itself
   const int half = static_cast<int>(std::lround(50.0 / options.delta_step_deg));
   if (!(options.delta_step_deg > 0) || std::abs(half * options.delta_step_deg - 50.0) > 1e-9)
     throw Error("ankle_g_contours: delta_step must divide 50 deg (the seed's deltas are -50 to 50 in 10), got " +
-                fmt(options.delta_step_deg, "%g"));
+                format("%g", options.delta_step_deg));
   AnkleGContoursResult r;
   r.options = options;
   r.step = rad(step);
@@ -682,7 +678,7 @@ AnkleGContoursResult compute_ankle_g_contours(const Model& base,
       for (int j = 0; j < n; ++j) {
         if (progress)
           (*progress)("grid of seat " + r.seats[si].name + " (" + std::to_string(si + 1) + "/" +
-                      std::to_string(r.seats.size()) + "), delta = " + fmt(delta_degs[di], "%g") + " deg (" +
+                      std::to_string(r.seats.size()) + "), delta = " + format("%g", delta_degs[di]) + " deg (" +
                       std::to_string(di + 1) + "/" + std::to_string(delta_degs.size()) + "), theta4 row " +
                       std::to_string(j + 1) + "/" + std::to_string(n) + ", " + std::to_string(r.zeros.size()) +
                       " zero points so far");
@@ -722,8 +718,8 @@ void report_ankle_g_contours(const AnkleGContoursResult& r, StudyOutput& out) {
   s["seats"] = jseats;
   s["units"] = summary_units();
   plot_zeros(r, range_csv, zeros_csv, out);
-  out.say(std::to_string(r.configurations) + " configurations on a " + fmt(deg(r.step), "%g") + " deg grid, " +
-          std::to_string(r.zeros.size()) + " zero points of g_3al and g_3'ar (|g| <= " + fmt(worst, "%.1e") + ")");
+  out.say(std::to_string(r.configurations) + " configurations on a " + format("%g", deg(r.step)) + " deg grid, " +
+          std::to_string(r.zeros.size()) + " zero points of g_3al and g_3'ar (|g| <= " + format("%.1e", worst) + ")");
   for (size_t si = 0; si < r.seats.size(); ++si) {
     std::string line = r.seats[si].name + ":";
     for (int range = 0; range < 2; ++range) {

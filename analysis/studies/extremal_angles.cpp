@@ -21,6 +21,7 @@
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/analysis/cycling.hpp"
+#include "biodyn/analysis/report.hpp"
 #include "biodyn/analysis/study.hpp"
 #include "biodyn/analysis/studies/extremal_angles.hpp"
 
@@ -30,12 +31,6 @@ namespace {
 constexpr double kTwoPi = 2 * 3.14159265358979323846;
 constexpr double kCrankTolerance = 1e-12;  // rad, on the crank angle of an extremum
 
-// "%g" of a number, for messages.
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 
 double wrap_degrees(double deg) {  // into [0, 360)

@@ -7,7 +7,8 @@
 // follow from qdd_ind = f + G u as the minimum-norm solution
 // u = G^+ (v - f) (G is 3 x 6; G G^+ = I needs rank 3).
 //
-// Writes feedback_linearization_profiles.csv and _profiles.png (the six
+// compute_feedback_linearization does the work and returns plain results;
+// report_feedback_linearization writes feedback_linearization_profiles.csv and _profiles.png (the six
 // torques at theta3 = 30 deg, the seed's Figures 3.4, 3.5, 4.2, 4.3),
 // feedback_linearization_effort.csv and _effort.png (the effort
 // integral(u^T u dt) over one revolution against the fixed ankle angle for
@@ -18,17 +19,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
+#include "biodyn/analysis/studies/feedback_linearization.hpp"
 #include "biodyn/dynamics.hpp"
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/analysis/cycling.hpp"
+#include "biodyn/analysis/report.hpp"
 #include "biodyn/analysis/study.hpp"
 
 namespace biodyn::studies {
@@ -36,34 +42,11 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-
 double centered(double a) { return std::remainder(a, 2 * kPi); }  // (-pi, pi]
-
-std::string format(const char* pattern, double value) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, pattern, value);
-  return buf;
-}
-
-
-struct MotionOptions {
-  double acceleration;                                                   ///< K4c, rad/s^2
-  double start;                                                          ///< theta4_0, rad
-  int steps;                                                             ///< Simpson intervals in time (even)
-  double duration() const { return std::sqrt(4 * kPi / acceleration); }  ///< s
-};
-
-// One time of the motion: the state, the inputs and how well G is ranked.
-struct Node {
-  double time, crank, crank_rate;  // s, rad, rad/s
-  Eigen::Matrix<double, 6, 1> u;   // N m, model input order
-  double sigma3, sigma1;           // singular values of G
-  double phi[2];                   // rad, [0, 2 pi)
-};
 
 // The error for an ankle angle at which a leg cannot reach the pedal: the
 // first crank angle of the motion where that happens (0.1 deg steps).
-void check_reach(const CyclistLegs& legs, double foot, const MotionOptions& motion) {
+void check_reach(const CyclistLegs& legs, double foot, const FeedbackMotion& motion) {
   if (legs.closes_whole_revolution(foot)) return;
   for (int k = 0; k <= 3600; ++k) {
     const double crank = motion.start + rad(0.1 * k);
@@ -83,19 +66,14 @@ void check_reach(const CyclistLegs& legs, double foot, const MotionOptions& moti
 // in theta4, whose rate is zero at the start), and by Simpson's rule on every
 // other node (twice the step; NaN unless steps is a multiple of 4), whose
 // difference estimates the quadrature error. `visit` sees every node.
-struct Effort {
-  double value, double_step_value;
-  double relative_change() const { return std::abs(value - double_step_value) / value; }
-};
-
-Effort effort(const Model& model, const CyclistLegs& legs, Data& data, double foot, const MotionOptions& motion,
-              const std::function<void(const Node&)>& visit = nullptr) {
+FeedbackEffort effort(const Model& model, const CyclistLegs& legs, Data& data, double foot, const FeedbackMotion& motion,
+              const std::function<void(const FeedbackNode&)>& visit = nullptr) {
   check_reach(legs, foot, motion);
   const int crank_q = legs.crank();
   const double duration = motion.duration(), h = duration / motion.steps;
   const Eigen::Vector3d v(0, 0, motion.acceleration);  // qdd_ind wanted: feet still, crank at K4c
   double sum = 0, coarse_sum = 0;
-  Node node;
+  FeedbackNode node;
   for (int i = 0; i <= motion.steps; ++i) {
     node.time = i * h;
     node.crank = motion.start + 0.5 * motion.acceleration * node.time * node.time;
@@ -148,18 +126,6 @@ Effort effort(const Model& model, const CyclistLegs& legs, Data& data, double fo
   return {sum * h / 3, motion.steps % 4 ? kNaN : coarse_sum * 2 * h / 3};
 }
 
-struct FootRange {
-  std::string name;
-  double gamma1, gamma2;  // rad
-};
-
-struct Seat {
-  std::string name, label;
-  Model model;
-  double seed_optimum_deg;  // the seed's Figures 3.8, 3.10, 4.5
-  bool profile;             // the seed shows torque profiles for this seat
-};
-
 // phi of both feet over a revolution with the feet at `foot`, from the closed
 // form at 0.25 deg steps of the crank (over a revolution the right foot takes
 // the left foot's configurations, so one leg suffices).
@@ -175,7 +141,7 @@ std::pair<double, double> phi_extremes(const CyclistLegs& legs, double foot) {
 bool inside(const CyclistLegs& legs, double foot, const FootRange& range) {
   if (!legs.closes_whole_revolution(foot)) return false;
   const auto [lo, hi] = phi_extremes(legs, foot);
-  return lo >= range.gamma1 && hi <= range.gamma2;
+  return range.holds(lo, hi);
 }
 
 // The edge between ankle angles a (where test holds) and b (where it does
@@ -225,252 +191,287 @@ nlohmann::ordered_json intervals_json(const std::vector<std::pair<double, double
   return j;
 }
 
+
+// The profile of one seat at the profile ankle angle: every node, the peaks,
+// and the crank angles at which a foot leaves each range.
+FeedbackProfile compute_profile(const FeedbackSeat& seat, const FeedbackLinearizationResult& r) {
+  const FeedbackLinearizationOptions& o = r.options;
+  const CyclistLegs legs(seat.model);
+  Data data(seat.model);
+  FeedbackProfile p;
+  if (!seat.profile && !legs.closes_whole_revolution(o.profile_foot)) {
+    try {
+      check_reach(legs, o.profile_foot, o.motion);
+    } catch (const Error& e) {
+      p.skipped = e.what();  // the seed shows no profile for this seat
+    }
+    if (p.skipped.empty()) p.skipped = "the loops do not close over a revolution";
+    return p;
+  }
+  double largest_u_squared = 0;
+  // The profiles are the seed's figures: an ankle angle at which a profile
+  // seat's loops cannot close is the user's error.
+  try {
+    p.effort = effort(seat.model, legs, data, o.profile_foot, o.motion, [&](const FeedbackNode& n) {
+      p.nodes.push_back(n);
+      p.peak = p.peak.cwiseMax(n.u.cwiseAbs());
+      if (n.u.squaredNorm() > largest_u_squared) largest_u_squared = n.u.squaredNorm(), p.crank_of_largest_u_squared = n.crank;
+      if (n.sigma3 < p.smallest_sigma3) p.smallest_sigma3 = n.sigma3, p.crank_of_smallest_sigma3 = n.crank;
+      for (size_t q = 0; q < r.ranges.size() && q < 2; ++q) {
+        if (r.ranges[q].holds(std::min(n.phi[0], n.phi[1]), std::max(n.phi[0], n.phi[1]))) continue;
+        auto& out = p.outside[q];
+        if (!out.empty() && deg(n.crank) - out.back().second < 2.5)
+          out.back().second = deg(n.crank);
+        else
+          out.push_back({deg(n.crank), deg(n.crank)});
+      }
+    });
+  } catch (const Error& e) {
+    throw Error("study feedback_linearization, " + seat.label + ": " + e.what());
+  }
+  return p;
+}
+
+// The least effort within one grid step of `foot`, inside `interval` (deg),
+// by Brent's minimiser (Boost.Math) to 2^-30 relative: far below the 0.01 deg
+// the tables print.
+double refine(const std::function<double(double)>& cost, double foot, const std::pair<double, double>& interval,
+              double step) {
+  const double lo = rad(interval.first), hi = rad(interval.second);
+  const double f = foot + 2 * kPi * std::ceil((lo - foot) / (2 * kPi));  // the same angle, in [lo, lo + 2 pi)
+  std::uintmax_t iterations = 200;
+  return boost::math::tools::brent_find_minima(cost, std::max(lo + 1e-9, f - rad(step)),
+                                               std::min(hi - 1e-9, f + rad(step)), 30, iterations)
+      .first;
+}
+
+// The least effort among the ankle angles inside `allowed`: the grid's, the
+// intervals' ends (they lie between grid angles), then refined.
+std::optional<FeedbackOptimum> range_optimum(const std::function<double(double)>& cost,
+                                             const std::vector<std::pair<double, double>>& allowed,
+                                             const std::vector<FeedbackEffortRow>& rows, double step) {
+  double best = std::numeric_limits<double>::infinity(), best_foot = kNaN;
+  std::pair<double, double> where{};
+  for (const auto& interval : allowed) {
+    for (const FeedbackEffortRow& row : rows)
+      if (row.closes && contains(interval, row.foot) && row.effort.value < best)
+        best = row.effort.value, best_foot = row.foot, where = interval;
+    for (double end : {interval.first, interval.second})
+      if (const double value = cost(rad(end)); value < best) best = value, best_foot = rad(end), where = interval;
+  }
+  if (!std::isfinite(best)) return std::nullopt;
+  // Keep the refined angle unless a candidate (an end of the interval) is better.
+  const double refined = refine(cost, best_foot, where, step), refined_value = cost(refined);
+  if (refined_value < best) best = refined_value, best_foot = refined;
+  return FeedbackOptimum{centered(best_foot), best};
+}
+
 // The effort over a grid of ankle angles (deg steps `step`) where the loops
 // close over the whole revolution, its minimum refined by Brent's method,
 // and for each foot range the ankle angles that keep both feet inside it and
-// the least effort among them. Rows go to `csv` (if given) with `seat` first.
-void sweep_seat(const Seat& seat, const MotionOptions& motion, double step, const std::vector<FootRange>& ranges,
-                CsvWriter* csv, double seat_index, nlohmann::ordered_json& js, Progress& progress) {
+// the least effort among them.
+FeedbackSweep sweep_seat(const FeedbackSeat& seat, const FeedbackMotion& motion, double step,
+                         const std::vector<FootRange>& ranges, Progress* progress) {
   const CyclistLegs legs(seat.model);
   Data data(seat.model);
-  js["changed_parameters"] = seat.model.changed_parameters();
+  FeedbackSweep sweep;
   const auto closes = [&](double foot) { return legs.closes_whole_revolution(foot); };
-  const auto closing = intervals(closes, step);
-  js["ankle_angles_where_the_loops_close"] = intervals_json(closing);
+  sweep.closing = intervals(closes, step);
   const auto cost = [&](double foot) { return effort(seat.model, legs, data, foot, motion).value; };
   const int n = static_cast<int>(std::round(360 / step));
   double best = std::numeric_limits<double>::infinity(), best_foot = kNaN;
-  std::vector<std::pair<double, double>> grid;  // (foot rad, effort)
   for (int i = 0; i < n; ++i) {
-    const double foot = rad(-180 + i * 360.0 / n);
-    progress("effort of the " + seat.name + " seat, ankle angle " + format("%g", deg(foot)) + " deg (" +
-             std::to_string(i + 1) + "/" + std::to_string(n) + ")" +
-             (std::isfinite(best) ? ", least so far " + format("%.2f", best) + " at " + format("%.2f", deg(best_foot)) + " deg" : ""));
-    if (!closes(foot)) {
-      // A row of empty cells breaks the plotted line where the loops cannot close.
-      if (csv) csv->row_with_gaps({seat_index, foot, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN});
-      continue;
+    FeedbackEffortRow row{rad(-180 + i * 360.0 / n), false, {}};
+    if (progress)
+      (*progress)("effort of the " + seat.name + " seat, ankle angle " + format("%g", deg(row.foot)) + " deg (" +
+                  std::to_string(i + 1) + "/" + std::to_string(n) + ")" +
+                  (std::isfinite(best) ? ", least so far " + format("%.2f", best) + " at " +
+                                             format("%.2f", deg(best_foot)) + " deg"
+                                       : ""));
+    row.closes = closes(row.foot);
+    if (row.closes) {
+      row.smallest_sigma3 = 1e9;
+      row.effort = effort(seat.model, legs, data, row.foot, motion, [&](const FeedbackNode& node) {
+        row.smallest_sigma3 = std::min(row.smallest_sigma3, node.sigma3);
+        row.largest_abs_u = std::max(row.largest_abs_u, node.u.cwiseAbs().maxCoeff());
+      });
+      std::tie(row.phi_min, row.phi_max) = phi_extremes(legs, row.foot);
+      for (size_t q = 0; q < ranges.size() && q < 2; ++q) row.inside[q] = ranges[q].holds(row.phi_min, row.phi_max);
+      if (row.effort.value < best) best = row.effort.value, best_foot = row.foot;
     }
-    double lowest_sigma = 1e9, largest_u = 0;
-    const Effort e = effort(seat.model, legs, data, foot, motion, [&](const Node& node) {
-      lowest_sigma = std::min(lowest_sigma, node.sigma3);
-      largest_u = std::max(largest_u, node.u.cwiseAbs().maxCoeff());
-    });
-    if (csv) {
-      const auto [phi_lo, phi_hi] = phi_extremes(legs, foot);
-      csv->row({seat_index, foot, e.value, e.relative_change(), lowest_sigma, largest_u, phi_lo, phi_hi,
-                static_cast<double>(phi_lo >= ranges[0].gamma1 && phi_hi <= ranges[0].gamma2),
-                static_cast<double>(phi_lo >= ranges[1].gamma1 && phi_hi <= ranges[1].gamma2)});
-    }
-    grid.push_back({foot, e.value});
-    if (e.value < best) best = e.value, best_foot = foot;
+    sweep.rows.push_back(row);
   }
-  if (grid.empty()) {
-    js["optimum"] = "the loops do not close over a revolution at any fixed ankle angle";
-    return;
-  }
-  // Refined within one grid step of a grid minimum, inside `interval`.
-  const auto refine = [&](double foot, const std::pair<double, double>& interval) {
-    const double lo = rad(interval.first), hi = rad(interval.second);
-    const double f = foot + 2 * kPi * std::ceil((lo - foot) / (2 * kPi));  // the same angle, in [lo, lo + 2 pi)
-    // Brent's minimiser (Boost.Math) to 2^-30 relative: far below the 0.01
-    // deg the tables print.
-    std::uintmax_t iterations = 200;
-    return boost::math::tools::brent_find_minima(cost, std::max(lo + 1e-9, f - rad(step)),
-                                                 std::min(hi - 1e-9, f + rad(step)), 30, iterations)
-        .first;
-  };
-  for (const auto& interval : closing) {
+  if (!std::isfinite(best)) return sweep;
+  for (const auto& interval : sweep.closing) {
     if (!contains(interval, best_foot)) continue;
-    const double refined = refine(best_foot, interval), refined_value = cost(refined);
+    const double refined = refine(cost, best_foot, interval, step), refined_value = cost(refined);
     if (refined_value < best) best = refined_value, best_foot = refined;
   }
-  const auto [phi_lo, phi_hi] = phi_extremes(legs, best_foot);
-  auto& jo = js["optimum"];
-  jo["theta3"] = centered(best_foot);
-  jo["effort"] = best;
-  jo["phi_over_revolution"] = {phi_lo, phi_hi};
-  for (const FootRange& range : ranges) jo["inside"][range.name] = phi_lo >= range.gamma1 && phi_hi <= range.gamma2;
-  js["seed_optimum_theta3"] = rad(seat.seed_optimum_deg);
-  if (closes(rad(seat.seed_optimum_deg)))
-    js["effort_at_seed_optimum"] = cost(rad(seat.seed_optimum_deg));
-  else
-    js["effort_at_seed_optimum"] = "the loops do not close over a revolution";
+  sweep.optimum = FeedbackOptimum{centered(best_foot), best};
+  std::tie(sweep.phi_min, sweep.phi_max) = phi_extremes(legs, best_foot);
+  if (closes(rad(seat.seed_optimum_deg))) sweep.effort_at_seed_optimum = cost(rad(seat.seed_optimum_deg));
   for (const FootRange& range : ranges) {
-    auto& jr = js["inside_range"][range.name];
-    const auto in_range = [&](double foot) { return inside(legs, foot, range); };
-    const auto allowed = intervals(in_range, step);
-    jr["ankle_angles"] = intervals_json(allowed);
-    double range_best = std::numeric_limits<double>::infinity(), range_foot = kNaN;
-    std::pair<double, double> where{};
-    for (const auto& interval : allowed) {
-      for (const auto& [foot, value] : grid)
-        if (contains(interval, foot) && value < range_best) range_best = value, range_foot = foot, where = interval;
-      // The ends of the interval lie between grid angles: candidates too.
-      for (double end : {interval.first, interval.second})
-        if (const double value = cost(rad(end)); value < range_best)
-          range_best = value, range_foot = rad(end), where = interval;
-    }
-    if (!std::isfinite(range_best)) {
-      jr["optimum"] = "no fixed ankle angle keeps both feet inside the range over a revolution";
-      continue;
-    }
-    // Keep the refined angle unless a candidate (an end of the interval) is better.
-    const double refined = refine(range_foot, where), refined_value = cost(refined);
-    if (refined_value < range_best) range_best = refined_value, range_foot = refined;
-    jr["optimum"] = {{"theta3", centered(range_foot)}, {"effort", range_best}};
+    FeedbackSweep::InRange in;
+    in.allowed = intervals([&](double foot) { return inside(legs, foot, range); }, step);
+    in.optimum = range_optimum(cost, in.allowed, sweep.rows, step);
+    sweep.in_range.push_back(std::move(in));
   }
+  return sweep;
 }
 
-// What a run works with: the options, the three seats and the two foot
-// ranges.
-struct Context {
-  MotionOptions motion;
-  double profile_foot, ankle_step;
-  bool sweep;
-  std::vector<Seat> seats;
-  std::vector<FootRange> ranges;
-};
+}  // namespace
 
-// The options (checked), seats and ranges, and the summary's first keys.
-Context setup(const StudyArgs& args, StudyOutput& out) {
+FeedbackLinearizationOptions feedback_linearization_options(const StudyArgs& args) {
   allow_options(args, "feedback_linearization", {"K4c", "theta4_0", "theta3", "steps", "ankle_step", "sweep"});
-  MotionOptions motion{option(args, "K4c", 10), rad(option(args, "theta4_0", 0)),
-                       static_cast<int>(option(args, "steps", 800))};
-  const double profile_foot = rad(option(args, "theta3", 30));
-  const double ankle_step = option(args, "ankle_step", 1);
-  const bool sweep = option(args, "sweep", 1) != 0;
-  if (!(motion.acceleration > 0))
+  FeedbackLinearizationOptions o;
+  o.motion = {option(args, "K4c", 10), rad(option(args, "theta4_0", 0)), static_cast<int>(option(args, "steps", 800))};
+  o.profile_foot = rad(option(args, "theta3", 30));
+  o.ankle_step = option(args, "ankle_step", 1);
+  o.sweep = option(args, "sweep", 1) != 0;
+  if (!(o.motion.acceleration > 0))
     throw Error("study feedback_linearization: K4c must be > 0 rad/s^2 (the crank accelerates from rest), got " +
-                format("%g", motion.acceleration));
-  if (motion.steps < 4 || motion.steps % 4)
+                format("%g", o.motion.acceleration));
+  if (o.motion.steps < 4 || o.motion.steps % 4)
     throw Error(
         "study feedback_linearization: steps must be a multiple of 4 (Simpson's rule, also on every other node)");
-  if (!(ankle_step > 0 && ankle_step <= 90))
+  if (!(o.ankle_step > 0 && o.ankle_step <= 90))
     throw Error("study feedback_linearization: ankle_step must be in (0, 90] deg");
+  return o;
+}
 
+FeedbackLinearizationResult compute_feedback_linearization(const Model& base,
+                                                           const FeedbackLinearizationOptions& options,
+                                                           Progress* progress) {
+  FeedbackLinearizationResult r;
+  r.options = options;
   // The user's preset and parameters apply to every seat; raised then sets
   // d = 0.8 m and recumbent xi = 20 deg.
-  const Model base = configured_model("bicycle_3dof", args);
-  std::vector<Seat> seats = {{"upright", "", base, 10, true},
-                             {"raised", "", base.with_preset("raised"), 60, false},
-                             {"recumbent", "", base.with_preset("recumbent"), 45, true}};
-  for (Seat& seat : seats) {
+  r.seats = {{"upright", "", base, 10, true},
+             {"raised", "", base.with_preset("raised"), 60, false},
+             {"recumbent", "", base.with_preset("recumbent"), 45, true}};
+  for (FeedbackSeat& seat : r.seats) {
     const auto p = [&](const char* name) { return seat.model.parameters()[seat.model.parameter_index(name)]; };
     seat.label = seat.name + " (d = " + format("%g", p("d")) + " m, xi = " + format("%g", deg(p("xi"))) + " deg)";
   }
-  std::vector<FootRange> ranges;
-  for (const char* preset : {"physiological", "seed_compatible"}) {
-    const Model m = base.with_preset(preset);
-    ranges.push_back(
-        {preset, m.parameters()[m.parameter_index("gamma1")], m.parameters()[m.parameter_index("gamma2")]});
+  r.ranges = foot_ranges(base);
+  for (const FeedbackSeat& seat : r.seats) r.profiles.push_back(compute_profile(seat, r));
+  if (!options.sweep) return r;
+  // The optimum again with the crank starting a quarter turn later (the seed
+  // does not state theta4_0; a half turn only swaps the legs and changes
+  // nothing), on half the grid and half the steps.
+  FeedbackMotion shifted = options.motion;
+  shifted.start += kPi / 2;
+  shifted.steps = std::max(4, options.motion.steps / 2 - (options.motion.steps / 2) % 2);
+  for (const FeedbackSeat& seat : r.seats) {
+    FeedbackSweep sweep = sweep_seat(seat, options.motion, options.ankle_step, r.ranges, progress);
+    sweep.shifted_start = shifted.start;
+    sweep.shifted_optimum = sweep_seat(seat, shifted, 2 * options.ankle_step, {}, progress).optimum;
+    r.sweeps.push_back(std::move(sweep));
   }
+  return r;
+}
+
+namespace {
+
+// The summary's first keys: the model, the options and the motion.
+void summary_head(const FeedbackLinearizationResult& r, StudyOutput& out) {
+  const FeedbackLinearizationOptions& o = r.options;
   out.summary["model"] = "bicycle_3dof";
-  out.summary["options"] = {{"K4c", motion.acceleration}, {"theta4_0", motion.start}, {"theta3", profile_foot},
-                            {"steps", motion.steps}, {"ankle_step", rad(ankle_step)}, {"sweep", sweep ? 1 : 0}};
-  out.summary["K4c"] = motion.acceleration;
-  out.summary["theta4_0"] = motion.start;
-  out.summary["revolution_time"] = motion.duration();
-  out.summary["simpson_steps"] = motion.steps;
+  out.summary["options"] = {{"K4c", o.motion.acceleration}, {"theta4_0", o.motion.start}, {"theta3", o.profile_foot},
+                            {"steps", o.motion.steps}, {"ankle_step", rad(o.ankle_step)}, {"sweep", o.sweep ? 1 : 0}};
+  out.summary["K4c"] = o.motion.acceleration;
+  out.summary["theta4_0"] = o.motion.start;
+  out.summary["revolution_time"] = o.motion.duration();
+  out.summary["simpson_steps"] = o.motion.steps;
   out.summary["input_law"] = "u = G^+ (v - f), v = (0, 0, K4c), G^+ the Moore-Penrose pseudo-inverse (minimum norm u)";
-  for (const FootRange& r : ranges) out.summary["foot_ranges"][r.name] = {r.gamma1, r.gamma2};
-  return {motion, profile_foot, ankle_step, sweep, seats, ranges};
+  for (const FootRange& range : r.ranges) out.summary["foot_ranges"][range.name] = {range.gamma1, range.gamma2};
 }
 
-// (a) Torque profiles at the profile ankle angle, into `profiles_csv`.
-void write_profiles(const Context& c, const std::string& profiles_csv, StudyOutput& out) {
-  // Plain references, not a structured binding: a lambda below uses `ranges`
-  // (clang 14 cannot capture a structured binding).
-  [[maybe_unused]] const MotionOptions& motion = c.motion;
-  [[maybe_unused]] const double profile_foot = c.profile_foot, ankle_step = c.ankle_step;
-  [[maybe_unused]] const bool sweep = c.sweep;
-  [[maybe_unused]] const std::vector<Seat>& seats = c.seats;
-  [[maybe_unused]] const std::vector<FootRange>& ranges = c.ranges;
-  // (a) Torque profiles at the profile ankle angle.
-  {
-    CsvWriter csv(profiles_csv, {"seat [1]", "t [s]", "theta4 [rad]", "theta4_rate [rad/s]", "u_al [N m]", "u_ar [N m]",
-                                 "u_hl [N m]", "u_hr [N m]", "u_kl [N m]", "u_kr [N m]", "u_squared [N^2 m^2]",
-                                 "sigma3 [rad/(N m s^2)]", "phi_l [rad]", "phi_r [rad]"});
-    for (size_t k = 0; k < seats.size(); ++k) {
-      const Seat& seat = seats[k];
-      const CyclistLegs legs(seat.model);
-      Data data(seat.model);
-      auto& jp = out.summary["profile"][seat.name];
-      jp["theta3"] = profile_foot;
-      if (!seat.profile && !legs.closes_whole_revolution(profile_foot)) {
-        try {
-          check_reach(legs, profile_foot, motion);
-        } catch (const Error& e) {
-          jp["skipped"] = e.what();  // the seed shows no profile for this seat
-        }
-        continue;
-      }
-      Eigen::Matrix<double, 6, 1> peak = Eigen::Matrix<double, 6, 1>::Zero();
-      double peak_total = 0, peak_crank = 0, lowest_sigma = 1e9, lowest_sigma_crank = 0;
-      std::vector<std::pair<double, double>> outside[2];  // crank angle (deg) ranges outside each foot range
-      // The profiles are the seed's figures: an ankle angle at which a
-      // profile seat's loops cannot close is the user's error.
-      Effort value{};
-      try {
-        value = effort(seat.model, legs, data, profile_foot, motion, [&](const Node& n) {
-          csv.row({static_cast<double>(k), n.time, n.crank, n.crank_rate, n.u[0], n.u[1], n.u[2], n.u[3], n.u[4], n.u[5],
-                   n.u.squaredNorm(), n.sigma3, n.phi[0], n.phi[1]});
-          peak = peak.cwiseMax(n.u.cwiseAbs());
-          if (n.u.squaredNorm() > peak_total) peak_total = n.u.squaredNorm(), peak_crank = n.crank;
-          if (n.sigma3 < lowest_sigma) lowest_sigma = n.sigma3, lowest_sigma_crank = n.crank;
-          for (int q = 0; q < 2; ++q) {
-            const bool out_of_range =
-                std::min(n.phi[0], n.phi[1]) < ranges[q].gamma1 || std::max(n.phi[0], n.phi[1]) > ranges[q].gamma2;
-            if (!out_of_range) continue;
-            if (!outside[q].empty() && deg(n.crank) - outside[q].back().second < 2.5)
-              outside[q].back().second = deg(n.crank);
-            else
-              outside[q].push_back({deg(n.crank), deg(n.crank)});
-          }
-        });
-      } catch (const Error& e) {
-        throw Error("study feedback_linearization, " + seat.label + ": " + e.what());
-      }
-      jp["effort"] = value.value;
-      jp["effort_relative_change_double_step"] = value.relative_change();
-      for (int j = 0; j < 6; ++j) jp["peak_abs_torque"][seat.model.info().inputs[j].name] = peak[j];
-      jp["crank_angle_of_largest_u_squared"] = peak_crank;
-      jp["smallest_sigma3"] = lowest_sigma;
-      jp["crank_angle_of_smallest_sigma3"] = lowest_sigma_crank;
-      for (int q = 0; q < 2; ++q)
-        jp["crank_angles_with_a_foot_outside_range"][ranges[q].name] = intervals_json(outside[q]);
+// (a) The torque profiles at the profile ankle angle: the table and the summary.
+void report_profiles(const FeedbackLinearizationResult& r, const std::string& path, StudyOutput& out) {
+  CsvWriter csv(path, {"seat [1]", "t [s]", "theta4 [rad]", "theta4_rate [rad/s]", "u_al [N m]", "u_ar [N m]",
+                       "u_hl [N m]", "u_hr [N m]", "u_kl [N m]", "u_kr [N m]", "u_squared [N^2 m^2]",
+                       "sigma3 [rad/(N m s^2)]", "phi_l [rad]", "phi_r [rad]"});
+  for (size_t k = 0; k < r.seats.size(); ++k) {
+    const FeedbackProfile& p = r.profiles[k];
+    auto& jp = out.summary["profile"][r.seats[k].name];
+    jp["theta3"] = r.options.profile_foot;
+    if (!p.skipped.empty()) {
+      jp["skipped"] = p.skipped;
+      continue;
     }
+    for (const FeedbackNode& n : p.nodes)
+      csv.row({static_cast<double>(k), n.time, n.crank, n.crank_rate, n.u[0], n.u[1], n.u[2], n.u[3], n.u[4], n.u[5],
+               n.u.squaredNorm(), n.sigma3, n.phi[0], n.phi[1]});
+    jp["effort"] = p.effort.value;
+    jp["effort_relative_change_double_step"] = p.effort.relative_change();
+    for (int j = 0; j < 6; ++j) jp["peak_abs_torque"][r.seats[k].model.info().inputs[j].name] = p.peak[j];
+    jp["crank_angle_of_largest_u_squared"] = p.crank_of_largest_u_squared;
+    jp["smallest_sigma3"] = p.smallest_sigma3;
+    jp["crank_angle_of_smallest_sigma3"] = p.crank_of_smallest_sigma3;
+    for (size_t q = 0; q < r.ranges.size() && q < 2; ++q)
+      jp["crank_angles_with_a_foot_outside_range"][r.ranges[q].name] = intervals_json(p.outside[q]);
   }
 }
 
-// (b) into `effort_csv` (when sweeping).
-void write_effort(const Context& c, const std::string& effort_csv, StudyOutput& out) {
-  const auto& [motion, profile_foot, ankle_step, sweep, seats, ranges] = c;
-  // (b) Effort against the fixed ankle angle, and the optimum again with the
-  // crank starting a quarter turn later (the seed does not state theta4_0;
-  // a half turn only swaps the legs and changes nothing).
-  if (sweep) {
-    CsvWriter csv(effort_csv,
-                  {"seat [1]", "theta3 [rad]", "effort [N^2 m^2 s]", "effort_relative_change_double_step [1]",
-                   "smallest_sigma3 [rad/(N m s^2)]", "largest_abs_u [N m]", "phi_min [rad]", "phi_max [rad]",
-                   "inside_physiological [1]", "inside_seed_compatible [1]"});
-    MotionOptions shifted = motion;
-    shifted.start += kPi / 2;
-    shifted.steps = std::max(4, motion.steps / 2 - (motion.steps / 2) % 2);
-    for (size_t k = 0; k < seats.size(); ++k) {
-      auto& js = out.summary["effort"][seats[k].name];
-      sweep_seat(seats[k], motion, ankle_step, ranges, &csv, static_cast<double>(k), js, out.progress);
-      nlohmann::ordered_json other;
-      sweep_seat(seats[k], shifted, 2 * ankle_step, {}, nullptr, 0, other, out.progress);
-      js["optimum_with_theta4_0_a_quarter_turn_later"] = {{"theta4_0", shifted.start},
-                                                          {"theta3", other["optimum"]["theta3"]},
-                                                          {"effort", other["optimum"]["effort"]}};
+nlohmann::ordered_json optimum_json(const FeedbackOptimum& o) { return {{"theta3", o.theta3}, {"effort", o.effort}}; }
+
+// (b) The effort against the fixed ankle angle: the table (a row of empty
+// cells breaks the plotted line where the loops cannot close) and the summary.
+void report_effort(const FeedbackLinearizationResult& r, const std::string& path, StudyOutput& out) {
+  CsvWriter csv(path, {"seat [1]", "theta3 [rad]", "effort [N^2 m^2 s]", "effort_relative_change_double_step [1]",
+                       "smallest_sigma3 [rad/(N m s^2)]", "largest_abs_u [N m]", "phi_min [rad]", "phi_max [rad]",
+                       "inside_physiological [1]", "inside_seed_compatible [1]"});
+  for (size_t k = 0; k < r.seats.size(); ++k) {
+    const FeedbackSeat& seat = r.seats[k];
+    const FeedbackSweep& s = r.sweeps[k];
+    for (const FeedbackEffortRow& row : s.rows) {
+      const double index = static_cast<double>(k);
+      if (!row.closes)
+        csv.row_with_gaps({index, row.foot, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN});
+      else
+        csv.row({index, row.foot, row.effort.value, row.effort.relative_change(), row.smallest_sigma3,
+                 row.largest_abs_u, row.phi_min, row.phi_max, static_cast<double>(row.inside[0]),
+                 static_cast<double>(row.inside[1])});
     }
+    auto& js = out.summary["effort"][seat.name];
+    js["changed_parameters"] = seat.model.changed_parameters();
+    js["ankle_angles_where_the_loops_close"] = intervals_json(s.closing);
+    if (!s.optimum) {
+      js["optimum"] = "the loops do not close over a revolution at any fixed ankle angle";
+    } else {
+      auto& jo = js["optimum"];
+      jo = optimum_json(*s.optimum);
+      jo["phi_over_revolution"] = {s.phi_min, s.phi_max};
+      for (const FootRange& range : r.ranges) jo["inside"][range.name] = range.holds(s.phi_min, s.phi_max);
+      js["seed_optimum_theta3"] = rad(seat.seed_optimum_deg);
+      if (s.effort_at_seed_optimum)
+        js["effort_at_seed_optimum"] = *s.effort_at_seed_optimum;
+      else
+        js["effort_at_seed_optimum"] = "the loops do not close over a revolution";
+      for (size_t q = 0; q < r.ranges.size(); ++q) {
+        auto& jr = js["inside_range"][r.ranges[q].name];
+        jr["ankle_angles"] = intervals_json(s.in_range[q].allowed);
+        if (s.in_range[q].optimum)
+          jr["optimum"] = optimum_json(*s.in_range[q].optimum);
+        else
+          jr["optimum"] = "no fixed ankle angle keeps both feet inside the range over a revolution";
+      }
+    }
+    auto& shifted = js["optimum_with_theta4_0_a_quarter_turn_later"];
+    shifted["theta4_0"] = s.shifted_start;
+    if (s.shifted_optimum)
+      shifted.update(optimum_json(*s.shifted_optimum));
+    else
+      shifted["optimum"] = "the loops do not close over a revolution at any fixed ankle angle";
   }
 }
 
-void plots(const Context& c, const std::string& profiles_csv, const std::string& effort_csv, StudyOutput& out) {
-  const auto& [motion, profile_foot, ankle_step, sweep, seats, ranges] = c;
+void plots(const FeedbackLinearizationResult& r, const std::string& profiles_csv, const std::string& effort_csv, StudyOutput& out) {
+  const FeedbackMotion& motion = r.options.motion;
+  const double profile_foot = r.options.profile_foot;
+  const bool sweep = r.options.sweep;
+  const std::vector<FeedbackSeat>& seats = r.seats;
   // Plots. Profiles: left limb (u_al, u_hl, u_kl) and right limb for the
   // seats the seed shows.
   {
@@ -532,14 +533,17 @@ void plots(const Context& c, const std::string& profiles_csv, const std::string&
 
 // The units of the summary's numbers, the seed's statements, and the text
 // summary.
-void finish_summary(const Context& c, StudyOutput& out) {
-  const auto& [motion, profile_foot, ankle_step, sweep, seats, ranges] = c;
+void finish_summary(const FeedbackLinearizationResult& r, StudyOutput& out) {
+  const double profile_foot = r.options.profile_foot;
+  const bool sweep = r.options.sweep;
+  const std::vector<FeedbackSeat>& seats = r.seats;
+  const std::vector<FootRange>& ranges = r.ranges;
   nlohmann::ordered_json units = {{"options.K4c", "rad/s^2"}, {"options.theta4_0", "rad"}, {"options.theta3", "rad"},
                                   {"options.ankle_step", "rad"}, {"K4c", "rad/s^2"}, {"theta4_0", "rad"},
                                   {"revolution_time", "s"}, {"foot_ranges", "rad"}, {"seed.revolution_time", "s"},
                                   {"seed.optimum_theta3", "rad"}, {"seed.optimum_theta3.*", "rad"},
                                   {"foot_ranges.*", "rad"}};
-  for (const Seat& seat : seats) {
+  for (const FeedbackSeat& seat : seats) {
     const std::string p = "profile." + seat.name + ".", e = "effort." + seat.name + ".";
     for (const char* key : {"theta3", "crank_angle_of_largest_u_squared", "crank_angle_of_smallest_sigma3",
                             "crank_angles_with_a_foot_outside_range"})
@@ -569,7 +573,7 @@ void finish_summary(const Context& c, StudyOutput& out) {
                           "larger torque at the top of the cycle (TDC) than at the bottom (upright, "
                           "Figures 3.4, 3.5); recumbent: larger near theta4 ~ 0 and ~ 180 deg (Figures "
                           "4.2, 4.3)"}};
-  for (const Seat& seat : seats) {
+  for (const FeedbackSeat& seat : seats) {
     const auto& profile = out.summary["profile"][seat.name];
     std::string line = seat.name + ": effort " +
                        (profile.contains("effort") ? format("%.2f", profile["effort"].get<double>()) + " N^2 m^2 s" : "not computed") +
@@ -583,14 +587,24 @@ void finish_summary(const Context& c, StudyOutput& out) {
   }
 }
 
-void run(const StudyArgs& args, StudyOutput& out) {
-  const Context c = setup(args, out);
+}  // namespace
+
+void report_feedback_linearization(const FeedbackLinearizationResult& result, StudyOutput& out) {
+  summary_head(result, out);
   const std::string profiles_csv = out.path("profiles.csv");
-  write_profiles(c, profiles_csv, out);
-  const std::string effort_csv = out.path("effort.csv");
-  write_effort(c, effort_csv, out);
-  plots(c, profiles_csv, effort_csv, out);
-  finish_summary(c, out);
+  report_profiles(result, profiles_csv, out);
+  const std::string effort_csv = result.options.sweep ? out.path("effort.csv") : std::string();
+  if (result.options.sweep) report_effort(result, effort_csv, out);
+  plots(result, profiles_csv, effort_csv, out);
+  finish_summary(result, out);
+}
+
+namespace {
+
+void run(const StudyArgs& args, StudyOutput& out) {
+  const FeedbackLinearizationOptions options = feedback_linearization_options(args);
+  report_feedback_linearization(
+      compute_feedback_linearization(configured_model("bicycle_3dof", args), options, &out.progress), out);
 }
 
 }  // namespace

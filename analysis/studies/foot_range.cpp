@@ -25,6 +25,7 @@
 #include "biodyn/error.hpp"
 #include "biodyn/io.hpp"
 #include "biodyn/analysis/cycling.hpp"
+#include "biodyn/analysis/report.hpp"
 #include "biodyn/analysis/study.hpp"
 #include "biodyn/analysis/studies/foot_range.hpp"
 
@@ -435,11 +436,6 @@ nlohmann::ordered_json interval_json(const Intervals& set) {
   return out;
 }
 
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 void check(const FootRangeOptions& o) {
   if (!(o.step_deg > 0 && o.step_deg <= 90))

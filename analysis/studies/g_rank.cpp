@@ -39,12 +39,6 @@
 
 namespace biodyn::studies {
 
-double FootRange::violation(double phi_l, double phi_r) const {
-  double v = 0;
-  for (double phi : {phi_l, phi_r}) v += std::max(0.0, gamma1 - phi) + std::max(0.0, phi - gamma2);
-  return v;
-}
-
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -368,11 +362,7 @@ GRankResult compute_g_rank(const Model& base, const GRankOptions& options, Progr
   // The user's preset and parameters apply to both seats; the recumbent seat
   // then sets xi = 20 deg.
   const std::vector<Seat> seats = {{"upright", base}, {"recumbent", base.with_preset("recumbent")}};
-  for (const char* preset : {"physiological", "seed_compatible"}) {
-    const Model m = base.with_preset(preset);
-    result.ranges.push_back(
-        {preset, m.parameters()[m.parameter_index("gamma1")], m.parameters()[m.parameter_index("gamma2")]});
-  }
+  result.ranges = foot_ranges(base);
   for (const Seat& s : seats) {
     SeatRank seat;
     seat.name = s.name;

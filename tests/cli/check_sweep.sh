@@ -160,6 +160,37 @@ bad other_sweep 1 "holds the results of another sweep" -- sweep "$tmp/changed.ya
 bad merge_missing 1 "points have no result in these folders (first: point 3)" -- sweep --merge "$tmp/shard_a"
 bad merge_other 1 "holds another sweep" -- sweep --merge "$tmp/full" "$tmp/partly"
 
+# degrees: true converts a bare angle once and leaves one written with deg
+# or pi alone: the three ways of writing 30 deg give the same varied value
+# (in rad, in the table) and the same simulation.
+cat >"$tmp/degrees.yaml" <<'EOF'
+simulate: four_bar
+degrees: true
+fixed:
+  t_end: 0.05
+grid:
+  q.theta1: [30, 30 deg, pi/6]
+columns: [t_end, q.0, energy_final]
+EOF
+if "$biodyn" sweep "$tmp/degrees.yaml" --out "$tmp/degrees" >/dev/null 2>"$tmp/degrees.err"; then
+  # The same to rounding (30 * pi/180 in double may differ from the double
+  # nearest pi/6 by one unit in the last place).
+  if python3 - "$tmp/degrees/table.csv" <<'PY'; then
+import csv, math, sys
+rows = list(csv.reader(open(sys.argv[1])))[1:]
+values = [[float(c) for c in (r[1], r[3], r[4], r[5])] for r in rows]
+ok = len(values) == 3 and all(abs(v[0] - math.pi / 6) < 1e-15 for v in values) and all(
+    abs(a - b) <= 1e-12 * max(1.0, abs(a)) for v in values for a, b in zip(v, values[0]))
+sys.exit(0 if ok else 1)
+PY
+    pass
+  else
+    fail "degrees: expected three equal rows with q.theta1 = pi/6, got: $(tail -n +2 "$tmp/degrees/table.csv" | tr '\n' ' ')"
+  fi
+else
+  fail "degrees sweep: $(tail -1 "$tmp/degrees.err")"
+fi
+
 # The shipped examples: valid files, and their first point runs (shard 1 of
 # a million is point 1 alone).
 for file in "$examples"/*.yaml; do

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "biodyn/dynamics.hpp"
 
@@ -64,6 +65,19 @@ class CyclistLegs {
   Eigen::Vector2d hip_;
   int foot_[2], calf_[2], thigh_[2], crank_;
 };
+
+/// The physical range of the foot, phi in [gamma1, gamma2] for both feet.
+struct FootRange {
+  std::string name;
+  double gamma1, gamma2;  // rad
+  /// How far (rad) the two phi lie outside the range; 0 inside.
+  double violation(double phi_l, double phi_r) const;
+  /// Whether phi from `lo` to `hi` (rad) lies inside.
+  bool holds(double lo, double hi) const { return lo >= gamma1 && hi <= gamma2; }
+};
+/// The ranges of bicycle_3dof's presets "physiological" and "seed_compatible",
+/// applied to `base` (the user's other parameters kept).
+std::vector<FootRange> foot_ranges(const Model& base);
 
 /// Assembles `model` at the independent coordinates `q_independent` (the
 /// crank angle among them) and turns the crank (independent coordinate

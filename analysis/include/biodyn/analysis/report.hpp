@@ -12,6 +12,8 @@
 
 namespace biodyn::studies {
 
+/// One number formatted by a printf pattern with one conversion ("%.2f", "%.3g").
+std::string format(const char* pattern, double v);
 /// "%g" of v.
 std::string number(double v);
 /// v with `digits` decimals.

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "biodyn/model.hpp"
+#include "biodyn/analysis/cycling.hpp"  // FootRange
 #include "biodyn/analysis/study.hpp"
 
 namespace biodyn::studies {
@@ -24,14 +25,6 @@ struct GRankOptions {
   int max_evals = 3000;     // per search
   double threshold = 1e-6;  // rank deficient: sigma3 below it
   double map_step = 2;      // deg, 0: no map
-};
-
-/// The physical range of the foot, phi in [gamma1, gamma2] for both feet.
-struct FootRange {
-  std::string name;
-  double gamma1, gamma2;  // rad
-  /// How far (rad) the two phi lie outside the range; 0 inside.
-  double violation(double phi_l, double phi_r) const;
 };
 
 /// sigma (descending), phi, knee angles (rad) and reach margins (m) at one
