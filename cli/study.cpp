@@ -37,20 +37,15 @@ int command_study(const Options& o) {
   const Model model(find_model(args.model.empty() ? study.model : args.model));
   args.parameters = parameter_values(model, o);
   if (auto it = o.values.find("--set"); it != o.values.end()) {
-    // Study options are plain numbers in the units `biodyn studies` lists
-    // (angles in degrees): a value written with deg or pi would be read in
-    // those units all the same, so it is refused rather than misread.
+    // Study options are numbers in the units the study's --help lists; an
+    // angle option (in degrees) also takes a value with deg or pi.
     std::set<std::string> plain;
     const auto values = parse_assignments(it->second, "--set", [&](const std::string& key) {
       plain.insert(key);
       return 1.0;
     });
-    for (const auto& [key, value] : values) {
-      if (!plain.count(key))
-        throw Error("--set " + key + ": study options are plain numbers in the units biodyn studies lists "
-                    "(angles in degrees), without deg or pi");
-      args.options[key] = value;
-    }
+    for (const auto& [key, value] : values)
+      args.options[key] = biodyn::studies::study_option_value(study, key, value, !plain.count(key));
   }
   biodyn::studies::StudyReport report;
   const std::string summary = biodyn::studies::run_study(study, args, &report);

@@ -70,6 +70,16 @@ struct Sweep {
   std::vector<std::string> columns;              // summary fields in the table (empty: all numeric scalars)
 };
 
+// How a value of a sweep file becomes the value a point runs with: a value
+// written without pi or deg is multiplied by `bare` (pi/180 for an angle in
+// a file with degrees: true); a study option goes through
+// study_option_value (degrees, deg and pi accepted for angle options).
+struct ValueScale {
+  double bare = 1.0;
+  const biodyn::studies::Study* study = nullptr;
+  std::string option;
+};
+
 class SweepFile {
  public:
   explicit SweepFile(const std::string& path) : doc_(input::Document::load(path, "sweep file")) {}
@@ -78,8 +88,16 @@ class SweepFile {
 
   [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const { doc_.fail(node, message); }
 
-  double number(const YAML::Node& node, const std::string& what, double scale = 1.0) const {
-    return doc_.number(node, what, scale);
+  double number(const YAML::Node& node, const std::string& what, const ValueScale& scale = {}) const {
+    const input::NumberResult r = doc_.evaluate(node, what);
+    if (scale.study) {
+      try {
+        return biodyn::studies::study_option_value(*scale.study, scale.option, r.value, r.unit);
+      } catch (const Error& e) {
+        fail(node, e.what());
+      }
+    }
+    return r.unit ? r.value : r.value * scale.bare;
   }
 
   std::string text(const YAML::Node& node, const std::string& what) const {
@@ -90,9 +108,7 @@ class SweepFile {
   // [v1, v2, ...] or {from: A, to: B, step: S} or {from: A, to: B, count: K}.
   // Computed values are rounded to 15 significant digits, so that 0.55 +
   // 0.025 is the 0.575 the user means, not 0.5750000000000001.
-  // `scale` multiplies the values written without pi or deg (pi/180 for an
-  // angle in a file with degrees: true).
-  std::vector<double> values(const YAML::Node& node, const std::string& key, double scale) const {
+  std::vector<double> values(const YAML::Node& node, const std::string& key, const ValueScale& scale) const {
     std::vector<double> out;
     if (node.IsSequence()) {
       for (const auto& v : node) out.push_back(number(v, "grid " + quote(key), scale));
@@ -206,8 +222,11 @@ std::string key_unit(const Model& model, const std::string& flag, const std::str
 // angle (or angular rate) in a file with degrees: true (inputs excepted:
 // their units are torques), so that every value is SI once read, and one
 // written as "90 deg" is not converted twice.
-double bare_scale(bool degrees, const Model& model, const std::pair<std::string, std::string>& where) {
-  return degrees && where.first != "--u" && key_unit(model, where.first, where.second) == "rad" ? M_PI / 180.0 : 1.0;
+ValueScale bare_scale(const Sweep& s, bool degrees, const Model& model, const std::pair<std::string, std::string>& where) {
+  if (where.first == "--set") return {1.0, &biodyn::studies::find_study(s.target), where.second};
+  ValueScale scale;
+  if (degrees && where.first != "--u" && key_unit(model, where.first, where.second) == "rad") scale.bare = M_PI / 180.0;
+  return scale;
 }
 
 struct Plan {
@@ -312,7 +331,7 @@ Plan read_sweep(const std::string& path, size_t max_points) {
       if (std::find(s.fixed_keys.begin(), s.fixed_keys.end(), key) != s.fixed_keys.end())
         f.fail(kv.first, quote(key) + " is given twice");
       plan.fixed_where.push_back(classify(f, kv.first, s, model));
-      s.fixed_values.push_back(f.number(kv.second, "fixed " + quote(key), bare_scale(degrees, model, plan.fixed_where.back())));
+      s.fixed_values.push_back(f.number(kv.second, "fixed " + quote(key), bare_scale(s, degrees, model, plan.fixed_where.back())));
       s.fixed_keys.push_back(key);
     }
   }
@@ -332,7 +351,7 @@ Plan read_sweep(const std::string& path, size_t max_points) {
     std::vector<std::vector<double>> axes;
     for (const auto& kv : grid) {
       add_key(kv.first);
-      axes.push_back(f.values(kv.second, kv.first.Scalar(), bare_scale(degrees, model, plan.where.back())));
+      axes.push_back(f.values(kv.second, kv.first.Scalar(), bare_scale(s, degrees, model, plan.where.back())));
     }
     // Cartesian product, the first key varying slowest (nested loops in file order).
     size_t total = 1;
@@ -370,7 +389,7 @@ Plan read_sweep(const std::string& path, size_t max_points) {
         const size_t k = static_cast<size_t>(it - s.keys.begin());
         if (seen[k]) f.fail(kv.first, quote(kv.first.Scalar()) + " is given twice");
         seen[k] = true;
-        values[k] = f.number(kv.second, quote(kv.first.Scalar()), bare_scale(degrees, model, plan.where[k]));
+        values[k] = f.number(kv.second, quote(kv.first.Scalar()), bare_scale(s, degrees, model, plan.where[k]));
       }
       for (size_t k = 0; k < seen.size(); ++k)
         if (!seen[k]) f.fail(p, "this point does not set " + quote(s.keys[k]) + " (every point sets the same names)");

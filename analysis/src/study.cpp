@@ -112,6 +112,20 @@ const Study& find_study(std::string_view name) {
   throw Error("unknown study " + quote(name) + input::hint(name, known) + " (biodyn studies lists them)");
 }
 
+double study_option_value(const Study& study, const std::string& key, double value, bool unit) {
+  if (!unit) return value;
+  std::string_view list = study.angle_options ? study.angle_options : "";
+  while (!list.empty()) {
+    const size_t comma = list.find(',');
+    if (list.substr(0, comma) == key) return value * 180 / 3.14159265358979323846;  // rad -> deg
+    if (comma == std::string_view::npos) break;
+    list.remove_prefix(comma + 1);
+  }
+  throw Error("study " + std::string(study.name) + " option " + quote(key) +
+              " is not an angle: give a plain number in the units biodyn study " + study.name +
+              " --help lists, without deg or pi");
+}
+
 std::string run_study(const Study& study, const StudyArgs& args, StudyReport* report) {
   StudyOutput out(study.name, args);
   study.run(args, out);

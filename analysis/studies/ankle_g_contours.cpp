@@ -739,6 +739,6 @@ BIODYN_REGISTER_STUDY(kAnkleGContours, "ankle_g_contours",
                       "step=10: grid step of theta3 and theta4 in deg; delta_step=10: step of theta3_r - theta3_l "
                       "in deg (-50 to 50); theta3=DEG: also g over a revolution with both feet fixed at theta3 (must "
                       "lie in the physical range of the configured model)",
-                      run);
+                      run, "step,delta_step,theta3");
 
 }  // namespace biodyn::studies

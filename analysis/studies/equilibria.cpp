@@ -256,6 +256,6 @@ BIODYN_REGISTER_STUDY(kEquilibria, "equilibria",
                       "bicycle_1dof",
                       "step=1: seat angle step in deg; xi_min=0, xi_max=180: seat angles in deg, within [0, 180]; "
                       "samples=720: crank samples per revolution for the sign changes",
-                      run);
+                      run, "step,xi_min,xi_max");
 
 }  // namespace biodyn::studies

@@ -616,6 +616,6 @@ BIODYN_REGISTER_STUDY(
     "K4c=10: crank acceleration, rad/s^2; theta4_0=0: start crank angle, deg; theta3=30: ankle angle of "
     "the profiles, deg; steps=800: Simpson intervals (multiple of 4); ankle_step=1: effort grid, deg; sweep=1: 0 skips "
     "the effort sweep",
-    run);
+    run, "theta4_0,theta3,ankle_step");
 
 }  // namespace biodyn::studies

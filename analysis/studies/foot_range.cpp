@@ -799,6 +799,6 @@ BIODYN_REGISTER_STUDY(kFootRange, "foot_range",
                       "bicycle_3dof",
                       "step=2: crank angle step in deg; scan=1: foot angle scan step in deg (boundaries are then "
                       "bisected); fixed_theta3=10: a fixed foot angle in deg checked over the revolution",
-                      run);
+                      run, "step,scan,fixed_theta3");
 
 }  // namespace biodyn::studies

@@ -637,6 +637,6 @@ BIODYN_REGISTER_STUDY(
     "theta4_starts=12: crank-angle starts; theta3_starts=8: starts per foot; range_starts=24: searches "
     "inside each foot range; max_evals=3000: per search; threshold=1e-6: on sigma3; map_step=2: deg, "
     "0 = no map",
-    run);
+    run, "map_step");
 
 }  // namespace biodyn::studies

@@ -81,6 +81,6 @@ void run(const StudyArgs& args, StudyOutput& out) {
 }  // namespace
 
 BIODYN_REGISTER_STUDY(kPicture, "picture", "a stick figure of a model at a chosen configuration", "bicycle_3dof",
-                      "theta4=crank angle in deg (models with a crank); --model NAME for another model", run);
+                      "theta4=crank angle in deg (models with a crank); --model NAME for another model", run, "theta4");
 
 }  // namespace biodyn::studies

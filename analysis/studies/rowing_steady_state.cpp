@@ -232,6 +232,6 @@ BIODYN_REGISTER_STUDY(kRowingSteadyState, "rowing_steady_state",
                       "q1=50: guess of q1 at t = 0 (deg); q1_rate=0: guess of its rate (rad/s); "
                       "adjust=2: 0 fixed torque, 1 a1 for knee_max (the seed's flow), 2 a0 and a1 for knee_max and "
                       "knee_min; knee_max=164, knee_min=catch (49.97): targets (deg); rtol=1e-10; periods=5: re-simulated",
-                      run);
+                      run, "q1,knee_max,knee_min");
 
 }  // namespace biodyn::studies

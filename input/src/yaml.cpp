@@ -190,10 +190,15 @@ std::string Document::scalar(const YAML::Node& node, const std::string& what) co
   return node.Scalar();
 }
 
-double Document::number(const YAML::Node& node, const std::string& what, double bare_scale) const {
+NumberResult Document::evaluate(const YAML::Node& node, const std::string& what) const {
   const std::string text = scalar(node, what);
   const NumberResult r = evaluate_number(text);
   if (r.problem) fail(node, number_message(text, what, *r.problem), r.problem->offset);
+  return r;
+}
+
+double Document::number(const YAML::Node& node, const std::string& what, double bare_scale) const {
+  const NumberResult r = evaluate(node, what);
   return r.unit ? r.value : r.value * bare_scale;
 }
 

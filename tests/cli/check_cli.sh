@@ -115,7 +115,7 @@ bad seat_negative 1 "the seat distance d must be positive" -- eval bicycle_3dof 
 bad ankle_range 1 "the ankle range needs gamma1 < gamma2" -- eval bicycle_3dof --param gamma1=2,gamma2=1
 bad unknown_study 1 "unknown study 'tabel'" -- study tabel
 bad unknown_study_option 1 "unknown option 'angle'" -- study picture --out "$tmp/study" --set angle=3
-bad study_option_with_unit 1 "study options are plain numbers in the units biodyn studies lists" -- study picture --out "$tmp/study" --set theta4=90deg
+bad study_option_with_unit 1 "study g_rank option 'max_evals' is not an angle: give a plain number" -- study g_rank --out "$tmp/study" --set max_evals=3deg
 
 # Simulation: the crank coasting through a revolution on a flywheel.
 ok simulate_revolution '"event": "theta4"' -- simulate bicycle_1dof --param J_f=0.5 --qd theta4=8 \
@@ -270,6 +270,20 @@ if "$biodyn" study picture --out "$tmp/study" --model bicycle_1dof --set theta4=
   passed=$((passed + 1))
 else
   fail "study picture: no summary or PNG"
+fi
+
+# An angle option (degrees) takes deg and pi too: pi/2 is the same picture as 90.
+if "$biodyn" study picture --out "$tmp/deg_a" --set theta4=90 >/dev/null 2>&1 &&
+   "$biodyn" study picture --out "$tmp/deg_b" --set theta4=pi/2 >/dev/null 2>&1 &&
+   python3 - "$tmp/deg_a/picture.json" "$tmp/deg_b/picture.json" <<'PY'; then
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+drop = lambda j: {k: v for k, v in j.items() if k not in ("files", "settings")}
+sys.exit(0 if drop(a) == drop(b) and "theta4 = 90 deg" in a["summary"][0] else 1)
+PY
+  passed=$((passed + 1))
+else
+  fail "study picture --set theta4=pi/2: not the picture of theta4=90"
 fi
 
 echo "$passed passed, $failed failed"

@@ -92,7 +92,16 @@ struct Study {
   const char* model;       ///< the model it runs on
   const char* options;     ///< "key=default: meaning; ..." for --help
   void (*run)(const StudyArgs& args, StudyOutput& out);
+  /// The keys of `options` whose values are angles in degrees, comma
+  /// separated ("theta4_0,theta3"): a value written there with deg or pi
+  /// (`--set theta3=pi/6`) is converted to degrees; elsewhere it is refused.
+  const char* angle_options = nullptr;
 };
+
+/// A study option's value as written: `value` as evaluated (rad when `unit`,
+/// the text naming deg or pi), in the option's units; throws Error naming
+/// the key when a unit is given to an option that is not an angle.
+double study_option_value(const Study& study, const std::string& key, double value, bool unit);
 
 /// Every study, sorted by name.
 std::span<const Study> all_studies();

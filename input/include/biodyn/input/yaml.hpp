@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "biodyn/error.hpp"
+#include "biodyn/input/number.hpp"
 
 namespace biodyn::input {
 
@@ -56,6 +57,8 @@ class Document {
   /// went wrong; a value written without pi or deg is multiplied by
   /// `bare_scale` (pi/180 where a file's angles are in degrees).
   double number(const YAML::Node& node, const std::string& what, double bare_scale = 1.0) const;
+  /// The same, with whether the value names pi or deg (NumberResult::unit).
+  NumberResult evaluate(const YAML::Node& node, const std::string& what) const;
   /// true/yes or false/no.
   bool boolean(const YAML::Node& node, const std::string& what) const;
 
