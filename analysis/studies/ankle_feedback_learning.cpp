@@ -556,6 +556,6 @@ BIODYN_REGISTER_STUDY(kAnkleFeedbackLearning, "ankle_feedback_learning",
                       "(searches use 1e-8); threads=0: row-starts searched at once (0: every core; the results do not depend "
                       "on it); one schedule instead of the search: start=DEG,hip_on=DEG,hip_off=DEG,"
                       "knee_on=DEG,knee_off=DEG,target=DEG (theta3_hat),kp=N m/rad,kv=N m s/rad",
-                      run_ankle);
+                      run_ankle, "start,hip_on,hip_off,knee_on,knee_off,target");
 
 }  // namespace biodyn::studies

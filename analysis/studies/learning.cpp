@@ -644,6 +644,6 @@ BIODYN_REGISTER_STUDY(kLearning, "learning",
                       "one schedule instead of the search: start=DEG and, per joint (hip, knee), "
                       "<joint>_on=DEG,<joint>_off=DEG (+U between) or <joint>_switch=DEG,<joint>_before=+-1, "
                       "right_opposite=0|1",
-                      run);
+                      run, "start,hip_on,hip_off,knee_on,knee_off,hip_switch,knee_switch");
 
 }  // namespace biodyn::studies
