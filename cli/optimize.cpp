@@ -32,6 +32,13 @@ std::vector<std::string> solution_columns(const Model& model, bool units) {
       columns.push_back(c);
   for (Quantity kind : {Quantity::kInput, Quantity::kOutput, Quantity::kConstraintForce})
     for (const auto& c : header_cells(model, kind)) columns.push_back(c);
+  // Muscles: a muscle's input column is its excitation; then its activation
+  // and tendon force (the names simulate's CSV uses).
+  const ModelInfo& info = model.info();
+  for (const char* quantity : {"activation", "tendon_force"})
+    for (int m = 0; m < info.num_muscles; ++m)
+      columns.push_back(header_cell(std::string(info.muscles[m].name) + "_" + quantity,
+                                    std::string(quantity) == "activation" ? "1" : "N"));
   if (!units)
     for (auto& c : columns) c = c.substr(0, c.rfind(" ["));
   return columns;
@@ -39,7 +46,8 @@ std::vector<std::string> solution_columns(const Model& model, bool units) {
 
 std::vector<double> solution_row(const OptimalControlSolution& s, int p) {
   std::vector<double> row = {s.times[p]};
-  for (const Eigen::MatrixXd* m : {&s.q, &s.qd, &s.qdd, &s.u, &s.outputs, &s.constraint_forces})
+  for (const Eigen::MatrixXd* m : {&s.q, &s.qd, &s.qdd, &s.u, &s.outputs, &s.constraint_forces, &s.activations,
+                                   &s.tendon_forces})
     for (int c = 0; c < m->cols(); ++c) row.push_back((*m)(p, c));
   return row;
 }

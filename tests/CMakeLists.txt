@@ -21,7 +21,8 @@ endfunction()
 # code they reach is run under the sanitizers by the shorter tests.
 set(BIODYN_LONG_TESTS
   study_ankle_feedback_learning_test study_learning_test figures_test load_model_test
-  cli_load_model cli_check consumer_install consumer_subdirectory cli_flagships cli_outputs cli_vocabulary_studies)
+  cli_load_model cli_check consumer_install consumer_subdirectory cli_flagships cli_outputs cli_vocabulary_studies
+  optimize_checker_test)
 
 biodyn_add_test(dynamics_test biodyn::models)
 biodyn_add_test(check_test biodyn::models)
@@ -39,6 +40,7 @@ biodyn_add_test(optimize_test biodyn::models biodyn::optimize)
 # the collocation.
 biodyn_add_test(muscle_curves_test biodyn::runtime)
 biodyn_add_test(optimize_muscles_test biodyn::models biodyn::optimize)
+biodyn_add_test(optimize_checker_test biodyn::models biodyn::optimize)
 # Models at run time (needs the generator): compiles kernels, seconds per test.
 if(TARGET biodyn::biodyn-gen)
   biodyn_add_test(load_model_test biodyn::models)

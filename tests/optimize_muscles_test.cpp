@@ -51,55 +51,6 @@ TEST(OptimizeMuscles, CollocationForceAndActivationRateAreTheRuntimes) {
   }
 }
 
-// The checker over every muscle derivative path: lengths and moment arms
-// from the kernels (and the central difference of the arms in the
-// Hessian), activation dynamics, the rigid-tendon force, activation effort
-// of both exponents, periodic activations, on the rower (one degree of
-// freedom, closed loop; first and second order) and the cyclist (three, two
-// loops; first order: its second-order check takes minutes).
-TEST(OptimizeMuscles, DerivativeCheckerPassesFirstAndSecondOrder) {
-  for (const char* name : {"rowing_legs_muscles", "bicycle_3dof_muscles"}) {
-    for (int exponent : {2, 3}) {
-      if (std::string(name) == "bicycle_3dof_muscles" && exponent == 2) continue;  // the rower covers both
-      const Model model = std::string(name) == "bicycle_3dof_muscles"
-                              ? Model(biodyn::find_model(name)).with_parameters({{"d", 0.8}, {"c1", 2.0}})
-                              : Model(biodyn::find_model(name));
-      const auto& info = model.info();
-      OptimalControlProblem p;
-      p.intervals = 3;
-      p.transcription = exponent == 2 ? OptimalControlProblem::Transcription::kHermiteSimpson
-                                      : OptimalControlProblem::Transcription::kTrapezoidal;
-      p.duration = 0.5;
-      const int q0 = info.independent_index[info.num_independent - 1];
-      const double start = info.coordinates[q0].guess;
-      p.initial = {{{Kind::kCoordinate, q0}, start}};
-      p.periodic = {{{Kind::kCoordinate, q0}, 0.4}};
-      p.activation_weight = 2.0;
-      p.activation_exponent = exponent;
-      // Excitations between 0.2 and 0.6 over phase: the activations move.
-      p.guess.phase = true;
-      p.guess.times = {0, 1};
-      p.guess.columns = {};
-      p.guess.rows = {{}, {}};
-      for (int m = 0; m < info.num_muscles; ++m) {
-        p.guess.columns.push_back({Kind::kInput, info.muscles[m].input});
-        p.guess.rows[0].push_back(0.2 + 0.02 * m);
-        p.guess.rows[1].push_back(0.6 - 0.01 * m);
-      }
-      p.max_iterations = 0;
-      p.derivative_test_tolerance = 1e-4;  // the forward differences' own error is up to 5e-5 here
-      const bool cyclist = std::string(name) == "bicycle_3dof_muscles";
-      for (const char* order : {"first-order", "second-order"}) {
-        if (cyclist && std::string(order) == "second-order") continue;  // minutes of finite differences
-        p.derivative_test = order;
-        const auto s = biodyn::solve(model, p);
-        EXPECT_EQ(s.derivative_errors, 0) << name << " exponent " << exponent << " " << order << ":\n"
-                                          << s.derivative_report;
-      }
-    }
-  }
-}
-
 std::string write(const std::string& name, const std::string& text) {
   const std::string path = testing::TempDir() + name;
   std::ofstream(path) << text;

@@ -151,35 +151,6 @@ TEST(Optimize, DerivativeCheckerPassesFirstAndSecondOrder) {
   }
 }
 
-// pendulum_chain_20 (80 variables per point) has its optimal-control kernels
-// by default (biodyn-gen --optimal-control auto: up to 20 coordinates, the
-// Hessian forward over reverse), and Ipopt's second-order checker finds no
-// error in them: effort, tracking of the tip and a path constraint on it.
-TEST(Optimize, DerivativeCheckerPassesOnPendulumChain20) {
-  const Model model(biodyn::find_model("pendulum_chain_20"));
-  const auto& info = model.info();
-  ASSERT_NE(info.lagrangian_hessian, nullptr);
-  ASSERT_NE(info.output_hessian, nullptr);
-  OptimalControlProblem p;
-  p.intervals = 2;  // Ipopt 3.11's checker is quadratic in the variables
-  p.duration = 1.0;
-  p.effort_weights = Eigen::VectorXd::LinSpaced(info.num_inputs, 0.5, 1.5);
-  p.initial = {{{Kind::kCoordinate, 0}, 0.0}};
-  p.final = {{{Kind::kCoordinate, 0}, 0.5}};
-  p.tracking.push_back({1, 2.0, {{0, 1}, {-9.0, -8.0}, true}});
-  p.path.push_back({0, {-1e3, 1e3}});
-  p.guess.columns = {{Kind::kCoordinate, 5}, {Kind::kRate, 10}, {Kind::kInput, 3}};
-  p.guess.phase = true;
-  p.guess.times = {0, 1};
-  p.guess.rows = {{0.3, 0.5, 0.3}, {-0.4, 1.0, -0.2}};
-  p.max_iterations = 0;
-  for (const char* order : {"first-order", "second-order"}) {
-    p.derivative_test = order;
-    const auto s = biodyn::solve(model, p);
-    EXPECT_EQ(s.derivative_errors, 0) << order << ":\n" << s.derivative_report;
-  }
-}
-
 TEST(Optimize, DerivativeCheckerFlagsAWrongGradient) {
   // The same checker must fail when a derivative is wrong: a user term whose
   // gradient is off by 10 %.

@@ -64,6 +64,8 @@ void muscle_lengths(const biodyn::KernelArgs& args, double* out);
 void muscle_velocities(const biodyn::KernelArgs& args, double* out);
 /// -dL/dq, nq x nm, column-major: moment arms (m per rad, 1 per m of the coordinate)
 void muscle_moment_arms(const biodyn::KernelArgs& args, double* out);
+/// d2L/dq2 per muscle, nq x nq each (column-major), nm of them: the derivatives of the moment arms, for exact second derivatives
+void muscle_length_hessians(const biodyn::KernelArgs& args, double* out);
 /// [F_max, l_opt, l_slack, alpha_opt, v_max, tau_act, tau_deact, k_T] per muscle, 8 x nm, column-major (N, m, m, rad, l_opt/s, s, s, 1)
 void muscle_parameters(const biodyn::KernelArgs& args, double* out);
 /// [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major

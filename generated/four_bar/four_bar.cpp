@@ -1326,6 +1326,9 @@ const biodyn::NamedInfo kPoints[] = {
     {"C", "m", ""},
     {"C_rocker", "m", ""},
 };
+const biodyn::ConstraintInfo kConstraints[] = {
+    {"C_C_rocker", "N", "", 0, 2, true},
+};
 const int kDrawing[] = {0, 2, 3, 1, 0, -1, };
 const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
@@ -1459,6 +1462,8 @@ const biodyn::ModelInfo& info() {
       .muscle_moment_arms = nullptr,
       .muscle_length_hessians = nullptr,
       .muscle_parameters = nullptr,
+      .num_constraints = 1,
+      .constraint_info = kConstraints,
   };
   return kInfo;
 }

@@ -9,20 +9,24 @@
 namespace biodyn::generated::pendulum_chain_1 {
 
 // M, nq x nq, column-major.
-// Operations: 15 as trees, 13 after CSE.
+// Operations: 3 as trees, 3 after CSE.
 void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
-  const double* __restrict q = args.q;
   const double* __restrict p = args.p;
-  const double w0 = p[2] * p[2];
-  out[0] = 0.08333333333333333 * p[1] * w0 + 0.25 * p[1] * (std::cos(q[0]) * std::cos(q[0]) * w0 + std::sin(q[0]) * std::sin(q[0]) * w0);
+  out[0] = 0.3333333333333333 * p[1] * p[2] * p[2];
 }
 
 // F, nq: gravity, velocity products and passive loads.
-// Operations: 5 as trees, 5 after CSE.
+// Operations: 20 as trees, 17 after CSE.
 void forcing(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
-  out[0] = -0.5 * p[0] * p[1] * std::sin(q[0]) * p[2];
+  const double w0 = qd[0] * qd[0];
+  const double w1 = std::sin(q[0]);
+  const double sum_2 = -0.5 * w0 * w1 * p[2];
+  const double w2 = std::cos(q[0]);
+  const double sum_3 = 0.5 * w2 * w0 * p[2] + p[0];
+  out[0] = -0.5 * (p[1] * w2 * sum_2 + sum_3 * p[1] * w1) * p[2];
 }
 
 // B, nq x nu, column-major: generalised force per unit input.
@@ -66,16 +70,16 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) { forcing(args
 void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) { input_matrix(args, out); }
 
 // [kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J.
-// Operations: 79 as trees, 22 after CSE.
+// Operations: 73 as trees, 24 after CSE.
 void energy(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
-  const double w0 = qd[0] * qd[0];
-  const double w1 = p[2] * p[2];
-  const double w2 = std::cos(q[0]);
-  const double T_0 = 0.041666666666666664 * p[1] * w0 * w1 + 0.125 * (w2 * w2 * w0 * w1 + std::sin(q[0]) * std::sin(q[0]) * w0 * w1) * p[1];
-  const double V_0 = -0.5 * p[0] * p[1] * w2 * p[2];
+  const double w0 = std::cos(q[0]);
+  const double sum_0 = 0.5 * w0 * qd[0] * p[2];
+  const double sum_1 = 0.5 * qd[0] * std::sin(q[0]) * p[2];
+  const double T_0 = 0.5 * (sum_0 * sum_0 + sum_1 * sum_1) * p[1] + 0.041666666666666664 * p[1] * qd[0] * qd[0] * p[2] * p[2];
+  const double V_0 = -0.5 * p[0] * p[1] * w0 * p[2];
   out[0] = T_0;
   out[1] = V_0;
   out[2] = T_0;
@@ -123,14 +127,18 @@ void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
-// Operations: 20 as trees, 17 after CSE.
+// Operations: 23 as trees, 20 after CSE.
 void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
-  const double w0 = p[2] * p[2];
+  const double w0 = qd[0] * qd[0];
   const double w1 = std::sin(q[0]);
-  const double M_0 = 0.08333333333333333 * p[1] * w0 + 0.25 * p[1] * (std::cos(q[0]) * std::cos(q[0]) * w0 + w1 * w1 * w0);
-  const double F_0 = -0.5 * p[0] * p[1] * w1 * p[2];
+  const double sum_2 = -0.5 * w0 * w1 * p[2];
+  const double w2 = std::cos(q[0]);
+  const double sum_3 = 0.5 * w2 * w0 * p[2] + p[0];
+  const double M_0 = 0.3333333333333333 * p[1] * p[2] * p[2];
+  const double F_0 = -0.5 * (p[1] * w2 * sum_2 + sum_3 * p[1] * w1) * p[2];
   out[0] = M_0;
   out[1] = F_0;
   out[2] = 1.0;
@@ -138,86 +146,97 @@ void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // r = M_r a - F_r - B_r u, ni, at z = [q, qd_ind, a = qdd_ind, u] (qd_dep = A qd_ind inside).
-// Operations: 23 as trees, 20 after CSE.
+// Operations: 26 as trees, 23 after CSE.
 void implicit_residual(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
+  const double* __restrict qd = args.qd;
   const double* __restrict qdd = args.qdd;
   const double* __restrict u = args.u;
   const double* __restrict p = args.p;
-  const double w0 = p[2] * p[2];
-  const double w1 = std::sin(q[0]);
-  const double M_0 = 0.08333333333333333 * p[1] * w0 + 0.25 * p[1] * (std::cos(q[0]) * std::cos(q[0]) * w0 + w1 * w1 * w0);
-  const double F_0 = -0.5 * p[0] * p[1] * w1 * p[2];
+  const double M_0 = 0.3333333333333333 * p[1] * p[2] * p[2];
   const double acc_0 = qdd[0];
+  const double w0 = qd[0] * qd[0];
+  const double w1 = std::sin(q[0]);
+  const double sum_2 = -0.5 * w0 * w1 * p[2];
+  const double w2 = std::cos(q[0]);
+  const double sum_3 = 0.5 * w2 * w0 * p[2] + p[0];
+  const double F_0 = -0.5 * (p[1] * w2 * sum_2 + sum_3 * p[1] * w1) * p[2];
   const double Q_0 = -(u[0] + F_0 - acc_0 * M_0);
   out[0] = Q_0;
 }
 
 // nonzeros of d(implicit_residual)/dz at (residual_jacobian_rows, _cols).
-// Operations: 37 as trees, 28 after CSE.
+// Operations: 58 as trees, 45 after CSE.
 void residual_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
-  const double* __restrict qdd = args.qdd;
+  const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
   const double w0 = std::cos(q[0]);
   const double dzf_0 = w0;
-  const double acc_0 = qdd[0];
-  const double w1 = p[2] * p[2];
-  const double dzf_1 = p[1] * w1;
-  const double w2 = std::sin(q[0]);
-  const double dzf_2 = w2;
-  const double dzf_3 = dzf_0 * dzf_0 * w1;
-  const double dzf_4 = dzf_2 * dzf_2 * w1;
-  const double dzf_5 = -(dzf_4 + dzf_3);
-  const double dzf_6 = p[1] * dzf_5;
-  const double M_0 = -(0.25 * dzf_6 - 0.08333333333333333 * dzf_1);
-  const double dz_0_0 = -w2;
-  const double dz_4_0 = 2.0 * dz_0_0 * dzf_0 * w1;
-  const double dz_5_0 = -0.5 * p[0] * p[1] * w0 * p[2];
-  const double dz_6_0 = 2.0 * dzf_2 * w0 * w1;
-  const double dz_7_0 = -(dz_4_0 + dz_6_0);
-  const double dz_9_0 = -0.25 * p[1] * dz_7_0;
-  const double dz_11_0 = acc_0 * dz_9_0 - dz_5_0;
-  out[0] = dz_11_0;
-  out[1] = M_0;
-  out[2] = -1.0;
+  const double M_0 = 0.3333333333333333 * p[1] * p[2] * p[2];
+  const double w1 = std::sin(q[0]);
+  const double dzf_1 = w1;
+  const double w2 = qd[0] * qd[0];
+  const double dzf_3 = dzf_0 * w2 * p[2];
+  const double sum_2 = -0.5 * dzf_1 * w2 * p[2];
+  const double sum_3 = p[0] + 0.5 * dzf_3;
+  const double dz_0_0 = -w1;
+  const double dz_5_0 = dz_0_0 * w2 * p[2];
+  const double dz_5_1 = 2.0 * qd[0] * dzf_0 * p[2];
+  const double dz_6_0 = -0.5 * w0 * w2 * p[2];
+  const double dz_6_1 = -dzf_1 * qd[0] * p[2];
+  const double dz_10_0 = p[1] * dzf_0 * dz_6_0 + p[1] * dz_0_0 * sum_2;
+  const double dz_10_1 = dz_6_1 * p[1] * dzf_0;
+  const double dz_11_0 = sum_3 * p[1] * w0 + 0.5 * dzf_1 * p[1] * dz_5_0;
+  const double dz_11_1 = 0.5 * dzf_1 * p[1] * dz_5_1;
+  const double dz_13_0 = -0.5 * (dz_11_0 + dz_10_0) * p[2];
+  const double dz_13_1 = -0.5 * (dz_10_1 + dz_11_1) * p[2];
+  out[0] = -dz_13_0;
+  out[1] = -dz_13_1;
+  out[2] = M_0;
+  out[3] = -1.0;
 }
 
 // lower triangle of sum_k lambda_k d2r_k/dz2 + sum_j lambda_(ni+j) d2phi_j/dz2 at (lagrangian_hessian_rows, _cols).
-// Operations: 67 as trees, 41 after CSE.
+// Operations: 146 as trees, 83 after CSE.
 void lagrangian_hessian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
-  const double* __restrict qdd = args.qdd;
+  const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
   const double* __restrict lambda = args.lambda;
   const double w0 = std::cos(q[0]);
   const double hzf_0 = w0;
-  const double acc_0 = qdd[0];
   const double w1 = std::sin(q[0]);
-  const double hzf_2 = w1;
-  const double hza_9 = acc_0 * lambda[0];
-  const double hza_8 = -0.25 * hza_9;
-  const double hza_7 = hza_8 * p[1];
-  const double w2 = -hza_7;
-  const double hza_6 = w2;
-  const double hza_5 = -lambda[0];
-  const double hza_4 = w2;
-  const double w3 = p[2] * p[2];
-  const double hza_3 = 2.0 * hzf_2 * hza_6 * w3 - 0.5 * hza_5 * p[0] * p[1] * p[2];
-  const double hza_0 = 2.0 * hzf_0 * hza_4 * w3;
+  const double hzf_1 = w1;
+  const double w2 = qd[0] * qd[0];
+  const double hzf_3 = hzf_0 * w2 * p[2];
+  const double sum_2 = -0.5 * hzf_1 * w2 * p[2];
+  const double sum_3 = p[0] + 0.5 * hzf_3;
+  const double hza_13 = -lambda[0];
+  const double hza_12 = -0.5 * hza_13 * p[2];
+  const double hza_9 = hzf_1 * p[1] * hza_12;
+  const double hza_6 = hzf_0 * p[1] * hza_12;
+  const double hza_5 = 0.5 * hza_9;
+  const double hza_3 = -(0.5 * hza_6 * w2 * p[2] - sum_3 * p[1] * hza_12);
+  const double hza_0 = hza_5 * w2 * p[2] + p[1] * hza_12 * sum_2;
   const double hz_0_0 = -w1;
   const double hz_3_0 = w0;
-  const double hz_13_2 = -0.25 * lambda[0];
-  const double hz_14_2 = hz_13_2 * p[1];
-  const double w4 = -hz_14_2;
-  const double hz_15_2 = w4;
-  const double hz_17_2 = w4;
-  const double hz_18_0 = 2.0 * hza_6 * hz_3_0 * w3;
-  const double hz_18_2 = 2.0 * hzf_2 * hz_15_2 * w3;
-  const double hz_21_0 = 2.0 * hz_0_0 * hza_4 * w3;
-  const double hz_21_2 = 2.0 * hzf_0 * hz_17_2 * w3;
-  out[0] = hz_18_0 * w0 - hz_21_0 * w1 - hza_0 * w0 - hza_3 * w1;
-  out[1] = w0 * hz_18_2 - hz_21_2 * w1;
+  const double hz_5_0 = hz_0_0 * w2 * p[2];
+  const double hz_5_1 = 2.0 * hzf_0 * qd[0] * p[2];
+  const double hz_6_0 = -0.5 * hz_3_0 * w2 * p[2];
+  const double hz_6_1 = -hzf_1 * qd[0] * p[2];
+  const double hz_9_0 = 0.5 * hz_5_0;
+  const double hz_9_1 = 0.5 * hz_5_1;
+  const double hz_17_0 = p[1] * hz_3_0 * hza_12;
+  const double hz_18_0 = hz_0_0 * p[1] * hza_12;
+  const double hz_19_0 = 0.5 * hz_17_0;
+  const double hz_20_0 = p[1] * hza_12 * hz_9_0 - 0.5 * hz_18_0 * w2 * p[2];
+  const double hz_20_1 = -(hza_6 * qd[0] * p[2] - p[1] * hz_9_1 * hza_12);
+  const double hz_23_0 = p[1] * hz_6_0 * hza_12 + w2 * hz_19_0 * p[2];
+  const double hz_23_1 = p[1] * hza_12 * hz_6_1 + 2.0 * hza_5 * qd[0] * p[2];
+  out[0] = w0 * hz_20_0 - hz_23_0 * w1 - hza_0 * w0 - hza_3 * w1;
+  out[1] = hz_20_1 * w0 - hz_23_1 * w1;
+  out[2] = 2.0 * hzf_0 * hza_5 * p[2] - hzf_1 * hza_6 * p[2];
 }
 
 // outputs at z = [q, qd_ind, a, u] (dependent rates and accelerations computed).
@@ -283,32 +302,35 @@ const biodyn::NamedInfo kPoints[] = {
     {"j1", "m", ""},
     {"j2", "m", ""},
 };
+const biodyn::ConstraintInfo kConstraints[] = {
+    {"", "", "", 0, 0, false},
+};
 const int kDrawing[] = {-1};
 const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
 };
 const biodyn::KernelStats kStats[] = {
-    {"mass_matrix", 15.0, 13.0},
-    {"forcing", 5.0, 5.0},
+    {"mass_matrix", 3.0, 3.0},
+    {"forcing", 20.0, 17.0},
     {"input_matrix", 0.0, 0.0},
     {"constraints", 0.0, 0.0},
     {"constraint_jacobian", 0.0, 0.0},
     {"constraint_bias", 0.0, 0.0},
     {"velocity_map", 0.0, 0.0},
     {"acceleration_bias", 0.0, 0.0},
-    {"reduced_mass_matrix", 15.0, 13.0},
-    {"reduced_forcing", 5.0, 5.0},
+    {"reduced_mass_matrix", 3.0, 3.0},
+    {"reduced_forcing", 20.0, 17.0},
     {"reduced_input_matrix", 0.0, 0.0},
-    {"energy", 79.0, 22.0},
+    {"energy", 73.0, 24.0},
     {"outputs", 4.0, 4.0},
     {"branch", 0.0, 0.0},
     {"points", 4.0, 4.0},
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 3.0, 3.0},
-    {"reduced_dynamics", 20.0, 17.0},
-    {"implicit_residual", 23.0, 20.0},
-    {"residual_jacobian", 37.0, 28.0},
-    {"lagrangian_hessian", 67.0, 41.0},
+    {"reduced_dynamics", 23.0, 20.0},
+    {"implicit_residual", 26.0, 23.0},
+    {"residual_jacobian", 58.0, 45.0},
+    {"lagrangian_hessian", 146.0, 83.0},
     {"reduced_outputs", 4.0, 4.0},
     {"output_jacobian", 4.0, 4.0},
     {"output_hessian", 7.0, 7.0},
@@ -328,10 +350,10 @@ const biodyn::SparsityInfo kSparsity = {
     {1, 1, 1, kReducedMassPatternStart, kReducedMassPatternRow},
     0, true,
 };
-const int k_residual_jacobian_rows[] = {0, 0, 0, };
-const int k_residual_jacobian_cols[] = {0, 2, 3, };
-const int k_lagrangian_hessian_rows[] = {0, 2, };
-const int k_lagrangian_hessian_cols[] = {0, 0, };
+const int k_residual_jacobian_rows[] = {0, 0, 0, 0, };
+const int k_residual_jacobian_cols[] = {0, 1, 2, 3, };
+const int k_lagrangian_hessian_rows[] = {0, 1, 1, };
+const int k_lagrangian_hessian_cols[] = {0, 0, 1, };
 const int k_output_jacobian_rows[] = {0, 1, };
 const int k_output_jacobian_cols[] = {0, 0, };
 const int k_output_hessian_rows[] = {0, };
@@ -396,10 +418,10 @@ const biodyn::ModelInfo& info() {
       .reduced_outputs = reduced_outputs,
       .output_jacobian = output_jacobian,
       .output_hessian = output_hessian,
-      .residual_jacobian_nnz = 3,
+      .residual_jacobian_nnz = 4,
       .residual_jacobian_rows = k_residual_jacobian_rows,
       .residual_jacobian_cols = k_residual_jacobian_cols,
-      .lagrangian_hessian_nnz = 2,
+      .lagrangian_hessian_nnz = 3,
       .lagrangian_hessian_rows = k_lagrangian_hessian_rows,
       .lagrangian_hessian_cols = k_lagrangian_hessian_cols,
       .output_jacobian_nnz = 2,
@@ -416,6 +438,8 @@ const biodyn::ModelInfo& info() {
       .muscle_moment_arms = nullptr,
       .muscle_length_hessians = nullptr,
       .muscle_parameters = nullptr,
+      .num_constraints = 0,
+      .constraint_info = kConstraints,
   };
   return kInfo;
 }

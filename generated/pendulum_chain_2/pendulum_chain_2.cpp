@@ -9,40 +9,40 @@
 namespace biodyn::generated::pendulum_chain_2 {
 
 // M, nq x nq, column-major.
-// Operations: 67 as trees, 37 after CSE.
+// Operations: 36 as trees, 23 after CSE.
 void mass_matrix(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict p = args.p;
+  const double sum_8 = std::cos(q[0]) * p[2];
+  const double sum_9 = std::sin(q[0]) * p[2];
+  const double sum_10 = 0.5 * p[4] * p[3];
   const double w0 = p[2] * p[2];
-  const double w1 = std::cos(q[0]);
-  const double w2 = std::sin(q[0]);
-  const double w3 = w1 * w1 * w0 + w2 * w2 * w0;
-  out[0] = 0.08333333333333333 * p[1] * w0 + p[3] * w3 + 0.25 * p[1] * w3;
-  const double w4 = std::cos(q[1]);
-  const double w5 = std::sin(q[1]);
-  const double w6 = 0.5 * p[3] * (p[4] * w1 * w4 * p[2] + p[4] * w5 * w2 * p[2]);
-  out[1] = w6;
-  out[2] = w6;
-  const double w7 = p[4] * p[4];
-  out[3] = 0.25 * (w5 * w5 * w7 + w4 * w4 * w7) * p[3] + 0.08333333333333333 * p[3] * w7;
+  out[0] = 0.08333333333333333 * p[1] * w0 + 0.25 * (p[1] + 4.0 * p[3]) * w0;
+  const double w1 = sum_10 * (sum_8 * std::cos(q[1]) + std::sin(q[1]) * sum_9);
+  out[1] = w1;
+  out[2] = w1;
+  out[3] = 0.3333333333333333 * p[3] * p[4] * p[4];
 }
 
 // F, nq: gravity, velocity products and passive loads.
-// Operations: 75 as trees, 46 after CSE.
+// Operations: 77 as trees, 44 after CSE.
 void forcing(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
-  const double w0 = std::cos(q[0]);
-  const double w1 = qd[0] * qd[0];
-  const double w2 = std::sin(q[0]);
-  const double w3 = std::sin(q[1]);
-  const double w4 = qd[1] * qd[1];
-  const double w5 = 2.0 * w1 * w2 * p[2] + p[4] * w3 * w4;
+  const double w0 = qd[0] * qd[0];
+  const double w1 = std::sin(q[0]);
+  const double sum_4 = -0.5 * w0 * w1 * p[2];
+  const double w2 = std::cos(q[0]);
+  const double w3 = w2 * w0 * p[2];
+  const double sum_5 = 0.5 * w3 + p[0];
+  const double w4 = std::sin(q[1]);
+  const double w5 = qd[1] * qd[1];
+  const double sum_6 = -(w0 * w1 * p[2] + 0.5 * p[4] * w4 * w5);
   const double w6 = std::cos(q[1]);
-  const double w7 = 2.0 * w0 * w1 * p[2] + p[4] * w4 * w6;
-  out[0] = 0.5 * (w0 * w5 * p[2] - w7 * w2 * p[2]) * p[3] - 0.5 * p[0] * p[1] * w2 * p[2] - p[0] * p[3] * w2 * p[2];
-  out[1] = -(0.25 * p[3] * (w7 * p[4] * w3 - p[4] * w5 * w6) + 0.5 * p[0] * p[4] * w3 * p[3]);
+  const double sum_7 = w3 + p[0] + 0.5 * p[4] * w5 * w6;
+  out[0] = -0.5 * (w2 * (2.0 * p[3] * sum_6 + p[1] * sum_4) + (p[1] * sum_5 + 2.0 * sum_7 * p[3]) * w1) * p[2];
+  out[1] = -0.5 * p[4] * (p[3] * w6 * sum_6 + sum_7 * w4 * p[3]);
 }
 
 // B, nq x nu, column-major: generalised force per unit input.
@@ -89,22 +89,22 @@ void reduced_forcing(const biodyn::KernelArgs& args, double* out) { forcing(args
 void reduced_input_matrix(const biodyn::KernelArgs& args, double* out) { input_matrix(args, out); }
 
 // [kinetic per segment (ns), potential per segment (ns), kinetic, potential, total], J.
-// Operations: 191 as trees, 58 after CSE.
+// Operations: 185 as trees, 60 after CSE.
 void energy(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
-  const double w0 = qd[0] * qd[0];
-  const double w1 = p[2] * p[2];
-  const double w2 = std::cos(q[0]);
-  const double w3 = std::sin(q[0]);
-  const double T_0 = 0.041666666666666664 * p[1] * w0 * w1 + 0.125 * (w2 * w2 * w0 * w1 + w3 * w3 * w0 * w1) * p[1];
-  const double w4 = 2.0 * qd[0] * w3 * p[2] + p[4] * std::sin(q[1]) * qd[1];
-  const double w5 = std::cos(q[1]);
-  const double w6 = p[4] * qd[1] * w5 + 2.0 * w2 * qd[0] * p[2];
-  const double T_1 = 0.041666666666666664 * qd[1] * qd[1] * p[3] * p[4] * p[4] + 0.125 * (w4 * w4 + w6 * w6) * p[3];
-  const double V_0 = -0.5 * p[0] * p[1] * w2 * p[2];
-  const double V_1 = -0.5 * p[0] * (2.0 * w2 * p[2] + p[4] * w5) * p[3];
+  const double w0 = std::cos(q[0]);
+  const double sum_0 = 0.5 * w0 * qd[0] * p[2];
+  const double w1 = std::sin(q[0]);
+  const double sum_1 = 0.5 * qd[0] * w1 * p[2];
+  const double w2 = std::cos(q[1]);
+  const double sum_2 = 0.5 * p[4] * qd[1] * w2 + w0 * qd[0] * p[2];
+  const double sum_3 = qd[0] * w1 * p[2] + 0.5 * p[4] * std::sin(q[1]) * qd[1];
+  const double T_0 = 0.5 * (sum_0 * sum_0 + sum_1 * sum_1) * p[1] + 0.041666666666666664 * p[1] * qd[0] * qd[0] * p[2] * p[2];
+  const double T_1 = 0.5 * (sum_3 * sum_3 + sum_2 * sum_2) * p[3] + 0.041666666666666664 * qd[1] * qd[1] * p[3] * p[4] * p[4];
+  const double V_0 = -0.5 * p[0] * p[1] * w0 * p[2];
+  const double V_1 = -0.5 * p[0] * (2.0 * w0 * p[2] + p[4] * w2) * p[3];
   out[0] = T_0;
   out[1] = T_1;
   out[2] = V_0;
@@ -161,27 +161,31 @@ void parameter_checks(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // [A, qd_dep, b, M_r, F_r, B_r, qd . Q_p], each column-major.
-// Operations: 142 as trees, 79 after CSE.
+// Operations: 113 as trees, 63 after CSE.
 void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict p = args.p;
-  const double w0 = p[2] * p[2];
-  const double w1 = std::cos(q[0]);
-  const double w2 = std::sin(q[0]);
-  const double w3 = w1 * w1 * w0 + w2 * w2 * w0;
-  const double M_0_0 = 0.08333333333333333 * p[1] * w0 + p[3] * w3 + 0.25 * p[1] * w3;
-  const double w4 = std::cos(q[1]);
-  const double w5 = std::sin(q[1]);
-  const double M_0_1 = 0.5 * p[3] * (p[4] * w1 * w4 * p[2] + p[4] * w5 * w2 * p[2]);
-  const double w6 = p[4] * p[4];
-  const double M_1_1 = 0.25 * (w5 * w5 * w6 + w4 * w4 * w6) * p[3] + 0.08333333333333333 * p[3] * w6;
-  const double w7 = qd[0] * qd[0];
-  const double w8 = qd[1] * qd[1];
-  const double w9 = 2.0 * w7 * w2 * p[2] + p[4] * w5 * w8;
-  const double w10 = 2.0 * w1 * w7 * p[2] + p[4] * w8 * w4;
-  const double F_0 = 0.5 * (w1 * w9 * p[2] - w10 * w2 * p[2]) * p[3] - 0.5 * p[0] * p[1] * w2 * p[2] - p[0] * p[3] * w2 * p[2];
-  const double F_1 = -(0.25 * p[3] * (w10 * p[4] * w5 - p[4] * w9 * w4) + 0.5 * p[0] * p[4] * w5 * p[3]);
+  const double w0 = qd[0] * qd[0];
+  const double w1 = std::sin(q[0]);
+  const double sum_4 = -0.5 * w0 * w1 * p[2];
+  const double w2 = std::cos(q[0]);
+  const double w3 = w2 * w0 * p[2];
+  const double sum_5 = 0.5 * w3 + p[0];
+  const double w4 = std::sin(q[1]);
+  const double w5 = qd[1] * qd[1];
+  const double sum_6 = -(w0 * w1 * p[2] + 0.5 * p[4] * w4 * w5);
+  const double w6 = std::cos(q[1]);
+  const double sum_7 = w3 + p[0] + 0.5 * p[4] * w5 * w6;
+  const double sum_8 = w2 * p[2];
+  const double sum_9 = w1 * p[2];
+  const double sum_10 = 0.5 * p[4] * p[3];
+  const double w7 = p[2] * p[2];
+  const double M_0_0 = 0.08333333333333333 * p[1] * w7 + 0.25 * (p[1] + 4.0 * p[3]) * w7;
+  const double M_0_1 = sum_10 * (sum_8 * w6 + w4 * sum_9);
+  const double M_1_1 = 0.3333333333333333 * p[3] * p[4] * p[4];
+  const double F_0 = -0.5 * (w2 * (2.0 * p[3] * sum_6 + p[1] * sum_4) + (p[1] * sum_5 + 2.0 * sum_7 * p[3]) * w1) * p[2];
+  const double F_1 = -0.5 * p[4] * (p[3] * w6 * sum_6 + sum_7 * w4 * p[3]);
   out[0] = M_0_0;
   out[1] = M_0_1;
   out[2] = M_0_1;
@@ -196,31 +200,35 @@ void reduced_dynamics(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // r = M_r a - F_r - B_r u, ni, at z = [q, qd_ind, a = qdd_ind, u] (qd_dep = A qd_ind inside).
-// Operations: 153 as trees, 90 after CSE.
+// Operations: 124 as trees, 74 after CSE.
 void implicit_residual(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict qdd = args.qdd;
   const double* __restrict u = args.u;
   const double* __restrict p = args.p;
-  const double w0 = p[2] * p[2];
-  const double w1 = std::cos(q[0]);
-  const double w2 = std::sin(q[0]);
-  const double w3 = w1 * w1 * w0 + w2 * w2 * w0;
-  const double M_0_0 = 0.08333333333333333 * p[1] * w0 + p[3] * w3 + 0.25 * p[1] * w3;
-  const double w4 = std::cos(q[1]);
-  const double w5 = std::sin(q[1]);
-  const double M_0_1 = 0.5 * p[3] * (p[4] * w1 * w4 * p[2] + p[4] * w5 * w2 * p[2]);
-  const double w6 = p[4] * p[4];
-  const double M_1_1 = 0.25 * (w5 * w5 * w6 + w4 * w4 * w6) * p[3] + 0.08333333333333333 * p[3] * w6;
+  const double w0 = std::cos(q[0]);
+  const double sum_8 = w0 * p[2];
+  const double w1 = std::sin(q[0]);
+  const double sum_9 = w1 * p[2];
+  const double sum_10 = 0.5 * p[4] * p[3];
+  const double w2 = p[2] * p[2];
+  const double M_0_0 = 0.08333333333333333 * p[1] * w2 + 0.25 * (p[1] + 4.0 * p[3]) * w2;
+  const double w3 = std::cos(q[1]);
+  const double w4 = std::sin(q[1]);
+  const double M_0_1 = sum_10 * (sum_8 * w3 + w4 * sum_9);
+  const double M_1_1 = 0.3333333333333333 * p[3] * p[4] * p[4];
   const double acc_0 = qdd[0];
   const double acc_1 = qdd[1];
-  const double w7 = qd[0] * qd[0];
-  const double w8 = qd[1] * qd[1];
-  const double w9 = 2.0 * w7 * w2 * p[2] + p[4] * w5 * w8;
-  const double w10 = 2.0 * w1 * w7 * p[2] + p[4] * w8 * w4;
-  const double F_0 = 0.5 * (w1 * w9 * p[2] - w10 * w2 * p[2]) * p[3] - 0.5 * p[0] * p[1] * w2 * p[2] - p[0] * p[3] * w2 * p[2];
-  const double F_1 = -(0.25 * p[3] * (w10 * p[4] * w5 - p[4] * w9 * w4) + 0.5 * p[0] * p[4] * w5 * p[3]);
+  const double w5 = qd[0] * qd[0];
+  const double sum_4 = -0.5 * w5 * w1 * p[2];
+  const double w6 = w0 * w5 * p[2];
+  const double sum_5 = 0.5 * w6 + p[0];
+  const double w7 = qd[1] * qd[1];
+  const double sum_6 = -(w5 * w1 * p[2] + 0.5 * p[4] * w4 * w7);
+  const double sum_7 = w6 + p[0] + 0.5 * p[4] * w7 * w3;
+  const double F_0 = -0.5 * (w0 * (2.0 * p[3] * sum_6 + p[1] * sum_4) + (p[1] * sum_5 + 2.0 * sum_7 * p[3]) * w1) * p[2];
+  const double F_1 = -0.5 * p[4] * (p[3] * w3 * sum_6 + sum_7 * w4 * p[3]);
   const double Q_0 = u[1] - u[0] - F_0 + M_0_1 * acc_1 + acc_0 * M_0_0;
   const double Q_1 = -(u[1] - M_1_1 * acc_1 + F_1 - acc_0 * M_0_1);
   out[0] = Q_0;
@@ -228,134 +236,138 @@ void implicit_residual(const biodyn::KernelArgs& args, double* __restrict out) {
 }
 
 // nonzeros of d(implicit_residual)/dz at (residual_jacobian_rows, _cols).
-// Operations: 393 as trees, 211 after CSE.
+// Operations: 345 as trees, 186 after CSE.
 void residual_jacobian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict qdd = args.qdd;
   const double* __restrict p = args.p;
+  const double sum_10 = 0.5 * p[4] * p[3];
   const double w0 = std::cos(q[0]);
   const double dzf_0 = w0;
   const double acc_0 = qdd[0];
-  const double w1 = p[4] * p[4];
-  const double dzf_1 = p[3] * w1;
-  const double w2 = p[2] * p[2];
-  const double dzf_2 = p[1] * w2;
+  const double w1 = p[2] * p[2];
+  const double dzf_1 = p[1] * w1;
+  const double M_1_1 = 0.3333333333333333 * p[3] * p[4] * p[4];
   const double acc_1 = qdd[1];
-  const double w3 = std::cos(q[1]);
-  const double dzf_3 = w3;
-  const double w4 = std::sin(q[0]);
-  const double dzf_4 = w4;
-  const double w5 = std::sin(q[1]);
-  const double dzf_5 = w5;
-  const double dzf_6 = dzf_4 * p[4] * dzf_5 * p[2];
-  const double dzf_7 = dzf_0 * dzf_0 * w2;
-  const double w6 = qd[0] * qd[0];
-  const double dzf_8 = dzf_0 * w6 * p[2];
-  const double dzf_10 = dzf_3 * dzf_3 * w1;
-  const double dzf_11 = dzf_4 * dzf_4 * w2;
-  const double dzf_13 = dzf_5 * dzf_5 * w1;
-  const double w7 = qd[1] * qd[1];
-  const double dzf_14 = p[4] * w7 * dzf_3;
-  const double dzf_16 = dzf_4 * w6 * p[2];
-  const double dzf_17 = p[4] * w7 * dzf_5;
-  const double dzf_18 = p[4] * dzf_3 * dzf_0 * p[2];
-  const double dzf_19 = dzf_6 + dzf_18;
-  const double dzf_20 = dzf_13 + dzf_10;
-  const double dzf_21 = 2.0 * dzf_8 + dzf_14;
-  const double dzf_22 = -(2.0 * dzf_16 + dzf_17);
-  const double dzf_23 = -(dzf_7 + dzf_11);
-  const double dzf_25 = dzf_23 * p[3];
-  const double dzf_26 = dzf_23 * p[1];
-  const double dzf_29 = dzf_20 * p[3];
-  const double M_0_1 = 0.5 * p[3] * dzf_19;
-  const double M_1_1 = 0.08333333333333333 * dzf_1 + 0.25 * dzf_29;
-  const double M_0_0 = -(dzf_25 - 0.08333333333333333 * dzf_2 + 0.25 * dzf_26);
-  const double dz_0_0 = -w4;
-  const double dz_5_1 = -w5;
-  const double dz_8_0 = p[4] * w0 * dzf_5 * p[2];
-  const double dz_8_1 = dzf_4 * p[4] * w3 * p[2];
-  const double dz_9_0 = 2.0 * dz_0_0 * dzf_0 * w2;
-  const double dz_10_0 = dz_0_0 * w6 * p[2];
-  const double dz_10_2 = 2.0 * qd[0] * dzf_0 * p[2];
-  const double dz_11_1 = p[0] * p[4] * p[3] * w3;
-  const double dz_12_1 = 2.0 * dzf_3 * dz_5_1 * w1;
-  const double dz_13_0 = 2.0 * dzf_4 * w0 * w2;
-  const double dz_14_0 = p[0] * p[1] * w0 * p[2];
-  const double dz_15_1 = 2.0 * w3 * w1 * dzf_5;
-  const double dz_16_1 = p[4] * w7 * dz_5_1;
-  const double dz_16_3 = 2.0 * p[4] * dzf_3 * qd[1];
-  const double dz_17_0 = p[0] * w0 * p[3] * p[2];
-  const double dz_18_0 = w0 * w6 * p[2];
-  const double dz_18_2 = 2.0 * dzf_4 * qd[0] * p[2];
-  const double dz_19_1 = p[4] * w7 * w3;
-  const double dz_19_3 = 2.0 * p[4] * qd[1] * dzf_5;
-  const double dz_20_0 = p[4] * dz_0_0 * dzf_3 * p[2];
-  const double dz_20_1 = p[4] * dzf_0 * dz_5_1 * p[2];
-  const double dz_25_0 = -(dz_13_0 + dz_9_0);
-  const double dz_26_0 = dz_0_0 * dzf_22 * p[2] - 2.0 * dz_18_0 * dzf_0 * p[2];
-  const double dz_26_1 = -dz_19_1 * dzf_0 * p[2];
-  const double dz_26_2 = -2.0 * dz_18_2 * dzf_0 * p[2];
-  const double dz_26_3 = -dz_19_3 * dzf_0 * p[2];
-  const double dz_29_0 = -2.0 * p[4] * dz_18_0 * dzf_3;
-  const double dz_29_1 = -(dz_19_1 * p[4] * dzf_3 - p[4] * dzf_22 * dz_5_1);
-  const double dz_29_2 = -2.0 * dz_18_2 * p[4] * dzf_3;
-  const double dz_29_3 = -dz_19_3 * p[4] * dzf_3;
-  const double dz_30_0 = dzf_21 * w0 * p[2] + 2.0 * dzf_4 * dz_10_0 * p[2];
-  const double dz_30_1 = dz_16_1 * dzf_4 * p[2];
-  const double dz_30_2 = 2.0 * dzf_4 * dz_10_2 * p[2];
-  const double dz_30_3 = dz_16_3 * dzf_4 * p[2];
-  const double dz_31_1 = (dz_12_1 + dz_15_1) * p[3];
-  const double dz_32_0 = 2.0 * p[4] * dz_10_0 * dzf_5;
-  const double dz_32_1 = dz_16_1 * p[4] * dzf_5 + dzf_21 * p[4] * w3;
-  const double dz_32_2 = 2.0 * dz_10_2 * p[4] * dzf_5;
-  const double dz_32_3 = dz_16_3 * p[4] * dzf_5;
-  const double dz_33_0 = 0.5 * (dz_8_0 + dz_20_0) * p[3];
-  const double dz_33_1 = 0.5 * (dz_20_1 + dz_8_1) * p[3];
-  const double dz_35_0 = -(0.25 * dz_25_0 * p[1] + dz_25_0 * p[3]);
-  const double dz_37_0 = -(dz_32_0 + dz_29_0);
-  const double dz_37_1 = -(dz_29_1 + dz_32_1);
-  const double dz_37_2 = -(dz_32_2 + dz_29_2);
-  const double dz_37_3 = -(dz_32_3 + dz_29_3);
-  const double dz_42_1 = 0.25 * dz_31_1 * acc_1;
-  const double dz_43_0 = p[3] * (dz_30_0 + dz_26_0);
-  const double dz_43_1 = (dz_26_1 + dz_30_1) * p[3];
-  const double dz_43_2 = (dz_26_2 + dz_30_2) * p[3];
-  const double dz_43_3 = (dz_26_3 + dz_30_3) * p[3];
-  const double dz_44_0 = -(0.5 * dz_43_0 + 0.5 * dz_14_0 + dz_17_0);
-  const double dz_45_0 = 0.25 * dz_37_0 * p[3];
-  const double dz_45_1 = 0.25 * dz_37_1 * p[3] - 0.5 * dz_11_1;
-  const double dz_45_2 = 0.25 * dz_37_2 * p[3];
-  const double dz_45_3 = 0.25 * dz_37_3 * p[3];
-  const double dz_46_0 = -(dz_44_0 - acc_0 * dz_35_0 - dz_33_0 * acc_1);
-  const double dz_46_1 = 0.5 * dz_43_1 + dz_33_1 * acc_1;
-  const double dz_47_0 = -(dz_45_0 - acc_0 * dz_33_0);
-  const double dz_47_1 = acc_0 * dz_33_1 - dz_45_1 + dz_42_1;
-  out[0] = dz_46_0;
-  out[1] = dz_46_1;
-  out[2] = 0.5 * dz_43_2;
-  out[3] = 0.5 * dz_43_3;
+  const double dzf_2 = p[1] + 4.0 * p[3];
+  const double w2 = std::cos(q[1]);
+  const double dzf_3 = w2;
+  const double w3 = std::sin(q[0]);
+  const double dzf_4 = w3;
+  const double w4 = std::sin(q[1]);
+  const double dzf_5 = w4;
+  const double w5 = qd[0] * qd[0];
+  const double sum_4 = -0.5 * dzf_4 * w5 * p[2];
+  const double dzf_6 = dzf_0 * w5 * p[2];
+  const double sum_9 = dzf_4 * p[2];
+  const double w6 = qd[1] * qd[1];
+  const double dzf_9 = p[4] * w6 * dzf_3;
+  const double sum_8 = dzf_0 * p[2];
+  const double dzf_12 = dzf_4 * w5 * p[2];
+  const double dzf_13 = dzf_2 * w1;
+  const double dzf_15 = p[4] * w6 * dzf_5;
+  const double dzf_16 = p[1] * sum_4;
+  const double dzf_17 = sum_9 * dzf_5;
+  const double M_0_0 = 0.08333333333333333 * dzf_1 + 0.25 * dzf_13;
+  const double sum_5 = 0.5 * dzf_6 + p[0];
+  const double sum_6 = -(dzf_12 + 0.5 * dzf_15);
+  const double sum_7 = dzf_6 + 0.5 * dzf_9 + p[0];
+  const double dzf_18 = sum_8 * dzf_3;
+  const double dzf_19 = p[3] * sum_6;
+  const double dzf_21 = -(dzf_18 + dzf_17);
+  const double dzf_22 = p[1] * sum_5;
+  const double dzf_23 = sum_7 * p[3];
+  const double M_0_1 = -dzf_21 * sum_10;
+  const double dzf_27 = -(dzf_16 + 2.0 * dzf_19);
+  const double dzf_28 = 2.0 * dzf_23 + dzf_22;
+  const double dz_1_0 = -w3;
+  const double dz_7_1 = -w4;
+  const double dz_10_0 = -0.5 * w0 * w5 * p[2];
+  const double dz_10_2 = -dzf_4 * qd[0] * p[2];
+  const double dz_11_0 = dz_1_0 * w5 * p[2];
+  const double dz_11_2 = 2.0 * qd[0] * dzf_0 * p[2];
+  const double dz_14_0 = w0 * p[2];
+  const double dz_15_1 = p[4] * dz_7_1 * w6;
+  const double dz_15_3 = 2.0 * p[4] * dzf_3 * qd[1];
+  const double dz_21_0 = w0 * w5 * p[2];
+  const double dz_21_2 = 2.0 * dzf_4 * qd[0] * p[2];
+  const double dz_24_1 = p[4] * w6 * w2;
+  const double dz_24_3 = 2.0 * p[4] * qd[1] * dzf_5;
+  const double dz_28_1 = sum_9 * w2;
+  const double dz_33_0 = dz_1_0 * dzf_3 * p[2];
+  const double dz_34_0 = -p[3] * dz_21_0;
+  const double dz_34_1 = -0.5 * p[3] * dz_24_1;
+  const double dz_34_2 = -p[3] * dz_21_2;
+  const double dz_34_3 = -0.5 * p[3] * dz_24_3;
+  const double dz_35_0 = dz_11_0 * p[3] * dzf_5;
+  const double dz_35_1 = sum_7 * p[3] * w2 + 0.5 * dz_15_1 * p[3] * dzf_5;
+  const double dz_35_2 = dz_11_2 * p[3] * dzf_5;
+  const double dz_35_3 = 0.5 * dz_15_3 * p[3] * dzf_5;
+  const double dz_36_0 = -(dz_14_0 * dzf_5 + dz_33_0);
+  const double dz_36_1 = -(dz_28_1 + dz_7_1 * sum_8);
+  const double dz_37_0 = 0.5 * dz_11_0 * p[1];
+  const double dz_37_2 = 0.5 * p[1] * dz_11_2;
+  const double dz_38_1 = 0.5 * dz_15_1 * p[3];
+  const double dz_38_3 = 0.5 * dz_15_3 * p[3];
+  const double dz_39_0 = -dzf_3 * p[3] * dz_21_0;
+  const double dz_39_1 = dz_7_1 * p[3] * sum_6 - 0.5 * dzf_3 * p[3] * dz_24_1;
+  const double dz_39_2 = -dzf_3 * p[3] * dz_21_2;
+  const double dz_39_3 = -0.5 * dzf_3 * p[3] * dz_24_3;
+  const double dz_42_0 = -dz_36_0 * sum_10;
+  const double dz_42_1 = -dz_36_1 * sum_10;
+  const double dz_43_0 = -(2.0 * dz_34_0 + p[1] * dz_10_0);
+  const double dz_43_2 = -(2.0 * dz_34_2 + dz_10_2 * p[1]);
+  const double dz_44_0 = 2.0 * dz_11_0 * p[3] + dz_37_0;
+  const double dz_44_2 = 2.0 * dz_11_2 * p[3] + dz_37_2;
+  const double dz_45_0 = dz_1_0 * dzf_27 + dz_43_0 * dzf_0;
+  const double dz_45_1 = -2.0 * dz_34_1 * dzf_0;
+  const double dz_45_3 = -2.0 * dz_34_3 * dzf_0;
+  const double dz_46_0 = -0.5 * (dz_39_0 + dz_35_0) * p[4];
+  const double dz_46_1 = -0.5 * p[4] * (dz_35_1 + dz_39_1);
+  const double dz_46_2 = -0.5 * p[4] * (dz_35_2 + dz_39_2);
+  const double dz_46_3 = -0.5 * p[4] * (dz_35_3 + dz_39_3);
+  const double dz_48_0 = dz_44_0 * dzf_4 + dzf_28 * w0;
+  const double dz_48_1 = 2.0 * dzf_4 * dz_38_1;
+  const double dz_48_3 = 2.0 * dzf_4 * dz_38_3;
+  const double dz_50_0 = dz_48_0 - dz_45_0;
+  const double dz_50_1 = dz_48_1 - dz_45_1;
+  const double dz_50_2 = -(dz_43_2 * dzf_0 - dzf_4 * dz_44_2);
+  const double dz_50_3 = dz_48_3 - dz_45_3;
+  const double dz_51_0 = acc_0 * dz_42_0 - dz_46_0;
+  const double dz_51_1 = acc_0 * dz_42_1 - dz_46_1;
+  const double dz_52_0 = -0.5 * dz_50_0 * p[2];
+  const double dz_52_1 = -0.5 * dz_50_1 * p[2];
+  const double dz_52_2 = -0.5 * dz_50_2 * p[2];
+  const double dz_52_3 = -0.5 * dz_50_3 * p[2];
+  const double dz_53_0 = dz_42_0 * acc_1 - dz_52_0;
+  const double dz_53_1 = -(dz_52_1 - dz_42_1 * acc_1);
+  out[0] = dz_53_0;
+  out[1] = dz_53_1;
+  out[2] = -dz_52_2;
+  out[3] = -dz_52_3;
   out[4] = M_0_0;
   out[5] = M_0_1;
   out[6] = -1.0;
   out[7] = 1.0;
-  out[8] = dz_47_0;
-  out[9] = dz_47_1;
-  out[10] = -dz_45_2;
-  out[11] = -dz_45_3;
+  out[8] = dz_51_0;
+  out[9] = dz_51_1;
+  out[10] = -dz_46_2;
+  out[11] = -dz_46_3;
   out[12] = M_0_1;
   out[13] = M_1_1;
   out[14] = -1.0;
 }
 
 // lower triangle of sum_k lambda_k d2r_k/dz2 + sum_j lambda_(ni+j) d2phi_j/dz2 at (lagrangian_hessian_rows, _cols).
-// Operations: 729 as trees, 341 after CSE.
+// Operations: 727 as trees, 304 after CSE.
 void lagrangian_hessian(const biodyn::KernelArgs& args, double* __restrict out) {
   const double* __restrict q = args.q;
   const double* __restrict qd = args.qd;
   const double* __restrict qdd = args.qdd;
   const double* __restrict p = args.p;
   const double* __restrict lambda = args.lambda;
+  const double sum_10 = 0.5 * p[4] * p[3];
   const double w0 = std::cos(q[0]);
   const double hzf_0 = w0;
   const double acc_0 = qdd[0];
@@ -367,122 +379,159 @@ void lagrangian_hessian(const biodyn::KernelArgs& args, double* __restrict out) 
   const double w3 = std::sin(q[1]);
   const double hzf_5 = w3;
   const double w4 = qd[0] * qd[0];
-  const double hzf_8 = hzf_0 * w4 * p[2];
+  const double sum_4 = -0.5 * hzf_4 * w4 * p[2];
+  const double hzf_6 = hzf_0 * w4 * p[2];
+  const double sum_9 = hzf_4 * p[2];
   const double w5 = qd[1] * qd[1];
-  const double hzf_14 = p[4] * w5 * hzf_3;
-  const double hzf_16 = hzf_4 * w4 * p[2];
-  const double hzf_17 = p[4] * w5 * hzf_5;
-  const double hzf_21 = 2.0 * hzf_8 + hzf_14;
-  const double hzf_22 = -(2.0 * hzf_16 + hzf_17);
-  const double hza_45 = -lambda[1];
-  const double w6 = -lambda[0];
-  const double hza_44 = w6;
-  const double w7 = -0.5 * hza_44;
-  const double hza_43 = w7;
-  const double hza_40 = 0.25 * hza_45;
-  const double hza_39 = p[3] * hza_43;
-  const double hza_37 = hza_40 * p[3];
-  const double hza_35 = acc_0 * lambda[0];
-  const double hza_34 = lambda[1] * acc_1;
-  const double hza_33 = lambda[0] * acc_1 + acc_0 * lambda[1];
-  const double w8 = -hza_37;
-  const double hza_32 = w8;
-  const double hza_31 = 0.25 * hza_34;
-  const double hza_29 = w8;
-  const double hza_28 = -0.25 * hza_35;
-  const double hza_27 = -hza_35;
-  const double hza_25 = hza_27 * p[3] + p[1] * hza_28;
-  const double hza_24 = hza_29 * p[4] * hzf_3 + hzf_0 * hza_39 * p[2];
-  const double hza_23 = hzf_4 * hza_39 * p[2] + p[4] * hza_32 * hzf_5;
-  const double hza_22 = p[3] * hza_31;
-  const double hza_21 = 0.5 * hza_33 * p[3];
-  const double hza_19 = -hza_24;
-  const double hza_18 = -2.0 * hza_24;
-  const double hza_17 = -hza_44;
-  const double hza_14 = w7;
-  const double w9 = -hza_25;
-  const double hza_13 = w9;
-  const double hza_11 = -0.5 * hza_45;
-  const double hza_10 = 2.0 * hza_23;
-  const double hza_9 = w9;
-  const double w10 = p[4] * p[4];
-  const double hza_7 = p[4] * hza_19 * w5 + hzf_4 * p[4] * hza_21 * p[2] + p[0] * p[4] * p[3] * hza_11 + 2.0 * hza_22 * hzf_5 * w10 + hzf_21 * p[4] * hza_32;
-  const double w11 = p[2] * p[2];
-  const double hza_6 = hza_18 * w4 * p[2] + hzf_21 * hza_39 * p[2] + hza_14 * p[0] * p[1] * p[2] + p[0] * p[3] * hza_17 * p[2] + p[4] * hzf_5 * hza_21 * p[2] + 2.0 * hzf_4 * hza_13 * w11;
-  const double hza_5 = p[4] * w5 * hza_23 + 2.0 * hza_22 * w10 * hzf_3 + hza_29 * p[4] * hzf_22 + hzf_0 * p[4] * hza_21 * p[2];
-  const double hza_0 = hza_10 * w4 * p[2] + 2.0 * hzf_0 * hza_9 * w11 + hzf_22 * hza_39 * p[2] + p[4] * hza_21 * hzf_3 * p[2];
-  const double hz_0_0 = -w2;
-  const double hz_5_1 = -w3;
-  const double hz_6_0 = w0;
-  const double hz_7_1 = w1;
-  const double hz_10_0 = hz_0_0 * w4 * p[2];
-  const double hz_10_2 = 2.0 * hzf_0 * qd[0] * p[2];
-  const double hz_16_1 = p[4] * w5 * hz_5_1;
-  const double hz_16_3 = 2.0 * p[4] * qd[1] * hzf_3;
-  const double hz_18_0 = hz_6_0 * w4 * p[2];
-  const double hz_18_2 = 2.0 * hzf_4 * qd[0] * p[2];
-  const double hz_19_1 = p[4] * hz_7_1 * w5;
-  const double hz_19_3 = 2.0 * p[4] * hzf_5 * qd[1];
-  const double hz_23_0 = 2.0 * hz_10_0;
-  const double hz_23_2 = 2.0 * hz_10_2;
-  const double hz_24_0 = -2.0 * hz_18_0;
-  const double hz_24_1 = -hz_19_1;
-  const double hz_24_2 = -2.0 * hz_18_2;
-  const double hz_24_3 = -hz_19_3;
-  const double hz_58_5 = 0.25 * lambda[1];
-  const double hz_60_4 = -0.25 * lambda[0];
-  const double hz_61_4 = w6;
-  const double hz_62_4 = p[1] * hz_60_4 + p[3] * hz_61_4;
-  const double hz_63_0 = hz_0_0 * hza_39 * p[2];
-  const double hz_63_1 = hza_29 * p[4] * hz_5_1;
-  const double hz_64_0 = hz_6_0 * hza_39 * p[2];
-  const double hz_64_1 = p[4] * hz_7_1 * hza_32;
-  const double hz_65_5 = hz_58_5 * p[3];
-  const double hz_66_4 = 0.5 * lambda[1] * p[3];
-  const double hz_66_5 = 0.5 * lambda[0] * p[3];
-  const double hz_67_1 = -hz_63_1;
-  const double hz_68_0 = -2.0 * hz_63_0;
-  const double hz_68_1 = -2.0 * hz_63_1;
-  const double w12 = -hz_62_4;
-  const double hz_71_4 = w12;
-  const double hz_73_0 = 2.0 * hz_64_0;
-  const double hz_73_1 = 2.0 * hz_64_1;
-  const double hz_74_4 = w12;
-  const double hz_75_1 = p[4] * w5 * hz_67_1 + 2.0 * hza_22 * hz_7_1 * w10 + p[4] * hza_32 * hz_16_1;
-  const double hz_75_2 = p[4] * hza_32 * hz_23_2;
-  const double hz_75_3 = hz_16_3 * p[4] * hza_32 + 2.0 * p[4] * hza_19 * qd[1];
-  const double hz_75_4 = hzf_4 * p[4] * hz_66_4 * p[2];
-  const double hz_75_5 = 2.0 * hz_65_5 * hzf_5 * w10 + hz_66_5 * hzf_4 * p[4] * p[2];
-  const double hz_76_0 = hza_39 * hz_23_0 * p[2] + 2.0 * hza_13 * hz_6_0 * w11 + hz_68_0 * w4 * p[2];
-  const double hz_76_1 = w4 * hz_68_1 * p[2] + p[4] * hz_7_1 * hza_21 * p[2] + hz_16_1 * hza_39 * p[2];
-  const double hz_76_2 = hza_39 * hz_23_2 * p[2] + 2.0 * qd[0] * hza_18 * p[2];
-  const double hz_76_3 = hz_16_3 * hza_39 * p[2];
-  const double hz_76_4 = p[4] * hzf_5 * hz_66_4 * p[2] + 2.0 * hzf_4 * hz_71_4 * w11;
-  const double hz_76_5 = hz_66_5 * p[4] * hzf_5 * p[2];
-  const double hz_77_1 = 2.0 * hza_22 * hz_5_1 * w10 + hz_64_1 * p[4] * w5 + hza_29 * hz_24_1 * p[4];
-  const double hz_77_2 = hza_29 * p[4] * hz_24_2;
-  const double hz_77_3 = 2.0 * p[4] * hza_23 * qd[1] + hza_29 * hz_24_3 * p[4];
-  const double hz_77_4 = hzf_0 * p[4] * hz_66_4 * p[2];
-  const double hz_77_5 = 2.0 * hz_65_5 * w10 * hzf_3 + hz_66_5 * hzf_0 * p[4] * p[2];
-  const double hz_82_0 = hz_73_0 * w4 * p[2] + 2.0 * hz_0_0 * hza_9 * w11 + hz_24_0 * hza_39 * p[2];
-  const double hz_82_1 = hz_24_1 * hza_39 * p[2] + hz_73_1 * w4 * p[2] + p[4] * hz_5_1 * hza_21 * p[2];
-  const double hz_82_2 = 2.0 * hza_10 * qd[0] * p[2] + hz_24_2 * hza_39 * p[2];
-  const double hz_82_3 = hz_24_3 * hza_39 * p[2];
-  const double hz_82_4 = p[4] * hz_66_4 * hzf_3 * p[2] + 2.0 * hzf_0 * w11 * hz_74_4;
-  const double hz_82_5 = hz_66_5 * p[4] * hzf_3 * p[2];
-  out[0] = -(hza_6 * w2 + hz_82_0 * w2 + hza_0 * w0 - hz_76_0 * w0);
-  out[1] = -(hz_82_1 * w2 - hz_76_1 * w0);
-  out[2] = -(hz_77_1 * w3 + hza_7 * w3 + hza_5 * w1 - w1 * hz_75_1);
-  out[3] = -(hz_82_2 * w2 - hz_76_2 * w0);
-  out[4] = -(hz_77_2 * w3 - hz_75_2 * w1);
-  out[5] = 2.0 * hzf_0 * hza_10 * p[2] + 2.0 * hzf_4 * hza_18 * p[2];
-  out[6] = w0 * hz_76_3 - hz_82_3 * w2;
-  out[7] = -(w3 * hz_77_3 - hz_75_3 * w1);
-  out[8] = 2.0 * p[4] * hza_23 * hzf_3 + 2.0 * p[4] * hza_19 * hzf_5;
-  out[9] = -(hz_82_4 * w2 - hz_76_4 * w0);
-  out[10] = hz_75_4 * w1 - w3 * hz_77_4;
-  out[11] = w0 * hz_76_5 - hz_82_5 * w2;
-  out[12] = hz_75_5 * w1 - hz_77_5 * w3;
+  const double hzf_9 = p[4] * w5 * hzf_3;
+  const double sum_8 = hzf_0 * p[2];
+  const double hzf_12 = hzf_4 * w4 * p[2];
+  const double hzf_15 = p[4] * w5 * hzf_5;
+  const double hzf_16 = p[1] * sum_4;
+  const double sum_5 = 0.5 * hzf_6 + p[0];
+  const double sum_6 = -(hzf_12 + 0.5 * hzf_15);
+  const double sum_7 = hzf_6 + p[0] + 0.5 * hzf_9;
+  const double hzf_19 = p[3] * sum_6;
+  const double hzf_22 = p[1] * sum_5;
+  const double hzf_23 = sum_7 * p[3];
+  const double hzf_27 = -(2.0 * hzf_19 + hzf_16);
+  const double hzf_28 = 2.0 * hzf_23 + hzf_22;
+  const double hza_52 = -lambda[0];
+  const double hza_50 = -0.5 * hza_52 * p[2];
+  const double hza_46 = -lambda[1];
+  const double hza_45 = -hza_50;
+  const double hza_44 = hzf_4 * hza_50;
+  const double hza_43 = hzf_0 * hza_45;
+  const double hza_42 = lambda[0] * acc_1 + acc_0 * lambda[1];
+  const double hza_41 = -0.5 * p[4] * hza_46;
+  const double hza_38 = 2.0 * hza_44;
+  const double hza_36 = -sum_10 * hza_42;
+  const double hza_34 = -2.0 * hza_43;
+  const double w6 = -hza_36;
+  const double hza_33 = w6;
+  const double hza_32 = hzf_5 * p[3] * hza_41 + hza_38 * p[3];
+  const double hza_31 = p[3] * hza_41 * hzf_3 + hza_34 * p[3];
+  const double hza_30 = p[1] * hza_44;
+  const double hza_28 = w6;
+  const double hza_26 = -hza_43;
+  const double hza_24 = -0.5 * hza_31;
+  const double hza_21 = -hza_31;
+  const double hza_18 = hza_33 * hzf_3;
+  const double hza_15 = 0.5 * hza_32;
+  const double hza_14 = hzf_5 * hza_28;
+  const double hza_11 = 0.5 * hza_30 + hza_32;
+  const double hza_10 = p[1] * hza_26;
+  const double hza_9 = sum_9 * hza_28 + sum_7 * p[3] * hza_41 + p[4] * w5 * hza_24;
+  const double hza_8 = hza_14 * p[2] + hza_50 * hzf_28 - 0.5 * hza_10 * w4 * p[2] + w4 * hza_21 * p[2];
+  const double hza_7 = hza_15 * p[4] * w5 + p[3] * hza_41 * sum_6 + hza_33 * sum_8;
+  const double hza_1 = hzf_27 * hza_45 + w4 * hza_11 * p[2] + hza_18 * p[2];
+  const double hz_1_0 = -w2;
+  const double hz_7_1 = -w3;
+  const double hz_8_0 = w0;
+  const double hz_9_1 = w1;
+  const double hz_10_0 = -0.5 * hz_8_0 * w4 * p[2];
+  const double hz_10_2 = -hzf_4 * qd[0] * p[2];
+  const double hz_11_0 = hz_1_0 * w4 * p[2];
+  const double hz_11_2 = 2.0 * hzf_0 * qd[0] * p[2];
+  const double hz_15_1 = p[4] * hz_7_1 * w5;
+  const double hz_15_3 = 2.0 * p[4] * qd[1] * hzf_3;
+  const double hz_21_0 = hz_8_0 * w4 * p[2];
+  const double hz_21_2 = 2.0 * hzf_4 * qd[0] * p[2];
+  const double hz_24_1 = p[4] * w5 * hz_9_1;
+  const double hz_24_3 = 2.0 * p[4] * hzf_5 * qd[1];
+  const double hz_26_0 = hz_10_0 * p[1];
+  const double hz_26_2 = hz_10_2 * p[1];
+  const double hz_30_0 = 0.5 * hz_11_0;
+  const double hz_30_2 = 0.5 * hz_11_2;
+  const double hz_31_0 = -hz_21_0;
+  const double hz_31_1 = -0.5 * hz_24_1;
+  const double hz_31_2 = -hz_21_2;
+  const double hz_31_3 = -0.5 * hz_24_3;
+  const double hz_32_1 = 0.5 * hz_15_1;
+  const double hz_32_3 = 0.5 * hz_15_3;
+  const double hz_34_0 = hz_31_0 * p[3];
+  const double hz_34_1 = hz_31_1 * p[3];
+  const double hz_34_2 = hz_31_2 * p[3];
+  const double hz_34_3 = p[3] * hz_31_3;
+  const double hz_37_0 = hz_30_0 * p[1];
+  const double hz_37_2 = hz_30_2 * p[1];
+  const double hz_38_0 = p[3] * hz_11_0;
+  const double hz_38_1 = hz_32_1 * p[3];
+  const double hz_38_2 = p[3] * hz_11_2;
+  const double hz_38_3 = hz_32_3 * p[3];
+  const double hz_43_0 = -(hz_26_0 + 2.0 * hz_34_0);
+  const double hz_43_1 = -2.0 * hz_34_1;
+  const double hz_43_2 = -(hz_26_2 + 2.0 * hz_34_2);
+  const double hz_43_3 = -2.0 * hz_34_3;
+  const double hz_44_0 = hz_37_0 + 2.0 * hz_38_0;
+  const double hz_44_1 = 2.0 * hz_38_1;
+  const double hz_44_2 = 2.0 * hz_38_2 + hz_37_2;
+  const double hz_44_3 = 2.0 * hz_38_3;
+  const double hz_58_0 = hza_50 * hz_8_0;
+  const double hz_59_0 = hza_45 * hz_1_0;
+  const double hz_62_0 = 2.0 * hz_58_0;
+  const double hz_63_4 = -lambda[1] * sum_10;
+  const double hz_63_5 = -lambda[0] * sum_10;
+  const double hz_64_0 = -2.0 * hz_59_0;
+  const double w7 = -hz_63_4;
+  const double hz_65_4 = w7;
+  const double w8 = -hz_63_5;
+  const double hz_65_5 = w8;
+  const double hz_66_0 = p[3] * hz_62_0;
+  const double hz_66_1 = hz_9_1 * p[3] * hza_41;
+  const double hz_67_0 = p[3] * hz_64_0;
+  const double hz_67_1 = hz_7_1 * p[3] * hza_41;
+  const double hz_68_0 = hz_58_0 * p[1];
+  const double hz_70_4 = w7;
+  const double hz_70_5 = w8;
+  const double hz_71_0 = -hz_59_0;
+  const double hz_72_1 = -0.5 * hz_67_1;
+  const double hz_74_0 = -hz_67_0;
+  const double hz_74_1 = -hz_67_1;
+  const double hz_75_1 = hza_33 * hz_7_1;
+  const double hz_75_4 = hz_65_4 * hzf_3;
+  const double hz_75_5 = hz_65_5 * hzf_3;
+  const double hz_76_1 = 0.5 * hz_66_1;
+  const double hz_77_1 = hz_9_1 * hza_28;
+  const double hz_77_4 = hzf_5 * hz_70_4;
+  const double hz_77_5 = hzf_5 * hz_70_5;
+  const double hz_78_0 = hz_66_0 + 0.5 * hz_68_0;
+  const double hz_79_0 = p[1] * hz_71_0;
+  const double hz_80_1 = p[4] * hz_72_1 * w5 + hz_32_1 * p[3] * hza_41;
+  const double hz_80_2 = p[3] * hz_11_2 * hza_41;
+  const double hz_80_3 = 2.0 * p[4] * hza_24 * qd[1] + hz_32_3 * p[3] * hza_41;
+  const double hz_80_4 = sum_9 * hz_70_4;
+  const double hz_80_5 = sum_9 * hz_70_5;
+  const double hz_81_0 = hza_50 * hz_44_0 - 0.5 * hz_79_0 * w4 * p[2] + hz_74_0 * w4 * p[2];
+  const double hz_81_1 = hz_77_1 * p[2] + hz_44_1 * hza_50 + hz_74_1 * w4 * p[2];
+  const double hz_81_2 = -(hza_10 * qd[0] * p[2] - 2.0 * qd[0] * hza_21 * p[2] - hza_50 * hz_44_2);
+  const double hz_81_3 = hz_44_3 * hza_50;
+  const double hz_81_4 = hz_77_4 * p[2];
+  const double hz_81_5 = hz_77_5 * p[2];
+  const double hz_82_1 = hz_31_1 * p[3] * hza_41 + hz_76_1 * p[4] * w5;
+  const double hz_82_2 = hz_31_2 * p[3] * hza_41;
+  const double hz_82_3 = p[3] * hza_41 * hz_31_3 + 2.0 * hza_15 * p[4] * qd[1];
+  const double hz_82_4 = hz_65_4 * sum_8;
+  const double hz_82_5 = hz_65_5 * sum_8;
+  const double hz_88_0 = w4 * hz_78_0 * p[2] + hz_43_0 * hza_45;
+  const double hz_88_1 = hza_45 * hz_43_1 + p[2] * hz_75_1 + hz_66_1 * w4 * p[2];
+  const double hz_88_2 = hza_45 * hz_43_2 + 2.0 * qd[0] * hza_11 * p[2];
+  const double hz_88_3 = hz_43_3 * hza_45;
+  const double hz_88_4 = hz_75_4 * p[2];
+  const double hz_88_5 = hz_75_5 * p[2];
+  out[0] = -(hza_8 * w2 + hza_1 * w0 - w0 * hz_81_0 + hz_88_0 * w2);
+  out[1] = w0 * hz_81_1 - hz_88_1 * w2;
+  out[2] = hz_80_1 * w1 - w3 * hza_9 - hza_7 * w1 - hz_82_1 * w3;
+  out[3] = hz_81_2 * w0 - hz_88_2 * w2;
+  out[4] = -(w3 * hz_82_2 - hz_80_2 * w1);
+  out[5] = 2.0 * hzf_4 * hza_21 * p[2] + 2.0 * hzf_0 * hza_11 * p[2] - hzf_4 * hza_10 * p[2];
+  out[6] = hz_81_3 * w0 - hz_88_3 * w2;
+  out[7] = -(w3 * hz_82_3 - hz_80_3 * w1);
+  out[8] = 2.0 * p[4] * hza_24 * hzf_5 + 2.0 * hza_15 * p[4] * hzf_3;
+  out[9] = -(hz_88_4 * w2 - hz_81_4 * w0);
+  out[10] = -(hz_82_4 * w3 - hz_80_4 * w1);
+  out[11] = hz_81_5 * w0 - hz_88_5 * w2;
+  out[12] = hz_80_5 * w1 - w3 * hz_82_5;
 }
 
 // outputs at z = [q, qd_ind, a, u] (dependent rates and accelerations computed).
@@ -567,32 +616,35 @@ const biodyn::NamedInfo kPoints[] = {
     {"j2", "m", ""},
     {"j3", "m", ""},
 };
+const biodyn::ConstraintInfo kConstraints[] = {
+    {"", "", "", 0, 0, false},
+};
 const int kDrawing[] = {-1};
 const biodyn::PresetInfo kPresets[] = {
     {"", "", 0, nullptr},
 };
 const biodyn::KernelStats kStats[] = {
-    {"mass_matrix", 67.0, 37.0},
-    {"forcing", 75.0, 46.0},
+    {"mass_matrix", 36.0, 23.0},
+    {"forcing", 77.0, 44.0},
     {"input_matrix", 0.0, 0.0},
     {"constraints", 0.0, 0.0},
     {"constraint_jacobian", 0.0, 0.0},
     {"constraint_bias", 0.0, 0.0},
     {"velocity_map", 0.0, 0.0},
     {"acceleration_bias", 0.0, 0.0},
-    {"reduced_mass_matrix", 67.0, 37.0},
-    {"reduced_forcing", 75.0, 46.0},
+    {"reduced_mass_matrix", 36.0, 23.0},
+    {"reduced_forcing", 77.0, 44.0},
     {"reduced_input_matrix", 0.0, 0.0},
-    {"energy", 191.0, 58.0},
+    {"energy", 185.0, 60.0},
     {"outputs", 10.0, 10.0},
     {"branch", 0.0, 0.0},
     {"points", 14.0, 11.0},
     {"passive_forces", 0.0, 0.0},
     {"parameter_checks", 6.0, 6.0},
-    {"reduced_dynamics", 142.0, 79.0},
-    {"implicit_residual", 153.0, 90.0},
-    {"residual_jacobian", 393.0, 211.0},
-    {"lagrangian_hessian", 729.0, 341.0},
+    {"reduced_dynamics", 113.0, 63.0},
+    {"implicit_residual", 124.0, 74.0},
+    {"residual_jacobian", 345.0, 186.0},
+    {"lagrangian_hessian", 727.0, 304.0},
     {"reduced_outputs", 10.0, 10.0},
     {"output_jacobian", 8.0, 8.0},
     {"output_hessian", 14.0, 14.0},
@@ -700,6 +752,8 @@ const biodyn::ModelInfo& info() {
       .muscle_moment_arms = nullptr,
       .muscle_length_hessians = nullptr,
       .muscle_parameters = nullptr,
+      .num_constraints = 0,
+      .constraint_info = kConstraints,
   };
   return kInfo;
 }
