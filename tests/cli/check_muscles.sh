@@ -61,5 +61,28 @@ status=$?
 [ "$status" -eq 1 ] && [ "$(wc -l <"$tmp/bad.err")" -eq 1 ] && grep -q "muscle 'flexor': excitation 1.5 is outside \[0, 1\]" "$tmp/bad.err" &&
   pass || fail "excitation 1.5: exit $status, $(cat "$tmp/bad.err")"
 
+# optimize on a shipped muscle model: a few iterations of the rower's stroke
+# do not converge (exit 1, one line), and the last iterate's table has each
+# muscle's activation and tendon force beside its excitation.
+sed -e 's/^mesh: {intervals: 100/mesh: {intervals: 4/' "$src/models/problems/rowing_legs_muscles_stroke.yaml" >"$tmp/stroke.yaml"
+echo 'solver: {max_iterations: 3}' >>"$tmp/stroke.yaml"
+"$biodyn" optimize "$tmp/stroke.yaml" --out "$tmp/stroke" --progress no >"$tmp/stroke.out" 2>"$tmp/stroke.err"
+status=$?
+if [ "$status" -eq 1 ] && [ "$(wc -l <"$tmp/stroke.err")" -eq 1 ] && grep -q "did not converge" "$tmp/stroke.err" &&
+  python3 - "$tmp/stroke.partial.csv" <<'PY'; then
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+head = rows[0].keys()
+for muscle in ("vasti", "glut_max"):
+    for column in (muscle + " [1]", muscle + "_activation [1]", muscle + "_tendon_force [N]"):
+        assert column in head, (column, list(head))
+    assert all(0 <= float(r[muscle + "_activation [1]"]) <= 1 for r in rows)
+    assert all(math.isfinite(float(r[muscle + "_tendon_force [N]"])) for r in rows)
+PY
+  pass
+else
+  fail "optimize with muscles: exit $status, $(cat "$tmp/stroke.err")"
+fi
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]
