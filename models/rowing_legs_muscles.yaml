@@ -25,7 +25,7 @@ parameters:
   Lc2: {value: 0.187,  unit: m,      doc: thigh centre of mass from the hip}
   I1:  {value: 0.1045, unit: kg m^2, doc: both shanks about their centre of mass}
   I2:  {value: 0.2928, unit: kg m^2, doc: both thighs about their centre of mass}
-  pelvis_tilt: {value: -30 deg, unit: rad, doc: "tilt of the pelvis from standing (negative: backward), fixed; keeps hip flexion at the catch at 123 deg"}
+  pelvis_tilt: {value: -40 deg, unit: rad, doc: "tilt of the pelvis from standing (negative: backward), fixed; hip flexion at the catch 113 deg (at -30 deg the iliopsoas is shorter than its tendon at the catch)"}
 
 # Lengths: the generator checks these (and the masses and inertias) at the
 # defaults, the runtime at every override.

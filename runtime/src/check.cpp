@@ -307,9 +307,10 @@ CheckFigure check_energy(const Model& model, const std::vector<State>& states) {
 /// Random smooth inputs: two sinusoids per input, of gravity's order.
 struct RandomInputs {
   Eigen::MatrixXd amplitude, frequency, phase;  // nu x 2
+  Eigen::VectorXd offset;                       // nu: a muscle's mean excitation, else 0
   void evaluate(double t, double* u) const {
     for (int j = 0; j < amplitude.rows(); ++j) {
-      u[j] = 0;
+      u[j] = offset[j];
       for (int i = 0; i < 2; ++i) u[j] += amplitude(j, i) * std::sin(frequency(j, i) * t + phase(j, i));
     }
   }
@@ -335,7 +336,8 @@ struct RandomReference {
 /// track a reference.
 bool fully_actuated(const Model& model, const State& state) {
   const ModelInfo& info = model.info();
-  if (!info.reduced_dynamics || info.num_inputs < info.num_independent) return false;
+  // A muscle's input is an excitation in [0, 1], not a force to be chosen.
+  if (!info.reduced_dynamics || info.num_inputs < info.num_independent || info.num_muscles > 0) return false;
   Data data(model);
   data.q = state.q;
   data.qd = state.qd;
@@ -369,11 +371,17 @@ void check_motions(const Model& model, const State& reference, const std::vector
   int runs = 0, tracked = 0;
   Eigen::VectorXd branch_values(std::max(1, info.num_branch_conditions));
   for (int m = 0; m < options.motions; ++m) {
-    const State& start = starts[m % starts.size()];
-    RandomInputs inputs{Eigen::MatrixXd(nu, 2), Eigen::MatrixXd(nu, 2), Eigen::MatrixXd(nu, 2)};
+    // With muscles the motions start at the reference configuration: a random
+    // valid state can put a path shorter than its tendon (a rigid tendon
+    // cannot be there).
+    const State& start = info.num_muscles > 0 ? reference : starts[m % starts.size()];
+    RandomInputs inputs{Eigen::MatrixXd(nu, 2), Eigen::MatrixXd(nu, 2), Eigen::MatrixXd(nu, 2),
+                        Eigen::VectorXd::Zero(nu)};
+    // Muscles: excitations of 0.02 +- 0.02 (inside [0, 1]), a gentle motion.
+    for (int k = 0; k < info.num_muscles; ++k) inputs.offset[info.muscles[k].input] = 0.02;
     for (int j = 0; j < nu; ++j)
       for (int i = 0; i < 2; ++i) {
-        inputs.amplitude(j, i) = 0.1 * scale[j] * unit(rng);
+        inputs.amplitude(j, i) = (inputs.offset[j] > 0 ? 0.01 * positive(rng) : 0.1 * scale[j] * unit(rng));
         inputs.frequency(j, i) = 2.0 + 8.0 * positive(rng);
         inputs.phase(j, i) = M_PI * unit(rng);
       }

@@ -116,7 +116,8 @@ KernelArgs Model::args(std::span<const double> q, std::span<const double> qd, st
 }
 
 void throw_data_mismatch(const Model& model, const Data& data) {
-  const std::string made_for = data.model_info ? "'" + std::string(data.model_info->name) + "'" : "no model";
+  std::string made_for = "no model";
+  if (data.model_info) made_for = std::string("'").append(data.model_info->name).append("'");
   throw Error("a Data made for model " + made_for + " was given with model '" + model.name() + "'" +
               (data.model_info && std::string_view(data.model_info->name) == model.name()
                    ? " (another build of it: make a Data for each Model)"

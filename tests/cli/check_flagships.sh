@@ -167,15 +167,19 @@ optimize_resimulation_fails raised "$p/bicycle_3dof_min_effort_raised.yaml"
 check raised '
 assert "resimulation_failure" in j and "max_state_error" not in j, j.get("resimulation_failure")
 near(j["objective"], 33.20, 5e-3, "objective")
-assert j["iterations"] == 464, j["iterations"]
+assert j["iterations"] == 371, j["iterations"]  # 464 before the forward-over-reverse Hessians (same optimum)
 assert j["objective"] < 112.92, "not below the best fixed ankle in 70..140 deg"
 largest("u_al", 7.4)'
-# With the adaptive barrier update the raised problem ends in another local minimum.
+# With the adaptive barrier update the raised problem ends in another local
+# minimum (34.744; with the Hessians forward over forward it was 33.87 after
+# 315 iterations, and its re-simulation failed: this problem's path through
+# Ipopt depends on the Hessian's rounding, docs/results.md (d)).
 { cat "$p/bicycle_3dof_min_effort_raised.yaml"; echo "solver: {mu_strategy: adaptive}"; } >"$tmp/raised_adaptive.yaml"
-optimize_resimulation_fails raised_adaptive "$tmp/raised_adaptive.yaml"
+optimize raised_adaptive "$tmp/raised_adaptive.yaml"
 check raised_adaptive '
-near(j["objective"], 33.87, 5e-3, "objective")
-assert j["iterations"] == 315, j["iterations"]'
+near(j["objective"], 34.744, 5e-3, "objective")
+assert j["objective"] > 33.20, "not the optimum of the default strategy"
+assert j["iterations"] == 457, j["iterations"]'
 
 [ "$failed" -eq 0 ] || { echo "$failed flagship checks failed"; exit 1; }
 echo "all flagship checks passed"
